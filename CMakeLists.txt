@@ -1,0 +1,61 @@
+## meshtie: linear elasticity of independently meshed, bonded bodies (deal.II 9.4)
+cmake_minimum_required(VERSION 3.13.4)
+
+find_package(deal.II 9.4 REQUIRED
+  HINTS ${deal.II_DIR} ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+
+# Name every deal.II feature meshtie needs that this installation lacks.
+set(_missing "")
+foreach(_feature MPI TRILINOS P4EST METIS HDF5 GMSH LAPACK)
+  if(NOT DEAL_II_WITH_${_feature})
+    list(APPEND _missing ${_feature})
+  endif()
+endforeach()
+if(_missing)
+  message(FATAL_ERROR
+    "\nmeshtie needs a deal.II configured with: MPI TRILINOS P4EST METIS HDF5 GMSH LAPACK.\n"
+    "The deal.II found at ${DEAL_II_PATH} lacks: ${_missing}.\n"
+    "On Debian 12 install 'libdeal.ii-dev' (see scripts/setup.sh), or point "
+    "-DDEAL_II_DIR to a deal.II built with these features.\n")
+endif()
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug or Release" FORCE)
+endif()
+
+deal_ii_initialize_cached_variables()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  message(STATUS "Using ccache: ${CCACHE_PROGRAM}")
+endif()
+
+project(meshtie CXX)
+set(MESHTIE_VERSION "0.1.0")
+
+file(GLOB_RECURSE _lib_sources ${CMAKE_SOURCE_DIR}/source/*/*.cc)
+add_library(meshtie_lib SHARED ${_lib_sources})
+target_include_directories(meshtie_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_definitions(meshtie_lib PUBLIC MESHTIE_VERSION="${MESHTIE_VERSION}")
+deal_ii_setup_target(meshtie_lib)
+
+add_executable(meshtie ${CMAKE_SOURCE_DIR}/source/main.cc)
+target_link_libraries(meshtie meshtie_lib)
+deal_ii_setup_target(meshtie)
+
+# Helper for tests that must fail: runs meshtie, prints its output and
+# succeeds only if meshtie exited with a non-zero status.
+add_executable(meshtie_expect_failure ${CMAKE_SOURCE_DIR}/tests/expect_failure.cc)
+target_compile_definitions(meshtie_expect_failure PRIVATE
+  MESHTIE_EXECUTABLE="$<TARGET_FILE:meshtie>"
+  MPIEXEC_EXECUTABLE="${DEAL_II_MPIEXEC}")
+add_dependencies(meshtie_expect_failure meshtie)
+
+enable_testing()
+file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
+foreach(_dir ${_test_dirs})
+  if(IS_DIRECTORY ${_dir} AND EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()

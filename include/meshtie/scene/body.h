@@ -1,0 +1,75 @@
+/**
+ * One part of the assembly: its own distributed hexahedral Triangulation,
+ * spectral finite element (FE_Q on Gauss-Lobatto points, three components),
+ * geometry mapping, DoFHandler and material. Generated meshes live on a
+ * parallel::distributed::Triangulation (p4est); imported gmsh meshes on a
+ * parallel::shared::Triangulation partitioned by METIS.
+ */
+#ifndef meshtie_scene_body_h
+#define meshtie_scene_body_h
+
+#include <deal.II/base/bounding_box.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/distributed/tria_base.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+
+#include <meshtie/scene/parameters.h>
+
+#include <memory>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  class Body
+  {
+  public:
+    /**
+     * Build the mesh (with @p extra_refinements global refinements on top of
+     * the body's own), the finite element and the mapping. DoFs are not yet
+     * distributed.
+     */
+    Body(const BodyParameters &    parameters,
+         const MaterialParameters &material,
+         const unsigned int        index,
+         const unsigned int        extra_refinements,
+         const MPI_Comm            comm);
+
+    /** Distribute DoFs, numbered so that the three components of a node are consecutive. */
+    void distribute_dofs();
+
+    /** Boundary ids present anywhere in the mesh (all ranks). */
+    std::vector<types::boundary_id> boundary_ids() const;
+
+    /** Number of active cells over all ranks. */
+    types::global_cell_index n_cells() const;
+
+    const BodyParameters     parameters;
+    const MaterialParameters material;
+    /** Position of this body in the list 'Bodies'. */
+    const unsigned int index;
+
+    std::unique_ptr<parallel::TriangulationBase<3>> triangulation;
+    const FESystem<3>                               fe;
+    /** The scalar base element (for shape functions shared by the components). */
+    const FiniteElement<3> &scalar_fe;
+    const MappingQ<3>       mapping;
+    DoFHandler<3>           dof_handler;
+    IndexSet                locally_owned_dofs;
+    IndexSet                locally_relevant_dofs;
+
+    /** Bounding box of the whole body (all ranks). */
+    BoundingBox<3> bounding_box;
+
+  private:
+    void create_coarse_mesh(Triangulation<3> &coarse) const;
+    void attach_manifolds();
+    void distort(const double fraction);
+
+    const MPI_Comm comm;
+  };
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,230 @@
+/**
+ * The scene and run parameters of meshtie, read from one ParameterHandler
+ * file. Bodies, materials and the boundary conditions of each body are
+ * named lists (`set Bodies = frame, panel` then `subsection Body frame`),
+ * declared after a cheap pre-scan of the file. Every struct declares, parses
+ * and checks its own subsection; Parameters::check() holds the checks that
+ * involve several objects.
+ */
+#ifndef meshtie_scene_parameters_h
+#define meshtie_scene_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/types.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  /** Subsection `Material <name>`: isotropic linear elastic material. */
+  struct MaterialParameters
+  {
+    std::string name;
+    /** `Young's modulus`, in units of stress (consistent units). */
+    double youngs_modulus = 0;
+    /** `Poisson's ratio`, dimensionless, in (-1, 0.5). */
+    double poissons_ratio = 0;
+    /** `Density`, mass per volume; used by gravity loads. */
+    double density = 0;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check() const;
+
+    /** Lame's first parameter. */
+    double lambda() const;
+    /** Shear modulus. */
+    double mu() const;
+  };
+
+  /** Subsection `Body <name>/Mesh`: where the body's hexahedral mesh comes from. */
+  struct MeshParameters
+  {
+    enum class Source
+    {
+      box,
+      cylinder,
+      tube,
+      gmsh
+    };
+    Source                    source = Source::box;
+    Point<3>                  lower_corner, upper_corner;
+    std::array<unsigned int, 3> subdivisions{{1, 1, 1}};
+    double                    radius = 1, length = 1, inner_radius = 0.5,
+           outer_radius = 1;
+    unsigned int n_axial_cells = 0, n_radial_cells = 0;
+    std::string  file_name;
+    unsigned int global_refinements = 0;
+    /** `Distortion`: random interior vertex shift, fraction of the cell size. */
+    double distortion = 0;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check(const std::string &body) const;
+  };
+
+  /** Subsection `Body <name>/Transform`: rotation about an axis, then shift. */
+  struct TransformParameters
+  {
+    Tensor<1, 3> shift;
+    Tensor<1, 3> rotation_axis;
+    /** `Rotation angle`, in degrees. */
+    double rotation_angle = 0;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check(const std::string &body) const;
+
+    /** Apply the transform to a point of the mesh as generated. */
+    Point<3> apply(const Point<3> &p) const;
+    /** Apply the rotation only (to a direction). */
+    Tensor<1, 3> rotate(const Tensor<1, 3> &v) const;
+  };
+
+  /** Subsection `Body <name>/Boundary condition <name>`. */
+  struct BoundaryConditionParameters
+  {
+    enum class Type
+    {
+      fixed,
+      displacement,
+      traction,
+      pressure
+    };
+    std::string                    name;
+    Type                           type = Type::fixed;
+    std::vector<types::boundary_id> boundary_ids;
+    /** Which displacement components a `displacement` condition prescribes. */
+    std::array<bool, 3> components{{true, true, true}};
+    /** Three expressions in x, y, z (and t = 0) separated by semicolons. */
+    std::string displacement;
+    std::string traction;
+    /** Scalar pressure expression; positive pressure pushes into the body. */
+    std::string pressure;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check(const std::string &body) const;
+
+    bool
+    is_dirichlet() const
+    {
+      return type == Type::fixed || type == Type::displacement;
+    }
+  };
+
+  /** Subsection `Body <name>`. */
+  struct BodyParameters
+  {
+    std::string                              name;
+    std::string                              material;
+    unsigned int                             fe_degree      = 1;
+    unsigned int                             mapping_degree = 0;
+    std::string                              body_force;
+    MeshParameters                           mesh;
+    TransformParameters                      transform;
+    std::vector<BoundaryConditionParameters> boundary_conditions;
+
+    static void declare_parameters(ParameterHandler &                prm,
+                                   const std::vector<std::string> &bc_names);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check() const;
+
+    /** The geometry mapping degree actually used (isoparametric if 0). */
+    unsigned int
+    effective_mapping_degree() const
+    {
+      return mapping_degree == 0 ? fe_degree : mapping_degree;
+    }
+  };
+
+  /** Subsection `Solver`: the static linear solver. */
+  struct SolverParameters
+  {
+    enum class Type
+    {
+      amg_cg,
+      direct
+    };
+    Type         type = Type::amg_cg;
+    double       tolerance = 1e-10;
+    unsigned int max_iterations = 2000;
+    /** Negative means automatic: 1e-4 for p = 1, 0.02 for p >= 2. */
+    double       aggregation_threshold = -1;
+    unsigned int smoother_sweeps       = 2;
+    bool         rigid_body_null_space = true;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
+  /** Subsection `Output`. */
+  struct OutputParameters
+  {
+    std::string           directory = "output";
+    bool                  write_vtu  = true;
+    bool                  write_hdf5 = false;
+    bool                  stress     = true;
+    std::vector<Point<3>> probe_points;
+    unsigned int          n_groups = 0;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
+  /** Subsection `Verification`: exact answers and acceptance limits. */
+  struct VerificationParameters
+  {
+    /** Exact displacement, three expressions; empty if none is known. */
+    std::string  exact_displacement;
+    double       max_l2_error     = 0;
+    double       max_energy_error = 0;
+    unsigned int refinement_cycles = 1;
+    double       expected_l2_rate = 0, expected_energy_rate = 0;
+    double       rate_tolerance = 0.2;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+    void        check() const;
+  };
+
+  /** All parameters of a run. */
+  struct Parameters
+  {
+    std::string                     input_file;
+    std::vector<MaterialParameters> materials;
+    std::vector<BodyParameters>     bodies;
+    Tensor<1, 3>                    gravity;
+    SolverParameters                solver;
+    OutputParameters                output;
+    VerificationParameters          verification;
+    /** `Test mode`: no banner, no timings, no graphics, fixed-format output. */
+    bool test_mode = false;
+
+    /**
+     * Read @p filename (pre-scan for the named lists, declaration, strict
+     * parse, checks). Errors are thrown as InputError naming the file.
+     * The ParameterHandler is left holding every entry (for printing).
+     */
+    void read(const std::string &filename, ParameterHandler &prm);
+
+    /** Declare the full parameter set for the given names. */
+    static void
+    declare_parameters(ParameterHandler &                             prm,
+                       const std::vector<std::string> &               materials,
+                       const std::vector<std::string> &               bodies,
+                       const std::vector<std::vector<std::string>> &bcs);
+
+    /** Cross-object checks (materials exist, boundary ids unique, ...). */
+    void check() const;
+
+    const MaterialParameters &material_of(const BodyParameters &body) const;
+  };
+} // namespace meshtie
+
+#endif

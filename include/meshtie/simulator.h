@@ -1,0 +1,48 @@
+/**
+ * The driver of one meshtie run: builds the bodies of the scene, the
+ * elastic system, solves, postprocesses and writes the graphics and the
+ * machine-readable summary, once per refinement cycle. Progress goes to
+ * rank 0's standard output in fixed, grep-friendly lines.
+ */
+#ifndef meshtie_simulator_h
+#define meshtie_simulator_h
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/timer.h>
+
+#include <meshtie/base/json.h>
+#include <meshtie/scene/parameters.h>
+
+namespace meshtie
+{
+  class Simulator
+  {
+  public:
+    Simulator(const Parameters &parameters, ParameterHandler &prm, const MPI_Comm comm);
+
+    /** Run all cycles; throws InputError or ComputationError on failure. */
+    void run();
+
+  private:
+    struct CycleRecord
+    {
+      double h = 0, l2 = 0, energy = 0;
+      unsigned long long n_dofs = 0;
+    };
+
+    /** Leave the current phase: record wall time and peak memory. */
+    void end_phase(Json &phases, const std::string &name, Timer &timer);
+    void write_input_copies();
+    void check_verification(const std::vector<CycleRecord> &records) const;
+
+    const Parameters & parameters;
+    ParameterHandler & prm;
+    const MPI_Comm     comm;
+    ConditionalOStream pcout;
+    TimerOutput        timer_output;
+    Json               summary;
+  };
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,36 @@
+/**
+ * The static solve K u = f of the constrained system: CG preconditioned by
+ * Trilinos ML with the six rigid-body modes as near-null space, or a direct
+ * factorization (Amesos MUMPS). Unconverged solves throw ComputationError.
+ */
+#ifndef meshtie_solvers_static_solver_h
+#define meshtie_solvers_static_solver_h
+
+#include <meshtie/system/elastic_system.h>
+
+#include <string>
+
+namespace meshtie
+{
+  /** What a solve did and cost. */
+  struct SolveStatistics
+  {
+    std::string  method;
+    unsigned int iterations = 0;
+    /** ||f - K u|| / ||f|| of the condensed system, computed after the solve. */
+    double relative_residual = 0;
+    double setup_time = 0, solve_time = 0;
+    /** Wall time of one matrix-vector product with K. */
+    double spmv_time = 0;
+    double aggregation_threshold = 0;
+  };
+
+  /**
+   * Solve for @p solution (owned entries, constraints distributed).
+   */
+  SolveStatistics solve_static(const ElasticSystem &          system,
+                               const SolverParameters &       parameters,
+                               TrilinosWrappers::MPI::Vector &solution);
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,99 @@
+/**
+ * The linear elastic system of the whole assembly: the global DoF map over
+ * all bodies, the single AffineConstraints object (Dirichlet conditions and,
+ * later, tie constraints), the Trilinos stiffness matrix and load vector,
+ * and the cell-level assembly that postprocessing reuses for reactions.
+ */
+#ifndef meshtie_system_elastic_system_h
+#define meshtie_system_elastic_system_h
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <meshtie/scene/body.h>
+#include <meshtie/system/dof_map.h>
+
+#include <map>
+#include <memory>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  /** The loads and prescribed displacements of one body, as functions. */
+  struct BodyLoads
+  {
+    /** Force per volume (body force plus density times gravity); null if zero. */
+    std::unique_ptr<FunctionParser<3>> body_force;
+    Tensor<1, 3>                       gravity_force;
+    /** Traction per boundary id. */
+    std::map<types::boundary_id, std::unique_ptr<FunctionParser<3>>> traction;
+    /** Pressure per boundary id. */
+    std::map<types::boundary_id, std::unique_ptr<FunctionParser<3>>> pressure;
+    /** Prescribed displacement (and component mask) per boundary id. */
+    std::map<types::boundary_id,
+             std::pair<std::unique_ptr<FunctionParser<3>>, ComponentMask>>
+      dirichlet;
+  };
+
+  /** Per locally owned DoF: the support point and the displacement component. */
+  struct NodalData
+  {
+    std::vector<Point<3>>     points;
+    std::vector<unsigned char> components;
+  };
+
+  struct AssemblyScratch;
+
+  class ElasticSystem
+  {
+  public:
+    ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies,
+                  const Parameters &                  parameters,
+                  const MPI_Comm                      comm);
+    ~ElasticSystem();
+
+    /** Distribute DoFs of all bodies and build the global map and nodal data. */
+    void setup_dofs();
+    /** Dirichlet conditions of all bodies into the one AffineConstraints. */
+    void setup_constraints();
+    /** Sparsity pattern and matrix/vector layout. */
+    void setup_matrix();
+    /** Assemble stiffness and loads with constraints eliminated. */
+    void assemble();
+
+    /** Element stiffness and load of one cell (no constraints applied). */
+    void cell_matrix_and_rhs(const Body &                                  body,
+                             const DoFHandler<3>::active_cell_iterator &cell,
+                             FullMatrix<double> &                          k,
+                             Vector<double> &                              f,
+                             const bool                                    want_matrix) const;
+
+    /** Copy the part of a global vector that belongs to body @p b into a ghosted body vector. */
+    void extract_body_vector(const TrilinosWrappers::MPI::Vector &global,
+                             const unsigned int                   b,
+                             LinearAlgebra::distributed::Vector<double> &body_vector) const;
+
+    std::vector<std::unique_ptr<Body>> &bodies;
+    const Parameters &                  parameters;
+    const MPI_Comm                      comm;
+
+    GlobalDoFMap                        dof_map;
+    std::vector<NodalData>              nodal_data;
+    std::vector<BodyLoads>              loads;
+    AffineConstraints<double>           constraints;
+    types::global_dof_index             n_dirichlet_constraints = 0;
+    TrilinosWrappers::SparseMatrix      matrix;
+    TrilinosWrappers::MPI::Vector       rhs;
+
+  private:
+    /** Per body, FEValues reused by cell_matrix_and_rhs(). */
+    std::vector<std::unique_ptr<AssemblyScratch>> scratch;
+  };
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,56 @@
+/**
+ * Rigid-body motions of the assembly: the near-null space handed to ML, and
+ * the check, before any solve, that every independently moving group of
+ * bodies is held against all six rigid motions by its Dirichlet conditions.
+ */
+#ifndef meshtie_system_rigid_modes_h
+#define meshtie_system_rigid_modes_h
+
+#include <meshtie/system/elastic_system.h>
+
+#include <string>
+#include <vector>
+
+class Epetra_MultiVector;
+
+namespace meshtie
+{
+  /**
+   * The value of rigid mode @p mode (0-2 translations x, y, z; 3-5 rotations
+   * about x, y, z through @p centre, scaled by 1/@p length) in displacement
+   * component @p component at point @p p.
+   */
+  double rigid_mode_value(const unsigned int mode,
+                          const unsigned int component,
+                          const Point<3> &   p,
+                          const Point<3> &   centre,
+                          const double       length);
+
+  /** Centre and size of the whole assembly (bounding box over all bodies). */
+  std::pair<Point<3>, double> assembly_extent(const ElasticSystem &system);
+
+  /**
+   * Fill @p modes (six vectors on the matrix row map) with the rigid-body
+   * modes at the owned DoFs. With @p translations_only, the last three are zero.
+   */
+  void fill_rigid_body_modes(const ElasticSystem &system, Epetra_MultiVector &modes);
+
+  /** A group of bodies that moves as one, and the rigid motions it is free to make. */
+  struct UnsupportedGroup
+  {
+    std::vector<unsigned int> bodies;
+    /** Descriptions such as "translation y" or "rotation about z". */
+    std::vector<std::string> free_modes;
+  };
+
+  /**
+   * For each group of bodies (bodies with the same @p group_of_body value
+   * move together), find the rigid motions that the Dirichlet constraints do
+   * not suppress. Collective. Returns only the groups that are not held.
+   */
+  std::vector<UnsupportedGroup>
+  find_unsupported_groups(const ElasticSystem &            system,
+                          const std::vector<unsigned int> &group_of_body);
+} // namespace meshtie
+
+#endif

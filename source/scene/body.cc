@@ -1,0 +1,294 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/distributed/shared_tria.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_renumbering.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/scene/body.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** A deterministic pseudo-random number in [-1, 1] from a point and a seed. */
+    double
+    hash_to_unit(const Point<3> &p, const unsigned int seed, const double h)
+    {
+      std::uint64_t x = 1469598103934665603ull + seed * 7919ull;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const auto q = static_cast<std::int64_t>(std::llround(p[d] / h * 64.));
+          x ^= static_cast<std::uint64_t>(q) + 0x9e3779b97f4a7c15ull + (x << 6) +
+               (x >> 2);
+          x *= 1099511628211ull;
+        }
+      x ^= x >> 33;
+      x *= 0xff51afd7ed558ccdull;
+      x ^= x >> 33;
+      return 2. * (static_cast<double>(x % 1000003ull) / 1000002.) - 1.;
+    }
+  } // namespace
+
+  Body::Body(const BodyParameters &    parameters_,
+             const MaterialParameters &material_,
+             const unsigned int        index_,
+             const unsigned int        extra_refinements,
+             const MPI_Comm            comm_)
+    : parameters(parameters_)
+    , material(material_)
+    , index(index_)
+    , fe(FE_Q<3>(QGaussLobatto<1>(parameters_.fe_degree + 1)), 3)
+    , scalar_fe(fe.base_element(0))
+    , mapping(parameters_.effective_mapping_degree())
+    , comm(comm_)
+  {
+    Triangulation<3> coarse;
+    create_coarse_mesh(coarse);
+
+    if (parameters.mesh.source == MeshParameters::Source::gmsh)
+      triangulation = std::make_unique<parallel::shared::Triangulation<3>>(
+        comm,
+        Triangulation<3>::none,
+        true,
+        parallel::shared::Triangulation<3>::partition_metis);
+    else
+      triangulation =
+        std::make_unique<parallel::distributed::Triangulation<3>>(comm);
+    triangulation->copy_triangulation(coarse);
+    attach_manifolds();
+    triangulation->refine_global(parameters.mesh.global_refinements +
+                                 extra_refinements);
+    if (parameters.mesh.distortion > 0)
+      distort(parameters.mesh.distortion);
+
+    // Bounding box over all ranks
+    Point<3> lo, hi;
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        lo[d] = std::numeric_limits<double>::max();
+        hi[d] = -std::numeric_limits<double>::max();
+      }
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const auto v : cell->vertex_indices())
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              lo[d] = std::min(lo[d], cell->vertex(v)[d]);
+              hi[d] = std::max(hi[d], cell->vertex(v)[d]);
+            }
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        lo[d] = Utilities::MPI::min(lo[d], comm);
+        hi[d] = Utilities::MPI::max(hi[d], comm);
+      }
+    bounding_box = BoundingBox<3>(std::make_pair(lo, hi));
+
+    dof_handler.reinit(*triangulation);
+  }
+
+  void
+  Body::create_coarse_mesh(Triangulation<3> &coarse) const
+  {
+    const MeshParameters &m = parameters.mesh;
+    switch (m.source)
+      {
+        case MeshParameters::Source::box:
+          GridGenerator::subdivided_hyper_rectangle(
+            coarse,
+            {m.subdivisions[0], m.subdivisions[1], m.subdivisions[2]},
+            m.lower_corner,
+            m.upper_corner,
+            true);
+          break;
+        case MeshParameters::Source::cylinder:
+          GridGenerator::subdivided_cylinder(
+            coarse,
+            m.n_axial_cells > 0 ?
+              m.n_axial_cells :
+              std::max(1u,
+                       static_cast<unsigned int>(std::round(m.length / m.radius))),
+            m.radius,
+            m.length / 2);
+          break;
+        case MeshParameters::Source::tube:
+          {
+            GridGenerator::cylinder_shell(coarse,
+                                          m.length,
+                                          m.inner_radius,
+                                          m.outer_radius,
+                                          m.n_radial_cells,
+                                          m.n_axial_cells);
+            const double r_mid = (m.inner_radius + m.outer_radius) / 2;
+            for (const auto &cell : coarse.active_cell_iterators())
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  {
+                    const Point<3> c = cell->face(f)->center();
+                    const double   r = std::hypot(c[0], c[1]);
+                    types::boundary_id id;
+                    if (std::abs(c[2]) < 1e-10 * m.length)
+                      id = 2;
+                    else if (std::abs(c[2] - m.length) < 1e-10 * m.length)
+                      id = 3;
+                    else
+                      id = (r < r_mid ? 0 : 1);
+                    cell->face(f)->set_boundary_id(id);
+                  }
+            break;
+          }
+        case MeshParameters::Source::gmsh:
+          {
+            GridIn<3> grid_in;
+            grid_in.attach_triangulation(coarse);
+            try
+              {
+                grid_in.read_msh(m.file_name);
+              }
+            catch (const ExceptionBase &e)
+              {
+                std::ostringstream o;
+                e.print_info(o);
+                throw InputError("Body '" + parameters.name +
+                                 "': cannot read the gmsh file '" + m.file_name +
+                                 "' ('File name' in subsection Mesh): " +
+                                 o.str());
+              }
+            MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
+                            "Body '" + parameters.name + "': the gmsh file '" +
+                              m.file_name + "' contains no volume cells.");
+            MESHTIE_REQUIRE(
+              coarse.all_reference_cells_are_hyper_cube(),
+              "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
+                "' contains non-hexahedral cells (tetrahedra, prisms or "
+                "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
+                "part with hexahedra (in gmsh for example with "
+                "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
+                "transfinite, recombined extrusion).");
+            break;
+          }
+      }
+
+    if (parameters.transform.rotation_angle != 0 ||
+        parameters.transform.shift.norm() != 0)
+      {
+        const TransformParameters t = parameters.transform;
+        GridTools::transform([&t](const Point<3> &p) { return t.apply(p); },
+                             coarse);
+      }
+  }
+
+  void
+  Body::attach_manifolds()
+  {
+    const TransformParameters &t = parameters.transform;
+    switch (parameters.mesh.source)
+      {
+        case MeshParameters::Source::cylinder:
+          {
+            triangulation->set_all_manifold_ids(1);
+            triangulation->set_all_manifold_ids_on_boundary(0, 0);
+            triangulation->set_manifold(
+              0,
+              CylindricalManifold<3>(t.rotate(Tensor<1, 3>({1., 0., 0.})),
+                                     t.apply(Point<3>())));
+            TransfiniteInterpolationManifold<3> tfi;
+            tfi.initialize(*triangulation);
+            triangulation->set_manifold(1, tfi);
+            break;
+          }
+        case MeshParameters::Source::tube:
+          triangulation->set_all_manifold_ids(0);
+          triangulation->set_manifold(
+            0,
+            CylindricalManifold<3>(t.rotate(Tensor<1, 3>({0., 0., 1.})),
+                                   t.apply(Point<3>())));
+          break;
+        default:
+          break;
+      }
+  }
+
+  void
+  Body::distort(const double fraction)
+  {
+    double h = std::numeric_limits<double>::max();
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->is_locally_owned())
+        h = std::min(h, cell->minimum_vertex_distance());
+    h = Utilities::MPI::min(h, comm);
+
+    const bool is_box = parameters.mesh.source == MeshParameters::Source::box;
+    std::vector<bool> on_boundary(triangulation->n_vertices(), false);
+    std::vector<bool> moved(triangulation->n_vertices(), false);
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (!cell->is_artificial())
+        for (const auto f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            for (const auto v : cell->face(f)->vertex_indices())
+              on_boundary[cell->face(f)->vertex_index(v)] = true;
+
+    const Point<3> lo = parameters.transform.apply(parameters.mesh.lower_corner);
+    (void)lo;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (!cell->is_artificial())
+        for (const auto v : cell->vertex_indices())
+          {
+            const unsigned int vi = cell->vertex_index(v);
+            if (moved[vi])
+              continue;
+            moved[vi]         = true;
+            Point<3> &x       = cell->vertex(v);
+            Tensor<1, 3> shift;
+            for (unsigned int d = 0; d < 3; ++d)
+              shift[d] = fraction * h / std::sqrt(3.) * hash_to_unit(x, d, h);
+            if (on_boundary[vi])
+              {
+                if (!is_box || parameters.transform.rotation_angle != 0)
+                  continue;
+                // keep box boundary vertices on their (axis-parallel) faces
+                const Point<3> a = parameters.mesh.lower_corner +
+                                   parameters.transform.shift;
+                const Point<3> b = parameters.mesh.upper_corner +
+                                   parameters.transform.shift;
+                for (unsigned int d = 0; d < 3; ++d)
+                  if (std::abs(x[d] - a[d]) < 1e-10 * h ||
+                      std::abs(x[d] - b[d]) < 1e-10 * h)
+                    shift[d] = 0;
+              }
+            x += shift;
+          }
+  }
+
+  void
+  Body::distribute_dofs()
+  {
+    dof_handler.distribute_dofs(fe);
+    DoFRenumbering::support_point_wise(dof_handler);
+    locally_owned_dofs = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
+    AssertThrow(locally_owned_dofs.is_contiguous(),
+                ExcMessage("internal: the DoFs of body '" + parameters.name +
+                           "' owned by one rank are not contiguous."));
+  }
+
+  std::vector<types::boundary_id>
+  Body::boundary_ids() const
+  {
+    return triangulation->get_boundary_ids();
+  }
+
+  types::global_cell_index
+  Body::n_cells() const
+  {
+    return triangulation->n_global_active_cells();
+  }
+} // namespace meshtie

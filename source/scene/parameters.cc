@@ -1,0 +1,944 @@
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/lac/vector.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/scene/parameters.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace meshtie
+{
+  namespace
+  {
+    Point<3>
+    parse_point(const std::string &s)
+    {
+      const auto v = Utilities::string_to_double(Utilities::split_string_list(s));
+      return Point<3>(v[0], v[1], v[2]);
+    }
+
+    Tensor<1, 3>
+    parse_tensor(const std::string &s)
+    {
+      return parse_point(s);
+    }
+
+    const char *vector_pattern_doc = " Three comma-separated numbers.";
+
+    /** Check that @p expr is a valid FunctionParser expression list. */
+    void
+    check_expressions(const std::string &expr,
+                      const unsigned int n_components,
+                      const std::string &where)
+    {
+      const auto parts = Utilities::split_string_list(expr, ';');
+      MESHTIE_REQUIRE(parts.size() == n_components,
+                      where + ": found " + std::to_string(parts.size()) +
+                        " expression(s) in '" + expr + "', expected " +
+                        std::to_string(n_components) +
+                        (n_components > 1 ?
+                           " separated by semicolons, for example '0; 0; -1'." :
+                           "."));
+      try
+        {
+          FunctionParser<3> f(n_components);
+          f.initialize("x,y,z", expr, {{"pi", numbers::PI}});
+          Vector<double> v(n_components);
+          f.vector_value(Point<3>(0.1, 0.2, 0.3), v);
+        }
+      catch (const ExceptionBase &e)
+        {
+          std::ostringstream o;
+          e.print_info(o);
+          throw InputError(where + ": cannot parse the expression '" + expr +
+                           "' (variables are x, y, z; the constant pi is "
+                           "known). The parser said: " +
+                           o.str());
+        }
+    }
+  } // namespace
+
+  // ------------------------------------------------------------ Material
+  void
+  MaterialParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.declare_entry("Young's modulus",
+                      "-1",
+                      Patterns::Double(),
+                      "Young's modulus E of the material, in units of stress "
+                      "consistent with lengths and loads (for example Pa with "
+                      "m and N, or MPa with mm and N). Required: must be "
+                      "positive.");
+    prm.declare_entry("Poisson's ratio",
+                      "0.3",
+                      Patterns::Double(-1, 0.5),
+                      "Poisson's ratio nu, dimensionless, -1 < nu < 0.5. "
+                      "Values close to 0.5 (nearly incompressible) make the "
+                      "displacement formulation lock at low order; raise the "
+                      "polynomial degree there.");
+    prm.declare_entry("Density",
+                      "0",
+                      Patterns::Double(0),
+                      "Mass density, in mass per volume of the consistent "
+                      "unit system. Multiplies the gravity acceleration of "
+                      "subsection Loads.");
+  }
+
+  void
+  MaterialParameters::parse_parameters(ParameterHandler &prm)
+  {
+    youngs_modulus = prm.get_double("Young's modulus");
+    poissons_ratio = prm.get_double("Poisson's ratio");
+    density        = prm.get_double("Density");
+  }
+
+  void
+  MaterialParameters::check() const
+  {
+    MESHTIE_REQUIRE(youngs_modulus > 0,
+                    "Material '" + name +
+                      "': 'Young's modulus' is " +
+                      (youngs_modulus == -1 ? std::string("not set") :
+                                              std::to_string(youngs_modulus)) +
+                      ", expected a positive number. Set it in subsection "
+                      "'Material " +
+                      name + "'.");
+    MESHTIE_REQUIRE(poissons_ratio < 0.5 && poissons_ratio > -1,
+                    "Material '" + name + "': 'Poisson's ratio' is " +
+                      std::to_string(poissons_ratio) +
+                      ", expected -1 < nu < 0.5 (0.5 is incompressible, "
+                      "which a displacement formulation cannot represent).");
+  }
+
+  double
+  MaterialParameters::lambda() const
+  {
+    return youngs_modulus * poissons_ratio /
+           ((1 + poissons_ratio) * (1 - 2 * poissons_ratio));
+  }
+
+  double
+  MaterialParameters::mu() const
+  {
+    return youngs_modulus / (2 * (1 + poissons_ratio));
+  }
+
+  // ------------------------------------------------------------ Mesh
+  void
+  MeshParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Mesh");
+    prm.declare_entry(
+      "Source",
+      "box",
+      Patterns::Selection("box|cylinder|tube|gmsh"),
+      "Where the hexahedral mesh of the body comes from. 'box': an "
+      "axis-parallel brick (boundary ids 0..5 on the faces x=min, x=max, "
+      "y=min, y=max, z=min, z=max). 'cylinder': a solid circular cylinder "
+      "along the x axis centred at the origin (boundary id 0 on the hull, 1 "
+      "at x=-length/2, 2 at x=+length/2). 'tube': a cylindrical shell along "
+      "the z axis from z=0 to z=length (boundary id 0 on the inner surface, 1 "
+      "on the outer, 2 at z=0, 3 at z=length). 'gmsh': a .msh file whose "
+      "physical surface tags become boundary ids and physical volume tags "
+      "material ids. Curved boundaries of generated meshes follow their "
+      "exact geometry.");
+    prm.declare_entry("Lower corner",
+                      "0, 0, 0",
+                      Patterns::List(Patterns::Double(), 3, 3),
+                      std::string("Box only: the corner with the smallest "
+                                  "coordinates.") +
+                        vector_pattern_doc);
+    prm.declare_entry("Upper corner",
+                      "1, 1, 1",
+                      Patterns::List(Patterns::Double(), 3, 3),
+                      std::string("Box only: the corner with the largest "
+                                  "coordinates.") +
+                        vector_pattern_doc);
+    prm.declare_entry("Subdivisions",
+                      "1, 1, 1",
+                      Patterns::List(Patterns::Integer(1, 10000), 3, 3),
+                      "Box only: number of cells in x, y and z before global "
+                      "refinement.");
+    prm.declare_entry("Radius",
+                      "1",
+                      Patterns::Double(0),
+                      "Cylinder only: radius, in units of length.");
+    prm.declare_entry("Length",
+                      "1",
+                      Patterns::Double(0),
+                      "Cylinder and tube: length along the axis.");
+    prm.declare_entry("Inner radius",
+                      "0.5",
+                      Patterns::Double(0),
+                      "Tube only: inner radius.");
+    prm.declare_entry("Outer radius",
+                      "1",
+                      Patterns::Double(0),
+                      "Tube only: outer radius, larger than the inner one.");
+    prm.declare_entry("Axial cells",
+                      "0",
+                      Patterns::Integer(0, 10000),
+                      "Cylinder and tube: cells along the axis before "
+                      "refinement; 0 chooses cells of aspect ratio near 1.");
+    prm.declare_entry("Circumferential cells",
+                      "0",
+                      Patterns::Integer(0, 10000),
+                      "Tube only: cells around the circumference before "
+                      "refinement; 0 chooses a default from the radii.");
+    prm.declare_entry("File name",
+                      "",
+                      Patterns::Anything(),
+                      "Gmsh only: path of the .msh file (format 2 or 4), "
+                      "relative to the working directory. All cells must be "
+                      "hexahedra.");
+    prm.declare_entry("Global refinements",
+                      "0",
+                      Patterns::Integer(0, 12),
+                      "Number of times every cell is split into 8.");
+    prm.declare_entry("Distortion",
+                      "0",
+                      Patterns::Double(0, 0.4),
+                      "Moves every interior vertex by a pseudo-random vector "
+                      "(the same on every run and every number of ranks) of "
+                      "at most this fraction of the local cell size, to test "
+                      "robustness on distorted meshes. Boundary vertices stay "
+                      "on their faces only for box meshes; keep 0 for curved "
+                      "meshes.");
+    prm.leave_subsection();
+  }
+
+  void
+  MeshParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Mesh");
+    const std::string s = prm.get("Source");
+    source = (s == "box"      ? Source::box :
+              s == "cylinder" ? Source::cylinder :
+              s == "tube"     ? Source::tube :
+                                Source::gmsh);
+    lower_corner = parse_point(prm.get("Lower corner"));
+    upper_corner = parse_point(prm.get("Upper corner"));
+    const auto sub =
+      Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions")));
+    for (unsigned int d = 0; d < 3; ++d)
+      subdivisions[d] = sub[d];
+    radius             = prm.get_double("Radius");
+    length             = prm.get_double("Length");
+    inner_radius       = prm.get_double("Inner radius");
+    outer_radius       = prm.get_double("Outer radius");
+    n_axial_cells      = prm.get_integer("Axial cells");
+    n_radial_cells     = prm.get_integer("Circumferential cells");
+    file_name          = prm.get("File name");
+    global_refinements = prm.get_integer("Global refinements");
+    distortion         = prm.get_double("Distortion");
+    prm.leave_subsection();
+  }
+
+  void
+  MeshParameters::check(const std::string &body) const
+  {
+    const std::string where = "Body '" + body + "', subsection Mesh";
+    switch (source)
+      {
+        case Source::box:
+          for (unsigned int d = 0; d < 3; ++d)
+            MESHTIE_REQUIRE(upper_corner[d] > lower_corner[d],
+                            where +
+                              ": 'Upper corner' must exceed 'Lower corner' in "
+                              "every coordinate; coordinate " +
+                              std::to_string(d) + " does not.");
+          break;
+        case Source::cylinder:
+          MESHTIE_REQUIRE(radius > 0 && length > 0,
+                          where + ": 'Radius' and 'Length' must be positive.");
+          break;
+        case Source::tube:
+          MESHTIE_REQUIRE(inner_radius > 0 && outer_radius > inner_radius &&
+                            length > 0,
+                          where +
+                            ": a tube needs 0 < 'Inner radius' < 'Outer "
+                            "radius' and a positive 'Length'.");
+          break;
+        case Source::gmsh:
+          {
+            MESHTIE_REQUIRE(!file_name.empty(),
+                            where +
+                              ": 'Source' is gmsh but 'File name' is empty. "
+                              "Set 'File name' to the path of a .msh file.");
+            std::ifstream in(file_name);
+            MESHTIE_REQUIRE(in.good(),
+                            where + ": cannot open the mesh file '" +
+                              file_name +
+                              "' given as 'File name'. Check the path "
+                              "(relative paths start at the working "
+                              "directory) and the permissions.");
+            break;
+          }
+      }
+  }
+
+  // ------------------------------------------------------------ Transform
+  void
+  TransformParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Transform");
+    prm.declare_entry("Shift",
+                      "0, 0, 0",
+                      Patterns::List(Patterns::Double(), 3, 3),
+                      "Translation applied after the rotation, in units of "
+                      "length.");
+    prm.declare_entry("Rotation axis",
+                      "0, 0, 1",
+                      Patterns::List(Patterns::Double(), 3, 3),
+                      "Axis (through the origin) of the rotation applied to "
+                      "the mesh as generated or read. Need not be "
+                      "normalized.");
+    prm.declare_entry("Rotation angle",
+                      "0",
+                      Patterns::Double(-360, 360),
+                      "Rotation angle about 'Rotation axis', in degrees, "
+                      "right-handed.");
+    prm.leave_subsection();
+  }
+
+  void
+  TransformParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Transform");
+    shift          = parse_tensor(prm.get("Shift"));
+    rotation_axis  = parse_tensor(prm.get("Rotation axis"));
+    rotation_angle = prm.get_double("Rotation angle");
+    prm.leave_subsection();
+  }
+
+  void
+  TransformParameters::check(const std::string &body) const
+  {
+    MESHTIE_REQUIRE(rotation_angle == 0 || rotation_axis.norm() > 0,
+                    "Body '" + body +
+                      "', subsection Transform: 'Rotation axis' is the zero "
+                      "vector but 'Rotation angle' is not 0.");
+  }
+
+  Tensor<1, 3>
+  TransformParameters::rotate(const Tensor<1, 3> &v) const
+  {
+    if (rotation_angle == 0)
+      return v;
+    const Tensor<1, 3> k     = rotation_axis / rotation_axis.norm();
+    const double       theta = rotation_angle * numbers::PI / 180.;
+    // Rodrigues' formula
+    return v * std::cos(theta) + cross_product_3d(k, v) * std::sin(theta) +
+           k * (k * v) * (1 - std::cos(theta));
+  }
+
+  Point<3>
+  TransformParameters::apply(const Point<3> &p) const
+  {
+    return Point<3>(rotate(p) + shift);
+  }
+
+  // ------------------------------------------------------------ Boundary condition
+  void
+  BoundaryConditionParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.declare_entry(
+      "Type",
+      "fixed",
+      Patterns::Selection("fixed|displacement|traction|pressure"),
+      "'fixed': all displacement components zero. 'displacement': the "
+      "components named in 'Components' follow 'Displacement'. 'traction': "
+      "surface force per area 'Traction'. 'pressure': normal pressure "
+      "'Pressure' (positive pushes into the body).");
+    prm.declare_entry("Boundary ids",
+                      "",
+                      Patterns::List(Patterns::Integer(0, 254)),
+                      "Boundary ids of this body that the condition applies "
+                      "to (see 'Source' in subsection Mesh for the ids of "
+                      "generated meshes). Required.");
+    prm.declare_entry("Components",
+                      "x, y, z",
+                      Patterns::MultipleSelection("x|y|z"),
+                      "For 'displacement': which components are prescribed; "
+                      "the others stay free (a roller, for example, is "
+                      "'displacement' with one component set to 0).");
+    prm.declare_entry("Displacement",
+                      "0; 0; 0",
+                      Patterns::Anything(),
+                      "For 'displacement': the three components as "
+                      "expressions in x, y, z separated by semicolons, in "
+                      "units of length.");
+    prm.declare_entry("Traction",
+                      "0; 0; 0",
+                      Patterns::Anything(),
+                      "For 'traction': the surface force per area, three "
+                      "expressions in x, y, z separated by semicolons.");
+    prm.declare_entry("Pressure",
+                      "0",
+                      Patterns::Anything(),
+                      "For 'pressure': an expression in x, y, z, force per "
+                      "area acting against the outward normal.");
+  }
+
+  void
+  BoundaryConditionParameters::parse_parameters(ParameterHandler &prm)
+  {
+    const std::string t = prm.get("Type");
+    type = (t == "fixed"        ? Type::fixed :
+            t == "displacement" ? Type::displacement :
+            t == "traction"     ? Type::traction :
+                                  Type::pressure);
+    boundary_ids.clear();
+    for (const int id :
+         Utilities::string_to_int(Utilities::split_string_list(prm.get("Boundary ids"))))
+      boundary_ids.push_back(static_cast<types::boundary_id>(id));
+    const auto comps = Utilities::split_string_list(prm.get("Components"));
+    components       = {{false, false, false}};
+    for (const auto &c : comps)
+      components[c[0] - 'x'] = true;
+    if (type == Type::fixed)
+      components = {{true, true, true}};
+    displacement = prm.get("Displacement");
+    traction     = prm.get("Traction");
+    pressure     = prm.get("Pressure");
+  }
+
+  void
+  BoundaryConditionParameters::check(const std::string &body) const
+  {
+    const std::string where =
+      "Body '" + body + "', subsection 'Boundary condition " + name + "'";
+    MESHTIE_REQUIRE(!boundary_ids.empty(),
+                    where +
+                      ": 'Boundary ids' is empty. Name the boundary ids this "
+                      "condition applies to.");
+    if (type == Type::displacement)
+      {
+        MESHTIE_REQUIRE(components[0] || components[1] || components[2],
+                        where + ": 'Components' names no component.");
+        check_expressions(displacement, 3, where + ", entry 'Displacement'");
+      }
+    if (type == Type::traction)
+      check_expressions(traction, 3, where + ", entry 'Traction'");
+    if (type == Type::pressure)
+      check_expressions(pressure, 1, where + ", entry 'Pressure'");
+  }
+
+  // ------------------------------------------------------------ Body
+  void
+  BodyParameters::declare_parameters(ParameterHandler &              prm,
+                                     const std::vector<std::string> &bc_names)
+  {
+    prm.declare_entry("Material",
+                      "",
+                      Patterns::Anything(),
+                      "Name of the material of this body, one of the names "
+                      "in the top-level list 'Materials'. Required.");
+    prm.declare_entry("Polynomial degree",
+                      "2",
+                      Patterns::Integer(1, 8),
+                      "Spectral element order p: FE_Q on Gauss-Lobatto "
+                      "points, with (p+1)^3 nodes per cell. Stiffness "
+                      "integration uses p+1 Gauss points per direction.");
+    prm.declare_entry("Mapping degree",
+                      "0",
+                      Patterns::Integer(0, 8),
+                      "Polynomial degree of the geometry mapping (MappingQ); "
+                      "curved boundaries are followed at this order. 0 means "
+                      "isoparametric (the polynomial degree).");
+    prm.declare_entry("Boundary conditions",
+                      "",
+                      Patterns::List(Patterns::Anything()),
+                      "Names of this body's boundary conditions; each name "
+                      "gets a subsection 'Boundary condition <name>'. Faces "
+                      "not named are traction free.");
+    prm.declare_entry("Body force",
+                      "0; 0; 0",
+                      Patterns::Anything(),
+                      "Force per volume acting on this body, three "
+                      "expressions in x, y, z separated by semicolons (in "
+                      "addition to density times gravity).");
+    MeshParameters::declare_parameters(prm);
+    TransformParameters::declare_parameters(prm);
+    for (const auto &bc : bc_names)
+      {
+        prm.enter_subsection("Boundary condition " + bc);
+        BoundaryConditionParameters::declare_parameters(prm);
+        prm.leave_subsection();
+      }
+  }
+
+  void
+  BodyParameters::parse_parameters(ParameterHandler &prm)
+  {
+    material       = prm.get("Material");
+    fe_degree      = prm.get_integer("Polynomial degree");
+    mapping_degree = prm.get_integer("Mapping degree");
+    body_force     = prm.get("Body force");
+    mesh.parse_parameters(prm);
+    transform.parse_parameters(prm);
+    boundary_conditions.clear();
+    for (const auto &bc : Utilities::split_string_list(prm.get("Boundary conditions")))
+      {
+        BoundaryConditionParameters p;
+        p.name = bc;
+        prm.enter_subsection("Boundary condition " + bc);
+        p.parse_parameters(prm);
+        prm.leave_subsection();
+        boundary_conditions.push_back(p);
+      }
+  }
+
+  void
+  BodyParameters::check() const
+  {
+    mesh.check(name);
+    transform.check(name);
+    check_expressions(body_force, 3, "Body '" + name + "', entry 'Body force'");
+    std::set<types::boundary_id> seen;
+    for (const auto &bc : boundary_conditions)
+      {
+        bc.check(name);
+        for (const auto id : bc.boundary_ids)
+          {
+            for (const auto &other : boundary_conditions)
+              if (&other != &bc &&
+                  std::find(other.boundary_ids.begin(),
+                            other.boundary_ids.end(),
+                            id) != other.boundary_ids.end())
+                throw InputError(
+                  "Body '" + name + "': boundary id " + std::to_string(id) +
+                  " has two conditions, '" + bc.name + "' and '" + other.name +
+                  "'. Every boundary id may carry one condition only; to "
+                  "combine a prescribed component with a load, split the "
+                  "boundary into two ids.");
+            MESHTIE_REQUIRE(seen.insert(id).second,
+                            "Body '" + name + "', condition '" + bc.name +
+                              "': boundary id " + std::to_string(id) +
+                              " is listed twice in 'Boundary ids'.");
+          }
+      }
+  }
+
+  // ------------------------------------------------------------ Solver
+  void
+  SolverParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    prm.declare_entry("Type",
+                      "AMG-CG",
+                      Patterns::Selection("AMG-CG|direct"),
+                      "'AMG-CG': conjugate gradients preconditioned by "
+                      "Trilinos ML algebraic multigrid with the six rigid-body "
+                      "modes as near-null space (scales to large problems). "
+                      "'direct': a sparse LU factorization (Amesos MUMPS), "
+                      "robust and fast for small problems.");
+    prm.declare_entry("Tolerance",
+                      "1e-10",
+                      Patterns::Double(1e-16, 1),
+                      "AMG-CG: stop when the residual norm falls below this "
+                      "fraction of the right-hand side norm.");
+    prm.declare_entry("Maximum iterations",
+                      "2000",
+                      Patterns::Integer(1, 1000000),
+                      "AMG-CG: the run fails if CG has not converged after "
+                      "this many iterations.");
+    prm.declare_entry("Aggregation threshold",
+                      "-1",
+                      Patterns::Double(-1, 1),
+                      "ML aggregation threshold; -1 chooses 1e-4 for "
+                      "polynomial degree 1 and 0.02 for higher degrees "
+                      "(measured best).");
+    prm.declare_entry("Smoother sweeps",
+                      "2",
+                      Patterns::Integer(1, 10),
+                      "Degree of ML's Chebyshev smoother.");
+    prm.declare_entry("Rigid-body near-null space",
+                      "true",
+                      Patterns::Bool(),
+                      "Give ML the six rigid-body modes (three translations, "
+                      "three rotations); false gives it the three "
+                      "translations only (for comparison; much slower).");
+    prm.leave_subsection();
+  }
+
+  void
+  SolverParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    type = prm.get("Type") == "direct" ? Type::direct : Type::amg_cg;
+    tolerance             = prm.get_double("Tolerance");
+    max_iterations        = prm.get_integer("Maximum iterations");
+    aggregation_threshold = prm.get_double("Aggregation threshold");
+    smoother_sweeps       = prm.get_integer("Smoother sweeps");
+    rigid_body_null_space = prm.get_bool("Rigid-body near-null space");
+    prm.leave_subsection();
+  }
+
+  // ------------------------------------------------------------ Output
+  void
+  OutputParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Output");
+    prm.declare_entry("Directory",
+                      "output",
+                      Patterns::Anything(),
+                      "Folder for graphics, the summary and copies of the "
+                      "input; created if missing.");
+    prm.declare_entry("Graphics",
+                      "vtu",
+                      Patterns::MultipleSelection("none|vtu|hdf5"),
+                      "'vtu': one VTU/PVTU set per body with high-order "
+                      "cells; 'hdf5': XDMF + HDF5 per body (linear "
+                      "sub-cells); 'none': no field output.");
+    prm.declare_entry("Stress",
+                      "true",
+                      Patterns::Bool(),
+                      "Recover the stress tensor and von Mises stress "
+                      "(averaged at nodes, continuous within each body) for "
+                      "the graphics. Costs one pass over the cells.");
+    prm.declare_entry("Probe points",
+                      "",
+                      Patterns::Anything(),
+                      "Points where the displacement is printed and stored "
+                      "in the summary, separated by semicolons, each three "
+                      "comma-separated coordinates, e.g. '10, 0.5, 0.5; 5, "
+                      "0.5, 0.5'.");
+    prm.declare_entry("Number of grouped files",
+                      "0",
+                      Patterns::Integer(0),
+                      "VTU files written per body: 0 means one per rank.");
+    prm.leave_subsection();
+  }
+
+  void
+  OutputParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Output");
+    directory     = prm.get("Directory");
+    const auto g  = Utilities::split_string_list(prm.get("Graphics"));
+    write_vtu     = std::find(g.begin(), g.end(), "vtu") != g.end();
+    write_hdf5    = std::find(g.begin(), g.end(), "hdf5") != g.end();
+    stress        = prm.get_bool("Stress");
+    n_groups      = prm.get_integer("Number of grouped files");
+    probe_points.clear();
+    for (const auto &p : Utilities::split_string_list(prm.get("Probe points"), ';'))
+      {
+        const auto c = Utilities::split_string_list(p);
+        MESHTIE_REQUIRE(c.size() == 3,
+                        "Subsection Output, entry 'Probe points': '" + p +
+                          "' has " + std::to_string(c.size()) +
+                          " coordinates, expected 3 (points are separated by "
+                          "semicolons, coordinates by commas).");
+        try
+          {
+            const auto v = Utilities::string_to_double(c);
+            probe_points.emplace_back(v[0], v[1], v[2]);
+          }
+        catch (...)
+          {
+            throw InputError("Subsection Output, entry 'Probe points': '" + p +
+                             "' is not three numbers.");
+          }
+      }
+    prm.leave_subsection();
+  }
+
+  // ------------------------------------------------------------ Verification
+  void
+  VerificationParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Verification");
+    prm.declare_entry("Exact displacement",
+                      "",
+                      Patterns::Anything(),
+                      "The exact displacement field if it is known (patch "
+                      "tests, manufactured solutions): three expressions in "
+                      "x, y, z separated by semicolons. The run then reports "
+                      "relative L2 and energy-norm errors. Empty: no exact "
+                      "answer.");
+    prm.declare_entry("Maximum relative L2 error",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive, the run fails (non-zero exit) when the "
+                      "relative L2 displacement error of the last cycle "
+                      "exceeds it.");
+    prm.declare_entry("Maximum relative energy error",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive, the run fails when the relative "
+                      "energy-norm error of the last cycle exceeds it.");
+    prm.declare_entry("Refinement cycles",
+                      "1",
+                      Patterns::Integer(1, 8),
+                      "Solve the scene this many times, each time with one "
+                      "more global refinement of every body, and print a "
+                      "convergence table (errors and rates).");
+    prm.declare_entry("Expected L2 rate",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive, the run fails when an observed L2 "
+                      "convergence rate between the last two cycles is "
+                      "further than 'Rate tolerance' from it.");
+    prm.declare_entry("Expected energy rate",
+                      "0",
+                      Patterns::Double(0),
+                      "As 'Expected L2 rate', for the energy norm.");
+    prm.declare_entry("Rate tolerance",
+                      "0.2",
+                      Patterns::Double(0),
+                      "Accepted deviation of the observed from the expected "
+                      "rates.");
+    prm.leave_subsection();
+  }
+
+  void
+  VerificationParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Verification");
+    exact_displacement   = prm.get("Exact displacement");
+    max_l2_error         = prm.get_double("Maximum relative L2 error");
+    max_energy_error     = prm.get_double("Maximum relative energy error");
+    refinement_cycles    = prm.get_integer("Refinement cycles");
+    expected_l2_rate     = prm.get_double("Expected L2 rate");
+    expected_energy_rate = prm.get_double("Expected energy rate");
+    rate_tolerance       = prm.get_double("Rate tolerance");
+    prm.leave_subsection();
+  }
+
+  void
+  VerificationParameters::check() const
+  {
+    if (!exact_displacement.empty())
+      check_expressions(exact_displacement,
+                        3,
+                        "Subsection Verification, entry 'Exact displacement'");
+    MESHTIE_REQUIRE((max_l2_error == 0 && max_energy_error == 0 &&
+                     expected_l2_rate == 0 && expected_energy_rate == 0) ||
+                      !exact_displacement.empty(),
+                    "Subsection Verification: error limits or expected rates "
+                    "are set but 'Exact displacement' is empty; give the "
+                    "exact field or remove the limits.");
+    MESHTIE_REQUIRE((expected_l2_rate == 0 && expected_energy_rate == 0) ||
+                      refinement_cycles >= 2,
+                    "Subsection Verification: expected rates need "
+                    "'Refinement cycles' of at least 2.");
+  }
+
+  // ------------------------------------------------------------ Parameters
+  void
+  Parameters::declare_parameters(ParameterHandler &                           prm,
+                                 const std::vector<std::string> &             materials,
+                                 const std::vector<std::string> &             bodies,
+                                 const std::vector<std::vector<std::string>> &bcs)
+  {
+    prm.declare_entry("Bodies",
+                      "",
+                      Patterns::List(Patterns::Anything()),
+                      "Names of the bodies (parts) of the assembly; each gets "
+                      "a subsection 'Body <name>' with its own mesh, order "
+                      "and material. Required.");
+    prm.declare_entry("Materials",
+                      "",
+                      Patterns::List(Patterns::Anything()),
+                      "Names of the materials; each gets a subsection "
+                      "'Material <name>'.");
+    prm.declare_entry("Test mode",
+                      "false",
+                      Patterns::Bool(),
+                      "For regression tests: no banner, timings, memory "
+                      "figures or graphics, numbers at fixed precision.");
+    for (const auto &m : materials)
+      {
+        prm.enter_subsection("Material " + m);
+        MaterialParameters::declare_parameters(prm);
+        prm.leave_subsection();
+      }
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        prm.enter_subsection("Body " + bodies[b]);
+        BodyParameters::declare_parameters(prm, bcs[b]);
+        prm.leave_subsection();
+      }
+    prm.enter_subsection("Loads");
+    prm.declare_entry("Gravity",
+                      "0, 0, 0",
+                      Patterns::List(Patterns::Double(), 3, 3),
+                      "Acceleration of gravity, in length per time squared; "
+                      "each body feels density times this vector per "
+                      "volume.");
+    prm.leave_subsection();
+    SolverParameters::declare_parameters(prm);
+    OutputParameters::declare_parameters(prm);
+    VerificationParameters::declare_parameters(prm);
+  }
+
+  namespace
+  {
+    std::vector<std::string>
+    names_of(const std::string &list, const std::string &entry)
+    {
+      auto names = Utilities::split_string_list(list);
+      std::set<std::string> seen;
+      for (const auto &n : names)
+        {
+          MESHTIE_REQUIRE(!n.empty(), "Entry '" + entry + "' has an empty name.");
+          MESHTIE_REQUIRE(seen.insert(n).second,
+                          "Entry '" + entry + "' lists the name '" + n +
+                            "' twice; names must be unique.");
+        }
+      return names;
+    }
+
+    /** Turn a deal.II exception into the text of its message only. */
+    std::string
+    message_of(const ExceptionBase &e)
+    {
+      std::ostringstream o;
+      e.print_info(o);
+      std::string s = o.str();
+      while (!s.empty() && (s.back() == '\n' || s.back() == ' '))
+        s.pop_back();
+      while (!s.empty() && (s.front() == '\n' || s.front() == ' '))
+        s.erase(s.begin());
+      return s;
+    }
+  } // namespace
+
+  void
+  Parameters::read(const std::string &filename, ParameterHandler &prm)
+  {
+    input_file = filename;
+    try
+      {
+        {
+          std::ifstream in(filename);
+          MESHTIE_REQUIRE(in.good(),
+                          "cannot open the parameter file '" + filename +
+                            "'. Check its path and permissions.");
+        }
+        // Pre-scan 1: the names of materials and bodies.
+        std::vector<std::string> material_names, body_names;
+        {
+          ParameterHandler scan;
+          scan.declare_entry("Bodies", "", Patterns::Anything());
+          scan.declare_entry("Materials", "", Patterns::Anything());
+          scan.parse_input(filename, "", true);
+          body_names     = names_of(scan.get("Bodies"), "Bodies");
+          material_names = names_of(scan.get("Materials"), "Materials");
+        }
+        MESHTIE_REQUIRE(!body_names.empty(),
+                        "the top-level entry 'Bodies' is empty or missing. "
+                        "Name at least one body, e.g. 'set Bodies = beam', "
+                        "and describe it in 'subsection Body beam'.");
+        // Pre-scan 2: the names of each body's boundary conditions.
+        std::vector<std::vector<std::string>> bc_names(body_names.size());
+        {
+          ParameterHandler scan;
+          for (const auto &b : body_names)
+            {
+              scan.enter_subsection("Body " + b);
+              scan.declare_entry("Boundary conditions", "", Patterns::Anything());
+              scan.leave_subsection();
+            }
+          scan.parse_input(filename, "", true);
+          for (unsigned int i = 0; i < body_names.size(); ++i)
+            {
+              scan.enter_subsection("Body " + body_names[i]);
+              bc_names[i] = names_of(scan.get("Boundary conditions"),
+                                     "Body " + body_names[i] +
+                                       "/Boundary conditions");
+              scan.leave_subsection();
+            }
+        }
+
+        declare_parameters(prm, material_names, body_names, bc_names);
+        prm.parse_input(filename, "", false, true);
+
+        test_mode = prm.get_bool("Test mode");
+        materials.clear();
+        for (const auto &m : material_names)
+          {
+            MaterialParameters mp;
+            mp.name = m;
+            prm.enter_subsection("Material " + m);
+            mp.parse_parameters(prm);
+            prm.leave_subsection();
+            materials.push_back(mp);
+          }
+        bodies.clear();
+        for (const auto &b : body_names)
+          {
+            BodyParameters bp;
+            bp.name = b;
+            prm.enter_subsection("Body " + b);
+            bp.parse_parameters(prm);
+            prm.leave_subsection();
+            bodies.push_back(bp);
+          }
+        prm.enter_subsection("Loads");
+        gravity = parse_tensor(prm.get("Gravity"));
+        prm.leave_subsection();
+        solver.parse_parameters(prm);
+        output.parse_parameters(prm);
+        verification.parse_parameters(prm);
+        check();
+      }
+    catch (const InputError &e)
+      {
+        throw InputError("in parameter file '" + filename + "': " + e.what());
+      }
+    catch (const ExceptionBase &e)
+      {
+        throw InputError("in parameter file '" + filename + "': " +
+                         message_of(e));
+      }
+  }
+
+  const MaterialParameters &
+  Parameters::material_of(const BodyParameters &body) const
+  {
+    for (const auto &m : materials)
+      if (m.name == body.material)
+        return m;
+    throw InputError("Body '" + body.name + "' refers to an unknown material.");
+  }
+
+  void
+  Parameters::check() const
+  {
+    for (const auto &m : materials)
+      m.check();
+    for (const auto &b : bodies)
+      {
+        std::string known;
+        for (const auto &m : materials)
+          known += (known.empty() ? "" : ", ") + m.name;
+        MESHTIE_REQUIRE(!b.material.empty(),
+                        "Body '" + b.name +
+                          "' has no material. Set 'Material' in subsection "
+                          "'Body " +
+                          b.name + "' to one of: " +
+                          (known.empty() ? std::string("(none declared; add "
+                                                       "'set Materials = "
+                                                       "...')") :
+                                           known) +
+                          ".");
+        bool found = false;
+        for (const auto &m : materials)
+          found = found || (m.name == b.material);
+        MESHTIE_REQUIRE(found,
+                        "Body '" + b.name + "': 'Material' is '" + b.material +
+                          "', which is not in the list 'Materials' (" + known +
+                          "). Add it to 'Materials' and describe it in "
+                          "subsection 'Material " +
+                          b.material + "'.");
+        b.check();
+      }
+    verification.check();
+  }
+} // namespace meshtie

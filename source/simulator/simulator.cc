@@ -1,0 +1,443 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/revision.h>
+#include <deal.II/base/utilities.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/output/field_output.h>
+#include <meshtie/output/postprocess.h>
+#include <meshtie/scene/body.h>
+#include <meshtie/simulator.h>
+#include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/elastic_system.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace meshtie
+{
+  namespace
+  {
+    std::string
+    num(const double x, const unsigned int digits = 6)
+    {
+      std::ostringstream o;
+      o << std::setprecision(digits) << x;
+      return o.str();
+    }
+
+    std::string
+    vec(const Tensor<1, 3> &v, const unsigned int digits = 6)
+    {
+      return num(v[0], digits) + " " + num(v[1], digits) + " " + num(v[2], digits);
+    }
+
+    Json
+    json_vec(const Tensor<1, 3> &v)
+    {
+      Json a = Json::array();
+      for (unsigned int d = 0; d < 3; ++d)
+        a.push_back(v[d]);
+      return a;
+    }
+
+    double
+    peak_memory_mb()
+    {
+      Utilities::System::MemoryStats stats;
+      Utilities::System::get_memory_stats(stats);
+      return stats.VmHWM / 1024.;
+    }
+  } // namespace
+
+  Simulator::Simulator(const Parameters &parameters_, ParameterHandler &prm_, const MPI_Comm comm_)
+    : parameters(parameters_)
+    , prm(prm_)
+    , comm(comm_)
+    , pcout(std::cout, Utilities::MPI::this_mpi_process(comm_) == 0)
+    , timer_output(comm_,
+                   pcout,
+                   TimerOutput::never,
+                   TimerOutput::wall_times)
+  {}
+
+  void
+  Simulator::write_input_copies()
+  {
+    if (Utilities::MPI::this_mpi_process(comm) != 0)
+      return;
+    std::filesystem::create_directories(parameters.output.directory);
+    std::filesystem::copy_file(parameters.input_file,
+                               parameters.output.directory + "/original.prm",
+                               std::filesystem::copy_options::overwrite_existing);
+    std::ofstream out(parameters.output.directory + "/parameters.prm");
+    prm.print_parameters(out, ParameterHandler::PRM);
+  }
+
+  void
+  Simulator::end_phase(Json &phases, const std::string &name, Timer &timer)
+  {
+    const double t    = timer.wall_time();
+    const double peak = Utilities::MPI::max(peak_memory_mb(), comm);
+    const double sum  = Utilities::MPI::sum(peak_memory_mb(), comm);
+    Json         p;
+    p["phase"]                 = name;
+    p["wall_time_s"]           = t;
+    p["peak_memory_mb_max_rank"] = peak;
+    p["peak_memory_mb_all_ranks"] = sum;
+    phases.push_back(p);
+    timer.restart();
+  }
+
+  void
+  Simulator::run()
+  {
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    if (!parameters.test_mode)
+      {
+        pcout << "# meshtie " << MESHTIE_VERSION << " | deal.II " << DEAL_II_PACKAGE_VERSION
+#ifdef DEBUG
+              << " | Debug"
+#else
+              << " | Release"
+#endif
+              << " | " << n_ranks << " MPI rank" << (n_ranks > 1 ? "s" : "") << '\n'
+              << "# input: " << parameters.input_file << '\n';
+      }
+    write_input_copies();
+    summary["meshtie_version"] = MESHTIE_VERSION;
+    summary["deal.II_version"] = DEAL_II_PACKAGE_VERSION;
+    summary["mpi_ranks"]       = n_ranks;
+    summary["input"]           = parameters.input_file;
+    Json cycles                = Json::array();
+
+    std::vector<CycleRecord> records;
+    for (unsigned int cycle = 0; cycle < parameters.verification.refinement_cycles; ++cycle)
+      {
+        Json  c;
+        Json  phases = Json::array();
+        Timer timer(comm, true);
+        if (parameters.verification.refinement_cycles > 1)
+          pcout << "Cycle " << cycle << '\n';
+
+        // ---- scene
+        std::vector<std::unique_ptr<Body>> bodies;
+        {
+          TimerOutput::Scope scope(timer_output, "Build meshes");
+          for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
+            {
+              const BodyParameters &bp = parameters.bodies[b];
+              bodies.push_back(std::make_unique<Body>(
+                bp, parameters.material_of(bp), b, cycle, comm));
+              // every boundary id named in a condition must exist in the mesh
+              const auto ids = bodies.back()->boundary_ids();
+              for (const auto &bc : bp.boundary_conditions)
+                for (const auto id : bc.boundary_ids)
+                  if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                    {
+                      std::string have;
+                      for (const auto i : ids)
+                        have += (have.empty() ? "" : ", ") + std::to_string(i);
+                      throw InputError("in parameter file '" + parameters.input_file +
+                                       "': Body '" + bp.name + "', condition '" +
+                                       bc.name + "': the mesh has no boundary id " +
+                                       std::to_string(id) + "; its boundary ids are " +
+                                       have + ". Fix 'Boundary ids' in subsection "
+                                       "'Boundary condition " + bc.name + "'.");
+                    }
+            }
+        }
+        end_phase(phases, "Build meshes", timer);
+
+        ElasticSystem system(bodies, parameters, comm);
+        {
+          TimerOutput::Scope scope(timer_output, "Distribute DoFs");
+          system.setup_dofs();
+        }
+        end_phase(phases, "Distribute DoFs", timer);
+        {
+          TimerOutput::Scope scope(timer_output, "Build constraints");
+          system.setup_constraints();
+        }
+        end_phase(phases, "Build constraints", timer);
+
+        Json jbodies = Json::array();
+        double h_max = 0;
+        for (const auto &body : bodies)
+          {
+            double h = 0;
+            for (const auto &cell : body->triangulation->active_cell_iterators())
+              if (cell->is_locally_owned())
+                h = std::max(h, cell->diameter());
+            h_max = std::max(h_max, Utilities::MPI::max(h, comm));
+            pcout << "Body " << body->parameters.name << ": " << body->n_cells()
+                  << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
+                  << body->parameters.effective_mapping_degree() << ", "
+                  << body->dof_handler.n_dofs() << " DoFs\n";
+            Json jb;
+            jb["name"]           = body->parameters.name;
+            jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
+            jb["degree"]         = body->parameters.fe_degree;
+            jb["mapping_degree"] = body->parameters.effective_mapping_degree();
+            jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
+            jbodies.push_back(jb);
+          }
+        c["bodies"] = jbodies;
+        const unsigned long long n_dofs = system.dof_map.n_dofs();
+        pcout << "Total DoFs: " << n_dofs
+              << ", constrained (Dirichlet): " << system.n_dirichlet_constraints << '\n';
+        c["dofs"]                        = n_dofs;
+        c["constrained_dofs_dirichlet"]  = static_cast<unsigned long long>(system.n_dirichlet_constraints);
+
+        // ---- supports
+        {
+          TimerOutput::Scope        scope(timer_output, "Check supports");
+          std::vector<unsigned int> group(bodies.size());
+          for (unsigned int b = 0; b < bodies.size(); ++b)
+            group[b] = b;
+          const auto free = find_unsupported_groups(system, group);
+          if (!free.empty())
+            {
+              std::ostringstream o;
+              o << "the scene is not held against rigid-body motion, so the "
+                   "static problem has no unique solution:";
+              for (const auto &g : free)
+                {
+                  o << "\n  body";
+                  for (const auto b : g.bodies)
+                    o << " '" << bodies[b]->parameters.name << "'";
+                  o << " can move freely (" << g.free_modes.size() << " mode"
+                    << (g.free_modes.size() > 1 ? "s" : "") << "):";
+                  for (unsigned int m = 0; m < g.free_modes.size(); ++m)
+                    o << (m ? "," : "") << ' ' << g.free_modes[m];
+                }
+              o << "\nAdd 'fixed' or 'displacement' boundary conditions that "
+                   "suppress these motions.";
+              throw InputError(o.str());
+            }
+          pcout << "Supports: every body is held against all 6 rigid-body motions\n";
+        }
+        end_phase(phases, "Check supports", timer);
+
+        {
+          TimerOutput::Scope scope(timer_output, "Setup matrix");
+          system.setup_matrix();
+        }
+        end_phase(phases, "Setup matrix", timer);
+        {
+          TimerOutput::Scope scope(timer_output, "Assemble stiffness");
+          system.assemble();
+        }
+        end_phase(phases, "Assemble stiffness", timer);
+        const unsigned long long nnz = system.matrix.n_nonzero_elements();
+        c["matrix_nonzeros"]         = nnz;
+
+        TrilinosWrappers::MPI::Vector solution;
+        SolveStatistics               stats;
+        {
+          TimerOutput::Scope scope(timer_output, "Solve static");
+          stats = solve_static(system, parameters.solver, solution);
+        }
+        end_phase(phases, "Solve static", timer);
+        pcout << "Solver: " << stats.method;
+        if (stats.iterations > 0)
+          pcout << ", " << stats.iterations << " iterations";
+        pcout << ", relative residual " << (stats.relative_residual < 1e-12 ? std::string("< 1e-12") : num(stats.relative_residual, 2)) << '\n';
+        {
+          Json js;
+          js["method"]            = stats.method;
+          js["iterations"]        = stats.iterations;
+          js["relative_residual"] = stats.relative_residual;
+          js["tolerance"]         = parameters.solver.tolerance;
+          js["setup_time_s"]      = stats.setup_time;
+          js["solve_time_s"]      = stats.solve_time;
+          js["spmv_time_s"]       = stats.spmv_time;
+          if (stats.iterations > 0 && stats.spmv_time > 0)
+            js["cg_iteration_in_spmv"] = stats.solve_time / stats.iterations / stats.spmv_time;
+          if (stats.aggregation_threshold > 0)
+            js["aggregation_threshold"] = stats.aggregation_threshold;
+          c["solver"] = js;
+        }
+
+        // ---- results
+        std::vector<LinearAlgebra::distributed::Vector<double>> u(bodies.size());
+        StaticResults                                           res;
+        {
+          TimerOutput::Scope scope(timer_output, "Postprocess");
+          for (unsigned int b = 0; b < bodies.size(); ++b)
+            system.extract_body_vector(solution, b, u[b]);
+          res = evaluate_static(system, u, parameters);
+        }
+        end_phase(phases, "Postprocess", timer);
+
+        pcout << "Max |u| = " << num(res.max_displacement) << " in body "
+              << bodies[res.max_body]->parameters.name << '\n';
+        pcout << "Strain energy = " << num(res.strain_energy) << '\n';
+        pcout << "Applied force = " << vec(res.applied_force) << '\n';
+        Json jr;
+        jr["max_displacement"]      = res.max_displacement;
+        jr["max_displacement_body"] = bodies[res.max_body]->parameters.name;
+        jr["max_displacement_at"]   = json_vec(res.max_point);
+        jr["strain_energy"]         = res.strain_energy;
+        jr["applied_force"]         = json_vec(res.applied_force);
+        Json jreact                 = Json::array();
+        for (const auto &rf : res.reactions)
+          {
+            pcout << "Reaction " << bodies[rf.body]->parameters.name << "/" << rf.condition
+                  << " = " << vec(rf.force) << '\n';
+            Json j;
+            j["body"]      = bodies[rf.body]->parameters.name;
+            j["condition"] = rf.condition;
+            j["force"]     = json_vec(rf.force);
+            jreact.push_back(j);
+          }
+        jr["reactions"] = jreact;
+        if (!res.reactions.empty())
+          {
+            pcout << "Force balance (relative) = "
+                  << (res.force_balance < 1e-10 ? std::string("< 1e-10") : num(res.force_balance, 2))
+                  << '\n';
+            jr["force_balance_relative"] = res.force_balance;
+          }
+        Json jprobes = Json::array();
+        for (const auto &pv : res.probes)
+          {
+            Json j;
+            j["point"] = json_vec(pv.point);
+            if (pv.found)
+              {
+                pcout << "Probe " << vec(pv.point) << " in body "
+                      << bodies[pv.body]->parameters.name << ": u = " << vec(pv.displacement)
+                      << '\n';
+                j["body"]         = bodies[pv.body]->parameters.name;
+                j["displacement"] = json_vec(pv.displacement);
+              }
+            else
+              pcout << "Probe " << vec(pv.point) << ": outside every body\n";
+            jprobes.push_back(j);
+          }
+        jr["probes"] = jprobes;
+        c["results"] = jr;
+
+        CycleRecord rec;
+        rec.h      = h_max;
+        rec.n_dofs = n_dofs;
+        if (res.has_exact)
+          {
+            rec.l2     = res.l2_norm > 0 ? res.l2_error / res.l2_norm : res.l2_error;
+            rec.energy = res.energy_norm > 0 ? res.energy_error / res.energy_norm : res.energy_error;
+            pcout << "Error vs exact: relative L2 = " << num(rec.l2, 4)
+                  << ", relative energy = " << num(rec.energy, 4) << '\n';
+            Json je;
+            je["relative_l2"]     = rec.l2;
+            je["relative_energy"] = rec.energy;
+            je["h"]               = rec.h;
+            c["errors"]           = je;
+          }
+        records.push_back(rec);
+
+        // ---- graphics
+        if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
+          {
+            TimerOutput::Scope scope(timer_output, "Output");
+            const auto         files = write_static_fields(system, u, parameters.output, cycle);
+            Json               jf    = Json::array();
+            for (const auto &f : files)
+              jf.push_back(f);
+            c["graphics"] = jf;
+          }
+        end_phase(phases, "Output", timer);
+        if (!parameters.test_mode)
+          {
+            double total = 0;
+            pcout << "Cost: " << n_dofs << " DoFs, " << nnz << " nonzeros";
+            pcout << ", peak memory " << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
+                  << " MB/rank\n";
+            (void)total;
+          }
+        c["phases"] = phases;
+        cycles.push_back(c);
+      }
+    summary["cycles"] = cycles;
+
+    // ---- convergence table
+    if (records.size() > 1 && !parameters.verification.exact_displacement.empty())
+      {
+        pcout << "Convergence:\n  cycle   DoFs        h            L2 error    rate   energy error  rate\n";
+        Json conv = Json::array();
+        for (unsigned int i = 0; i < records.size(); ++i)
+          {
+            std::ostringstream o;
+            o << "  " << std::setw(5) << i << "   " << std::setw(10) << records[i].n_dofs
+              << "  " << std::setw(11) << num(records[i].h, 4) << "  " << std::setw(10)
+              << num(records[i].l2, 4) << "  ";
+            Json j;
+            j["dofs"]            = records[i].n_dofs;
+            j["h"]               = records[i].h;
+            j["relative_l2"]     = records[i].l2;
+            j["relative_energy"] = records[i].energy;
+            if (i > 0)
+              {
+                const double lh = std::log(records[i - 1].h / records[i].h);
+                const double r2 = std::log(records[i - 1].l2 / records[i].l2) / lh;
+                const double re = std::log(records[i - 1].energy / records[i].energy) / lh;
+                o << std::fixed << std::setprecision(2) << std::setw(5) << r2 << "  "
+                  << std::defaultfloat << std::setw(12) << num(records[i].energy, 4) << "  "
+                  << std::fixed << std::setprecision(2) << std::setw(5) << re;
+                j["l2_rate"]     = r2;
+                j["energy_rate"] = re;
+              }
+            else
+              o << "   --  " << std::setw(12) << num(records[i].energy, 4) << "     --";
+            pcout << o.str() << '\n';
+            conv.push_back(j);
+          }
+        summary["convergence"] = conv;
+      }
+
+    if (!parameters.test_mode)
+      timer_output.print_summary();
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      {
+        std::ofstream out(parameters.output.directory + "/summary.json");
+        summary.write(out);
+        out << '\n';
+      }
+    check_verification(records);
+  }
+
+  void
+  Simulator::check_verification(const std::vector<CycleRecord> &records) const
+  {
+    const VerificationParameters &v = parameters.verification;
+    std::ostringstream            failures;
+    const CycleRecord &           last = records.back();
+    if (v.max_l2_error > 0 && !(last.l2 <= v.max_l2_error))
+      failures << "\n  relative L2 error " << num(last.l2, 4) << " exceeds the limit "
+               << v.max_l2_error;
+    if (v.max_energy_error > 0 && !(last.energy <= v.max_energy_error))
+      failures << "\n  relative energy error " << num(last.energy, 4)
+               << " exceeds the limit " << v.max_energy_error;
+    if (records.size() >= 2)
+      {
+        const auto & a  = records[records.size() - 2];
+        const double lh = std::log(a.h / last.h);
+        const double r2 = std::log(a.l2 / last.l2) / lh;
+        const double re = std::log(a.energy / last.energy) / lh;
+        if (v.expected_l2_rate > 0 && !(std::abs(r2 - v.expected_l2_rate) <= v.rate_tolerance))
+          failures << "\n  L2 rate " << num(r2, 3) << " is not within " << v.rate_tolerance
+                   << " of the expected " << v.expected_l2_rate;
+        if (v.expected_energy_rate > 0 &&
+            !(std::abs(re - v.expected_energy_rate) <= v.rate_tolerance))
+          failures << "\n  energy rate " << num(re, 3) << " is not within "
+                   << v.rate_tolerance << " of the expected " << v.expected_energy_rate;
+      }
+    if (!failures.str().empty())
+      throw ComputationError("verification failed (subsection Verification):" + failures.str());
+    if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.expected_l2_rate > 0 ||
+        v.expected_energy_rate > 0)
+      pcout << "Verification: passed\n";
+  }
+} // namespace meshtie

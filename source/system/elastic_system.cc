@@ -1,0 +1,351 @@
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/system/elastic_system.h>
+
+namespace meshtie
+{
+  namespace
+  {
+    bool
+    is_zero_expression(const std::string &expr)
+    {
+      for (const auto &part : Utilities::split_string_list(expr, ';'))
+        if (part != "0" && part != "0." && part != "0.0")
+          return false;
+      return true;
+    }
+
+    std::unique_ptr<FunctionParser<3>>
+    make_function(const std::string &expr, const unsigned int n_components)
+    {
+      // fourth-order differences for gradients (exact solutions), h ~ 1e-3
+      auto f = std::make_unique<FunctionParser<3>>(n_components, 0., 1e-3);
+      f->initialize("x,y,z", expr, {{"pi", numbers::PI}});
+      f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
+      return f;
+    }
+  } // namespace
+
+  /** FEValues objects of one body, reused over its cells. */
+  struct AssemblyScratch
+  {
+    AssemblyScratch(const Body &body)
+      : fe_values(body.mapping,
+                  body.scalar_fe,
+                  QGauss<3>(body.parameters.fe_degree + 1),
+                  update_values | update_gradients | update_JxW_values |
+                    update_quadrature_points)
+      , fe_face_values(body.mapping,
+                       body.scalar_fe,
+                       QGauss<2>(body.parameters.fe_degree + 1),
+                       update_values | update_JxW_values |
+                         update_quadrature_points | update_normal_vectors)
+    {
+      const unsigned int n = body.fe.n_dofs_per_cell();
+      component.resize(n);
+      base.resize(n);
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          component[i] = body.fe.system_to_component_index(i).first;
+          base[i]      = body.fe.system_to_component_index(i).second;
+        }
+    }
+    FEValues<3>               fe_values;
+    FEFaceValues<3>           fe_face_values;
+    std::vector<unsigned int> component, base;
+    FullMatrix<double>        d, g;
+    std::vector<Vector<double>> load_values;
+  };
+
+  ElasticSystem::ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies_,
+                               const Parameters &                  parameters_,
+                               const MPI_Comm                      comm_)
+    : bodies(bodies_)
+    , parameters(parameters_)
+    , comm(comm_)
+  {
+    loads.resize(bodies.size());
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        scratch.push_back(std::make_unique<AssemblyScratch>(*bodies[b]));
+        const BodyParameters &bp = bodies[b]->parameters;
+        BodyLoads &           l  = loads[b];
+        if (!is_zero_expression(bp.body_force))
+          l.body_force = make_function(bp.body_force, 3);
+        l.gravity_force = bodies[b]->material.density * parameters.gravity;
+        for (const auto &bc : bp.boundary_conditions)
+          for (const auto id : bc.boundary_ids)
+            switch (bc.type)
+              {
+                case BoundaryConditionParameters::Type::fixed:
+                  l.dirichlet[id] = {make_function("0; 0; 0", 3),
+                                     ComponentMask(3, true)};
+                  break;
+                case BoundaryConditionParameters::Type::displacement:
+                  l.dirichlet[id] = {make_function(bc.displacement, 3),
+                                     ComponentMask({bc.components[0],
+                                                    bc.components[1],
+                                                    bc.components[2]})};
+                  break;
+                case BoundaryConditionParameters::Type::traction:
+                  l.traction[id] = make_function(bc.traction, 3);
+                  break;
+                case BoundaryConditionParameters::Type::pressure:
+                  l.pressure[id] = make_function(bc.pressure, 1);
+                  break;
+              }
+      }
+  }
+
+  ElasticSystem::~ElasticSystem() = default;
+
+  void
+  ElasticSystem::setup_dofs()
+  {
+    std::vector<const DoFHandler<3> *> dhs;
+    std::vector<IndexSet>              relevant;
+    for (auto &body : bodies)
+      {
+        body->distribute_dofs();
+        dhs.push_back(&body->dof_handler);
+        relevant.push_back(body->locally_relevant_dofs);
+      }
+    dof_map.initialize(dhs, relevant, comm);
+
+    // support points and components of the owned DoFs
+    nodal_data.assign(bodies.size(), NodalData());
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &body = *bodies[b];
+        NodalData & nd   = nodal_data[b];
+        const auto  n    = body.locally_owned_dofs.n_elements();
+        nd.points.resize(n);
+        nd.components.resize(n);
+        if (n == 0)
+          continue;
+        const auto first = body.locally_owned_dofs.nth_index_in_set(0);
+        FEValues<3> fe_values(body.mapping,
+                              body.fe,
+                              Quadrature<3>(body.fe.get_unit_support_points()),
+                              update_quadrature_points);
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fe_values.reinit(cell);
+              cell->get_dof_indices(indices);
+              for (unsigned int i = 0; i < indices.size(); ++i)
+                if (body.locally_owned_dofs.is_element(indices[i]))
+                  {
+                    nd.points[indices[i] - first] = fe_values.quadrature_point(i);
+                    nd.components[indices[i] - first] =
+                      body.fe.system_to_component_index(i).first;
+                  }
+            }
+      }
+  }
+
+  void
+  ElasticSystem::setup_constraints()
+  {
+    constraints.clear();
+    constraints.reinit(dof_map.locally_relevant);
+    n_dirichlet_constraints = 0;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &              body = *bodies[b];
+        AffineConstraints<double> local(body.locally_relevant_dofs);
+        DoFTools::make_hanging_node_constraints(body.dof_handler, local);
+        for (const auto &d : loads[b].dirichlet)
+          VectorTools::interpolate_boundary_values(body.mapping,
+                                                   body.dof_handler,
+                                                   d.first,
+                                                   *d.second.first,
+                                                   local,
+                                                   d.second.second);
+        for (const auto &line : local.get_lines())
+          {
+            const auto row = dof_map.to_global(b, line.index);
+            constraints.add_line(row);
+            for (const auto &e : line.entries)
+              constraints.add_entry(row, dof_map.to_global(b, e.first), e.second);
+            constraints.set_inhomogeneity(row, line.inhomogeneity);
+            if (line.entries.empty() &&
+                body.locally_owned_dofs.is_element(line.index))
+              ++n_dirichlet_constraints;
+          }
+      }
+    constraints.close();
+    constraints.make_consistent_in_parallel(dof_map.locally_owned,
+                                            dof_map.locally_relevant,
+                                            comm);
+    n_dirichlet_constraints = Utilities::MPI::sum(n_dirichlet_constraints, comm);
+  }
+
+  void
+  ElasticSystem::setup_matrix()
+  {
+    TrilinosWrappers::SparsityPattern sp(dof_map.locally_owned,
+                                         dof_map.locally_owned,
+                                         dof_map.locally_relevant,
+                                         comm);
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &                         body = *bodies[b];
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(indices);
+              dof_map.to_global(b, indices);
+              constraints.add_entries_local_to_global(indices, sp, false);
+            }
+      }
+    sp.compress();
+    matrix.reinit(sp);
+    rhs.reinit(dof_map.locally_owned, comm);
+  }
+
+  void
+  ElasticSystem::cell_matrix_and_rhs(const Body &                               body,
+                                     const DoFHandler<3>::active_cell_iterator &cell,
+                                     FullMatrix<double> &                       k,
+                                     Vector<double> &                           f,
+                                     const bool want_matrix) const
+  {
+    AssemblyScratch &s = *scratch[body.index];
+
+    const BodyLoads &  l  = loads[body.index];
+    const unsigned int n  = body.fe.n_dofs_per_cell();
+    const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+    FEValues<3> &      fv = s.fe_values;
+    fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+    const unsigned int nq = fv.n_quadrature_points;
+
+    k.reinit(n, n);
+    f.reinit(n);
+    if (want_matrix)
+      {
+        // G = D^T D with D(q, a*ns + k) = dN_k/dx_a (q) sqrt(JxW_q)
+        s.d.reinit(nq, 3 * ns);
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const double w = std::sqrt(fv.JxW(q));
+            for (unsigned int kk = 0; kk < ns; ++kk)
+              {
+                const Tensor<1, 3> &g = fv.shape_grad(kk, q);
+                for (unsigned int a = 0; a < 3; ++a)
+                  s.d(q, a * ns + kk) = g[a] * w;
+              }
+          }
+        s.g.reinit(3 * ns, 3 * ns);
+        s.d.Tmmult(s.g, s.d);
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            const unsigned int ci = s.component[i], ki = s.base[i];
+            for (unsigned int j = 0; j < n; ++j)
+              {
+                const unsigned int cj = s.component[j], kj = s.base[j];
+                double             v  = lambda * s.g(ci * ns + ki, cj * ns + kj) +
+                          mu * s.g(cj * ns + ki, ci * ns + kj);
+                if (ci == cj)
+                  v += mu * (s.g(ki, kj) + s.g(ns + ki, ns + kj) +
+                             s.g(2 * ns + ki, 2 * ns + kj));
+                k(i, j) = v;
+              }
+          }
+      }
+
+    // volume loads
+    const bool has_gravity = l.gravity_force.norm() > 0;
+    if (l.body_force || has_gravity)
+      {
+        s.load_values.resize(nq, Vector<double>(3));
+        if (l.body_force)
+          l.body_force->vector_value_list(fv.get_quadrature_points(), s.load_values);
+        else
+          for (auto &v : s.load_values)
+            v = 0;
+        for (unsigned int q = 0; q < nq; ++q)
+          for (unsigned int i = 0; i < n; ++i)
+            f(i) += fv.shape_value(s.base[i], q) *
+                    (s.load_values[q][s.component[i]] +
+                     l.gravity_force[s.component[i]]) *
+                    fv.JxW(q);
+      }
+
+    // surface loads
+    if (!l.traction.empty() || !l.pressure.empty())
+      for (const auto face : cell->face_indices())
+        if (cell->face(face)->at_boundary())
+          {
+            const auto id = cell->face(face)->boundary_id();
+            const auto t  = l.traction.find(id);
+            const auto p  = l.pressure.find(id);
+            if (t == l.traction.end() && p == l.pressure.end())
+              continue;
+            FEFaceValues<3> &ffv = s.fe_face_values;
+            ffv.reinit(typename Triangulation<3>::cell_iterator(cell), face);
+            const unsigned int nfq = ffv.n_quadrature_points;
+            for (unsigned int q = 0; q < nfq; ++q)
+              {
+                Tensor<1, 3> load;
+                if (t != l.traction.end())
+                  for (unsigned int c = 0; c < 3; ++c)
+                    load[c] = t->second->value(ffv.quadrature_point(q), c);
+                else
+                  load = -p->second->value(ffv.quadrature_point(q)) *
+                         ffv.normal_vector(q);
+                for (unsigned int i = 0; i < n; ++i)
+                  f(i) += ffv.shape_value(s.base[i], q) * load[s.component[i]] *
+                          ffv.JxW(q);
+              }
+          }
+  }
+
+  void
+  ElasticSystem::assemble()
+  {
+    matrix = 0;
+    rhs    = 0;
+    FullMatrix<double>                   k;
+    Vector<double>                       f;
+    std::vector<types::global_dof_index> indices;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &body = *bodies[b];
+        indices.resize(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell_matrix_and_rhs(body, cell, k, f, true);
+              cell->get_dof_indices(indices);
+              dof_map.to_global(b, indices);
+              constraints.distribute_local_to_global(k, f, indices, matrix, rhs);
+            }
+      }
+    matrix.compress(VectorOperation::add);
+    rhs.compress(VectorOperation::add);
+  }
+
+  void
+  ElasticSystem::extract_body_vector(
+    const TrilinosWrappers::MPI::Vector &       global,
+    const unsigned int                          b,
+    LinearAlgebra::distributed::Vector<double> &v) const
+  {
+    const Body &body = *bodies[b];
+    v.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+    const auto first_global = dof_map.first_owned(b);
+    unsigned int j = 0;
+    for (const auto i : body.locally_owned_dofs)
+      v(i) = global(first_global + j++);
+    v.update_ghost_values();
+  }
+} // namespace meshtie

@@ -1,0 +1,171 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/lac/lapack_full_matrix.h>
+
+#include <meshtie/system/rigid_modes.h>
+
+#include <Epetra_MultiVector.h>
+
+#include <iomanip>
+#include <sstream>
+
+namespace meshtie
+{
+  double
+  rigid_mode_value(const unsigned int mode,
+                   const unsigned int component,
+                   const Point<3> &   p,
+                   const Point<3> &   centre,
+                   const double       length)
+  {
+    if (mode < 3)
+      return mode == component ? 1. : 0.;
+    Tensor<1, 3> axis;
+    axis[mode - 3]        = 1.;
+    const Tensor<1, 3> r  = (p - centre) / length;
+    const Tensor<1, 3> wr = cross_product_3d(axis, r);
+    return wr[component];
+  }
+
+  std::pair<Point<3>, double>
+  assembly_extent(const ElasticSystem &system)
+  {
+    Point<3> lo = system.bodies[0]->bounding_box.get_boundary_points().first;
+    Point<3> hi = system.bodies[0]->bounding_box.get_boundary_points().second;
+    for (const auto &body : system.bodies)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          lo[d] = std::min(lo[d], body->bounding_box.get_boundary_points().first[d]);
+          hi[d] = std::max(hi[d], body->bounding_box.get_boundary_points().second[d]);
+        }
+    return {Point<3>((lo + hi) / 2), std::max(hi.distance(lo) / 2, 1e-300)};
+  }
+
+  void
+  fill_rigid_body_modes(const ElasticSystem &system, Epetra_MultiVector &modes)
+  {
+    const auto   extent = assembly_extent(system);
+    const auto   first  = system.dof_map.locally_owned.n_elements() > 0 ?
+                            system.dof_map.locally_owned.nth_index_in_set(0) :
+                            0;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const NodalData &nd     = system.nodal_data[b];
+        const auto       offset = system.dof_map.first_owned(b) - first;
+        for (unsigned int j = 0; j < nd.points.size(); ++j)
+          for (unsigned int m = 0; m < 6; ++m)
+            modes[m][offset + j] = rigid_mode_value(
+              m, nd.components[j], nd.points[j], extent.first, extent.second);
+      }
+  }
+
+  namespace
+  {
+    std::string
+    describe_mode(const Vector<double> &v)
+    {
+      static const char *names[6] = {"translation x",
+                                     "translation y",
+                                     "translation z",
+                                     "rotation about x",
+                                     "rotation about y",
+                                     "rotation about z"};
+      std::ostringstream out;
+      bool               first = true;
+      for (unsigned int m = 0; m < 6; ++m)
+        if (std::abs(v[m]) > 0.1)
+          {
+            if (!first)
+              out << " + ";
+            if (std::abs(std::abs(v[m]) - 1) > 1e-3)
+              out << std::fixed << std::setprecision(2) << std::abs(v[m]) << ' ';
+            out << names[m];
+            first = false;
+          }
+      return out.str();
+    }
+  } // namespace
+
+  std::vector<UnsupportedGroup>
+  find_unsupported_groups(const ElasticSystem &            system,
+                          const std::vector<unsigned int> &group_of_body)
+  {
+    const unsigned int n_groups =
+      *std::max_element(group_of_body.begin(), group_of_body.end()) + 1;
+    std::vector<double> gram(36 * n_groups, 0.);
+    std::vector<Point<3>> centre(n_groups);
+    std::vector<double>   size(n_groups, 0.);
+    // centre and size of each group
+    for (unsigned int g = 0; g < n_groups; ++g)
+      {
+        Point<3> lo, hi;
+        bool     first = true;
+        for (unsigned int b = 0; b < system.bodies.size(); ++b)
+          if (group_of_body[b] == g)
+            {
+              const auto bb = system.bodies[b]->bounding_box.get_boundary_points();
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
+                  hi[d] = first ? bb.second[d] : std::max(hi[d], bb.second[d]);
+                }
+              first = false;
+            }
+        centre[g] = Point<3>((lo + hi) / 2);
+        size[g]   = std::max(hi.distance(lo) / 2, 1e-300);
+      }
+
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const unsigned int g     = group_of_body[b];
+        const NodalData &  nd    = system.nodal_data[b];
+        const auto         first = system.dof_map.first_owned(b);
+        for (unsigned int j = 0; j < nd.points.size(); ++j)
+          {
+            const auto row = first + j;
+            if (!system.constraints.is_constrained(row))
+              continue;
+            const auto *entries = system.constraints.get_constraint_entries(row);
+            if (entries != nullptr && !entries->empty())
+              continue;
+            double r[6];
+            for (unsigned int m = 0; m < 6; ++m)
+              r[m] = rigid_mode_value(m, nd.components[j], nd.points[j], centre[g], size[g]);
+            for (unsigned int m = 0; m < 6; ++m)
+              for (unsigned int n = 0; n < 6; ++n)
+                gram[36 * g + 6 * m + n] += r[m] * r[n];
+          }
+      }
+    Utilities::MPI::sum(gram, system.comm, gram);
+
+    std::vector<UnsupportedGroup> result;
+    for (unsigned int g = 0; g < n_groups; ++g)
+      {
+        LAPACKFullMatrix<double> a(6, 6);
+        double                   trace = 0;
+        for (unsigned int m = 0; m < 6; ++m)
+          {
+            for (unsigned int n = 0; n < 6; ++n)
+              a(m, n) = gram[36 * g + 6 * m + n];
+            trace += a(m, m);
+          }
+        Vector<double>     eigenvalues;
+        FullMatrix<double> eigenvectors;
+        a.compute_eigenvalues_symmetric(-1e300, 1e300, 0., eigenvalues, eigenvectors);
+        UnsupportedGroup group;
+        for (unsigned int b = 0; b < system.bodies.size(); ++b)
+          if (group_of_body[b] == g)
+            group.bodies.push_back(b);
+        for (unsigned int i = 0; i < eigenvalues.size(); ++i)
+          if (eigenvalues[i] <= 1e-10 * std::max(trace, 1e-300) || trace == 0)
+            {
+              Vector<double> v(6);
+              for (unsigned int m = 0; m < 6; ++m)
+                v[m] = eigenvectors(m, i);
+              group.free_modes.push_back(describe_mode(v));
+            }
+        if (!group.free_modes.empty())
+          result.push_back(group);
+      }
+    return result;
+  }
+} // namespace meshtie
