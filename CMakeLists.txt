@@ -49,7 +49,8 @@ deal_ii_setup_target(meshtie)
 add_executable(meshtie_expect_failure ${CMAKE_SOURCE_DIR}/tests/expect_failure.cc)
 target_compile_definitions(meshtie_expect_failure PRIVATE
   MESHTIE_EXECUTABLE="$<TARGET_FILE:meshtie>"
-  MPIEXEC_EXECUTABLE="${DEAL_II_MPIEXEC}")
+  MPIEXEC_EXECUTABLE="${DEAL_II_MPIEXEC}"
+  TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}/tests")
 add_dependencies(meshtie_expect_failure meshtie)
 
 enable_testing()

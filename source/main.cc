@@ -116,7 +116,11 @@ main(int argc, char **argv)
   catch (const InputError &e)
     {
       if (is_root)
-        std::cerr << "meshtie: error " << e.what() << std::endl;
+        {
+          const std::string what = e.what();
+          std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ") << what
+                    << std::endl;
+        }
       return 1;
     }
   catch (const ComputationError &e)

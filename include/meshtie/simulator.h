@@ -29,6 +29,8 @@ namespace meshtie
     {
       double h = 0, l2 = 0, energy = 0;
       unsigned long long n_dofs = 0;
+      std::vector<Tensor<1, 3>> probes;
+      std::vector<bool>         probe_found;
     };
 
     /** Leave the current phase: record wall time and peak memory. */

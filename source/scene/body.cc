@@ -13,6 +13,7 @@
 #include <meshtie/scene/body.h>
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace meshtie
@@ -151,7 +152,10 @@ namespace meshtie
             grid_in.attach_triangulation(coarse);
             try
               {
-                grid_in.read_msh(m.file_name);
+                // deal.II's own reader (formats 2.2 and 4.1): physical tags
+                // become boundary and material ids
+                std::ifstream in(m.file_name);
+                grid_in.read_msh(in);
               }
             catch (const ExceptionBase &e)
               {
@@ -160,7 +164,7 @@ namespace meshtie
                 throw InputError("Body '" + parameters.name +
                                  "': cannot read the gmsh file '" + m.file_name +
                                  "' ('File name' in subsection Mesh): " +
-                                 o.str());
+                                 Utilities::trim(o.str()));
               }
             MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
                             "Body '" + parameters.name + "': the gmsh file '" +

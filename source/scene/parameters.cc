@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <sstream>
 
@@ -43,21 +44,29 @@ namespace meshtie
                         (n_components > 1 ?
                            " separated by semicolons, for example '0; 0; -1'." :
                            "."));
+      // the parser prints its own diagnostics; keep them out of the output
+      std::ostringstream parser_output;
+      std::streambuf *   cerr_buffer = std::cerr.rdbuf(parser_output.rdbuf());
+      std::streambuf *   cout_buffer = std::cout.rdbuf(parser_output.rdbuf());
       try
         {
           FunctionParser<3> f(n_components);
           f.initialize("x,y,z", expr, {{"pi", numbers::PI}});
           Vector<double> v(n_components);
           f.vector_value(Point<3>(0.1, 0.2, 0.3), v);
+          std::cerr.rdbuf(cerr_buffer);
+          std::cout.rdbuf(cout_buffer);
         }
       catch (const ExceptionBase &e)
         {
+          std::cerr.rdbuf(cerr_buffer);
+          std::cout.rdbuf(cout_buffer);
           std::ostringstream o;
           e.print_info(o);
           throw InputError(where + ": cannot parse the expression '" + expr +
                            "' (variables are x, y, z; the constant pi is "
                            "known). The parser said: " +
-                           o.str());
+                           Utilities::trim(o.str()));
         }
     }
   } // namespace
@@ -585,7 +594,7 @@ namespace meshtie
   {
     prm.enter_subsection("Output");
     prm.declare_entry("Directory",
-                      "output",
+                      "results",
                       Patterns::Anything(),
                       "Folder for graphics, the summary and copies of the "
                       "input; created if missing.");
@@ -693,6 +702,19 @@ namespace meshtie
                       Patterns::Double(0),
                       "Accepted deviation of the observed from the expected "
                       "rates.");
+    prm.declare_entry("Reference probe displacements",
+                      "",
+                      Patterns::Anything(),
+                      "Known displacements at the 'Probe points' of subsection "
+                      "Output (for example from beam theory), one vector of "
+                      "three comma-separated numbers per probe, separated by "
+                      "semicolons. The run fails when the computed "
+                      "displacement of the last cycle differs from it by more "
+                      "than 'Reference tolerance' times its length.");
+    prm.declare_entry("Reference tolerance",
+                      "0.01",
+                      Patterns::Double(0),
+                      "Relative tolerance of the probe reference check.");
     prm.leave_subsection();
   }
 
@@ -707,6 +729,19 @@ namespace meshtie
     expected_l2_rate     = prm.get_double("Expected L2 rate");
     expected_energy_rate = prm.get_double("Expected energy rate");
     rate_tolerance       = prm.get_double("Rate tolerance");
+    probe_tolerance      = prm.get_double("Reference tolerance");
+    probe_references.clear();
+    for (const auto &p :
+         Utilities::split_string_list(prm.get("Reference probe displacements"), ';'))
+      {
+        const auto c = Utilities::split_string_list(p);
+        MESHTIE_REQUIRE(c.size() == 3,
+                        "Subsection Verification, entry 'Reference probe "
+                        "displacements': '" + p + "' is not three comma-separated "
+                        "numbers.");
+        const auto v = Utilities::string_to_double(c);
+        probe_references.push_back(Point<3>(v[0], v[1], v[2]));
+      }
     prm.leave_subsection();
   }
 
@@ -940,5 +975,12 @@ namespace meshtie
         b.check();
       }
     verification.check();
+    MESHTIE_REQUIRE(verification.probe_references.empty() ||
+                      verification.probe_references.size() == output.probe_points.size(),
+                    "Subsection Verification: 'Reference probe displacements' has " +
+                      std::to_string(verification.probe_references.size()) +
+                      " vectors but subsection Output has " +
+                      std::to_string(output.probe_points.size()) +
+                      " 'Probe points'; give one reference per probe.");
   }
 } // namespace meshtie

@@ -28,10 +28,14 @@ namespace meshtie
       return o.str();
     }
 
+    /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */
     std::string
-    vec(const Tensor<1, 3> &v, const unsigned int digits = 6)
+    vec(const Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 6)
     {
-      return num(v[0], digits) + " " + num(v[1], digits) + " " + num(v[2], digits);
+      std::string s;
+      for (unsigned int d = 0; d < 3; ++d)
+        s += (d ? " " : "") + num(std::abs(v[d]) <= 1e-10 * scale ? 0. : v[d], digits);
+      return s;
     }
 
     Json
@@ -57,7 +61,8 @@ namespace meshtie
     , prm(prm_)
     , comm(comm_)
     , pcout(std::cout, Utilities::MPI::this_mpi_process(comm_) == 0)
-    , timer_output(comm_,
+    // MPI_COMM_SELF: no collective calls when a phase ends by an exception
+    , timer_output(MPI_COMM_SELF,
                    pcout,
                    TimerOutput::never,
                    TimerOutput::wall_times)
@@ -124,31 +129,35 @@ namespace meshtie
 
         // ---- scene
         std::vector<std::unique_ptr<Body>> bodies;
-        {
-          TimerOutput::Scope scope(timer_output, "Build meshes");
-          for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
-            {
-              const BodyParameters &bp = parameters.bodies[b];
-              bodies.push_back(std::make_unique<Body>(
-                bp, parameters.material_of(bp), b, cycle, comm));
-              // every boundary id named in a condition must exist in the mesh
-              const auto ids = bodies.back()->boundary_ids();
-              for (const auto &bc : bp.boundary_conditions)
-                for (const auto id : bc.boundary_ids)
-                  if (std::find(ids.begin(), ids.end(), id) == ids.end())
-                    {
-                      std::string have;
-                      for (const auto i : ids)
-                        have += (have.empty() ? "" : ", ") + std::to_string(i);
-                      throw InputError("in parameter file '" + parameters.input_file +
-                                       "': Body '" + bp.name + "', condition '" +
-                                       bc.name + "': the mesh has no boundary id " +
-                                       std::to_string(id) + "; its boundary ids are " +
-                                       have + ". Fix 'Boundary ids' in subsection "
-                                       "'Boundary condition " + bc.name + "'.");
-                    }
-            }
-        }
+        try
+          {
+            TimerOutput::Scope scope(timer_output, "Build meshes");
+            for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
+              {
+                const BodyParameters &bp = parameters.bodies[b];
+                bodies.push_back(std::make_unique<Body>(
+                  bp, parameters.material_of(bp), b, cycle, comm));
+                // every boundary id named in a condition must exist in the mesh
+                const auto ids = bodies.back()->boundary_ids();
+                for (const auto &bc : bp.boundary_conditions)
+                  for (const auto id : bc.boundary_ids)
+                    if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                      {
+                        std::string have;
+                        for (const auto i : ids)
+                          have += (have.empty() ? "" : ", ") + std::to_string(i);
+                        throw InputError("Body '" + bp.name + "', condition '" + bc.name +
+                                         "': the mesh has no boundary id " +
+                                         std::to_string(id) + "; its boundary ids are " +
+                                         have + ". Fix 'Boundary ids' in subsection "
+                                         "'Boundary condition " + bc.name + "'.");
+                      }
+              }
+          }
+        catch (const InputError &e)
+          {
+            throw InputError("in parameter file '" + parameters.input_file + "': " + e.what());
+          }
         end_phase(phases, "Build meshes", timer);
 
         ElasticSystem system(bodies, parameters, comm);
@@ -275,7 +284,10 @@ namespace meshtie
         pcout << "Max |u| = " << num(res.max_displacement) << " in body "
               << bodies[res.max_body]->parameters.name << '\n';
         pcout << "Strain energy = " << num(res.strain_energy) << '\n';
-        pcout << "Applied force = " << vec(res.applied_force) << '\n';
+        double force_scale = res.applied_force.norm();
+        for (const auto &rf : res.reactions)
+          force_scale = std::max(force_scale, rf.force.norm());
+        pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
         Json jr;
         jr["max_displacement"]      = res.max_displacement;
         jr["max_displacement_body"] = bodies[res.max_body]->parameters.name;
@@ -286,7 +298,7 @@ namespace meshtie
         for (const auto &rf : res.reactions)
           {
             pcout << "Reaction " << bodies[rf.body]->parameters.name << "/" << rf.condition
-                  << " = " << vec(rf.force) << '\n';
+                  << " = " << vec(rf.force, force_scale) << '\n';
             Json j;
             j["body"]      = bodies[rf.body]->parameters.name;
             j["condition"] = rf.condition;
@@ -309,7 +321,7 @@ namespace meshtie
             if (pv.found)
               {
                 pcout << "Probe " << vec(pv.point) << " in body "
-                      << bodies[pv.body]->parameters.name << ": u = " << vec(pv.displacement)
+                      << bodies[pv.body]->parameters.name << ": u = " << vec(pv.displacement, res.max_displacement)
                       << '\n';
                 j["body"]         = bodies[pv.body]->parameters.name;
                 j["displacement"] = json_vec(pv.displacement);
@@ -324,6 +336,11 @@ namespace meshtie
         CycleRecord rec;
         rec.h      = h_max;
         rec.n_dofs = n_dofs;
+        for (const auto &pv : res.probes)
+          {
+            rec.probes.push_back(pv.displacement);
+            rec.probe_found.push_back(pv.found);
+          }
         if (res.has_exact)
           {
             rec.l2     = res.l2_norm > 0 ? res.l2_error / res.l2_norm : res.l2_error;
@@ -434,10 +451,26 @@ namespace meshtie
           failures << "\n  energy rate " << num(re, 3) << " is not within "
                    << v.rate_tolerance << " of the expected " << v.expected_energy_rate;
       }
+    for (unsigned int i = 0; i < v.probe_references.size(); ++i)
+      {
+        const Tensor<1, 3> &ref = v.probe_references[i];
+        if (!last.probe_found[i])
+          {
+            failures << "\n  probe " << i << " lies outside every body";
+            continue;
+          }
+        const double dev = (last.probes[i] - ref).norm() / ref.norm();
+        pcout << "Probe " << i << " vs reference " << vec(ref) << ": relative deviation "
+              << num(dev, 3) << '\n';
+        if (!(dev <= v.probe_tolerance))
+          failures << "\n  probe " << i << " displacement " << vec(last.probes[i])
+                   << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
+                   << " (relative), more than " << v.probe_tolerance;
+      }
     if (!failures.str().empty())
       throw ComputationError("verification failed (subsection Verification):" + failures.str());
     if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.expected_l2_rate > 0 ||
-        v.expected_energy_rate > 0)
+        v.expected_energy_rate > 0 || !v.probe_references.empty())
       pcout << "Verification: passed\n";
   }
 } // namespace meshtie

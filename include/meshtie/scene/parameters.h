@@ -166,7 +166,7 @@ namespace meshtie
   /** Subsection `Output`. */
   struct OutputParameters
   {
-    std::string           directory = "output";
+    std::string           directory = "results";
     bool                  write_vtu  = true;
     bool                  write_hdf5 = false;
     bool                  stress     = true;
@@ -187,6 +187,9 @@ namespace meshtie
     unsigned int refinement_cycles = 1;
     double       expected_l2_rate = 0, expected_energy_rate = 0;
     double       rate_tolerance = 0.2;
+    /** Reference displacement at each probe point (beam theory, literature). */
+    std::vector<Tensor<1, 3>> probe_references;
+    double                    probe_tolerance = 0.01;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -1,0 +1,28 @@
+/**
+ * Graphics of the static solution, one file set per body: displacement,
+ * nodal-averaged stress tensor and von Mises stress (continuous within a
+ * body), body id and MPI rank. VTU/PVTU with high-order cells (curved
+ * geometry and smooth fields for p > 1), and optionally XDMF + HDF5.
+ */
+#ifndef meshtie_output_field_output_h
+#define meshtie_output_field_output_h
+
+#include <meshtie/system/elastic_system.h>
+
+#include <string>
+#include <vector>
+
+namespace meshtie
+{
+  /**
+   * Write the fields of cycle @p cycle; returns the names of the master files
+   * written (relative to the output directory). Collective.
+   */
+  std::vector<std::string>
+  write_static_fields(const ElasticSystem &                                           system,
+                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                      const OutputParameters &                                        parameters,
+                      const unsigned int                                              cycle);
+} // namespace meshtie
+
+#endif

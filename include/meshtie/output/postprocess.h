@@ -1,0 +1,54 @@
+/**
+ * Derived results of a static solution: maximum nodal displacement, strain
+ * energy, consistent reaction forces per supported boundary and the global
+ * force balance, displacements at probe points, and errors against an exact
+ * displacement field when the scene has one.
+ */
+#ifndef meshtie_output_postprocess_h
+#define meshtie_output_postprocess_h
+
+#include <meshtie/system/elastic_system.h>
+
+namespace meshtie
+{
+  struct ReactionForce
+  {
+    unsigned int body;
+    std::string  condition;
+    Tensor<1, 3> force;
+  };
+
+  struct ProbeValue
+  {
+    Point<3>     point;
+    bool         found = false;
+    unsigned int body  = 0;
+    Tensor<1, 3> displacement;
+  };
+
+  struct StaticResults
+  {
+    double       max_displacement = 0;
+    unsigned int max_body         = 0;
+    Point<3>     max_point;
+    double       strain_energy = 0;
+    /** Total of body forces and surface loads. */
+    Tensor<1, 3>               applied_force;
+    std::vector<ReactionForce> reactions;
+    /** |sum of reactions + applied force| / max(|applied|, |reactions|). */
+    double                  force_balance = 0;
+    std::vector<ProbeValue> probes;
+    bool                    has_exact = false;
+    double                  l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
+  };
+
+  /**
+   * Evaluate @p u (one ghosted vector per body) on the system. Collective.
+   */
+  StaticResults
+  evaluate_static(const ElasticSystem &                                   system,
+                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                  const Parameters &                                      parameters);
+} // namespace meshtie
+
+#endif

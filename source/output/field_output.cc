@@ -1,0 +1,145 @@
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <meshtie/output/field_output.h>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** Nodal averages of the six stress components and von Mises, on the scalar FE. */
+    void
+    recover_stress(const Body &                                        body,
+                   const LinearAlgebra::distributed::Vector<double> &  u,
+                   const DoFHandler<3> &                               sdh,
+                   std::vector<LinearAlgebra::distributed::Vector<double>> &fields,
+                   const MPI_Comm                                      comm)
+    {
+      IndexSet relevant;
+      DoFTools::extract_locally_relevant_dofs(sdh, relevant);
+      fields.resize(7);
+      LinearAlgebra::distributed::Vector<double> count(sdh.locally_owned_dofs(), relevant, comm);
+      for (auto &f : fields)
+        f.reinit(sdh.locally_owned_dofs(), relevant, comm);
+
+      FEValues<3> fv(body.mapping,
+                     body.fe,
+                     Quadrature<3>(body.scalar_fe.get_unit_support_points()),
+                     update_gradients);
+      const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
+      std::vector<Tensor<2, 3>>            grads(ns);
+      std::vector<types::global_dof_index> sidx(ns);
+      const double lambda = body.material.lambda(), mu = body.material.mu();
+      static const unsigned int ij[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {0, 2}};
+      for (const auto &cell : body.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fv.reinit(cell);
+            fv[FEValuesExtractors::Vector(0)].get_function_gradients(u, grads);
+            const typename DoFHandler<3>::active_cell_iterator scell(
+              &body.dof_handler.get_triangulation(), cell->level(), cell->index(), &sdh);
+            scell->get_dof_indices(sidx);
+            for (unsigned int k = 0; k < ns; ++k)
+              {
+                const SymmetricTensor<2, 3> eps = symmetrize(grads[k]);
+                const SymmetricTensor<2, 3> sigma =
+                  lambda * trace(eps) * unit_symmetric_tensor<3>() + 2 * mu * eps;
+                for (unsigned int c = 0; c < 6; ++c)
+                  fields[c](sidx[k]) += sigma[ij[c][0]][ij[c][1]];
+                count(sidx[k]) += 1;
+              }
+          }
+      count.compress(VectorOperation::add);
+      for (unsigned int c = 0; c < 6; ++c)
+        fields[c].compress(VectorOperation::add);
+      for (const auto i : sdh.locally_owned_dofs())
+        {
+          for (unsigned int c = 0; c < 6; ++c)
+            fields[c](i) /= count(i);
+          SymmetricTensor<2, 3> s;
+          for (unsigned int c = 0; c < 6; ++c)
+            s[ij[c][0]][ij[c][1]] = fields[c](i);
+          const SymmetricTensor<2, 3> dev = deviator(s);
+          fields[6](i)                    = std::sqrt(1.5 * (dev * dev));
+        }
+      for (auto &f : fields)
+        f.update_ghost_values();
+    }
+  } // namespace
+
+  std::vector<std::string>
+  write_static_fields(const ElasticSystem &                                           system,
+                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                      const OutputParameters &                                        prm,
+                      const unsigned int                                              cycle)
+  {
+    std::vector<std::string> files;
+    const MPI_Comm           comm = system.comm;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body &  body = *system.bodies[b];
+        DoFHandler<3> sdh(*body.triangulation);
+        std::vector<LinearAlgebra::distributed::Vector<double>> stress;
+        if (prm.stress)
+          {
+            sdh.distribute_dofs(body.scalar_fe);
+            recover_stress(body, u[b], sdh, stress, comm);
+          }
+
+        DataOut<3> data_out;
+        data_out.attach_dof_handler(body.dof_handler);
+        const std::vector<DataComponentInterpretation::DataComponentInterpretation>
+          vector_kind(3, DataComponentInterpretation::component_is_part_of_vector);
+        data_out.add_data_vector(u[b],
+                                 std::vector<std::string>(3, "displacement"),
+                                 DataOut<3>::type_dof_data,
+                                 vector_kind);
+        static const char *names[7] = {"stress_xx", "stress_yy", "stress_zz",
+                                       "stress_xy", "stress_yz", "stress_xz",
+                                       "von_mises"};
+        for (unsigned int c = 0; c < stress.size(); ++c)
+          data_out.add_data_vector(sdh, stress[c], names[c]);
+        Vector<float> body_id(body.triangulation->n_active_cells());
+        Vector<float> rank(body.triangulation->n_active_cells());
+        body_id = b;
+        rank    = body.triangulation->locally_owned_subdomain();
+        data_out.add_data_vector(body_id, "body");
+        data_out.add_data_vector(rank, "rank");
+
+        const std::string base = "static-" + body.parameters.name;
+        if (prm.write_vtu)
+          {
+            DataOutBase::VtkFlags flags;
+            flags.write_higher_order_cells = true;
+            data_out.set_flags(flags);
+            data_out.build_patches(body.mapping,
+                                   body.parameters.fe_degree,
+                                   DataOut<3>::curved_inner_cells);
+            files.push_back(data_out.write_vtu_with_pvtu_record(
+              prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
+          }
+        if (prm.write_hdf5)
+          {
+            DataOutBase::VtkFlags flags;
+            flags.write_higher_order_cells = false;
+            data_out.set_flags(flags);
+            data_out.build_patches(body.mapping,
+                                   body.parameters.fe_degree,
+                                   DataOut<3>::curved_inner_cells);
+            DataOutBase::DataOutFilter filter(
+              DataOutBase::DataOutFilterFlags(true, true));
+            data_out.write_filtered_data(filter);
+            const std::string h5 = base + "-" + Utilities::int_to_string(cycle, 2) + ".h5";
+            data_out.write_hdf5_parallel(filter, prm.directory + "/" + h5, comm);
+            const std::vector<XDMFEntry> entries = {
+              data_out.create_xdmf_entry(filter, h5, cycle, comm)};
+            const std::string xdmf = base + "-" + Utilities::int_to_string(cycle, 2) + ".xdmf";
+            data_out.write_xdmf_file(entries, prm.directory + "/" + xdmf, comm);
+            files.push_back(xdmf);
+          }
+      }
+    return files;
+  }
+} // namespace meshtie

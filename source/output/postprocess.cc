@@ -1,0 +1,267 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping.h>
+
+#include <meshtie/output/postprocess.h>
+
+namespace meshtie
+{
+  namespace
+  {
+    double
+    energy_density(const SymmetricTensor<2, 3> &eps, const double lambda, const double mu)
+    {
+      return lambda * trace(eps) * trace(eps) + 2 * mu * (eps * eps);
+    }
+
+    std::unique_ptr<FunctionParser<3>>
+    make_exact(const std::string &expr)
+    {
+      if (expr.empty())
+        return nullptr;
+      auto f = std::make_unique<FunctionParser<3>>(3, 0., 1e-3);
+      f->initialize("x,y,z", expr, {{"pi", numbers::PI}});
+      f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
+      return f;
+    }
+  } // namespace
+
+  StaticResults
+  evaluate_static(const ElasticSystem &                                          system,
+                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                  const Parameters &                                             parameters)
+  {
+    StaticResults res;
+    const MPI_Comm comm = system.comm;
+    const auto     exact = make_exact(parameters.verification.exact_displacement);
+    res.has_exact        = exact != nullptr;
+
+    double max_u = -1;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body &body = *system.bodies[b];
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        const FEValuesExtractors::Vector displacement(0);
+
+        // --- energy, errors, maximum nodal displacement
+        FEValues<3> fv(body.mapping,
+                       body.fe,
+                       QGauss<3>(body.parameters.fe_degree + 2),
+                       update_values | update_gradients | update_JxW_values |
+                         update_quadrature_points);
+        const unsigned int nq = fv.n_quadrature_points;
+        std::vector<Tensor<1, 3>> values(nq);
+        std::vector<Tensor<2, 3>> grads(nq);
+        std::vector<Vector<double>> exact_values(nq, Vector<double>(3));
+        std::vector<std::vector<Tensor<1, 3>>> exact_grads(nq, std::vector<Tensor<1, 3>>(3));
+        Vector<double> local(body.fe.n_dofs_per_cell());
+        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+        const auto unit_points = body.scalar_fe.get_unit_support_points();
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fv.reinit(cell);
+              fv[displacement].get_function_values(u[b], values);
+              fv[displacement].get_function_gradients(u[b], grads);
+              if (exact)
+                {
+                  exact->vector_value_list(fv.get_quadrature_points(), exact_values);
+                  exact->vector_gradient_list(fv.get_quadrature_points(), exact_grads);
+                }
+              for (unsigned int q = 0; q < nq; ++q)
+                {
+                  const SymmetricTensor<2, 3> eps = symmetrize(grads[q]);
+                  res.strain_energy += 0.5 * energy_density(eps, lambda, mu) * fv.JxW(q);
+                  if (exact)
+                    {
+                      Tensor<1, 3> ue;
+                      Tensor<2, 3> ge;
+                      for (unsigned int c = 0; c < 3; ++c)
+                        {
+                          ue[c] = exact_values[q][c];
+                          ge[c] = exact_grads[q][c];
+                        }
+                      const SymmetricTensor<2, 3> eps_e = symmetrize(ge);
+                      res.l2_error += (values[q] - ue).norm_square() * fv.JxW(q);
+                      res.l2_norm += ue.norm_square() * fv.JxW(q);
+                      res.energy_error +=
+                        energy_density(eps - eps_e, lambda, mu) * fv.JxW(q);
+                      res.energy_norm += energy_density(eps_e, lambda, mu) * fv.JxW(q);
+                    }
+                }
+              cell->get_dof_values(u[b], local);
+              for (unsigned int k = 0; k < ns; ++k)
+                {
+                  Tensor<1, 3> un;
+                  for (unsigned int c = 0; c < 3; ++c)
+                    un[c] = local[body.fe.component_to_system_index(c, k)];
+                  if (un.norm() > max_u)
+                    {
+                      max_u         = un.norm();
+                      res.max_body  = b;
+                      res.max_point = body.mapping.transform_unit_to_real_cell(
+                        cell, unit_points[k]);
+                    }
+                }
+            }
+
+        // --- consistent reactions: r = K u - f summed over supported DoFs
+        std::vector<const BoundaryConditionParameters *> supports;
+        std::vector<IndexSet>                            support_dofs;
+        IndexSet all_supported(body.dof_handler.n_dofs());
+        for (const auto &bc : body.parameters.boundary_conditions)
+          if (bc.is_dirichlet())
+            {
+              supports.push_back(&bc);
+              support_dofs.push_back(DoFTools::extract_boundary_dofs(
+                body.dof_handler,
+                ComponentMask(),
+                std::set<types::boundary_id>(bc.boundary_ids.begin(),
+                                             bc.boundary_ids.end())));
+              all_supported.add_indices(support_dofs.back());
+            }
+        LinearAlgebra::distributed::Vector<double> r(body.locally_owned_dofs,
+                                                     body.locally_relevant_dofs,
+                                                     comm);
+        FullMatrix<double>                   k;
+        Vector<double>                       f, ku(body.fe.n_dofs_per_cell());
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(indices);
+              bool touches = false;
+              for (const auto i : indices)
+                touches = touches || all_supported.is_element(i);
+              system.cell_matrix_and_rhs(body, cell, k, f, touches);
+              for (unsigned int i = 0; i < indices.size(); ++i)
+                res.applied_force[body.fe.system_to_component_index(i).first] += f[i];
+              if (!touches)
+                continue;
+              cell->get_dof_values(u[b], local);
+              k.vmult(ku, local);
+              ku -= f;
+              for (unsigned int i = 0; i < indices.size(); ++i)
+                r(indices[i]) += ku[i];
+            }
+        r.compress(VectorOperation::add);
+        const NodalData &nd    = system.nodal_data[b];
+        const auto       first = body.locally_owned_dofs.n_elements() > 0 ?
+                                   body.locally_owned_dofs.nth_index_in_set(0) :
+                                   0;
+        for (unsigned int s = 0; s < supports.size(); ++s)
+          {
+            ReactionForce rf;
+            rf.body      = b;
+            rf.condition = supports[s]->name;
+            for (const auto i : support_dofs[s])
+              if (body.locally_owned_dofs.is_element(i))
+                rf.force[nd.components[i - first]] += r(i);
+            res.reactions.push_back(rf);
+          }
+      }
+
+    // --- reductions
+    res.strain_energy = Utilities::MPI::sum(res.strain_energy, comm);
+    for (unsigned int d = 0; d < 3; ++d)
+      res.applied_force[d] = Utilities::MPI::sum(res.applied_force[d], comm);
+    Tensor<1, 3> balance = res.applied_force;
+    double       scale   = res.applied_force.norm();
+    for (auto &rf : res.reactions)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          rf.force[d] = Utilities::MPI::sum(rf.force[d], comm);
+        balance += rf.force;
+        scale = std::max(scale, rf.force.norm());
+      }
+    res.force_balance = scale > 0 ? balance.norm() / scale : 0.;
+    if (res.has_exact)
+      {
+        res.l2_error     = std::sqrt(Utilities::MPI::sum(res.l2_error, comm));
+        res.l2_norm      = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
+        res.energy_error = std::sqrt(Utilities::MPI::sum(res.energy_error, comm));
+        res.energy_norm  = std::sqrt(Utilities::MPI::sum(res.energy_norm, comm));
+      }
+    {
+      // the rank with the largest value reports where it is
+      const auto global_max = Utilities::MPI::max(max_u, comm);
+      const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
+      const unsigned int owner =
+        Utilities::MPI::min(max_u == global_max ? my_rank : ~0u, comm);
+      double buffer[4] = {0, 0, 0, 0};
+      if (my_rank == owner)
+        {
+          buffer[0] = res.max_body;
+          for (unsigned int d = 0; d < 3; ++d)
+            buffer[1 + d] = res.max_point[d];
+        }
+      double sum[4];
+      Utilities::MPI::sum(ArrayView<const double>(buffer, 4), comm, ArrayView<double>(sum, 4));
+      res.max_displacement = global_max;
+      res.max_body         = static_cast<unsigned int>(sum[0] + 0.5);
+      res.max_point        = Point<3>(sum[1], sum[2], sum[3]);
+    }
+
+    // --- probes
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
+    for (const auto &p : parameters.output.probe_points)
+      {
+        ProbeValue   pv;
+        pv.point = p;
+        unsigned int key = ~0u;
+        Tensor<1, 3> value;
+        for (unsigned int b = 0; b < system.bodies.size() && key == ~0u; ++b)
+          {
+            const Body &body = *system.bodies[b];
+            BoundingBox<3> body_box = body.bounding_box;
+            body_box.extend(1e-8 * body_box.side_length(0) + 1e-12);
+            if (!body_box.point_inside(p))
+              continue;
+            for (const auto &cell : body.dof_handler.active_cell_iterators())
+              if (cell->is_locally_owned())
+                {
+                  BoundingBox<3> bb = cell->bounding_box();
+                  bb.extend(0.1 * cell->diameter());
+                  if (!bb.point_inside(p))
+                    continue;
+                  Point<3> unit;
+                  try
+                    {
+                      unit = body.mapping.transform_real_to_unit_cell(cell, p);
+                    }
+                  catch (const Mapping<3>::ExcTransformationFailed &)
+                    {
+                      continue;
+                    }
+                  if (!GeometryInfo<3>::is_inside_unit_cell(unit, 1e-8))
+                    continue;
+                  FEValues<3> fv(body.mapping,
+                                 body.fe,
+                                 Quadrature<3>(GeometryInfo<3>::project_to_unit_cell(unit)),
+                                 update_values);
+                  fv.reinit(cell);
+                  std::vector<Tensor<1, 3>> v(1);
+                  fv[FEValuesExtractors::Vector(0)].get_function_values(u[b], v);
+                  value = v[0];
+                  key   = b * n_ranks + my_rank;
+                  break;
+                }
+          }
+        const unsigned int owner_key = Utilities::MPI::min(key, comm);
+        pv.found                     = owner_key != ~0u;
+        if (pv.found)
+          {
+            pv.body = owner_key / n_ranks;
+            if (key != owner_key)
+              value = Tensor<1, 3>();
+            for (unsigned int d = 0; d < 3; ++d)
+              pv.displacement[d] = Utilities::MPI::sum(value[d], comm);
+          }
+        res.probes.push_back(pv);
+      }
+    return res;
+  }
+} // namespace meshtie
