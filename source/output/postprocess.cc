@@ -137,7 +137,10 @@ namespace meshtie
                 touches = touches || all_supported.is_element(i);
               system.cell_matrix_and_rhs(body, cell, k, f, touches);
               for (unsigned int i = 0; i < indices.size(); ++i)
-                res.applied_force[body.fe.system_to_component_index(i).first] += f[i];
+                {
+                  res.applied_force[body.fe.system_to_component_index(i).first] += f[i];
+                  res.load_magnitude += std::abs(f[i]);
+                }
               if (!touches)
                 continue;
               cell->get_dof_values(u[b], local);
@@ -167,8 +170,9 @@ namespace meshtie
     res.strain_energy = Utilities::MPI::sum(res.strain_energy, comm);
     for (unsigned int d = 0; d < 3; ++d)
       res.applied_force[d] = Utilities::MPI::sum(res.applied_force[d], comm);
+    res.load_magnitude   = Utilities::MPI::sum(res.load_magnitude, comm);
     Tensor<1, 3> balance = res.applied_force;
-    double       scale   = res.applied_force.norm();
+    double       scale   = std::max(res.applied_force.norm(), res.load_magnitude);
     for (auto &rf : res.reactions)
       {
         for (unsigned int d = 0; d < 3; ++d)
@@ -176,6 +180,7 @@ namespace meshtie
         balance += rf.force;
         scale = std::max(scale, rf.force.norm());
       }
+    res.force_scale   = scale;
     res.force_balance = scale > 0 ? balance.norm() / scale : 0.;
     if (res.has_exact)
       {

@@ -284,9 +284,7 @@ namespace meshtie
         pcout << "Max |u| = " << num(res.max_displacement) << " in body "
               << bodies[res.max_body]->parameters.name << '\n';
         pcout << "Strain energy = " << num(res.strain_energy) << '\n';
-        double force_scale = res.applied_force.norm();
-        for (const auto &rf : res.reactions)
-          force_scale = std::max(force_scale, rf.force.norm());
+        const double force_scale = res.force_scale;
         pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
         Json jr;
         jr["max_displacement"]      = res.max_displacement;

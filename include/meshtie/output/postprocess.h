@@ -35,7 +35,11 @@ namespace meshtie
     /** Total of body forces and surface loads. */
     Tensor<1, 3>               applied_force;
     std::vector<ReactionForce> reactions;
-    /** |sum of reactions + applied force| / max(|applied|, |reactions|). */
+    /** Sum of the absolute values of all nodal loads (scale of self-equilibrated loads). */
+    double load_magnitude = 0;
+    /** Largest of |applied force|, load magnitude and |reaction|. */
+    double force_scale = 0;
+    /** |sum of reactions + applied force| / force_scale. */
     double                  force_balance = 0;
     std::vector<ProbeValue> probes;
     bool                    has_exact = false;
