@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""Static AMG-CG benchmark on a clamped cube (prints figures; never fails on time).
+
+For p = 1..4 and three mesh sizes (about 1.3e4, 1e5 and 3.4e5 DoFs) it runs
+meshtie on a unit cube clamped at z = 0 and loaded by a traction on z = 1, and
+prints DoFs, phase times, AMG-CG iterations, the cost of one CG iteration in
+matrix-vector products and the peak memory.
+
+    python3 scripts/benchmark_static.py [--meshtie build/meshtie] [--np 1]
+                                        [--degrees 1,2,3,4] [--sizes 16,32,48]
+
+--sizes are the numbers of nodes per edge (p * cells + 1), which fix the DoFs.
+"""
+import argparse, json, os, subprocess, sys, tempfile
+
+PRM = """set Bodies = cube
+set Materials = m
+subsection Material m
+  set Young's modulus = 1
+  set Poisson's ratio = 0.3
+end
+subsection Body cube
+  set Material = m
+  set Polynomial degree = {p}
+  set Boundary conditions = clamp, load
+  subsection Mesh
+    set Source = box
+    set Subdivisions = {n}, {n}, {n}
+  end
+  subsection Boundary condition clamp
+    set Type = fixed
+    set Boundary ids = 4
+  end
+  subsection Boundary condition load
+    set Type = traction
+    set Boundary ids = 5
+    set Traction = 0.01; 0; -0.01
+  end
+end
+subsection Solver
+  set Tolerance = 1e-8
+end
+subsection Output
+  set Graphics = none
+  set Directory = {out}
+end
+"""
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap.add_argument("--meshtie", default=os.path.join(here, "..", "build", "meshtie"))
+    ap.add_argument("--np", type=int, default=1)
+    ap.add_argument("--degrees", default="1,2,3,4")
+    ap.add_argument("--sizes", default="16,32,48")
+    a = ap.parse_args()
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    print(f"# clamped unit cube, AMG-CG to 1e-8, {a.np} MPI rank(s)")
+    print("# p     DoFs   setup_s  assembly_s  amg_setup_s  cg_s  iters  cg_it/spmv  peak_MB  B/DoF")
+    for p in map(int, a.degrees.split(",")):
+        for nodes in map(int, a.sizes.split(",")):
+            n = max(1, round((nodes - 1) / p))
+            with tempfile.TemporaryDirectory() as tmp:
+                prm = os.path.join(tmp, "bench.prm")
+                out = os.path.join(tmp, "out")
+                open(prm, "w").write(PRM.format(p=p, n=n, out=out))
+                cmd = [a.meshtie, prm]
+                if a.np > 1:
+                    cmd = ["mpirun", "-np", str(a.np), "--oversubscribe"] + cmd
+                r = subprocess.run(cmd, env=env, capture_output=True, text=True)
+                if r.returncode != 0:
+                    print(f"# p={p} n={n}: meshtie failed:\n{r.stdout}\n{r.stderr}", file=sys.stderr)
+                    continue
+                s = json.load(open(os.path.join(out, "summary.json")))
+            c = s["cycles"][-1]
+            ph = {x["phase"]: x for x in c["phases"]}
+            setup = sum(ph[k]["wall_time_s"] for k in
+                        ("Build meshes", "Distribute DoFs", "Build constraints",
+                         "Check supports", "Setup matrix"))
+            sol = c["solver"]
+            peak = max(x["peak_memory_mb_max_rank"] for x in c["phases"])
+            print(f"{p:3d} {c['dofs']:8d} {setup:9.2f} {ph['Assemble stiffness']['wall_time_s']:11.2f}"
+                  f" {sol['setup_time_s']:12.2f} {sol['solve_time_s']:5.2f} {sol['iterations']:6d}"
+                  f" {sol.get('cg_iteration_in_spmv', 0):11.2f} {peak:8.0f}"
+                  f" {peak * 2**20 * a.np / c['dofs']:6.0f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
