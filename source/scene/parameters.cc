@@ -533,6 +533,110 @@ namespace meshtie
       }
   }
 
+  // ------------------------------------------------------------ Contact
+  void
+  ContactParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Contact");
+    prm.declare_entry("Automatic detection",
+                      "true",
+                      Patterns::Bool(),
+                      "Tie every pair of bodies whose boundaries meet, found "
+                      "automatically (node-to-face pairs by the criteria of "
+                      "Kukushkin et al. 2019). Only bodies whose bounding boxes, "
+                      "inflated by the search distance, overlap are searched. "
+                      "false: tie only the pairs in 'Tie pairs'.");
+    prm.declare_entry("Tie pairs",
+                      "",
+                      Patterns::Anything(),
+                      "Body pairs to tie, 'a:b' separated by commas. When not "
+                      "empty, only these pairs are tied, and a listed pair that "
+                      "finds no node-to-face pair is an error.");
+    prm.declare_entry("Excluded pairs",
+                      "",
+                      Patterns::Anything(),
+                      "Body pairs 'a:b', separated by commas, that are never tied.");
+    prm.declare_entry("Slave side",
+                      "denser",
+                      Patterns::Selection("denser|first listed"),
+                      "Which body of a pair carries the slave nodes. 'denser': "
+                      "the body with more face DoFs per length on the contact "
+                      "region (finer mesh or higher order), which gives the "
+                      "smaller error for node-to-face ties. 'first listed': the "
+                      "first body of each entry of 'Tie pairs'.");
+    prm.declare_entry("Tolerance type",
+                      "relative",
+                      Patterns::Selection("relative|absolute"),
+                      "'relative': 'Gap tolerance' and 'Search distance' are "
+                      "fractions of the diameter of the master face; "
+                      "'absolute': lengths.");
+    prm.declare_entry("Gap tolerance",
+                      "0.05",
+                      Patterns::Double(0),
+                      "Largest distance from a slave node to its projection on "
+                      "the master surface that is still tied (gaps and overlaps "
+                      "alike).");
+    prm.declare_entry("Search distance",
+                      "1.0",
+                      Patterns::Double(0),
+                      "A master face is a candidate for a slave node when its "
+                      "centre lies closer than this (plus the gap tolerance).");
+    prm.declare_entry("Inside tolerance",
+                      "1e-6",
+                      Patterns::Double(0, 0.5),
+                      "How far outside the master face, in reference coordinates "
+                      "of the face, a projection may fall and still count as inside.");
+    prm.declare_entry("Normal angle",
+                      "30",
+                      Patterns::Double(0, 90),
+                      "Largest angle, in degrees, between the slave normal at the "
+                      "node and the reversed master normal at the projection.");
+    prm.declare_entry("Rigid-body correction",
+                      "offset",
+                      Patterns::Selection("offset|none"),
+                      "'offset': u_s = u_m(x_p) + W_m(x_p) (x_s - x_p), with W_m the "
+                      "skew part of the master displacement gradient, so that all "
+                      "six rigid motions stay exact across gaps and overlaps. "
+                      "'none': the plain node-to-face tie u_s = u_m(x_p).");
+    prm.leave_subsection();
+  }
+
+  namespace
+  {
+    std::vector<std::pair<std::string, std::string>>
+    parse_pairs(const std::string &text, const std::string &entry)
+    {
+      std::vector<std::pair<std::string, std::string>> result;
+      for (const auto &item : Utilities::split_string_list(text, ','))
+        {
+          const auto ab = Utilities::split_string_list(item, ':');
+          MESHTIE_REQUIRE(ab.size() == 2 && !ab[0].empty() && !ab[1].empty() &&
+                            ab[0] != ab[1],
+                          "Subsection Contact, entry '" + entry + "': '" + item +
+                            "' is not a pair of two different body names 'a:b'.");
+          result.emplace_back(ab[0], ab[1]);
+        }
+      return result;
+    }
+  } // namespace
+
+  void
+  ContactParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Contact");
+    automatic           = prm.get_bool("Automatic detection");
+    pairs               = parse_pairs(prm.get("Tie pairs"), "Tie pairs");
+    excluded            = parse_pairs(prm.get("Excluded pairs"), "Excluded pairs");
+    slave_as_listed     = prm.get("Slave side") == "first listed";
+    absolute_tolerances = prm.get("Tolerance type") == "absolute";
+    gap_tolerance       = prm.get_double("Gap tolerance");
+    search_distance     = prm.get_double("Search distance");
+    inside_tolerance    = prm.get_double("Inside tolerance");
+    normal_angle        = prm.get_double("Normal angle");
+    rigid_correction    = prm.get("Rigid-body correction") == "offset";
+    prm.leave_subsection();
+  }
+
   // ------------------------------------------------------------ Solver
   void
   SolverParameters::declare_parameters(ParameterHandler &prm)
@@ -807,6 +911,7 @@ namespace meshtie
                       "each body feels density times this vector per "
                       "volume.");
     prm.leave_subsection();
+    ContactParameters::declare_parameters(prm);
     SolverParameters::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
     VerificationParameters::declare_parameters(prm);
@@ -918,6 +1023,7 @@ namespace meshtie
         prm.enter_subsection("Loads");
         gravity = parse_tensor(prm.get("Gravity"));
         prm.leave_subsection();
+        contact.parse_parameters(prm);
         solver.parse_parameters(prm);
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
@@ -975,6 +1081,21 @@ namespace meshtie
         b.check();
       }
     verification.check();
+    for (const auto &list : {contact.pairs, contact.excluded})
+      for (const auto &pair : list)
+        for (const auto &name : {pair.first, pair.second})
+          {
+            bool found = false;
+            for (const auto &b : bodies)
+              found = found || b.name == name;
+            MESHTIE_REQUIRE(found,
+                            "Subsection Contact: the pair '" + pair.first + ":" +
+                              pair.second + "' names the body '" + name +
+                              "', which is not in the list 'Bodies'.");
+          }
+    MESHTIE_REQUIRE(!contact.slave_as_listed || !contact.pairs.empty(),
+                    "Subsection Contact: 'Slave side = first listed' needs the "
+                    "pairs in 'Tie pairs'.");
     MESHTIE_REQUIRE(verification.probe_references.empty() ||
                       verification.probe_references.size() == output.probe_points.size(),
                     "Subsection Verification: 'Reference probe displacements' has " +

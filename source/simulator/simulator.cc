@@ -5,11 +5,13 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/postprocess.h>
+#include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/rigid_modes.h>
+#include <meshtie/ties/ties.h>
 
 #include <filesystem>
 #include <fstream>
@@ -168,9 +170,65 @@ namespace meshtie
         end_phase(phases, "Distribute DoFs", timer);
         {
           TimerOutput::Scope scope(timer_output, "Build constraints");
-          system.setup_constraints();
+          system.setup_dirichlet();
         }
         end_phase(phases, "Build constraints", timer);
+
+        // ---- ties
+        Ties ties(bodies, system.dof_map, parameters.contact, comm);
+        if (bodies.size() > 1)
+          {
+            TimerOutput::Scope scope(timer_output, "Build ties");
+            try
+              {
+                ties.build([&system](const types::global_dof_index i) {
+                  return system.dirichlet.is_constrained(i);
+                });
+              }
+            catch (const InputError &e)
+              {
+                throw InputError("in parameter file '" + parameters.input_file + "': " +
+                                 e.what());
+              }
+          }
+        end_phase(phases, "Build ties", timer);
+        {
+          TimerOutput::Scope scope(timer_output, "Build constraints");
+          system.setup_constraints(ties.lines);
+        }
+        end_phase(phases, "Merge constraints", timer);
+        Json jties = Json::array();
+        for (const auto &tp : ties.pairs)
+          {
+            const std::string pair_name =
+              bodies[tp.slave]->parameters.name + ":" + bodies[tp.master]->parameters.name;
+            pcout << "Tie " << pair_name << " (slave:master): " << tp.tied << " of "
+                  << tp.contact_nodes << " contact nodes tied";
+            if (tp.untied > 0)
+              pcout << ", " << tp.untied << " untied";
+            if (tp.dropped_constrained > 0)
+              pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
+            pcout << ", max gap " << num(tp.max_gap, 3) << ", max overlap "
+                  << num(tp.max_overlap, 3) << '\n';
+            if (tp.untied > 0)
+              pcout << "Warning: " << tp.untied << " slave nodes of body "
+                    << bodies[tp.slave]->parameters.name << " lie near body "
+                    << bodies[tp.master]->parameters.name
+                    << " but found no master face within the tolerances (nearest inside projection "
+                    << num(tp.max_untied_distance, 3) << " away); they are not tied.\n";
+            Json j;
+            j["slave"]                       = bodies[tp.slave]->parameters.name;
+            j["master"]                      = bodies[tp.master]->parameters.name;
+            j["slave_face_density"]          = tp.slave_density;
+            j["master_face_density"]         = tp.master_density;
+            j["contact_nodes"]               = tp.contact_nodes;
+            j["tied_nodes"]                  = tp.tied;
+            j["untied_nodes"]                = tp.untied;
+            j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
+            j["max_gap"]                     = tp.max_gap;
+            j["max_overlap"]                 = tp.max_overlap;
+            jties.push_back(j);
+          }
 
         Json jbodies = Json::array();
         double h_max = 0;
@@ -196,17 +254,20 @@ namespace meshtie
         c["bodies"] = jbodies;
         const unsigned long long n_dofs = system.dof_map.n_dofs();
         pcout << "Total DoFs: " << n_dofs
-              << ", constrained (Dirichlet): " << system.n_dirichlet_constraints << '\n';
+              << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "
+              << system.n_tie_constraints << " tie\n";
         c["dofs"]                        = n_dofs;
         c["constrained_dofs_dirichlet"]  = static_cast<unsigned long long>(system.n_dirichlet_constraints);
+        c["constrained_dofs_tie"]        = static_cast<unsigned long long>(system.n_tie_constraints);
+        c["ties"]                        = jties;
+        Json jties_results               = Json::array();
+        for (unsigned int i = 0; i < ties.pairs.size(); ++i)
+          jties_results.push_back(Json::object());
 
         // ---- supports
         {
           TimerOutput::Scope        scope(timer_output, "Check supports");
-          std::vector<unsigned int> group(bodies.size());
-          for (unsigned int b = 0; b < bodies.size(); ++b)
-            group[b] = b;
-          const auto free = find_unsupported_groups(system, group);
+          const auto free = find_unsupported_groups(system, ties.groups());
           if (!free.empty())
             {
               std::ostringstream o;
@@ -214,7 +275,7 @@ namespace meshtie
                    "static problem has no unique solution:";
               for (const auto &g : free)
                 {
-                  o << "\n  body";
+                  o << "\n  " << (g.bodies.size() > 1 ? "tied bodies" : "body");
                   for (const auto b : g.bodies)
                     o << " '" << bodies[b]->parameters.name << "'";
                   o << " can move freely (" << g.free_modes.size() << " mode"
@@ -226,7 +287,8 @@ namespace meshtie
                    "suppress these motions.";
               throw InputError(o.str());
             }
-          pcout << "Supports: every body is held against all 6 rigid-body motions\n";
+          pcout << "Supports: every " << (ties.pairs.empty() ? "body" : "group of tied bodies")
+                << " is held against all 6 rigid-body motions\n";
         }
         end_phase(phases, "Check supports", timer);
 
@@ -330,6 +392,48 @@ namespace meshtie
           }
         jr["probes"] = jprobes;
         c["results"] = jr;
+
+        // ---- how well the ties hold
+        if (!ties.pairs.empty())
+          {
+            TimerOutput::Scope            scope(timer_output, "Tie diagnostics");
+            TrilinosWrappers::MPI::Vector ghosted(system.dof_map.locally_owned,
+                                                  tie_evaluation_dofs(system, ties),
+                                                  comm);
+            ghosted          = solution;
+            const auto jumps = evaluate_tie_jumps(
+              system, ties, ghosted, u, parameters.contact.rigid_correction);
+            const double umax = std::max(res.max_displacement, 1e-300);
+            for (unsigned int i = 0; i < jumps.size(); ++i)
+              {
+                const auto &j = jumps[i];
+                const auto &tp = ties.pairs[i];
+                pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                      << bodies[tp.master]->parameters.name
+                      << " jumps / max |u|: at slave nodes "
+                      << (j.max_node_jump / umax < 1e-12 ? std::string("< 1e-12") :
+                                                           num(j.max_node_jump / umax, 2))
+                      << " (without the offset rotation " << num(j.max_node_jump_plain / umax, 2)
+                      << "), between nodes " << num(j.max_between_jump / umax, 2) << '\n';
+                if (j.max_traction > 0)
+                  pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                        << bodies[tp.master]->parameters.name
+                        << " traction jump / max slave traction: max "
+                        << num(j.max_traction_jump / j.max_traction, 3) << ", rms "
+                        << num(j.rms_traction_jump / j.max_traction, 3) << " ("
+                        << j.n_points << " points)\n";
+                Json &jt = jties_results[i];
+                jt["max_node_jump"]            = j.max_node_jump;
+                jt["max_node_jump_no_offset"]  = j.max_node_jump_plain;
+                jt["max_jump_between_nodes"]   = j.max_between_jump;
+                jt["max_traction_jump"]        = j.max_traction_jump;
+                jt["rms_traction_jump"]        = j.rms_traction_jump;
+                jt["max_slave_traction"]       = j.max_traction;
+                jt["traction_points"]          = j.n_points;
+              }
+          }
+        end_phase(phases, "Tie diagnostics", timer);
+        c["tie_results"] = jties_results;
 
         CycleRecord rec;
         rec.h      = h_max;

@@ -151,10 +151,10 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::setup_constraints()
+  ElasticSystem::setup_dirichlet()
   {
-    constraints.clear();
-    constraints.reinit(dof_map.locally_relevant);
+    dirichlet.clear();
+    dirichlet.reinit(dof_map.locally_relevant);
     n_dirichlet_constraints = 0;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
@@ -171,20 +171,90 @@ namespace meshtie
         for (const auto &line : local.get_lines())
           {
             const auto row = dof_map.to_global(b, line.index);
-            constraints.add_line(row);
+            dirichlet.add_line(row);
             for (const auto &e : line.entries)
-              constraints.add_entry(row, dof_map.to_global(b, e.first), e.second);
-            constraints.set_inhomogeneity(row, line.inhomogeneity);
-            if (line.entries.empty() &&
-                body.locally_owned_dofs.is_element(line.index))
+              dirichlet.add_entry(row, dof_map.to_global(b, e.first), e.second);
+            dirichlet.set_inhomogeneity(row, line.inhomogeneity);
+            if (line.entries.empty() && body.locally_owned_dofs.is_element(line.index))
               ++n_dirichlet_constraints;
           }
       }
-    constraints.close();
-    constraints.make_consistent_in_parallel(dof_map.locally_owned,
-                                            dof_map.locally_relevant,
-                                            comm);
+    dirichlet.close();
     n_dirichlet_constraints = Utilities::MPI::sum(n_dirichlet_constraints, comm);
+  }
+
+  namespace
+  {
+    struct Line
+    {
+      std::vector<std::pair<types::global_dof_index, double>> entries;
+      double                                                  inhomogeneity = 0;
+    };
+
+    IndexSet
+    rows_and_columns(const std::map<types::global_dof_index, Line> &lines, const IndexSet &base)
+    {
+      IndexSet                             set = base;
+      std::vector<types::global_dof_index> idx;
+      for (const auto &l : lines)
+        {
+          idx.push_back(l.first);
+          for (const auto &e : l.second.entries)
+            idx.push_back(e.first);
+        }
+      std::sort(idx.begin(), idx.end());
+      idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
+      set.add_indices(idx.begin(), idx.end());
+      set.compress();
+      return set;
+    }
+
+    void
+    fill(AffineConstraints<double> &c, const std::map<types::global_dof_index, Line> &lines)
+    {
+      for (const auto &l : lines)
+        {
+          c.add_line(l.first);
+          c.add_entries(l.first, l.second.entries);
+          c.set_inhomogeneity(l.first, l.second.inhomogeneity);
+        }
+    }
+  } // namespace
+
+  void
+  ElasticSystem::setup_constraints(const std::vector<TieLine> &tie_lines)
+  {
+    std::map<types::global_dof_index, Line> known;
+    for (const auto &line : dirichlet.get_lines())
+      known[line.index] = Line{line.entries, line.inhomogeneity};
+    for (const auto &t : tie_lines)
+      known[t.row] = Line{t.entries, 0.};
+    n_tie_constraints = Utilities::MPI::sum(static_cast<types::global_dof_index>(tie_lines.size()), comm);
+
+    // exchange lines until every rank knows the lines of all DoFs its lines
+    // reference (chains across bodies and ranks)
+    IndexSet relevant = rows_and_columns(known, dof_map.locally_relevant);
+    for (unsigned int round = 0; round < 20; ++round)
+      {
+        AffineConstraints<double> c(relevant);
+        fill(c, known);
+        c.make_consistent_in_parallel(dof_map.locally_owned, relevant, comm);
+        known.clear();
+        for (const auto &line : c.get_lines())
+          known[line.index] = Line{line.entries, line.inhomogeneity};
+        const IndexSet grown = rows_and_columns(known, relevant);
+        const bool     more  = Utilities::MPI::max(
+                            static_cast<unsigned int>(grown.n_elements() != relevant.n_elements()),
+                            comm) > 0;
+        relevant = grown;
+        if (!more)
+          break;
+      }
+    relevant_dofs = relevant;
+    constraints.clear();
+    constraints.reinit(relevant_dofs);
+    fill(constraints, known);
+    constraints.close();
   }
 
   void
@@ -192,7 +262,7 @@ namespace meshtie
   {
     TrilinosWrappers::SparsityPattern sp(dof_map.locally_owned,
                                          dof_map.locally_owned,
-                                         dof_map.locally_relevant,
+                                         relevant_dofs,
                                          comm);
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {

@@ -122,9 +122,9 @@ namespace meshtie
         for (unsigned int j = 0; j < nd.points.size(); ++j)
           {
             const auto row = first + j;
-            if (!system.constraints.is_constrained(row))
+            if (!system.dirichlet.is_constrained(row))
               continue;
-            const auto *entries = system.constraints.get_constraint_entries(row);
+            const auto *entries = system.dirichlet.get_constraint_entries(row);
             if (entries != nullptr && !entries->empty())
               continue;
             double r[6];

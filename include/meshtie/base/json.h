@@ -49,6 +49,9 @@ namespace meshtie
 
     /** Object access; converts a null value into an object. */
     Json &operator[](const std::string &key);
+    /** Array element access. */
+    Json &operator[](const unsigned int i) { return items.at(i); }
+    Json &operator[](const int i) { return items.at(i); }
     /** Append to an array; converts a null value into an array. */
     void push_back(const Json &value);
 

@@ -143,6 +143,31 @@ namespace meshtie
     }
   };
 
+  /** Subsection `Contact`: bonded (tied) contact between bodies. */
+  struct ContactParameters
+  {
+    /** Tie every pair of bodies whose surfaces meet (no user pairing). */
+    bool automatic = true;
+    /** Explicit pairs "slave:master" or "a:b"; when not empty only these are tied. */
+    std::vector<std::pair<std::string, std::string>> pairs;
+    /** Pairs "a:b" never tied. */
+    std::vector<std::pair<std::string, std::string>> excluded;
+    /** Which side of a pair is slave: the denser one, or the first of a listed pair. */
+    bool slave_as_listed = false;
+    /** Tolerances relative to the master face diameter (or absolute lengths). */
+    bool   absolute_tolerances = false;
+    double gap_tolerance       = 0.05;
+    double search_distance     = 1.0;
+    double inside_tolerance    = 1e-6;
+    /** Largest angle (degrees) between -n_master and n_slave. */
+    double normal_angle = 30;
+    /** Keep rigid rotations exact across gaps by the master's rotation times the offset. */
+    bool rigid_correction = true;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
   /** Subsection `Solver`: the static linear solver. */
   struct SolverParameters
   {
@@ -203,6 +228,7 @@ namespace meshtie
     std::vector<MaterialParameters> materials;
     std::vector<BodyParameters>     bodies;
     Tensor<1, 3>                    gravity;
+    ContactParameters               contact;
     SolverParameters                solver;
     OutputParameters                output;
     VerificationParameters          verification;

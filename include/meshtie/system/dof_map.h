@@ -18,6 +18,13 @@ namespace meshtie
 {
   using namespace dealii;
 
+  /** Per locally owned DoF of one body: the support point and the displacement component. */
+  struct NodalData
+  {
+    std::vector<Point<3>>      points;
+    std::vector<unsigned char> components;
+  };
+
   class GlobalDoFMap
   {
   public:

@@ -16,6 +16,7 @@
 
 #include <meshtie/scene/body.h>
 #include <meshtie/system/dof_map.h>
+#include <meshtie/ties/tie_rule.h>
 
 #include <map>
 #include <memory>
@@ -40,13 +41,6 @@ namespace meshtie
       dirichlet;
   };
 
-  /** Per locally owned DoF: the support point and the displacement component. */
-  struct NodalData
-  {
-    std::vector<Point<3>>     points;
-    std::vector<unsigned char> components;
-  };
-
   struct AssemblyScratch;
 
   class ElasticSystem
@@ -59,8 +53,14 @@ namespace meshtie
 
     /** Distribute DoFs of all bodies and build the global map and nodal data. */
     void setup_dofs();
-    /** Dirichlet conditions of all bodies into the one AffineConstraints. */
-    void setup_constraints();
+    /** Dirichlet (and hanging-node) conditions of all bodies, closed, in `dirichlet`. */
+    void setup_dirichlet();
+    /**
+     * The one AffineConstraints object: the Dirichlet conditions and the tie
+     * lines, made consistent across ranks (the master DoFs of every
+     * constraint become locally relevant) and closed.
+     */
+    void setup_constraints(const std::vector<TieLine> &tie_lines);
     /** Sparsity pattern and matrix/vector layout. */
     void setup_matrix();
     /** Assemble stiffness and loads with constraints eliminated. */
@@ -85,8 +85,14 @@ namespace meshtie
     GlobalDoFMap                        dof_map;
     std::vector<NodalData>              nodal_data;
     std::vector<BodyLoads>              loads;
+    /** Dirichlet conditions only (for the tie search and the support check). */
+    AffineConstraints<double>           dirichlet;
+    /** Dirichlet conditions and ties: the constraints of the system. */
     AffineConstraints<double>           constraints;
     types::global_dof_index             n_dirichlet_constraints = 0;
+    types::global_dof_index             n_tie_constraints       = 0;
+    /** Locally relevant DoFs including the masters of all known constraints. */
+    IndexSet                            relevant_dofs;
     TrilinosWrappers::SparseMatrix      matrix;
     TrilinosWrappers::MPI::Vector       rhs;
 

@@ -1,0 +1,119 @@
+/**
+ * The master side of the ties: boundary faces of master bodies near a slave
+ * body, replicated on every rank (so that slave nodes find their master face
+ * whatever rank owns it), indexed by an R-tree of face bounding boxes, and
+ * the closest-point projection onto a curved face by Newton's method
+ * (Kukushkin et al. 2019, eqs. 6-7).
+ *
+ * A face is described by its cell: the real positions of all (p+1)^3
+ * Gauss-Lobatto support points of the cell (taken through the body's
+ * mapping, so curved geometry is followed) and the global DoF indices of the
+ * cell. The geometry x(xi) = sum_k phi_k(xi) X_k is the isoparametric
+ * interpolant of degree p, the same space as the displacement.
+ */
+#ifndef meshtie_ties_master_surface_h
+#define meshtie_ties_master_surface_h
+
+#include <deal.II/base/bounding_box.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/numerics/rtree.h>
+
+#include <meshtie/scene/body.h>
+#include <meshtie/system/dof_map.h>
+
+#include <map>
+#include <memory>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  /** Whether two boxes share at least one point. */
+  inline bool
+  boxes_overlap(const BoundingBox<3> &a, const BoundingBox<3> &b)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+      if (a.get_boundary_points().second[d] < b.get_boundary_points().first[d] ||
+          b.get_boundary_points().second[d] < a.get_boundary_points().first[d])
+        return false;
+    return true;
+  }
+
+  /** One boundary face of a master body, with the data of its cell. */
+  struct MasterFace
+  {
+    unsigned int body    = 0;
+    unsigned int degree  = 1;
+    unsigned int face_no = 0;
+    /** Real positions of the cell's scalar support points. */
+    std::vector<Point<3>> points;
+    /** Global DoF indices: dofs[c * n + k] is component c at support point k. */
+    std::vector<types::global_dof_index> dofs;
+    Point<3>                             center;
+    double                               diameter = 0;
+
+    template <class Archive>
+    void
+    serialize(Archive &ar, const unsigned int)
+    {
+      ar &body &degree &face_no &points &dofs &center &diameter;
+    }
+  };
+
+  /** The result of projecting a point onto a master face. */
+  struct Projection
+  {
+    bool converged = false;
+    /** Inside the face within the tolerance of the reference coordinates. */
+    bool inside = false;
+    /** Reference coordinates in the master cell. */
+    Point<3> unit;
+    /** The projected point x_p and the outward master normal there. */
+    Point<3>     point;
+    Tensor<1, 3> normal;
+    double       distance = 0;
+    /** Scalar shape functions and their real gradients at the projection. */
+    std::vector<double>       values;
+    std::vector<Tensor<1, 3>> gradients;
+  };
+
+  class MasterSurface
+  {
+  public:
+    /**
+     * Collect, from all ranks, the boundary faces of body @p master whose
+     * bounding box meets @p region. Collective.
+     */
+    void add_faces(const Body &          master,
+                   const GlobalDoFMap &  dof_map,
+                   const BoundingBox<3> &region,
+                   const MPI_Comm        comm);
+
+    /** Build the R-tree after all add_faces() calls. */
+    void build_index();
+
+    /** Faces of body @p master whose box, grown by @p radius, contains @p p. */
+    std::vector<unsigned int> candidates(const Point<3> &p,
+                                         const double    radius,
+                                         const unsigned int master) const;
+
+    /** Closest point to @p x on face @p f by safeguarded Newton iteration. */
+    Projection project(const MasterFace &f, const Point<3> &x, const double inside_tolerance) const;
+
+    /** Evaluate the master displacement (components of @p values at dofs) at a projection. */
+    Tensor<1, 3> displacement(const MasterFace &f,
+                              const Projection &proj,
+                              const std::function<double(types::global_dof_index)> &value) const;
+
+    std::vector<MasterFace> faces;
+
+  private:
+    const FE_Q<3> &fe(const unsigned int degree) const;
+
+    mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>> fe_cache;
+    std::vector<std::pair<BoundingBox<3>, unsigned int>>      boxes;
+    RTree<std::pair<BoundingBox<3>, unsigned int>>            tree;
+  };
+} // namespace meshtie
+
+#endif

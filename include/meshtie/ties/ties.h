@@ -1,0 +1,88 @@
+/**
+ * Bonded contact between bodies: automatic detection of node-to-face pairs
+ * (the criteria of Kukushkin et al. 2019, section 3.1), closest-point
+ * projection (section 3.2), and the constraint lines of every tied slave
+ * DoF (section 3.3) that the system puts into its one AffineConstraints
+ * object together with the Dirichlet conditions.
+ *
+ * Slave and master sides are chosen per body pair (the denser side is slave
+ * by default); the resulting body graph must be acyclic, so constraints never
+ * form cycles. A slave DoF that already carries a Dirichlet condition keeps
+ * it (the tie on that DoF is dropped and counted).
+ */
+#ifndef meshtie_ties_ties_h
+#define meshtie_ties_ties_h
+
+#include <meshtie/scene/body.h>
+#include <meshtie/system/dof_map.h>
+#include <meshtie/ties/master_surface.h>
+#include <meshtie/ties/tie_rule.h>
+
+#include <functional>
+
+namespace meshtie
+{
+  /** What the search found for one pair of bodies (all ranks). */
+  struct TiePairStatistics
+  {
+    unsigned int slave = 0, master = 0;
+    bool         requested = false;
+    /** Face DoFs per length on the contact region (p / mean face diameter). */
+    double             slave_density = 0, master_density = 0;
+    unsigned long long contact_nodes = 0, tied = 0, untied = 0;
+    unsigned long long dropped_constrained = 0;
+    /** Largest gap (slave outside master) and overlap among tied nodes. */
+    double max_gap = 0, max_overlap = 0;
+    /** Largest distance of an untied contact node to its nearest master face. */
+    double max_untied_distance = 0;
+  };
+
+  /** A slave node owned by this rank that lies near a master surface. */
+  struct SlaveNode
+  {
+    unsigned int                           body = 0;
+    std::array<types::global_dof_index, 3> dofs;
+    Point<3>                               position;
+    bool                                   tied   = false;
+    unsigned int                           master = 0;
+    unsigned int                           face   = 0;
+    Projection                             projection;
+    /** (x_s - x_p) . n_master: positive for a gap, negative for an overlap. */
+    double signed_gap = 0;
+  };
+
+  class Ties
+  {
+  public:
+    Ties(const std::vector<std::unique_ptr<Body>> &bodies,
+         const GlobalDoFMap &                      dof_map,
+         const ContactParameters &                 parameters,
+         const MPI_Comm                            comm);
+
+    /**
+     * Detect, project and build the constraint lines. @p is_constrained tells
+     * which (locally relevant) DoFs already carry a condition. Collective.
+     */
+    void build(const std::function<bool(types::global_dof_index)> &is_constrained);
+
+    /** Group index per body: bodies joined by ties share a group. */
+    std::vector<unsigned int> groups() const;
+
+    std::vector<TieLine>           lines;
+    std::vector<TiePairStatistics> pairs;
+    std::vector<SlaveNode>         nodes;
+    MasterSurface                  surface;
+
+  private:
+    void select_pairs();
+    double gap_length(const double face_diameter) const;
+
+    const std::vector<std::unique_ptr<Body>> &bodies;
+    const GlobalDoFMap &                      dof_map;
+    const ContactParameters &                 parameters;
+    const MPI_Comm                            comm;
+    std::vector<double>                       max_face_diameter;
+  };
+} // namespace meshtie
+
+#endif

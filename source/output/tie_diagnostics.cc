@@ -1,0 +1,177 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <meshtie/output/tie_diagnostics.h>
+
+namespace meshtie
+{
+  IndexSet
+  tie_evaluation_dofs(const ElasticSystem &system, const Ties &ties)
+  {
+    IndexSet                             set = system.relevant_dofs;
+    std::vector<types::global_dof_index> idx;
+    for (const auto &f : ties.surface.faces)
+      idx.insert(idx.end(), f.dofs.begin(), f.dofs.end());
+    std::sort(idx.begin(), idx.end());
+    idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
+    set.add_indices(idx.begin(), idx.end());
+    set.compress();
+    return set;
+  }
+
+  namespace
+  {
+    SymmetricTensor<2, 3>
+    stress(const Tensor<2, 3> &grad, const MaterialParameters &m)
+    {
+      const SymmetricTensor<2, 3> eps = symmetrize(grad);
+      return m.lambda() * trace(eps) * unit_symmetric_tensor<3>() + 2 * m.mu() * eps;
+    }
+  } // namespace
+
+  std::vector<TieJumps>
+  evaluate_tie_jumps(const ElasticSystem &                                           system,
+                     const Ties &                                                    ties,
+                     const TrilinosWrappers::MPI::Vector &                           ghosted,
+                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                     const bool rigid_correction)
+  {
+    std::vector<TieJumps> jumps(ties.pairs.size());
+    const auto            value = [&ghosted](const types::global_dof_index i) { return ghosted(i); };
+    auto pair_of = [&ties](const unsigned int s, const unsigned int m) {
+      for (unsigned int i = 0; i < ties.pairs.size(); ++i)
+        if (ties.pairs[i].slave == s && ties.pairs[i].master == m)
+          return i;
+      return 0u;
+    };
+    const NodeToFaceRule rule(rigid_correction);
+
+    // at the slave nodes
+    std::set<types::global_dof_index> tied_nodes;
+    for (const auto &node : ties.nodes)
+      {
+        if (!node.tied)
+          continue;
+        tied_nodes.insert(node.dofs[0]);
+        TieJumps &       j    = jumps[pair_of(node.body, node.master)];
+        const auto &     face = ties.surface.faces[node.face];
+        const auto       three = rule.lines(node.dofs, node.position, face, node.projection);
+        const Tensor<1, 3> um  = ties.surface.displacement(face, node.projection, value);
+        Tensor<1, 3>       us, residual;
+        for (unsigned int c = 0; c < 3; ++c)
+          {
+            us[c]       = ghosted(node.dofs[c]);
+            double tied = 0;
+            for (const auto &e : three[c].entries)
+              tied += e.second * ghosted(e.first);
+            residual[c] = us[c] - tied;
+          }
+        j.max_node_jump       = std::max(j.max_node_jump, residual.norm());
+        j.max_node_jump_plain = std::max(j.max_node_jump_plain, (us - um).norm());
+      }
+
+    // between the nodes: Gauss points of fully tied slave faces
+    for (unsigned int s = 0; s < system.bodies.size(); ++s)
+      {
+        bool is_slave = false;
+        for (const auto &p : ties.pairs)
+          is_slave = is_slave || p.slave == s;
+        if (!is_slave)
+          continue;
+        const Body &    body = *system.bodies[s];
+        FEFaceValues<3> fv(body.mapping,
+                           body.fe,
+                           QGauss<2>(body.parameters.fe_degree + 1),
+                           update_values | update_gradients | update_quadrature_points |
+                             update_normal_vectors);
+        std::vector<Tensor<1, 3>>            vals(fv.n_quadrature_points);
+        std::vector<Tensor<2, 3>>            grads(fv.n_quadrature_points);
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned() && cell->at_boundary())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  cell->get_dof_indices(indices);
+                  bool all_tied = true, any_owned_node = false;
+                  for (unsigned int k = 0; k < ns && all_tied; ++k)
+                    if (body.scalar_fe.has_support_on_face(k, f))
+                      {
+                        const auto local = indices[body.fe.component_to_system_index(0, k)];
+                        const auto g     = system.dof_map.to_global(s, local);
+                        if (body.locally_owned_dofs.is_element(local))
+                          {
+                            any_owned_node = true;
+                            all_tied       = tied_nodes.count(g) > 0;
+                          }
+                        else
+                          all_tied = system.constraints.is_constrained(g);
+                      }
+                  if (!all_tied || !any_owned_node)
+                    continue;
+                  fv.reinit(cell, f);
+                  fv[FEValuesExtractors::Vector(0)].get_function_values(u[s], vals);
+                  fv[FEValuesExtractors::Vector(0)].get_function_gradients(u[s], grads);
+                  for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+                    {
+                      const Point<3> &x    = fv.quadrature_point(q);
+                      double          best = std::numeric_limits<double>::max();
+                      Projection      bp;
+                      unsigned int    bf = 0;
+                      for (const auto &p : ties.pairs)
+                        if (p.slave == s)
+                          for (const unsigned int fi :
+                               ties.surface.candidates(x, 0.1 * cell->face(f)->diameter(), p.master))
+                            {
+                              const Projection proj = ties.surface.project(ties.surface.faces[fi], x, 1e-6);
+                              if (proj.converged && proj.inside && proj.distance < best)
+                                {
+                                  best = proj.distance;
+                                  bp   = proj;
+                                  bf   = fi;
+                                }
+                            }
+                      if (best == std::numeric_limits<double>::max())
+                        continue;
+                      const MasterFace & face = ties.surface.faces[bf];
+                      const unsigned int nm   = bp.values.size();
+                      Tensor<1, 3>       um;
+                      Tensor<2, 3>       gm;
+                      for (unsigned int c = 0; c < 3; ++c)
+                        for (unsigned int k = 0; k < nm; ++k)
+                          {
+                            const double uk = ghosted(face.dofs[c * nm + k]);
+                            um[c] += bp.values[k] * uk;
+                            gm[c] += uk * bp.gradients[k];
+                          }
+                      if (rigid_correction)
+                        um += 0.5 * (gm - transpose(gm)) * (x - bp.point);
+                      TieJumps &j = jumps[pair_of(s, face.body)];
+                      j.max_between_jump = std::max(j.max_between_jump, (vals[q] - um).norm());
+                      const Tensor<1, 3> ts = stress(grads[q], body.material) * fv.normal_vector(q);
+                      const Tensor<1, 3> tm =
+                        stress(gm, system.bodies[face.body]->material) * fv.normal_vector(q);
+                      j.max_traction       = std::max(j.max_traction, ts.norm());
+                      j.max_traction_jump  = std::max(j.max_traction_jump, (ts - tm).norm());
+                      j.rms_traction_jump += (ts - tm).norm_square();
+                      j.n_points += 1;
+                    }
+                }
+      }
+
+    for (auto &j : jumps)
+      {
+        j.max_node_jump       = Utilities::MPI::max(j.max_node_jump, system.comm);
+        j.max_node_jump_plain = Utilities::MPI::max(j.max_node_jump_plain, system.comm);
+        j.max_between_jump    = Utilities::MPI::max(j.max_between_jump, system.comm);
+        j.max_traction_jump   = Utilities::MPI::max(j.max_traction_jump, system.comm);
+        j.max_traction        = Utilities::MPI::max(j.max_traction, system.comm);
+        j.rms_traction_jump   = Utilities::MPI::sum(j.rms_traction_jump, system.comm);
+        j.n_points            = Utilities::MPI::sum(j.n_points, system.comm);
+        j.rms_traction_jump   = j.n_points > 0 ? std::sqrt(j.rms_traction_jump / j.n_points) : 0.;
+      }
+    return jumps;
+  }
+} // namespace meshtie

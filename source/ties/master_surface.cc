@@ -1,0 +1,257 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <meshtie/ties/master_surface.h>
+
+#include <boost/geometry/index/rtree.hpp>
+
+namespace meshtie
+{
+  namespace bgi = boost::geometry::index;
+
+  const FE_Q<3> &
+  MasterSurface::fe(const unsigned int degree) const
+  {
+    auto &f = fe_cache[degree];
+    if (!f)
+      f = std::make_unique<FE_Q<3>>(QGaussLobatto<1>(degree + 1));
+    return *f;
+  }
+
+  void
+  MasterSurface::add_faces(const Body &          master,
+                           const GlobalDoFMap &  dof_map,
+                           const BoundingBox<3> &region,
+                           const MPI_Comm        comm)
+  {
+    std::vector<MasterFace> mine;
+    const unsigned int      ns = master.scalar_fe.n_dofs_per_cell();
+    FEValues<3>             fv(master.mapping,
+                   master.scalar_fe,
+                   Quadrature<3>(master.scalar_fe.get_unit_support_points()),
+                   update_quadrature_points);
+    std::vector<types::global_dof_index> indices(master.fe.n_dofs_per_cell());
+    for (const auto &cell : master.dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() && cell->at_boundary())
+        {
+          bool evaluated = false;
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                BoundingBox<3> box = cell->face(f)->bounding_box();
+                box.extend(0.25 * cell->face(f)->diameter());
+                if (!boxes_overlap(box, region))
+                  continue;
+                MasterFace mf;
+                mf.body    = master.index;
+                mf.degree  = master.parameters.fe_degree;
+                mf.face_no = f;
+                if (!evaluated)
+                  {
+                    fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+                    cell->get_dof_indices(indices);
+                    evaluated = true;
+                  }
+                mf.points = fv.get_quadrature_points();
+                mf.dofs.resize(3 * ns);
+                for (unsigned int c = 0; c < 3; ++c)
+                  for (unsigned int k = 0; k < ns; ++k)
+                    mf.dofs[c * ns + k] = dof_map.to_global(
+                      master.index, indices[master.fe.component_to_system_index(c, k)]);
+                mf.center   = cell->face(f)->center(true);
+                mf.diameter = cell->face(f)->diameter();
+                mine.push_back(std::move(mf));
+              }
+        }
+    for (auto &list : Utilities::MPI::all_gather(comm, mine))
+      for (auto &f : list)
+        faces.push_back(std::move(f));
+  }
+
+  void
+  MasterSurface::build_index()
+  {
+    boxes.clear();
+    for (unsigned int i = 0; i < faces.size(); ++i)
+      {
+        // the face's support points (face of the cell only)
+        const auto &f   = faces[i];
+        const auto &q   = fe(f.degree);
+        Point<3>    lo  = f.center, hi = f.center;
+        for (unsigned int k = 0; k < f.points.size(); ++k)
+          if (q.has_support_on_face(k, f.face_no))
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                lo[d] = std::min(lo[d], f.points[k][d]);
+                hi[d] = std::max(hi[d], f.points[k][d]);
+              }
+        boxes.emplace_back(BoundingBox<3>(std::make_pair(lo, hi)), i);
+      }
+    tree = pack_rtree(boxes);
+  }
+
+  std::vector<unsigned int>
+  MasterSurface::candidates(const Point<3> &p, const double radius, const unsigned int master) const
+  {
+    Point<3> lo = p, hi = p;
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        lo[d] -= radius;
+        hi[d] += radius;
+      }
+    std::vector<std::pair<BoundingBox<3>, unsigned int>> hits;
+    tree.query(bgi::intersects(BoundingBox<3>(std::make_pair(lo, hi))), std::back_inserter(hits));
+    std::vector<unsigned int> result;
+    for (const auto &h : hits)
+      if (faces[h.second].body == master)
+        result.push_back(h.second);
+    std::sort(result.begin(), result.end());
+    return result;
+  }
+
+  Projection
+  MasterSurface::project(const MasterFace &f, const Point<3> &x, const double inside_tolerance) const
+  {
+    const FE_Q<3> &    q  = fe(f.degree);
+    const unsigned int ns = q.n_dofs_per_cell();
+    const unsigned int d  = f.face_no / 2;
+    const double       v  = f.face_no % 2;
+    unsigned int       a[2], n_free = 0;
+    for (unsigned int e = 0; e < 3; ++e)
+      if (e != d)
+        a[n_free++] = e;
+
+    // start from the closest support point of the face
+    Point<3> xi;
+    {
+      double best = std::numeric_limits<double>::max();
+      const auto &unit = q.get_unit_support_points();
+      for (unsigned int k = 0; k < ns; ++k)
+        if (q.has_support_on_face(k, f.face_no) && x.distance(f.points[k]) < best)
+          {
+            best = x.distance(f.points[k]);
+            xi   = unit[k];
+          }
+      xi[d] = v;
+    }
+
+    Projection   proj;
+    Tensor<2, 3> jac;
+    Point<3>     xp;
+    for (unsigned int it = 0; it < 30; ++it)
+      {
+        xp  = Point<3>();
+        jac = Tensor<2, 3>();
+        Tensor<3, 3> hess;
+        for (unsigned int k = 0; k < ns; ++k)
+          {
+            const double       phi = q.shape_value(k, xi);
+            const Tensor<1, 3> g   = q.shape_grad(k, xi);
+            const Tensor<2, 3> h   = q.shape_grad_grad(k, xi);
+            for (unsigned int i = 0; i < 3; ++i)
+              {
+                xp[i] += phi * f.points[k][i];
+                for (unsigned int j = 0; j < 3; ++j)
+                  {
+                    jac[i][j] += f.points[k][i] * g[j];
+                    for (unsigned int l = 0; l < 3; ++l)
+                      hess[i][j][l] += f.points[k][i] * h[j][l];
+                  }
+              }
+          }
+        const Tensor<1, 3> r = x - xp;
+        double             g[2], H[2][2];
+        for (unsigned int i = 0; i < 2; ++i)
+          {
+            g[i] = 0;
+            for (unsigned int c = 0; c < 3; ++c)
+              g[i] += jac[c][a[i]] * r[c];
+            for (unsigned int j = 0; j < 2; ++j)
+              {
+                double tt = 0, rh = 0;
+                for (unsigned int c = 0; c < 3; ++c)
+                  {
+                    tt += jac[c][a[i]] * jac[c][a[j]];
+                    rh += r[c] * hess[c][a[i]][a[j]];
+                  }
+                H[i][j] = tt - rh;
+              }
+          }
+        double det = H[0][0] * H[1][1] - H[0][1] * H[1][0];
+        if (!(det > 0 && H[0][0] > 0))
+          {
+            // not convex here: Gauss-Newton step
+            for (unsigned int i = 0; i < 2; ++i)
+              for (unsigned int j = 0; j < 2; ++j)
+                {
+                  H[i][j] = 0;
+                  for (unsigned int c = 0; c < 3; ++c)
+                    H[i][j] += jac[c][a[i]] * jac[c][a[j]];
+                }
+            det = H[0][0] * H[1][1] - H[0][1] * H[1][0];
+          }
+        if (!(std::abs(det) > 0))
+          break;
+        double step[2] = {(H[1][1] * g[0] - H[0][1] * g[1]) / det,
+                          (-H[1][0] * g[0] + H[0][0] * g[1]) / det};
+        // step control: at most half a face per iteration, stay near the face
+        const double len = std::hypot(step[0], step[1]);
+        if (len > 0.5)
+          {
+            step[0] *= 0.5 / len;
+            step[1] *= 0.5 / len;
+          }
+        for (unsigned int i = 0; i < 2; ++i)
+          xi[a[i]] = std::min(1.5, std::max(-0.5, xi[a[i]] + step[i]));
+        if (len < 1e-13)
+          {
+            proj.converged = true;
+            break;
+          }
+      }
+    // final evaluation at xi
+    proj.values.resize(ns);
+    proj.gradients.resize(ns);
+    xp  = Point<3>();
+    jac = Tensor<2, 3>();
+    std::vector<Tensor<1, 3>> ref_grads(ns);
+    for (unsigned int k = 0; k < ns; ++k)
+      {
+        proj.values[k] = q.shape_value(k, xi);
+        ref_grads[k]   = q.shape_grad(k, xi);
+        xp += proj.values[k] * f.points[k];
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            jac[i][j] += f.points[k][i] * ref_grads[k][j];
+      }
+    const Tensor<2, 3> jit = transpose(invert(jac));
+    for (unsigned int k = 0; k < ns; ++k)
+      proj.gradients[k] = jit * ref_grads[k];
+    Tensor<1, 3> nref;
+    nref[d]     = (v == 0 ? -1. : 1.);
+    proj.normal = jit * nref;
+    proj.normal /= proj.normal.norm();
+    proj.unit     = xi;
+    proj.point    = xp;
+    proj.distance = x.distance(xp);
+    proj.inside   = true;
+    for (unsigned int i = 0; i < 2; ++i)
+      proj.inside = proj.inside && xi[a[i]] >= -inside_tolerance &&
+                    xi[a[i]] <= 1 + inside_tolerance;
+    return proj;
+  }
+
+  Tensor<1, 3>
+  MasterSurface::displacement(const MasterFace &                                     f,
+                              const Projection &                                     proj,
+                              const std::function<double(types::global_dof_index)> &value) const
+  {
+    const unsigned int ns = proj.values.size();
+    Tensor<1, 3>       u;
+    for (unsigned int c = 0; c < 3; ++c)
+      for (unsigned int k = 0; k < ns; ++k)
+        u[c] += proj.values[k] * value(f.dofs[c * ns + k]);
+    return u;
+  }
+} // namespace meshtie

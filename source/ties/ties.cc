@@ -1,0 +1,387 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/ties/ties.h>
+
+#include <cmath>
+#include <map>
+#include <numeric>
+
+namespace meshtie
+{
+  Ties::Ties(const std::vector<std::unique_ptr<Body>> &bodies_,
+             const GlobalDoFMap &                      dof_map_,
+             const ContactParameters &                 parameters_,
+             const MPI_Comm                            comm_)
+    : bodies(bodies_)
+    , dof_map(dof_map_)
+    , parameters(parameters_)
+    , comm(comm_)
+  {}
+
+  double
+  Ties::gap_length(const double face_diameter) const
+  {
+    return parameters.absolute_tolerances ? parameters.gap_tolerance :
+                                            parameters.gap_tolerance * face_diameter;
+  }
+
+  namespace
+  {
+    BoundingBox<3>
+    inflated(const BoundingBox<3> &box, const double amount)
+    {
+      BoundingBox<3> b = box;
+      b.extend(amount);
+      return b;
+    }
+
+    /** p / (mean diameter of the boundary faces of @p body inside @p region). */
+    double
+    face_density(const Body &body, const BoundingBox<3> &region, const MPI_Comm comm)
+    {
+      double sum = 0, count = 0;
+      for (const auto &cell : body.triangulation->active_cell_iterators())
+        if (cell->is_locally_owned() && cell->at_boundary())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary() &&
+                boxes_overlap(cell->face(f)->bounding_box(), region))
+              {
+                sum += cell->face(f)->diameter();
+                count += 1;
+              }
+      sum   = Utilities::MPI::sum(sum, comm);
+      count = Utilities::MPI::sum(count, comm);
+      return count > 0 ? body.parameters.fe_degree / (sum / count) : 0.;
+    }
+  } // namespace
+
+  void
+  Ties::select_pairs()
+  {
+    const unsigned int n = bodies.size();
+    max_face_diameter.assign(n, 0.);
+    for (unsigned int b = 0; b < n; ++b)
+      {
+        double d = 0;
+        for (const auto &cell : bodies[b]->triangulation->active_cell_iterators())
+          if (cell->is_locally_owned() && cell->at_boundary())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                d = std::max(d, cell->face(f)->diameter());
+        max_face_diameter[b] = Utilities::MPI::max(d, comm);
+      }
+    auto index_of = [&](const std::string &name) {
+      for (unsigned int b = 0; b < n; ++b)
+        if (bodies[b]->parameters.name == name)
+          return b;
+      return n;
+    };
+    auto is_excluded = [&](unsigned int a, unsigned int b) {
+      for (const auto &e : parameters.excluded)
+        {
+          const unsigned int x = index_of(e.first), y = index_of(e.second);
+          if ((x == a && y == b) || (x == b && y == a))
+            return true;
+        }
+      return false;
+    };
+
+    std::vector<std::pair<unsigned int, unsigned int>> candidates;
+    std::vector<bool>                                  requested;
+    if (!parameters.pairs.empty())
+      for (const auto &p : parameters.pairs)
+        {
+          candidates.emplace_back(index_of(p.first), index_of(p.second));
+          requested.push_back(true);
+        }
+    else if (parameters.automatic)
+      for (unsigned int a = 0; a < n; ++a)
+        for (unsigned int b = a + 1; b < n; ++b)
+          {
+            candidates.emplace_back(a, b);
+            requested.push_back(false);
+          }
+
+    pairs.clear();
+    for (unsigned int i = 0; i < candidates.size(); ++i)
+      {
+        const unsigned int a = candidates[i].first, b = candidates[i].second;
+        if (is_excluded(a, b))
+          continue;
+        const double g =
+          gap_length(std::max(max_face_diameter[a], max_face_diameter[b])) + 1e-12;
+        const BoundingBox<3> box_a = inflated(bodies[a]->bounding_box, g);
+        const BoundingBox<3> box_b = inflated(bodies[b]->bounding_box, g);
+        if (!boxes_overlap(box_a, box_b))
+          {
+            MESHTIE_REQUIRE(!requested[i],
+                            "Subsection Contact: the pair '" + bodies[a]->parameters.name +
+                              ":" + bodies[b]->parameters.name +
+                              "' is listed in 'Tie pairs', but the two bodies are "
+                              "farther apart than the gap tolerance. Move the "
+                              "bodies together or raise 'Gap tolerance'.");
+            continue;
+          }
+        TiePairStatistics s;
+        s.requested        = requested[i];
+        const double rho_a = face_density(*bodies[a], box_b, comm);
+        const double rho_b = face_density(*bodies[b], box_a, comm);
+        const bool   a_is_slave =
+          parameters.slave_as_listed ? true : (rho_a > rho_b * (1 + 1e-12) ? true :
+                                               rho_b > rho_a * (1 + 1e-12) ? false :
+                                                                             a > b);
+        s.slave          = a_is_slave ? a : b;
+        s.master         = a_is_slave ? b : a;
+        s.slave_density  = a_is_slave ? rho_a : rho_b;
+        s.master_density = a_is_slave ? rho_b : rho_a;
+        pairs.push_back(s);
+      }
+
+    // the slave -> master graph of bodies must be acyclic
+    std::vector<int> state(n, 0);
+    std::function<bool(unsigned int)> has_cycle = [&](unsigned int v) {
+      state[v] = 1;
+      for (const auto &p : pairs)
+        if (p.slave == v)
+          {
+            if (state[p.master] == 1)
+              return true;
+            if (state[p.master] == 0 && has_cycle(p.master))
+              return true;
+          }
+      state[v] = 2;
+      return false;
+    };
+    for (unsigned int v = 0; v < n; ++v)
+      if (state[v] == 0 && has_cycle(v))
+        {
+          std::string list;
+          for (const auto &p : pairs)
+            list += (list.empty() ? "" : ", ") + bodies[p.slave]->parameters.name + ":" +
+                    bodies[p.master]->parameters.name;
+          throw InputError("Subsection Contact: the automatic slave choice (slave:master "
+                           "= " + list + ") forms a cycle, which would make the tie "
+                           "constraints circular. List the pairs in 'Tie pairs' and "
+                           "set 'Slave side = first listed' with an acyclic order.");
+        }
+  }
+
+  void
+  Ties::build(const std::function<bool(types::global_dof_index)> &is_constrained)
+  {
+    lines.clear();
+    nodes.clear();
+    surface = MasterSurface();
+    select_pairs();
+    if (pairs.empty())
+      return;
+
+    // master faces near each slave body
+    for (unsigned int m = 0; m < bodies.size(); ++m)
+      {
+        bool           any = false;
+        BoundingBox<3> region;
+        for (const auto &p : pairs)
+          if (p.master == m)
+            {
+              const BoundingBox<3> box =
+                inflated(bodies[p.slave]->bounding_box,
+                         gap_length(max_face_diameter[m]) + 1e-12);
+              if (!any)
+                region = box;
+              else
+                region.merge_with(box);
+              any = true;
+            }
+        if (any)
+          surface.add_faces(*bodies[m], dof_map, region, comm);
+      }
+    surface.build_index();
+
+    const NodeToFaceRule rule(parameters.rigid_correction);
+    const double         cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
+
+    for (unsigned int s = 0; s < bodies.size(); ++s)
+      {
+        std::vector<unsigned int> pair_ids;
+        for (unsigned int i = 0; i < pairs.size(); ++i)
+          if (pairs[i].slave == s)
+            pair_ids.push_back(i);
+        if (pair_ids.empty())
+          continue;
+        const Body &       body = *bodies[s];
+        const unsigned int ns   = body.scalar_fe.n_dofs_per_cell();
+
+        // outward normals of all boundary faces at their nodes, summed per node
+        // key: global index of the x component of a node
+        // (at edges and corners a node has several boundary faces: the
+        // normal criterion holds if it holds for one of them)
+        std::map<types::global_dof_index, std::vector<Tensor<1, 3>>> normal_of;
+        std::map<types::global_dof_index, std::pair<Point<3>, std::array<types::global_dof_index, 3>>>
+          node_of;
+        FEValues<3> fv(body.mapping,
+                       body.scalar_fe,
+                       Quadrature<3>(body.scalar_fe.get_unit_support_points()),
+                       update_quadrature_points | update_inverse_jacobians);
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (!cell->is_artificial() && cell->at_boundary())
+            {
+              bool evaluated = false;
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  {
+                    if (!evaluated)
+                      {
+                        fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+                        cell->get_dof_indices(indices);
+                        evaluated = true;
+                      }
+                    Tensor<1, 3> nref;
+                    nref[f / 2] = (f % 2 == 0 ? -1. : 1.);
+                    for (unsigned int k = 0; k < ns; ++k)
+                      if (body.scalar_fe.has_support_on_face(k, f))
+                        {
+                          const auto local = indices[body.fe.component_to_system_index(0, k)];
+                          if (!body.locally_owned_dofs.is_element(local))
+                            continue;
+                          Tensor<1, 3> n =
+                            transpose(Tensor<2, 3>(fv.inverse_jacobian(k))) * nref;
+                          n /= n.norm();
+                          const auto key = dof_map.to_global(s, local);
+                          normal_of[key].push_back(n);
+                          auto &nd = node_of[key];
+                          nd.first = fv.quadrature_point(k);
+                          for (unsigned int c = 0; c < 3; ++c)
+                            nd.second[c] = dof_map.to_global(
+                              s, indices[body.fe.component_to_system_index(c, k)]);
+                        }
+                  }
+            }
+
+        for (const auto &entry : normal_of)
+          {
+            const Point<3> &   x   = node_of[entry.first].first;
+            const std::vector<Tensor<1, 3>> &slave_normals = entry.second;
+            SlaveNode          node;
+            node.body     = s;
+            node.position = x;
+            node.dofs     = node_of[entry.first].second;
+            double       best_distance = std::numeric_limits<double>::max();
+            double       nearest       = std::numeric_limits<double>::max();
+            bool         near          = false;
+            unsigned int best_pair     = 0;
+            for (const unsigned int pi : pair_ids)
+              {
+                const unsigned int m = pairs[pi].master;
+                const double       g = gap_length(max_face_diameter[m]);
+                if (!inflated(bodies[m]->bounding_box, g + 1e-12).point_inside(x))
+                  continue;
+                for (const unsigned int fi : surface.candidates(x, g + 1e-12, m))
+                  {
+                    const MasterFace &face = surface.faces[fi];
+                    const double      gf   = gap_length(face.diameter);
+                    if (x.distance(face.center) >
+                        (parameters.absolute_tolerances ?
+                           parameters.search_distance :
+                           parameters.search_distance * face.diameter) +
+                          gf)
+                      continue;
+                    near = true;
+                    const Projection proj =
+                      surface.project(face, x, parameters.inside_tolerance);
+                    if (proj.converged && proj.inside)
+                      nearest = std::min(nearest, proj.distance);
+                    if (!proj.converged || !proj.inside || proj.distance > gf + 1e-12 * face.diameter)
+                      continue;
+                    bool facing = false;
+                    for (const auto &n_s : slave_normals)
+                      facing = facing || (proj.normal * n_s <= -cos_angle);
+                    if (!facing)
+                      continue;
+                    if (proj.distance < best_distance)
+                      {
+                        best_distance   = proj.distance;
+                        node.tied       = true;
+                        node.master     = m;
+                        node.face       = fi;
+                        node.projection = proj;
+                        node.signed_gap = (x - proj.point) * proj.normal;
+                        best_pair       = pi;
+                      }
+                  }
+              }
+            if (!near)
+              continue;
+            if (!node.tied)
+              {
+                TiePairStatistics &st = pairs[pair_ids[0]];
+                st.contact_nodes += 1;
+                st.untied += 1;
+                if (nearest < std::numeric_limits<double>::max())
+                  st.max_untied_distance = std::max(st.max_untied_distance, nearest);
+                nodes.push_back(node);
+                continue;
+              }
+            TiePairStatistics &st = pairs[best_pair];
+            st.contact_nodes += 1;
+            st.tied += 1;
+            st.max_gap     = std::max(st.max_gap, node.signed_gap);
+            st.max_overlap = std::max(st.max_overlap, -node.signed_gap);
+            const auto three =
+              rule.lines(node.dofs, x, surface.faces[node.face], node.projection);
+            for (const auto &line : three)
+              if (is_constrained(line.row))
+                st.dropped_constrained += 1;
+              else
+                lines.push_back(line);
+            nodes.push_back(node);
+          }
+      }
+
+    for (auto &st : pairs)
+      {
+        st.contact_nodes       = Utilities::MPI::sum(st.contact_nodes, comm);
+        st.tied                = Utilities::MPI::sum(st.tied, comm);
+        st.untied              = Utilities::MPI::sum(st.untied, comm);
+        st.dropped_constrained = Utilities::MPI::sum(st.dropped_constrained, comm);
+        st.max_gap             = Utilities::MPI::max(st.max_gap, comm);
+        st.max_overlap         = Utilities::MPI::max(st.max_overlap, comm);
+        st.max_untied_distance = Utilities::MPI::max(st.max_untied_distance, comm);
+        MESHTIE_REQUIRE(!st.requested || st.tied > 0,
+                        "Subsection Contact: the pair '" +
+                          bodies[st.slave]->parameters.name + ":" +
+                          bodies[st.master]->parameters.name +
+                          "' is listed in 'Tie pairs' but no slave node of '" +
+                          bodies[st.slave]->parameters.name +
+                          "' found a master face within the tolerances. Check "
+                          "that the surfaces meet, or raise 'Gap tolerance' or "
+                          "'Normal angle'.");
+      }
+  }
+
+  std::vector<unsigned int>
+  Ties::groups() const
+  {
+    std::vector<unsigned int> parent(bodies.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::function<unsigned int(unsigned int)> find = [&](unsigned int v) {
+      return parent[v] == v ? v : parent[v] = find(parent[v]);
+    };
+    for (const auto &p : pairs)
+      if (p.tied > 0)
+        parent[find(p.slave)] = find(p.master);
+    std::vector<unsigned int> group(bodies.size()), label(bodies.size(), ~0u);
+    unsigned int              next = 0;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const unsigned int r = find(b);
+        if (label[r] == ~0u)
+          label[r] = next++;
+        group[b] = label[r];
+      }
+    return group;
+  }
+} // namespace meshtie
