@@ -5,6 +5,7 @@
 #include <deal.II/fe/mapping.h>
 
 #include <meshtie/output/postprocess.h>
+#include <meshtie/system/rigid_modes.h>
 
 namespace meshtie
 {
@@ -89,6 +90,7 @@ namespace meshtie
                       res.energy_error +=
                         energy_density(eps - eps_e, lambda, mu) * fv.JxW(q);
                       res.energy_norm += energy_density(eps_e, lambda, mu) * fv.JxW(q);
+                      res.energy_scale += (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
                     }
                 }
               cell->get_dof_values(u[b], local);
@@ -188,6 +190,10 @@ namespace meshtie
         res.l2_norm      = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
         res.energy_error = std::sqrt(Utilities::MPI::sum(res.energy_error, comm));
         res.energy_norm  = std::sqrt(Utilities::MPI::sum(res.energy_norm, comm));
+        // energy of a strain |u| / L: keeps relative energy errors meaningful
+        // for (nearly) strain-free exact fields such as rigid motions
+        const double length = 2 * assembly_extent(system).second;
+        res.energy_scale    = std::sqrt(Utilities::MPI::sum(res.energy_scale, comm)) / length;
       }
     {
       // the rank with the largest value reports where it is

@@ -582,7 +582,7 @@ namespace meshtie
                       "A master face is a candidate for a slave node when its "
                       "centre lies closer than this (plus the gap tolerance).");
     prm.declare_entry("Inside tolerance",
-                      "1e-6",
+                      "0.01",
                       Patterns::Double(0, 0.5),
                       "How far outside the master face, in reference coordinates "
                       "of the face, a projection may fall and still count as inside.");

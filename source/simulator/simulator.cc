@@ -168,6 +168,28 @@ namespace meshtie
           system.setup_dofs();
         }
         end_phase(phases, "Distribute DoFs", timer);
+        Json jbodies = Json::array();
+        double h_max = 0;
+        for (const auto &body : bodies)
+          {
+            double h = 0;
+            for (const auto &cell : body->triangulation->active_cell_iterators())
+              if (cell->is_locally_owned())
+                h = std::max(h, cell->diameter());
+            h_max = std::max(h_max, Utilities::MPI::max(h, comm));
+            pcout << "Body " << body->parameters.name << ": " << body->n_cells()
+                  << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
+                  << body->parameters.effective_mapping_degree() << ", "
+                  << body->dof_handler.n_dofs() << " DoFs\n";
+            Json jb;
+            jb["name"]           = body->parameters.name;
+            jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
+            jb["degree"]         = body->parameters.fe_degree;
+            jb["mapping_degree"] = body->parameters.effective_mapping_degree();
+            jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
+            jbodies.push_back(jb);
+          }
+        c["bodies"] = jbodies;
         {
           TimerOutput::Scope scope(timer_output, "Build constraints");
           system.setup_dirichlet();
@@ -230,28 +252,6 @@ namespace meshtie
             jties.push_back(j);
           }
 
-        Json jbodies = Json::array();
-        double h_max = 0;
-        for (const auto &body : bodies)
-          {
-            double h = 0;
-            for (const auto &cell : body->triangulation->active_cell_iterators())
-              if (cell->is_locally_owned())
-                h = std::max(h, cell->diameter());
-            h_max = std::max(h_max, Utilities::MPI::max(h, comm));
-            pcout << "Body " << body->parameters.name << ": " << body->n_cells()
-                  << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
-                  << body->parameters.effective_mapping_degree() << ", "
-                  << body->dof_handler.n_dofs() << " DoFs\n";
-            Json jb;
-            jb["name"]           = body->parameters.name;
-            jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
-            jb["degree"]         = body->parameters.fe_degree;
-            jb["mapping_degree"] = body->parameters.effective_mapping_degree();
-            jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
-            jbodies.push_back(jb);
-          }
-        c["bodies"] = jbodies;
         const unsigned long long n_dofs = system.dof_map.n_dofs();
         pcout << "Total DoFs: " << n_dofs
               << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "
@@ -282,6 +282,9 @@ namespace meshtie
                     << (g.free_modes.size() > 1 ? "s" : "") << "):";
                   for (unsigned int m = 0; m < g.free_modes.size(); ++m)
                     o << (m ? "," : "") << ' ' << g.free_modes[m];
+                  if (g.bodies.size() == 1 && bodies.size() > 1)
+                    o << "\n  (it is tied to no other body: no boundary of another body lies "
+                         "within the gap tolerance of subsection Contact)";
                 }
               o << "\nAdd 'fixed' or 'displacement' boundary conditions that "
                    "suppress these motions.";
@@ -446,7 +449,8 @@ namespace meshtie
         if (res.has_exact)
           {
             rec.l2     = res.l2_norm > 0 ? res.l2_error / res.l2_norm : res.l2_error;
-            rec.energy = res.energy_norm > 0 ? res.energy_error / res.energy_norm : res.energy_error;
+            const double energy_ref = std::max(res.energy_norm, 1e-6 * res.energy_scale);
+            rec.energy = energy_ref > 0 ? res.energy_error / energy_ref : res.energy_error;
             pcout << "Error vs exact: relative L2 = " << num(rec.l2, 4)
                   << ", relative energy = " << num(rec.energy, 4) << '\n';
             Json je;

@@ -289,17 +289,20 @@ namespace meshtie
                            parameters.search_distance * face.diameter) +
                           gf)
                       continue;
-                    near = true;
                     const Projection proj =
                       surface.project(face, x, parameters.inside_tolerance);
-                    if (proj.converged && proj.inside)
-                      nearest = std::min(nearest, proj.distance);
-                    if (!proj.converged || !proj.inside || proj.distance > gf + 1e-12 * face.diameter)
+                    if (!proj.converged || !proj.inside)
                       continue;
                     bool facing = false;
                     for (const auto &n_s : slave_normals)
                       facing = facing || (proj.normal * n_s <= -cos_angle);
-                    if (!facing)
+                    // a contact node: it faces a master face and projects
+                    // inside it not much farther than the gap tolerance
+                    if (!facing || proj.distance > 3 * gf + 1e-12 * face.diameter)
+                      continue;
+                    near    = true;
+                    nearest = std::min(nearest, proj.distance);
+                    if (proj.distance > gf + 1e-12 * face.diameter)
                       continue;
                     if (proj.distance < best_distance)
                       {

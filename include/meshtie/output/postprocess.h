@@ -44,6 +44,8 @@ namespace meshtie
     std::vector<ProbeValue> probes;
     bool                    has_exact = false;
     double                  l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
+    /** sqrt(int (lambda + 2 mu) |u|^2) / L: the energy norm of a strain |u|/L. */
+    double energy_scale = 0;
   };
 
   /**

@@ -158,7 +158,7 @@ namespace meshtie
     bool   absolute_tolerances = false;
     double gap_tolerance       = 0.05;
     double search_distance     = 1.0;
-    double inside_tolerance    = 1e-6;
+    double inside_tolerance    = 0.01;
     /** Largest angle (degrees) between -n_master and n_slave. */
     double normal_angle = 30;
     /** Keep rigid rotations exact across gaps by the master's rotation times the offset. */

@@ -37,7 +37,11 @@ namespace meshtie
     double max_untied_distance = 0;
   };
 
-  /** A slave node owned by this rank that lies near a master surface. */
+  /**
+   * A slave node owned by this rank that faces a master face (normal
+   * criterion) and projects inside it within three times the gap tolerance
+   * (a contact node); it is tied if the distance is within the tolerance.
+   */
   struct SlaveNode
   {
     unsigned int                           body = 0;
