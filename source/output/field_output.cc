@@ -1,3 +1,4 @@
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_values.h>
@@ -72,6 +73,7 @@ namespace meshtie
   std::vector<std::string>
   write_static_fields(const ElasticSystem &                                           system,
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                      const Ties &                                                    ties,
                       const OutputParameters &                                        prm,
                       const unsigned int                                              cycle)
   {
@@ -101,6 +103,29 @@ namespace meshtie
                                        "von_mises"};
         for (unsigned int c = 0; c < stress.size(); ++c)
           data_out.add_data_vector(sdh, stress[c], names[c]);
+        // contact status of the slave nodes, as a three-component nodal field
+        LinearAlgebra::distributed::Vector<double> contact;
+        bool has_slaves = false;
+        for (const auto &node : ties.nodes)
+          has_slaves = has_slaves || node.body == b;
+        has_slaves = Utilities::MPI::max(static_cast<unsigned int>(has_slaves), comm) > 0;
+        if (has_slaves)
+          {
+            contact.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+            for (const auto &node : ties.nodes)
+              if (node.body == b)
+                {
+                  contact(system.dof_map.owned_to_local(b, node.dofs[0])) = node.tied ? 1. : -1.;
+                  contact(system.dof_map.owned_to_local(b, node.dofs[1])) = node.tied ? node.signed_gap : 0.;
+                  contact(system.dof_map.owned_to_local(b, node.dofs[2])) = node.tied ? node.master : -1.;
+                }
+            contact.update_ghost_values();
+            data_out.add_data_vector(contact,
+                                     std::vector<std::string>{"contact_status",
+                                                              "contact_gap",
+                                                              "contact_master"},
+                                     DataOut<3>::type_dof_data);
+          }
         Vector<float> body_id(body.triangulation->n_active_cells());
         Vector<float> rank(body.triangulation->n_active_cells());
         body_id = b;

@@ -465,7 +465,7 @@ namespace meshtie
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
           {
             TimerOutput::Scope scope(timer_output, "Output");
-            const auto         files = write_static_fields(system, u, parameters.output, cycle);
+            const auto         files = write_static_fields(system, u, ties, parameters.output, cycle);
             Json               jf    = Json::array();
             for (const auto &f : files)
               jf.push_back(f);

@@ -1,13 +1,16 @@
 /**
  * Graphics of the static solution, one file set per body: displacement,
  * nodal-averaged stress tensor and von Mises stress (continuous within a
- * body), body id and MPI rank. VTU/PVTU with high-order cells (curved
+ * body), body id and MPI rank, and on bodies with slave nodes the contact
+ * status (1 tied, -1 untied contact node, 0 elsewhere), the signed gap and the
+ * master body of every slave node. VTU/PVTU with high-order cells (curved
  * geometry and smooth fields for p > 1), and optionally XDMF + HDF5.
  */
 #ifndef meshtie_output_field_output_h
 #define meshtie_output_field_output_h
 
 #include <meshtie/system/elastic_system.h>
+#include <meshtie/ties/ties.h>
 
 #include <string>
 #include <vector>
@@ -21,6 +24,7 @@ namespace meshtie
   std::vector<std::string>
   write_static_fields(const ElasticSystem &                                           system,
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                      const Ties &                                                    ties,
                       const OutputParameters &                                        parameters,
                       const unsigned int                                              cycle);
 } // namespace meshtie
