@@ -52,6 +52,9 @@ target_compile_definitions(meshtie_expect_failure PRIVATE
   MPIEXEC_EXECUTABLE="${DEAL_II_MPIEXEC}"
   TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}/tests")
 add_dependencies(meshtie_expect_failure meshtie)
+# relink (and so rerun the tests that use it) whenever meshtie changes
+set_property(TARGET meshtie_expect_failure APPEND PROPERTY
+  LINK_DEPENDS $<TARGET_FILE:meshtie>)
 
 enable_testing()
 file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)

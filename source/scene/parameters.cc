@@ -556,6 +556,12 @@ namespace meshtie
                       "",
                       Patterns::Anything(),
                       "Body pairs 'a:b', separated by commas, that are never tied.");
+    prm.declare_entry("Contact surfaces",
+                      "",
+                      Patterns::Anything(),
+                      "Restrict the ties of some bodies to some of their boundary "
+                      "ids: 'body: id, id; body: id', e.g. 'frame: 3, 4; panel: 0'. "
+                      "Bodies not listed take part with their whole boundary.");
     prm.declare_entry("Slave side",
                       "denser",
                       Patterns::Selection("denser|first listed"),
@@ -628,6 +634,33 @@ namespace meshtie
     pairs               = parse_pairs(prm.get("Tie pairs"), "Tie pairs");
     excluded            = parse_pairs(prm.get("Excluded pairs"), "Excluded pairs");
     slave_as_listed     = prm.get("Slave side") == "first listed";
+    surfaces.clear();
+    for (const auto &item : Utilities::split_string_list(prm.get("Contact surfaces"), ';'))
+      {
+        const auto parts = Utilities::split_string_list(item, ':');
+        MESHTIE_REQUIRE(parts.size() == 2 && !parts[0].empty() && !parts[1].empty(),
+                        "Subsection Contact, entry 'Contact surfaces': '" + item +
+                          "' is not of the form 'body: id, id'.");
+        try
+          {
+            for (const int id : Utilities::string_to_int(Utilities::split_string_list(parts[1])))
+              {
+                MESHTIE_REQUIRE(id >= 0 && id < 255,
+                                "Subsection Contact, entry 'Contact surfaces': boundary "
+                                "id " + std::to_string(id) + " is outside 0..254.");
+                surfaces[parts[0]].push_back(static_cast<types::boundary_id>(id));
+              }
+          }
+        catch (const InputError &)
+          {
+            throw;
+          }
+        catch (...)
+          {
+            throw InputError("Subsection Contact, entry 'Contact surfaces': '" + parts[1] +
+                             "' is not a list of boundary ids.");
+          }
+      }
     absolute_tolerances = prm.get("Tolerance type") == "absolute";
     gap_tolerance       = prm.get_double("Gap tolerance");
     search_distance     = prm.get_double("Search distance");
@@ -1093,6 +1126,15 @@ namespace meshtie
                               pair.second + "' names the body '" + name +
                               "', which is not in the list 'Bodies'.");
           }
+    for (const auto &surface : contact.surfaces)
+      {
+        bool found = false;
+        for (const auto &b : bodies)
+          found = found || b.name == surface.first;
+        MESHTIE_REQUIRE(found,
+                        "Subsection Contact, entry 'Contact surfaces' names the body '" +
+                          surface.first + "', which is not in the list 'Bodies'.");
+      }
     MESHTIE_REQUIRE(!contact.slave_as_listed || !contact.pairs.empty(),
                     "Subsection Contact: 'Slave side = first listed' needs the "
                     "pairs in 'Tie pairs'.");

@@ -228,6 +228,9 @@ namespace meshtie
                   << tp.contact_nodes << " contact nodes tied";
             if (tp.untied > 0)
               pcout << ", " << tp.untied << " untied";
+            if (tp.reversed)
+              pcout << " (the denser side is master here: the other orientation would "
+                       "close a cycle of ties)";
             if (tp.dropped_constrained > 0)
               pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
             pcout << ", max gap " << num(tp.max_gap, 3) << ", max overlap "
@@ -249,6 +252,7 @@ namespace meshtie
             j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
             j["max_gap"]                     = tp.max_gap;
             j["max_overlap"]                 = tp.max_overlap;
+            j["reversed_to_avoid_cycle"]     = tp.reversed;
             jties.push_back(j);
           }
 

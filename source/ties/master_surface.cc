@@ -20,10 +20,11 @@ namespace meshtie
   }
 
   void
-  MasterSurface::add_faces(const Body &          master,
-                           const GlobalDoFMap &  dof_map,
-                           const BoundingBox<3> &region,
-                           const MPI_Comm        comm)
+  MasterSurface::add_faces(const Body &                                    master,
+                           const GlobalDoFMap &                            dof_map,
+                           const BoundingBox<3> &                          region,
+                           const std::function<bool(types::boundary_id)> &on_surface,
+                           const MPI_Comm                                  comm)
   {
     std::vector<MasterFace> mine;
     const unsigned int      ns = master.scalar_fe.n_dofs_per_cell();
@@ -37,7 +38,7 @@ namespace meshtie
         {
           bool evaluated = false;
           for (const auto f : cell->face_indices())
-            if (cell->face(f)->at_boundary())
+            if (cell->face(f)->at_boundary() && on_surface(cell->face(f)->boundary_id()))
               {
                 BoundingBox<3> box = cell->face(f)->bounding_box();
                 box.extend(0.25 * cell->face(f)->diameter());

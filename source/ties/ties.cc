@@ -20,6 +20,14 @@ namespace meshtie
     , comm(comm_)
   {}
 
+  bool
+  Ties::on_surface(const unsigned int body, const types::boundary_id id) const
+  {
+    const auto it = parameters.surfaces.find(bodies[body]->parameters.name);
+    return it == parameters.surfaces.end() ||
+           std::find(it->second.begin(), it->second.end(), id) != it->second.end();
+  }
+
   double
   Ties::gap_length(const double face_diameter) const
   {
@@ -139,33 +147,60 @@ namespace meshtie
         pairs.push_back(s);
       }
 
-    // the slave -> master graph of bodies must be acyclic
-    std::vector<int> state(n, 0);
-    std::function<bool(unsigned int)> has_cycle = [&](unsigned int v) {
-      state[v] = 1;
-      for (const auto &p : pairs)
-        if (p.slave == v)
-          {
-            if (state[p.master] == 1)
-              return true;
-            if (state[p.master] == 0 && has_cycle(p.master))
-              return true;
-          }
-      state[v] = 2;
+    // The slave -> master graph of bodies must be acyclic, so that chains of
+    // constraints always end (the constraint system is then in echelon form
+    // body by body). Orient the most clear-cut pairs first; a pair whose
+    // preferred orientation would close a cycle is reversed (reported).
+    auto reaches = [&](const std::vector<TiePairStatistics> &graph,
+                       const unsigned int from, const unsigned int to) {
+      std::vector<bool>         seen(n, false);
+      std::vector<unsigned int> stack{from};
+      while (!stack.empty())
+        {
+          const unsigned int v = stack.back();
+          stack.pop_back();
+          if (v == to)
+            return true;
+          if (seen[v])
+            continue;
+          seen[v] = true;
+          for (const auto &e : graph)
+            if (e.slave == v)
+              stack.push_back(e.master);
+        }
       return false;
     };
-    for (unsigned int v = 0; v < n; ++v)
-      if (state[v] == 0 && has_cycle(v))
-        {
-          std::string list;
-          for (const auto &p : pairs)
-            list += (list.empty() ? "" : ", ") + bodies[p.slave]->parameters.name + ":" +
-                    bodies[p.master]->parameters.name;
-          throw InputError("Subsection Contact: the automatic slave choice (slave:master "
-                           "= " + list + ") forms a cycle, which would make the tie "
-                           "constraints circular. List the pairs in 'Tie pairs' and "
-                           "set 'Slave side = first listed' with an acyclic order.");
-        }
+    std::vector<unsigned int> order(pairs.size());
+    std::iota(order.begin(), order.end(), 0u);
+    auto confidence = [&](const TiePairStatistics &p) {
+      return std::abs(std::log(std::max(p.slave_density, 1e-300) /
+                               std::max(p.master_density, 1e-300)));
+    };
+    if (!parameters.slave_as_listed)
+      std::stable_sort(order.begin(), order.end(), [&](unsigned int a, unsigned int b) {
+        return confidence(pairs[a]) > confidence(pairs[b]);
+      });
+    std::vector<TiePairStatistics> oriented;
+    for (const unsigned int i : order)
+      {
+        TiePairStatistics p = pairs[i];
+        if (reaches(oriented, p.master, p.slave))
+          {
+            MESHTIE_REQUIRE(!parameters.slave_as_listed,
+                            "Subsection Contact: with 'Slave side = first listed' the pair '" +
+                              bodies[p.slave]->parameters.name + ":" +
+                              bodies[p.master]->parameters.name +
+                              "' closes a cycle of slave-master pairs, which would make "
+                              "the tie constraints circular. Reorder the pairs in 'Tie "
+                              "pairs' so that no body is, through a chain of pairs, its "
+                              "own master.");
+            std::swap(p.slave, p.master);
+            std::swap(p.slave_density, p.master_density);
+            p.reversed = true;
+          }
+        oriented.push_back(p);
+      }
+    pairs = oriented;
   }
 
   void
@@ -196,7 +231,9 @@ namespace meshtie
               any = true;
             }
         if (any)
-          surface.add_faces(*bodies[m], dof_map, region, comm);
+          surface.add_faces(*bodies[m], dof_map, region,
+                            [this, m](const types::boundary_id id) { return on_surface(m, id); },
+                            comm);
       }
     surface.build_index();
 
@@ -231,7 +268,7 @@ namespace meshtie
             {
               bool evaluated = false;
               for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
+                if (cell->face(f)->at_boundary() && on_surface(s, cell->face(f)->boundary_id()))
                   {
                     if (!evaluated)
                       {

@@ -14,6 +14,7 @@
 #include <deal.II/base/types.h>
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -152,6 +153,8 @@ namespace meshtie
     std::vector<std::pair<std::string, std::string>> pairs;
     /** Pairs "a:b" never tied. */
     std::vector<std::pair<std::string, std::string>> excluded;
+    /** Per body name: the only boundary ids that take part in ties (absent: all). */
+    std::map<std::string, std::vector<types::boundary_id>> surfaces;
     /** Which side of a pair is slave: the denser one, or the first of a listed pair. */
     bool slave_as_listed = false;
     /** Tolerances relative to the master face diameter (or absolute lengths). */

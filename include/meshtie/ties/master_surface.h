@@ -21,6 +21,7 @@
 #include <meshtie/scene/body.h>
 #include <meshtie/system/dof_map.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -84,10 +85,11 @@ namespace meshtie
      * Collect, from all ranks, the boundary faces of body @p master whose
      * bounding box meets @p region. Collective.
      */
-    void add_faces(const Body &          master,
-                   const GlobalDoFMap &  dof_map,
-                   const BoundingBox<3> &region,
-                   const MPI_Comm        comm);
+    void add_faces(const Body &                                    master,
+                   const GlobalDoFMap &                            dof_map,
+                   const BoundingBox<3> &                          region,
+                   const std::function<bool(types::boundary_id)> &on_surface,
+                   const MPI_Comm                                  comm);
 
     /** Build the R-tree after all add_faces() calls. */
     void build_index();

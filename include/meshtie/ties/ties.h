@@ -27,6 +27,8 @@ namespace meshtie
   {
     unsigned int slave = 0, master = 0;
     bool         requested = false;
+    /** The denser side was made master to keep the body graph acyclic. */
+    bool reversed = false;
     /** Face DoFs per length on the contact region (p / mean face diameter). */
     double             slave_density = 0, master_density = 0;
     unsigned long long contact_nodes = 0, tied = 0, untied = 0;
@@ -80,6 +82,8 @@ namespace meshtie
   private:
     void select_pairs();
     double gap_length(const double face_diameter) const;
+    /** Whether faces with boundary id @p id of body @p body take part in ties. */
+    bool on_surface(const unsigned int body, const types::boundary_id id) const;
 
     const std::vector<std::unique_ptr<Body>> &bodies;
     const GlobalDoFMap &                      dof_map;
