@@ -25,7 +25,7 @@ namespace meshtie
       for (auto &f : fields)
         f.reinit(sdh.locally_owned_dofs(), relevant, comm);
 
-      FEValues<3> fv(body.mapping,
+      FEValues<3> fv(body.mapping(),
                      body.fe,
                      Quadrature<3>(body.scalar_fe.get_unit_support_points()),
                      update_gradients);
@@ -139,7 +139,7 @@ namespace meshtie
             DataOutBase::VtkFlags flags;
             flags.write_higher_order_cells = true;
             data_out.set_flags(flags);
-            data_out.build_patches(body.mapping,
+            data_out.build_patches(body.mapping(),
                                    body.parameters.fe_degree,
                                    DataOut<3>::curved_inner_cells);
             files.push_back(data_out.write_vtu_with_pvtu_record(
@@ -150,7 +150,7 @@ namespace meshtie
             DataOutBase::VtkFlags flags;
             flags.write_higher_order_cells = false;
             data_out.set_flags(flags);
-            data_out.build_patches(body.mapping,
+            data_out.build_patches(body.mapping(),
                                    body.parameters.fe_degree,
                                    DataOut<3>::curved_inner_cells);
             DataOutBase::DataOutFilter filter(

@@ -47,7 +47,7 @@ namespace meshtie
         const FEValuesExtractors::Vector displacement(0);
 
         // --- energy, errors, maximum nodal displacement
-        FEValues<3> fv(body.mapping,
+        FEValues<3> fv(body.mapping(),
                        body.fe,
                        QGauss<3>(body.parameters.fe_degree + 2),
                        update_values | update_gradients | update_JxW_values |
@@ -103,7 +103,7 @@ namespace meshtie
                     {
                       max_u         = un.norm();
                       res.max_body  = b;
-                      res.max_point = body.mapping.transform_unit_to_real_cell(
+                      res.max_point = body.mapping().transform_unit_to_real_cell(
                         cell, unit_points[k]);
                     }
                 }
@@ -241,7 +241,7 @@ namespace meshtie
                   Point<3> unit;
                   try
                     {
-                      unit = body.mapping.transform_real_to_unit_cell(cell, p);
+                      unit = body.mapping().transform_real_to_unit_cell(cell, p);
                     }
                   catch (const Mapping<3>::ExcTransformationFailed &)
                     {
@@ -249,7 +249,7 @@ namespace meshtie
                     }
                   if (!GeometryInfo<3>::is_inside_unit_cell(unit, 1e-8))
                     continue;
-                  FEValues<3> fv(body.mapping,
+                  FEValues<3> fv(body.mapping(),
                                  body.fe,
                                  Quadrature<3>(GeometryInfo<3>::project_to_unit_cell(unit)),
                                  update_values);

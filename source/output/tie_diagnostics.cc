@@ -80,7 +80,7 @@ namespace meshtie
         if (!is_slave)
           continue;
         const Body &    body = *system.bodies[s];
-        FEFaceValues<3> fv(body.mapping,
+        FEFaceValues<3> fv(body.mapping(),
                            body.fe,
                            QGauss<2>(body.parameters.fe_degree + 1),
                            update_values | update_gradients | update_quadrature_points |

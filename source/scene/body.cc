@@ -4,6 +4,7 @@
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/mapping_q_eulerian.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
@@ -49,7 +50,7 @@ namespace meshtie
     , index(index_)
     , fe(FE_Q<3>(QGaussLobatto<1>(parameters_.fe_degree + 1)), 3)
     , scalar_fe(fe.base_element(0))
-    , mapping(parameters_.effective_mapping_degree())
+    , mapping_ptr(std::make_unique<MappingQ<3>>(parameters_.effective_mapping_degree()))
     , comm(comm_)
   {
     Triangulation<3> coarse;
@@ -282,6 +283,15 @@ namespace meshtie
     AssertThrow(locally_owned_dofs.is_contiguous(),
                 ExcMessage("internal: the DoFs of body '" + parameters.name +
                            "' owned by one rank are not contiguous."));
+  }
+
+  void
+  Body::move_nodes(const LinearAlgebra::distributed::Vector<double> &shift)
+  {
+    node_shift = shift;
+    node_shift.update_ghost_values();
+    mapping_ptr = std::make_unique<MappingQEulerian<3, LinearAlgebra::distributed::Vector<double>>>(
+      std::max(parameters.fe_degree, parameters.effective_mapping_degree()), dof_handler, node_shift);
   }
 
   std::vector<types::boundary_id>

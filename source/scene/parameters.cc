@@ -599,11 +599,16 @@ namespace meshtie
                       "node and the reversed master normal at the projection.");
     prm.declare_entry("Rigid-body correction",
                       "offset",
-                      Patterns::Selection("offset|none"),
+                      Patterns::Selection("offset|adjust|none"),
                       "'offset': u_s = u_m(x_p) + W_m(x_p) (x_s - x_p), with W_m the "
                       "skew part of the master displacement gradient, so that all "
-                      "six rigid motions stay exact across gaps and overlaps. "
-                      "'none': the plain node-to-face tie u_s = u_m(x_p).");
+                      "six rigid motions stay exact across gaps and overlaps, "
+                      "nodes stay where they are. 'adjust': move every tied slave "
+                      "node onto its projection on the master surface (the slave "
+                      "body's geometry changes near the joint), then tie with "
+                      "u_s = u_m(x_p). 'none': the plain node-to-face tie "
+                      "u_s = u_m(x_p) with the nodes where they are (rigid "
+                      "rotations are not exact across gaps).");
     prm.leave_subsection();
   }
 
@@ -667,6 +672,7 @@ namespace meshtie
     inside_tolerance    = prm.get_double("Inside tolerance");
     normal_angle        = prm.get_double("Normal angle");
     rigid_correction    = prm.get("Rigid-body correction") == "offset";
+    adjust_slave_nodes  = prm.get("Rigid-body correction") == "adjust";
     prm.leave_subsection();
   }
 

@@ -213,6 +213,34 @@ namespace meshtie
                                  e.what());
               }
           }
+        if (parameters.contact.adjust_slave_nodes && !ties.pairs.empty())
+          {
+            // move every tied slave node onto its projection
+            for (unsigned int b = 0; b < bodies.size(); ++b)
+              {
+                bool is_slave = false;
+                for (const auto &p : ties.pairs)
+                  is_slave = is_slave || p.slave == b;
+                if (!is_slave)
+                  continue;
+                LinearAlgebra::distributed::Vector<double> shift(bodies[b]->locally_owned_dofs,
+                                                                 bodies[b]->locally_relevant_dofs,
+                                                                 comm);
+                for (const auto &node : ties.nodes)
+                  if (node.body == b && node.tied)
+                    for (unsigned int c = 0; c < 3; ++c)
+                      shift(system.dof_map.owned_to_local(b, node.dofs[c])) =
+                        node.projection.point[c] - node.position[c];
+                bodies[b]->move_nodes(shift);
+              }
+            system.compute_nodal_data();
+            for (auto &node : ties.nodes)
+              if (node.tied)
+                {
+                  node.position   = node.projection.point;
+                  node.signed_gap = 0;
+                }
+          }
         end_phase(phases, "Build ties", timer);
         {
           TimerOutput::Scope scope(timer_output, "Build constraints");

@@ -35,12 +35,12 @@ namespace meshtie
   struct AssemblyScratch
   {
     AssemblyScratch(const Body &body)
-      : fe_values(body.mapping,
+      : fe_values(body.mapping(),
                   body.scalar_fe,
                   QGauss<3>(body.parameters.fe_degree + 1),
                   update_values | update_gradients | update_JxW_values |
                     update_quadrature_points)
-      , fe_face_values(body.mapping,
+      , fe_face_values(body.mapping(),
                        body.scalar_fe,
                        QGauss<2>(body.parameters.fe_degree + 1),
                        update_values | update_JxW_values |
@@ -72,7 +72,7 @@ namespace meshtie
     loads.resize(bodies.size());
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        scratch.push_back(std::make_unique<AssemblyScratch>(*bodies[b]));
+
         const BodyParameters &bp = bodies[b]->parameters;
         BodyLoads &           l  = loads[b];
         if (!is_zero_expression(bp.body_force))
@@ -116,7 +116,12 @@ namespace meshtie
         relevant.push_back(body->locally_relevant_dofs);
       }
     dof_map.initialize(dhs, relevant, comm);
+    compute_nodal_data();
+  }
 
+  void
+  ElasticSystem::compute_nodal_data()
+  {
     // support points and components of the owned DoFs
     nodal_data.assign(bodies.size(), NodalData());
     for (unsigned int b = 0; b < bodies.size(); ++b)
@@ -129,7 +134,7 @@ namespace meshtie
         if (n == 0)
           continue;
         const auto first = body.locally_owned_dofs.nth_index_in_set(0);
-        FEValues<3> fe_values(body.mapping,
+        FEValues<3> fe_values(body.mapping(),
                               body.fe,
                               Quadrature<3>(body.fe.get_unit_support_points()),
                               update_quadrature_points);
@@ -162,7 +167,7 @@ namespace meshtie
         AffineConstraints<double> local(body.locally_relevant_dofs);
         DoFTools::make_hanging_node_constraints(body.dof_handler, local);
         for (const auto &d : loads[b].dirichlet)
-          VectorTools::interpolate_boundary_values(body.mapping,
+          VectorTools::interpolate_boundary_values(body.mapping(),
                                                    body.dof_handler,
                                                    d.first,
                                                    *d.second.first,
@@ -382,6 +387,10 @@ namespace meshtie
   void
   ElasticSystem::assemble()
   {
+    // FEValues with the bodies' final geometry (after any node adjustment)
+    scratch.clear();
+    for (const auto &body : bodies)
+      scratch.push_back(std::make_unique<AssemblyScratch>(*body));
     matrix = 0;
     rhs    = 0;
     FullMatrix<double>                   k;

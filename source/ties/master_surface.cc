@@ -28,7 +28,7 @@ namespace meshtie
   {
     std::vector<MasterFace> mine;
     const unsigned int      ns = master.scalar_fe.n_dofs_per_cell();
-    FEValues<3>             fv(master.mapping,
+    FEValues<3>             fv(master.mapping(),
                    master.scalar_fe,
                    Quadrature<3>(master.scalar_fe.get_unit_support_points()),
                    update_quadrature_points);

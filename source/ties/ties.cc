@@ -258,7 +258,7 @@ namespace meshtie
         std::map<types::global_dof_index, std::vector<Tensor<1, 3>>> normal_of;
         std::map<types::global_dof_index, std::pair<Point<3>, std::array<types::global_dof_index, 3>>>
           node_of;
-        FEValues<3> fv(body.mapping,
+        FEValues<3> fv(body.mapping(),
                        body.scalar_fe,
                        Quadrature<3>(body.scalar_fe.get_unit_support_points()),
                        update_quadrature_points | update_inverse_jacobians);

@@ -14,6 +14,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q.h>
+#include <deal.II/lac/la_parallel_vector.h>
 
 #include <meshtie/scene/parameters.h>
 
@@ -55,7 +56,19 @@ namespace meshtie
     const FESystem<3>                               fe;
     /** The scalar base element (for shape functions shared by the components). */
     const FiniteElement<3> &scalar_fe;
-    const MappingQ<3>       mapping;
+    /** The geometry mapping (MappingQ, or MappingQEulerian after adjust_slave_nodes()). */
+    const Mapping<3> &
+    mapping() const
+    {
+      return *mapping_ptr;
+    }
+
+    /**
+     * Move nodes by @p shift (a ghosted vector on dof_handler, zero except at
+     * moved nodes): from now on the geometry is MappingQEulerian of the
+     * polynomial degree on top of the body's mapping degree geometry.
+     */
+    void move_nodes(const LinearAlgebra::distributed::Vector<double> &shift);
     DoFHandler<3>           dof_handler;
     IndexSet                locally_owned_dofs;
     IndexSet                locally_relevant_dofs;
@@ -64,6 +77,9 @@ namespace meshtie
     BoundingBox<3> bounding_box;
 
   private:
+    std::unique_ptr<Mapping<3>>                mapping_ptr;
+    LinearAlgebra::distributed::Vector<double> node_shift;
+
     void create_coarse_mesh(Triangulation<3> &coarse) const;
     void attach_manifolds();
     void distort(const double fraction);

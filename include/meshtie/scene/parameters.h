@@ -166,6 +166,8 @@ namespace meshtie
     double normal_angle = 30;
     /** Keep rigid rotations exact across gaps by the master's rotation times the offset. */
     bool rigid_correction = true;
+    /** Instead, move the tied slave nodes onto the master surface. */
+    bool adjust_slave_nodes = false;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -53,6 +53,8 @@ namespace meshtie
 
     /** Distribute DoFs of all bodies and build the global map and nodal data. */
     void setup_dofs();
+    /** Support points and components of the owned DoFs (again after moving nodes). */
+    void compute_nodal_data();
     /** Dirichlet (and hanging-node) conditions of all bodies, closed, in `dirichlet`. */
     void setup_dirichlet();
     /**
