@@ -264,11 +264,26 @@ namespace meshtie
             pcout << ", max gap " << num(tp.max_gap, 3) << ", max overlap "
                   << num(tp.max_overlap, 3) << '\n';
             if (tp.untied > 0)
-              pcout << "Warning: " << tp.untied << " slave nodes of body "
-                    << bodies[tp.slave]->parameters.name << " lie near body "
-                    << bodies[tp.master]->parameters.name
-                    << " but found no master face within the tolerances (nearest inside projection "
-                    << num(tp.max_untied_distance, 3) << " away); they are not tied.\n";
+              {
+                // up to five of them, from all ranks
+                std::vector<Point<3>> mine;
+                for (const auto &node : ties.nodes)
+                  if (!node.tied && node.body == tp.slave && mine.size() < 5)
+                    mine.push_back(node.position);
+                std::vector<Point<3>> some;
+                for (const auto &list : Utilities::MPI::all_gather(comm, mine))
+                  for (const auto &x : list)
+                    if (some.size() < 5)
+                      some.push_back(x);
+                pcout << "Warning: " << tp.untied << " slave nodes of body "
+                      << bodies[tp.slave]->parameters.name << " lie near body "
+                      << bodies[tp.master]->parameters.name
+                      << " but found no master face within the tolerances (nearest inside projection "
+                      << num(tp.max_untied_distance, 3) << " away); they are not tied. At:";
+                for (const auto &x : some)
+                  pcout << " (" << vec(x) << ")";
+                pcout << (tp.untied > some.size() ? " ...\n" : "\n");
+              }
             Json j;
             j["slave"]                       = bodies[tp.slave]->parameters.name;
             j["master"]                      = bodies[tp.master]->parameters.name;

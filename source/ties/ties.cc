@@ -118,8 +118,9 @@ namespace meshtie
         const unsigned int a = candidates[i].first, b = candidates[i].second;
         if (is_excluded(a, b))
           continue;
+        // three tolerances wide, so that near misses are reported
         const double g =
-          gap_length(std::max(max_face_diameter[a], max_face_diameter[b])) + 1e-12;
+          3 * gap_length(std::max(max_face_diameter[a], max_face_diameter[b])) + 1e-12;
         const BoundingBox<3> box_a = inflated(bodies[a]->bounding_box, g);
         const BoundingBox<3> box_b = inflated(bodies[b]->bounding_box, g);
         if (!boxes_overlap(box_a, box_b))
@@ -223,7 +224,7 @@ namespace meshtie
             {
               const BoundingBox<3> box =
                 inflated(bodies[p.slave]->bounding_box,
-                         gap_length(max_face_diameter[m]) + 1e-12);
+                         3 * gap_length(max_face_diameter[m]) + 1e-12);
               if (!any)
                 region = box;
               else
@@ -314,9 +315,10 @@ namespace meshtie
               {
                 const unsigned int m = pairs[pi].master;
                 const double       g = gap_length(max_face_diameter[m]);
-                if (!inflated(bodies[m]->bounding_box, g + 1e-12).point_inside(x))
+                // search three tolerances wide, to report untied nodes near a contact
+                if (!inflated(bodies[m]->bounding_box, 3 * g + 1e-12).point_inside(x))
                   continue;
-                for (const unsigned int fi : surface.candidates(x, g + 1e-12, m))
+                for (const unsigned int fi : surface.candidates(x, 3 * g + 1e-12, m))
                   {
                     const MasterFace &face = surface.faces[fi];
                     const double      gf   = gap_length(face.diameter);
