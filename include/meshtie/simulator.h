@@ -16,6 +16,9 @@
 
 namespace meshtie
 {
+  class ElasticSystem;
+  class Ties;
+
   class Simulator
   {
   public:
@@ -36,6 +39,13 @@ namespace meshtie
     /** Leave the current phase: record wall time and peak memory. */
     void end_phase(Json &phases, const std::string &name, Timer &timer);
     void write_input_copies();
+    /** The modal phase of a cycle: mass matrix, eigen-solve, results. */
+    void run_modal(const ElasticSystem &system,
+                   const Ties &         ties,
+                   const unsigned int   expected_rigid_modes,
+                   Json &               cycle,
+                   Json &               phases,
+                   Timer &              timer);
     void check_verification(const std::vector<CycleRecord> &records) const;
 
     const Parameters & parameters;

@@ -75,7 +75,8 @@ namespace meshtie
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                       const Ties &                                                    ties,
                       const OutputParameters &                                        prm,
-                      const unsigned int                                              cycle)
+                      const unsigned int                                              cycle,
+                      const std::string &                                             name)
   {
     std::vector<std::string> files;
     const MPI_Comm           comm = system.comm;
@@ -133,7 +134,7 @@ namespace meshtie
         data_out.add_data_vector(body_id, "body");
         data_out.add_data_vector(rank, "rank");
 
-        const std::string base = "static-" + body.parameters.name;
+        const std::string base = name + "-" + body.parameters.name;
         if (prm.write_vtu)
           {
             DataOutBase::VtkFlags flags;

@@ -731,6 +731,78 @@ namespace meshtie
     prm.leave_subsection();
   }
 
+  // ------------------------------------------------------------ Modal
+  void
+  ModalParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Modal analysis");
+    prm.declare_entry("Number of modes",
+                      "10",
+                      Patterns::Integer(1, 1000),
+                      "How many natural modes (lowest frequencies, rigid-body modes "
+                      "included) to compute.");
+    prm.declare_entry("Shift",
+                      "auto",
+                      Patterns::Anything(),
+                      "Shift sigma of the shift-invert transformation (K - sigma "
+                      "M)^-1 M, in (rad/s)^2, or 'auto': a small negative value "
+                      "(-1e-3 of the square of the lowest longitudinal wave "
+                      "frequency pi c / L of the assembly), so that free assemblies "
+                      "with a singular stiffness work.");
+    prm.declare_entry("Mass matrix",
+                      "consistent",
+                      Patterns::Selection("consistent|spectral"),
+                      "'consistent': Gauss quadrature of p+1 points per direction. "
+                      "'spectral': Gauss-Lobatto quadrature collocated with the "
+                      "nodes, hence a diagonal (lumped) mass matrix.");
+    prm.declare_entry("Tolerance",
+                      "1e-8",
+                      Patterns::Double(1e-14, 1e-2),
+                      "Convergence tolerance of the Krylov-Schur iteration (relative "
+                      "residual of the transformed eigenproblem).");
+    prm.declare_entry("Block size",
+                      "1",
+                      Patterns::Integer(1, 64),
+                      "Block size of the block Krylov-Schur method.");
+    prm.declare_entry("Number of blocks",
+                      "0",
+                      Patterns::Integer(0, 10000),
+                      "Blocks of the Krylov basis; 0 chooses twice the number of modes "
+                      "divided by the block size (at least 3).");
+    prm.declare_entry("Maximum restarts",
+                      "100",
+                      Patterns::Integer(0, 100000),
+                      "The run fails if the modes have not converged after this many "
+                      "restarts.");
+    prm.leave_subsection();
+  }
+
+  void
+  ModalParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Modal analysis");
+    n_modes = prm.get_integer("Number of modes");
+    const std::string s = Utilities::trim(prm.get("Shift"));
+    if (s == "auto")
+      shift = std::numeric_limits<double>::quiet_NaN();
+    else
+      try
+        {
+          shift = Utilities::string_to_double(s);
+        }
+      catch (...)
+        {
+          throw InputError("Subsection 'Modal analysis', entry 'Shift': '" + s +
+                           "' is neither 'auto' nor a number.");
+        }
+    lumped_mass  = prm.get("Mass matrix") == "spectral";
+    tolerance    = prm.get_double("Tolerance");
+    block_size   = prm.get_integer("Block size");
+    n_blocks     = prm.get_integer("Number of blocks");
+    max_restarts = prm.get_integer("Maximum restarts");
+    prm.leave_subsection();
+  }
+
   // ------------------------------------------------------------ Output
   void
   OutputParameters::declare_parameters(ParameterHandler &prm)
@@ -858,6 +930,18 @@ namespace meshtie
                       "0.01",
                       Patterns::Double(0),
                       "Relative tolerance of the probe reference check.");
+    prm.declare_entry("Reference frequencies",
+                      "",
+                      Patterns::List(Patterns::Double(0)),
+                      "Modal analysis: known frequencies in Hz of modes 1, 2, ... (beam "
+                      "theory, a conformal single-body model); 0 marks a rigid-body mode. "
+                      "The run fails when a computed frequency deviates by more than "
+                      "'Frequency tolerance' (relative), or a mode marked 0 is not a "
+                      "rigid-body mode.");
+    prm.declare_entry("Frequency tolerance",
+                      "0.005",
+                      Patterns::Double(0),
+                      "Relative tolerance of the reference frequency check.");
     prm.leave_subsection();
   }
 
@@ -873,6 +957,9 @@ namespace meshtie
     expected_energy_rate = prm.get_double("Expected energy rate");
     rate_tolerance       = prm.get_double("Rate tolerance");
     probe_tolerance      = prm.get_double("Reference tolerance");
+    reference_frequencies =
+      Utilities::string_to_double(Utilities::split_string_list(prm.get("Reference frequencies")));
+    frequency_tolerance = prm.get_double("Frequency tolerance");
     probe_references.clear();
     for (const auto &p :
          Utilities::split_string_list(prm.get("Reference probe displacements"), ';'))
@@ -925,6 +1012,13 @@ namespace meshtie
                       Patterns::List(Patterns::Anything()),
                       "Names of the materials; each gets a subsection "
                       "'Material <name>'.");
+    prm.declare_entry("Analysis",
+                      "static",
+                      Patterns::Selection("static|modal"),
+                      "'static': displacements under the loads. 'modal': natural "
+                      "frequencies and mode shapes (loads are ignored; prescribed "
+                      "displacements act as supports). Only a modal analysis "
+                      "assembles a mass matrix.");
     prm.declare_entry("Test mode",
                       "false",
                       Patterns::Bool(),
@@ -951,6 +1045,7 @@ namespace meshtie
                       "volume.");
     prm.leave_subsection();
     ContactParameters::declare_parameters(prm);
+    ModalParameters::declare_parameters(prm);
     SolverParameters::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
     VerificationParameters::declare_parameters(prm);
@@ -1063,6 +1158,8 @@ namespace meshtie
         gravity = parse_tensor(prm.get("Gravity"));
         prm.leave_subsection();
         contact.parse_parameters(prm);
+        modal = prm.get("Analysis") == "modal";
+        modes.parse_parameters(prm);
         solver.parse_parameters(prm);
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
@@ -1132,6 +1229,15 @@ namespace meshtie
                               pair.second + "' names the body '" + name +
                               "', which is not in the list 'Bodies'.");
           }
+    if (modal)
+      for (const auto &m : materials)
+        MESHTIE_REQUIRE(m.density > 0,
+                        "Material '" + m.name + "': 'Density' is " + std::to_string(m.density) +
+                          ", but a modal analysis needs a positive density. Set "
+                          "'Density' in subsection 'Material " + m.name + "'.");
+    MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
+                    "Subsection Verification: 'Refinement cycles' above 1 is only "
+                    "available for 'Analysis = static'.");
     for (const auto &surface : contact.surfaces)
       {
         bool found = false;

@@ -8,6 +8,8 @@
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator.h>
+#include <meshtie/output/modal_postprocess.h>
+#include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/rigid_modes.h>
@@ -192,7 +194,7 @@ namespace meshtie
         c["bodies"] = jbodies;
         {
           TimerOutput::Scope scope(timer_output, "Build constraints");
-          system.setup_dirichlet();
+          system.setup_dirichlet(parameters.modal);
         }
         end_phase(phases, "Build constraints", timer);
 
@@ -312,10 +314,26 @@ namespace meshtie
           jties_results.push_back(Json::object());
 
         // ---- supports
+        unsigned int expected_rigid_modes = 0;
         {
           TimerOutput::Scope        scope(timer_output, "Check supports");
           const auto free = find_unsupported_groups(system, ties.groups());
-          if (!free.empty())
+          for (const auto &g : free)
+            expected_rigid_modes += g.free_modes.size();
+          if (!free.empty() && parameters.modal)
+            {
+              pcout << "Supports: " << expected_rigid_modes
+                    << " rigid-body motions are free (expected as zero-frequency modes):";
+              for (const auto &g : free)
+                {
+                  pcout << " [" << (g.bodies.size() > 1 ? "tied bodies" : "body");
+                  for (const auto b : g.bodies)
+                    pcout << ' ' << bodies[b]->parameters.name;
+                  pcout << ": " << g.free_modes.size() << "]";
+                }
+              pcout << '\n';
+            }
+          else if (!free.empty())
             {
               std::ostringstream o;
               o << "the scene is not held against rigid-body motion, so the "
@@ -337,8 +355,9 @@ namespace meshtie
                    "suppress these motions.";
               throw InputError(o.str());
             }
-          pcout << "Supports: every " << (ties.pairs.empty() ? "body" : "group of tied bodies")
-                << " is held against all 6 rigid-body motions\n";
+          else
+            pcout << "Supports: every " << (ties.pairs.empty() ? "body" : "group of tied bodies")
+                  << " is held against all 6 rigid-body motions\n";
         }
         end_phase(phases, "Check supports", timer);
 
@@ -354,6 +373,13 @@ namespace meshtie
         end_phase(phases, "Assemble stiffness", timer);
         const unsigned long long nnz = system.matrix.n_nonzero_elements();
         c["matrix_nonzeros"]         = nnz;
+        if (parameters.modal)
+          {
+            run_modal(system, ties, expected_rigid_modes, c, phases, timer);
+            c["phases"] = phases;
+            cycles.push_back(c);
+            continue;
+          }
 
         TrilinosWrappers::MPI::Vector solution;
         SolveStatistics               stats;
@@ -579,8 +605,174 @@ namespace meshtie
   }
 
   void
+  Simulator::run_modal(const ElasticSystem &system,
+                       const Ties &         ties,
+                       const unsigned int   expected_rigid_modes,
+                       Json &               c,
+                       Json &               phases,
+                       Timer &              timer)
+  {
+    const ModalParameters &mp = parameters.modes;
+    TrilinosWrappers::SparseMatrix mass;
+    {
+      TimerOutput::Scope scope(timer_output, "Assemble mass");
+      system.assemble_mass(mp.lumped_mass, mass);
+    }
+    end_phase(phases, "Assemble mass", timer);
+    ModalResults res;
+    {
+      TimerOutput::Scope scope(timer_output, "Eigen solve");
+      res = solve_modes(system, mass, mp);
+    }
+    end_phase(phases, "Eigen solve", timer);
+
+    const unsigned int n = res.eigenvalues.size();
+    auto frequency = [](const double lambda) {
+      return (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) / (2 * numbers::PI);
+    };
+    // The support check says how many rigid motions are free (E): the first
+    // elastic frequency is f_(E+1); rigid-body modes have |f| <= 1e-6 of it,
+    // and any other of the E lowest modes is a spurious near-zero mode.
+    const unsigned int e         = std::min(expected_rigid_modes, n - 1);
+    const double       f_elastic = std::abs(frequency(res.eigenvalues[e]));
+    unsigned int       n_zero = 0, n_near = 0;
+    for (unsigned int i = 0; i < n; ++i)
+      if (std::abs(frequency(res.eigenvalues[i])) <= 1e-6 * f_elastic)
+        ++n_zero;
+      else if (i < e)
+        ++n_near;
+    pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
+          << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
+          << res.inner_solver << "; " << res.restarts << " iterations, "
+          << res.operator_applications << " operator applications\n";
+    const double m_total = total_mass(system);
+    pcout << "Total mass = " << num(m_total) << '\n';
+    pcout << "Rigid-body modes: " << n_zero << " (|f| <= 1e-6 of the first elastic frequency)";
+    if (n_zero != expected_rigid_modes || n_near > 0)
+      pcout << "\nWarning: the supports leave " << expected_rigid_modes
+            << " rigid-body motions free, but " << n_zero << " zero-frequency modes and "
+            << n_near << " spurious low modes (above 1e-6 of the first elastic frequency "
+            << num(f_elastic, 4) << " Hz) were found: check the ties (gaps without the "
+               "offset correction give spurious rigid frequencies) and the supports.";
+    pcout << '\n';
+    // test mode: only basis-independent figures (degenerate modes may rotate)
+    const bool full_table = !parameters.test_mode;
+    if (full_table)
+      pcout << "  mode   frequency [Hz]   residual   gen. mass     eff. mass x/y/z (fraction of total)\n";
+    else
+      pcout << "  mode   frequency [Hz]\n";
+    Tensor<1, 3> effective_sum;
+    double       max_residual = 0;
+    Json jmodes = Json::array();
+    std::vector<LinearAlgebra::distributed::Vector<double>> phi(system.bodies.size());
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        for (unsigned int b = 0; b < system.bodies.size(); ++b)
+          system.extract_body_vector(res.modes[i], b, phi[b]);
+        const ModeMasses mm = mode_masses(system, phi, mp.lumped_mass);
+        const double     f  = frequency(res.eigenvalues[i]);
+        const bool       rigid = std::abs(f) <= 1e-6 * f_elastic;
+        effective_sum += mm.effective_mass;
+        max_residual = std::max(max_residual, res.residuals[i]);
+        std::ostringstream o;
+        o << "  " << std::setw(4) << i + 1 << "   " << std::setw(14)
+          << (rigid ? std::string("~0 (rigid)") : num(f, 6));
+        if (full_table)
+          {
+            o << "   " << std::setw(8)
+              << (res.residuals[i] < 1e-10 ? std::string("< 1e-10") : num(res.residuals[i], 2))
+              << "   " << std::setw(10) << num(mm.generalized_mass, 4) << "   ";
+            for (unsigned int d = 0; d < 3; ++d)
+              o << (d ? " " : "") << num(std::abs(mm.effective_mass[d] / m_total) < 1e-8 ? 0. : mm.effective_mass[d] / m_total, 3);
+          }
+        pcout << o.str() << '\n';
+        Json j;
+        j["mode"]              = i + 1;
+        j["eigenvalue"]        = res.eigenvalues[i];
+        j["frequency_hz"]      = frequency(res.eigenvalues[i]);
+        j["rigid_body"]        = rigid;
+        j["residual"]          = res.residuals[i];
+        j["generalized_mass"]  = mm.generalized_mass;
+        j["participation"]     = Json::array();
+        j["effective_mass"]    = Json::array();
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            j["participation"].push_back(mm.participation[d]);
+            j["effective_mass"].push_back(mm.effective_mass[d]);
+          }
+        jmodes.push_back(j);
+        if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
+          write_static_fields(system, phi, ties, parameters.output, i + 1, "mode");
+      }
+    end_phase(phases, "Output", timer);
+    pcout << "Effective mass of the computed modes (fraction of total): "
+          << num(effective_sum[0] / m_total, 4) << " " << num(effective_sum[1] / m_total, 4) << " "
+          << num(effective_sum[2] / m_total, 4) << '\n';
+    pcout << "Eigen-residuals ||K x - lambda M x|| / ||K x||: "
+          << (max_residual < 1e-6 ? std::string("all below 1e-6") :
+                                    "largest " + num(max_residual, 3)) << '\n';
+    if (!(max_residual < 1e-4))
+      throw ComputationError("the eigen-solver returned modes with residual up to " +
+                             num(max_residual, 3) + "; tighten 'Tolerance' in subsection "
+                             "'Modal analysis'.");
+
+    // reference frequencies
+    const auto &refs = parameters.verification.reference_frequencies;
+    if (!refs.empty())
+      {
+        std::ostringstream failures;
+        double             worst = 0;
+        for (unsigned int i = 0; i < refs.size(); ++i)
+          {
+            if (i >= n)
+              {
+                failures << "\n  mode " << i + 1 << " was not computed ('Number of modes' "
+                         << n << ")";
+                continue;
+              }
+            const double f = frequency(res.eigenvalues[i]);
+            if (refs[i] == 0)
+              {
+                if (!(std::abs(f) <= 1e-6 * f_elastic))
+                  failures << "\n  mode " << i + 1 << " should be a rigid-body mode but has "
+                           << num(f, 4) << " Hz";
+                continue;
+              }
+            const double dev = std::abs(f - refs[i]) / refs[i];
+            worst            = std::max(worst, dev);
+            if (!(dev <= parameters.verification.frequency_tolerance))
+              failures << "\n  mode " << i + 1 << ": " << num(f, 6) << " Hz deviates from the "
+                       << "reference " << num(refs[i], 6) << " Hz by " << num(dev, 3)
+                       << " (relative), more than "
+                       << parameters.verification.frequency_tolerance;
+          }
+        if (!failures.str().empty())
+          throw ComputationError("verification failed (subsection Verification):" +
+                                 failures.str());
+        pcout << "Reference frequencies: largest relative deviation " << num(worst, 3)
+              << " (limit " << parameters.verification.frequency_tolerance << "): passed\n";
+      }
+
+    Json js;
+    js["shift"]                 = res.shift;
+    js["inner_solver"]          = res.inner_solver;
+    js["restarts"]              = res.restarts;
+    js["operator_applications"] = res.operator_applications;
+    js["factorization_time_s"]  = res.factorization_time;
+    js["eigen_time_s"]          = res.eigen_time;
+    js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";
+    js["rigid_body_modes"]      = n_zero;
+    js["expected_rigid_body_modes"] = expected_rigid_modes;
+    js["total_mass"]            = m_total;
+    c["eigen_solver"]           = js;
+    c["modes"]                  = jmodes;
+  }
+
+  void
   Simulator::check_verification(const std::vector<CycleRecord> &records) const
   {
+    if (records.empty())
+      return;
     const VerificationParameters &v = parameters.verification;
     std::ostringstream            failures;
     const CycleRecord &           last = records.back();

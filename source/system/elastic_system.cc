@@ -156,7 +156,7 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::setup_dirichlet()
+  ElasticSystem::setup_dirichlet(const bool homogeneous)
   {
     dirichlet.clear();
     dirichlet.reinit(dof_map.locally_relevant);
@@ -179,7 +179,7 @@ namespace meshtie
             dirichlet.add_line(row);
             for (const auto &e : line.entries)
               dirichlet.add_entry(row, dof_map.to_global(b, e.first), e.second);
-            dirichlet.set_inhomogeneity(row, line.inhomogeneity);
+            dirichlet.set_inhomogeneity(row, homogeneous ? 0. : line.inhomogeneity);
             if (line.entries.empty() && body.locally_owned_dofs.is_element(line.index))
               ++n_dirichlet_constraints;
           }
@@ -411,6 +411,59 @@ namespace meshtie
       }
     matrix.compress(VectorOperation::add);
     rhs.compress(VectorOperation::add);
+  }
+
+  void
+  ElasticSystem::assemble_mass(const bool lumped, TrilinosWrappers::SparseMatrix &mass) const
+  {
+    mass.reinit(matrix);
+    mass = 0;
+    FullMatrix<double>                   m, scalar;
+    std::vector<types::global_dof_index> indices;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &       body = *bodies[b];
+        const unsigned int p    = body.parameters.fe_degree;
+        const Quadrature<3> q =
+          lumped ? Quadrature<3>(QGaussLobatto<3>(p + 1)) : Quadrature<3>(QGauss<3>(p + 1));
+        FEValues<3> fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
+        const unsigned int n  = body.fe.n_dofs_per_cell();
+        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+        const double       rho = body.material.density;
+        m.reinit(n, n);
+        scalar.reinit(ns, ns);
+        indices.resize(n);
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+              scalar = 0;
+              for (unsigned int qp = 0; qp < fv.n_quadrature_points; ++qp)
+                for (unsigned int k = 0; k < ns; ++k)
+                  {
+                    const double v = rho * fv.shape_value(k, qp) * fv.JxW(qp);
+                    if (v == 0)
+                      continue;
+                    for (unsigned int l = 0; l < ns; ++l)
+                      scalar(k, l) += v * fv.shape_value(l, qp);
+                  }
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j < n; ++j)
+                  m(i, j) = body.fe.system_to_component_index(i).first ==
+                                body.fe.system_to_component_index(j).first ?
+                              scalar(body.fe.system_to_component_index(i).second,
+                                     body.fe.system_to_component_index(j).second) :
+                              0.;
+              cell->get_dof_indices(indices);
+              dof_map.to_global(b, indices);
+              constraints.distribute_local_to_global(m, indices, mass);
+            }
+      }
+    mass.compress(VectorOperation::add);
+    for (const auto i : dof_map.locally_owned)
+      if (constraints.is_constrained(i))
+        mass.set(i, i, 0.);
+    mass.compress(VectorOperation::insert);
   }
 
   void

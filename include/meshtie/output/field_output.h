@@ -26,7 +26,8 @@ namespace meshtie
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                       const Ties &                                                    ties,
                       const OutputParameters &                                        parameters,
-                      const unsigned int                                              cycle);
+                      const unsigned int                                              cycle,
+                      const std::string &name = "static");
 } // namespace meshtie
 
 #endif

@@ -14,6 +14,7 @@
 #include <deal.II/base/types.h>
 
 #include <array>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -193,6 +194,22 @@ namespace meshtie
     void        parse_parameters(ParameterHandler &prm);
   };
 
+  /** Subsection `Modal analysis`: natural modes by Krylov-Schur with shift-invert. */
+  struct ModalParameters
+  {
+    unsigned int n_modes = 10;
+    /** Shift sigma in (rad/s)^2; NaN: automatic (below zero, so free assemblies work). */
+    double       shift = std::numeric_limits<double>::quiet_NaN();
+    bool         lumped_mass = false;
+    double       tolerance   = 1e-8;
+    unsigned int block_size  = 1;
+    unsigned int n_blocks    = 0;
+    unsigned int max_restarts = 100;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
   /** Subsection `Output`. */
   struct OutputParameters
   {
@@ -220,6 +237,9 @@ namespace meshtie
     /** Reference displacement at each probe point (beam theory, literature). */
     std::vector<Tensor<1, 3>> probe_references;
     double                    probe_tolerance = 0.01;
+    /** Known frequencies (Hz) of modes 1, 2, ...; 0 marks a rigid-body mode. */
+    std::vector<double> reference_frequencies;
+    double              frequency_tolerance = 0.005;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
@@ -234,6 +254,9 @@ namespace meshtie
     std::vector<BodyParameters>     bodies;
     Tensor<1, 3>                    gravity;
     ContactParameters               contact;
+    /** Top-level `Analysis`: static or modal. */
+    bool                            modal = false;
+    ModalParameters                 modes;
     SolverParameters                solver;
     OutputParameters                output;
     VerificationParameters          verification;

@@ -56,7 +56,7 @@ namespace meshtie
     /** Support points and components of the owned DoFs (again after moving nodes). */
     void compute_nodal_data();
     /** Dirichlet (and hanging-node) conditions of all bodies, closed, in `dirichlet`. */
-    void setup_dirichlet();
+    void setup_dirichlet(const bool homogeneous = false);
     /**
      * The one AffineConstraints object: the Dirichlet conditions and the tie
      * lines, made consistent across ranks (the master DoFs of every
@@ -67,6 +67,14 @@ namespace meshtie
     void setup_matrix();
     /** Assemble stiffness and loads with constraints eliminated. */
     void assemble();
+
+    /**
+     * Assemble the mass matrix (density times the L2 product), consistent
+     * (Gauss) or spectral (Gauss-Lobatto, diagonal), with the same
+     * constraints eliminated; the diagonal of constrained rows is set to 0 so
+     * that their artificial eigenvalues go to infinity.
+     */
+    void assemble_mass(const bool lumped, TrilinosWrappers::SparseMatrix &mass) const;
 
     /** Element stiffness and load of one cell (no constraints applied). */
     void cell_matrix_and_rhs(const Body &                                  body,

@@ -1,0 +1,183 @@
+#include <deal.II/base/timer.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/solvers/modal_solver.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include <Amesos.h>
+#include <AnasaziBasicEigenproblem.hpp>
+#include <AnasaziBlockKrylovSchurSolMgr.hpp>
+#include <AnasaziEpetraAdapter.hpp>
+#include <Epetra_LinearProblem.h>
+#include <Epetra_MultiVector.h>
+#include <Epetra_Operator.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** Y = (K - sigma M)^-1 M X with a factorization of K - sigma M. */
+    class ShiftInvert : public Epetra_Operator
+    {
+    public:
+      ShiftInvert(const Epetra_CrsMatrix &shifted, const Epetra_CrsMatrix &mass_)
+        : mass(mass_)
+        , problem(const_cast<Epetra_CrsMatrix *>(&shifted), nullptr, nullptr)
+      {
+        Amesos factory;
+        solver.reset(factory.Create("Amesos_Mumps", problem));
+        AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
+        AssertThrow(solver->SymbolicFactorization() == 0 && solver->NumericFactorization() == 0,
+                    ExcMessage("the factorization of K - sigma M failed"));
+      }
+
+      int
+      Apply(const Epetra_MultiVector &x, Epetra_MultiVector &y) const override
+      {
+        Epetra_MultiVector mx(x);
+        mass.Apply(x, mx);
+        auto &p = const_cast<Epetra_LinearProblem &>(problem);
+        p.SetLHS(&y);
+        p.SetRHS(&mx);
+        ++applications;
+        return solver->Solve();
+      }
+
+      int SetUseTranspose(bool) override { return -1; }
+      int ApplyInverse(const Epetra_MultiVector &, Epetra_MultiVector &) const override { return -1; }
+      double NormInf() const override { return 0; }
+      const char *Label() const override { return "(K - sigma M)^-1 M"; }
+      bool UseTranspose() const override { return false; }
+      bool HasNormInf() const override { return false; }
+      const Epetra_Comm &Comm() const override { return mass.Comm(); }
+      const Epetra_Map &OperatorDomainMap() const override { return mass.OperatorDomainMap(); }
+      const Epetra_Map &OperatorRangeMap() const override { return mass.OperatorRangeMap(); }
+
+      mutable unsigned int applications = 0;
+
+    private:
+      const Epetra_CrsMatrix &             mass;
+      Epetra_LinearProblem                 problem;
+      std::unique_ptr<Amesos_BaseSolver>   solver;
+    };
+
+    /** -1e-3 (pi c / L)^2 with the slowest longitudinal wave speed c and the assembly size L. */
+    double
+    automatic_shift(const ElasticSystem &system)
+    {
+      double c2 = std::numeric_limits<double>::max();
+      for (const auto &b : system.bodies)
+        c2 = std::min(c2, b->material.youngs_modulus / b->material.density);
+      const double length = 2 * assembly_extent(system).second;
+      return -1e-3 * numbers::PI * numbers::PI * c2 / (length * length);
+    }
+  } // namespace
+
+  ModalResults
+  solve_modes(const ElasticSystem &                 system,
+              const TrilinosWrappers::SparseMatrix &mass,
+              const ModalParameters &               prm)
+  {
+    using MV = Epetra_MultiVector;
+    using OP = Epetra_Operator;
+    ModalResults res;
+    res.shift        = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
+    res.inner_solver = "direct (Amesos_Mumps factorization of K - sigma M, reused by every "
+                       "Krylov step)";
+    Timer timer(system.comm, true);
+
+    TrilinosWrappers::SparseMatrix shifted;
+    shifted.reinit(system.matrix);
+    shifted.copy_from(system.matrix);
+    shifted.add(-res.shift, mass);
+    const Epetra_CrsMatrix &k = system.matrix.trilinos_matrix();
+    const Epetra_CrsMatrix &m = mass.trilinos_matrix();
+    auto op = Teuchos::rcp(new ShiftInvert(shifted.trilinos_matrix(), m));
+    res.factorization_time = timer.wall_time();
+    timer.restart();
+
+    // a few more modes than asked for: clustered (nearly repeated) eigenvalues
+    // are otherwise easily missed by a single-vector Krylov basis
+    const unsigned int wanted     = std::min<unsigned int>(prm.n_modes, system.dof_map.n_dofs() / 2);
+    const unsigned int nev        = std::min<unsigned int>(wanted + std::max(4u, wanted / 4),
+                                                    system.dof_map.n_dofs() / 2);
+    const unsigned int block_size = prm.block_size;
+    const unsigned int n_blocks =
+      prm.n_blocks > 0 ? prm.n_blocks : std::max(3u, (2 * nev + block_size - 1) / block_size + 1);
+    auto start = Teuchos::rcp(new MV(k.RowMap(), block_size));
+    start->Random();
+    const auto first = system.dof_map.locally_owned.n_elements() > 0 ?
+                         system.dof_map.locally_owned.nth_index_in_set(0) :
+                         0;
+    for (int i = 0; i < start->MyLength(); ++i)
+      if (system.constraints.is_constrained(first + i))
+        for (unsigned int j = 0; j < block_size; ++j)
+          (*start)[j][i] = 0.;
+
+    auto problem = Teuchos::rcp(new Anasazi::BasicEigenproblem<double, MV, OP>(
+      op, Teuchos::rcp(&m, false), start));
+    problem->setHermitian(true);
+    problem->setNEV(nev);
+    AssertThrow(problem->setProblem(), ExcMessage("Anasazi rejected the eigenproblem"));
+    Teuchos::ParameterList list;
+    list.set("Which", "LM");
+    list.set("Block Size", static_cast<int>(block_size));
+    list.set("Num Blocks", static_cast<int>(n_blocks));
+    list.set("Maximum Restarts", static_cast<int>(prm.max_restarts));
+    list.set("Convergence Tolerance", prm.tolerance);
+    list.set("Verbosity", static_cast<int>(Anasazi::Errors));
+    Anasazi::BlockKrylovSchurSolMgr<double, MV, OP> manager(problem, list);
+    const Anasazi::ReturnType ret = manager.solve();
+    res.restarts              = manager.getNumIters();
+    res.operator_applications = op->applications;
+    const auto &solution      = problem->getSolution();
+    if (ret != Anasazi::Converged || solution.numVecs < static_cast<int>(nev))
+      {
+        std::ostringstream o;
+        o << "the eigen-solver did not converge: " << solution.numVecs << " of " << nev
+          << " modes after " << res.restarts << " restarts (tolerance " << prm.tolerance
+          << "). Raise 'Maximum restarts' or 'Number of blocks' in subsection 'Modal "
+             "analysis', or move 'Shift' closer to the wanted frequencies.";
+        throw ComputationError(o.str());
+      }
+    res.eigen_time = timer.wall_time();
+
+    // Rayleigh quotients, residuals, normalization, constraints
+    std::vector<std::pair<double, unsigned int>> order;
+    std::vector<TrilinosWrappers::MPI::Vector>   vectors;
+    for (int j = 0; j < solution.numVecs; ++j)
+      {
+        TrilinosWrappers::MPI::Vector x(system.dof_map.locally_owned, system.comm);
+        for (int i = 0; i < solution.Evecs->MyLength(); ++i)
+          x.trilinos_vector()[0][i] = (*solution.Evecs)[j][i];
+        TrilinosWrappers::MPI::Vector kx(x), mx(x);
+        system.matrix.vmult(kx, x);
+        mass.vmult(mx, x);
+        const double lambda = (x * kx) / (x * mx);
+        kx.add(-lambda, mx);
+        const double r = kx.l2_norm();
+        system.matrix.vmult(kx, x);
+        res.residuals.push_back(r / std::max(kx.l2_norm(), std::abs(res.shift) * mx.l2_norm()));
+        order.emplace_back(lambda, j);
+        vectors.push_back(x);
+      }
+    std::vector<double> residuals;
+    std::sort(order.begin(), order.end());
+    order.resize(std::min<std::size_t>(order.size(), wanted));
+    for (const auto &o : order)
+      {
+        TrilinosWrappers::MPI::Vector x = vectors[o.second];
+        system.constraints.distribute(x);
+        const double scale = std::max(x.linfty_norm(), 1e-300);
+        x /= scale;
+        res.eigenvalues.push_back(o.first);
+        res.modes.push_back(x);
+        residuals.push_back(res.residuals[o.second]);
+      }
+    res.residuals = residuals;
+    return res;
+  }
+} // namespace meshtie
