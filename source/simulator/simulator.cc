@@ -491,7 +491,17 @@ namespace meshtie
                                                            num(j.max_node_jump / umax, 2))
                       << " (without the offset rotation " << num(j.max_node_jump_plain / umax, 2)
                       << "), between nodes " << num(j.max_between_jump / umax, 2) << '\n';
-                if (j.max_traction > 0)
+                // tractions at round-off level (a strain-free state) are noise
+                double e_max = 0;
+                for (const auto &body : bodies)
+                  e_max = std::max(e_max, body->material.youngs_modulus);
+                const double stress_scale =
+                  e_max * res.max_displacement / (2 * assembly_extent(system).second);
+                if (j.max_traction <= 1e-8 * stress_scale)
+                  pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                        << bodies[tp.master]->parameters.name
+                        << " traction jump: not measured (slave tractions at round-off level)\n";
+                else if (j.max_traction > 0)
                   pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                         << bodies[tp.master]->parameters.name
                         << " traction jump / max slave traction: max "
