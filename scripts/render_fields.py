@@ -1,9 +1,9 @@
 """Render a field of meshtie's VTU output to PNG, headless (ParaView's pvbatch).
 
     xvfb-run -a pvbatch scripts/render_fields.py OUTPUT_DIR FIELD OUT.png \
-        [--view x|y|z|iso] [--warp SCALE] [--clip-normal nx,ny,nz]
+        [--view x|y|z|iso] [--warp SCALE] [--clip-normal nx,ny,nz] [--prefix mode --index 7]
 
-Loads every static-*_00.pvtu of OUTPUT_DIR (one per body), colours them by FIELD
+Loads every PREFIX-*_INDEX.pvtu of OUTPUT_DIR (one per body), colours them by FIELD
 on one shared colour scale, optionally warps by the displacement and clips, and
 writes OUT.png.
 """
@@ -22,6 +22,8 @@ ap.add_argument("png")
 ap.add_argument("--view", default="iso")
 ap.add_argument("--warp", type=float, default=0.0)
 ap.add_argument("--clip-normal", default="")
+ap.add_argument("--prefix", default="static", help="file prefix: static or mode")
+ap.add_argument("--index", type=int, default=0, help="cycle or mode number of the files")
 a = ap.parse_args()
 
 view = GetActiveViewOrCreate("RenderView")
@@ -37,7 +39,7 @@ except AttributeError:
     pass
 ranges = []
 shown = []
-for f in sorted(glob.glob(os.path.join(a.directory, "static-*_00.pvtu"))):
+for f in sorted(glob.glob(os.path.join(a.directory, f"{a.prefix}-*_{a.index:02d}.pvtu"))):
     src = XMLPartitionedUnstructuredGridReader(FileName=[f])
     src.UpdatePipeline()
     if a.warp > 0:
