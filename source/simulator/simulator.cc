@@ -632,7 +632,7 @@ namespace meshtie
     ModalResults res;
     {
       TimerOutput::Scope scope(timer_output, "Eigen solve");
-      res = solve_modes(system, mass, mp);
+      res = solve_modes(system, mass, mp, parameters.solver);
     }
     end_phase(phases, "Eigen solve", timer);
 
@@ -654,7 +654,10 @@ namespace meshtie
     pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
           << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
           << res.inner_solver << "; " << res.restarts << " iterations, "
-          << res.operator_applications << " operator applications\n";
+          << res.operator_applications << " operator applications";
+    if (res.inner_iterations > 0)
+      pcout << ", " << res.inner_iterations << " inner CG iterations";
+    pcout << '\n';
     const double m_total = total_mass(system);
     pcout << "Total mass = " << num(m_total) << '\n';
     pcout << "Rigid-body modes: " << n_zero << " (|f| <= 1e-6 of the first elastic frequency)";
@@ -768,6 +771,7 @@ namespace meshtie
     js["inner_solver"]          = res.inner_solver;
     js["restarts"]              = res.restarts;
     js["operator_applications"] = res.operator_applications;
+    js["inner_cg_iterations"]   = res.inner_iterations;
     js["factorization_time_s"]  = res.factorization_time;
     js["eigen_time_s"]          = res.eigen_time;
     js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";

@@ -2,6 +2,9 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/modal_solver.h>
+#include <meshtie/solvers/static_solver.h>
+
+#include <deal.II/lac/solver_cg.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Amesos.h>
@@ -19,14 +22,29 @@ namespace meshtie
 {
   namespace
   {
-    /** Y = (K - sigma M)^-1 M X with a factorization of K - sigma M. */
+    /**
+     * Y = (K - sigma M)^-1 M X, with a factorization of K - sigma M (direct)
+     * or by AMG-preconditioned CG.
+     */
     class ShiftInvert : public Epetra_Operator
     {
     public:
-      ShiftInvert(const Epetra_CrsMatrix &shifted, const Epetra_CrsMatrix &mass_)
+      ShiftInvert(const TrilinosWrappers::SparseMatrix &shifted_,
+                  const Epetra_CrsMatrix &              mass_,
+                  const TrilinosWrappers::PreconditionAMG *amg_,
+                  const IndexSet &                      owned_,
+                  const MPI_Comm                        comm_,
+                  const double                          inner_tolerance_)
         : mass(mass_)
-        , problem(const_cast<Epetra_CrsMatrix *>(&shifted), nullptr, nullptr)
+        , shifted(shifted_)
+        , problem(const_cast<Epetra_CrsMatrix *>(&shifted_.trilinos_matrix()), nullptr, nullptr)
+        , amg(amg_)
+        , owned(owned_)
+        , comm(comm_)
+        , inner_tolerance(inner_tolerance_)
       {
+        if (amg != nullptr)
+          return;
         Amesos factory;
         solver.reset(factory.Create("Amesos_Mumps", problem));
         AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
@@ -39,11 +57,32 @@ namespace meshtie
       {
         Epetra_MultiVector mx(x);
         mass.Apply(x, mx);
-        auto &p = const_cast<Epetra_LinearProblem &>(problem);
-        p.SetLHS(&y);
-        p.SetRHS(&mx);
         ++applications;
-        return solver->Solve();
+        if (amg == nullptr)
+          {
+            auto &p = const_cast<Epetra_LinearProblem &>(problem);
+            p.SetLHS(&y);
+            p.SetRHS(&mx);
+            return solver->Solve();
+          }
+        TrilinosWrappers::MPI::Vector b(owned, comm), u(owned, comm);
+        for (int j = 0; j < x.NumVectors(); ++j)
+          {
+            for (int i = 0; i < mx.MyLength(); ++i)
+              b.trilinos_vector()[0][i] = mx[j][i];
+            const double norm = b.l2_norm();
+            u                 = 0;
+            if (norm > 0)
+              {
+                SolverControl control(5000, inner_tolerance * norm, false, false);
+                SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+                cg.solve(shifted, u, b, *amg);
+                inner_iterations += control.last_step();
+              }
+            for (int i = 0; i < mx.MyLength(); ++i)
+              y[j][i] = u.trilinos_vector()[0][i];
+          }
+        return 0;
       }
 
       int SetUseTranspose(bool) override { return -1; }
@@ -56,12 +95,18 @@ namespace meshtie
       const Epetra_Map &OperatorDomainMap() const override { return mass.OperatorDomainMap(); }
       const Epetra_Map &OperatorRangeMap() const override { return mass.OperatorRangeMap(); }
 
-      mutable unsigned int applications = 0;
+      mutable unsigned int       applications     = 0;
+      mutable unsigned long long inner_iterations = 0;
 
     private:
-      const Epetra_CrsMatrix &             mass;
-      Epetra_LinearProblem                 problem;
-      std::unique_ptr<Amesos_BaseSolver>   solver;
+      const Epetra_CrsMatrix &                 mass;
+      const TrilinosWrappers::SparseMatrix &   shifted;
+      Epetra_LinearProblem                     problem;
+      std::unique_ptr<Amesos_BaseSolver>       solver;
+      const TrilinosWrappers::PreconditionAMG *amg;
+      const IndexSet &                         owned;
+      const MPI_Comm                           comm;
+      const double                             inner_tolerance;
     };
 
     /** -1e-3 (pi c / L)^2 with the slowest longitudinal wave speed c and the assembly size L. */
@@ -79,14 +124,22 @@ namespace meshtie
   ModalResults
   solve_modes(const ElasticSystem &                 system,
               const TrilinosWrappers::SparseMatrix &mass,
-              const ModalParameters &               prm)
+              const ModalParameters &               prm,
+              const SolverParameters &              amg_prm)
   {
     using MV = Epetra_MultiVector;
     using OP = Epetra_Operator;
     ModalResults res;
     res.shift        = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
-    res.inner_solver = "direct (Amesos_Mumps factorization of K - sigma M, reused by every "
-                       "Krylov step)";
+    const bool direct = prm.inner_solver == "direct" ||
+                        (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 1000000);
+    res.inner_solver =
+      direct ? std::string("direct (one Amesos_Mumps factorization of K - sigma M reused by every "
+                           "step") +
+                 (prm.inner_solver == "auto" ? ", chosen for <= 1e6 DoFs)" : ")") :
+               std::string("AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of the "
+                           "tolerance") +
+                 (prm.inner_solver == "auto" ? ", chosen for > 1e6 DoFs: too large to factor)" : ")");
     Timer timer(system.comm, true);
 
     TrilinosWrappers::SparseMatrix shifted;
@@ -95,7 +148,12 @@ namespace meshtie
     shifted.add(-res.shift, mass);
     const Epetra_CrsMatrix &k = system.matrix.trilinos_matrix();
     const Epetra_CrsMatrix &m = mass.trilinos_matrix();
-    auto op = Teuchos::rcp(new ShiftInvert(shifted.trilinos_matrix(), m));
+    TrilinosWrappers::PreconditionAMG amg;
+    if (!direct)
+      setup_amg(system, shifted, amg_prm, amg);
+    auto op = Teuchos::rcp(new ShiftInvert(shifted, m, direct ? nullptr : &amg,
+                                           system.dof_map.locally_owned, system.comm,
+                                           1e-3 * prm.tolerance));
     res.factorization_time = timer.wall_time();
     timer.restart();
 
@@ -133,6 +191,7 @@ namespace meshtie
     const Anasazi::ReturnType ret = manager.solve();
     res.restarts              = manager.getNumIters();
     res.operator_applications = op->applications;
+    res.inner_iterations      = op->inner_iterations;
     const auto &solution      = problem->getSolution();
     if (ret != Anasazi::Converged || solution.numVecs < static_cast<int>(nev))
       {

@@ -15,6 +15,43 @@
 
 namespace meshtie
 {
+  double
+  setup_amg(const ElasticSystem &                 system,
+            const TrilinosWrappers::SparseMatrix &matrix,
+            const SolverParameters &              prm,
+            TrilinosWrappers::PreconditionAMG &   amg)
+  {
+    unsigned int max_degree = 1;
+    for (const auto &b : system.bodies)
+      max_degree = std::max(max_degree, b->parameters.fe_degree);
+    const double threshold = prm.aggregation_threshold >= 0 ? prm.aggregation_threshold :
+                                                              (max_degree == 1 ? 1e-4 : 0.02);
+    TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    data.elliptic              = true;
+    data.higher_order_elements = max_degree > 1;
+    data.n_cycles              = 1;
+    data.w_cycle               = false;
+    data.aggregation_threshold = threshold;
+    data.smoother_sweeps       = prm.smoother_sweeps;
+    data.smoother_type         = "Chebyshev";
+    data.coarse_type           = "Amesos-KLU";
+    data.output_details        = false;
+
+    Teuchos::ParameterList              list;
+    std::unique_ptr<Epetra_MultiVector> constant_modes;
+    data.set_parameters(list, constant_modes, matrix);
+    const Epetra_Map & map = matrix.trilinos_matrix().RowMap();
+    Epetra_MultiVector modes(map, 6, true);
+    fill_rigid_body_modes(system, modes);
+    list.set("PDE equations", 3);
+    list.set("null space: type", "pre-computed");
+    list.set("null space: dimension", prm.rigid_body_null_space ? 6 : 3);
+    list.set("null space: vectors", modes.Values());
+    list.set("null space: add default vectors", false);
+    amg.initialize(matrix, list);
+    return threshold;
+  }
+
   SolveStatistics
   solve_static(const ElasticSystem &          system,
                const SolverParameters &       prm,
@@ -47,42 +84,12 @@ namespace meshtie
       }
     else
       {
-        unsigned int max_degree = 1;
-        for (const auto &b : system.bodies)
-          max_degree = std::max(max_degree, b->parameters.fe_degree);
-        stats.aggregation_threshold =
-          prm.aggregation_threshold >= 0 ? prm.aggregation_threshold :
-                                           (max_degree == 1 ? 1e-4 : 0.02);
         stats.method = prm.rigid_body_null_space ?
                          "AMG-CG (ML, 6 rigid-body modes)" :
                          "AMG-CG (ML, 3 translations)";
-
         timer.restart();
-        TrilinosWrappers::PreconditionAMG                 amg;
-        TrilinosWrappers::PreconditionAMG::AdditionalData data;
-        data.elliptic              = true;
-        data.higher_order_elements = max_degree > 1;
-        data.n_cycles              = 1;
-        data.w_cycle               = false;
-        data.aggregation_threshold = stats.aggregation_threshold;
-        data.smoother_sweeps       = prm.smoother_sweeps;
-        data.smoother_type         = "Chebyshev";
-        data.coarse_type           = "Amesos-KLU";
-        data.output_details        = false;
-
-        Teuchos::ParameterList              list;
-        std::unique_ptr<Epetra_MultiVector> constant_modes;
-        data.set_parameters(list, constant_modes, system.matrix);
-        const Epetra_Map &map = system.matrix.trilinos_matrix().RowMap();
-        Epetra_MultiVector modes(map, 6, true);
-        fill_rigid_body_modes(system, modes);
-        const int n_modes = prm.rigid_body_null_space ? 6 : 3;
-        list.set("PDE equations", 3);
-        list.set("null space: type", "pre-computed");
-        list.set("null space: dimension", n_modes);
-        list.set("null space: vectors", modes.Values());
-        list.set("null space: add default vectors", false);
-        amg.initialize(system.matrix, list);
+        TrilinosWrappers::PreconditionAMG amg;
+        stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
         stats.setup_time = timer.wall_time();
 
         timer.restart();

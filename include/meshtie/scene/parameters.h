@@ -205,6 +205,8 @@ namespace meshtie
     unsigned int block_size  = 1;
     unsigned int n_blocks    = 0;
     unsigned int max_restarts = 100;
+    /** "auto", "direct" or "AMG-CG": how (K - sigma M) y = M x is solved. */
+    std::string inner_solver = "auto";
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

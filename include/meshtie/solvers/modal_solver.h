@@ -24,12 +24,15 @@ namespace meshtie
     double              shift = 0;
     std::string         inner_solver;
     unsigned int        restarts = 0, operator_applications = 0;
+    /** Total CG iterations of the inner solves (AMG-CG only). */
+    unsigned long long inner_iterations = 0;
     double              factorization_time = 0, eigen_time = 0;
   };
 
   ModalResults solve_modes(const ElasticSystem &                  system,
                            const TrilinosWrappers::SparseMatrix &mass,
-                           const ModalParameters &                parameters);
+                           const ModalParameters &                parameters,
+                           const SolverParameters &               amg_parameters);
 } // namespace meshtie
 
 #endif

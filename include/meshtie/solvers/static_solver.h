@@ -8,6 +8,8 @@
 
 #include <meshtie/system/elastic_system.h>
 
+#include <deal.II/lac/trilinos_precondition.h>
+
 #include <string>
 
 namespace meshtie
@@ -24,6 +26,15 @@ namespace meshtie
     double spmv_time = 0;
     double aggregation_threshold = 0;
   };
+
+  /**
+   * Set up ML AMG for @p matrix (K, or K - sigma M) with the rigid-body modes
+   * of @p system as near-null space; returns the aggregation threshold used.
+   */
+  double setup_amg(const ElasticSystem &                 system,
+                   const TrilinosWrappers::SparseMatrix &matrix,
+                   const SolverParameters &              parameters,
+                   TrilinosWrappers::PreconditionAMG &   amg);
 
   /**
    * Solve for @p solution (owned entries, constraints distributed).
