@@ -773,11 +773,11 @@ namespace meshtie
                       "auto",
                       Patterns::Selection("auto|direct|AMG-CG"),
                       "How each step solves (K - sigma M) y = M x. 'direct': one Amesos "
-                      "MUMPS factorization reused by every step (measured about 13x faster "
-                      "than AMG-CG up to about 1e6 DoFs, but its memory grows faster). "
+                      "MUMPS factorization reused by every step (much faster than AMG-CG, "
+                      "but memory-hungry: 5 GB at 1.3e5 DoFs, 21 GB at 4.3e5 DoFs, p = 2/3). "
                       "'AMG-CG': conjugate gradients with ML AMG (rigid-body near-null "
                       "space, settings of subsection Solver) to 1e-3 of 'Tolerance'. 'auto': "
-                      "direct up to 1e6 DoFs, AMG-CG above.");
+                      "direct up to 3e5 DoFs, AMG-CG above.");
     prm.declare_entry("Maximum restarts",
                       "100",
                       Patterns::Integer(0, 100000),

@@ -132,14 +132,14 @@ namespace meshtie
     ModalResults res;
     res.shift        = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
     const bool direct = prm.inner_solver == "direct" ||
-                        (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 1000000);
+                        (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 300000);
     res.inner_solver =
       direct ? std::string("direct (one Amesos_Mumps factorization of K - sigma M reused by every "
                            "step") +
-                 (prm.inner_solver == "auto" ? ", chosen for <= 1e6 DoFs)" : ")") :
+                 (prm.inner_solver == "auto" ? ", chosen for <= 3e5 DoFs)" : ")") :
                std::string("AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of the "
                            "tolerance") +
-                 (prm.inner_solver == "auto" ? ", chosen for > 1e6 DoFs: too large to factor)" : ")");
+                 (prm.inner_solver == "auto" ? ", chosen for > 3e5 DoFs: a factorization would need tens of GB)" : ")");
     Timer timer(system.comm, true);
 
     TrilinosWrappers::SparseMatrix shifted;
