@@ -1,6 +1,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/revision.h>
 #include <deal.II/base/utilities.h>
+#include <deal.II/base/data_out_base.h>
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/output/field_output.h>
@@ -717,6 +718,19 @@ namespace meshtie
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
           write_static_fields(system, phi, ties, parameters.output, i + 1, "mode");
       }
+    // one series per body: mode number as "time"
+    if (!parameters.test_mode && parameters.output.write_vtu &&
+        Utilities::MPI::this_mpi_process(comm) == 0)
+      for (const auto &body : system.bodies)
+        {
+          std::vector<std::pair<double, std::string>> series;
+          for (unsigned int i = 0; i < n; ++i)
+            series.emplace_back(i + 1,
+                                "mode-" + body->parameters.name + "_" +
+                                  Utilities::int_to_string(i + 1, 2) + ".pvtu");
+          std::ofstream pvd(parameters.output.directory + "/mode-" + body->parameters.name + ".pvd");
+          DataOutBase::write_pvd_record(pvd, series);
+        }
     end_phase(phases, "Output", timer);
     pcout << "Effective mass of the computed modes (fraction of total): "
           << num(effective_sum[0] / m_total, 4) << " " << num(effective_sum[1] / m_total, 4) << " "
