@@ -1,7 +1,8 @@
 # Every documented example in prm/ must pass 'meshtie --validate'.
 file(GLOB _examples ${CMAKE_SOURCE_DIR}/prm/*.prm)
 foreach(_prm ${_examples})
-  get_filename_component(_name ${_prm} NAME_WE)
+  get_filename_component(_name ${_prm} NAME)
+  string(REGEX REPLACE "\\.prm$" "" _name ${_name})
   add_test(NAME examples/validate_${_name} COMMAND meshtie --validate ${_prm})
   set_tests_properties(examples/validate_${_name} PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
