@@ -16,17 +16,6 @@ namespace meshtie
     {
       return lambda * trace(eps) * trace(eps) + 2 * mu * (eps * eps);
     }
-
-    std::unique_ptr<FunctionParser<3>>
-    make_exact(const std::string &expr)
-    {
-      if (expr.empty())
-        return nullptr;
-      auto f = std::make_unique<FunctionParser<3>>(3, 0., 1e-3);
-      f->initialize("x,y,z", expr, {{"pi", numbers::PI}});
-      f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
-      return f;
-    }
   } // namespace
 
   StaticResults
@@ -36,7 +25,9 @@ namespace meshtie
   {
     StaticResults res;
     const MPI_Comm comm = system.comm;
-    const auto     exact = make_exact(parameters.verification.exact_displacement);
+    const auto     exact = parameters.verification.exact_displacement.empty() ?
+                             nullptr :
+                             make_function(parameters.verification.exact_displacement, 3);
     res.has_exact        = exact != nullptr;
 
     double max_u = -1;

@@ -71,6 +71,15 @@ namespace meshtie
     }
   } // namespace
 
+  std::unique_ptr<FunctionParser<3>>
+  make_function(const std::string &expression, const unsigned int n_components)
+  {
+    auto f = std::make_unique<FunctionParser<3>>(n_components, 0., 1e-3);
+    f->initialize("x,y,z", expression, {{"pi", numbers::PI}});
+    f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
+    return f;
+  }
+
   // ------------------------------------------------------------ Material
   void
   MaterialParameters::declare_parameters(ParameterHandler &prm)

@@ -19,16 +19,6 @@ namespace meshtie
           return false;
       return true;
     }
-
-    std::unique_ptr<FunctionParser<3>>
-    make_function(const std::string &expr, const unsigned int n_components)
-    {
-      // fourth-order differences for gradients (exact solutions), h ~ 1e-3
-      auto f = std::make_unique<FunctionParser<3>>(n_components, 0., 1e-3);
-      f->initialize("x,y,z", expr, {{"pi", numbers::PI}});
-      f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
-      return f;
-    }
   } // namespace
 
   /** FEValues objects of one body, reused over its cells. */

@@ -14,14 +14,29 @@
 #include <deal.II/base/types.h>
 
 #include <array>
+#include <memory>
 #include <limits>
 #include <map>
 #include <string>
 #include <vector>
 
+namespace dealii
+{
+  template <int dim>
+  class FunctionParser;
+}
+
 namespace meshtie
 {
   using namespace dealii;
+
+  /**
+   * A FunctionParser of x, y, z (and the constant pi) for @p expression
+   * (components separated by semicolons), with fourth-order differences of
+   * step 1e-3 for gradients (exact solutions).
+   */
+  std::unique_ptr<FunctionParser<3>> make_function(const std::string &expression,
+                                                   const unsigned int n_components);
 
   /** Subsection `Material <name>`: isotropic linear elastic material. */
   struct MaterialParameters

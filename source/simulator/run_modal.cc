@@ -1,0 +1,212 @@
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/mpi.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/output/field_output.h>
+#include <meshtie/output/modal_postprocess.h>
+#include <meshtie/simulator.h>
+#include <meshtie/solvers/modal_solver.h>
+#include <meshtie/system/elastic_system.h>
+#include <meshtie/ties/ties.h>
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+// The modal phase of a run: mass matrix, eigen-solve, rigid-body mode count,
+// per-mode results, mode shapes and reference-frequency checks.
+namespace meshtie
+{
+  namespace
+  {
+    std::string
+    num(const double x, const unsigned int digits = 6)
+    {
+      std::ostringstream o;
+      o << std::setprecision(digits) << x;
+      return o.str();
+    }
+  } // namespace
+
+  void
+  Simulator::run_modal(const ElasticSystem &system,
+                       const Ties &         ties,
+                       const unsigned int   expected_rigid_modes,
+                       Json &               c,
+                       Json &               phases,
+                       Timer &              timer)
+  {
+    const ModalParameters &mp = parameters.modes;
+    TrilinosWrappers::SparseMatrix mass;
+    {
+      TimerOutput::Scope scope(timer_output, "Assemble mass");
+      system.assemble_mass(mp.lumped_mass, mass);
+    }
+    end_phase(phases, "Assemble mass", timer);
+    ModalResults res;
+    {
+      TimerOutput::Scope scope(timer_output, "Eigen solve");
+      res = solve_modes(system, mass, mp, parameters.solver);
+    }
+    end_phase(phases, "Eigen solve", timer);
+
+    const unsigned int n = res.eigenvalues.size();
+    auto frequency = [](const double lambda) {
+      return (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) / (2 * numbers::PI);
+    };
+    // The support check says how many rigid motions are free (E): the first
+    // elastic frequency is f_(E+1); rigid-body modes have |f| <= 1e-6 of it,
+    // and any other of the E lowest modes is a spurious near-zero mode.
+    const unsigned int e         = std::min(expected_rigid_modes, n - 1);
+    const double       f_elastic = std::abs(frequency(res.eigenvalues[e]));
+    unsigned int       n_zero = 0, n_near = 0;
+    for (unsigned int i = 0; i < n; ++i)
+      if (std::abs(frequency(res.eigenvalues[i])) <= 1e-6 * f_elastic)
+        ++n_zero;
+      else if (i < e)
+        ++n_near;
+    pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
+          << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
+          << res.inner_solver << "; " << res.restarts << " iterations, "
+          << res.operator_applications << " operator applications";
+    if (res.inner_iterations > 0)
+      pcout << ", " << res.inner_iterations << " inner CG iterations";
+    pcout << '\n';
+    const double m_total = total_mass(system);
+    pcout << "Total mass = " << num(m_total) << '\n';
+    pcout << "Rigid-body modes: " << n_zero << " (|f| <= 1e-6 of the first elastic frequency)";
+    if (n_zero != expected_rigid_modes || n_near > 0)
+      pcout << "\nWarning: the supports leave " << expected_rigid_modes
+            << " rigid-body motions free, but " << n_zero << " zero-frequency modes and "
+            << n_near << " spurious low modes (above 1e-6 of the first elastic frequency "
+            << num(f_elastic, 4) << " Hz) were found: check the ties (gaps without the "
+               "offset correction give spurious rigid frequencies) and the supports.";
+    pcout << '\n';
+    // test mode: only basis-independent figures (degenerate modes may rotate)
+    const bool full_table = !parameters.test_mode;
+    if (full_table)
+      pcout << "  mode   frequency [Hz]   residual   gen. mass     eff. mass x/y/z (fraction of total)\n";
+    else
+      pcout << "  mode   frequency [Hz]\n";
+    Tensor<1, 3> effective_sum;
+    double       max_residual = 0;
+    Json jmodes = Json::array();
+    std::vector<LinearAlgebra::distributed::Vector<double>> phi(system.bodies.size());
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        for (unsigned int b = 0; b < system.bodies.size(); ++b)
+          system.extract_body_vector(res.modes[i], b, phi[b]);
+        const ModeMasses mm = mode_masses(system, phi, mp.lumped_mass);
+        const double     f  = frequency(res.eigenvalues[i]);
+        const bool       rigid = std::abs(f) <= 1e-6 * f_elastic;
+        effective_sum += mm.effective_mass;
+        max_residual = std::max(max_residual, res.residuals[i]);
+        std::ostringstream o;
+        o << "  " << std::setw(4) << i + 1 << "   " << std::setw(14)
+          << (rigid ? std::string("~0 (rigid)") : num(f, 6));
+        if (full_table)
+          {
+            o << "   " << std::setw(8)
+              << (res.residuals[i] < 1e-10 ? std::string("< 1e-10") : num(res.residuals[i], 2))
+              << "   " << std::setw(10) << num(mm.generalized_mass, 4) << "   ";
+            for (unsigned int d = 0; d < 3; ++d)
+              o << (d ? " " : "") << num(std::abs(mm.effective_mass[d] / m_total) < 1e-8 ? 0. : mm.effective_mass[d] / m_total, 3);
+          }
+        pcout << o.str() << '\n';
+        Json j;
+        j["mode"]              = i + 1;
+        j["eigenvalue"]        = res.eigenvalues[i];
+        j["frequency_hz"]      = frequency(res.eigenvalues[i]);
+        j["rigid_body"]        = rigid;
+        j["residual"]          = res.residuals[i];
+        j["generalized_mass"]  = mm.generalized_mass;
+        j["participation"]     = Json::array();
+        j["effective_mass"]    = Json::array();
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            j["participation"].push_back(mm.participation[d]);
+            j["effective_mass"].push_back(mm.effective_mass[d]);
+          }
+        jmodes.push_back(j);
+        if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
+          write_static_fields(system, phi, ties, parameters.output, i + 1, "mode");
+      }
+    // one series per body: mode number as "time"
+    if (!parameters.test_mode && parameters.output.write_vtu &&
+        Utilities::MPI::this_mpi_process(comm) == 0)
+      for (const auto &body : system.bodies)
+        {
+          std::vector<std::pair<double, std::string>> series;
+          for (unsigned int i = 0; i < n; ++i)
+            series.emplace_back(i + 1,
+                                "mode-" + body->parameters.name + "_" +
+                                  Utilities::int_to_string(i + 1, 2) + ".pvtu");
+          std::ofstream pvd(parameters.output.directory + "/mode-" + body->parameters.name + ".pvd");
+          DataOutBase::write_pvd_record(pvd, series);
+        }
+    end_phase(phases, "Output", timer);
+    pcout << "Effective mass of the computed modes (fraction of total): "
+          << num(effective_sum[0] / m_total, 4) << " " << num(effective_sum[1] / m_total, 4) << " "
+          << num(effective_sum[2] / m_total, 4) << '\n';
+    pcout << "Eigen-residuals ||K x - lambda M x|| / ||K x||: "
+          << (max_residual < 1e-6 ? std::string("all below 1e-6") :
+                                    "largest " + num(max_residual, 3)) << '\n';
+    if (!(max_residual < 1e-4))
+      throw ComputationError("the eigen-solver returned modes with residual up to " +
+                             num(max_residual, 3) + "; tighten 'Tolerance' in subsection "
+                             "'Modal analysis'.");
+
+    // reference frequencies
+    const auto &refs = parameters.verification.reference_frequencies;
+    if (!refs.empty())
+      {
+        std::ostringstream failures;
+        double             worst = 0;
+        for (unsigned int i = 0; i < refs.size(); ++i)
+          {
+            if (i >= n)
+              {
+                failures << "\n  mode " << i + 1 << " was not computed ('Number of modes' "
+                         << n << ")";
+                continue;
+              }
+            const double f = frequency(res.eigenvalues[i]);
+            if (refs[i] == 0)
+              {
+                if (!(std::abs(f) <= 1e-6 * f_elastic))
+                  failures << "\n  mode " << i + 1 << " should be a rigid-body mode but has "
+                           << num(f, 4) << " Hz";
+                continue;
+              }
+            const double dev = std::abs(f - refs[i]) / refs[i];
+            worst            = std::max(worst, dev);
+            if (!(dev <= parameters.verification.frequency_tolerance))
+              failures << "\n  mode " << i + 1 << ": " << num(f, 6) << " Hz deviates from the "
+                       << "reference " << num(refs[i], 6) << " Hz by " << num(dev, 3)
+                       << " (relative), more than "
+                       << parameters.verification.frequency_tolerance;
+          }
+        if (!failures.str().empty())
+          throw ComputationError("verification failed (subsection Verification):" +
+                                 failures.str());
+        pcout << "Reference frequencies: largest relative deviation " << num(worst, 3)
+              << " (limit " << parameters.verification.frequency_tolerance << "): passed\n";
+      }
+
+    Json js;
+    js["shift"]                 = res.shift;
+    js["inner_solver"]          = res.inner_solver;
+    js["restarts"]              = res.restarts;
+    js["operator_applications"] = res.operator_applications;
+    js["inner_cg_iterations"]   = res.inner_iterations;
+    js["factorization_time_s"]  = res.factorization_time;
+    js["eigen_time_s"]          = res.eigen_time;
+    js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";
+    js["rigid_body_modes"]      = n_zero;
+    js["expected_rigid_body_modes"] = expected_rigid_modes;
+    js["total_mass"]            = m_total;
+    c["eigen_solver"]           = js;
+    c["modes"]                  = jmodes;
+  }
+
+} // namespace meshtie
