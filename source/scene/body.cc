@@ -241,8 +241,6 @@ namespace meshtie
             for (const auto v : cell->face(f)->vertex_indices())
               on_boundary[cell->face(f)->vertex_index(v)] = true;
 
-    const Point<3> lo = parameters.transform.apply(parameters.mesh.lower_corner);
-    (void)lo;
     for (const auto &cell : triangulation->active_cell_iterators())
       if (!cell->is_artificial())
         for (const auto v : cell->vertex_indices())

@@ -558,11 +558,9 @@ namespace meshtie
         end_phase(phases, "Output", timer);
         if (!parameters.test_mode)
           {
-            double total = 0;
             pcout << "Cost: " << n_dofs << " DoFs, " << nnz << " nonzeros";
             pcout << ", peak memory " << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
                   << " MB/rank\n";
-            (void)total;
           }
         c["phases"] = phases;
         cycles.push_back(c);
