@@ -8,9 +8,10 @@ applications (one direct solve each), peak memory, rigid-body modes found.
 
     python3 scripts/benchmark_modes.py [--meshtie build/meshtie] [--np 1] [--n 10] [--p 2] [--modes 20]
 """
-import argparse, json, os, subprocess, tempfile
+import argparse
 
-here = os.path.dirname(os.path.abspath(__file__))
+from meshtie_run import DEFAULT_MESHTIE, run
+
 PRM = """set Analysis = modal
 set Bodies = left, right
 set Materials = steel
@@ -50,28 +51,19 @@ end
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--meshtie", default=os.path.join(here, "..", "build", "meshtie"))
+    ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--n", type=int, default=10)
     ap.add_argument("--p", type=int, default=2)
     ap.add_argument("--modes", type=int, default=20)
     ap.add_argument("--mass", default="consistent")
     a = ap.parse_args()
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OPENBLAS_NUM_THREADS="1")
     m = max(1, int(a.n * 0.8))
-    with tempfile.TemporaryDirectory() as tmp:
-        prm = os.path.join(tmp, "b.prm")
-        open(prm, "w").write(PRM.format(p=a.p, p1=a.p + 1, n=a.n, n2=2 * a.n, m=m, m2=2 * m,
-                                        modes=a.modes, mass=a.mass, out=tmp))
-        cmd = [a.meshtie, prm]
-        if a.np > 1:
-            cmd = ["mpirun", "-np", str(a.np), "--oversubscribe"] + cmd
-        r = subprocess.run(cmd, env=env, capture_output=True, text=True)
-        if r.returncode != 0:
-            print(r.stdout, r.stderr)
-            return
-        s = json.load(open(os.path.join(tmp, "summary.json")))
+    s, out, err = run(a.meshtie, PRM.format(p=a.p, p1=a.p + 1, n=a.n, n2=2 * a.n, m=m, m2=2 * m,
+                                            modes=a.modes, mass=a.mass, out="{out}"), a.np)
+    if s is None:
+        print(out, err)
+        return
     c = s["cycles"][-1]
     ph = {x["phase"]: x for x in c["phases"]}
     e = c["eigen_solver"]

@@ -11,7 +11,9 @@ matrix-vector products and the peak memory.
 
 --sizes are the numbers of nodes per edge (p * cells + 1), which fix the DoFs.
 """
-import argparse, json, os, subprocess, sys, tempfile
+import argparse, sys
+
+from meshtie_run import DEFAULT_MESHTIE, run
 
 PRM = """set Bodies = cube
 set Materials = m
@@ -49,31 +51,20 @@ end
 
 def main():
     ap = argparse.ArgumentParser()
-    here = os.path.dirname(os.path.abspath(__file__))
-    ap.add_argument("--meshtie", default=os.path.join(here, "..", "build", "meshtie"))
+    ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--degrees", default="1,2,3,4")
     ap.add_argument("--sizes", default="16,32,48")
     a = ap.parse_args()
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     print(f"# clamped unit cube, AMG-CG to 1e-8, {a.np} MPI rank(s)")
     print("# p     DoFs   setup_s  assembly_s  amg_setup_s  cg_s  iters  cg_it/spmv  peak_MB  B/DoF")
     for p in map(int, a.degrees.split(",")):
         for nodes in map(int, a.sizes.split(",")):
             n = max(1, round((nodes - 1) / p))
-            with tempfile.TemporaryDirectory() as tmp:
-                prm = os.path.join(tmp, "bench.prm")
-                out = os.path.join(tmp, "out")
-                open(prm, "w").write(PRM.format(p=p, n=n, out=out))
-                cmd = [a.meshtie, prm]
-                if a.np > 1:
-                    cmd = ["mpirun", "-np", str(a.np), "--oversubscribe"] + cmd
-                r = subprocess.run(cmd, env=env, capture_output=True, text=True)
-                if r.returncode != 0:
-                    print(f"# p={p} n={n}: meshtie failed:\n{r.stdout}\n{r.stderr}", file=sys.stderr)
-                    continue
-                s = json.load(open(os.path.join(out, "summary.json")))
+            s, out, err = run(a.meshtie, PRM.format(p=p, n=n, out="{out}"), a.np)
+            if s is None:
+                print(f"# p={p} n={n}: meshtie failed:\n{out}\n{err}", file=sys.stderr)
+                continue
             c = s["cycles"][-1]
             ph = {x["phase"]: x for x in c["phases"]}
             setup = sum(ph[k]["wall_time_s"] for k in

@@ -8,9 +8,10 @@ constraint lines), constraint merge time and their share of the whole static run
 
     python3 scripts/benchmark_ties.py [--meshtie build/meshtie] [--n 316] [--np 1] [--degree 1]
 """
-import argparse, json, os, subprocess, tempfile
+import argparse
 
-here = os.path.dirname(os.path.abspath(__file__))
+from meshtie_run import DEFAULT_MESHTIE, run
+
 PRM = """set Bodies = slave, master
 set Materials = m
 subsection Material m
@@ -59,25 +60,16 @@ end
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--meshtie", default=os.path.join(here, "..", "build", "meshtie"))
+    ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
     ap.add_argument("--n", type=int, default=316)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--degree", type=int, default=1)
     a = ap.parse_args()
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OPENBLAS_NUM_THREADS="1")
-    with tempfile.TemporaryDirectory() as tmp:
-        prm = os.path.join(tmp, "b.prm")
-        open(prm, "w").write(PRM.format(p=a.degree, n=a.n, m=int(a.n * 0.63), out=tmp))
-        cmd = [a.meshtie, prm]
-        if a.np > 1:
-            cmd = ["mpirun", "-np", str(a.np), "--oversubscribe"] + cmd
-        r = subprocess.run(cmd, env=env, capture_output=True, text=True)
-        print(r.stdout)
-        if r.returncode != 0:
-            print(r.stderr)
-            return
-        s = json.load(open(os.path.join(tmp, "summary.json")))
+    s, out, err = run(a.meshtie, PRM.format(p=a.degree, n=a.n, m=int(a.n * 0.63), out="{out}"), a.np)
+    print(out)
+    if s is None:
+        print(err)
+        return
     c = s["cycles"][-1]
     ph = {x["phase"]: x["wall_time_s"] for x in c["phases"]}
     total = sum(ph.values())

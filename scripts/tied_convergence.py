@@ -8,7 +8,9 @@ several refinement cycles and prints the relative L2 and energy errors and rates
 
     python3 scripts/tied_convergence.py [--meshtie build/meshtie] [--degrees 1,2,3] [--cycles 3]
 """
-import argparse, json, os, re, subprocess, tempfile
+import argparse, os, re
+
+from meshtie_run import DEFAULT_MESHTIE, run
 
 here = os.path.dirname(os.path.abspath(__file__))
 
@@ -53,23 +55,18 @@ def scene(p, cycles, single):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--meshtie", default=os.path.join(here, "..", "build", "meshtie"))
+    ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
     ap.add_argument("--degrees", default="1,2,3")
     ap.add_argument("--cycles", type=int, default=3)
     a = ap.parse_args()
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     print("# tied (x = 0.5, cells 1/4 | 1/6) vs one body (cells 1/4), manufactured solution")
     print("# p  mesh    cycle     DoFs        h   L2 error  rate  energy error  rate")
     for p in map(int, a.degrees.split(",")):
         for single in (False, True):
-            with tempfile.TemporaryDirectory() as tmp:
-                prm = os.path.join(tmp, "s.prm")
-                open(prm, "w").write(scene(p, a.cycles, single).replace("{out}", tmp))
-                r = subprocess.run([a.meshtie, prm], env=env, capture_output=True, text=True)
-                if r.returncode != 0:
-                    print(r.stdout, r.stderr)
-                    continue
-                s = json.load(open(os.path.join(tmp, "summary.json")))
+            s, out, err = run(a.meshtie, scene(p, a.cycles, single))
+            if s is None:
+                print(out, err)
+                continue
             for i, c in enumerate(s["convergence"]):
                 print(f"{p:3d}  {'one' if single else 'tied':5s} {i:6d} {c['dofs']:8d} {c['h']:8.4f}"
                       f" {c['relative_l2']:10.3e} {c.get('l2_rate', float('nan')):5.2f}"

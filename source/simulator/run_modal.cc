@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/modal_postprocess.h>
 #include <meshtie/simulator.h>
@@ -17,17 +18,6 @@
 // per-mode results, mode shapes and reference-frequency checks.
 namespace meshtie
 {
-  namespace
-  {
-    std::string
-    num(const double x, const unsigned int digits = 6)
-    {
-      std::ostringstream o;
-      o << std::setprecision(digits) << x;
-      return o.str();
-    }
-  } // namespace
-
   void
   Simulator::run_modal(const ElasticSystem &system,
                        const Ties &         ties,

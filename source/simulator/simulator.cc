@@ -4,6 +4,7 @@
 #include <deal.II/base/data_out_base.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/postprocess.h>
 #include <meshtie/output/tie_diagnostics.h>
@@ -25,24 +26,6 @@ namespace meshtie
 {
   namespace
   {
-    std::string
-    num(const double x, const unsigned int digits = 6)
-    {
-      std::ostringstream o;
-      o << std::setprecision(digits) << x;
-      return o.str();
-    }
-
-    /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */
-    std::string
-    vec(const Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 6)
-    {
-      std::string s;
-      for (unsigned int d = 0; d < 3; ++d)
-        s += (d ? " " : "") + num(std::abs(v[d]) <= 1e-10 * scale ? 0. : v[d], digits);
-      return s;
-    }
-
     Json
     json_vec(const Tensor<1, 3> &v)
     {
