@@ -57,6 +57,17 @@ set_property(TARGET meshtie_expect_failure APPEND PROPERTY
   LINK_DEPENDS $<TARGET_FILE:meshtie>)
 
 enable_testing()
+# deal.II's harness compares with numdiff at fixed tolerances; meshtie's own
+# (tests/README.md) come from a wrapper that replaces them.
+find_program(MESHTIE_REAL_NUMDIFF numdiff)
+if(MESHTIE_REAL_NUMDIFF)
+  configure_file(${CMAKE_SOURCE_DIR}/tests/numdiff.in
+    ${CMAKE_BINARY_DIR}/numdiff-meshtie @ONLY
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                     WORLD_READ WORLD_EXECUTE)
+  set(NUMDIFF_EXECUTABLE ${CMAKE_BINARY_DIR}/numdiff-meshtie CACHE FILEPATH
+    "numdiff with meshtie's test tolerances" FORCE)
+endif()
 file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
 foreach(_dir ${_test_dirs})
   if(IS_DIRECTORY ${_dir} AND EXISTS ${_dir}/CMakeLists.txt)

@@ -27,9 +27,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# Open MPI refuses root without these; one BLAS thread per MPI rank.
+# Open MPI refuses root without these; one BLAS thread per MPI rank unless
+# the caller says otherwise.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 
 echo "== configuring and building in $build"
 mkdir -p "$build"
@@ -45,9 +46,20 @@ case "$mode" in
     ;;
   test)
     cd "$build"
-    # serial tests first, then the MPI ones (each uses 2 or 3 ranks)
-    ctest -j "$jobs" -E 'mpirun' --output-on-failure
-    ctest -j 1 -R 'mpirun' --output-on-failure
+    # serial tests first, then the MPI ones (each uses 2 or 3 ranks); both
+    # groups always run, and one summary lists every failure
+    status=0
+    ctest -j "$jobs" -E 'mpirun' --output-on-failure 2>&1 | tee ctest-serial.log || status=1
+    ctest -j 1 -R 'mpirun' --output-on-failure 2>&1 | tee ctest-mpi.log || status=1
+    echo "== summary"
+    grep -h -E '^[0-9]+% tests passed' ctest-serial.log ctest-mpi.log | sed 's/^/   /'
+    if [ $status -ne 0 ]; then
+      echo "== FAILED:"
+      sed -n '/The following tests FAILED:/,$p' ctest-serial.log ctest-mpi.log |
+        grep -E '^[[:space:]]+[0-9]+ - ' || echo "   (ctest itself failed; see above)"
+      exit 1
+    fi
+    echo "== all tests passed"
     ;;
   *)
     echo "usage: $0 [run|test|build]" >&2

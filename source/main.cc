@@ -8,6 +8,7 @@
 #include <meshtie/simulator.h>
 
 #include <dlfcn.h>
+#include <cstdlib>
 
 #include <iostream>
 #include <string>
@@ -30,10 +31,16 @@ namespace
            "  meshtie --version                 version of meshtie and deal.II\n";
   }
 
-  /** Keep OpenBLAS to one thread per MPI rank, whatever the environment says. */
+  /**
+   * One OpenBLAS thread per MPI rank unless OPENBLAS_NUM_THREADS says
+   * otherwise (OpenBLAS's own default is one thread per core, which
+   * oversubscribes the cores under MPI).
+   */
   void
   limit_blas_threads()
   {
+    if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr)
+      return;
     using setter = void (*)(int);
     if (auto f = reinterpret_cast<setter>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
       f(1);

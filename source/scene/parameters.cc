@@ -961,6 +961,14 @@ namespace meshtie
                       "0.005",
                       Patterns::Double(0),
                       "Relative tolerance of the reference frequency check.");
+    prm.declare_entry("Maximum solver iterations",
+                      "0",
+                      Patterns::Integer(0),
+                      "Static analysis with an iterative solver: the run fails when "
+                      "the solver needs more iterations than this (a bound, not a "
+                      "count: iteration counts change with the processor and the "
+                      "BLAS kernel). In test mode the solver line then says "
+                      "'iterations within N' instead of the count. 0: no bound.");
     prm.leave_subsection();
   }
 
@@ -979,6 +987,7 @@ namespace meshtie
     reference_frequencies =
       Utilities::string_to_double(Utilities::split_string_list(prm.get("Reference frequencies")));
     frequency_tolerance = prm.get_double("Frequency tolerance");
+    max_solver_iterations = prm.get_integer("Maximum solver iterations");
     probe_references.clear();
     for (const auto &p :
          Utilities::split_string_list(prm.get("Reference probe displacements"), ';'))
@@ -1042,7 +1051,11 @@ namespace meshtie
                       "false",
                       Patterns::Bool(),
                       "For regression tests: no banner, timings, memory "
-                      "figures or graphics, numbers at fixed precision.");
+                      "figures or graphics; no solver iteration counts or "
+                      "residuals (they change with the processor and the BLAS "
+                      "kernel: the run checks them against the tolerance and "
+                      "'Maximum solver iterations' and prints a fixed word); "
+                      "round-off-level figures printed as bounds.");
     for (const auto &m : materials)
       {
         prm.enter_subsection("Material " + m);

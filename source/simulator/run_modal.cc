@@ -57,10 +57,15 @@ namespace meshtie
         ++n_near;
     pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
           << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
-          << res.inner_solver << "; " << res.restarts << " iterations, "
-          << res.operator_applications << " operator applications";
-    if (res.inner_iterations > 0)
-      pcout << ", " << res.inner_iterations << " inner CG iterations";
+          << res.inner_solver;
+    if (!parameters.test_mode)
+      {
+        // counts change with the processor and the BLAS kernel
+        pcout << "; " << res.restarts << " iterations, " << res.operator_applications
+              << " operator applications";
+        if (res.inner_iterations > 0)
+          pcout << ", " << res.inner_iterations << " inner CG iterations";
+      }
     pcout << '\n';
     const double m_total = total_mass(system);
     pcout << "Total mass = " << num(m_total) << '\n';
@@ -93,7 +98,7 @@ namespace meshtie
         max_residual = std::max(max_residual, res.residuals[i]);
         std::ostringstream o;
         o << "  " << std::setw(4) << i + 1 << "   " << std::setw(14)
-          << (rigid ? std::string("~0 (rigid)") : num(f, 6));
+          << (rigid ? std::string("~0 (rigid)") : num(f));
         if (full_table)
           {
             o << "   " << std::setw(8)
@@ -136,8 +141,12 @@ namespace meshtie
         }
     end_phase(phases, "Output", timer);
     pcout << "Effective mass of the computed modes (fraction of total): "
-          << num(effective_sum[0] / m_total, 4) << " " << num(effective_sum[1] / m_total, 4) << " "
-          << num(effective_sum[2] / m_total, 4) << '\n';
+          << num(std::abs(effective_sum[0] / m_total) < 1e-8 ? 0. : effective_sum[0] / m_total, 4)
+          << " "
+          << num(std::abs(effective_sum[1] / m_total) < 1e-8 ? 0. : effective_sum[1] / m_total, 4)
+          << " "
+          << num(std::abs(effective_sum[2] / m_total) < 1e-8 ? 0. : effective_sum[2] / m_total, 4)
+          << '\n';
     pcout << "Eigen-residuals ||K x - lambda M x|| / ||K x||: "
           << (max_residual < 1e-6 ? std::string("all below 1e-6") :
                                     "largest " + num(max_residual, 3)) << '\n';

@@ -84,6 +84,7 @@ namespace meshtie
       }
     else
       {
+        stats.iterative = true;
         stats.method = prm.rigid_body_null_space ?
                          "AMG-CG (ML, 6 rigid-body modes)" :
                          "AMG-CG (ML, 3 translations)";

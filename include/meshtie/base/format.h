@@ -15,18 +15,40 @@
 
 namespace meshtie
 {
-  /** @p x with @p digits significant digits. */
+  /**
+   * @p x with @p digits significant digits. Seven by default: the tests
+   * compare with a relative tolerance of 2e-6 (tests/README.md), so a
+   * round-off change of the last digit never fails and a change of the
+   * physics at the 1e-5 level always does.
+   */
   inline std::string
-  num(const double x, const unsigned int digits = 6)
+  num(const double x, const unsigned int digits = 7)
   {
     std::ostringstream o;
     o << std::setprecision(digits) << x;
     return o.str();
   }
 
+  /**
+   * @p x, or "< bound" when |x| is below @p bound: for figures that are zero
+   * up to round-off (errors of an exact patch test, jumps of a rigid motion),
+   * whose digits change from machine to machine.
+   */
+  inline std::string
+  num_or_below(const double x, const double bound, const unsigned int digits = 7)
+  {
+    if (std::abs(x) < bound)
+      {
+        std::ostringstream o;
+        o << "< " << bound;
+        return o.str();
+      }
+    return num(x, digits);
+  }
+
   /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */
   inline std::string
-  vec(const dealii::Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 6)
+  vec(const dealii::Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 7)
   {
     std::string s;
     for (unsigned int d = 0; d < 3; ++d)

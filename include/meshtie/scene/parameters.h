@@ -257,6 +257,8 @@ namespace meshtie
     /** Known frequencies (Hz) of modes 1, 2, ...; 0 marks a rigid-body mode. */
     std::vector<double> reference_frequencies;
     double              frequency_tolerance = 0.005;
+    /** Bound on the static solver's iterations (0: none), entry 'Maximum solver iterations'. */
+    unsigned int max_solver_iterations = 0;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

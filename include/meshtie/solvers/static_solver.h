@@ -18,6 +18,8 @@ namespace meshtie
   struct SolveStatistics
   {
     std::string  method;
+    /** CG (checked against 'Tolerance'), or a direct or no solve. */
+    bool         iterative  = false;
     unsigned int iterations = 0;
     /** ||f - K u|| / ||f|| of the condensed system, computed after the solve. */
     double relative_residual = 0;
