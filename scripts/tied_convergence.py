@@ -3,10 +3,14 @@
 
 The manufactured solution of tests/static/manufactured_p*.prm on the unit cube,
 split at x = 0.5 into two independently meshed bodies (cells of 1/4 and 1/6 before
-refinement) tied by node-to-face constraints. For each p it runs meshtie with
-several refinement cycles and prints the relative L2 and energy errors and rates.
+refinement) tied by node-to-face or dual mortar constraints, against the same cube
+as one body (cells of 1/4). For each p it runs meshtie with several refinement
+cycles and prints the relative L2 and energy errors and rates; --csv and --plot
+write the table and a log-log plot of the errors against the DoFs.
 
-    python3 scripts/tied_convergence.py [--meshtie build/meshtie] [--degrees 1,2,3] [--cycles 3]
+    python3 scripts/tied_convergence.py [--meshtie build/meshtie] [--degrees 1,2,3]
+        [--cycles 3] [--cycles-high 2] [--methods node-to-face,mortar]
+        [--csv doc/tied-convergence.csv] [--plot doc/tied-convergence.png]
 """
 import argparse, os, re
 
@@ -15,7 +19,7 @@ from meshtie_run import DEFAULT_MESHTIE, run
 here = os.path.dirname(os.path.abspath(__file__))
 
 
-def scene(p, cycles, single):
+def scene(p, cycles, single, method="node-to-face"):
     src = open(os.path.join(here, "..", "tests", "static", "manufactured_p1.prm")).read()
     get = lambda key: re.search(r"set " + key + r" = (.*)", src).group(1)
     u, f = get("Exact displacement"), get("Body force")
@@ -50,6 +54,7 @@ def scene(p, cycles, single):
     return (bodies + "set Materials = unit\nsubsection Material unit\n  set Young's modulus = 1\n"
             "  set Poisson's ratio = 0.3\nend\nsubsection Solver\n  set Tolerance = 1e-12\nend\n"
             "subsection Output\n  set Graphics = none\n  set Directory = {out}\nend\n"
+            f"subsection Contact\n  set Tie method = {method}\nend\n"
             f"subsection Verification\n  set Exact displacement = {u}\n  set Refinement cycles = {cycles}\nend\n")
 
 
@@ -58,19 +63,55 @@ def main():
     ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
     ap.add_argument("--degrees", default="1,2,3")
     ap.add_argument("--cycles", type=int, default=3)
+    ap.add_argument("--cycles-high", type=int, default=2,
+                    help="refinement cycles for p >= 3 (the finest mesh grows fast)")
+    ap.add_argument("--methods", default="node-to-face,mortar")
+    ap.add_argument("--csv", default="")
+    ap.add_argument("--plot", default="")
     a = ap.parse_args()
     print("# tied (x = 0.5, cells 1/4 | 1/6) vs one body (cells 1/4), manufactured solution")
-    print("# p  mesh    cycle     DoFs        h   L2 error  rate  energy error  rate")
+    print("# p  mesh          cycle     DoFs        h   L2 error  rate  energy error  rate")
+    rows = []
     for p in map(int, a.degrees.split(",")):
-        for single in (False, True):
-            s, out, err = run(a.meshtie, scene(p, a.cycles, single))
+        cycles = a.cycles if p <= 2 else a.cycles_high
+        for method in a.methods.split(",") + ["one body"]:
+            single = method == "one body"
+            s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method))
             if s is None:
                 print(out, err)
                 continue
             for i, c in enumerate(s["convergence"]):
-                print(f"{p:3d}  {'one' if single else 'tied':5s} {i:6d} {c['dofs']:8d} {c['h']:8.4f}"
-                      f" {c['relative_l2']:10.3e} {c.get('l2_rate', float('nan')):5.2f}"
-                      f" {c['relative_energy']:12.3e} {c.get('energy_rate', float('nan')):5.2f}", flush=True)
+                rows.append((p, method, i, c["dofs"], c["h"], c["relative_l2"], c.get("l2_rate", float("nan")),
+                             c["relative_energy"], c.get("energy_rate", float("nan"))))
+                print(f"{p:3d}  {method:12s} {i:6d} {c['dofs']:8d} {c['h']:8.4f}"
+                      f" {c['relative_l2']:10.3e} {rows[-1][6]:5.2f}"
+                      f" {c['relative_energy']:12.3e} {rows[-1][8]:5.2f}", flush=True)
+    if a.csv:
+        with open(a.csv, "w") as f:
+            f.write("p,method,cycle,dofs,h,relative_l2,l2_rate,relative_energy,energy_rate\n")
+            for r in rows:
+                f.write(",".join(str(x) for x in r) + "\n")
+    if a.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+        styles = {"node-to-face": "s--", "mortar": "o-", "one body": "^:"}
+        for ax, col, name in ((axes[0], 5, "relative L2 error"), (axes[1], 7, "relative energy error")):
+            for p in sorted(set(r[0] for r in rows)):
+                for method in a.methods.split(",") + ["one body"]:
+                    pts = [(r[3], r[col]) for r in rows if r[0] == p and r[1] == method]
+                    if pts:
+                        st = styles.get(method, "x-")
+                        ax.loglog([x for x, _ in pts], [y for _, y in pts], st,
+                                  label=f"p = {p}, {method}", alpha=0.85)
+            ax.set_xlabel("DoFs")
+            ax.set_ylabel(name)
+            ax.grid(True, which="both", alpha=0.3)
+        axes[1].legend(fontsize=7, ncol=2)
+        fig.suptitle("Tied manufactured solution (x = 0.5, cells 1/4 | 1/6): node-to-face vs dual mortar vs one body")
+        fig.tight_layout()
+        fig.savefig(a.plot, dpi=110)
 
 
 if __name__ == "__main__":

@@ -618,6 +618,33 @@ namespace meshtie
                       "u_s = u_m(x_p). 'none': the plain node-to-face tie "
                       "u_s = u_m(x_p) with the nodes where they are (rigid "
                       "rotations are not exact across gaps).");
+    prm.declare_entry("Tie method",
+                      "node-to-face",
+                      Patterns::Selection("node-to-face|mortar"),
+                      "'node-to-face': every slave node follows the master surface "
+                      "at its projection, u_s = sum_j N_j(xi) u_j (Kukushkin et al. "
+                      "2019, eq. 8); fails the patch test across non-matching "
+                      "meshes and caps the convergence rate across a joint near "
+                      "h^0.5. 'mortar': dual (biorthogonal) mortar, u_s,i = "
+                      "(1/D_i) sum_j M_ij u_j with D_i the integral of the slave "
+                      "shape function and M_ij the integral of the dual basis "
+                      "function times the master shape function over the slave "
+                      "surface (segment-based integration: master faces clipped "
+                      "against each slave face); passes the patch test and keeps "
+                      "the rate of every order. Both are eliminated through the "
+                      "same constraints, with the same detection, slave choice "
+                      "and 'Rigid-body correction'.");
+    prm.declare_entry("Mortar edge subdivisions",
+                      "0",
+                      Patterns::Integer(0, 256),
+                      "Mortar ties: straight pieces per master face edge when "
+                      "master faces are clipped against a slave face. Where both "
+                      "faces are parallelograms the integration is exact with one "
+                      "piece; otherwise (distorted or curved faces) a master edge "
+                      "is a curve in the slave face's coordinates and the "
+                      "integration error falls about like n^-4 (distorted patch "
+                      "test: 3e-9 at n = 4, 2e-11 at 16, 1e-12 at 32). 0: "
+                      "automatic (1 for parallelograms, 16 otherwise).");
     prm.leave_subsection();
   }
 
@@ -682,6 +709,13 @@ namespace meshtie
     normal_angle        = prm.get_double("Normal angle");
     rigid_correction    = prm.get("Rigid-body correction") == "offset";
     adjust_slave_nodes  = prm.get("Rigid-body correction") == "adjust";
+    method = prm.get("Tie method") == "mortar" ? Method::mortar : Method::node_to_face;
+    mortar_edge_subdivisions = prm.get_integer("Mortar edge subdivisions");
+    MESHTIE_REQUIRE(!(method == Method::mortar && adjust_slave_nodes),
+                    "Subsection Contact: 'Rigid-body correction = adjust' moves the slave "
+                    "nodes after the ties are built, which 'Tie method = mortar' does not "
+                    "support (its integrals follow the slave geometry). Use 'offset', which "
+                    "keeps all rigid motions exact across gaps, or 'none'.");
     prm.leave_subsection();
   }
 

@@ -252,6 +252,9 @@ namespace meshtie
             pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
                   << ", max overlap "
                   << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
+            if (parameters.contact.method == ContactParameters::Method::mortar)
+              pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
+                    << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
             if (tp.untied > 0)
               {
                 // up to five of them, from all ranks
@@ -285,8 +288,26 @@ namespace meshtie
             j["max_gap"]                     = tp.max_gap;
             j["max_overlap"]                 = tp.max_overlap;
             j["reversed_to_avoid_cycle"]     = tp.reversed;
+            j["method"] = parameters.contact.method == ContactParameters::Method::mortar ?
+                            "mortar" :
+                            "node-to-face";
+            if (parameters.contact.method == ContactParameters::Method::mortar)
+              {
+                j["mortar_slave_faces"]  = tp.mortar_faces;
+                j["mortar_covered_area"] = tp.mortar_area;
+              }
             jties.push_back(j);
           }
+        if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_singular > 0)
+          pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
+                << " tied slave nodes left free (their faces are covered by less than 1 % "
+                   "of their shape function's integral), "
+                << ties.mortar_dropped_segments
+                << " overlap segments dropped (a point farther from its master face than "
+                   "three gap tolerances, or a projection that did not converge), "
+                << ties.mortar_singular
+                << " face systems left out (slivers of coverage). The ties stay consistent; "
+                   "check the contact region if these are many.\n";
 
         const unsigned long long n_dofs = system.dof_map.n_dofs();
         pcout << "Total DoFs: " << n_dofs
@@ -528,8 +549,9 @@ namespace meshtie
                   pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                         << bodies[tp.master]->parameters.name
                         << " traction jump / max slave traction: max "
-                        << num(j.max_traction_jump / j.max_traction, 3) << ", rms "
-                        << num(j.rms_traction_jump / j.max_traction, 3) << " ("
+                        << num_or_below(j.max_traction_jump / j.max_traction, 1e-10, 3)
+                        << ", rms "
+                        << num_or_below(j.rms_traction_jump / j.max_traction, 1e-10, 3) << " ("
                         << j.n_points << " points)\n";
                 Json &jt = jties_results[i];
                 jt["max_node_jump"]            = j.max_node_jump;

@@ -111,11 +111,27 @@ namespace meshtie
     return result;
   }
 
-  Projection
-  MasterSurface::project(const MasterFace &f, const Point<3> &x, const double inside_tolerance) const
+  const ShapeEvaluator &
+  MasterSurface::evaluator(const unsigned int degree) const
   {
-    const FE_Q<3> &    q  = fe(f.degree);
-    const unsigned int ns = q.n_dofs_per_cell();
+    auto &e = evaluator_cache[degree];
+    if (!e)
+      e = std::make_unique<ShapeEvaluator>(degree);
+    return *e;
+  }
+
+  Projection
+  MasterSurface::project(const MasterFace &f,
+                         const Point<3> &  x,
+                         const double      inside_tolerance,
+                         const Point<3> *  start) const
+  {
+    const FE_Q<3> &       q  = fe(f.degree);
+    const ShapeEvaluator &ev = evaluator(f.degree);
+    const unsigned int    ns = q.n_dofs_per_cell();
+    std::vector<double>       phi_values;
+    std::vector<Tensor<1, 3>> phi_grads;
+    std::vector<Tensor<2, 3>> phi_hessians;
     const unsigned int d  = f.face_no / 2;
     const double       v  = f.face_no % 2;
     unsigned int       a[2], n_free = 0;
@@ -123,8 +139,11 @@ namespace meshtie
       if (e != d)
         a[n_free++] = e;
 
-    // start from the closest support point of the face
+    // start from the given point, or the closest support point of the face
     Point<3> xi;
+    if (start)
+      xi = *start;
+    else
     {
       double best = std::numeric_limits<double>::max();
       const auto &unit = q.get_unit_support_points();
@@ -137,31 +156,36 @@ namespace meshtie
       xi[d] = v;
     }
 
-    Projection   proj;
-    Tensor<2, 3> jac;
-    Point<3>     xp;
+    // coordinates relative to the face centre: round-off then scales with
+    // the face, not with the distance of the scene from the origin
+    const Point<3> &o = f.center;
+    Projection      proj;
+    Tensor<2, 3>    jac;
+    Tensor<1, 3>    xp;
     for (unsigned int it = 0; it < 30; ++it)
       {
-        xp  = Point<3>();
+        xp  = Tensor<1, 3>();
         jac = Tensor<2, 3>();
         Tensor<3, 3> hess;
+        ev.evaluate(xi, phi_values, &phi_grads, &phi_hessians);
         for (unsigned int k = 0; k < ns; ++k)
           {
-            const double       phi = q.shape_value(k, xi);
-            const Tensor<1, 3> g   = q.shape_grad(k, xi);
-            const Tensor<2, 3> h   = q.shape_grad_grad(k, xi);
+            const double        phi = phi_values[k];
+            const Tensor<1, 3> &g   = phi_grads[k];
+            const Tensor<2, 3> &h   = phi_hessians[k];
+            const Tensor<1, 3>  y   = f.points[k] - o;
             for (unsigned int i = 0; i < 3; ++i)
               {
-                xp[i] += phi * f.points[k][i];
+                xp[i] += phi * y[i];
                 for (unsigned int j = 0; j < 3; ++j)
                   {
-                    jac[i][j] += f.points[k][i] * g[j];
+                    jac[i][j] += y[i] * g[j];
                     for (unsigned int l = 0; l < 3; ++l)
-                      hess[i][j][l] += f.points[k][i] * h[j][l];
+                      hess[i][j][l] += y[i] * h[j][l];
                   }
               }
           }
-        const Tensor<1, 3> r = x - xp;
+        const Tensor<1, 3> r = (x - o) - xp;
         double             g[2], H[2][2];
         for (unsigned int i = 0; i < 2; ++i)
           {
@@ -214,17 +238,17 @@ namespace meshtie
     // final evaluation at xi
     proj.values.resize(ns);
     proj.gradients.resize(ns);
-    xp  = Point<3>();
+    xp  = Tensor<1, 3>();
     jac = Tensor<2, 3>();
     std::vector<Tensor<1, 3>> ref_grads(ns);
+    ev.evaluate(xi, proj.values, &ref_grads);
     for (unsigned int k = 0; k < ns; ++k)
       {
-        proj.values[k] = q.shape_value(k, xi);
-        ref_grads[k]   = q.shape_grad(k, xi);
-        xp += proj.values[k] * f.points[k];
+        const Tensor<1, 3> y = f.points[k] - o;
+        xp += proj.values[k] * y;
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
-            jac[i][j] += f.points[k][i] * ref_grads[k][j];
+            jac[i][j] += y[i] * ref_grads[k][j];
       }
     const Tensor<2, 3> jit = transpose(invert(jac));
     for (unsigned int k = 0; k < ns; ++k)
@@ -234,8 +258,8 @@ namespace meshtie
     proj.normal = jit * nref;
     proj.normal /= proj.normal.norm();
     proj.unit     = xi;
-    proj.point    = xp;
-    proj.distance = x.distance(xp);
+    proj.point    = o + xp;
+    proj.distance = ((x - o) - xp).norm();
     proj.inside   = true;
     for (unsigned int i = 0; i < 2; ++i)
       proj.inside = proj.inside && xi[a[i]] >= -inside_tolerance &&

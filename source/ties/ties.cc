@@ -1,7 +1,11 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>
 
+#include <deal.II/base/mpi.templates.h>
+#include <deal.II/lac/la_parallel_vector.h>
+
 #include <meshtie/base/exceptions.h>
+#include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
 
 #include <cmath>
@@ -239,6 +243,8 @@ namespace meshtie
     surface.build_index();
 
     const NodeToFaceRule rule(parameters.rigid_correction);
+    const bool           mortar = parameters.method == ContactParameters::Method::mortar;
+    std::map<types::global_dof_index, MortarRow> mortar_rows;
     const double         cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
 
     for (unsigned int s = 0; s < bodies.size(); ++s)
@@ -343,7 +349,9 @@ namespace meshtie
                     nearest = std::min(nearest, proj.distance);
                     if (proj.distance > gf + 1e-12 * face.diameter)
                       continue;
-                    if (proj.distance < best_distance)
+                    // a clearly closer face wins; equally close faces (edges of
+                    // touching bodies) keep the first found, whatever the round-off
+                    if (proj.distance < best_distance - 1e-12 * face.diameter)
                       {
                         best_distance   = proj.distance;
                         node.tied       = true;
@@ -377,11 +385,15 @@ namespace meshtie
             for (const auto &line : three)
               if (is_constrained(line.row))
                 st.dropped_constrained += 1;
-              else
+              else if (!mortar)
                 lines.push_back(line);
             nodes.push_back(node);
           }
+        if (mortar)
+          build_mortar_rows(s, pair_ids, is_constrained, mortar_rows);
       }
+    if (mortar)
+      finish_mortar_lines(mortar_rows);
 
     for (auto &st : pairs)
       {
@@ -401,6 +413,190 @@ namespace meshtie
                           "' found a master face within the tolerances. Check "
                           "that the surfaces meet, or raise 'Gap tolerance' or "
                           "'Normal angle'.");
+      }
+  }
+
+  void
+  Ties::build_mortar_rows(const unsigned int                                   s,
+                          const std::vector<unsigned int> &                    pair_ids,
+                          const std::function<bool(types::global_dof_index)> &is_constrained,
+                          std::map<types::global_dof_index, MortarRow> &       rows)
+  {
+    const Body &body = *bodies[s];
+    // which nodes are tied (decided by their owners), known on every face here
+    LinearAlgebra::distributed::Vector<double> tied_flag(body.locally_owned_dofs,
+                                                         body.locally_relevant_dofs,
+                                                         comm);
+    for (const auto &node : nodes)
+      if (node.body == s && node.tied)
+        tied_flag(dof_map.owned_to_local(s, node.dofs[0])) = 1.;
+    tied_flag.update_ghost_values();
+
+    const double cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
+    const MortarIntegrator integrator(
+      surface,
+      parameters.rigid_correction,
+      parameters.mortar_edge_subdivisions,
+      cos_angle,
+      [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
+
+    const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+    FEValues<3>        fv(body.mapping(),
+                   body.scalar_fe,
+                   Quadrature<3>(body.scalar_fe.get_unit_support_points()),
+                   update_quadrature_points);
+    std::vector<types::global_dof_index> local(body.fe.n_dofs_per_cell());
+    for (const auto &cell : body.dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() && cell->at_boundary())
+        {
+          bool evaluated = false;
+          MasterFace sf;
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary() && on_surface(s, cell->face(f)->boundary_id()))
+              {
+                const auto &fn = integrator.face_nodes(body.parameters.fe_degree, f);
+                cell->get_dof_indices(local);
+                std::vector<bool> tied(3 * fn.size(), false);
+                bool              any = false;
+                for (unsigned int j = 0; j < fn.size(); ++j)
+                  {
+                    const auto x_local = local[body.fe.component_to_system_index(0, fn[j])];
+                    if (!(tied_flag(x_local) > 0.5))
+                      continue;
+                    for (unsigned int c = 0; c < 3; ++c)
+                      {
+                        const auto g = dof_map.to_global(
+                          s, local[body.fe.component_to_system_index(c, fn[j])]);
+                        tied[c * fn.size() + j] = !is_constrained(g);
+                        any                     = any || tied[c * fn.size() + j];
+                      }
+                  }
+                if (!any)
+                  continue;
+                if (!evaluated)
+                  {
+                    fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+                    sf.points = fv.get_quadrature_points();
+                    sf.dofs.resize(3 * ns);
+                    for (unsigned int c = 0; c < 3; ++c)
+                      for (unsigned int k = 0; k < ns; ++k)
+                        sf.dofs[c * ns + k] =
+                          dof_map.to_global(s, local[body.fe.component_to_system_index(c, k)]);
+                    sf.body   = s;
+                    sf.degree = body.parameters.fe_degree;
+                    evaluated = true;
+                  }
+                sf.face_no  = f;
+                sf.center   = cell->face(f)->center(true);
+                sf.diameter = cell->face(f)->diameter();
+                std::vector<unsigned int> candidates;
+                for (const unsigned int pi : pair_ids)
+                  {
+                    const unsigned int m = pairs[pi].master;
+                    const auto         c = surface.candidates(
+                      sf.center, 0.5 * sf.diameter + 3 * gap_length(max_face_diameter[m]) + 1e-12 * sf.diameter, m);
+                    candidates.insert(candidates.end(), c.begin(), c.end());
+                  }
+                const MortarFaceResult r = integrator.integrate(sf, candidates, tied, rows);
+                if (getenv("MT_DEBUG")) { double a=0; for (auto &x: r.covered_area) a+=x.second; std::cerr << "face cover " << a/r.face_area - 1 << " drop " << r.dropped_segments << " sing " << r.singular << "\n"; }
+                for (const unsigned int pi : pair_ids)
+                  {
+                    const auto it = r.covered_area.find(pairs[pi].master);
+                    if (it != r.covered_area.end())
+                      {
+                        pairs[pi].mortar_area += it->second;
+                        pairs[pi].mortar_faces += 1;
+                      }
+                  }
+                mortar_dropped_segments += r.dropped_segments;
+                mortar_singular += r.singular;
+              }
+        }
+  }
+
+  void
+  Ties::finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &rows)
+  {
+    // rows of DoFs owned elsewhere go to their owners
+    const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
+    std::map<unsigned int, std::vector<std::pair<types::global_dof_index, MortarRow>>> send;
+    for (auto it = rows.begin(); it != rows.end();)
+      {
+        const unsigned int owner = dof_map.owner(it->first);
+        if (owner != my_rank)
+          {
+            send[owner].emplace_back(it->first, std::move(it->second));
+            it = rows.erase(it);
+          }
+        else
+          ++it;
+      }
+    if (Utilities::MPI::n_mpi_processes(comm) > 1)
+      for (const auto &from : Utilities::MPI::some_to_some(comm, send))
+        for (const auto &r : from.second)
+          {
+            MortarRow &row = rows[r.first];
+            row.d += r.second.d;
+            row.d_full += r.second.d_full;
+            row.moment += r.second.moment;
+            for (const auto &e : r.second.entries)
+              row.entries[e.first] += e.second;
+          }
+    // the owned tied nodes by the global index of each of their DoFs
+    std::map<types::global_dof_index, std::pair<const SlaveNode *, unsigned int>> node_of;
+    for (const auto &node : nodes)
+      if (node.tied)
+        for (unsigned int c = 0; c < 3; ++c)
+          node_of[node.dofs[c]] = {&node, c};
+    for (auto &r : rows)
+      {
+        MortarRow &row = r.second;
+        if (parameters.rigid_correction && row.moment.norm() > 0)
+          {
+            // + W_m(x_p) R_i: coefficient of u_{k,e} is
+            //   1/2 (delta_ce grad phi_k . R - d_c phi_k R_e)
+            const auto it = node_of.find(r.first);
+            AssertThrow(it != node_of.end(), ExcInternalError());
+            const SlaveNode &  node = *it->second.first;
+            const unsigned int c    = it->second.second;
+            const MasterFace & mf   = surface.faces[node.face];
+            const unsigned int nsm  = node.projection.values.size();
+            const Tensor<1, 3> &R   = row.moment;
+            for (unsigned int k = 0; k < nsm; ++k)
+              {
+                const Tensor<1, 3> &g = node.projection.gradients[k];
+                for (unsigned int e = 0; e < 3; ++e)
+                  {
+                    const double w = 0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
+                    if (w != 0)
+                      row.entries[mf.dofs[e * nsm + k]] += w;
+                  }
+              }
+          }
+        if (!(row.d > 1e-2 * row.d_full))
+          {
+            // the node's tied faces are barely covered: a constraint would be
+            // ill-conditioned, so the node stays free (reported)
+            ++mortar_weak_nodes;
+            continue;
+          }
+        TieLine line;
+        line.row  = r.first;
+        double big = 0;
+        for (const auto &e : row.entries)
+          big = std::max(big, std::abs(e.second));
+        for (const auto &e : row.entries)
+          if (std::abs(e.second) > 1e-14 * big && e.first != r.first)
+            line.entries.emplace_back(e.first, e.second / row.d);
+        lines.push_back(std::move(line));
+      }
+    mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
+    mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
+    mortar_singular         = Utilities::MPI::sum(mortar_singular, comm);
+    for (auto &p : pairs)
+      {
+        p.mortar_area  = Utilities::MPI::sum(p.mortar_area, comm);
+        p.mortar_faces = Utilities::MPI::sum(p.mortar_faces, comm);
       }
   }
 

@@ -184,6 +184,18 @@ namespace meshtie
     bool rigid_correction = true;
     /** Instead, move the tied slave nodes onto the master surface. */
     bool adjust_slave_nodes = false;
+    /**
+     * Entry 'Tie method': node-to-face collocation (the paper's eq. 8) or dual
+     * mortar (u_s,i = D_i^-1 sum_j M_ij u_m,j, segment-based integration).
+     */
+    enum class Method
+    {
+      node_to_face,
+      mortar
+    };
+    Method method = Method::node_to_face;
+    /** Entry 'Mortar edge subdivisions': straight pieces per face edge in the clipping. */
+    unsigned int mortar_edge_subdivisions = 1;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

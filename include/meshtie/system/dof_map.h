@@ -65,6 +65,14 @@ namespace meshtie
       return global_start[body][my_rank];
     }
 
+    /** The rank that owns global index @p g. */
+    unsigned int
+    owner(const types::global_dof_index g) const
+    {
+      const auto &s = global_start[0];
+      return std::upper_bound(s.begin(), s.end(), g) - s.begin() - 1;
+    }
+
     types::global_dof_index n_dofs() const { return total; }
     types::global_dof_index n_dofs(const unsigned int body) const { return body_size[body]; }
 

@@ -20,6 +20,7 @@
 
 #include <meshtie/scene/body.h>
 #include <meshtie/system/dof_map.h>
+#include <meshtie/ties/shape_evaluator.h>
 
 #include <functional>
 #include <map>
@@ -99,8 +100,18 @@ namespace meshtie
                                          const double    radius,
                                          const unsigned int master) const;
 
-    /** Closest point to @p x on face @p f by safeguarded Newton iteration. */
-    Projection project(const MasterFace &f, const Point<3> &x, const double inside_tolerance) const;
+    /**
+     * Closest point to @p x on face @p f by safeguarded Newton iteration,
+     * from @p start (reference coordinates in the cell) or, if null, from the
+     * closest support point of the face.
+     */
+    Projection project(const MasterFace &f,
+                       const Point<3> &  x,
+                       const double      inside_tolerance,
+                       const Point<3> *  start = nullptr) const;
+
+    /** Tensor-product shape function evaluation of degree @p degree. */
+    const ShapeEvaluator &evaluator(const unsigned int degree) const;
 
     /** Evaluate the master displacement (components of @p values at dofs) at a projection. */
     Tensor<1, 3> displacement(const MasterFace &f,
@@ -113,6 +124,7 @@ namespace meshtie
     const FE_Q<3> &fe(const unsigned int degree) const;
 
     mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>> fe_cache;
+    mutable std::map<unsigned int, std::unique_ptr<ShapeEvaluator>> evaluator_cache;
     std::vector<std::pair<BoundingBox<3>, unsigned int>>      boxes;
     RTree<std::pair<BoundingBox<3>, unsigned int>>            tree;
   };

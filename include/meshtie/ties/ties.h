@@ -16,6 +16,7 @@
 #include <meshtie/scene/body.h>
 #include <meshtie/system/dof_map.h>
 #include <meshtie/ties/master_surface.h>
+#include <meshtie/ties/mortar.h>
 #include <meshtie/ties/tie_rule.h>
 
 #include <functional>
@@ -37,6 +38,9 @@ namespace meshtie
     double max_gap = 0, max_overlap = 0;
     /** Largest distance of an untied contact node to its nearest master face. */
     double max_untied_distance = 0;
+    /** Mortar ties: slave area covered by this master, and the slave faces that touch it. */
+    double             mortar_area  = 0;
+    unsigned long long mortar_faces = 0;
   };
 
   /**
@@ -75,12 +79,21 @@ namespace meshtie
     std::vector<unsigned int> groups() const;
 
     std::vector<TieLine>           lines;
+    /** Mortar ties: nodes left free (barely covered), segments dropped, singular dual bases. */
+    unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_singular = 0;
     std::vector<TiePairStatistics> pairs;
     std::vector<SlaveNode>         nodes;
     MasterSurface                  surface;
 
   private:
     void select_pairs();
+    /** Mortar equations of the tied DoFs of slave body @p s on the faces this rank owns. */
+    void build_mortar_rows(const unsigned int                                   s,
+                           const std::vector<unsigned int> &                    pair_ids,
+                           const std::function<bool(types::global_dof_index)> &is_constrained,
+                           std::map<types::global_dof_index, MortarRow> &       rows);
+    /** Sum the rows on their owners and turn them into constraint lines. */
+    void finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &rows);
     double gap_length(const double face_diameter) const;
     /** Whether faces with boundary id @p id of body @p body take part in ties. */
     bool on_surface(const unsigned int body, const types::boundary_id id) const;

@@ -1,0 +1,110 @@
+/**
+ * Dual mortar ties: the constraint of every tied slave DoF is
+ *
+ *   D_i u_s,i + sum_b E_ib u_s,b = sum_j M_ij u_m,j,
+ *   D_i = int psi_i phi_i,  E_ib = int psi_i phi_b,  M_ij = int psi_i phi_j^m,
+ *
+ * integrated over the slave surface, with psi_i the dual (biorthogonal) basis
+ * of the slave face: psi_i = sum_k a_ik phi_k, a = D N^-1 (Wohlmuth; Popp et
+ * al. 2012). Nodes that are not tied (outside the master coverage, or with a
+ * Dirichlet condition in that component) have no dual function: their shape
+ * function is given to the tied nodes of the face (phi_l + gamma_l phi_b), so
+ * the dual functions of a face still sum to one and the constraint stays
+ * consistent; their values enter the constraints of their neighbours (E_ib).
+ *
+ * The integrals are segment-based: each master face that overlaps a slave
+ * face is projected with it onto the plane tangent to the slave face at its
+ * centre, clipped against it (Sutherland-Hodgman), the overlap polygon is
+ * mapped into the slave face's reference coordinates and cut into triangles,
+ * and a collapsed Gauss rule on every triangle integrates exactly what a
+ * flat interface of straight-edged faces needs (degree 2 max(p_s, p_m) + 2).
+ * Every quadrature point is projected onto its master face (Newton). With the
+ * rigid-body correction the master's infinitesimal rotation W_m times the
+ * offset is added: W_m R_i / D_i with R_i = int psi_i (x_s - x_p) and W_m taken
+ * at the node's own projection (constant for rigid and linear fields, so all
+ * six rigid motions and the patch test stay exact across gaps; one master
+ * cell per line, as in the node-to-face rule).
+ */
+#ifndef meshtie_ties_mortar_h
+#define meshtie_ties_mortar_h
+
+#include <meshtie/ties/master_surface.h>
+
+#include <map>
+
+namespace meshtie
+{
+  /** The accumulated constraint equation of one slave DoF (summed over faces and ranks). */
+  struct MortarRow
+  {
+    /** D_i over the covered slave surface, and the integral of phi_i over the same faces. */
+    double d = 0, d_full = 0;
+    /** M_ij for master DoFs, -E_ib for untied slave DoFs. */
+    std::map<types::global_dof_index, double> entries;
+    /** R_i = int psi_i (x_s - x_p): the offset the rigid-body correction rotates. */
+    Tensor<1, 3> moment;
+
+    template <class Archive>
+    void
+    serialize(Archive &ar, const unsigned int)
+    {
+      ar &d &d_full &entries &moment;
+    }
+  };
+
+  /** What the integration of one slave face found. */
+  struct MortarFaceResult
+  {
+    /** Area of the face covered by master faces, per master face's body. */
+    std::map<unsigned int, double> covered_area;
+    double                         face_area = 0;
+    /** Overlap segments dropped (projection failed or too far). */
+    unsigned int dropped_segments = 0;
+    /** Dual-basis systems that were singular (face left out for those DoFs). */
+    unsigned int singular = 0;
+  };
+
+  class MortarIntegrator
+  {
+  public:
+    /**
+     * @p cos_angle: the master normal must oppose the slave normal within this;
+     * @p max_distance(diameter): largest gap of a quadrature point to its
+     * master face, given the master face diameter.
+     */
+    MortarIntegrator(const MasterSurface &                   surface,
+                     const bool                              rigid_correction,
+                     const unsigned int                      edge_subdivisions,
+                     const double                            cos_angle,
+                     const std::function<double(double)> &   max_distance);
+
+    /**
+     * Integrate slave face @p slave (a MasterFace record of the slave cell)
+     * against the master faces @p candidates (indices into the surface) and
+     * add the equations of its tied DoFs to @p rows. @p tied[c * n_face + j]
+     * says whether component c of face node j (in the order of
+     * face_nodes()) is tied.
+     */
+    MortarFaceResult integrate(const MasterFace &                              slave,
+                               const std::vector<unsigned int> &               candidates,
+                               const std::vector<bool> &                       tied,
+                               std::map<types::global_dof_index, MortarRow> &  rows) const;
+
+    /** Cell-local indices of the scalar shape functions of face @p face_no, degree @p p. */
+    const std::vector<unsigned int> &face_nodes(const unsigned int degree,
+                                                const unsigned int face_no) const;
+
+  private:
+    const FE_Q<3> &fe(const unsigned int degree) const;
+
+    const MasterSurface &                                     surface;
+    const bool                                                rigid_correction;
+    const unsigned int                                        edge_subdivisions;
+    const double                                              cos_angle;
+    const std::function<double(double)>                       max_distance;
+    mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>>  fe_cache;
+    mutable std::map<std::pair<unsigned int, unsigned int>, std::vector<unsigned int>> nodes_cache;
+  };
+} // namespace meshtie
+
+#endif

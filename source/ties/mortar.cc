@@ -1,0 +1,569 @@
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <meshtie/ties/mortar.h>
+
+#include <array>
+#include <cmath>
+
+namespace meshtie
+{
+  namespace
+  {
+    using Point2 = std::array<double, 2>;
+
+    /** Free reference directions of face @p f and the fixed one. */
+    struct FaceFrame
+    {
+      unsigned int a0, a1, d;
+      double       v;
+      explicit FaceFrame(const unsigned int f)
+        : d(f / 2)
+        , v(f % 2)
+      {
+        unsigned int n = 0, a[2];
+        for (unsigned int e = 0; e < 3; ++e)
+          if (e != d)
+            a[n++] = e;
+        a0 = a[0];
+        a1 = a[1];
+      }
+      /** |dx/ds x dx/dt|: the surface element of the face, from the cell Jacobian. */
+      double
+      area_element(const Tensor<2, 3> &jac) const
+      {
+        Tensor<1, 3> ts, tt;
+        for (unsigned int c = 0; c < 3; ++c)
+          {
+            ts[c] = jac[c][a0];
+            tt[c] = jac[c][a1];
+          }
+        return cross_product_3d(ts, tt).norm();
+      }
+      Point<3>
+      unit(const double s, const double t) const
+      {
+        Point<3> xi;
+        xi[a0] = s;
+        xi[a1] = t;
+        xi[d]  = v;
+        return xi;
+      }
+    };
+
+    /**
+     * Position (relative to @p origin) and Jacobian of a cell's isoparametric
+     * geometry; the shape function values are left in @p phi.
+     */
+    void
+    evaluate(const ShapeEvaluator &       ev,
+             const std::vector<Point<3>> &X,
+             const Point<3> &             origin,
+             const Point<3> &             xi,
+             Tensor<1, 3> &               x,
+             Tensor<2, 3> &               jac,
+             std::vector<double> &        phi_values)
+    {
+      thread_local std::vector<Tensor<1, 3>> grads;
+      ev.evaluate(xi, phi_values, &grads);
+      x   = Tensor<1, 3>();
+      jac = Tensor<2, 3>();
+      for (unsigned int k = 0; k < X.size(); ++k)
+        {
+          const double        phi = phi_values[k];
+          const Tensor<1, 3> &g   = grads[k];
+          const Tensor<1, 3>  y   = X[k] - origin;
+          x += phi * y;
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int j = 0; j < 3; ++j)
+              jac[i][j] += y[i] * g[j];
+        }
+    }
+
+    double
+    signed_area(const std::vector<Point2> &p)
+    {
+      double a = 0;
+      for (unsigned int i = 0; i < p.size(); ++i)
+        {
+          const Point2 &u = p[i], &w = p[(i + 1) % p.size()];
+          a += u[0] * w[1] - w[0] * u[1];
+        }
+      return 0.5 * a;
+    }
+
+    /** Sutherland-Hodgman: @p subject clipped by the convex, counter-clockwise @p clip. */
+    std::vector<Point2>
+    clip_polygon(const std::vector<Point2> &subject, const std::vector<Point2> &clip)
+    {
+      std::vector<Point2> out = subject;
+      for (unsigned int e = 0; e < clip.size() && !out.empty(); ++e)
+        {
+          const Point2 a = clip[e], b = clip[(e + 1) % clip.size()];
+          auto side = [&](const Point2 &p) {
+            return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+          };
+          std::vector<Point2> in;
+          in.swap(out);
+          for (unsigned int i = 0; i < in.size(); ++i)
+            {
+              const Point2 &p = in[i], &q = in[(i + 1) % in.size()];
+              const double  sp = side(p), sq = side(q);
+              if (sp >= 0)
+                out.push_back(p);
+              if ((sp >= 0) != (sq >= 0))
+                {
+                  const double t = sp / (sp - sq);
+                  out.push_back({{p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])}});
+                }
+            }
+        }
+      return out;
+    }
+
+    /**
+     * Whether face @p f of a cell is a parallelogram, its support points where
+     * the affine map of its corners puts them (to 1e-10 of its diameter).
+     */
+    bool
+    is_affine(const FE_Q<3> &fe, const MasterFace &f)
+    {
+      const FaceFrame fr(f.face_no);
+      const auto &    unit = fe.get_unit_support_points();
+      Point<3>        c00, c10, c01, c11;
+      std::vector<unsigned int> on_face;
+      for (unsigned int k = 0; k < unit.size(); ++k)
+        if (fe.has_support_on_face(k, f.face_no))
+          {
+            on_face.push_back(k);
+            const double s = unit[k][fr.a0], t = unit[k][fr.a1];
+            if (s == 0 && t == 0)
+              c00 = f.points[k];
+            else if (s == 1 && t == 0)
+              c10 = f.points[k];
+            else if (s == 0 && t == 1)
+              c01 = f.points[k];
+            else if (s == 1 && t == 1)
+              c11 = f.points[k];
+          }
+      const double tol = 1e-10 * f.diameter;
+      if ((c00 + c11 - c10 - c01).norm() > tol)
+        return false;
+      for (const auto k : on_face)
+        {
+          const double s = unit[k][fr.a0], t = unit[k][fr.a1];
+          if ((c00 + s * (c10 - c00) + t * (c01 - c00) - f.points[k]).norm() > tol)
+            return false;
+        }
+      return true;
+    }
+  } // namespace
+
+  MortarIntegrator::MortarIntegrator(const MasterSurface &                surface_,
+                                     const bool                           rigid_correction_,
+                                     const unsigned int                   edge_subdivisions_,
+                                     const double                         cos_angle_,
+                                     const std::function<double(double)> &max_distance_)
+    : surface(surface_)
+    , rigid_correction(rigid_correction_)
+    , edge_subdivisions(edge_subdivisions_)
+    , cos_angle(cos_angle_)
+    , max_distance(max_distance_)
+  {}
+
+  const FE_Q<3> &
+  MortarIntegrator::fe(const unsigned int degree) const
+  {
+    auto &f = fe_cache[degree];
+    if (!f)
+      f = std::make_unique<FE_Q<3>>(QGaussLobatto<1>(degree + 1));
+    return *f;
+  }
+
+  const std::vector<unsigned int> &
+  MortarIntegrator::face_nodes(const unsigned int degree, const unsigned int face_no) const
+  {
+    auto &n = nodes_cache[{degree, face_no}];
+    if (n.empty())
+      {
+        const FE_Q<3> &q = fe(degree);
+        for (unsigned int k = 0; k < q.n_dofs_per_cell(); ++k)
+          if (q.has_support_on_face(k, face_no))
+            n.push_back(k);
+      }
+    return n;
+  }
+
+  MortarFaceResult
+  MortarIntegrator::integrate(const MasterFace &                             slave,
+                              const std::vector<unsigned int> &              candidates,
+                              const std::vector<bool> &                      tied,
+                              std::map<types::global_dof_index, MortarRow> & rows) const
+  {
+    MortarFaceResult               result;
+    const FE_Q<3> &                fs = fe(slave.degree);
+    const unsigned int             ns = fs.n_dofs_per_cell();
+    const std::vector<unsigned int> &fn = face_nodes(slave.degree, slave.face_no);
+    const unsigned int             nf = fn.size();
+    const FaceFrame                sframe(slave.face_no);
+    const Point<3>                 origin = slave.center;
+    const bool            slave_affine = is_affine(fs, slave);
+    const ShapeEvaluator &es           = surface.evaluator(slave.degree);
+    std::vector<double>   phis;
+
+    // the plane tangent to the slave face at its centre
+    Tensor<1, 3> xc, t1, t2, n0;
+    {
+      Tensor<2, 3> jac;
+      evaluate(es, slave.points, origin, sframe.unit(0.5, 0.5), xc, jac, phis);
+      Tensor<1, 3> nref;
+      nref[sframe.d] = (sframe.v == 0 ? -1. : 1.);
+      n0 = transpose(invert(jac)) * nref;
+      n0 /= n0.norm();
+      for (unsigned int i = 0; i < 3; ++i)
+        t1[i] = jac[i][sframe.a0];
+      t1 -= (t1 * n0) * n0;
+      t1 /= t1.norm();
+      t2 = cross_product_3d(n0, t1);
+    }
+    auto to_plane = [&](const Tensor<1, 3> &x) -> Point2 {
+      return {{(x - xc) * t1, (x - xc) * t2}};
+    };
+
+    // outline of a face in plane coordinates, counter-clockwise
+    auto outline = [&](const ShapeEvaluator &ev,
+                       const std::vector<Point<3>> &X,
+                       const unsigned int           face_no,
+                       const unsigned int           n_sub) {
+      const FaceFrame     fr(face_no);
+      std::vector<Point2> poly;
+      const double        corners[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+      for (unsigned int e = 0; e < 4; ++e)
+        for (unsigned int k = 0; k < n_sub; ++k)
+          {
+            const double s = corners[e][0] + (corners[e + 1][0] - corners[e][0]) * k / n_sub;
+            const double t = corners[e][1] + (corners[e + 1][1] - corners[e][1]) * k / n_sub;
+            Tensor<1, 3> x;
+            Tensor<2, 3> jac;
+            evaluate(ev, X, origin, fr.unit(s, t), x, jac, phis);
+            poly.push_back(to_plane(x));
+          }
+      if (signed_area(poly) < 0)
+        std::reverse(poly.begin(), poly.end());
+      return poly;
+    };
+    const std::vector<Point2> slave_poly = outline(es, slave.points, slave.face_no, 1);
+    const double              slave_plane_area = signed_area(slave_poly);
+
+    // slave reference coordinates (s, t) of a point of the plane (Newton)
+    auto to_reference = [&](const Point2 &p) -> Point2 {
+      Point2 st = {{0.5, 0.5}};
+      for (unsigned int it = 0; it < 50; ++it)
+        {
+          Tensor<1, 3> x;
+          Tensor<2, 3> jac;
+          evaluate(es, slave.points, origin, sframe.unit(st[0], st[1]), x, jac, phis);
+          const Point2 q = to_plane(x);
+          const double r0 = p[0] - q[0], r1 = p[1] - q[1];
+          double       J[2][2];
+          for (unsigned int i = 0; i < 2; ++i)
+            {
+              const Tensor<1, 3> &t = (i == 0 ? t1 : t2);
+              J[i][0]               = 0;
+              J[i][1]               = 0;
+              for (unsigned int c = 0; c < 3; ++c)
+                {
+                  J[i][0] += t[c] * jac[c][sframe.a0];
+                  J[i][1] += t[c] * jac[c][sframe.a1];
+                }
+            }
+          const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+          const double ds  = (J[1][1] * r0 - J[0][1] * r1) / det;
+          const double dt  = (-J[1][0] * r0 + J[0][0] * r1) / det;
+          st[0] += ds;
+          st[1] += dt;
+          if (std::abs(ds) + std::abs(dt) < 1e-14)
+            break;
+        }
+      // points on the slave outline: round-off must not leave the face
+      for (auto &c : st)
+        c = std::min(1., std::max(0., c));
+      return st;
+    };
+
+    // full-face integrals of the face shape functions (Gauss, exact for flat faces)
+    std::vector<double> d_full(nf, 0.);
+    {
+      const QGauss<1> g(slave.degree + 2);
+      for (unsigned int i = 0; i < g.size(); ++i)
+        for (unsigned int j = 0; j < g.size(); ++j)
+          {
+            const Point<3> xi = sframe.unit(g.point(i)[0], g.point(j)[0]);
+            Tensor<1, 3>   x;
+            Tensor<2, 3>   jac;
+            evaluate(es, slave.points, origin, xi, x, jac, phis);
+            const double w = g.weight(i) * g.weight(j) * sframe.area_element(jac);
+            result.face_area += w;
+            for (unsigned int k = 0; k < nf; ++k)
+              d_full[k] += w * phis[fn[k]];
+          }
+    }
+
+    // quadrature points of all overlap segments
+    struct QP
+    {
+      double              w;
+      std::vector<double> phi; // slave face shape functions
+      unsigned int        master;
+      Projection          proj;
+      Tensor<1, 3>        offset; // x_s - x_p
+    };
+    std::vector<QP> points;
+    for (const unsigned int mi : candidates)
+      {
+        const MasterFace &mf = surface.faces[mi];
+        const FE_Q<3> &   fm = fe(mf.degree);
+        // facing each other?
+        {
+          const Projection pc = surface.project(mf, Point<3>(origin + xc), 0.5);
+          // (the centre may project outside the master face: the Newton
+          // iteration then stops at the face's edge, where the normal is
+          // still the face's)
+          if (!(pc.normal * n0 <= -cos_angle))
+            continue;
+        }
+        // faces that are parallelograms map straight edges to straight
+        // edges and polynomials to polynomials: one piece per edge and a
+        // rule of degree 2 max(p) + 2 integrate exactly. Otherwise the master
+        // edges are curves in the slave's reference coordinates: subdivide
+        // them and raise the rule (the error falls like n^-4, measured).
+        const bool         exact = slave_affine && is_affine(fm, mf);
+        const unsigned int n_sub =
+          edge_subdivisions > 0 ? edge_subdivisions : (exact ? 1 : 16);
+        const std::vector<Point2> master_poly = outline(surface.evaluator(mf.degree), mf.points, mf.face_no, n_sub);
+        const std::vector<Point2> overlap     = clip_polygon(master_poly, slave_poly);
+        if (overlap.size() < 3 || signed_area(overlap) < 1e-12 * slave_plane_area)
+          continue;
+        std::vector<Point2> ref;
+        for (const auto &p : overlap)
+          ref.push_back(to_reference(p));
+        // (the map from the plane to (s, t) may reverse the orientation)
+        if (signed_area(ref) < 0)
+          std::reverse(ref.begin(), ref.end());
+        if (!(signed_area(ref) > 1e-12))
+          continue;
+        Point2 centroid = {{0, 0}};
+        for (const auto &p : ref)
+          {
+            centroid[0] += p[0] / ref.size();
+            centroid[1] += p[1] / ref.size();
+          }
+        const unsigned int n_gauss = std::max(slave.degree, mf.degree) + (exact ? 2 : 4);
+        const QGauss<1>    g(n_gauss);
+        std::vector<QP>    segment;
+        Point<3>           start;
+        bool               have_start = false;
+        bool               ok         = true;
+        double             area = 0;
+        for (unsigned int e = 0; e < ref.size() && ok; ++e)
+          {
+            const Point2 &A = centroid, &B = ref[e], &C = ref[(e + 1) % ref.size()];
+            const double  det =
+              (B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]);
+            // signed: the fan of a polygon that is not star-shaped about
+            // its centroid still integrates exactly (folds cancel)
+            if (det == 0)
+              continue;
+            for (unsigned int i = 0; i < g.size() && ok; ++i)
+              for (unsigned int j = 0; j < g.size() && ok; ++j)
+                {
+                  // collapsed (Duffy) rule on the triangle A, B, C
+                  const double u = g.point(i)[0], v = g.point(j)[0];
+                  const double s = A[0] + u * (B[0] - A[0]) + u * v * (C[0] - B[0]);
+                  const double t = A[1] + u * (B[1] - A[1]) + u * v * (C[1] - B[1]);
+                  const Point<3> xi = sframe.unit(s, t);
+                  Tensor<1, 3>   x;
+                  Tensor<2, 3>   jac;
+                  evaluate(es, slave.points, origin, xi, x, jac, phis);
+                  QP qp;
+                  qp.w = g.weight(i) * g.weight(j) * u * det * sframe.area_element(jac);
+                  qp.phi.resize(nf);
+                  for (unsigned int k = 0; k < nf; ++k)
+                    qp.phi[k] = phis[fn[k]];
+                  const Point<3> xs = origin + x;
+                  qp.master         = mi;
+                  qp.proj = surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
+                  // the next point is close by: start from this one
+                  start      = qp.proj.unit;
+                  have_start = qp.proj.converged;
+                  if (!qp.proj.converged || qp.proj.distance > max_distance(mf.diameter))
+                    {
+                      ok = false;
+                      break;
+                    }
+                  qp.offset = xs - qp.proj.point;
+                  area += qp.w;
+                  segment.push_back(std::move(qp));
+                }
+          }
+        if (!ok)
+          {
+            ++result.dropped_segments;
+            continue;
+          }
+        result.covered_area[mf.body] += area;
+        for (auto &qp : segment)
+          points.push_back(std::move(qp));
+      }
+    if (points.empty())
+      return result;
+
+    // mass matrix of the face shape functions over the covered part
+    FullMatrix<double> mc(nf, nf);
+    for (const auto &qp : points)
+      for (unsigned int k = 0; k < nf; ++k)
+        {
+          const double a = qp.w * qp.phi[k];
+          for (unsigned int l = 0; l < nf; ++l)
+            mc(k, l) += a * qp.phi[l];
+        }
+    std::vector<double> dc(nf, 0.);
+    for (unsigned int k = 0; k < nf; ++k)
+      for (unsigned int l = 0; l < nf; ++l)
+        dc[k] += mc(l, k);
+
+    // one dual basis per set of tied nodes (the components usually share it)
+    std::vector<bool> done(3, false);
+    for (unsigned int c0 = 0; c0 < 3; ++c0)
+      {
+        if (done[c0])
+          continue;
+        std::vector<unsigned int> comps;
+        for (unsigned int c = c0; c < 3; ++c)
+          {
+            bool same = true;
+            for (unsigned int j = 0; j < nf; ++j)
+              same = same && tied[c * nf + j] == tied[c0 * nf + j];
+            if (same)
+              {
+                comps.push_back(c);
+                done[c] = true;
+              }
+          }
+        std::vector<unsigned int> act, rem;
+        for (unsigned int j = 0; j < nf; ++j)
+          (tied[c0 * nf + j] ? act : rem).push_back(j);
+        if (act.empty())
+          continue;
+        const unsigned int na = act.size();
+        // untied shape functions are given to the tied ones: phi_l + gamma_l sum_b phi_b
+        double sum_full = 0;
+        for (const auto l : act)
+          sum_full += d_full[l];
+        std::vector<double> gamma(na);
+        for (unsigned int l = 0; l < na; ++l)
+          gamma[l] = rem.empty() ? 0. : d_full[act[l]] / sum_full;
+        FullMatrix<double> n_mat(na, na);
+        for (unsigned int l = 0; l < na; ++l)
+          for (unsigned int k = 0; k < na; ++k)
+            {
+              double v = mc(act[l], act[k]);
+              for (const auto b : rem)
+                v += gamma[l] * mc(b, act[k]);
+              n_mat(l, k) = v;
+            }
+        // a = D N^-1; a nearly singular N (a sliver of coverage) leaves the
+        // face out for these DoFs (each face's equation is consistent on its own)
+        FullMatrix<double> n_inv(na, na);
+        n_inv.invert(n_mat);
+        const double rcond = 1. / (n_mat.l1_norm() * n_inv.l1_norm());
+        if (!(rcond > 1e-12))
+          {
+            ++result.singular;
+            continue;
+          }
+        FullMatrix<double> a(na, na);
+        for (unsigned int i = 0; i < na; ++i)
+          for (unsigned int l = 0; l < na; ++l)
+            a(i, l) = dc[act[i]] * n_inv(i, l);
+
+        // dense sums per master face, put into the rows once per face
+        const unsigned int nc = comps.size();
+        std::map<unsigned int, std::vector<double>> master_sums;
+        std::vector<double> removed_sums(na * nc * rem.size(), 0.);
+        std::vector<Tensor<1, 3>> moments(na * nc);
+        std::vector<double> psi(na);
+        for (const auto &qp : points)
+          {
+            double removed = 0;
+            for (const auto b : rem)
+              removed += qp.phi[b];
+            for (unsigned int i = 0; i < na; ++i)
+              {
+                psi[i] = 0;
+                for (unsigned int l = 0; l < na; ++l)
+                  psi[i] += a(i, l) * (qp.phi[act[l]] + gamma[l] * removed);
+              }
+            const unsigned int  nsm = qp.proj.values.size();
+            const Tensor<1, 3> & r    = qp.offset;
+            std::vector<double> &sums = master_sums[qp.master];
+            sums.resize(na * nc * 3 * nsm, 0.);
+            // u_s,c = u_m,c(x_p): only the master's face shape functions are
+            // non-zero there; the rotation term W_m (x_s - x_p) goes in as the
+            // moment R_i = int psi_i (x_s - x_p), times W_m at the node's own
+            // projection (W_m is constant for the rigid and linear fields it
+            // must reproduce), added when the rows are complete
+            for (unsigned int ci = 0; ci < nc; ++ci)
+              {
+                const unsigned int c = comps[ci];
+                for (unsigned int k = 0; k < nsm; ++k)
+                  {
+                    const double v = qp.proj.values[k];
+                    if (v == 0)
+                      continue;
+                    for (unsigned int i = 0; i < na; ++i)
+                      sums[((i * nc + ci) * 3 + c) * nsm + k] += psi[i] * qp.w * v;
+                  }
+                if (rigid_correction)
+                  for (unsigned int i = 0; i < na; ++i)
+                    moments[i * nc + ci] += psi[i] * qp.w * r;
+                for (unsigned int i = 0; i < na; ++i)
+                  for (unsigned int bi = 0; bi < rem.size(); ++bi)
+                    removed_sums[(i * nc + ci) * rem.size() + bi] +=
+                      psi[i] * qp.w * qp.phi[rem[bi]];
+              }
+          }
+        for (const auto &ms : master_sums)
+          {
+            const MasterFace & mf  = surface.faces[ms.first];
+            const unsigned int nsm = mf.dofs.size() / 3;
+            for (unsigned int i = 0; i < na; ++i)
+              for (unsigned int ci = 0; ci < nc; ++ci)
+                {
+                  MortarRow &   row = rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
+                  const double *src = &ms.second[((i * nc + ci) * 3) * nsm];
+                  for (unsigned int q = 0; q < 3 * nsm; ++q)
+                    if (src[q] != 0)
+                      row.entries[mf.dofs[q]] += src[q];
+                }
+          }
+        for (unsigned int i = 0; i < na; ++i)
+          for (unsigned int ci = 0; ci < nc; ++ci)
+            {
+              MortarRow &row = rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
+              row.moment += moments[i * nc + ci];
+              for (unsigned int bi = 0; bi < rem.size(); ++bi)
+                row.entries[slave.dofs[comps[ci] * ns + fn[rem[bi]]]] -=
+                  removed_sums[(i * nc + ci) * rem.size() + bi];
+            }
+        for (unsigned int i = 0; i < na; ++i)
+          for (const auto c : comps)
+            {
+              MortarRow &row = rows[slave.dofs[c * ns + fn[act[i]]]];
+              row.d += dc[act[i]];
+              row.d_full += d_full[act[i]];
+            }
+      }
+    return result;
+  }
+} // namespace meshtie
