@@ -7,6 +7,7 @@ pressed on x = 0.04. Reports slave nodes, tie time (detection + projection +
 constraint lines), constraint merge time and their share of the whole static run.
 
     python3 scripts/benchmark_ties.py [--meshtie build/meshtie] [--n 316] [--np 1] [--degree 1]
+        [--method node-to-face|mortar]
 """
 import argparse
 
@@ -51,6 +52,9 @@ end
 subsection Solver
   set Tolerance = 1e-8
 end
+subsection Contact
+  set Tie method = {method}
+end
 subsection Output
   set Graphics = none
   set Directory = {out}
@@ -64,8 +68,10 @@ def main():
     ap.add_argument("--n", type=int, default=316)
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--degree", type=int, default=1)
+    ap.add_argument("--method", default="node-to-face")
     a = ap.parse_args()
-    s, out, err = run(a.meshtie, PRM.format(p=a.degree, n=a.n, m=int(a.n * 0.63), out="{out}"), a.np)
+    s, out, err = run(a.meshtie, PRM.format(p=a.degree, n=a.n, m=int(a.n * 0.63), method=a.method,
+                                            out="{out}"), a.np)
     print(out)
     if s is None:
         print(err)
@@ -79,6 +85,9 @@ def main():
     print(f"build ties {ph['Build ties']:.2f} s, merge constraints {ph['Merge constraints']:.2f} s, "
           f"total run {total:.2f} s: ties are {100 * tie / total:.1f} % of the run")
     print(f"per slave node: {1e6 * ph['Build ties'] / max(1, t['contact_nodes']):.1f} us")
+    sol = c.get("solver", {})
+    print(f"solver {sol.get('method')}: {sol.get('iterations')} iterations, setup {sol.get('setup_time_s', 0):.2f} s, "
+          f"solve {sol.get('solve_time_s', 0):.2f} s, matrix nonzeros {c.get('matrix_nonzeros')}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 // Test helper: runs meshtie on a parameter file that must be rejected,
-// prints what meshtie printed (standard output and error) and succeeds only
-// if meshtie exited with a non-zero status. A first line "# mpirun=N" in the
+// prints what meshtie printed (standard output, then standard error: under
+// mpirun the two streams arrive in no fixed order) and succeeds only if
+// meshtie exited with a non-zero status. A first line "# mpirun=N" in the
 // parameter file runs meshtie on N ranks.
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 int
 main(int argc, char **argv)
@@ -28,7 +30,12 @@ main(int argc, char **argv)
   if (first_line.rfind("# mpirun=", 0) == 0)
     command = std::string(MPIEXEC_EXECUTABLE) + " -n " + first_line.substr(9) +
               " --oversubscribe --quiet " + command;
-  command += std::string(" '") + argv[1] + "' 2>&1";
+  char err_name[] = "/tmp/meshtie_expect_failure_XXXXXX";
+  const int err_fd = mkstemp(err_name);
+  if (err_fd < 0)
+    return 2;
+  close(err_fd);
+  command += std::string(" '") + argv[1] + "' 2> " + err_name;
   FILE *pipe = popen(command.c_str(), "r");
   if (pipe == nullptr)
     return 2;
@@ -38,17 +45,26 @@ main(int argc, char **argv)
   const std::size_t slash   = prm_dir.rfind('/');
   prm_dir = slash == std::string::npos ? std::string() : prm_dir.substr(0, slash + 1);
   const std::string prefixes[] = {prm_dir, std::string(TESTS_SOURCE_DIR) + "/bad_input/"};
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr)
-    {
-      std::string line = buffer;
-      for (const auto &prefix : prefixes)
-        if (!prefix.empty())
-          for (std::size_t pos; (pos = line.find(prefix)) != std::string::npos;)
-            line.erase(pos, prefix.size());
-      std::cout << line;
-    }
+  auto print = [&](FILE *from) {
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof(buffer), from) != nullptr)
+      {
+        std::string line = buffer;
+        for (const auto &prefix : prefixes)
+          if (!prefix.empty())
+            for (std::size_t pos; (pos = line.find(prefix)) != std::string::npos;)
+              line.erase(pos, prefix.size());
+        std::cout << line;
+      }
+  };
+  print(pipe);
   const int status = pclose(pipe);
+  if (FILE *err = std::fopen(err_name, "r"))
+    {
+      print(err);
+      std::fclose(err);
+    }
+  std::remove(err_name);
   const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   std::cout << (failed ? "meshtie exited with a non-zero status, as expected\n" :
                          "meshtie exited with status 0 but should have failed\n");

@@ -21,6 +21,7 @@ namespace meshtie
   StaticResults
   evaluate_static(const ElasticSystem &                                          system,
                   const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                  const std::vector<TieLine> &                                   tie_lines,
                   const Parameters &                                             parameters)
   {
     StaticResults res;
@@ -31,6 +32,9 @@ namespace meshtie
     res.has_exact        = exact != nullptr;
 
     double max_u = -1;
+    LinearAlgebra::distributed::Vector<double> residual(system.dof_map.locally_owned,
+                                                        system.relevant_dofs,
+                                                        comm);
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
         const Body &body = *system.bodies[b];
@@ -100,34 +104,19 @@ namespace meshtie
                 }
             }
 
-        // --- consistent reactions: r = K u - f summed over supported DoFs
-        std::vector<const BoundaryConditionParameters *> supports;
-        std::vector<IndexSet>                            support_dofs;
-        IndexSet all_supported(body.dof_handler.n_dofs());
-        for (const auto &bc : body.parameters.boundary_conditions)
-          if (bc.is_dirichlet())
-            {
-              supports.push_back(&bc);
-              support_dofs.push_back(DoFTools::extract_boundary_dofs(
-                body.dof_handler,
-                ComponentMask(),
-                std::set<types::boundary_id>(bc.boundary_ids.begin(),
-                                             bc.boundary_ids.end())));
-              all_supported.add_indices(support_dofs.back());
-            }
-        LinearAlgebra::distributed::Vector<double> r(body.locally_owned_dofs,
-                                                     body.locally_relevant_dofs,
-                                                     comm);
+        // --- loads, and the residual r = K u - f of the unconstrained system
+        // at the DoFs of cells that touch a support or a tie
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         FullMatrix<double>                   k;
         Vector<double>                       f, ku(body.fe.n_dofs_per_cell());
-        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
               cell->get_dof_indices(indices);
+              system.dof_map.to_global(b, indices);
               bool touches = false;
               for (const auto i : indices)
-                touches = touches || all_supported.is_element(i);
+                touches = touches || system.constraints.is_constrained(i);
               system.cell_matrix_and_rhs(body, cell, k, f, touches);
               for (unsigned int i = 0; i < indices.size(); ++i)
                 {
@@ -140,23 +129,83 @@ namespace meshtie
               k.vmult(ku, local);
               ku -= f;
               for (unsigned int i = 0; i < indices.size(); ++i)
-                r(indices[i]) += ku[i];
+                residual(indices[i]) += ku[i];
             }
-        r.compress(VectorOperation::add);
+      }
+    residual.compress(VectorOperation::add);
+
+    // --- the force a tied slave DoF receives goes to its masters with the
+    // weights of its constraint (chains of ties: round by round), so that a
+    // support's reaction includes what the ties carry into it; the weights of
+    // every line sum to one per component, so the reactions balance the loads
+    {
+      std::map<types::global_dof_index, const TieLine *> line_of;
+      for (const auto &l : tie_lines)
+        if (system.dof_map.locally_owned.is_element(l.row))
+          line_of[l.row] = &l;
+      std::map<types::global_dof_index, double> pending;
+      for (const auto &l : line_of)
+        {
+          pending[l.first]      = residual(l.first);
+          residual(l.first)     = 0;
+        }
+      for (unsigned int round = 0; round <= system.bodies.size(); ++round)
+        {
+          LinearAlgebra::distributed::Vector<double> transfer(system.dof_map.locally_owned,
+                                                              system.relevant_dofs,
+                                                              comm);
+          double moved = 0;
+          for (auto &p : pending)
+            if (p.second != 0)
+              {
+                for (const auto &e : line_of[p.first]->entries)
+                  transfer(e.first) += e.second * p.second;
+                moved = std::max(moved, std::abs(p.second));
+                p.second = 0;
+              }
+          transfer.compress(VectorOperation::add);
+          if (Utilities::MPI::max(moved, comm) == 0)
+            break;
+          for (const auto i : system.dof_map.locally_owned)
+            if (transfer(i) != 0)
+              {
+                const auto it = pending.find(i);
+                if (it != pending.end())
+                  it->second += transfer(i);
+                else
+                  residual(i) += transfer(i);
+              }
+        }
+    }
+
+    // --- reactions: the residual summed over each support's constrained DoFs
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body &     body  = *system.bodies[b];
         const NodalData &nd    = system.nodal_data[b];
         const auto       first = body.locally_owned_dofs.n_elements() > 0 ?
                                    body.locally_owned_dofs.nth_index_in_set(0) :
                                    0;
-        for (unsigned int s = 0; s < supports.size(); ++s)
-          {
-            ReactionForce rf;
-            rf.body      = b;
-            rf.condition = supports[s]->name;
-            for (const auto i : support_dofs[s])
-              if (body.locally_owned_dofs.is_element(i))
-                rf.force[nd.components[i - first]] += r(i);
-            res.reactions.push_back(rf);
-          }
+        for (const auto &bc : body.parameters.boundary_conditions)
+          if (bc.is_dirichlet())
+            {
+              const ComponentMask mask =
+                bc.type == BoundaryConditionParameters::Type::fixed ?
+                  ComponentMask(3, true) :
+                  ComponentMask({bc.components[0], bc.components[1], bc.components[2]});
+              const IndexSet dofs = DoFTools::extract_boundary_dofs(
+                body.dof_handler,
+                mask,
+                std::set<types::boundary_id>(bc.boundary_ids.begin(), bc.boundary_ids.end()));
+              ReactionForce rf;
+              rf.body      = b;
+              rf.condition = bc.name;
+              for (const auto i : dofs)
+                if (body.locally_owned_dofs.is_element(i))
+                  rf.force[nd.components[i - first]] +=
+                    residual(system.dof_map.to_global(b, i));
+              res.reactions.push_back(rf);
+            }
       }
 
     // --- reductions

@@ -445,7 +445,7 @@ namespace meshtie
           TimerOutput::Scope scope(timer_output, "Postprocess");
           for (unsigned int b = 0; b < bodies.size(); ++b)
             system.extract_body_vector(solution, b, u[b]);
-          res = evaluate_static(system, u, parameters);
+          res = evaluate_static(system, u, ties.lines, parameters);
         }
         end_phase(phases, "Postprocess", timer);
 
@@ -491,6 +491,24 @@ namespace meshtie
               balance_scale > 0 ? res.force_balance * res.force_scale / balance_scale : 0.;
             pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
             jr["force_balance_relative"] = balance;
+            // the reactions are the residual of the unconstrained system with
+            // the ties' share passed on, so they balance up to the solver's
+            // accuracy: anything worse is a wrong answer, not a figure
+            const double limit =
+              std::max(1e-8, 100 * (stats.iterative ? parameters.solver.tolerance : 1e-12));
+            if (!(balance <= limit))
+              {
+                std::ostringstream o;
+                o << "the reactions do not balance the applied loads: relative imbalance "
+                  << num(balance, 3) << " (limit " << limit << "). Applied force "
+                  << vec(res.applied_force, force_scale) << "; reactions:";
+                for (const auto &rf : res.reactions)
+                  o << "\n  " << bodies[rf.body]->parameters.name << "/" << rf.condition
+                    << " = " << vec(rf.force, force_scale);
+                o << "\nThe solve reached its tolerance, so a support or tie carries force "
+                     "that the reactions miss: please report this scene.";
+                throw ComputationError(o.str());
+              }
           }
         Json jprobes = Json::array();
         for (const auto &pv : res.probes)

@@ -315,7 +315,7 @@ namespace meshtie
       double              w;
       std::vector<double> phi; // slave face shape functions
       unsigned int        master;
-      Projection          proj;
+      std::vector<double> values; // master cell shape functions at x_p
       Tensor<1, 3>        offset; // x_s - x_p
     };
     std::vector<QP> points;
@@ -323,13 +323,50 @@ namespace meshtie
       {
         const MasterFace &mf = surface.faces[mi];
         const FE_Q<3> &   fm = fe(mf.degree);
+        const bool master_affine = is_affine(fm, mf);
+        // a parallelogram master face: x_p = c00 + s e1 + t e2, no Newton
+        const FaceFrame mframe(mf.face_no);
+        Tensor<1, 3>    c00, e1, e2, nm;
+        double          ginv[2][2] = {{0, 0}, {0, 0}};
+        if (master_affine)
+          {
+            const auto &unit = fm.get_unit_support_points();
+            Point<3>    cell_center;
+            for (unsigned int k = 0; k < unit.size(); ++k)
+              {
+                cell_center += mf.points[k] / static_cast<double>(unit.size());
+                if (!fm.has_support_on_face(k, mf.face_no))
+                  continue;
+                const double s = unit[k][mframe.a0], t = unit[k][mframe.a1];
+                if (s == 0 && t == 0)
+                  c00 = mf.points[k] - origin;
+                else if (s == 1 && t == 0)
+                  e1 = mf.points[k] - origin;
+                else if (s == 0 && t == 1)
+                  e2 = mf.points[k] - origin;
+              }
+            e1 -= c00;
+            e2 -= c00;
+            nm = cross_product_3d(e1, e2);
+            nm /= nm.norm();
+            if (nm * (Point<3>(origin + c00) - cell_center) < 0)
+              nm = -nm;
+            const double g11 = e1 * e1, g12 = e1 * e2, g22 = e2 * e2;
+            const double det = g11 * g22 - g12 * g12;
+            ginv[0][0]       = g22 / det;
+            ginv[0][1]       = -g12 / det;
+            ginv[1][0]       = -g12 / det;
+            ginv[1][1]       = g11 / det;
+          }
         // facing each other?
         {
-          const Projection pc = surface.project(mf, Point<3>(origin + xc), 0.5);
-          // (the centre may project outside the master face: the Newton
-          // iteration then stops at the face's edge, where the normal is
-          // still the face's)
-          if (!(pc.normal * n0 <= -cos_angle))
+          Tensor<1, 3> normal = nm;
+          if (!master_affine)
+            // (the centre may project outside the master face: the Newton
+            // iteration then stops at the face's edge, where the normal is
+            // still the face's)
+            normal = surface.project(mf, Point<3>(origin + xc), 0.5).normal;
+          if (!(normal * n0 <= -cos_angle))
             continue;
         }
         // faces that are parallelograms map straight edges to straight
@@ -337,7 +374,7 @@ namespace meshtie
         // rule of degree 2 max(p) + 2 integrate exactly. Otherwise the master
         // edges are curves in the slave's reference coordinates: subdivide
         // them and raise the rule (the error falls like n^-4, measured).
-        const bool         exact = slave_affine && is_affine(fm, mf);
+        const bool         exact = slave_affine && master_affine;
         const unsigned int n_sub =
           edge_subdivisions > 0 ? edge_subdivisions : (exact ? 1 : 16);
         const std::vector<Point2> master_poly = outline(surface.evaluator(mf.degree), mf.points, mf.face_no, n_sub);
@@ -365,6 +402,8 @@ namespace meshtie
         bool               have_start = false;
         bool               ok         = true;
         double             area = 0;
+        // a fan from the centroid (a fan from a vertex breaks down on the
+        // degenerate vertices clipping leaves: measured)
         for (unsigned int e = 0; e < ref.size() && ok; ++e)
           {
             const Point2 &A = centroid, &B = ref[e], &C = ref[(e + 1) % ref.size()];
@@ -392,16 +431,35 @@ namespace meshtie
                     qp.phi[k] = phis[fn[k]];
                   const Point<3> xs = origin + x;
                   qp.master         = mi;
-                  qp.proj = surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
-                  // the next point is close by: start from this one
-                  start      = qp.proj.unit;
-                  have_start = qp.proj.converged;
-                  if (!qp.proj.converged || qp.proj.distance > max_distance(mf.diameter))
+                  if (master_affine)
+                    {
+                      const Tensor<1, 3> d  = x - c00;
+                      const double       b1 = e1 * d, b2 = e2 * d;
+                      const double       sm = ginv[0][0] * b1 + ginv[0][1] * b2;
+                      const double       tm = ginv[1][0] * b1 + ginv[1][1] * b2;
+                      surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm), qp.values);
+                      qp.offset = d - sm * e1 - tm * e2;
+                    }
+                  else
+                    {
+                      const Projection proj =
+                        surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
+                      // the next point is close by: start from this one
+                      start      = proj.unit;
+                      have_start = proj.converged;
+                      if (!proj.converged)
+                        {
+                          ok = false;
+                          break;
+                        }
+                      qp.values = proj.values;
+                      qp.offset = xs - proj.point;
+                    }
+                  if (qp.offset.norm() > max_distance(mf.diameter))
                     {
                       ok = false;
                       break;
                     }
-                  qp.offset = xs - qp.proj.point;
                   area += qp.w;
                   segment.push_back(std::move(qp));
                 }
@@ -504,7 +562,7 @@ namespace meshtie
                 for (unsigned int l = 0; l < na; ++l)
                   psi[i] += a(i, l) * (qp.phi[act[l]] + gamma[l] * removed);
               }
-            const unsigned int  nsm = qp.proj.values.size();
+            const unsigned int  nsm = qp.values.size();
             const Tensor<1, 3> & r    = qp.offset;
             std::vector<double> &sums = master_sums[qp.master];
             sums.resize(na * nc * 3 * nsm, 0.);
@@ -518,7 +576,7 @@ namespace meshtie
                 const unsigned int c = comps[ci];
                 for (unsigned int k = 0; k < nsm; ++k)
                   {
-                    const double v = qp.proj.values[k];
+                    const double v = qp.values[k];
                     if (v == 0)
                       continue;
                     for (unsigned int i = 0; i < na; ++i)

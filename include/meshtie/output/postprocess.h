@@ -49,11 +49,16 @@ namespace meshtie
   };
 
   /**
-   * Evaluate @p u (one ghosted vector per body) on the system. Collective.
+   * Evaluate @p u (one ghosted vector per body) on the system. The reaction
+   * of a support is the residual K u - f of the unconstrained system at its
+   * constrained components, with the residual of every tied slave DoF passed
+   * on to its masters by the weights of @p tie_lines (the lines this rank
+   * built), so that the reactions balance the loads. Collective.
    */
   StaticResults
   evaluate_static(const ElasticSystem &                                   system,
                   const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                  const std::vector<TieLine> &                            tie_lines,
                   const Parameters &                                      parameters);
 } // namespace meshtie
 
