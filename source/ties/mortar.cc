@@ -1,3 +1,4 @@
+#include <deal.II/base/array_view.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/lac/full_matrix.h>
 
@@ -126,16 +127,13 @@ namespace meshtie
      * the affine map of its corners puts them (to 1e-10 of its diameter).
      */
     bool
-    is_affine(const FE_Q<3> &fe, const MasterFace &f)
+    is_affine(const FE_Q<3> &fe, const MasterFace &f, const std::vector<unsigned int> &on_face)
     {
       const FaceFrame fr(f.face_no);
       const auto &    unit = fe.get_unit_support_points();
       Point<3>        c00, c10, c01, c11;
-      std::vector<unsigned int> on_face;
-      for (unsigned int k = 0; k < unit.size(); ++k)
-        if (fe.has_support_on_face(k, f.face_no))
+      for (const auto k : on_face)
           {
-            on_face.push_back(k);
             const double s = unit[k][fr.a0], t = unit[k][fr.a1];
             if (s == 0 && t == 0)
               c00 = f.points[k];
@@ -207,7 +205,7 @@ namespace meshtie
     const unsigned int             nf = fn.size();
     const FaceFrame                sframe(slave.face_no);
     const Point<3>                 origin = slave.center;
-    const bool            slave_affine = is_affine(fs, slave);
+    const bool            slave_affine = is_affine(fs, slave, fn);
     const ShapeEvaluator &es           = surface.evaluator(slave.degree);
     std::vector<double>   phis;
 
@@ -318,12 +316,21 @@ namespace meshtie
       std::vector<double> values; // master cell shape functions at x_p
       Tensor<1, 3>        offset; // x_s - x_p
     };
-    std::vector<QP> points;
+    // the points of all segments, in storage reused from face to face (the
+    // vectors inside keep their memory)
+    thread_local std::vector<QP> pool;
+    unsigned int                 n_points  = 0;
+    auto                         new_point = [&]() -> QP & {
+      if (n_points == pool.size())
+        pool.emplace_back();
+      return pool[n_points++];
+    };
     for (const unsigned int mi : candidates)
       {
         const MasterFace &mf = surface.faces[mi];
         const FE_Q<3> &   fm = fe(mf.degree);
-        const bool master_affine = is_affine(fm, mf);
+        const std::vector<unsigned int> &mfn = face_nodes(mf.degree, mf.face_no);
+        const bool master_affine = is_affine(fm, mf, mfn);
         // a parallelogram master face: x_p = c00 + s e1 + t e2, no Newton
         const FaceFrame mframe(mf.face_no);
         Tensor<1, 3>    c00, e1, e2, nm;
@@ -332,11 +339,10 @@ namespace meshtie
           {
             const auto &unit = fm.get_unit_support_points();
             Point<3>    cell_center;
-            for (unsigned int k = 0; k < unit.size(); ++k)
+            for (const auto &x : mf.points)
+              cell_center += x / static_cast<double>(mf.points.size());
+            for (const auto k : mfn)
               {
-                cell_center += mf.points[k] / static_cast<double>(unit.size());
-                if (!fm.has_support_on_face(k, mf.face_no))
-                  continue;
                 const double s = unit[k][mframe.a0], t = unit[k][mframe.a1];
                 if (s == 0 && t == 0)
                   c00 = mf.points[k] - origin;
@@ -397,7 +403,7 @@ namespace meshtie
           }
         const unsigned int n_gauss = std::max(slave.degree, mf.degree) + (exact ? 2 : 4);
         const QGauss<1>    g(n_gauss);
-        std::vector<QP>    segment;
+        const unsigned int segment_start = n_points;
         Point<3>           start;
         bool               have_start = false;
         bool               ok         = true;
@@ -424,8 +430,8 @@ namespace meshtie
                   Tensor<1, 3>   x;
                   Tensor<2, 3>   jac;
                   evaluate(es, slave.points, origin, xi, x, jac, phis);
-                  QP qp;
-                  qp.w = g.weight(i) * g.weight(j) * u * det * sframe.area_element(jac);
+                  QP &qp = new_point();
+                  qp.w   = g.weight(i) * g.weight(j) * u * det * sframe.area_element(jac);
                   qp.phi.resize(nf);
                   for (unsigned int k = 0; k < nf; ++k)
                     qp.phi[k] = phis[fn[k]];
@@ -461,20 +467,19 @@ namespace meshtie
                       break;
                     }
                   area += qp.w;
-                  segment.push_back(std::move(qp));
                 }
           }
         if (!ok)
           {
+            n_points = segment_start;
             ++result.dropped_segments;
             continue;
           }
         result.covered_area[mf.body] += area;
-        for (auto &qp : segment)
-          points.push_back(std::move(qp));
       }
-    if (points.empty())
+    if (n_points == 0)
       return result;
+    const ArrayView<const QP> points(pool.data(), n_points);
 
     // mass matrix of the face shape functions over the covered part
     FullMatrix<double> mc(nf, nf);
