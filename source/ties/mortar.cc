@@ -377,7 +377,7 @@ namespace meshtie
         }
         // faces that are parallelograms map straight edges to straight
         // edges and polynomials to polynomials: one piece per edge and a
-        // rule of degree 2 max(p) + 2 integrate exactly. Otherwise the master
+        // Gauss rule of 2 max(p) + 1 points integrate exactly. Otherwise the master
         // edges are curves in the slave's reference coordinates: subdivide
         // them and raise the rule (the error falls like n^-4, measured).
         const bool         exact = slave_affine && master_affine;
@@ -401,7 +401,11 @@ namespace meshtie
             centroid[0] += p[0] / ref.size();
             centroid[1] += p[1] / ref.size();
           }
-        const unsigned int n_gauss = std::max(slave.degree, mf.degree) + (exact ? 2 : 4);
+        // degree 4 max(p) + 1: the mass matrix of the face, and with it the
+        // dual basis, is integrated exactly, so it does not depend on how the
+        // overlaps are cut into triangles (results keep the symmetry of the
+        // scene); non-affine faces get two more points
+        const unsigned int n_gauss = 2 * std::max(slave.degree, mf.degree) + (exact ? 1 : 3);
         const QGauss<1>    g(n_gauss);
         const unsigned int segment_start = n_points;
         Point<3>           start;
