@@ -548,10 +548,10 @@ namespace meshtie
                 pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                       << bodies[tp.master]->parameters.name
                       << " jumps / max |u|: at slave nodes "
-                      << num_or_below(j.max_node_jump / umax, 1e-12, 2)
+                      << num_or_below(j.max_node_jump / umax, 1e-10, 2)
                       << " (without the offset rotation "
-                      << num_or_below(j.max_node_jump_plain / umax, 1e-12, 2)
-                      << "), between nodes " << num_or_below(j.max_between_jump / umax, 1e-12, 2)
+                      << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
+                      << "), between nodes " << num_or_below(j.max_between_jump / umax, 1e-10, 2)
                       << '\n';
                 // tractions at round-off level (a strain-free state) are noise
                 double e_max = 0;

@@ -11,6 +11,7 @@
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
+#include <iomanip>
 #include <sstream>
 
 namespace meshtie
@@ -103,9 +104,10 @@ namespace meshtie
         catch (const SolverControl::NoConvergence &e)
           {
             std::ostringstream o;
-            o << "the static solve did not converge: CG stopped after "
-              << e.last_step << " iterations at relative residual "
-              << e.last_residual / rhs_norm << " (asked for " << prm.tolerance
+            o << "the static solve did not converge: CG stopped at 'Maximum iterations' = "
+              << e.last_step << " with relative residual "
+              << std::setprecision(2) << e.last_residual / rhs_norm << " (asked for "
+              << prm.tolerance
               << "). Raise 'Maximum iterations' in subsection Solver, loosen "
                  "'Tolerance', or use 'Type = direct' for a small problem. A "
                  "stagnating residual often means a body is not fully "
