@@ -254,8 +254,39 @@ namespace meshtie
     const double              slave_plane_area = signed_area(slave_poly);
 
     // slave reference coordinates (s, t) of a point of the plane (Newton)
+    // for a parallelogram face the map is affine: (s, t) = G^-1 (p - p00)
+    Point2 p00 = {{0, 0}}, q1 = {{0, 0}}, q2 = {{0, 0}};
+    if (slave_affine)
+      {
+        const auto &unit = fs.get_unit_support_points();
+        for (const auto k : fn)
+          {
+            const double s = unit[k][sframe.a0], t = unit[k][sframe.a1];
+            if (s == 0 && t == 0)
+              p00 = to_plane(slave.points[k] - origin);
+            else if (s == 1 && t == 0)
+              q1 = to_plane(slave.points[k] - origin);
+            else if (s == 0 && t == 1)
+              q2 = to_plane(slave.points[k] - origin);
+          }
+        for (unsigned int d = 0; d < 2; ++d)
+          {
+            q1[d] -= p00[d];
+            q2[d] -= p00[d];
+          }
+      }
     auto to_reference = [&](const Point2 &p) -> Point2 {
       Point2 st = {{0.5, 0.5}};
+      if (slave_affine)
+        {
+          const double det = q1[0] * q2[1] - q1[1] * q2[0];
+          const double r0 = p[0] - p00[0], r1 = p[1] - p00[1];
+          st[0]           = (q2[1] * r0 - q2[0] * r1) / det;
+          st[1]           = (-q1[1] * r0 + q1[0] * r1) / det;
+          for (auto &c : st)
+            c = std::min(1., std::max(0., c));
+          return st;
+        }
       for (unsigned int it = 0; it < 50; ++it)
         {
           Tensor<1, 3> x;
@@ -288,24 +319,6 @@ namespace meshtie
         c = std::min(1., std::max(0., c));
       return st;
     };
-
-    // full-face integrals of the face shape functions (Gauss, exact for flat faces)
-    std::vector<double> d_full(nf, 0.);
-    {
-      const QGauss<1> g(slave.degree + 2);
-      for (unsigned int i = 0; i < g.size(); ++i)
-        for (unsigned int j = 0; j < g.size(); ++j)
-          {
-            const Point<3> xi = sframe.unit(g.point(i)[0], g.point(j)[0]);
-            Tensor<1, 3>   x;
-            Tensor<2, 3>   jac;
-            evaluate(es, slave.points, origin, xi, x, jac, phis);
-            const double w = g.weight(i) * g.weight(j) * sframe.area_element(jac);
-            result.face_area += w;
-            for (unsigned int k = 0; k < nf; ++k)
-              d_full[k] += w * phis[fn[k]];
-          }
-    }
 
     // quadrature points of all overlap segments
     struct QP
@@ -484,6 +497,26 @@ namespace meshtie
     if (n_points == 0)
       return result;
     const ArrayView<const QP> points(pool.data(), n_points);
+
+    // full-face integrals of the face shape functions (Gauss, exact for flat
+    // faces); only for faces that overlap a master face
+    std::vector<double> d_full(nf, 0.);
+    {
+      const QGauss<1> g(slave.degree + 2);
+      for (unsigned int i = 0; i < g.size(); ++i)
+        for (unsigned int j = 0; j < g.size(); ++j)
+          {
+            const Point<3> xi = sframe.unit(g.point(i)[0], g.point(j)[0]);
+            Tensor<1, 3>   x;
+            Tensor<2, 3>   jac;
+            evaluate(es, slave.points, origin, xi, x, jac, phis);
+            const double w = g.weight(i) * g.weight(j) * sframe.area_element(jac);
+            result.face_area += w;
+            for (unsigned int k = 0; k < nf; ++k)
+              d_full[k] += w * phis[fn[k]];
+          }
+    }
+
 
     // mass matrix of the face shape functions over the covered part
     FullMatrix<double> mc(nf, nf);

@@ -498,7 +498,6 @@ namespace meshtie
                     candidates.insert(candidates.end(), c.begin(), c.end());
                   }
                 const MortarFaceResult r = integrator.integrate(sf, candidates, tied, rows);
-                if (getenv("MT_DEBUG")) { double a=0; for (auto &x: r.covered_area) a+=x.second; std::cerr << "face cover " << a/r.face_area - 1 << " drop " << r.dropped_segments << " sing " << r.singular << "\n"; }
                 for (const unsigned int pi : pair_ids)
                   {
                     const auto it = r.covered_area.find(pairs[pi].master);
