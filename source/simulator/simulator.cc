@@ -300,8 +300,8 @@ namespace meshtie
           }
         if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_singular > 0)
           pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
-                << " tied slave nodes left free (their faces are covered by less than 1 % "
-                   "of their shape function's integral), "
+                << " slave DoFs of tied nodes left free (their faces are covered by less than "
+                   "1 % of their shape function's integral, or not at all), "
                 << ties.mortar_dropped_segments
                 << " overlap segments dropped (a point farther from its master face than "
                    "three gap tolerances, or a projection that did not converge), "

@@ -393,7 +393,7 @@ namespace meshtie
           build_mortar_rows(s, pair_ids, is_constrained, mortar_rows);
       }
     if (mortar)
-      finish_mortar_lines(mortar_rows);
+      finish_mortar_lines(mortar_rows, is_constrained);
 
     for (auto &st : pairs)
       {
@@ -514,7 +514,8 @@ namespace meshtie
   }
 
   void
-  Ties::finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &rows)
+  Ties::finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &       rows,
+                            const std::function<bool(types::global_dof_index)> &is_constrained)
   {
     // rows of DoFs owned elsewhere go to their owners
     const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
@@ -547,6 +548,10 @@ namespace meshtie
       if (node.tied)
         for (unsigned int c = 0; c < 3; ++c)
           node_of[node.dofs[c]] = {&node, c};
+    // a tied DoF without a row: every face around it lost its overlap
+    for (const auto &n : node_of)
+      if (!is_constrained(n.first) && rows.find(n.first) == rows.end())
+        ++mortar_weak_nodes;
     for (auto &r : rows)
       {
         MortarRow &row = r.second;

@@ -93,7 +93,8 @@ namespace meshtie
                            const std::function<bool(types::global_dof_index)> &is_constrained,
                            std::map<types::global_dof_index, MortarRow> &       rows);
     /** Sum the rows on their owners and turn them into constraint lines. */
-    void finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &rows);
+    void finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &       rows,
+                             const std::function<bool(types::global_dof_index)> &is_constrained);
     double gap_length(const double face_diameter) const;
     /** Whether faces with boundary id @p id of body @p body take part in ties. */
     bool on_surface(const unsigned int body, const types::boundary_id id) const;
