@@ -30,7 +30,7 @@ namespace meshtie
   private:
     struct CycleRecord
     {
-      double h = 0, l2 = 0, energy = 0;
+      double h = 0, l2 = 0, energy = 0, stress = 0;
       unsigned long long n_dofs = 0;
       std::vector<Tensor<1, 3>> probes;
       std::vector<bool>         probe_found;

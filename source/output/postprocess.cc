@@ -4,8 +4,12 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping.h>
 
+#include <meshtie/output/exact_solution.h>
 #include <meshtie/output/postprocess.h>
 #include <meshtie/system/rigid_modes.h>
+
+#include <algorithm>
+#include <set>
 
 namespace meshtie
 {
@@ -28,7 +32,10 @@ namespace meshtie
     const MPI_Comm comm = system.comm;
     const auto     exact = parameters.verification.exact_displacement.empty() ?
                              nullptr :
-                             make_function(parameters.verification.exact_displacement, 3);
+                             std::make_unique<ExactSolution>(
+                               parameters.verification.exact_displacement,
+                               parameters.verification_frame(),
+                               2 * assembly_extent(system).second);
     res.has_exact        = exact != nullptr;
 
     double max_u = -1;
@@ -50,8 +57,8 @@ namespace meshtie
         const unsigned int nq = fv.n_quadrature_points;
         std::vector<Tensor<1, 3>> values(nq);
         std::vector<Tensor<2, 3>> grads(nq);
-        std::vector<Vector<double>> exact_values(nq, Vector<double>(3));
-        std::vector<std::vector<Tensor<1, 3>>> exact_grads(nq, std::vector<Tensor<1, 3>>(3));
+        std::vector<Tensor<1, 3>> exact_values(nq);
+        std::vector<Tensor<2, 3>> exact_grads(nq);
         Vector<double> local(body.fe.n_dofs_per_cell());
         const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
         const auto unit_points = body.scalar_fe.get_unit_support_points();
@@ -63,8 +70,7 @@ namespace meshtie
               fv[displacement].get_function_gradients(u[b], grads);
               if (exact)
                 {
-                  exact->vector_value_list(fv.get_quadrature_points(), exact_values);
-                  exact->vector_gradient_list(fv.get_quadrature_points(), exact_grads);
+                  exact->evaluate(fv.get_quadrature_points(), exact_values, exact_grads);
                 }
               for (unsigned int q = 0; q < nq; ++q)
                 {
@@ -72,20 +78,23 @@ namespace meshtie
                   res.strain_energy += 0.5 * energy_density(eps, lambda, mu) * fv.JxW(q);
                   if (exact)
                     {
-                      Tensor<1, 3> ue;
-                      Tensor<2, 3> ge;
-                      for (unsigned int c = 0; c < 3; ++c)
-                        {
-                          ue[c] = exact_values[q][c];
-                          ge[c] = exact_grads[q][c];
-                        }
-                      const SymmetricTensor<2, 3> eps_e = symmetrize(ge);
+                      const Tensor<1, 3> &        ue    = exact_values[q];
+                      const SymmetricTensor<2, 3> eps_e = symmetrize(exact_grads[q]);
+                      const SymmetricTensor<2, 3> d     = eps - eps_e;
+                      const auto stress = [lambda, mu](const SymmetricTensor<2, 3> &e) {
+                        return lambda * trace(e) * unit_symmetric_tensor<3>() + 2 * mu * e;
+                      };
+                      res.stress_error += stress(d).norm() * stress(d).norm() * fv.JxW(q);
+                      res.stress_norm +=
+                        stress(eps_e).norm() * stress(eps_e).norm() * fv.JxW(q);
                       res.l2_error += (values[q] - ue).norm_square() * fv.JxW(q);
                       res.l2_norm += ue.norm_square() * fv.JxW(q);
                       res.energy_error +=
                         energy_density(eps - eps_e, lambda, mu) * fv.JxW(q);
                       res.energy_norm += energy_density(eps_e, lambda, mu) * fv.JxW(q);
                       res.energy_scale += (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
+                      res.stress_scale +=
+                        (lambda + 2 * mu) * (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
                     }
                 }
               cell->get_dof_values(u[b], local);
@@ -138,18 +147,32 @@ namespace meshtie
     // weights of its constraint (chains of ties: round by round), so that a
     // support's reaction includes what the ties carry into it; the weights of
     // every line sum to one per component, so the reactions balance the loads
+    // Lines of the prescribed displacements that have entries (u . n = 0:
+    // u_x = a u_y + b u_z) pass on their multiplier the same way, and their
+    // support then receives lambda (e_x - a e_y - b e_z), normal to the face.
+    std::map<types::global_dof_index, double>                                         lambda_of;
+    std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
+      support_lines;
     {
-      std::map<types::global_dof_index, const TieLine *> line_of;
+      std::map<types::global_dof_index, const std::vector<std::pair<types::global_dof_index, double>> *>
+        line_of;
       for (const auto &l : tie_lines)
         if (system.dof_map.locally_owned.is_element(l.row))
-          line_of[l.row] = &l;
+          line_of[l.row] = &l.entries;
+      for (const auto &line : system.dirichlet.get_lines())
+        if (!line.entries.empty() && system.dof_map.locally_owned.is_element(line.index) &&
+            line_of.count(line.index) == 0)
+          {
+            support_lines[line.index] = line.entries;
+            line_of[line.index]       = &support_lines[line.index];
+          }
       std::map<types::global_dof_index, double> pending;
       for (const auto &l : line_of)
         {
           pending[l.first]      = residual(l.first);
           residual(l.first)     = 0;
         }
-      for (unsigned int round = 0; round <= system.bodies.size(); ++round)
+      for (unsigned int round = 0; round <= system.bodies.size() + 4; ++round)
         {
           LinearAlgebra::distributed::Vector<double> transfer(system.dof_map.locally_owned,
                                                               system.relevant_dofs,
@@ -158,8 +181,10 @@ namespace meshtie
           for (auto &p : pending)
             if (p.second != 0)
               {
-                for (const auto &e : line_of[p.first]->entries)
+                for (const auto &e : *line_of[p.first])
                   transfer(e.first) += e.second * p.second;
+                if (support_lines.count(p.first))
+                  lambda_of[p.first] += p.second;
                 moved = std::max(moved, std::abs(p.second));
                 p.second = 0;
               }
@@ -178,7 +203,12 @@ namespace meshtie
         }
     }
 
-    // --- reactions: the residual summed over each support's constrained DoFs
+    // --- reactions: the residual summed over each support's constrained
+    // DoFs. A DoF that several supports share (an edge between a clamped and a
+    // roller face) counts once, for the support that holds it: the prescribed
+    // displacements in the order of their boundary ids (the order in which
+    // they were imposed), then the normal-displacement faces, whose nodes give
+    // their whole residual (it is normal to the face).
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
         const Body &     body  = *system.bodies[b];
@@ -186,25 +216,55 @@ namespace meshtie
         const auto       first = body.locally_owned_dofs.n_elements() > 0 ?
                                    body.locally_owned_dofs.nth_index_in_set(0) :
                                    0;
-        for (const auto &bc : body.parameters.boundary_conditions)
-          if (bc.is_dirichlet())
+        const auto &bcs = body.parameters.boundary_conditions;
+        std::vector<ReactionForce> forces(bcs.size());
+        std::vector<std::pair<int, unsigned int>> order; // (rank of the id, bc)
+        for (unsigned int c = 0; c < bcs.size(); ++c)
+          if (bcs[c].is_dirichlet())
+            for (const auto id : bcs[c].boundary_ids)
+              order.emplace_back(
+                (bcs[c].type == BoundaryConditionParameters::Type::normal_displacement ? 1000 :
+                                                                                           0) +
+                  id,
+                c);
+        std::sort(order.begin(), order.end());
+        std::set<types::global_dof_index> claimed;
+        for (const auto &o : order)
+          {
+            const auto &bc = bcs[o.second];
+            const ComponentMask mask =
+              bc.type == BoundaryConditionParameters::Type::displacement ?
+                ComponentMask({bc.components[0], bc.components[1], bc.components[2]}) :
+                ComponentMask(3, true);
+            const IndexSet dofs = DoFTools::extract_boundary_dofs(
+              body.dof_handler,
+              mask,
+              std::set<types::boundary_id>{static_cast<types::boundary_id>(o.first % 1000)});
+            for (const auto i : dofs)
+              if (body.locally_owned_dofs.is_element(i) && claimed.insert(i).second)
+                {
+                  const auto g  = system.dof_map.to_global(b, i);
+                  const auto sl = support_lines.find(g);
+                  if (sl == support_lines.end())
+                    {
+                      forces[o.second].force[nd.components[i - first]] += residual(g);
+                      continue;
+                    }
+                  const double lambda = lambda_of[g];
+                  forces[o.second].force[nd.components[i - first]] += lambda;
+                  const auto first_global = system.dof_map.first_owned(b);
+                  for (const auto &e : sl->second)
+                    if (e.first >= first_global && e.first < first_global + nd.points.size())
+                      forces[o.second].force[nd.components[e.first - first_global]] -=
+                        lambda * e.second;
+                }
+          }
+        for (unsigned int c = 0; c < bcs.size(); ++c)
+          if (bcs[c].is_dirichlet())
             {
-              const ComponentMask mask =
-                bc.type == BoundaryConditionParameters::Type::fixed ?
-                  ComponentMask(3, true) :
-                  ComponentMask({bc.components[0], bc.components[1], bc.components[2]});
-              const IndexSet dofs = DoFTools::extract_boundary_dofs(
-                body.dof_handler,
-                mask,
-                std::set<types::boundary_id>(bc.boundary_ids.begin(), bc.boundary_ids.end()));
-              ReactionForce rf;
-              rf.body      = b;
-              rf.condition = bc.name;
-              for (const auto i : dofs)
-                if (body.locally_owned_dofs.is_element(i))
-                  rf.force[nd.components[i - first]] +=
-                    residual(system.dof_map.to_global(b, i));
-              res.reactions.push_back(rf);
+              forces[c].body      = b;
+              forces[c].condition = bcs[c].name;
+              res.reactions.push_back(forces[c]);
             }
       }
 
@@ -230,10 +290,13 @@ namespace meshtie
         res.l2_norm      = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
         res.energy_error = std::sqrt(Utilities::MPI::sum(res.energy_error, comm));
         res.energy_norm  = std::sqrt(Utilities::MPI::sum(res.energy_norm, comm));
+        res.stress_error = std::sqrt(Utilities::MPI::sum(res.stress_error, comm));
+        res.stress_norm  = std::sqrt(Utilities::MPI::sum(res.stress_norm, comm));
         // energy of a strain |u| / L: keeps relative energy errors meaningful
         // for (nearly) strain-free exact fields such as rigid motions
         const double length = 2 * assembly_extent(system).second;
         res.energy_scale    = std::sqrt(Utilities::MPI::sum(res.energy_scale, comm)) / length;
+        res.stress_scale    = std::sqrt(Utilities::MPI::sum(res.stress_scale, comm)) / length;
       }
     {
       // the rank with the largest value reports where it is

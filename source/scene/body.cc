@@ -122,6 +122,43 @@ namespace meshtie
             m.length / 2);
           break;
         case MeshParameters::Source::tube:
+          if (m.sector_angle < 360)
+            {
+              // (r, theta, z) brick mapped to the sector; one cell through
+              // the wall, as for the whole tube
+              const double angle = m.sector_angle * numbers::PI / 180.;
+              const unsigned int n_theta =
+                m.n_radial_cells > 0 ?
+                  m.n_radial_cells :
+                  std::max(1u,
+                           static_cast<unsigned int>(std::ceil(
+                             angle * (m.inner_radius + m.outer_radius) / 2 /
+                             (m.outer_radius - m.inner_radius))));
+              const unsigned int n_z =
+                m.n_axial_cells > 0 ?
+                  m.n_axial_cells :
+                  std::max(1u,
+                           static_cast<unsigned int>(
+                             std::round(m.length / (m.outer_radius - m.inner_radius))));
+              GridGenerator::subdivided_hyper_rectangle(coarse,
+                                                        {1u, n_theta, n_z},
+                                                        Point<3>(m.inner_radius, 0, 0),
+                                                        Point<3>(m.outer_radius, angle, m.length),
+                                                        true);
+              // colorized ids: 0 r=ri, 1 r=ro, 2 theta=0, 3 theta=angle, 4 z=0, 5 z=L
+              const types::boundary_id new_id[6] = {0, 1, 4, 5, 2, 3};
+              for (const auto &cell : coarse.active_cell_iterators())
+                for (const auto f : cell->face_indices())
+                  if (cell->face(f)->at_boundary())
+                    cell->face(f)->set_boundary_id(new_id[cell->face(f)->boundary_id()]);
+              GridTools::transform(
+                [](const Point<3> &p) {
+                  return Point<3>(p[0] * std::cos(p[1]), p[0] * std::sin(p[1]), p[2]);
+                },
+                coarse);
+              break;
+            }
+          else
           {
             GridGenerator::cylinder_shell(coarse,
                                           m.length,
@@ -182,8 +219,7 @@ namespace meshtie
           }
       }
 
-    if (parameters.transform.rotation_angle != 0 ||
-        parameters.transform.shift.norm() != 0)
+    if (!parameters.transform.is_identity())
       {
         const TransformParameters t = parameters.transform;
         GridTools::transform([&t](const Point<3> &p) { return t.apply(p); },
@@ -255,13 +291,11 @@ namespace meshtie
               shift[d] = fraction * h / std::sqrt(3.) * hash_to_unit(x, d, h);
             if (on_boundary[vi])
               {
-                if (!is_box || parameters.transform.rotation_angle != 0)
+                if (!is_box || parameters.transform.is_rotated())
                   continue;
                 // keep box boundary vertices on their (axis-parallel) faces
-                const Point<3> a = parameters.mesh.lower_corner +
-                                   parameters.transform.shift;
-                const Point<3> b = parameters.mesh.upper_corner +
-                                   parameters.transform.shift;
+                const Point<3> a = parameters.transform.apply(parameters.mesh.lower_corner);
+                const Point<3> b = parameters.transform.apply(parameters.mesh.upper_corner);
                 for (unsigned int d = 0; d < 3; ++d)
                   if (std::abs(x[d] - a[d]) < 1e-10 * h ||
                       std::abs(x[d] - b[d]) < 1e-10 * h)

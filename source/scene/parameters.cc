@@ -72,9 +72,9 @@ namespace meshtie
   } // namespace
 
   std::unique_ptr<FunctionParser<3>>
-  make_function(const std::string &expression, const unsigned int n_components)
+  make_function(const std::string &expression, const unsigned int n_components, const double h)
   {
-    auto f = std::make_unique<FunctionParser<3>>(n_components, 0., 1e-3);
+    auto f = std::make_unique<FunctionParser<3>>(n_components, 0., h);
     f->initialize("x,y,z", expression, {{"pi", numbers::PI}});
     f->set_formula(AutoDerivativeFunction<3>::FourthOrder);
     return f;
@@ -160,7 +160,9 @@ namespace meshtie
       "along the x axis centred at the origin (boundary id 0 on the hull, 1 "
       "at x=-length/2, 2 at x=+length/2). 'tube': a cylindrical shell along "
       "the z axis from z=0 to z=length (boundary id 0 on the inner surface, 1 "
-      "on the outer, 2 at z=0, 3 at z=length). 'gmsh': a .msh file whose "
+      "on the outer, 2 at z=0, 3 at z=length; a sector of 'Sector angle' "
+      "below 360 starts at the x axis and has id 4 on its face y=0 and 5 on "
+      "the other cut). 'gmsh': a .msh file whose "
       "physical surface tags become boundary ids and physical volume tags "
       "material ids. Curved boundaries of generated meshes follow their "
       "exact geometry.");
@@ -205,8 +207,16 @@ namespace meshtie
     prm.declare_entry("Circumferential cells",
                       "0",
                       Patterns::Integer(0, 10000),
-                      "Tube only: cells around the circumference before "
-                      "refinement; 0 chooses a default from the radii.");
+                      "Tube only: cells around the circumference (across the "
+                      "sector) before refinement; 0 chooses a default from the "
+                      "radii.");
+    prm.declare_entry("Sector angle",
+                      "360",
+                      Patterns::Double(0, 360),
+                      "Tube only: the angle in degrees that the tube spans, from "
+                      "the x axis counter-clockwise about z; 360 is the whole tube. "
+                      "A sector (with symmetry conditions on its cuts) models a "
+                      "part of a symmetric tube.");
     prm.declare_entry("File name",
                       "",
                       Patterns::Anything(),
@@ -250,6 +260,7 @@ namespace meshtie
     outer_radius       = prm.get_double("Outer radius");
     n_axial_cells      = prm.get_integer("Axial cells");
     n_radial_cells     = prm.get_integer("Circumferential cells");
+    sector_angle       = prm.get_double("Sector angle");
     file_name          = prm.get("File name");
     global_refinements = prm.get_integer("Global refinements");
     distortion         = prm.get_double("Distortion");
@@ -280,6 +291,9 @@ namespace meshtie
                           where +
                             ": a tube needs 0 < 'Inner radius' < 'Outer "
                             "radius' and a positive 'Length'.");
+          MESHTIE_REQUIRE(sector_angle > 0 && sector_angle <= 360,
+                          where + ": 'Sector angle' is " + std::to_string(sector_angle) +
+                            ", expected a positive angle of at most 360 degrees.");
           break;
         case Source::gmsh:
           {
@@ -299,67 +313,6 @@ namespace meshtie
       }
   }
 
-  // ------------------------------------------------------------ Transform
-  void
-  TransformParameters::declare_parameters(ParameterHandler &prm)
-  {
-    prm.enter_subsection("Transform");
-    prm.declare_entry("Shift",
-                      "0, 0, 0",
-                      Patterns::List(Patterns::Double(), 3, 3),
-                      "Translation applied after the rotation, in units of "
-                      "length.");
-    prm.declare_entry("Rotation axis",
-                      "0, 0, 1",
-                      Patterns::List(Patterns::Double(), 3, 3),
-                      "Axis (through the origin) of the rotation applied to "
-                      "the mesh as generated or read. Need not be "
-                      "normalized.");
-    prm.declare_entry("Rotation angle",
-                      "0",
-                      Patterns::Double(-360, 360),
-                      "Rotation angle about 'Rotation axis', in degrees, "
-                      "right-handed.");
-    prm.leave_subsection();
-  }
-
-  void
-  TransformParameters::parse_parameters(ParameterHandler &prm)
-  {
-    prm.enter_subsection("Transform");
-    shift          = parse_tensor(prm.get("Shift"));
-    rotation_axis  = parse_tensor(prm.get("Rotation axis"));
-    rotation_angle = prm.get_double("Rotation angle");
-    prm.leave_subsection();
-  }
-
-  void
-  TransformParameters::check(const std::string &body) const
-  {
-    MESHTIE_REQUIRE(rotation_angle == 0 || rotation_axis.norm() > 0,
-                    "Body '" + body +
-                      "', subsection Transform: 'Rotation axis' is the zero "
-                      "vector but 'Rotation angle' is not 0.");
-  }
-
-  Tensor<1, 3>
-  TransformParameters::rotate(const Tensor<1, 3> &v) const
-  {
-    if (rotation_angle == 0)
-      return v;
-    const Tensor<1, 3> k     = rotation_axis / rotation_axis.norm();
-    const double       theta = rotation_angle * numbers::PI / 180.;
-    // Rodrigues' formula
-    return v * std::cos(theta) + cross_product_3d(k, v) * std::sin(theta) +
-           k * (k * v) * (1 - std::cos(theta));
-  }
-
-  Point<3>
-  TransformParameters::apply(const Point<3> &p) const
-  {
-    return Point<3>(rotate(p) + shift);
-  }
-
   // ------------------------------------------------------------ Boundary condition
   void
   BoundaryConditionParameters::declare_parameters(ParameterHandler &prm)
@@ -367,11 +320,14 @@ namespace meshtie
     prm.declare_entry(
       "Type",
       "fixed",
-      Patterns::Selection("fixed|displacement|traction|pressure"),
+      Patterns::Selection("fixed|displacement|traction|pressure|normal displacement"),
       "'fixed': all displacement components zero. 'displacement': the "
       "components named in 'Components' follow 'Displacement'. 'traction': "
       "surface force per area 'Traction'. 'pressure': normal pressure "
-      "'Pressure' (positive pushes into the body).");
+      "'Pressure' (positive pushes into the body). 'normal displacement': "
+      "u . n = 0 with n the face normal, tangential motion free (a symmetry "
+      "plane or a roller on a face in any orientation); where such faces meet "
+      "at an edge every normal there is held.");
     prm.declare_entry("Boundary ids",
                       "",
                       Patterns::List(Patterns::Integer(0, 254)),
@@ -409,7 +365,8 @@ namespace meshtie
     type = (t == "fixed"        ? Type::fixed :
             t == "displacement" ? Type::displacement :
             t == "traction"     ? Type::traction :
-                                  Type::pressure);
+            t == "pressure"     ? Type::pressure :
+                                  Type::normal_displacement);
     boundary_ids.clear();
     for (const int id :
          Utilities::string_to_int(Utilities::split_string_list(prm.get("Boundary ids"))))
@@ -735,8 +692,12 @@ namespace meshtie
     prm.declare_entry("Tolerance",
                       "1e-10",
                       Patterns::Double(1e-16, 1),
-                      "AMG-CG: stop when the residual norm falls below this "
-                      "fraction of the right-hand side norm.");
+                      "The solve must bring the true residual |f - K u| of the "
+                      "condensed system below this fraction of |f|: AMG-CG stops "
+                      "there and is restarted from its solution while the true "
+                      "residual is above it; the direct solver refines its solution "
+                      "with the same factorization. A solve that cannot reach it "
+                      "fails and says what it reached.");
     prm.declare_entry("Maximum iterations",
                       "2000",
                       Patterns::Integer(1, 1000000),
@@ -936,8 +897,24 @@ namespace meshtie
                       "The exact displacement field if it is known (patch "
                       "tests, manufactured solutions): three expressions in "
                       "x, y, z separated by semicolons. The run then reports "
-                      "relative L2 and energy-norm errors. Empty: no exact "
-                      "answer.");
+                      "relative L2, energy-norm and stress errors. Empty: no "
+                      "exact answer.");
+    prm.declare_entry("Frame",
+                      "",
+                      Patterns::Anything(),
+                      "Empty: 'Exact displacement', the 'Probe points' of subsection "
+                      "Output and 'Reference probe displacements' are in scene "
+                      "coordinates. A body's name: they are written in the frame of "
+                      "that body's mesh as generated or read, before its Transform; "
+                      "meshtie moves the points and turns (and scales) the vectors "
+                      "with that Transform, so one exact answer serves a scene "
+                      "wherever it sits.");
+    prm.declare_entry("Maximum relative stress error",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive, the run fails when the relative L2 error of the "
+                      "stress (against the exact displacement's gradient) of the "
+                      "last cycle exceeds it.");
     prm.declare_entry("Maximum relative L2 error",
                       "0",
                       Patterns::Double(0),
@@ -1011,6 +988,8 @@ namespace meshtie
   {
     prm.enter_subsection("Verification");
     exact_displacement   = prm.get("Exact displacement");
+    frame                = Utilities::trim(prm.get("Frame"));
+    max_stress_error     = prm.get_double("Maximum relative stress error");
     max_l2_error         = prm.get_double("Maximum relative L2 error");
     max_energy_error     = prm.get_double("Maximum relative energy error");
     refinement_cycles    = prm.get_integer("Refinement cycles");
@@ -1044,7 +1023,7 @@ namespace meshtie
       check_expressions(exact_displacement,
                         3,
                         "Subsection Verification, entry 'Exact displacement'");
-    MESHTIE_REQUIRE((max_l2_error == 0 && max_energy_error == 0 &&
+    MESHTIE_REQUIRE((max_l2_error == 0 && max_energy_error == 0 && max_stress_error == 0 &&
                      expected_l2_rate == 0 && expected_energy_rate == 0) ||
                       !exact_displacement.empty(),
                     "Subsection Verification: error limits or expected rates "
@@ -1230,6 +1209,7 @@ namespace meshtie
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
         check();
+        map_verification_to_scene();
       }
     catch (const InputError &e)
       {
@@ -1323,5 +1303,39 @@ namespace meshtie
                       " vectors but subsection Output has " +
                       std::to_string(output.probe_points.size()) +
                       " 'Probe points'; give one reference per probe.");
+    if (!verification.frame.empty())
+      {
+        std::string known;
+        bool        found = false;
+        for (const auto &b : bodies)
+          {
+            known += (known.empty() ? "" : ", ") + b.name;
+            found = found || b.name == verification.frame;
+          }
+        MESHTIE_REQUIRE(found,
+                        "Subsection Verification, entry 'Frame': '" + verification.frame +
+                          "' is not a body; expected empty (scene coordinates) or one "
+                          "of: " + known + ".");
+      }
+  }
+
+  const TransformParameters &
+  Parameters::verification_frame() const
+  {
+    static const TransformParameters identity;
+    for (const auto &b : bodies)
+      if (b.name == verification.frame)
+        return b.transform;
+    return identity;
+  }
+
+  void
+  Parameters::map_verification_to_scene()
+  {
+    const TransformParameters &t = verification_frame();
+    for (auto &p : output.probe_points)
+      p = t.apply(p);
+    for (auto &r : verification.probe_references)
+      r = t.scale * t.rotate(r);
   }
 } // namespace meshtie

@@ -271,7 +271,12 @@ namespace meshtie
                       << bodies[tp.slave]->parameters.name << " lie near body "
                       << bodies[tp.master]->parameters.name
                       << " but found no master face within the tolerances (nearest inside projection "
-                      << num(tp.max_untied_distance, 3) << " away); they are not tied. At:";
+                      << num(tp.max_untied_distance, 3) << " away); they are not tied";
+                if (tp.unconverged > 0)
+                  pcout << " (" << tp.unconverged
+                        << " of them because the closest-point projection on a nearby master "
+                           "face did not converge: please report this scene)";
+                pcout << ". At:";
                 for (const auto &x : some)
                   pcout << " (" << vec(x) << ")";
                 pcout << (tp.untied > some.size() ? " ...\n" : "\n");
@@ -284,6 +289,7 @@ namespace meshtie
             j["contact_nodes"]               = tp.contact_nodes;
             j["tied_nodes"]                  = tp.tied;
             j["untied_nodes"]                = tp.untied;
+            j["unconverged_projections"]     = tp.unconverged;
             j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
             j["max_gap"]                     = tp.max_gap;
             j["max_overlap"]                 = tp.max_overlap;
@@ -405,17 +411,42 @@ namespace meshtie
               // the run checked, not the digits
               if (stats.iterations > 0 && bound > 0)
                 pcout << ", iterations within " << bound;
-              pcout << ", relative residual below "
-                    << (stats.iterative ? num(parameters.solver.tolerance) : std::string("1e-6"))
-                    << '\n';
+              if (stats.at_roundoff_floor)
+                pcout << ", relative residual at the round-off floor of f - K u\n";
+              else
+                pcout << ", relative residual below " << num(parameters.solver.tolerance) << '\n';
             }
           else
             {
               if (stats.iterations > 0)
                 pcout << ", " << stats.iterations << " iterations";
+              if (stats.refinement_steps > 0)
+                pcout << ", " << stats.refinement_steps
+                      << (stats.iterative ? " restarts on the true residual" :
+                                            " steps of iterative refinement");
               pcout << ", relative residual " << num_or_below(stats.relative_residual, 1e-12, 2)
                     << '\n';
             }
+          default_digits() = 7;
+          if (stats.at_roundoff_floor && parameters.test_mode)
+            {
+              // the figures are accurate to about the residual's digits
+              default_digits() = static_cast<unsigned int>(std::min(
+                7., std::max(3., std::floor(-std::log10(stats.relative_residual)) - 1)));
+              pcout << "Figures below print with " << default_digits()
+                    << " significant digits (the accuracy the solve reached)\n";
+            }
+          if (stats.at_roundoff_floor)
+            pcout << "Warning: the relative residual "
+                  << (parameters.test_mode ? std::string("") :
+                                             num(stats.relative_residual, 2) + " ")
+                  << "stays above 'Tolerance' = " << parameters.solver.tolerance
+                  << " because evaluating f - K u in double precision loses that much: the "
+                     "terms |K||u| are "
+                  << (parameters.test_mode ? std::string("far") :
+                                             num(stats.roundoff_floor / 1e-14, 2) + " times")
+                  << " larger than f (a badly conditioned stiffness matrix: thin parts, "
+                     "stiffness contrasts). The solution is as accurate as the matrix allows.\n";
           if (bound > 0 && stats.iterations > bound)
             throw ComputationError(
               "verification failed (subsection Verification): the static solver needed " +
@@ -427,6 +458,7 @@ namespace meshtie
           js["method"]            = stats.method;
           js["iterations"]        = stats.iterations;
           js["relative_residual"] = stats.relative_residual;
+          js["refinement_steps"]  = stats.refinement_steps;
           js["tolerance"]         = parameters.solver.tolerance;
           js["setup_time_s"]      = stats.setup_time;
           js["solve_time_s"]      = stats.solve_time;
@@ -489,13 +521,20 @@ namespace meshtie
             const double balance_scale = std::max(res.force_scale, 1e-6 * stiff_force);
             const double balance =
               balance_scale > 0 ? res.force_balance * res.force_scale / balance_scale : 0.;
-            pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
-            jr["force_balance_relative"] = balance;
             // the reactions are the residual of the unconstrained system with
             // the ties' share passed on, so they balance up to the solver's
             // accuracy: anything worse is a wrong answer, not a figure
             const double limit =
-              std::max(1e-8, 100 * (stats.iterative ? parameters.solver.tolerance : 1e-12));
+              std::max(1e-8, 100 * std::max(parameters.solver.tolerance, stats.relative_residual));
+            // at the round-off floor the imbalance is round-off too: a bound
+            pcout << "Force balance (relative) = "
+                  << num_or_below(balance,
+                                  stats.at_roundoff_floor && parameters.test_mode ?
+                                    std::pow(10., std::ceil(std::log10(limit))) :
+                                    1e-8,
+                                  2)
+                  << '\n';
+            jr["force_balance_relative"] = balance;
             if (!(balance <= limit))
               {
                 std::ostringstream o;
@@ -599,11 +638,15 @@ namespace meshtie
             // (nearly) strain-free exact field does not amplify round-off
             const double energy_ref = std::max(res.energy_norm, 1e-3 * res.energy_scale);
             rec.energy = energy_ref > 0 ? res.energy_error / energy_ref : res.energy_error;
+            const double stress_ref = std::max(res.stress_norm, 1e-3 * res.stress_scale);
+            rec.stress = stress_ref > 0 ? res.stress_error / stress_ref : res.stress_error;
             pcout << "Error vs exact: relative L2 = " << num_or_below(rec.l2, 1e-8, 4)
-                  << ", relative energy = " << num_or_below(rec.energy, 1e-8, 4) << '\n';
+                  << ", relative energy = " << num_or_below(rec.energy, 1e-8, 4)
+                  << ", relative stress L2 = " << num_or_below(rec.stress, 1e-8, 4) << '\n';
             Json je;
             je["relative_l2"]     = rec.l2;
             je["relative_energy"] = rec.energy;
+            je["relative_stress_l2"] = rec.stress;
             je["h"]               = rec.h;
             c["errors"]           = je;
           }
@@ -691,6 +734,9 @@ namespace meshtie
     if (v.max_energy_error > 0 && !(last.energy <= v.max_energy_error))
       failures << "\n  relative energy error " << num(last.energy, 4)
                << " exceeds the limit " << v.max_energy_error;
+    if (v.max_stress_error > 0 && !(last.stress <= v.max_stress_error))
+      failures << "\n  relative stress L2 error " << num(last.stress, 4)
+               << " exceeds the limit " << v.max_stress_error;
     if (records.size() >= 2)
       {
         const auto & a  = records[records.size() - 2];
@@ -714,8 +760,8 @@ namespace meshtie
             continue;
           }
         const double dev = (last.probes[i] - ref).norm() / ref.norm();
-        pcout << "Probe " << i << " vs reference " << vec(ref) << ": relative deviation "
-              << num(dev, 3) << '\n';
+        pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm()) << ": relative deviation "
+              << num_or_below(dev, 1e-8, default_digits() >= 7 ? 3 : 1) << '\n';
         if (!(dev <= v.probe_tolerance))
           failures << "\n  probe " << i << " displacement " << vec(last.probes[i])
                    << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
@@ -723,7 +769,8 @@ namespace meshtie
       }
     if (!failures.str().empty())
       throw ComputationError("verification failed (subsection Verification):" + failures.str());
-    if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.expected_l2_rate > 0 ||
+    if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
+        v.expected_l2_rate > 0 ||
         v.expected_energy_rate > 0 || !v.probe_references.empty())
       pcout << "Verification: passed\n";
   }

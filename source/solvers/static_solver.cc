@@ -8,7 +8,9 @@
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/rigid_modes.h>
 
+#include <Epetra_CrsMatrix.h>
 #include <Epetra_MultiVector.h>
+#include <Epetra_Vector.h>
 #include <Teuchos_ParameterList.hpp>
 
 #include <iomanip>
@@ -53,6 +55,38 @@ namespace meshtie
     return threshold;
   }
 
+  namespace
+  {
+    /**
+     * || |K| |u| + |f| ||: the size of the terms whose sum is the residual.
+     * Evaluating f - K u in double precision leaves an error of a few
+     * epsilon times this, so no solver can bring the residual below it: the
+     * floor of thin parts, stiffness contrasts and large differences of scale.
+     */
+    double
+    residual_terms_norm(const TrilinosWrappers::SparseMatrix &matrix,
+                        const TrilinosWrappers::MPI::Vector & u,
+                        const TrilinosWrappers::MPI::Vector & f)
+    {
+      Epetra_CrsMatrix abs_k(matrix.trilinos_matrix());
+      for (int row = 0; row < abs_k.NumMyRows(); ++row)
+        {
+          int     n;
+          double *values;
+          abs_k.ExtractMyRowView(row, n, values);
+          for (int k = 0; k < n; ++k)
+            values[k] = std::abs(values[k]);
+        }
+      Epetra_Vector abs_u(u.trilinos_vector().Map()), terms(f.trilinos_vector().Map());
+      abs_u.Abs(u.trilinos_vector());
+      abs_k.Multiply(false, abs_u, terms);
+      double norm = 0;
+      for (int i = 0; i < terms.MyLength(); ++i)
+        norm += std::pow(terms[i] + std::abs(f.trilinos_vector()[0][i]), 2);
+      return std::sqrt(Utilities::MPI::sum(norm, u.get_mpi_communicator()));
+    }
+  } // namespace
+
   SolveStatistics
   solve_static(const ElasticSystem &          system,
                const SolverParameters &       prm,
@@ -70,6 +104,30 @@ namespace meshtie
         return stats;
       }
 
+    // the true residual r = f - K u of the condensed system; the recursive
+    // residual of CG and the accuracy of a factorization both drift from it
+    // when K is badly conditioned (thin parts, stiffness contrasts)
+    TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs);
+    const auto true_residual = [&]() {
+      timer.restart();
+      system.matrix.vmult(r, solution);
+      stats.spmv_time = timer.wall_time();
+      r.sadd(-1., 1., system.rhs);
+      return r.l2_norm() / rhs_norm;
+    };
+    // at most this many corrections u += K^-1 r (iterative refinement)
+    const unsigned int max_corrections = 6;
+    // the residual is below the tolerance, or at the round-off floor of
+    // f - K u (computed only when needed: it copies the matrix)
+    // (refine down to ~5 epsilon of the terms, accept ~50 epsilon)
+    const auto good_enough = [&](const double floor_factor) {
+      if (stats.relative_residual <= prm.tolerance)
+        return true;
+      stats.roundoff_floor =
+        1e-14 * residual_terms_norm(system.matrix, solution, system.rhs) / rhs_norm;
+      return stats.relative_residual <= floor_factor * stats.roundoff_floor;
+    };
+
     if (prm.type == SolverParameters::Type::direct)
       {
         stats.method = "direct (Amesos_Mumps)";
@@ -79,9 +137,21 @@ namespace meshtie
         timer.restart();
         solver.initialize(system.matrix);
         stats.setup_time = timer.wall_time();
-        timer.restart();
+        Timer solve_timer(system.comm, true);
         solver.solve(solution, system.rhs);
-        stats.solve_time = timer.wall_time();
+        stats.relative_residual = true_residual();
+        while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
+          {
+            correction = 0;
+            solver.solve(correction, r);
+            solution += correction;
+            const double previous = stats.relative_residual;
+            stats.relative_residual = true_residual();
+            ++stats.refinement_steps;
+            if (!(stats.relative_residual < 0.5 * previous))
+              break; // refinement stagnates: the factorization is too inaccurate
+          }
+        stats.solve_time = solve_timer.wall_time();
       }
     else
       {
@@ -94,46 +164,73 @@ namespace meshtie
         stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
         stats.setup_time = timer.wall_time();
 
-        timer.restart();
-        SolverControl control(prm.max_iterations, prm.tolerance * rhs_norm, false, false);
-        SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-        try
+        Timer solve_timer(system.comm, true);
+        const auto run_cg = [&](TrilinosWrappers::MPI::Vector &      x,
+                                const TrilinosWrappers::MPI::Vector &b) {
+          const unsigned int left = prm.max_iterations > stats.iterations ?
+                                      prm.max_iterations - stats.iterations :
+                                      0;
+          SolverControl control(std::max(left, 1u), prm.tolerance * rhs_norm, false, false);
+          SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+          try
+            {
+              cg.solve(system.matrix, x, b, amg);
+            }
+          catch (const SolverControl::NoConvergence &e)
+            {
+              std::ostringstream o;
+              o << "the static solve did not converge: CG stopped at 'Maximum iterations' = "
+                << prm.max_iterations << " with relative residual " << std::setprecision(2)
+                << e.last_residual / rhs_norm << " (asked for " << prm.tolerance
+                << "). Raise 'Maximum iterations' in subsection Solver, loosen "
+                   "'Tolerance', or use 'Type = direct' for a small problem. A "
+                   "stagnating residual often means a body is not fully "
+                   "supported.";
+              throw ComputationError(o.str());
+            }
+          stats.iterations += control.last_step();
+        };
+        run_cg(solution, system.rhs);
+        stats.relative_residual = true_residual();
+        // CG's own residual is updated by recursion and can sit below the
+        // tolerance while the true one does not: restart from the solution
+        while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
           {
-            cg.solve(system.matrix, solution, system.rhs, amg);
+            correction = 0;
+            run_cg(correction, r);
+            solution += correction;
+            const double previous = stats.relative_residual;
+            stats.relative_residual = true_residual();
+            ++stats.refinement_steps;
+            if (!(stats.relative_residual < 0.5 * previous))
+              break;
           }
-        catch (const SolverControl::NoConvergence &e)
-          {
-            std::ostringstream o;
-            o << "the static solve did not converge: CG stopped at 'Maximum iterations' = "
-              << e.last_step << " with relative residual "
-              << std::setprecision(2) << e.last_residual / rhs_norm << " (asked for "
-              << prm.tolerance
-              << "). Raise 'Maximum iterations' in subsection Solver, loosen "
-                 "'Tolerance', or use 'Type = direct' for a small problem. A "
-                 "stagnating residual often means a body is not fully "
-                 "supported.";
-            throw ComputationError(o.str());
-          }
-        stats.iterations = control.last_step();
-        stats.solve_time = timer.wall_time();
+        stats.solve_time = solve_timer.wall_time();
       }
 
-    // true residual of the condensed system (one SpMV, also timed)
-    TrilinosWrappers::MPI::Vector r(system.rhs);
-    timer.restart();
-    system.matrix.vmult(r, solution);
-    stats.spmv_time = timer.wall_time();
-    r.sadd(-1., 1., system.rhs);
-    stats.relative_residual = r.l2_norm() / rhs_norm;
-    if (!(stats.relative_residual < 1e-6))
+    stats.at_roundoff_floor = stats.relative_residual > prm.tolerance;
+    if (!good_enough(1.))
       {
+        // the normwise backward error says whether the matrix is to blame
+        // (round-off of a badly conditioned K) rather than the solver
+        const double backward = r.linfty_norm() / (system.matrix.linfty_norm() *
+                                                     solution.linfty_norm() +
+                                                   system.rhs.linfty_norm());
         std::ostringstream o;
-        o << "the static solve (" << stats.method
-          << ") returned a solution with relative residual "
-          << stats.relative_residual
-          << "; the stiffness matrix is singular or badly conditioned. Check "
-             "that every body is supported and that the materials are "
-             "sensible.";
+        o << "the static solve (" << stats.method << ") reached a relative residual of "
+          << std::setprecision(2) << stats.relative_residual << ", not the asked 'Tolerance' = "
+          << prm.tolerance << " of subsection Solver, after " << stats.refinement_steps
+          << " corrections u += K^-1 r (normwise backward error " << backward
+          << "; round-off of f - K u would explain " << stats.roundoff_floor << "). ";
+        if (backward < 1e-12)
+          o << "The solve is as accurate as double precision allows for this stiffness "
+               "matrix, which is badly conditioned (very thin parts, large stiffness "
+               "contrasts, or large differences of scale); loosen 'Tolerance' to "
+            << std::setprecision(1) << 2 * stats.relative_residual
+            << " or above if that accuracy is enough.";
+        else
+          o << "The stiffness matrix is singular or nearly so: check that every body is "
+               "supported and that the materials are sensible.";
         throw ComputationError(o.str());
       }
 

@@ -88,6 +88,9 @@ namespace meshtie
                 case BoundaryConditionParameters::Type::pressure:
                   l.pressure[id] = make_function(bc.pressure, 1);
                   break;
+                case BoundaryConditionParameters::Type::normal_displacement:
+                  l.normal_displacement.insert(id);
+                  break;
               }
       }
   }
@@ -156,6 +159,9 @@ namespace meshtie
         const Body &              body = *bodies[b];
         AffineConstraints<double> local(body.locally_relevant_dofs);
         DoFTools::make_hanging_node_constraints(body.dof_handler, local);
+        std::set<types::global_dof_index> hanging;
+        for (const auto &line : local.get_lines())
+          hanging.insert(line.index);
         for (const auto &d : loads[b].dirichlet)
           VectorTools::interpolate_boundary_values(body.mapping(),
                                                    body.dof_handler,
@@ -163,6 +169,12 @@ namespace meshtie
                                                    *d.second.first,
                                                    local,
                                                    d.second.second);
+        // u . n = 0: one component of each node eliminated in favour of the
+        // others (all of them where several such faces meet); components a
+        // prescribed displacement already holds are left to it
+        if (!loads[b].normal_displacement.empty())
+          VectorTools::compute_no_normal_flux_constraints(
+            body.dof_handler, 0, loads[b].normal_displacement, local, body.mapping());
         for (const auto &line : local.get_lines())
           {
             const auto row = dof_map.to_global(b, line.index);
@@ -170,7 +182,7 @@ namespace meshtie
             for (const auto &e : line.entries)
               dirichlet.add_entry(row, dof_map.to_global(b, e.first), e.second);
             dirichlet.set_inhomogeneity(row, homogeneous ? 0. : line.inhomogeneity);
-            if (line.entries.empty() && body.locally_owned_dofs.is_element(line.index))
+            if (hanging.count(line.index) == 0 && body.locally_owned_dofs.is_element(line.index))
               ++n_dirichlet_constraints;
           }
       }

@@ -124,12 +124,29 @@ namespace meshtie
             const auto row = first + j;
             if (!system.dirichlet.is_constrained(row))
               continue;
+            // the constraint u_row - sum_e a_e u_e = 0 stops a rigid motion
+            // by r(row) - sum_e a_e r(e) (u . n = 0 on a face: the normal
+            // component); hanging-node lines give 0
             const auto *entries = system.dirichlet.get_constraint_entries(row);
-            if (entries != nullptr && !entries->empty())
-              continue;
             double r[6];
             for (unsigned int m = 0; m < 6; ++m)
               r[m] = rigid_mode_value(m, nd.components[j], nd.points[j], centre[g], size[g]);
+            bool known = true;
+            if (entries != nullptr)
+              for (const auto &e : *entries)
+                {
+                  if (e.first < first || e.first >= first + nd.points.size())
+                    {
+                      known = false; // another rank's DoF: leave the line out
+                      break;
+                    }
+                  const unsigned int k = e.first - first;
+                  for (unsigned int m = 0; m < 6; ++m)
+                    r[m] -= e.second * rigid_mode_value(
+                                         m, nd.components[k], nd.points[k], centre[g], size[g]);
+                }
+            if (!known)
+              continue;
             for (unsigned int m = 0; m < 6; ++m)
               for (unsigned int n = 0; n < 6; ++n)
                 gram[36 * g + 6 * m + n] += r[m] * r[n];

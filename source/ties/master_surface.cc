@@ -162,7 +162,7 @@ namespace meshtie
     Projection      proj;
     Tensor<2, 3>    jac;
     Tensor<1, 3>    xp;
-    for (unsigned int it = 0; it < 30; ++it)
+    for (unsigned int it = 0; it < 40; ++it)
       {
         xp  = Tensor<1, 3>();
         jac = Tensor<2, 3>();
@@ -229,7 +229,9 @@ namespace meshtie
           }
         for (unsigned int i = 0; i < 2; ++i)
           xi[a[i]] = std::min(1.5, std::max(-0.5, xi[a[i]] + step[i]));
-        if (len < 1e-13)
+        // reference coordinates are relative to the face: 1e-11 of a face is
+        // far below any tolerance and above the round-off of the step
+        if (len < 1e-11)
           {
             proj.converged = true;
             break;

@@ -316,6 +316,7 @@ namespace meshtie
             double       best_distance = std::numeric_limits<double>::max();
             double       nearest       = std::numeric_limits<double>::max();
             bool         near          = false;
+            bool         unconverged   = false;
             unsigned int best_pair     = 0;
             for (const unsigned int pi : pair_ids)
               {
@@ -336,8 +337,20 @@ namespace meshtie
                       continue;
                     const Projection proj =
                       surface.project(face, x, parameters.inside_tolerance);
-                    if (!proj.converged || !proj.inside)
+                    if (!proj.inside)
                       continue;
+                    if (!proj.converged)
+                      {
+                        // never dropped unseen: a node near a face whose
+                        // projection failed is a contact node, reported untied
+                        if (proj.distance <= 3 * gf + 1e-12 * face.diameter)
+                          {
+                            near        = true;
+                            unconverged = true;
+                            nearest     = std::min(nearest, proj.distance);
+                          }
+                        continue;
+                      }
                     bool facing = false;
                     for (const auto &n_s : slave_normals)
                       facing = facing || (proj.normal * n_s <= -cos_angle);
@@ -370,6 +383,7 @@ namespace meshtie
                 TiePairStatistics &st = pairs[pair_ids[0]];
                 st.contact_nodes += 1;
                 st.untied += 1;
+                st.unconverged += unconverged ? 1 : 0;
                 if (nearest < std::numeric_limits<double>::max())
                   st.max_untied_distance = std::max(st.max_untied_distance, nearest);
                 nodes.push_back(node);
@@ -400,6 +414,7 @@ namespace meshtie
         st.contact_nodes       = Utilities::MPI::sum(st.contact_nodes, comm);
         st.tied                = Utilities::MPI::sum(st.tied, comm);
         st.untied              = Utilities::MPI::sum(st.untied, comm);
+        st.unconverged         = Utilities::MPI::sum(st.unconverged, comm);
         st.dropped_constrained = Utilities::MPI::sum(st.dropped_constrained, comm);
         st.max_gap             = Utilities::MPI::max(st.max_gap, comm);
         st.max_overlap         = Utilities::MPI::max(st.max_overlap, comm);

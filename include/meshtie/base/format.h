@@ -16,16 +16,28 @@
 namespace meshtie
 {
   /**
+   * The significant digits of num() when none are given: 7, fewer after a
+   * solve whose residual sits at its round-off floor (the solution is not
+   * accurate to 7 digits then, and the digits would change with the machine).
+   */
+  inline unsigned int &
+  default_digits()
+  {
+    static unsigned int digits = 7;
+    return digits;
+  }
+
+  /**
    * @p x with @p digits significant digits. Seven by default: the tests
    * compare with a relative tolerance of 2e-6 (tests/README.md), so a
    * round-off change of the last digit never fails and a change of the
    * physics at the 1e-5 level always does.
    */
   inline std::string
-  num(const double x, const unsigned int digits = 7)
+  num(const double x, const unsigned int digits = 0)
   {
     std::ostringstream o;
-    o << std::setprecision(digits) << x;
+    o << std::setprecision(digits > 0 ? digits : default_digits()) << x;
     return o.str();
   }
 
@@ -35,7 +47,7 @@ namespace meshtie
    * whose digits change from machine to machine.
    */
   inline std::string
-  num_or_below(const double x, const double bound, const unsigned int digits = 7)
+  num_or_below(const double x, const double bound, const unsigned int digits = 0)
   {
     if (std::abs(x) < bound)
       {
@@ -48,7 +60,7 @@ namespace meshtie
 
   /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */
   inline std::string
-  vec(const dealii::Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 7)
+  vec(const dealii::Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 0)
   {
     std::string s;
     for (unsigned int d = 0; d < 3; ++d)

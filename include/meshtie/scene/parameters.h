@@ -13,6 +13,8 @@
 #include <deal.II/base/point.h>
 #include <deal.II/base/types.h>
 
+#include <meshtie/scene/transform.h>
+
 #include <array>
 #include <memory>
 #include <limits>
@@ -33,10 +35,12 @@ namespace meshtie
   /**
    * A FunctionParser of x, y, z (and the constant pi) for @p expression
    * (components separated by semicolons), with fourth-order differences of
-   * step 1e-3 for gradients (exact solutions).
+   * step @p h for gradients (give a step relative to the scene's size when the
+   * gradient is used: see ExactSolution).
    */
   std::unique_ptr<FunctionParser<3>> make_function(const std::string &expression,
-                                                   const unsigned int n_components);
+                                                   const unsigned int n_components,
+                                                   const double       h = 1e-3);
 
   /** Subsection `Material <name>`: isotropic linear elastic material. */
   struct MaterialParameters
@@ -75,6 +79,8 @@ namespace meshtie
     double                    radius = 1, length = 1, inner_radius = 0.5,
            outer_radius = 1;
     unsigned int n_axial_cells = 0, n_radial_cells = 0;
+    /** Tube only: `Sector angle` in degrees (360: the whole tube). */
+    double sector_angle = 360;
     std::string  file_name;
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
@@ -85,24 +91,6 @@ namespace meshtie
     void        check(const std::string &body) const;
   };
 
-  /** Subsection `Body <name>/Transform`: rotation about an axis, then shift. */
-  struct TransformParameters
-  {
-    Tensor<1, 3> shift;
-    Tensor<1, 3> rotation_axis;
-    /** `Rotation angle`, in degrees. */
-    double rotation_angle = 0;
-
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-    void        check(const std::string &body) const;
-
-    /** Apply the transform to a point of the mesh as generated. */
-    Point<3> apply(const Point<3> &p) const;
-    /** Apply the rotation only (to a direction). */
-    Tensor<1, 3> rotate(const Tensor<1, 3> &v) const;
-  };
-
   /** Subsection `Body <name>/Boundary condition <name>`. */
   struct BoundaryConditionParameters
   {
@@ -111,7 +99,8 @@ namespace meshtie
       fixed,
       displacement,
       traction,
-      pressure
+      pressure,
+      normal_displacement
     };
     std::string                    name;
     Type                           type = Type::fixed;
@@ -131,7 +120,8 @@ namespace meshtie
     bool
     is_dirichlet() const
     {
-      return type == Type::fixed || type == Type::displacement;
+      return type == Type::fixed || type == Type::displacement ||
+             type == Type::normal_displacement;
     }
   };
 
@@ -258,6 +248,10 @@ namespace meshtie
   {
     /** Exact displacement, three expressions; empty if none is known. */
     std::string  exact_displacement;
+    /** `Frame`: empty (scene coordinates) or the body whose mesh frame the
+     * exact displacement, probe points and probe references are written in. */
+    std::string frame;
+    double       max_stress_error = 0;
     double       max_l2_error     = 0;
     double       max_energy_error = 0;
     unsigned int refinement_cycles = 1;
@@ -312,6 +306,13 @@ namespace meshtie
     void check() const;
 
     const MaterialParameters &material_of(const BodyParameters &body) const;
+
+    /** The Transform of the body named by Verification/Frame (identity if none). */
+    const TransformParameters &verification_frame() const;
+
+  private:
+    /** Probe points and references from the verification frame to the scene. */
+    void map_verification_to_scene();
   };
 } // namespace meshtie
 

@@ -1,7 +1,10 @@
 /**
  * The static solve K u = f of the constrained system: CG preconditioned by
  * Trilinos ML with the six rigid-body modes as near-null space, or a direct
- * factorization (Amesos MUMPS). Unconverged solves throw ComputationError.
+ * factorization (Amesos MUMPS). Both are checked on the true residual of the
+ * condensed system and corrected (CG restarted, the factorization reused for
+ * iterative refinement) until it is below 'Tolerance'; a solve that cannot get
+ * there throws ComputationError with what it reached.
  */
 #ifndef meshtie_solvers_static_solver_h
 #define meshtie_solvers_static_solver_h
@@ -23,6 +26,12 @@ namespace meshtie
     unsigned int iterations = 0;
     /** ||f - K u|| / ||f|| of the condensed system, computed after the solve. */
     double relative_residual = 0;
+    /** Corrections u += K^-1 (f - K u) after the first solve (restarts of CG). */
+    unsigned int refinement_steps = 0;
+    /** The residual is above 'Tolerance' but at the round-off floor of f - K u. */
+    bool at_roundoff_floor = false;
+    /** That floor, ~1e-14 || |K||u| + |f| || / ||f|| (0 if not computed). */
+    double roundoff_floor = 0;
     double setup_time = 0, solve_time = 0;
     /** Wall time of one matrix-vector product with K. */
     double spmv_time = 0;

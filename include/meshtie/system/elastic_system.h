@@ -19,6 +19,8 @@
 #include <meshtie/ties/tie_rule.h>
 
 #include <map>
+#include <set>
+#include <set>
 #include <memory>
 
 namespace meshtie
@@ -39,6 +41,8 @@ namespace meshtie
     std::map<types::boundary_id,
              std::pair<std::unique_ptr<FunctionParser<3>>, ComponentMask>>
       dirichlet;
+    /** Boundary ids with u . n = 0 (after the prescribed displacements). */
+    std::set<types::boundary_id> normal_displacement;
   };
 
   struct AssemblyScratch;

@@ -33,6 +33,8 @@ namespace meshtie
     /** Face DoFs per length on the contact region (p / mean face diameter). */
     double             slave_density = 0, master_density = 0;
     unsigned long long contact_nodes = 0, tied = 0, untied = 0;
+    /** Untied contact nodes whose projection on a nearby master face did not converge. */
+    unsigned long long unconverged = 0;
     unsigned long long dropped_constrained = 0;
     /** Largest gap (slave outside master) and overlap among tied nodes. */
     double max_gap = 0, max_overlap = 0;
