@@ -536,6 +536,15 @@ namespace meshtie
                       "region (finer mesh or higher order), which gives the "
                       "smaller error for node-to-face ties. 'first listed': the "
                       "first body of each entry of 'Tie pairs'.");
+    prm.declare_entry("Coarser slave limit",
+                      "4",
+                      Patterns::Double(0),
+                      "Node-to-face ties with a slave side coarser than its master do "
+                      "not converge (the master's finer field is sampled at the slave's "
+                      "few nodes). A run warns when a slave has fewer than half the face "
+                      "DoFs per length of its master, and stops when 'Slave side = first "
+                      "listed' makes it coarser by more than this factor. 0: no limit "
+                      "(you mean it).");
     prm.declare_entry("Tolerance type",
                       "relative",
                       Patterns::Selection("relative|absolute"),
@@ -632,6 +641,7 @@ namespace meshtie
     pairs               = parse_pairs(prm.get("Tie pairs"), "Tie pairs");
     excluded            = parse_pairs(prm.get("Excluded pairs"), "Excluded pairs");
     slave_as_listed     = prm.get("Slave side") == "first listed";
+    coarser_slave_limit = prm.get_double("Coarser slave limit");
     surfaces.clear();
     for (const auto &item : Utilities::split_string_list(prm.get("Contact surfaces"), ';'))
       {

@@ -167,6 +167,16 @@ namespace meshtie
                   << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
                   << body->parameters.effective_mapping_degree() << ", "
                   << body->dof_handler.n_dofs() << " DoFs\n";
+            // pure displacement elements lock as nu -> 1/2: volumetric strain
+            // is over-constrained at low order (measured: p = 2 at nu = 0.499
+            // needs 17 x the AMG-CG iterations of nu = 0.3 as well)
+            if (cycle == 0 && body->material.poissons_ratio > 0.49 &&
+                body->parameters.fe_degree <= 2)
+              pcout << "Warning: body " << body->parameters.name << " is nearly incompressible (nu = "
+                    << body->material.poissons_ratio << ") with p = " << body->parameters.fe_degree
+                    << ": displacement elements of low order lock (too stiff, stresses "
+                       "oscillate). Use 'Polynomial degree' 3 or more there, and expect many more "
+                       "AMG-CG iterations than for nu = 0.3.\n";
             Json jb;
             jb["name"]           = body->parameters.name;
             jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
@@ -252,6 +262,15 @@ namespace meshtie
             pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
                   << ", max overlap "
                   << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
+            if (tp.master_density > 2 * tp.slave_density)
+              pcout << "Warning: tie " << pair_name << ": the slave is coarser than its master ("
+                    << num(tp.master_density / tp.slave_density, 3)
+                    << " times fewer face DoFs per length)"
+                    << (parameters.contact.method == ContactParameters::Method::mortar ?
+                          "; mortar ties stay consistent, but the finer side as slave is more "
+                          "accurate.\n" :
+                          "; node-to-face ties with a coarser slave do not converge. Let the "
+                          "denser body be the slave, or use 'Tie method = mortar'.\n");
             if (parameters.contact.method == ContactParameters::Method::mortar)
               pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
                     << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';

@@ -74,6 +74,7 @@ namespace meshtie
   MasterSurface::build_index()
   {
     boxes.clear();
+    oriented_boxes.clear();
     for (unsigned int i = 0; i < faces.size(); ++i)
       {
         // the face's support points (face of the cell only)
@@ -88,8 +89,61 @@ namespace meshtie
                 hi[d] = std::max(hi[d], f.points[k][d]);
               }
         boxes.emplace_back(BoundingBox<3>(std::make_pair(lo, hi)), i);
+
+        // oriented box: the first reference edge direction, the normal of the
+        // corners' plane, and the extents of the support points along them
+        std::vector<Point<3>> corner;
+        for (unsigned int k = 0; k < f.points.size(); ++k)
+          if (q.has_support_on_face(k, f.face_no) && corner.size() < 4)
+            {
+              // the first four support points on a face of FE_Q are its vertices
+              corner.push_back(f.points[k]);
+            }
+        OrientedBox ob;
+        Tensor<1, 3> t1 = corner[1] - corner[0];
+        // the diagonals of the (lexicographically ordered) corners span the face
+        Tensor<1, 3> n = cross_product_3d(corner[3] - corner[0], corner[2] - corner[1]);
+        if (!(n.norm() > 0) || !(t1.norm() > 0))
+          {
+            ob.half[0] = ob.half[1] = ob.half[2] = std::numeric_limits<double>::max() / 4;
+            oriented_boxes.push_back(ob);
+            continue;
+          }
+        n /= n.norm();
+        t1 -= (t1 * n) * n;
+        t1 /= t1.norm();
+        ob.axis[0] = t1;
+        ob.axis[1] = cross_product_3d(n, t1);
+        ob.axis[2] = n;
+        for (unsigned int k = 0; k < f.points.size(); ++k)
+          if (q.has_support_on_face(k, f.face_no))
+            for (unsigned int a = 0; a < 3; ++a)
+              ob.half[a] = std::max(ob.half[a], std::abs((f.points[k] - f.center) * ob.axis[a]));
+        oriented_boxes.push_back(ob);
       }
     tree = pack_rtree(boxes);
+  }
+
+  bool
+  MasterSurface::may_project(const unsigned int fi,
+                             const Point<3> &   x,
+                             const double       reach,
+                             const double       inside_tolerance) const
+  {
+    const OrientedBox &ob = oriented_boxes[fi];
+    const MasterFace & f  = faces[fi];
+    const Tensor<1, 3> d  = x - f.center;
+    // the face lies in its box up to the overshoot of high-order shape
+    // functions (a fraction of its bulge, 2 % of its extent along each axis);
+    // a point that projects onto it lies within 'reach' along the normal
+    // there, which tilts from the box's normal by about the bulge over the size
+    const double bulge = ob.half[2];
+    const double tilt  = std::min(1., 4 * bulge / std::max(ob.half[0], ob.half[1]));
+    for (unsigned int a = 0; a < 2; ++a)
+      if (std::abs(d * ob.axis[a]) > ob.half[a] * (1.02 + 2 * inside_tolerance) +
+                                       0.5 * bulge + reach * tilt + 1e-12 * f.diameter)
+        return false;
+    return std::abs(d * ob.axis[2]) <= 1.5 * bulge + 0.02 * f.diameter + reach;
   }
 
   std::vector<unsigned int>

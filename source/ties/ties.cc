@@ -8,6 +8,9 @@
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
 
+#include <iomanip>
+#include <sstream>
+
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -206,6 +209,29 @@ namespace meshtie
         oriented.push_back(p);
       }
     pairs = oriented;
+
+    // a slave coarser than its master (forced by the user) gives node-to-face
+    // ties that do not converge: refuse beyond the limit unless told otherwise
+    if (parameters.method == ContactParameters::Method::node_to_face &&
+        parameters.slave_as_listed && parameters.coarser_slave_limit > 0)
+      for (const auto &p : pairs)
+        {
+          const double ratio = p.master_density / std::max(p.slave_density, 1e-300);
+          if (ratio > parameters.coarser_slave_limit)
+            {
+              std::ostringstream o;
+              o << "Subsection Contact: 'Slave side = first listed' makes '"
+                << bodies[p.slave]->parameters.name << "' the slave of '"
+                << bodies[p.master]->parameters.name << "', but it has " << std::setprecision(3)
+                << ratio << " times fewer face DoFs per length on the contact region (limit "
+                << "'Coarser slave limit' = " << parameters.coarser_slave_limit
+                << "). Node-to-face ties with a coarser slave do not converge and give "
+                   "wrong answers. Swap the pair in 'Tie pairs', use 'Slave side = denser', "
+                   "use 'Tie method = mortar', or set 'Coarser slave limit = 0' if you mean "
+                   "it.";
+              throw InputError(o.str());
+            }
+        }
   }
 
   void
@@ -334,6 +360,9 @@ namespace meshtie
                            parameters.search_distance :
                            parameters.search_distance * face.diameter) +
                           gf)
+                      continue;
+                    if (!surface.may_project(fi, x, 3 * gf + 1e-12 * face.diameter,
+                                             parameters.inside_tolerance))
                       continue;
                     const Projection proj =
                       surface.project(face, x, parameters.inside_tolerance);

@@ -163,6 +163,9 @@ namespace meshtie
     std::map<std::string, std::vector<types::boundary_id>> surfaces;
     /** Which side of a pair is slave: the denser one, or the first of a listed pair. */
     bool slave_as_listed = false;
+    /** `Coarser slave limit`: largest master/slave face density ratio allowed when
+     * the user fixes the slave side (node-to-face; 0: none). */
+    double coarser_slave_limit = 4;
     /** Tolerances relative to the master face diameter (or absolute lengths). */
     bool   absolute_tolerances = false;
     double gap_tolerance       = 0.05;

@@ -92,6 +92,18 @@ namespace meshtie
                    const std::function<bool(types::boundary_id)> &on_surface,
                    const MPI_Comm                                  comm);
 
+    /**
+     * Cheap test before a projection: can @p x project inside face @p fi
+     * (within @p inside_tolerance of its reference square) at a distance of at
+     * most @p reach? Uses the face's oriented box, so that long thin faces
+     * are not all candidates of every point near them (their axis-parallel
+     * boxes grown by a gap relative to the face diameter overlap by dozens).
+     */
+    bool may_project(const unsigned int fi,
+                     const Point<3> &   x,
+                     const double       reach,
+                     const double       inside_tolerance) const;
+
     /** Build the R-tree after all add_faces() calls. */
     void build_index();
 
@@ -126,6 +138,13 @@ namespace meshtie
     mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>> fe_cache;
     mutable std::map<unsigned int, std::unique_ptr<ShapeEvaluator>> evaluator_cache;
     std::vector<std::pair<BoundingBox<3>, unsigned int>>      boxes;
+    /** Per face: orthonormal axes (two along the face, the normal last) and half extents. */
+    struct OrientedBox
+    {
+      Tensor<1, 3> axis[3];
+      double       half[3] = {0, 0, 0};
+    };
+    std::vector<OrientedBox> oriented_boxes;
     RTree<std::pair<BoundingBox<3>, unsigned int>>            tree;
   };
 } // namespace meshtie
