@@ -45,13 +45,26 @@ namespace meshtie
       return (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) / (2 * numbers::PI);
     };
     // The support check says how many rigid motions are free (E): the first
-    // elastic frequency is f_(E+1); rigid-body modes have |f| <= 1e-6 of it,
-    // and any other of the E lowest modes is a spurious near-zero mode.
+    // elastic frequency is f_(E+1). A rigid-body mode's eigenvalue is zero up
+    // to the round-off of the shifted operator, about epsilon times the
+    // largest eigenvalue of the pencil (estimated by max K_ii / M_ii over the
+    // free DoFs): rigid if |lambda| <= 1e-12 lambda_max (~4500 epsilon), in
+    // any unit system. Ties that break rigid motions (gaps tied without the
+    // offset correction) leave modes far above that: spurious low modes.
+    double lambda_max = 0;
+    for (const auto i : system.dof_map.locally_owned)
+      if (!system.constraints.is_constrained(i) && mass.diag_element(i) > 0)
+        lambda_max = std::max(lambda_max, system.matrix.diag_element(i) / mass.diag_element(i));
+    lambda_max                   = Utilities::MPI::max(lambda_max, comm);
+    const double rigid_threshold = 1e-12 * lambda_max;
     const unsigned int e         = std::min(expected_rigid_modes, n - 1);
     const double       f_elastic = std::abs(frequency(res.eigenvalues[e]));
+    const auto         is_rigid  = [&](const double lambda) {
+      return std::abs(lambda) <= rigid_threshold;
+    };
     unsigned int       n_zero = 0, n_near = 0;
     for (unsigned int i = 0; i < n; ++i)
-      if (std::abs(frequency(res.eigenvalues[i])) <= 1e-6 * f_elastic)
+      if (is_rigid(res.eigenvalues[i]))
         ++n_zero;
       else if (i < e)
         ++n_near;
@@ -69,13 +82,19 @@ namespace meshtie
     pcout << '\n';
     const double m_total = total_mass(system);
     pcout << "Total mass = " << num(m_total) << '\n';
-    pcout << "Rigid-body modes: " << n_zero << " (|f| <= 1e-6 of the first elastic frequency)";
+    pcout << "Rigid-body modes: " << n_zero
+          << " (|lambda| within the round-off of the shifted operator, 1e-12 of the largest "
+             "eigenvalue";
+    if (!parameters.test_mode)
+      pcout << " " << num(lambda_max, 3) << " (rad/s)^2";
+    pcout << ")";
     if (n_zero != expected_rigid_modes || n_near > 0)
       pcout << "\nWarning: the supports leave " << expected_rigid_modes
             << " rigid-body motions free, but " << n_zero << " zero-frequency modes and "
-            << n_near << " spurious low modes (above 1e-6 of the first elastic frequency "
-            << num(f_elastic, 4) << " Hz) were found: check the ties (gaps without the "
-               "offset correction give spurious rigid frequencies) and the supports.";
+            << n_near << " spurious low modes (above the round-off of the operator, below the "
+            << "first elastic frequency " << num(f_elastic, 4)
+            << " Hz) were found: check the ties (gaps without the offset correction give "
+               "spurious rigid frequencies) and the supports.";
     pcout << '\n';
     // test mode: only basis-independent figures (degenerate modes may rotate)
     const bool full_table = !parameters.test_mode;
@@ -93,12 +112,15 @@ namespace meshtie
           system.extract_body_vector(res.modes[i], b, phi[b]);
         const ModeMasses mm = mode_masses(system, phi, mp.lumped_mass);
         const double     f  = frequency(res.eigenvalues[i]);
-        const bool       rigid = std::abs(f) <= 1e-6 * f_elastic;
+        const bool       rigid = is_rigid(res.eigenvalues[i]);
         effective_sum += mm.effective_mass;
         max_residual = std::max(max_residual, res.residuals[i]);
         std::ostringstream o;
         o << "  " << std::setw(4) << i + 1 << "   " << std::setw(14)
-          << (rigid ? std::string("~0 (rigid)") : num(f));
+          << (rigid ? (full_table ? "rigid, |f|/f" + std::to_string(e + 1) + " " +
+                                      num(std::abs(f) / f_elastic, 1) :
+                                    std::string("~0 (rigid)")) :
+                      num(f));
         if (full_table)
           {
             o << "   " << std::setw(8)
@@ -172,7 +194,7 @@ namespace meshtie
             const double f = frequency(res.eigenvalues[i]);
             if (refs[i] == 0)
               {
-                if (!(std::abs(f) <= 1e-6 * f_elastic))
+                if (!is_rigid(res.eigenvalues[i]))
                   failures << "\n  mode " << i + 1 << " should be a rigid-body mode but has "
                            << num(f, 4) << " Hz";
                 continue;
