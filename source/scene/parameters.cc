@@ -791,7 +791,10 @@ namespace meshtie
                       "but memory-hungry: 5 GB at 1.3e5 DoFs, 21 GB at 4.3e5 DoFs, p = 2/3). "
                       "'AMG-CG': conjugate gradients with ML AMG (rigid-body near-null "
                       "space, settings of subsection Solver) to 1e-3 of 'Tolerance'. 'auto': "
-                      "direct up to 3e5 DoFs, AMG-CG above.");
+                      "direct up to 3e5 DoFs, AMG-CG above; a model of at most 1500 free DoFs "
+                      "gets every mode from a dense LAPACK solve instead (also with 'direct' "
+                      "or 'AMG-CG' when the Krylov basis would not be smaller than its free "
+                      "DoFs).");
     prm.declare_entry("Maximum restarts",
                       "100",
                       Patterns::Integer(0, 100000),
@@ -818,6 +821,9 @@ namespace meshtie
           throw InputError("Subsection 'Modal analysis', entry 'Shift': '" + s +
                            "' is neither 'auto' nor a number.");
         }
+    MESHTIE_REQUIRE(s == "auto" || std::isfinite(shift),
+                    "Subsection 'Modal analysis', entry 'Shift': '" + s +
+                      "' is not a finite number; give a finite shift in (rad/s)^2 or 'auto'.");
     lumped_mass  = prm.get("Mass matrix") == "spectral";
     tolerance    = prm.get_double("Tolerance");
     block_size   = prm.get_integer("Block size");

@@ -33,6 +33,11 @@ namespace meshtie
       system.assemble_mass(mp.lumped_mass, mass);
     }
     end_phase(phases, "Assemble mass", timer);
+    MESHTIE_REQUIRE(!(expected_rigid_modes > 0 && mp.shift == 0),
+                    "subsection 'Modal analysis': 'Shift' is 0, but the supports leave " +
+                      std::to_string(expected_rigid_modes) +
+                      " rigid-body motions free, so K - 0 M is singular and cannot be "
+                      "factorized. Use a negative shift (or 'auto', which is below zero).");
     ModalResults res;
     {
       TimerOutput::Scope scope(timer_output, "Eigen solve");
@@ -68,10 +73,15 @@ namespace meshtie
         ++n_zero;
       else if (i < e)
         ++n_near;
-    pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
-          << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
-          << res.inner_solver;
-    if (!parameters.test_mode)
+    if (res.dense)
+      pcout << "Eigen-solver: dense (LAPACK, every mode of the " << res.n_free
+            << " free DoFs: a small model), "
+            << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass";
+    else
+      pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
+            << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
+            << res.inner_solver;
+    if (!parameters.test_mode && !res.dense)
       {
         // counts change with the processor and the BLAS kernel
         pcout << "; " << res.restarts << " iterations, " << res.operator_applications

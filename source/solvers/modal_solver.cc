@@ -1,4 +1,7 @@
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/lapack_full_matrix.h>
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/modal_solver.h>
@@ -119,6 +122,91 @@ namespace meshtie
       const double length = 2 * assembly_extent(system).second;
       return -1e-3 * numbers::PI * numbers::PI * c2 / (length * length);
     }
+
+    /**
+     * Small models: all modes of K_ff x = lambda M_ff x on the free DoFs by
+     * LAPACK (dense, on rank 0), the @p wanted lowest returned as vectors on
+     * all DoFs (constrained entries 0). Krylov methods cannot serve a model
+     * whose free DoFs are not many more than the modes asked for (the basis
+     * exhausts the space and the orthogonalization never ends).
+     */
+    std::vector<std::pair<double, TrilinosWrappers::MPI::Vector>>
+    dense_modes(const ElasticSystem &                 system,
+                const TrilinosWrappers::SparseMatrix &mass,
+                const unsigned int                    wanted)
+    {
+      const MPI_Comm comm = system.comm;
+      // the free DoFs, numbered 0..n-1 in global order
+      std::vector<types::global_dof_index> mine;
+      for (const auto i : system.dof_map.locally_owned)
+        if (!system.constraints.is_constrained(i))
+          mine.push_back(i);
+      std::vector<types::global_dof_index> free;
+      for (const auto &list : Utilities::MPI::all_gather(comm, mine))
+        free.insert(free.end(), list.begin(), list.end());
+      std::sort(free.begin(), free.end());
+      const unsigned int n = free.size();
+      std::map<types::global_dof_index, unsigned int> index_of;
+      for (unsigned int k = 0; k < n; ++k)
+        index_of[free[k]] = k;
+      // entries (row, column, K, M) of the owned free rows
+      std::vector<double> entries;
+      for (const auto i : mine)
+        {
+          std::map<types::global_dof_index, std::pair<double, double>> row;
+          for (auto it = system.matrix.begin(i); it != system.matrix.end(i); ++it)
+            row[it->column()].first += it->value();
+          for (auto it = mass.begin(i); it != mass.end(i); ++it)
+            row[it->column()].second += it->value();
+          for (const auto &e : row)
+            {
+              const auto c = index_of.find(e.first);
+              if (c == index_of.end())
+                continue;
+              entries.insert(entries.end(),
+                             {double(index_of[i]), double(c->second), e.second.first,
+                              e.second.second});
+            }
+        }
+      const auto all = Utilities::MPI::gather(comm, entries, 0);
+      std::vector<double> values(wanted, 0.), shapes(static_cast<std::size_t>(wanted) * n, 0.);
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        {
+          LAPACKFullMatrix<double> k(n, n), m(n, n);
+          for (const auto &list : all)
+            for (std::size_t e = 0; e + 3 < list.size(); e += 4)
+              {
+                k(static_cast<unsigned int>(list[e]), static_cast<unsigned int>(list[e + 1])) +=
+                  list[e + 2];
+                m(static_cast<unsigned int>(list[e]), static_cast<unsigned int>(list[e + 1])) +=
+                  list[e + 3];
+              }
+          std::vector<Vector<double>> vectors(n, Vector<double>(n));
+          k.compute_generalized_eigenvalues_symmetric(m, vectors);
+          std::vector<std::pair<double, unsigned int>> order;
+          for (unsigned int j = 0; j < n; ++j)
+            order.emplace_back(k.eigenvalue(j).real(), j);
+          std::sort(order.begin(), order.end());
+          for (unsigned int j = 0; j < wanted; ++j)
+            {
+              values[j] = order[j].first;
+              for (unsigned int r = 0; r < n; ++r)
+                shapes[static_cast<std::size_t>(j) * n + r] = vectors[order[j].second][r];
+            }
+        }
+      values = Utilities::MPI::broadcast(comm, values, 0);
+      shapes = Utilities::MPI::broadcast(comm, shapes, 0);
+      std::vector<std::pair<double, TrilinosWrappers::MPI::Vector>> result;
+      for (unsigned int j = 0; j < wanted; ++j)
+        {
+          TrilinosWrappers::MPI::Vector x(system.dof_map.locally_owned, comm);
+          for (const auto i : mine)
+            x(i) = shapes[static_cast<std::size_t>(j) * n + index_of[i]];
+          x.compress(VectorOperation::insert);
+          result.emplace_back(values[j], x);
+        }
+      return result;
+    }
   } // namespace
 
   ModalResults
@@ -131,6 +219,61 @@ namespace meshtie
     using OP = Epetra_Operator;
     ModalResults res;
     res.shift        = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
+
+    // what the model can give: one mode per free (unconstrained) DoF
+    types::global_dof_index n_free = 0;
+    for (const auto i : system.dof_map.locally_owned)
+      if (!system.constraints.is_constrained(i))
+        ++n_free;
+    n_free = Utilities::MPI::sum(n_free, system.comm);
+    MESHTIE_REQUIRE(n_free > 0,
+                    "subsection 'Modal analysis': every DoF of the model is fixed or tied, so it "
+                    "has no natural modes. Free some boundaries.");
+    MESHTIE_REQUIRE(prm.n_modes <= n_free,
+                    "subsection 'Modal analysis': 'Number of modes' is " +
+                      std::to_string(prm.n_modes) + ", but the model has only " +
+                      std::to_string(n_free) +
+                      " free DoFs (one mode each). Ask for at most " + std::to_string(n_free) +
+                      " modes, or refine the mesh.");
+    // the Krylov basis below must be smaller than the free DoFs; small models
+    // (automatic choice) or models too small for the basis go dense
+    const unsigned int krylov_basis =
+      prm.n_blocks > 0 ?
+        prm.n_blocks * prm.block_size :
+        prm.block_size *
+          std::max(3u, (2 * (prm.n_modes + std::max(4u, prm.n_modes / 4)) + prm.block_size - 1) /
+                           prm.block_size +
+                         1);
+    if ((prm.inner_solver == "auto" && n_free <= 1500) ||
+        (prm.n_blocks == 0 && krylov_basis >= n_free))
+      {
+        // dense: exact for small models, where a Krylov basis would exhaust the space
+        res.inner_solver = "none (dense LAPACK eigen-solver)";
+        res.shift  = 0;
+        res.dense  = true;
+        res.n_free = n_free;
+        Timer timer(system.comm, true);
+        const auto modes = dense_modes(system, mass, prm.n_modes);
+        res.eigen_time   = timer.wall_time();
+        // residuals relative to the largest mode's scale (rigid modes have K x ~ 0)
+        const double top = std::abs(modes.back().first);
+        for (const auto &mode : modes)
+          {
+            TrilinosWrappers::MPI::Vector x = mode.second, kx(x), mx(x);
+            system.matrix.vmult(kx, x);
+            mass.vmult(mx, x);
+            const double lambda = (x * kx) / (x * mx);
+            kx.add(-lambda, mx);
+            const double r = kx.l2_norm();
+            system.matrix.vmult(kx, x);
+            res.residuals.push_back(r / std::max({kx.l2_norm(), top * mx.l2_norm(), 1e-300}));
+            system.constraints.distribute(x);
+            x /= std::max(x.linfty_norm(), 1e-300);
+            res.eigenvalues.push_back(lambda);
+            res.modes.push_back(x);
+          }
+        return res;
+      }
     const bool direct = prm.inner_solver == "direct" ||
                         (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 300000);
     res.inner_solver =
@@ -159,12 +302,24 @@ namespace meshtie
 
     // a few more modes than asked for: clustered (nearly repeated) eigenvalues
     // are otherwise easily missed by a single-vector Krylov basis
-    const unsigned int wanted     = std::min<unsigned int>(prm.n_modes, system.dof_map.n_dofs() / 2);
-    const unsigned int nev        = std::min<unsigned int>(wanted + std::max(4u, wanted / 4),
-                                                    system.dof_map.n_dofs() / 2);
+    const unsigned int wanted     = prm.n_modes;
+    const unsigned int nev        = wanted + std::max(4u, wanted / 4);
     const unsigned int block_size = prm.block_size;
     const unsigned int n_blocks =
       prm.n_blocks > 0 ? prm.n_blocks : std::max(3u, (2 * nev + block_size - 1) / block_size + 1);
+    MESHTIE_REQUIRE(n_blocks * block_size >= nev + block_size,
+                    "subsection 'Modal analysis': 'Number of blocks' = " + std::to_string(n_blocks) +
+                      " with 'Block size' = " + std::to_string(block_size) +
+                      " gives a Krylov basis of " + std::to_string(n_blocks * block_size) +
+                      " vectors, too few for the " + std::to_string(nev) +
+                      " modes computed (the asked ones and a few more): it needs at least " +
+                      std::to_string((nev + 2 * block_size - 1) / block_size) +
+                      " blocks. Raise it or set 0 (automatic).");
+    MESHTIE_REQUIRE(n_blocks * block_size < n_free,
+                    "subsection 'Modal analysis': the Krylov basis ('Number of blocks' x 'Block "
+                    "size' = " + std::to_string(n_blocks * block_size) +
+                      ") must be smaller than the model's " + std::to_string(n_free) +
+                      " free DoFs. Lower 'Number of blocks' or set it to 0 (automatic).");
     auto start = Teuchos::rcp(new MV(k.RowMap(), block_size));
     start->Random();
     const auto first = system.dof_map.locally_owned.n_elements() > 0 ?

@@ -22,6 +22,9 @@ namespace meshtie
     /** ||K x - lambda M x|| / max(||K x||, |sigma| ||M x||). */
     std::vector<double> residuals;
     double              shift = 0;
+    /** Small model: every mode by a dense LAPACK solve on the free DoFs. */
+    bool                dense = false;
+    unsigned long long  n_free = 0;
     std::string         inner_solver;
     unsigned int        restarts = 0, operator_applications = 0;
     /** Total CG iterations of the inner solves (AMG-CG only). */
