@@ -5,6 +5,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/parameters.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -1052,6 +1053,122 @@ namespace meshtie
   }
 
   // ------------------------------------------------------------ Parameters
+  namespace
+  {
+    /**
+     * What ParameterHandler lets pass silently: an entry set twice in the same
+     * subsection (the last one wins), a subsection opened twice at the same
+     * place, an include that includes itself, a byte-order mark. Follows
+     * 'include' lines (relative to the working directory, then to the
+     * including file's folder).
+     */
+    void
+    check_file_structure(const std::string &                                    filename,
+                         std::vector<std::string> &                             stack,
+                         std::vector<std::string> &                             path,
+                         std::map<std::string, std::string> &                   entries,
+                         std::map<std::string, std::string> &                   subsections)
+    {
+      std::ifstream in(filename);
+      MESHTIE_REQUIRE(in.good(), "cannot open the parameter file '" + filename +
+                                   "'. Check its path and permissions.");
+      stack.push_back(filename);
+      std::string  line, logical;
+      unsigned int number = 0, start = 0;
+      while (std::getline(in, line))
+        {
+          ++number;
+          if (number == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
+            throw InputError("'" + filename +
+                             "' starts with a UTF-8 byte-order mark, which the parameter "
+                             "reader does not accept. Save the file as UTF-8 without BOM.");
+          if (logical.empty())
+            start = number;
+          // comments end a line; a trailing backslash continues it
+          const auto hash = line.find('#');
+          if (hash != std::string::npos)
+            line.erase(hash);
+          std::string t = Utilities::trim(line);
+          if (!t.empty() && t.back() == '\\')
+            {
+              logical += t.substr(0, t.size() - 1) + " ";
+              continue;
+            }
+          t       = Utilities::trim(logical + t);
+          logical = "";
+          if (t.empty())
+            continue;
+          const std::string where = "'" + filename + "' line " + std::to_string(start);
+          std::string       joined;
+          for (const auto &p : path)
+            joined += "/" + p;
+          auto word_is = [&t](const std::string &w) {
+            return t.compare(0, w.size(), w) == 0 &&
+                   (t.size() == w.size() || std::isspace(static_cast<unsigned char>(t[w.size()])));
+          };
+          if (word_is("subsection"))
+            {
+              const std::string name = Utilities::trim(t.substr(10));
+              const std::string key  = joined + "/" + name;
+              const auto        seen = subsections.find(key);
+              if (seen != subsections.end())
+                throw InputError(where + ": subsection '" + name + "' is opened a second time "
+                                 "at the same place (first at " + seen->second +
+                                 "); give each subsection once, with all its entries.");
+              subsections[key] = where;
+              path.push_back(name);
+            }
+          else if (t == "end")
+            {
+              if (!path.empty())
+                path.pop_back();
+            }
+          else if (word_is("set"))
+            {
+              const auto        eq   = t.find('=');
+              const std::string name = Utilities::trim(t.substr(3, eq == std::string::npos ? std::string::npos : eq - 3));
+              std::string       norm;
+              for (const char c : name)
+                if (!std::isspace(static_cast<unsigned char>(c)) || (!norm.empty() && norm.back() != ' '))
+                  norm += std::isspace(static_cast<unsigned char>(c)) ? ' ' : c;
+              const std::string key  = joined + "/" + norm;
+              const auto        seen = entries.find(key);
+              if (seen != entries.end())
+                throw InputError(where + ": entry '" + norm + "'" +
+                                 (joined.empty() ? std::string(" (top level)") :
+                                                   " of subsection '" + joined.substr(1) + "'") +
+                                 " is set a second time (first at " + seen->second +
+                                 "); only the last would count. Remove one of them.");
+              entries[key] = where;
+            }
+          else if (word_is("include"))
+            {
+              std::string target = Utilities::trim(t.substr(7));
+              if (!std::ifstream(target).good())
+                {
+                  const auto slash = filename.find_last_of('/');
+                  if (slash != std::string::npos)
+                    target = filename.substr(0, slash + 1) + target;
+                }
+              for (const auto &f : stack)
+                if (f == target)
+                  {
+                    std::string chain;
+                    for (const auto &g : stack)
+                      chain += g + " -> ";
+                    throw InputError(where + ": 'include " + target +
+                                     "' closes a cycle of includes (" + chain + target +
+                                     "). Remove the include that leads back.");
+                  }
+              MESHTIE_REQUIRE(stack.size() < 32,
+                              where + ": includes nested more than 32 deep.");
+              check_file_structure(target, stack, path, entries, subsections);
+            }
+        }
+      stack.pop_back();
+    }
+  } // namespace
+
   void
   Parameters::declare_parameters(ParameterHandler &                           prm,
                                  const std::vector<std::string> &             materials,
@@ -1155,6 +1272,9 @@ namespace meshtie
           MESHTIE_REQUIRE(in.good(),
                           "cannot open the parameter file '" + filename +
                             "'. Check its path and permissions.");
+          std::vector<std::string>           stack, path;
+          std::map<std::string, std::string> entries, subsections;
+          check_file_structure(filename, stack, path, entries, subsections);
         }
         // Pre-scan 1: the names of materials and bodies.
         std::vector<std::string> material_names, body_names;
@@ -1291,6 +1411,13 @@ namespace meshtie
                               pair.second + "' names the body '" + name +
                               "', which is not in the list 'Bodies'.");
           }
+    if (gravity.norm() > 0)
+      for (const auto &b : bodies)
+        MESHTIE_REQUIRE(material_of(b).density > 0,
+                        "Subsection Loads: 'Gravity' is set, but material '" + b.material +
+                          "' of body '" + b.name +
+                          "' has no 'Density' (0), so gravity would load it with nothing. Set "
+                          "'Density' in subsection 'Material " + b.material + "'.");
     if (modal)
       for (const auto &m : materials)
         MESHTIE_REQUIRE(m.density > 0,

@@ -140,6 +140,21 @@ namespace meshtie
                                          have + ". Fix 'Boundary ids' in subsection "
                                          "'Boundary condition " + bc.name + "'.");
                       }
+                // and every id named in 'Contact surfaces'
+                const auto surface = parameters.contact.surfaces.find(bp.name);
+                if (surface != parameters.contact.surfaces.end())
+                  for (const auto id : surface->second)
+                    if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                      {
+                        std::string have;
+                        for (const auto i : ids)
+                          have += (have.empty() ? "" : ", ") + std::to_string(i);
+                        throw InputError("Subsection Contact, entry 'Contact surfaces': body '" +
+                                         bp.name + "' has no boundary id " + std::to_string(id) +
+                                         "; its boundary ids are " + have +
+                                         ". Name ids the body has (nothing would be tied "
+                                         "there).");
+                      }
               }
           }
         catch (const InputError &e)
