@@ -7,6 +7,8 @@
 #ifndef meshtie_simulator_h
 #define meshtie_simulator_h
 
+#include <memory>
+
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
@@ -18,11 +20,13 @@ namespace meshtie
 {
   class ElasticSystem;
   class Ties;
+  class OutputFolder;
 
   class Simulator
   {
   public:
     Simulator(const Parameters &parameters, ParameterHandler &prm, const MPI_Comm comm);
+    ~Simulator();
 
     /** Run all cycles; throws InputError or ComputationError on failure. */
     void run();
@@ -54,6 +58,8 @@ namespace meshtie
     ConditionalOStream pcout;
     TimerOutput        timer_output;
     Json               summary;
+    /** The output folder, owned (locked) from the start of run() to its end. */
+    std::unique_ptr<OutputFolder> folder;
   };
 } // namespace meshtie
 

@@ -6,6 +6,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
+#include <meshtie/output/output_folder.h>
 #include <meshtie/output/postprocess.h>
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/scene/body.h>
@@ -56,17 +57,23 @@ namespace meshtie
                    TimerOutput::wall_times)
   {}
 
+  Simulator::~Simulator() = default;
+
   void
   Simulator::write_input_copies()
   {
-    if (Utilities::MPI::this_mpi_process(comm) != 0)
-      return;
-    std::filesystem::create_directories(parameters.output.directory);
-    std::filesystem::copy_file(parameters.input_file,
-                               parameters.output.directory + "/original.prm",
-                               std::filesystem::copy_options::overwrite_existing);
-    std::ofstream out(parameters.output.directory + "/parameters.prm");
-    prm.print_parameters(out, ParameterHandler::PRM);
+    folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
+    // (not in test mode: it depends on what the folder held, not on the scene)
+    if (!folder->cleanup_note().empty() && !parameters.test_mode)
+      pcout << folder->cleanup_note() << '\n';
+    std::ostringstream original, all;
+    {
+      std::ifstream in(parameters.input_file);
+      original << in.rdbuf();
+    }
+    prm.print_parameters(all, ParameterHandler::PRM);
+    folder->write("original.prm", original.str());
+    folder->write("parameters.prm", all.str());
   }
 
   void
@@ -745,13 +752,27 @@ namespace meshtie
 
     if (!parameters.test_mode)
       timer_output.print_summary();
-    if (Utilities::MPI::this_mpi_process(comm) == 0)
+    // a failed verification is recorded, and the summary still written last
+    std::string verification_failure;
+    try
       {
-        std::ofstream out(parameters.output.directory + "/summary.json");
-        summary.write(out);
-        out << '\n';
+        check_verification(records);
       }
-    check_verification(records);
+    catch (const ComputationError &e)
+      {
+        verification_failure = e.what();
+      }
+    {
+      const VerificationParameters &v = parameters.verification;
+      const bool asked = v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
+                         v.expected_l2_rate > 0 || v.expected_energy_rate > 0 ||
+                         !v.probe_references.empty() || !v.reference_frequencies.empty();
+      summary["verification"] = !verification_failure.empty() ? "failed" : asked ? "passed" : "none";
+    }
+    folder->write_summary(summary);
+    folder.reset();
+    if (!verification_failure.empty())
+      throw ComputationError(verification_failure);
   }
 
   void
