@@ -426,6 +426,27 @@ namespace meshtie
           system.assemble();
         }
         end_phase(phases, "Assemble stiffness", timer);
+        {
+          // loads and geometry that double precision cannot carry: an infinite,
+          // NaN or overflowing traction, pressure, body force or prescribed
+          // displacement, or a scene so small or large that its element
+          // integrals overflow
+          const double f_norm = system.rhs.l2_norm(), k_norm = system.matrix.frobenius_norm();
+          if (!std::isfinite(k_norm) || !(k_norm > 0))
+            throw InputError(
+              "in parameter file '" + parameters.input_file +
+              "': the stiffness matrix has " + (std::isfinite(k_norm) ? "no nonzero entries" : "entries "
+              "that are infinite or NaN") + ". Check that Young's moduli and the scene's size are finite numbers that double "
+              "precision can square (lengths between about 1e-100 and 1e100).");
+          if (!std::isfinite(f_norm) || f_norm > 1e200 * std::max(k_norm, 1e-300))
+            throw InputError("in parameter file '" + parameters.input_file +
+                             "': the load vector is infinite, NaN or beyond what a solve can "
+                             "carry (" + (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
+                                                                  std::string("not finite")) +
+                             "): a traction, pressure, body force, gravity or prescribed "
+                             "displacement evaluates to inf or NaN, or is near the largest "
+                             "double (1e308). Check the expressions of the loads.");
+        }
         const unsigned long long nnz = system.matrix.n_nonzero_elements();
         c["matrix_nonzeros"]         = nnz;
         if (parameters.modal)
@@ -568,13 +589,12 @@ namespace meshtie
             const double limit =
               std::max(1e-8, 100 * std::max(parameters.solver.tolerance, stats.relative_residual));
             // at the round-off floor the imbalance is round-off too: a bound
-            pcout << "Force balance (relative) = "
-                  << num_or_below(balance,
-                                  stats.at_roundoff_floor && parameters.test_mode ?
-                                    std::pow(10., std::ceil(std::log10(limit))) :
-                                    1e-8,
-                                  2)
-                  << '\n';
+            // (at the round-off floor in test mode the figure is round-off:
+            // say that it was checked against the floor, not its digits)
+            if (stats.at_roundoff_floor && parameters.test_mode && balance <= limit)
+              pcout << "Force balance (relative) = within 100 x the relative residual\n";
+            else
+              pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
             jr["force_balance_relative"] = balance;
             if (!(balance <= limit))
               {
@@ -816,7 +836,10 @@ namespace meshtie
           }
         const double dev = (last.probes[i] - ref).norm() / ref.norm();
         pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm()) << ": relative deviation "
-              << num_or_below(dev, 1e-8, default_digits() >= 7 ? 3 : 1) << '\n';
+              << (default_digits() < 7 && dev <= v.probe_tolerance ?
+                    "within " + num(v.probe_tolerance) :
+                    num_or_below(dev, 1e-8, 3))
+              << '\n';
         if (!(dev <= v.probe_tolerance))
           failures << "\n  probe " << i << " displacement " << vec(last.probes[i])
                    << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
