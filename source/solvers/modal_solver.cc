@@ -124,6 +124,25 @@ namespace meshtie
     }
 
     /**
+     * Rayleigh quotient lambda of @p x and its residual ||K x - lambda M x||
+     * relative to max(||K x||, scale ||M x||) (rigid modes have K x ~ 0).
+     */
+    std::pair<double, double>
+    rayleigh_quotient(const TrilinosWrappers::SparseMatrix &k,
+                      const TrilinosWrappers::SparseMatrix &m,
+                      const TrilinosWrappers::MPI::Vector & x,
+                      const double                          scale)
+    {
+      TrilinosWrappers::MPI::Vector kx(x), mx(x);
+      k.vmult(kx, x);
+      m.vmult(mx, x);
+      const double lambda = (x * kx) / (x * mx);
+      const double k_norm = kx.l2_norm();
+      kx.add(-lambda, mx);
+      return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
+    }
+
+    /**
      * Small models: all modes of K_ff x = lambda M_ff x on the free DoFs by
      * LAPACK (dense, on rank 0), the @p wanted lowest returned as vectors on
      * all DoFs (constrained entries 0). Krylov methods cannot serve a model
@@ -259,14 +278,9 @@ namespace meshtie
         const double top = std::abs(modes.back().first);
         for (const auto &mode : modes)
           {
-            TrilinosWrappers::MPI::Vector x = mode.second, kx(x), mx(x);
-            system.matrix.vmult(kx, x);
-            mass.vmult(mx, x);
-            const double lambda = (x * kx) / (x * mx);
-            kx.add(-lambda, mx);
-            const double r = kx.l2_norm();
-            system.matrix.vmult(kx, x);
-            res.residuals.push_back(r / std::max({kx.l2_norm(), top * mx.l2_norm(), 1e-300}));
+            TrilinosWrappers::MPI::Vector x = mode.second;
+            const auto [lambda, residual]   = rayleigh_quotient(system.matrix, mass, x, top);
+            res.residuals.push_back(residual);
             system.constraints.distribute(x);
             x /= std::max(x.linfty_norm(), 1e-300);
             res.eigenvalues.push_back(lambda);
@@ -367,14 +381,9 @@ namespace meshtie
         TrilinosWrappers::MPI::Vector x(system.dof_map.locally_owned, system.comm);
         for (int i = 0; i < solution.Evecs->MyLength(); ++i)
           x.trilinos_vector()[0][i] = (*solution.Evecs)[j][i];
-        TrilinosWrappers::MPI::Vector kx(x), mx(x);
-        system.matrix.vmult(kx, x);
-        mass.vmult(mx, x);
-        const double lambda = (x * kx) / (x * mx);
-        kx.add(-lambda, mx);
-        const double r = kx.l2_norm();
-        system.matrix.vmult(kx, x);
-        res.residuals.push_back(r / std::max(kx.l2_norm(), std::abs(res.shift) * mx.l2_norm()));
+        const auto [lambda, residual] =
+          rayleigh_quotient(system.matrix, mass, x, std::abs(res.shift));
+        res.residuals.push_back(residual);
         order.emplace_back(lambda, j);
         vectors.push_back(x);
       }
