@@ -34,9 +34,10 @@ namespace meshtie
       for (const char *fixed : {"summary.json", "summary.json.tmp", "original.prm", "parameters.prm"})
         if (name == fixed)
           return true;
-      for (const char *prefix : {"static-", "mode-", "modes-", "contact-"})
+      // the graphics of field_output.cc and run_modal.cc
+      for (const char *prefix : {"static-", "mode-"})
         if (name.rfind(prefix, 0) == 0)
-          for (const char *ext : {".vtu", ".pvtu", ".pvd", ".vtm", ".h5", ".xdmf"})
+          for (const char *ext : {".vtu", ".pvtu", ".pvd", ".h5", ".xdmf"})
             if (name.size() > std::strlen(ext) &&
                 name.compare(name.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
               return true;

@@ -118,13 +118,15 @@ namespace meshtie
     // at most this many corrections u += K^-1 r (iterative refinement)
     const unsigned int max_corrections = 6;
     // the residual is below the tolerance, or at the round-off floor of
-    // f - K u (computed only when needed: it copies the matrix)
-    // (refine down to ~5 epsilon of the terms, accept ~50 epsilon)
+    // f - K u (refine down to ~5 epsilon of the terms, accept ~50 epsilon).
+    // The floor copies the matrix: computed once, when first needed, for the
+    // first solution (|K||u| hardly changes with the corrections)
     const auto good_enough = [&](const double floor_factor) {
       if (stats.relative_residual <= prm.tolerance)
         return true;
-      stats.roundoff_floor =
-        1e-14 * residual_terms_norm(system.matrix, solution, system.rhs) / rhs_norm;
+      if (stats.roundoff_floor == 0)
+        stats.roundoff_floor =
+          1e-14 * residual_terms_norm(system.matrix, solution, system.rhs) / rhs_norm;
       return stats.relative_residual <= floor_factor * stats.roundoff_floor;
     };
 
