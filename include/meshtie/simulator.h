@@ -12,6 +12,8 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/base/json.h>
 #include <meshtie/scene/parameters.h>
@@ -21,6 +23,9 @@ namespace meshtie
   class ElasticSystem;
   class Ties;
   class OutputFolder;
+  struct StaticResults;
+  struct SolveStatistics;
+  struct InterfaceTraction;
 
   class Simulator
   {
@@ -39,6 +44,32 @@ namespace meshtie
       std::vector<Tensor<1, 3>> probes;
       std::vector<bool>         probe_found;
     };
+
+    /** What one cycle builds (source/simulator/cycle.h). */
+    struct Cycle;
+
+    // the phases of a cycle, in order (run_scene.cc, run_static.cc, run_modal.cc)
+    void build_bodies(Cycle &cycle);
+    void build_system(Cycle &cycle);
+    void build_ties(Cycle &cycle);
+    void check_supports(Cycle &cycle);
+    void assemble_system(Cycle &cycle);
+    CycleRecord run_static(Cycle &cycle);
+    void solve_static_system(Cycle &                        cycle,
+                             TrilinosWrappers::MPI::Vector &solution,
+                             SolveStatistics &              stats);
+    StaticResults static_results(Cycle &                                                  cycle,
+                                 const TrilinosWrappers::MPI::Vector &                    solution,
+                                 const SolveStatistics &                                  stats,
+                                 std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    InterfaceTraction tie_results(Cycle &                                                        cycle,
+                     const TrilinosWrappers::MPI::Vector &                          solution,
+                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                     const StaticResults &                                          res);
+    CycleRecord static_record(Cycle &cycle, const StaticResults &res);
+    void report_convergence(const std::vector<CycleRecord> &records);
+    /** Verification verdict, then summary.json (last). */
+    void finish(const std::vector<CycleRecord> &records);
 
     /** Leave the current phase: record wall time and peak memory. */
     void end_phase(Json &phases, const std::string &name, Timer &timer);

@@ -6,6 +6,9 @@
 
 #include <meshtie/output/field_output.h>
 
+#include <iomanip>
+#include <sstream>
+
 namespace meshtie
 {
   namespace
@@ -74,6 +77,7 @@ namespace meshtie
   write_static_fields(const ElasticSystem &                                           system,
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                       const Ties &                                                    ties,
+                      const InterfaceTraction &                                       traction,
                       const OutputParameters &                                        prm,
                       const unsigned int                                              cycle,
                       const std::string &                                             name)
@@ -127,6 +131,41 @@ namespace meshtie
                                                               "contact_master"},
                                      DataOut<3>::type_dof_data);
           }
+        // the interface traction (vector) and its normal and shear parts and
+        // its misfit to the slave stresses (scalars), at the tied slave nodes
+        LinearAlgebra::distributed::Vector<double> lambda, parts;
+        if (has_slaves)
+          {
+            lambda.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+            parts.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+            for (const auto &tn : traction.nodes)
+              {
+                const SlaveNode &node = ties.nodes[tn.index];
+                if (node.body != b)
+                  continue;
+                const double ln = tn.lambda * tn.normal;
+                const double values[3] = {ln,
+                                          (tn.lambda - ln * tn.normal).norm(),
+                                          (tn.lambda - tn.slave).norm()};
+                for (unsigned int c = 0; c < 3; ++c)
+                  {
+                    const auto i = system.dof_map.owned_to_local(b, node.dofs[c]);
+                    lambda(i)    = tn.lambda[c];
+                    parts(i)     = values[c];
+                  }
+              }
+            lambda.update_ghost_values();
+            parts.update_ghost_values();
+            data_out.add_data_vector(lambda,
+                                     std::vector<std::string>(3, "interface_traction"),
+                                     DataOut<3>::type_dof_data,
+                                     vector_kind);
+            data_out.add_data_vector(parts,
+                                     std::vector<std::string>{"interface_normal_traction",
+                                                              "interface_shear_traction",
+                                                              "interface_traction_misfit"},
+                                     DataOut<3>::type_dof_data);
+          }
         Vector<float> body_id(body.triangulation->n_active_cells());
         Vector<float> rank(body.triangulation->n_active_cells());
         body_id = b;
@@ -167,5 +206,32 @@ namespace meshtie
           }
       }
     return files;
+  }
+
+  std::string
+  interface_traction_csv(const ElasticSystem &system, const Ties &ties, const InterfaceTraction &traction)
+  {
+    std::ostringstream o;
+    o << std::setprecision(10);
+    for (const auto &tn : traction.nodes)
+      {
+        const SlaveNode &node = ties.nodes[tn.index];
+        o << system.bodies[node.body]->parameters.name << ','
+          << system.bodies[node.master]->parameters.name;
+        for (const Tensor<1, 3> *v : {static_cast<const Tensor<1, 3> *>(&node.position),
+                                      &tn.normal, &tn.lambda, &tn.slave, &tn.master})
+          for (unsigned int d = 0; d < 3; ++d)
+            o << ',' << (*v)[d];
+        o << ',' << tn.area << '\n';
+      }
+    std::string all;
+    for (const auto &part : Utilities::MPI::gather(system.comm, o.str(), 0))
+      all += part;
+    if (all.empty() || Utilities::MPI::this_mpi_process(system.comm) != 0)
+      return "";
+    return "slave,master,x,y,z,n_x,n_y,n_z,traction_x,traction_y,traction_z,"
+           "slave_sigma_n_x,slave_sigma_n_y,slave_sigma_n_z,master_sigma_n_x,"
+           "master_sigma_n_y,master_sigma_n_z,area\n" +
+           all;
   }
 } // namespace meshtie

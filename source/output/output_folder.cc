@@ -37,7 +37,7 @@ namespace meshtie
       // the graphics of field_output.cc and run_modal.cc
       for (const char *prefix : {"static-", "mode-"})
         if (name.rfind(prefix, 0) == 0)
-          for (const char *ext : {".vtu", ".pvtu", ".pvd", ".h5", ".xdmf"})
+          for (const char *ext : {".vtu", ".pvtu", ".pvd", ".h5", ".xdmf", ".csv"})
             if (name.size() > std::strlen(ext) &&
                 name.compare(name.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
               return true;

@@ -158,7 +158,10 @@ namespace meshtie
         line_of;
       for (const auto &l : tie_lines)
         if (system.dof_map.locally_owned.is_element(l.row))
-          line_of[l.row] = &l.entries;
+          {
+            line_of[l.row]       = &l.entries;
+            res.tie_forces[l.row] = residual(l.row);
+          }
       for (const auto &line : system.dirichlet.get_lines())
         if (!line.entries.empty() && system.dof_map.locally_owned.is_element(line.index) &&
             line_of.count(line.index) == 0)

@@ -156,7 +156,7 @@ namespace meshtie
           }
         jmodes.push_back(j);
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
-          write_static_fields(system, phi, ties, parameters.output, i + 1, "mode");
+          write_static_fields(system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode");
       }
     // one series per body: mode number as "time"
     if (!parameters.test_mode && parameters.output.write_vtu &&

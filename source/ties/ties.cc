@@ -209,12 +209,16 @@ namespace meshtie
         oriented.push_back(p);
       }
     pairs = oriented;
+    for (auto &p : pairs)
+      p.mortar = parameters.method_of(bodies[p.slave]->parameters.name,
+                                      bodies[p.master]->parameters.name) ==
+                 ContactParameters::Method::mortar;
 
     // a slave coarser than its master (forced by the user) gives node-to-face
     // ties that do not converge: refuse beyond the limit unless told otherwise
-    if (parameters.method == ContactParameters::Method::node_to_face &&
-        parameters.slave_as_listed && parameters.coarser_slave_limit > 0)
+    if (parameters.slave_as_listed && parameters.coarser_slave_limit > 0)
       for (const auto &p : pairs)
+        if (!p.mortar)
         {
           const double ratio = p.master_density / std::max(p.slave_density, 1e-300);
           if (ratio > parameters.coarser_slave_limit)
@@ -269,7 +273,9 @@ namespace meshtie
     surface.build_index();
 
     const NodeToFaceRule rule(parameters.rigid_correction);
-    const bool           mortar = parameters.method == ContactParameters::Method::mortar;
+    bool mortar = false;
+    for (const auto &p : pairs)
+      mortar = mortar || p.mortar;
     std::map<types::global_dof_index, MortarRow> mortar_rows;
     const double         cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
 
@@ -428,12 +434,16 @@ namespace meshtie
             for (const auto &line : three)
               if (is_constrained(line.row))
                 st.dropped_constrained += 1;
-              else if (!mortar)
+              else if (!st.mortar)
                 lines.push_back(line);
             nodes.push_back(node);
           }
-        if (mortar)
-          build_mortar_rows(s, pair_ids, is_constrained, mortar_rows);
+        std::vector<unsigned int> mortar_pairs;
+        for (const unsigned int pi : pair_ids)
+          if (pairs[pi].mortar)
+            mortar_pairs.push_back(pi);
+        if (!mortar_pairs.empty())
+          build_mortar_rows(s, mortar_pairs, is_constrained, mortar_rows);
       }
     if (mortar)
       finish_mortar_lines(mortar_rows, is_constrained);
@@ -472,7 +482,7 @@ namespace meshtie
                                                          body.locally_relevant_dofs,
                                                          comm);
     for (const auto &node : nodes)
-      if (node.body == s && node.tied)
+      if (node.body == s && node.tied && is_mortar(node))
         tied_flag(dof_map.owned_to_local(s, node.dofs[0])) = 1.;
     tied_flag.update_ghost_values();
 
@@ -589,7 +599,7 @@ namespace meshtie
     // the owned tied nodes by the global index of each of their DoFs
     std::map<types::global_dof_index, std::pair<const SlaveNode *, unsigned int>> node_of;
     for (const auto &node : nodes)
-      if (node.tied)
+      if (node.tied && is_mortar(node))
         for (unsigned int c = 0; c < 3; ++c)
           node_of[node.dofs[c]] = {&node, c};
     // a tied DoF without a row: every face around it lost its overlap
@@ -630,6 +640,7 @@ namespace meshtie
           }
         TieLine line;
         line.row  = r.first;
+        line.area = row.d;
         double big = 0;
         for (const auto &e : row.entries)
           big = std::max(big, std::abs(e.second));
@@ -646,6 +657,30 @@ namespace meshtie
         p.mortar_area  = Utilities::MPI::sum(p.mortar_area, comm);
         p.mortar_faces = Utilities::MPI::sum(p.mortar_faces, comm);
       }
+  }
+
+  bool
+  Ties::is_slave(const unsigned int body) const
+  {
+    for (const auto &p : pairs)
+      if (p.slave == body)
+        return true;
+    return false;
+  }
+
+  unsigned int
+  Ties::pair_index(const unsigned int s, const unsigned int m) const
+  {
+    for (unsigned int i = 0; i < pairs.size(); ++i)
+      if (pairs[i].slave == s && pairs[i].master == m)
+        return i;
+    return 0;
+  }
+
+  bool
+  Ties::is_mortar(const SlaveNode &node) const
+  {
+    return !pairs.empty() && pairs[pair_index(node.body, node.master)].mortar;
   }
 
   std::vector<unsigned int>

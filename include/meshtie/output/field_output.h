@@ -9,6 +9,7 @@
 #ifndef meshtie_output_field_output_h
 #define meshtie_output_field_output_h
 
+#include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/ties/ties.h>
 
@@ -25,9 +26,20 @@ namespace meshtie
   write_static_fields(const ElasticSystem &                                           system,
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                       const Ties &                                                    ties,
+                      const InterfaceTraction &                                       traction,
                       const OutputParameters &                                        parameters,
                       const unsigned int                                              cycle,
                       const std::string &name = "static");
+
+  /**
+   * The interface traction at the tied slave nodes as CSV text (rank 0; empty
+   * elsewhere and when there are none): position, outward slave normal,
+   * traction lambda, sigma n on the slave and the master side, the node's
+   * area and its pair. Collective.
+   */
+  std::string interface_traction_csv(const ElasticSystem &     system,
+                                     const Ties &              ties,
+                                     const InterfaceTraction & traction);
 } // namespace meshtie
 
 #endif

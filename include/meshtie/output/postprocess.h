@@ -9,6 +9,8 @@
 
 #include <meshtie/system/elastic_system.h>
 
+#include <map>
+
 namespace meshtie
 {
   struct ReactionForce
@@ -50,6 +52,12 @@ namespace meshtie
     double energy_scale = 0;
     /** sqrt(int (lambda + 2 mu)^2 |u|^2) / L: the L2 norm of the stress of a strain |u|/L. */
     double stress_scale = 0;
+    /**
+     * K u - f of the unconstrained system at the owned tied slave DoFs: the
+     * force the interface exerts on the slave body there (before it is
+     * passed on to the masters).
+     */
+    std::map<types::global_dof_index, double> tie_forces;
   };
 
   /**

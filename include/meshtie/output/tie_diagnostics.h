@@ -13,6 +13,8 @@
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/ties/ties.h>
 
+#include <limits>
+
 namespace meshtie
 {
   struct TieJumps
@@ -34,6 +36,56 @@ namespace meshtie
                      const TrilinosWrappers::MPI::Vector &                           ghosted,
                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                      const bool rigid_correction);
+
+  /**
+   * The interface traction at the tied slave nodes: lambda_i = r_i / D_i,
+   * with r_i = (K u - f)_i the force the interface exerts on the slave body
+   * at node i and D_i the node's share of the tied surface (the mortar D_i;
+   * for node-to-face ties the integral of the slave shape function over the
+   * slave faces whose nodes are all tied). With dual mortar ties it is the
+   * discrete Lagrange multiplier of the tie, a consistent traction; it is
+   * compared with the tractions sigma n computed from the stresses on the
+   * slave side (nodal average over the slave cells) and on the master side
+   * (at the projection), n the outward slave normal (the reversed master
+   * normal at the projection).
+   */
+  struct InterfaceTraction
+  {
+    struct Node
+    {
+      /** Index into Ties::nodes (this rank's). */
+      unsigned int index = 0;
+      unsigned int pair  = 0;
+      double       area  = 0;
+      Tensor<1, 3> lambda, slave, master, normal;
+    };
+    struct Pair
+    {
+      /** Sum of r_i over the tied slave nodes: the force the master exerts on the slave. */
+      Tensor<1, 3> force;
+      double       max_lambda = 0;
+      /** |lambda - sigma_s n| and |lambda - sigma_m n| over the nodes: max and rms. */
+      double max_slave_misfit = 0, rms_slave_misfit = 0;
+      double max_master_misfit = 0, rms_master_misfit = 0;
+      /** Largest compressive and tensile normal traction lambda . n. */
+      double min_normal = std::numeric_limits<double>::max();
+      double max_normal = -std::numeric_limits<double>::max();
+      double max_shear  = 0;
+      unsigned long long n_nodes = 0;
+    };
+    /** The owned tied slave nodes whose three DoFs are tie lines. */
+    std::vector<Node> nodes;
+    /** One per pair of the ties (all ranks). */
+    std::vector<Pair> pairs;
+  };
+
+  /** @p tie_forces: StaticResults::tie_forces. Collective. */
+  InterfaceTraction
+  evaluate_interface_traction(const ElasticSystem &                             system,
+                              const Ties &                                      ties,
+                              const TrilinosWrappers::MPI::Vector &             ghosted,
+                              const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                              const std::map<types::global_dof_index, double> &tie_forces);
 
   /** The DoFs a rank must see to evaluate the jumps: all master-surface DoFs. */
   IndexSet tie_evaluation_dofs(const ElasticSystem &system, const Ties &ties);

@@ -14,6 +14,7 @@
 #include <deal.II/base/types.h>
 
 #include <meshtie/scene/transform.h>
+#include <meshtie/ties/contact_parameters.h>
 
 #include <array>
 #include <memory>
@@ -148,50 +149,6 @@ namespace meshtie
     {
       return mapping_degree == 0 ? fe_degree : mapping_degree;
     }
-  };
-
-  /** Subsection `Contact`: bonded (tied) contact between bodies. */
-  struct ContactParameters
-  {
-    /** Tie every pair of bodies whose surfaces meet (no user pairing). */
-    bool automatic = true;
-    /** Explicit pairs "slave:master" or "a:b"; when not empty only these are tied. */
-    std::vector<std::pair<std::string, std::string>> pairs;
-    /** Pairs "a:b" never tied. */
-    std::vector<std::pair<std::string, std::string>> excluded;
-    /** Per body name: the only boundary ids that take part in ties (absent: all). */
-    std::map<std::string, std::vector<types::boundary_id>> surfaces;
-    /** Which side of a pair is slave: the denser one, or the first of a listed pair. */
-    bool slave_as_listed = false;
-    /** `Coarser slave limit`: largest master/slave face density ratio allowed when
-     * the user fixes the slave side (node-to-face; 0: none). */
-    double coarser_slave_limit = 4;
-    /** Tolerances relative to the master face diameter (or absolute lengths). */
-    bool   absolute_tolerances = false;
-    double gap_tolerance       = 0.05;
-    double search_distance     = 1.0;
-    double inside_tolerance    = 0.01;
-    /** Largest angle (degrees) between -n_master and n_slave. */
-    double normal_angle = 30;
-    /** Keep rigid rotations exact across gaps by the master's rotation times the offset. */
-    bool rigid_correction = true;
-    /** Instead, move the tied slave nodes onto the master surface. */
-    bool adjust_slave_nodes = false;
-    /**
-     * Entry 'Tie method': node-to-face collocation (the paper's eq. 8) or dual
-     * mortar (u_s,i = D_i^-1 sum_j M_ij u_m,j, segment-based integration).
-     */
-    enum class Method
-    {
-      node_to_face,
-      mortar
-    };
-    Method method = Method::node_to_face;
-    /** Entry 'Mortar edge subdivisions': straight pieces per face edge in the clipping. */
-    unsigned int mortar_edge_subdivisions = 1;
-
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
   };
 
   /** Subsection `Solver`: the static linear solver. */

@@ -16,10 +16,9 @@
 
 #include <meshtie/scene/body.h>
 #include <meshtie/system/dof_map.h>
-#include <meshtie/ties/tie_rule.h>
+#include <meshtie/system/tie_line.h>
 
 #include <map>
-#include <set>
 #include <set>
 #include <memory>
 

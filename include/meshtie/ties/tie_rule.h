@@ -10,19 +10,13 @@
 #ifndef meshtie_ties_tie_rule_h
 #define meshtie_ties_tie_rule_h
 
+#include <meshtie/system/tie_line.h>
 #include <meshtie/ties/master_surface.h>
 
 #include <array>
 
 namespace meshtie
 {
-  /** One constraint: row = sum of weight * column. */
-  struct TieLine
-  {
-    types::global_dof_index                                   row;
-    std::vector<std::pair<types::global_dof_index, double>>   entries;
-  };
-
   class NodeToFaceRule
   {
   public:

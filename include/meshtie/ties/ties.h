@@ -28,6 +28,8 @@ namespace meshtie
   {
     unsigned int slave = 0, master = 0;
     bool         requested = false;
+    /** Tied by dual mortar (else node-to-face): 'Tie method' or 'Pair tie methods'. */
+    bool mortar = false;
     /** The denser side was made master to keep the body graph acyclic. */
     bool reversed = false;
     /** Face DoFs per length on the contact region (p / mean face diameter). */
@@ -76,6 +78,13 @@ namespace meshtie
      * which (locally relevant) DoFs already carry a condition. Collective.
      */
     void build(const std::function<bool(types::global_dof_index)> &is_constrained);
+
+    /** Whether body @p body is the slave of some pair. */
+    bool is_slave(const unsigned int body) const;
+    /** The index in 'pairs' of the pair slave @p s, master @p m (0 if there is none). */
+    unsigned int pair_index(const unsigned int s, const unsigned int m) const;
+    /** Whether the pair that tied @p node uses mortar ties. */
+    bool is_mortar(const SlaveNode &node) const;
 
     /** Group index per body: bodies joined by ties share a group. */
     std::vector<unsigned int> groups() const;

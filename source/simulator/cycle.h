@@ -1,0 +1,65 @@
+/**
+ * What one refinement cycle of a run builds, phase by phase (private to the
+ * simulator's translation units): the bodies, the elastic system and the
+ * ties, the cycle's record in the summary and its phase timings.
+ */
+#ifndef meshtie_simulator_cycle_h
+#define meshtie_simulator_cycle_h
+
+#include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
+
+#include <meshtie/base/json.h>
+#include <meshtie/scene/body.h>
+#include <meshtie/simulator.h>
+#include <meshtie/system/elastic_system.h>
+#include <meshtie/ties/ties.h>
+
+#include <memory>
+#include <vector>
+
+namespace meshtie
+{
+  struct Simulator::Cycle
+  {
+    Cycle(const unsigned int index, const MPI_Comm comm)
+      : index(index)
+      , timer(comm, true)
+    {}
+
+    const unsigned int                 index;
+    /** This cycle's entry in summary.json, and its phases (time, memory). */
+    Json                               json;
+    Json                               phases = Json::array();
+    Timer                              timer;
+    std::vector<std::unique_ptr<Body>> bodies;
+    std::unique_ptr<ElasticSystem>     system;
+    std::unique_ptr<Ties>              ties;
+    /** Largest cell diameter over all bodies. */
+    double h_max = 0;
+    /** Rigid-body motions the supports leave free (modal runs only). */
+    unsigned int expected_rigid_modes = 0;
+    /** Per tie pair: how well it held after the solve (filled by the static phase). */
+    Json tie_results = Json::array();
+  };
+
+  inline Json
+  json_vec(const Tensor<1, 3> &v)
+  {
+    Json a = Json::array();
+    for (unsigned int d = 0; d < 3; ++d)
+      a.push_back(v[d]);
+    return a;
+  }
+
+  /** Peak resident memory of this process, in MB. */
+  inline double
+  peak_memory_mb()
+  {
+    Utilities::System::MemoryStats stats;
+    Utilities::System::get_memory_stats(stats);
+    return stats.VmHWM / 1024.;
+  }
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,396 @@
+#include <deal.II/base/mpi.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include "cycle.h"
+
+#include <sstream>
+
+// The phases of a cycle that build the scene: meshes, DoFs and Dirichlet
+// conditions, ties (and their report), the support check, the stiffness
+// matrix and loads (checked for values double precision cannot carry).
+namespace meshtie
+{
+  void
+  Simulator::build_bodies(Cycle &cy)
+  {
+    auto &             bodies = cy.bodies;
+    Json &             phases = cy.phases;
+    Timer &            timer  = cy.timer;
+    const unsigned int cycle  = cy.index;
+    try
+      {
+        TimerOutput::Scope scope(timer_output, "Build meshes");
+        for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
+          {
+            const BodyParameters &bp = parameters.bodies[b];
+            bodies.push_back(std::make_unique<Body>(
+              bp, parameters.material_of(bp), b, cycle, comm));
+            // every boundary id named in a condition must exist in the mesh
+            const auto ids = bodies.back()->boundary_ids();
+            for (const auto &bc : bp.boundary_conditions)
+              for (const auto id : bc.boundary_ids)
+                if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                  {
+                    std::string have;
+                    for (const auto i : ids)
+                      have += (have.empty() ? "" : ", ") + std::to_string(i);
+                    throw InputError("Body '" + bp.name + "', condition '" + bc.name +
+                                     "': the mesh has no boundary id " +
+                                     std::to_string(id) + "; its boundary ids are " +
+                                     have + ". Fix 'Boundary ids' in subsection "
+                                     "'Boundary condition " + bc.name + "'.");
+                  }
+            // and every id named in 'Contact surfaces'
+            const auto surface = parameters.contact.surfaces.find(bp.name);
+            if (surface != parameters.contact.surfaces.end())
+              for (const auto id : surface->second)
+                if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                  {
+                    std::string have;
+                    for (const auto i : ids)
+                      have += (have.empty() ? "" : ", ") + std::to_string(i);
+                    throw InputError("Subsection Contact, entry 'Contact surfaces': body '" +
+                                     bp.name + "' has no boundary id " + std::to_string(id) +
+                                     "; its boundary ids are " + have +
+                                     ". Name ids the body has (nothing would be tied "
+                                     "there).");
+                  }
+          }
+      }
+    catch (const InputError &e)
+      {
+        throw InputError("in parameter file '" + parameters.input_file + "': " + e.what());
+      }
+    end_phase(phases, "Build meshes", timer);
+  }
+
+  void
+  Simulator::build_system(Cycle &cy)
+  {
+    auto &bodies = cy.bodies;
+    cy.system          = std::make_unique<ElasticSystem>(bodies, parameters, comm);
+    ElasticSystem &system = *cy.system;
+    Json &         c      = cy.json;
+    Json &         phases = cy.phases;
+    Timer &        timer  = cy.timer;
+    const unsigned int cycle = cy.index;
+    {
+      TimerOutput::Scope scope(timer_output, "Distribute DoFs");
+      system.setup_dofs();
+    }
+    end_phase(phases, "Distribute DoFs", timer);
+    Json jbodies = Json::array();
+    double &h_max = cy.h_max;
+    for (const auto &body : bodies)
+      {
+        double h = 0;
+        for (const auto &cell : body->triangulation->active_cell_iterators())
+          if (cell->is_locally_owned())
+            h = std::max(h, cell->diameter());
+        h_max = std::max(h_max, Utilities::MPI::max(h, comm));
+        pcout << "Body " << body->parameters.name << ": " << body->n_cells()
+              << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
+              << body->parameters.effective_mapping_degree() << ", "
+              << body->dof_handler.n_dofs() << " DoFs\n";
+        // pure displacement elements lock as nu -> 1/2: volumetric strain
+        // is over-constrained at low order (measured: p = 2 at nu = 0.499
+        // needs 17 x the AMG-CG iterations of nu = 0.3 as well)
+        if (cycle == 0 && body->material.poissons_ratio > 0.49 &&
+            body->parameters.fe_degree <= 2)
+          pcout << "Warning: body " << body->parameters.name << " is nearly incompressible (nu = "
+                << body->material.poissons_ratio << ") with p = " << body->parameters.fe_degree
+                << ": displacement elements of low order lock (too stiff, stresses "
+                   "oscillate). Use 'Polynomial degree' 3 or more there, and expect many more "
+                   "AMG-CG iterations than for nu = 0.3.\n";
+        Json jb;
+        jb["name"]           = body->parameters.name;
+        jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
+        jb["degree"]         = body->parameters.fe_degree;
+        jb["mapping_degree"] = body->parameters.effective_mapping_degree();
+        jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
+        jbodies.push_back(jb);
+      }
+    c["bodies"] = jbodies;
+    {
+      TimerOutput::Scope scope(timer_output, "Build constraints");
+      system.setup_dirichlet(parameters.modal);
+    }
+    end_phase(phases, "Build constraints", timer);
+  }
+
+  void
+  Simulator::build_ties(Cycle &cy)
+  {
+    auto &         bodies = cy.bodies;
+    ElasticSystem &system = *cy.system;
+    Json &         c      = cy.json;
+    Json &         phases = cy.phases;
+    Timer &        timer  = cy.timer;
+    cy.ties = std::make_unique<Ties>(bodies, system.dof_map, parameters.contact, comm);
+    Ties &ties = *cy.ties;
+    if (bodies.size() > 1)
+      {
+        TimerOutput::Scope scope(timer_output, "Build ties");
+        try
+          {
+            ties.build([&system](const types::global_dof_index i) {
+              return system.dirichlet.is_constrained(i);
+            });
+          }
+        catch (const InputError &e)
+          {
+            throw InputError("in parameter file '" + parameters.input_file + "': " +
+                             e.what());
+          }
+      }
+    if (parameters.contact.adjust_slave_nodes && !ties.pairs.empty())
+      {
+        // move every tied slave node onto its projection
+        for (unsigned int b = 0; b < bodies.size(); ++b)
+          {
+            if (!ties.is_slave(b))
+              continue;
+            LinearAlgebra::distributed::Vector<double> shift(bodies[b]->locally_owned_dofs,
+                                                             bodies[b]->locally_relevant_dofs,
+                                                             comm);
+            for (const auto &node : ties.nodes)
+              if (node.body == b && node.tied)
+                for (unsigned int c = 0; c < 3; ++c)
+                  shift(system.dof_map.owned_to_local(b, node.dofs[c])) =
+                    node.projection.point[c] - node.position[c];
+            bodies[b]->move_nodes(shift);
+          }
+        system.compute_nodal_data();
+        for (auto &node : ties.nodes)
+          if (node.tied)
+            {
+              node.position   = node.projection.point;
+              node.signed_gap = 0;
+            }
+      }
+    end_phase(phases, "Build ties", timer);
+    {
+      TimerOutput::Scope scope(timer_output, "Build constraints");
+      system.setup_constraints(ties.lines);
+    }
+    end_phase(phases, "Merge constraints", timer);
+    Json jties = Json::array();
+    for (const auto &tp : ties.pairs)
+      {
+        const std::string pair_name =
+          bodies[tp.slave]->parameters.name + ":" + bodies[tp.master]->parameters.name;
+        pcout << "Tie " << pair_name << " (slave:master): " << tp.tied << " of "
+              << tp.contact_nodes << " contact nodes tied";
+        if (tp.untied > 0)
+          pcout << ", " << tp.untied << " untied";
+        if (tp.reversed)
+          pcout << " (the denser side is master here: the other orientation would "
+                   "close a cycle of ties)";
+        if (tp.dropped_constrained > 0)
+          pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
+        // gaps below 1e-12 of the assembly size are round-off
+        const double lscale = 2 * assembly_extent(system).second;
+        pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
+              << ", max overlap "
+              << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
+        if (tp.master_density > 2 * tp.slave_density)
+          pcout << "Warning: tie " << pair_name << ": the slave is coarser than its master ("
+                << num(tp.master_density / tp.slave_density, 3)
+                << " times fewer face DoFs per length)"
+                << (tp.mortar ?
+                      "; mortar ties stay consistent, but the finer side as slave is more "
+                      "accurate.\n" :
+                      "; node-to-face ties with a coarser slave do not converge. Let the "
+                      "denser body be the slave, or use 'Tie method = mortar'.\n");
+        if (tp.mortar)
+          pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
+                << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
+        if (tp.untied > 0)
+          {
+            // up to five of them, from all ranks
+            std::vector<Point<3>> mine;
+            for (const auto &node : ties.nodes)
+              if (!node.tied && node.body == tp.slave && mine.size() < 5)
+                mine.push_back(node.position);
+            std::vector<Point<3>> some;
+            for (const auto &list : Utilities::MPI::all_gather(comm, mine))
+              for (const auto &x : list)
+                if (some.size() < 5)
+                  some.push_back(x);
+            pcout << "Warning: " << tp.untied << " slave nodes of body "
+                  << bodies[tp.slave]->parameters.name << " lie near body "
+                  << bodies[tp.master]->parameters.name
+                  << " but found no master face within the tolerances (nearest inside projection "
+                  << num(tp.max_untied_distance, 3) << " away); they are not tied";
+            if (tp.unconverged > 0)
+              pcout << " (" << tp.unconverged
+                    << " of them because the closest-point projection on a nearby master "
+                       "face did not converge: please report this scene)";
+            pcout << ". At:";
+            for (const auto &x : some)
+              pcout << " (" << vec(x) << ")";
+            pcout << (tp.untied > some.size() ? " ...\n" : "\n");
+          }
+        Json j;
+        j["slave"]                       = bodies[tp.slave]->parameters.name;
+        j["master"]                      = bodies[tp.master]->parameters.name;
+        j["slave_face_density"]          = tp.slave_density;
+        j["master_face_density"]         = tp.master_density;
+        j["contact_nodes"]               = tp.contact_nodes;
+        j["tied_nodes"]                  = tp.tied;
+        j["untied_nodes"]                = tp.untied;
+        j["unconverged_projections"]     = tp.unconverged;
+        j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
+        j["max_gap"]                     = tp.max_gap;
+        j["max_overlap"]                 = tp.max_overlap;
+        j["reversed_to_avoid_cycle"]     = tp.reversed;
+        j["method"] = tp.mortar ?
+                        "mortar" :
+                        "node-to-face";
+        if (tp.mortar)
+          {
+            j["mortar_slave_faces"]  = tp.mortar_faces;
+            j["mortar_covered_area"] = tp.mortar_area;
+          }
+        jties.push_back(j);
+      }
+    for (const auto &pm : parameters.contact.pair_methods)
+      {
+        bool tied = false;
+        for (const auto &tp : ties.pairs)
+          tied = tied || (tp.tied > 0 && std::minmax(bodies[tp.slave]->parameters.name,
+                                                      bodies[tp.master]->parameters.name) ==
+                                           std::minmax(pm.first.first, pm.first.second));
+        if (!tied)
+          pcout << "Warning: subsection Contact, entry 'Pair tie methods' sets the method of "
+                << pm.first.first << ":" << pm.first.second
+                << ", but these two bodies are not tied to each other; the entry has no "
+                   "effect.\n";
+      }
+    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_singular > 0)
+      pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
+            << " slave DoFs of tied nodes left free (their faces are covered by less than "
+               "1 % of their shape function's integral, or not at all), "
+            << ties.mortar_dropped_segments
+            << " overlap segments dropped (a point farther from its master face than "
+               "three gap tolerances, or a projection that did not converge), "
+            << ties.mortar_singular
+            << " face systems left out (slivers of coverage). The ties stay consistent; "
+               "check the contact region if these are many.\n";
+
+    const unsigned long long n_dofs = system.dof_map.n_dofs();
+    pcout << "Total DoFs: " << n_dofs
+          << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "
+          << system.n_tie_constraints << " tie\n";
+    c["dofs"]                        = n_dofs;
+    c["constrained_dofs_dirichlet"]  = static_cast<unsigned long long>(system.n_dirichlet_constraints);
+    c["constrained_dofs_tie"]        = static_cast<unsigned long long>(system.n_tie_constraints);
+    c["ties"]                        = jties;
+    cy.tie_results = Json::array();
+    for (unsigned int i = 0; i < ties.pairs.size(); ++i)
+      cy.tie_results.push_back(Json::object());
+
+  }
+
+  void
+  Simulator::check_supports(Cycle &cy)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    // ---- supports
+    unsigned int &expected_rigid_modes = cy.expected_rigid_modes;
+    {
+      TimerOutput::Scope        scope(timer_output, "Check supports");
+      const auto free = find_unsupported_groups(system, ties.groups());
+      for (const auto &g : free)
+        expected_rigid_modes += g.free_modes.size();
+      if (!free.empty() && parameters.modal)
+        {
+          pcout << "Supports: " << expected_rigid_modes
+                << " rigid-body motions are free (expected as zero-frequency modes):";
+          for (const auto &g : free)
+            {
+              pcout << " [" << (g.bodies.size() > 1 ? "tied bodies" : "body");
+              for (const auto b : g.bodies)
+                pcout << ' ' << bodies[b]->parameters.name;
+              pcout << ": " << g.free_modes.size() << "]";
+            }
+          pcout << '\n';
+        }
+      else if (!free.empty())
+        {
+          std::ostringstream o;
+          o << "the scene is not held against rigid-body motion, so the "
+               "static problem has no unique solution:";
+          for (const auto &g : free)
+            {
+              o << "\n  " << (g.bodies.size() > 1 ? "tied bodies" : "body");
+              for (const auto b : g.bodies)
+                o << " '" << bodies[b]->parameters.name << "'";
+              o << " can move freely (" << g.free_modes.size() << " mode"
+                << (g.free_modes.size() > 1 ? "s" : "") << "):";
+              for (unsigned int m = 0; m < g.free_modes.size(); ++m)
+                o << (m ? "," : "") << ' ' << g.free_modes[m];
+              if (g.bodies.size() == 1 && bodies.size() > 1)
+                o << "\n  (it is tied to no other body: no boundary of another body lies "
+                     "within the gap tolerance of subsection Contact)";
+            }
+          o << "\nAdd 'fixed' or 'displacement' boundary conditions that "
+               "suppress these motions.";
+          throw InputError(o.str());
+        }
+      else
+        pcout << "Supports: every " << (ties.pairs.empty() ? "body" : "group of tied bodies")
+              << " is held against all 6 rigid-body motions\n";
+    }
+    end_phase(phases, "Check supports", timer);
+  }
+
+  void
+  Simulator::assemble_system(Cycle &cy)
+  {
+    ElasticSystem &system = *cy.system;
+    Json &         c      = cy.json;
+    Json &         phases = cy.phases;
+    Timer &        timer  = cy.timer;
+
+    {
+      TimerOutput::Scope scope(timer_output, "Setup matrix");
+      system.setup_matrix();
+    }
+    end_phase(phases, "Setup matrix", timer);
+    {
+      TimerOutput::Scope scope(timer_output, "Assemble stiffness");
+      system.assemble();
+    }
+    end_phase(phases, "Assemble stiffness", timer);
+    {
+      // loads and geometry that double precision cannot carry: an infinite,
+      // NaN or overflowing traction, pressure, body force or prescribed
+      // displacement, or a scene so small or large that its element
+      // integrals overflow
+      const double f_norm = system.rhs.l2_norm(), k_norm = system.matrix.frobenius_norm();
+      if (!std::isfinite(k_norm) || !(k_norm > 0))
+        throw InputError(
+          "in parameter file '" + parameters.input_file +
+          "': the stiffness matrix has " + (std::isfinite(k_norm) ? "no nonzero entries" : "entries "
+          "that are infinite or NaN") + ". Check that Young's moduli and the scene's size are finite numbers that double "
+          "precision can square (lengths between about 1e-100 and 1e100).");
+      if (!std::isfinite(f_norm) || f_norm > 1e200 * std::max(k_norm, 1e-300))
+        throw InputError("in parameter file '" + parameters.input_file +
+                         "': the load vector is infinite, NaN or beyond what a solve can "
+                         "carry (" + (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
+                                                              std::string("not finite")) +
+                         "): a traction, pressure, body force, gravity or prescribed "
+                         "displacement evaluates to inf or NaN, or is near the largest "
+                         "double (1e308). Check the expressions of the loads.");
+    }
+    c["matrix_nonzeros"] = static_cast<unsigned long long>(system.matrix.n_nonzero_elements());
+  }
+} // namespace meshtie

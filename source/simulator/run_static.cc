@@ -1,0 +1,402 @@
+#include <deal.II/base/mpi.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
+#include <meshtie/output/field_output.h>
+#include <meshtie/output/output_folder.h>
+#include <meshtie/output/postprocess.h>
+#include <meshtie/output/tie_diagnostics.h>
+#include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include "cycle.h"
+
+#include <sstream>
+
+// The static phases of a cycle: solve, results (reactions and their
+// balance, probes), how well the ties held, errors against an exact
+// solution, graphics and cost.
+namespace meshtie
+{
+  void
+  Simulator::solve_static_system(Cycle &cy, TrilinosWrappers::MPI::Vector &solution, SolveStatistics &stats)
+  {
+    const ElasticSystem &system = *cy.system;
+    Json &               c      = cy.json;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    {
+      TimerOutput::Scope scope(timer_output, "Solve static");
+      stats = solve_static(system, parameters.solver, solution);
+    }
+    end_phase(phases, "Solve static", timer);
+    {
+      const unsigned int bound = parameters.verification.max_solver_iterations;
+      pcout << "Solver: " << stats.method;
+      if (parameters.test_mode)
+        {
+          // counts and residuals change with the processor: print what
+          // the run checked, not the digits
+          if (stats.iterations > 0 && bound > 0)
+            pcout << ", iterations within " << bound;
+          if (stats.at_roundoff_floor)
+            pcout << ", relative residual at the round-off floor of f - K u\n";
+          else
+            pcout << ", relative residual below " << num(parameters.solver.tolerance) << '\n';
+        }
+      else
+        {
+          if (stats.iterations > 0)
+            pcout << ", " << stats.iterations << " iterations";
+          if (stats.refinement_steps > 0)
+            pcout << ", " << stats.refinement_steps
+                  << (stats.iterative ? " restarts on the true residual" :
+                                        " steps of iterative refinement");
+          pcout << ", relative residual " << num_or_below(stats.relative_residual, 1e-12, 2)
+                << '\n';
+        }
+      default_digits() = 7;
+      if (stats.at_roundoff_floor && parameters.test_mode)
+        {
+          // the figures are accurate to about the residual's digits
+          default_digits() = static_cast<unsigned int>(std::min(
+            7., std::max(3., std::floor(-std::log10(stats.relative_residual)) - 1)));
+          pcout << "Figures below print with " << default_digits()
+                << " significant digits (the accuracy the solve reached)\n";
+        }
+      if (stats.at_roundoff_floor)
+        pcout << "Warning: the relative residual "
+              << (parameters.test_mode ? std::string("") :
+                                         num(stats.relative_residual, 2) + " ")
+              << "stays above 'Tolerance' = " << parameters.solver.tolerance
+              << " because evaluating f - K u in double precision loses that much: the "
+                 "terms |K||u| are "
+              << (parameters.test_mode ? std::string("far") :
+                                         num(stats.roundoff_floor / 1e-14, 2) + " times")
+              << " larger than f (a badly conditioned stiffness matrix: thin parts, "
+                 "stiffness contrasts). The solution is as accurate as the matrix allows.\n";
+      if (bound > 0 && stats.iterations > bound)
+        throw ComputationError(
+          "verification failed (subsection Verification): the static solver needed " +
+          std::to_string(stats.iterations) + " iterations, more than 'Maximum solver "
+          "iterations' = " + std::to_string(bound) + ".");
+    }
+    {
+      Json js;
+      js["method"]            = stats.method;
+      js["iterations"]        = stats.iterations;
+      js["relative_residual"] = stats.relative_residual;
+      js["refinement_steps"]  = stats.refinement_steps;
+      js["tolerance"]         = parameters.solver.tolerance;
+      js["setup_time_s"]      = stats.setup_time;
+      js["solve_time_s"]      = stats.solve_time;
+      js["spmv_time_s"]       = stats.spmv_time;
+      if (stats.iterations > 0 && stats.spmv_time > 0)
+        js["cg_iteration_in_spmv"] = stats.solve_time / stats.iterations / stats.spmv_time;
+      if (stats.aggregation_threshold > 0)
+        js["aggregation_threshold"] = stats.aggregation_threshold;
+      c["solver"] = js;
+    }
+  }
+
+  StaticResults
+  Simulator::static_results(Cycle &cy, const TrilinosWrappers::MPI::Vector &solution,
+                            const SolveStatistics &stats,
+                            std::vector<LinearAlgebra::distributed::Vector<double>> &u)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               c      = cy.json;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    u.resize(bodies.size());
+    StaticResults res;
+    {
+      TimerOutput::Scope scope(timer_output, "Postprocess");
+      for (unsigned int b = 0; b < bodies.size(); ++b)
+        system.extract_body_vector(solution, b, u[b]);
+      res = evaluate_static(system, u, ties.lines, parameters);
+    }
+    end_phase(phases, "Postprocess", timer);
+
+    pcout << "Max |u| = " << num(res.max_displacement) << " in body "
+          << bodies[res.max_body]->parameters.name << '\n';
+    // stiffness scales: E max|u| L (force) and E max|u|^2 L (energy)
+    double e_max = 0;
+    for (const auto &body : bodies)
+      e_max = std::max(e_max, body->material.youngs_modulus);
+    const double length = 2 * assembly_extent(system).second;
+    const double stiff_force = e_max * res.max_displacement * length;
+    if (res.strain_energy < 1e-12 * stiff_force * res.max_displacement)
+      pcout << "Strain energy = 0 (below 1e-12 E max|u|^2 L: round-off)\n";
+    else
+      pcout << "Strain energy = " << num(res.strain_energy) << '\n';
+    const double force_scale = std::max(res.force_scale, stiff_force);
+    pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
+    Json jr;
+    jr["max_displacement"]      = res.max_displacement;
+    jr["max_displacement_body"] = bodies[res.max_body]->parameters.name;
+    jr["max_displacement_at"]   = json_vec(res.max_point);
+    jr["strain_energy"]         = res.strain_energy;
+    jr["applied_force"]         = json_vec(res.applied_force);
+    Json jreact                 = Json::array();
+    for (const auto &rf : res.reactions)
+      {
+        pcout << "Reaction " << bodies[rf.body]->parameters.name << "/" << rf.condition
+              << " = " << vec(rf.force, force_scale) << '\n';
+        Json j;
+        j["body"]      = bodies[rf.body]->parameters.name;
+        j["condition"] = rf.condition;
+        j["force"]     = json_vec(rf.force);
+        jreact.push_back(j);
+      }
+    jr["reactions"] = jreact;
+    if (!res.reactions.empty())
+      {
+        // relative to the loads and reactions, or to 1e-6 of the
+        // stiffness scale E max|u| L when both are at round-off level
+        // (prescribed rigid motions)
+        const double balance_scale = std::max(res.force_scale, 1e-6 * stiff_force);
+        const double balance =
+          balance_scale > 0 ? res.force_balance * res.force_scale / balance_scale : 0.;
+        // the reactions are the residual of the unconstrained system with
+        // the ties' share passed on, so they balance up to the solver's
+        // accuracy: anything worse is a wrong answer, not a figure
+        const double limit =
+          std::max(1e-8, 100 * std::max(parameters.solver.tolerance, stats.relative_residual));
+        // at the round-off floor the imbalance is round-off too: a bound
+        // (at the round-off floor in test mode the figure is round-off:
+        // say that it was checked against the floor, not its digits)
+        if (stats.at_roundoff_floor && parameters.test_mode && balance <= limit)
+          pcout << "Force balance (relative) = within 100 x the relative residual\n";
+        else
+          pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
+        jr["force_balance_relative"] = balance;
+        if (!(balance <= limit))
+          {
+            std::ostringstream o;
+            o << "the reactions do not balance the applied loads: relative imbalance "
+              << num(balance, 3) << " (limit " << limit << "). Applied force "
+              << vec(res.applied_force, force_scale) << "; reactions:";
+            for (const auto &rf : res.reactions)
+              o << "\n  " << bodies[rf.body]->parameters.name << "/" << rf.condition
+                << " = " << vec(rf.force, force_scale);
+            o << "\nThe solve reached its tolerance, so a support or tie carries force "
+                 "that the reactions miss: please report this scene.";
+            throw ComputationError(o.str());
+          }
+      }
+    Json jprobes = Json::array();
+    for (const auto &pv : res.probes)
+      {
+        Json j;
+        j["point"] = json_vec(pv.point);
+        if (pv.found)
+          {
+            pcout << "Probe " << vec(pv.point) << " in body "
+                  << bodies[pv.body]->parameters.name << ": u = " << vec(pv.displacement, res.max_displacement)
+                  << '\n';
+            j["body"]         = bodies[pv.body]->parameters.name;
+            j["displacement"] = json_vec(pv.displacement);
+          }
+        else
+          pcout << "Probe " << vec(pv.point) << ": outside every body\n";
+        jprobes.push_back(j);
+      }
+    jr["probes"] = jprobes;
+    c["results"] = jr;
+    return res;
+  }
+
+  InterfaceTraction
+  Simulator::tie_results(Cycle &cy, const TrilinosWrappers::MPI::Vector &solution,
+                         const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                         const StaticResults &res)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               c      = cy.json;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    InterfaceTraction    traction;
+    // ---- how well the ties hold
+    if (!ties.pairs.empty())
+      {
+        // tractions at round-off level (a strain-free state) are noise
+        double e_max = 0;
+        for (const auto &body : bodies)
+          e_max = std::max(e_max, body->material.youngs_modulus);
+        const double stress_scale =
+          e_max * res.max_displacement / (2 * assembly_extent(system).second);
+        TimerOutput::Scope            scope(timer_output, "Tie diagnostics");
+        TrilinosWrappers::MPI::Vector ghosted(system.dof_map.locally_owned,
+                                              tie_evaluation_dofs(system, ties),
+                                              comm);
+        ghosted          = solution;
+        const auto jumps = evaluate_tie_jumps(
+          system, ties, ghosted, u, parameters.contact.rigid_correction);
+        const double umax = std::max(res.max_displacement, 1e-300);
+        for (unsigned int i = 0; i < jumps.size(); ++i)
+          {
+            const auto &j = jumps[i];
+            const auto &tp = ties.pairs[i];
+            pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                  << bodies[tp.master]->parameters.name
+                  << " jumps / max |u|: at slave nodes "
+                  << num_or_below(j.max_node_jump / umax, 1e-10, 2)
+                  << " (without the offset rotation "
+                  << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
+                  << "), between nodes " << num_or_below(j.max_between_jump / umax, 1e-10, 2)
+                  << '\n';
+            if (j.max_traction <= 1e-8 * stress_scale)
+              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                    << bodies[tp.master]->parameters.name
+                    << " traction jump: not measured (slave tractions at round-off level)\n";
+            else if (j.max_traction > 0)
+              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                    << bodies[tp.master]->parameters.name
+                    << " traction jump / max slave traction: max "
+                    << num_or_below(j.max_traction_jump / j.max_traction, 1e-10, 3)
+                    << ", rms "
+                    << num_or_below(j.rms_traction_jump / j.max_traction, 1e-10, 3) << " ("
+                    << j.n_points << " points)\n";
+            Json &jt = cy.tie_results[i];
+            jt["max_node_jump"]            = j.max_node_jump;
+            jt["max_node_jump_no_offset"]  = j.max_node_jump_plain;
+            jt["max_jump_between_nodes"]   = j.max_between_jump;
+            jt["max_traction_jump"]        = j.max_traction_jump;
+            jt["rms_traction_jump"]        = j.rms_traction_jump;
+            jt["max_slave_traction"]       = j.max_traction;
+            jt["traction_points"]          = j.n_points;
+          }
+
+        // the interface traction: the slave residual per unit of tied area
+        traction = evaluate_interface_traction(system, ties, ghosted, u, res.tie_forces);
+        for (unsigned int i = 0; i < traction.pairs.size(); ++i)
+          {
+            const auto &      p    = traction.pairs[i];
+            const auto &      tp   = ties.pairs[i];
+            const std::string name = bodies[tp.slave]->parameters.name + ":" +
+                                     bodies[tp.master]->parameters.name;
+            if (p.n_nodes == 0)
+              continue;
+            Json &jt = cy.tie_results[i];
+            const double force_scale = std::max(res.force_scale, 1e-300);
+            pcout << "Tie " << name << " interface force on the slave = "
+                  << vec(p.force, force_scale) << '\n';
+            jt["interface_force"] = json_vec(p.force);
+            if (p.max_lambda <= 1e-8 * stress_scale)
+              {
+                pcout << "Tie " << name
+                      << " interface traction: not measured (at round-off level)\n";
+                continue;
+              }
+            const double t = p.max_lambda;
+            pcout << "Tie " << name << " interface traction ("
+                  << (tp.mortar ? "mortar multiplier D^-1 r" : "nodal force / tributary area")
+                  << ", " << p.n_nodes << " slave nodes): normal "
+                  << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal, 4) << " .. "
+                  << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal, 4)
+                  << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4) << '\n';
+            pcout << "Tie " << name
+                  << " interface traction vs sigma n / max |traction|: slave side max "
+                  << num_or_below(p.max_slave_misfit / t, 1e-10, 3) << ", rms "
+                  << num_or_below(p.rms_slave_misfit / t, 1e-10, 3) << "; master side max "
+                  << num_or_below(p.max_master_misfit / t, 1e-10, 3) << ", rms "
+                  << num_or_below(p.rms_master_misfit / t, 1e-10, 3) << '\n';
+            jt["interface_traction_nodes"]            = p.n_nodes;
+            jt["interface_traction_max"]              = p.max_lambda;
+            jt["interface_normal_traction_min"]       = p.min_normal;
+            jt["interface_normal_traction_max"]       = p.max_normal;
+            jt["interface_shear_traction_max"]        = p.max_shear;
+            jt["interface_traction_vs_slave_stress_max"]  = p.max_slave_misfit / t;
+            jt["interface_traction_vs_slave_stress_rms"]  = p.rms_slave_misfit / t;
+            jt["interface_traction_vs_master_stress_max"] = p.max_master_misfit / t;
+            jt["interface_traction_vs_master_stress_rms"] = p.rms_master_misfit / t;
+          }
+      }
+    end_phase(phases, "Tie diagnostics", timer);
+    c["tie_results"] = cy.tie_results;
+    return traction;
+  }
+
+  Simulator::CycleRecord
+  Simulator::static_record(Cycle &cy, const StaticResults &res)
+  {
+    Json &c = cy.json;
+    CycleRecord rec;
+    rec.h      = cy.h_max;
+    rec.n_dofs = cy.system->dof_map.n_dofs();
+    for (const auto &pv : res.probes)
+      {
+        rec.probes.push_back(pv.displacement);
+        rec.probe_found.push_back(pv.found);
+      }
+    if (res.has_exact)
+      {
+        rec.l2     = res.l2_norm > 0 ? res.l2_error / res.l2_norm : res.l2_error;
+        // floor: 1e-3 of the energy of a strain max|u| / L, so that a
+        // (nearly) strain-free exact field does not amplify round-off
+        const double energy_ref = std::max(res.energy_norm, 1e-3 * res.energy_scale);
+        rec.energy = energy_ref > 0 ? res.energy_error / energy_ref : res.energy_error;
+        const double stress_ref = std::max(res.stress_norm, 1e-3 * res.stress_scale);
+        rec.stress = stress_ref > 0 ? res.stress_error / stress_ref : res.stress_error;
+        pcout << "Error vs exact: relative L2 = " << num_or_below(rec.l2, 1e-8, 4)
+              << ", relative energy = " << num_or_below(rec.energy, 1e-8, 4)
+              << ", relative stress L2 = " << num_or_below(rec.stress, 1e-8, 4) << '\n';
+        Json je;
+        je["relative_l2"]     = rec.l2;
+        je["relative_energy"] = rec.energy;
+        je["relative_stress_l2"] = rec.stress;
+        je["h"]               = rec.h;
+        c["errors"]           = je;
+      }
+    return rec;
+  }
+
+  Simulator::CycleRecord
+  Simulator::run_static(Cycle &cy)
+  {
+    const ElasticSystem &system = *cy.system;
+    Json &               c      = cy.json;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    const unsigned int   cycle  = cy.index;
+    TrilinosWrappers::MPI::Vector solution;
+    SolveStatistics               stats;
+    solve_static_system(cy, solution, stats);
+    std::vector<LinearAlgebra::distributed::Vector<double>> u;
+    const StaticResults res = static_results(cy, solution, stats, u);
+    const InterfaceTraction traction = tie_results(cy, solution, u, res);
+    const CycleRecord rec = static_record(cy, res);
+    // ---- graphics
+    if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
+      {
+        TimerOutput::Scope scope(timer_output, "Output");
+        const auto         files = write_static_fields(system, u, *cy.ties, traction, parameters.output, cycle);
+        Json               jf    = Json::array();
+        for (const auto &f : files)
+          jf.push_back(f);
+        // the interface traction at the tied slave nodes as a table
+        const std::string csv = interface_traction_csv(system, *cy.ties, traction);
+        const std::string csv_name =
+          "static-interface-traction-" + Utilities::int_to_string(cycle, 2) + ".csv";
+        if (Utilities::MPI::broadcast(comm, !csv.empty(), 0))
+          {
+            folder->write(csv_name, csv);
+            jf.push_back(csv_name);
+          }
+        c["graphics"] = jf;
+      }
+    end_phase(phases, "Output", timer);
+    if (!parameters.test_mode)
+      {
+        pcout << "Cost: " << system.dof_map.n_dofs() << " DoFs, " << system.matrix.n_nonzero_elements() << " nonzeros";
+        pcout << ", peak memory " << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
+              << " MB/rank\n";
+      }
+    return rec;
+  }
+} // namespace meshtie
