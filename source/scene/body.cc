@@ -12,6 +12,8 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/body.h>
+#include <meshtie/scene/memory_estimate.h>
+#include <meshtie/scene/mesh_check.h>
 
 #include <cmath>
 #include <fstream>
@@ -44,6 +46,7 @@ namespace meshtie
              const MaterialParameters &material_,
              const unsigned int        index_,
              const unsigned int        extra_refinements,
+             const MemoryBudget &      budget,
              const MPI_Comm            comm_)
     : parameters(parameters_)
     , material(material_)
@@ -53,8 +56,26 @@ namespace meshtie
     , mapping_ptr(std::make_unique<MappingQ<3>>(parameters_.effective_mapping_degree()))
     , comm(comm_)
   {
+    // what the refined mesh will cost, before it is built (a box's cells are
+    // known from the parameters; other meshes once the coarse mesh is read)
+    const double refinement = std::pow(8., parameters.mesh.global_refinements + extra_refinements);
+    if (parameters.mesh.source == MeshParameters::Source::box)
+      require_memory(parameters.name,
+                     double(parameters.mesh.subdivisions[0]) * parameters.mesh.subdivisions[1] *
+                       parameters.mesh.subdivisions[2] * refinement,
+                     parameters.fe_degree,
+                     budget);
     Triangulation<3> coarse;
     create_coarse_mesh(coarse);
+    require_memory(parameters.name, coarse.n_active_cells() * refinement, parameters.fe_degree, budget);
+    estimated_bytes = estimated_static_bytes(coarse.n_active_cells() * refinement, parameters.fe_degree);
+    piece_of_coarse_cell = coarse_mesh_pieces(
+      coarse,
+      parameters.name,
+      parameters.mesh.source == MeshParameters::Source::gmsh ?
+        "gmsh file '" + parameters.mesh.file_name + "'" :
+        "generated");
+    n_pieces = *std::max_element(piece_of_coarse_cell.begin(), piece_of_coarse_cell.end()) + 1;
 
     if (parameters.mesh.source == MeshParameters::Source::gmsh)
       triangulation = std::make_unique<parallel::shared::Triangulation<3>>(
@@ -71,6 +92,17 @@ namespace meshtie
                                  extra_refinements);
     if (parameters.mesh.distortion > 0)
       distort(parameters.mesh.distortion);
+    piece_centres.assign(n_pieces, Point<3>());
+    std::vector<unsigned int> cells_in_piece(n_pieces, 0);
+    for (const auto &cell : triangulation->cell_iterators_on_level(0))
+      {
+        piece_centres[piece_of_coarse_cell[cell->index()]] += cell->center();
+        cells_in_piece[piece_of_coarse_cell[cell->index()]] += 1;
+      }
+    for (unsigned int p = 0; p < n_pieces; ++p)
+      piece_centres[p] /= std::max(1u, cells_in_piece[p]);
+    geometry = check_cell_geometry(
+      *triangulation, mapping(), parameters.effective_mapping_degree(), parameters.name, comm);
 
     // Bounding box over all ranks
     Point<3> lo, hi;
@@ -315,6 +347,29 @@ namespace meshtie
     AssertThrow(locally_owned_dofs.is_contiguous(),
                 ExcMessage("internal: the DoFs of body '" + parameters.name +
                            "' owned by one rank are not contiguous."));
+    piece_of_owned_dof.assign(locally_owned_dofs.n_elements(), 0);
+    if (n_pieces > 1)
+      {
+        std::vector<types::global_dof_index> indices(fe.n_dofs_per_cell());
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(indices);
+              const unsigned int p = piece(cell);
+              for (const auto i : indices)
+                if (locally_owned_dofs.is_element(i))
+                  piece_of_owned_dof[locally_owned_dofs.index_within_set(i)] = p;
+            }
+      }
+  }
+
+  unsigned int
+  Body::piece(const Triangulation<3>::cell_iterator &cell) const
+  {
+    auto c = cell;
+    while (c->level() > 0)
+      c = c->parent();
+    return piece_of_coarse_cell[c->index()];
   }
 
   void

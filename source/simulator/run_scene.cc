@@ -2,6 +2,8 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
+#include <meshtie/scene/memory_estimate.h>
+#include <meshtie/scene/volume_overlap.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include "cycle.h"
@@ -23,11 +25,14 @@ namespace meshtie
     try
       {
         TimerOutput::Scope scope(timer_output, "Build meshes");
+        MemoryBudget budget;
+        budget.available = available_bytes(comm);
+        budget.quiet     = parameters.test_mode;
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];
             bodies.push_back(std::make_unique<Body>(
-              bp, parameters.material_of(bp), b, cycle, comm));
+              bp, parameters.material_of(bp), b, cycle, budget, comm));
             // every boundary id named in a condition must exist in the mesh
             const auto ids = bodies.back()->boundary_ids();
             for (const auto &bc : bp.boundary_conditions)
@@ -59,6 +64,23 @@ namespace meshtie
                                      "there).");
                   }
           }
+        // all bodies together against the memory of the run (each alone was
+        // checked before its mesh was refined)
+        double need = 0;
+        for (const auto &body : bodies)
+          need += body->estimated_bytes;
+        if (budget.available > 0 && need > budget.available)
+          throw InputError("the bodies together need about " + num(need / 1e9, 3) +
+                           " GB (an estimate), more than the ranks of this run have" +
+                           (budget.quiet ? std::string() :
+                                           " (" + num(budget.available / 1e9, 3) + " GB available)") +
+                           ". Use fewer 'Global refinements', coarser meshes or lower degrees, or "
+                           "more memory (more nodes).");
+        if (!parameters.test_mode)
+          pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
+                << num(budget.available / 1e9, 3) << " GB available\n";
+        // bonded contact ties touching surfaces: overlapping volumes are an error
+        check_volume_overlaps(bodies, comm);
       }
     catch (const InputError &e)
       {
@@ -94,7 +116,19 @@ namespace meshtie
         pcout << "Body " << body->parameters.name << ": " << body->n_cells()
               << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
               << body->parameters.effective_mapping_degree() << ", "
-              << body->dof_handler.n_dofs() << " DoFs\n";
+              << body->dof_handler.n_dofs() << " DoFs";
+        if (body->n_pieces > 1)
+          pcout << ", " << body->n_pieces << " disconnected pieces (each is checked for "
+                   "supports on its own)";
+        pcout << '\n';
+        // badly shaped cells cost accuracy: say so (inverted and degenerate
+        // ones were refused when the mesh was built)
+        if (cycle == 0 && body->geometry.min_scaled_jacobian < 0.05)
+          pcout << "Warning: body " << body->parameters.name
+                << " has badly shaped cells (smallest scaled Jacobian "
+                << num(body->geometry.min_scaled_jacobian, 2) << ", at the cell around "
+                << vec(body->geometry.worst)
+                << "); expect lower accuracy there and slower convergence of the solver.\n";
         // pure displacement elements lock as nu -> 1/2: volumetric strain
         // is over-constrained at low order (measured: p = 2 at nu = 0.499
         // needs 17 x the AMG-CG iterations of nu = 0.3 as well)
@@ -111,6 +145,8 @@ namespace meshtie
         jb["degree"]         = body->parameters.fe_degree;
         jb["mapping_degree"] = body->parameters.effective_mapping_degree();
         jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
+        jb["pieces"]         = body->n_pieces;
+        jb["min_scaled_jacobian"] = body->geometry.min_scaled_jacobian;
         jbodies.push_back(jb);
       }
     c["bodies"] = jbodies;
@@ -307,7 +343,22 @@ namespace meshtie
     unsigned int &expected_rigid_modes = cy.expected_rigid_modes;
     {
       TimerOutput::Scope        scope(timer_output, "Check supports");
-      const auto free = find_unsupported_groups(system, ties.groups());
+      const auto free = find_unsupported_groups(system, ties.piece_links());
+      // a group named by its bodies, and by the piece where a body has several
+      const auto describe = [&bodies](const UnsupportedGroup &g, const char *quote) {
+        std::ostringstream o;
+        o << (g.bodies.size() > 1 ? "tied bodies" : "body");
+        for (const auto b : g.bodies)
+          {
+            o << ' ' << quote << bodies[b]->parameters.name << quote;
+            if (bodies[b]->n_pieces > 1)
+              for (const auto &p : g.pieces)
+                if (p.first == b)
+                  o << " (piece " << p.second + 1 << " of " << bodies[b]->n_pieces
+                    << ", around " << vec(bodies[b]->piece_centres[p.second]) << ")";
+          }
+        return o.str();
+      };
       for (const auto &g : free)
         expected_rigid_modes += g.free_modes.size();
       if (!free.empty() && parameters.modal)
@@ -316,10 +367,7 @@ namespace meshtie
                 << " rigid-body motions are free (expected as zero-frequency modes):";
           for (const auto &g : free)
             {
-              pcout << " [" << (g.bodies.size() > 1 ? "tied bodies" : "body");
-              for (const auto b : g.bodies)
-                pcout << ' ' << bodies[b]->parameters.name;
-              pcout << ": " << g.free_modes.size() << "]";
+              pcout << " [" << describe(g, "") << ": " << g.free_modes.size() << "]";
             }
           pcout << '\n';
         }
@@ -330,14 +378,15 @@ namespace meshtie
                "static problem has no unique solution:";
           for (const auto &g : free)
             {
-              o << "\n  " << (g.bodies.size() > 1 ? "tied bodies" : "body");
-              for (const auto b : g.bodies)
-                o << " '" << bodies[b]->parameters.name << "'";
-              o << " can move freely (" << g.free_modes.size() << " mode"
+              o << "\n  " << describe(g, "'") << " can move freely (" << g.free_modes.size() << " mode"
                 << (g.free_modes.size() > 1 ? "s" : "") << "):";
               for (unsigned int m = 0; m < g.free_modes.size(); ++m)
                 o << (m ? "," : "") << ' ' << g.free_modes[m];
-              if (g.bodies.size() == 1 && bodies.size() > 1)
+              if (g.bodies.size() == 1 && bodies[g.bodies[0]]->n_pieces > 1)
+                o << "\n  (a body of several disconnected pieces: every piece must be held "
+                     "by supports or ties of its own; ties join bodies, not the pieces of one "
+                     "body)";
+              else if (g.bodies.size() == 1 && bodies.size() > 1)
                 o << "\n  (it is tied to no other body: no boundary of another body lies "
                      "within the gap tolerance of subsection Contact)";
             }

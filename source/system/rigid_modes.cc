@@ -6,6 +6,7 @@
 #include <Epetra_MultiVector.h>
 
 #include <iomanip>
+#include <numeric>
 #include <sstream>
 
 namespace meshtie
@@ -86,41 +87,65 @@ namespace meshtie
   } // namespace
 
   std::vector<UnsupportedGroup>
-  find_unsupported_groups(const ElasticSystem &            system,
-                          const std::vector<unsigned int> &group_of_body)
+  find_unsupported_groups(const ElasticSystem &                           system,
+                          const std::vector<std::array<unsigned int, 4>> &links)
   {
-    const unsigned int n_groups =
-      *std::max_element(group_of_body.begin(), group_of_body.end()) + 1;
-    std::vector<double> gram(36 * n_groups, 0.);
+    // units: the pieces of every body; groups: units joined by ties
+    std::vector<unsigned int> offset(system.bodies.size() + 1, 0);
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      offset[b + 1] = offset[b] + system.bodies[b]->n_pieces;
+    std::vector<unsigned int> parent(offset.back());
+    std::iota(parent.begin(), parent.end(), 0u);
+    const auto find = [&parent](unsigned int u) {
+      while (parent[u] != u)
+        u = parent[u] = parent[parent[u]];
+      return u;
+    };
+    for (const auto &l : links)
+      parent[find(offset[l[0]] + l[1])] = find(offset[l[2]] + l[3]);
+    std::vector<unsigned int> group_of_unit(parent.size()), label(parent.size(), ~0u);
+    unsigned int              n_groups = 0;
+    for (unsigned int u = 0; u < parent.size(); ++u)
+      {
+        const unsigned int r = find(u);
+        if (label[r] == ~0u)
+          label[r] = n_groups++;
+        group_of_unit[u] = label[r];
+      }
+
+    std::vector<double>   gram(36 * n_groups, 0.);
     std::vector<Point<3>> centre(n_groups);
     std::vector<double>   size(n_groups, 0.);
-    // centre and size of each group
     for (unsigned int g = 0; g < n_groups; ++g)
       {
         Point<3> lo, hi;
         bool     first = true;
         for (unsigned int b = 0; b < system.bodies.size(); ++b)
-          if (group_of_body[b] == g)
-            {
-              const auto bb = system.bodies[b]->bounding_box.get_boundary_points();
-              for (unsigned int d = 0; d < 3; ++d)
-                {
-                  lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
-                  hi[d] = first ? bb.second[d] : std::max(hi[d], bb.second[d]);
-                }
-              first = false;
-            }
+          {
+            bool in_group = false;
+            for (unsigned int p = 0; p < system.bodies[b]->n_pieces; ++p)
+              in_group = in_group || group_of_unit[offset[b] + p] == g;
+            if (!in_group)
+              continue;
+            const auto bb = system.bodies[b]->bounding_box.get_boundary_points();
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
+                hi[d] = first ? bb.second[d] : std::max(hi[d], bb.second[d]);
+              }
+            first = false;
+          }
         centre[g] = Point<3>((lo + hi) / 2);
         size[g]   = std::max(hi.distance(lo) / 2, 1e-300);
       }
 
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const unsigned int g     = group_of_body[b];
         const NodalData &  nd    = system.nodal_data[b];
         const auto         first = system.dof_map.first_owned(b);
         for (unsigned int j = 0; j < nd.points.size(); ++j)
           {
+            const unsigned int g = group_of_unit[offset[b] + system.bodies[b]->piece_of_owned_dof[j]];
             const auto row = first + j;
             if (!system.dirichlet.is_constrained(row))
               continue;
@@ -170,8 +195,17 @@ namespace meshtie
         a.compute_eigenvalues_symmetric(-1e300, 1e300, 0., eigenvalues, eigenvectors);
         UnsupportedGroup group;
         for (unsigned int b = 0; b < system.bodies.size(); ++b)
-          if (group_of_body[b] == g)
-            group.bodies.push_back(b);
+          {
+            bool in_group = false;
+            for (unsigned int p = 0; p < system.bodies[b]->n_pieces; ++p)
+              if (group_of_unit[offset[b] + p] == g)
+                {
+                  group.pieces.emplace_back(b, p);
+                  in_group = true;
+                }
+            if (in_group)
+              group.bodies.push_back(b);
+          }
         for (unsigned int i = 0; i < eigenvalues.size(); ++i)
           if (eigenvalues[i] <= 1e-10 * std::max(trace, 1e-300) || trace == 0)
             {

@@ -46,6 +46,7 @@ namespace meshtie
                   continue;
                 MasterFace mf;
                 mf.body    = master.index;
+                mf.piece   = master.piece(cell);
                 mf.degree  = master.parameters.fe_degree;
                 mf.face_no = f;
                 if (!evaluated)

@@ -8,6 +8,8 @@
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
 
+#include <set>
+
 #include <iomanip>
 #include <sstream>
 
@@ -683,26 +685,23 @@ namespace meshtie
     return !pairs.empty() && pairs[pair_index(node.body, node.master)].mortar;
   }
 
-  std::vector<unsigned int>
-  Ties::groups() const
+  std::vector<std::array<unsigned int, 4>>
+  Ties::piece_links() const
   {
-    std::vector<unsigned int> parent(bodies.size());
-    std::iota(parent.begin(), parent.end(), 0u);
-    std::function<unsigned int(unsigned int)> find = [&](unsigned int v) {
-      return parent[v] == v ? v : parent[v] = find(parent[v]);
-    };
-    for (const auto &p : pairs)
-      if (p.tied > 0)
-        parent[find(p.slave)] = find(p.master);
-    std::vector<unsigned int> group(bodies.size()), label(bodies.size(), ~0u);
-    unsigned int              next = 0;
-    for (unsigned int b = 0; b < bodies.size(); ++b)
-      {
-        const unsigned int r = find(b);
-        if (label[r] == ~0u)
-          label[r] = next++;
-        group[b] = label[r];
-      }
-    return group;
+    std::set<std::array<unsigned int, 4>> mine;
+    for (const auto &node : nodes)
+      if (node.tied)
+        {
+          const Body &       b = *bodies[node.body];
+          const auto         j = node.dofs[0] - dof_map.first_owned(node.body);
+          const std::array<unsigned int, 4> link = {
+            {node.body, b.piece_of_owned_dof[j], node.master, surface.faces[node.face].piece}};
+          mine.insert(link);
+        }
+    std::set<std::array<unsigned int, 4>> all;
+    for (const auto &list :
+         Utilities::MPI::all_gather(comm, std::vector<std::array<unsigned int, 4>>(mine.begin(), mine.end())))
+      all.insert(list.begin(), list.end());
+    return {all.begin(), all.end()};
   }
 } // namespace meshtie

@@ -16,6 +16,8 @@
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/lac/la_parallel_vector.h>
 
+#include <meshtie/scene/memory_estimate.h>
+#include <meshtie/scene/mesh_check.h>
 #include <meshtie/scene/parameters.h>
 
 #include <memory>
@@ -36,6 +38,7 @@ namespace meshtie
          const MaterialParameters &material,
          const unsigned int        index,
          const unsigned int        extra_refinements,
+         const MemoryBudget &      budget,
          const MPI_Comm            comm);
 
     /** Distribute DoFs, numbered so that the three components of a node are consecutive. */
@@ -75,6 +78,19 @@ namespace meshtie
 
     /** Bounding box of the whole body (all ranks). */
     BoundingBox<3> bounding_box;
+    /** Connected pieces of the mesh (cells sharing vertices), and the piece of each coarse cell. */
+    unsigned int              n_pieces = 1;
+    std::vector<unsigned int> piece_of_coarse_cell;
+    /** Mean of the coarse cell centres of each piece (to name a piece in messages). */
+    std::vector<Point<3>> piece_centres;
+    /** The piece of each DoF this rank owns (in the order of locally_owned_dofs). */
+    std::vector<unsigned int> piece_of_owned_dof;
+    /** The piece of @p cell (of its coarse ancestor). */
+    unsigned int piece(const Triangulation<3>::cell_iterator &cell) const;
+    /** Estimated bytes of a static run of this body (memory_estimate.h). */
+    double estimated_bytes = 0;
+    /** The geometry check of the cells (scaled Jacobians). */
+    CellGeometryReport geometry;
 
   private:
     std::unique_ptr<Mapping<3>>                mapping_ptr;

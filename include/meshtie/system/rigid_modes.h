@@ -8,6 +8,8 @@
 
 #include <meshtie/system/elastic_system.h>
 
+#include <array>
+
 #include <string>
 #include <vector>
 
@@ -39,18 +41,21 @@ namespace meshtie
   struct UnsupportedGroup
   {
     std::vector<unsigned int> bodies;
+    /** The (body, piece) units of the group; pieces matter where a body has several. */
+    std::vector<std::pair<unsigned int, unsigned int>> pieces;
     /** Descriptions such as "translation y" or "rotation about z". */
     std::vector<std::string> free_modes;
   };
 
   /**
-   * For each group of bodies (bodies with the same @p group_of_body value
-   * move together), find the rigid motions that the Dirichlet constraints do
-   * not suppress. Collective. Returns only the groups that are not held.
+   * Group the connected pieces of all bodies (Body::n_pieces) that @p links
+   * join (ties: slave body, slave piece, master body, master piece) and find,
+   * per group, the rigid motions that the Dirichlet constraints do not
+   * suppress. Collective. Returns only the groups that are not held.
    */
   std::vector<UnsupportedGroup>
-  find_unsupported_groups(const ElasticSystem &            system,
-                          const std::vector<unsigned int> &group_of_body);
+  find_unsupported_groups(const ElasticSystem &                           system,
+                          const std::vector<std::array<unsigned int, 4>> &links);
 } // namespace meshtie
 
 #endif

@@ -45,6 +45,8 @@ namespace meshtie
   struct MasterFace
   {
     unsigned int body    = 0;
+    /** The connected piece of the master body the face's cell belongs to. */
+    unsigned int piece   = 0;
     unsigned int degree  = 1;
     unsigned int face_no = 0;
     /** Real positions of the cell's scalar support points. */
@@ -58,7 +60,7 @@ namespace meshtie
     void
     serialize(Archive &ar, const unsigned int)
     {
-      ar &body &degree &face_no &points &dofs &center &diameter;
+      ar &body &piece &degree &face_no &points &dofs &center &diameter;
     }
   };
 

@@ -86,8 +86,12 @@ namespace meshtie
     /** Whether the pair that tied @p node uses mortar ties. */
     bool is_mortar(const SlaveNode &node) const;
 
-    /** Group index per body: bodies joined by ties share a group. */
-    std::vector<unsigned int> groups() const;
+    /**
+     * The pieces the ties join: (slave body, slave piece, master body, master
+     * piece) for every pair of pieces with a tied node between them, from all
+     * ranks. Collective.
+     */
+    std::vector<std::array<unsigned int, 4>> piece_links() const;
 
     std::vector<TieLine>           lines;
     /** Mortar ties: nodes left free (barely covered), segments dropped, singular dual bases. */

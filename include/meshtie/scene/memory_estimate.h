@@ -1,0 +1,46 @@
+/**
+ * An estimate of what a body will cost in memory, checked against what the
+ * machine has before the mesh is refined, so that a scene that cannot fit is
+ * refused with the estimate in the message instead of running out of memory
+ * an hour later. Figures measured with AMG-CG on this code (summary.json
+ * phases): about 4.9 KB per DoF at p = 1, 11.5 KB at p = 3, 16 KB at p = 4,
+ * plus about 1.5 KB per cell for the mesh.
+ */
+#ifndef meshtie_scene_memory_estimate_h
+#define meshtie_scene_memory_estimate_h
+
+#include <deal.II/base/mpi.h>
+
+#include <string>
+
+namespace meshtie
+{
+  /** Estimated bytes of a static run on @p cells cells of degree @p degree (all ranks). */
+  double estimated_static_bytes(const double cells, const unsigned int degree);
+
+  /**
+   * The memory available to this run: MemAvailable of every node the ranks
+   * run on (each node counted once), within the cgroup limit where there is
+   * one. Collective.
+   */
+  double available_bytes(const MPI_Comm comm);
+
+  /** What a run may use: available bytes (0: unknown), and whether to print the figure. */
+  struct MemoryBudget
+  {
+    double available = 0;
+    /** Test mode: say that the memory is exceeded, not by how much the machine has. */
+    bool quiet = false;
+  };
+
+  /**
+   * Throw InputError when body @p name with @p cells cells of degree
+   * @p degree cannot fit in the budget. Same on every rank.
+   */
+  void require_memory(const std::string & name,
+                      const double        cells,
+                      const unsigned int  degree,
+                      const MemoryBudget &budget);
+} // namespace meshtie
+
+#endif
