@@ -8,6 +8,10 @@
 #include <meshtie/scene/mesh_check.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -31,25 +35,75 @@ namespace meshtie
       for (unsigned int l = 0; l < cell->n_lines(); ++l)
         h_min = std::min(h_min, distance(cell->line(l)->vertex(0), cell->line(l)->vertex(1)));
     const double tol = 1e-8 * h_min;
-    std::vector<unsigned int> order;
+    // a hash grid of bins four tolerances wide: a duplicate lies in the
+    // vertex's bin or a neighbour (sorting by one coordinate is quadratic on
+    // meshes whose nodes share that coordinate)
+    Point<3> lo = vertices.empty() ? Point<3>() : vertices[0];
     for (unsigned int v = 0; v < vertices.size(); ++v)
       if (used[v])
-        order.push_back(v);
-    std::sort(order.begin(), order.end(), [&vertices](const unsigned int a, const unsigned int b) {
-      return vertices[a][0] < vertices[b][0];
-    });
+        for (unsigned int d = 0; d < 3; ++d)
+          lo[d] = std::min(lo[d], vertices[v][d]);
+    double extent = 0;
+    for (unsigned int v = 0; v < vertices.size(); ++v)
+      if (used[v])
+        extent = std::max(extent, distance(vertices[v], lo));
+    // (bin indices stay far below the range of long long)
+    const double bin = std::max({tol > 0 ? 4 * tol : 1., extent / 1e15, 1e-300});
+    const auto   key = [&](const Point<3> &x, const int dx, const int dy, const int dz) {
+      return std::array<long long, 3>{{static_cast<long long>(std::floor((x[0] - lo[0]) / bin)) + dx,
+                                       static_cast<long long>(std::floor((x[1] - lo[1]) / bin)) + dy,
+                                       static_cast<long long>(std::floor((x[2] - lo[2]) / bin)) + dz}};
+    };
+    struct Hash
+    {
+      std::size_t
+      operator()(const std::array<long long, 3> &k) const
+      {
+        // splitmix64 finaliser over the three indices
+        std::uint64_t h = 0x9E3779B97F4A7C15ULL;
+        for (const long long v : k)
+          {
+            h ^= static_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+            h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ULL;
+            h = (h ^ (h >> 27)) * 0x94D049BB133111EBULL;
+            h ^= h >> 31;
+          }
+        return static_cast<std::size_t>(h);
+      }
+    };
+    std::unordered_map<std::array<long long, 3>, std::vector<unsigned int>, Hash> grid;
+    grid.reserve(vertices.size());
     unsigned long long duplicates = 0;
     Point<3>           first_duplicate;
-    for (unsigned int i = 0; i < order.size(); ++i)
-      for (unsigned int j = i + 1;
-           j < order.size() && vertices[order[j]][0] - vertices[order[i]][0] <= tol;
-           ++j)
-        if (distance(vertices[order[i]], vertices[order[j]]) <= tol)
-          {
-            if (duplicates == 0)
-              first_duplicate = vertices[order[i]];
-            ++duplicates;
-          }
+    for (unsigned int v = 0; v < vertices.size(); ++v)
+      if (used[v])
+        {
+          // a bin is four tolerances wide: only a vertex within a quarter
+          // bin of a side can have a duplicate beyond that side
+          int from[3], to[3];
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              const double t = (vertices[v][d] - lo[d]) / bin;
+              const double f = t - std::floor(t);
+              from[d]        = f < 0.25 ? -1 : 0;
+              to[d]          = f > 0.75 ? 1 : 0;
+            }
+          for (int dx = from[0]; dx <= to[0]; ++dx)
+            for (int dy = from[1]; dy <= to[1]; ++dy)
+              for (int dz = from[2]; dz <= to[2]; ++dz)
+                {
+                  const auto it = grid.find(key(vertices[v], dx, dy, dz));
+                  if (it != grid.end())
+                    for (const auto w : it->second)
+                      if (distance(vertices[v], vertices[w]) <= tol)
+                        {
+                          if (duplicates == 0)
+                            first_duplicate = vertices[w];
+                          ++duplicates;
+                        }
+                }
+          grid[key(vertices[v], 0, 0, 0)].push_back(v);
+        }
     if (duplicates > 0)
       {
         std::ostringstream o;
