@@ -136,6 +136,15 @@ main(int argc, char **argv)
         std::cerr << "meshtie: error: " << e.what() << std::endl;
       return 1;
     }
+  catch (const PhaseError &e)
+    {
+      // met by one rank, which says so; the others may wait in a collective call
+      std::cerr << "meshtie: error on MPI rank " << Utilities::MPI::this_mpi_process(comm) << " "
+                << e.what() << std::endl;
+      if (Utilities::MPI::n_mpi_processes(comm) > 1)
+        MPI_Abort(comm, 4);
+      return 4;
+    }
   catch (const std::exception &e)
     {
       std::cerr << "meshtie: internal error on MPI rank "

@@ -7,6 +7,7 @@
 #ifndef meshtie_simulator_h
 #define meshtie_simulator_h
 
+#include <functional>
 #include <memory>
 
 #include <deal.II/base/conditional_ostream.h>
@@ -70,6 +71,9 @@ namespace meshtie
     void report_convergence(const std::vector<CycleRecord> &records);
     /** Verification verdict, then summary.json (last). */
     void finish(const std::vector<CycleRecord> &records);
+
+    /** Run @p work; exceptions other than meshtie's become a PhaseError naming @p phase. */
+    void in_phase(const std::string &phase, const std::function<void()> &work) const;
 
     /** Leave the current phase: record wall time and peak memory. */
     void end_phase(Json &phases, const std::string &name, Timer &timer);

@@ -1,3 +1,4 @@
+#include <deal.II/base/exceptions.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/revision.h>
 #include <deal.II/base/utilities.h>
@@ -9,6 +10,7 @@
 #include "cycle.h"
 
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -92,21 +94,74 @@ namespace meshtie
         if (parameters.verification.refinement_cycles > 1)
           pcout << "Cycle " << cycle << '\n';
         Cycle cy(cycle, comm);
-        build_bodies(cy);
-        build_system(cy);
-        build_ties(cy);
-        check_supports(cy);
-        assemble_system(cy);
+        in_phase("building the meshes", [&] { build_bodies(cy); });
+        in_phase("distributing the DoFs", [&] { build_system(cy); });
+        in_phase("building the ties", [&] { build_ties(cy); });
+        in_phase("checking the supports", [&] { check_supports(cy); });
+        in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
         if (parameters.modal)
-          run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
+          in_phase("the modal analysis", [&] {
+            run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
+          });
         else
-          records.push_back(run_static(cy));
+          in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
         cy.json["phases"] = cy.phases;
         cycles.push_back(cy.json);
       }
     summary["cycles"] = cycles;
     report_convergence(records);
     finish(records);
+  }
+
+  void
+  Simulator::in_phase(const std::string &phase, const std::function<void()> &work) const
+  {
+    // user-facing errors pass; anything else is named with its phase and
+    // the likely cause (deal.II's messages keep their "Additional
+    // information" only, not the file, line and stack of the check)
+    try
+      {
+        work();
+      }
+    catch (const InputError &)
+      {
+        throw;
+      }
+    catch (const ComputationError &)
+      {
+        throw;
+      }
+    catch (const std::bad_alloc &)
+      {
+        throw PhaseError(phase,
+                         "out of memory on this rank.",
+                         "The scene needs more memory than the machine could give: use fewer "
+                         "cells or lower degrees, or more nodes (each rank holds its share).");
+      }
+    catch (const ExceptionBase &e)
+      {
+        std::string       what = e.what();
+        const std::size_t info = what.find("Additional information:");
+        if (info != std::string::npos)
+          what = Utilities::trim(what.substr(info + 23));
+        else
+          what = Utilities::trim(what);
+        throw PhaseError(phase,
+                         "deal.II reported: " + what,
+                         "This is not a problem meshtie checks for: please report the scene.");
+      }
+    catch (const std::exception &e)
+      {
+        throw PhaseError(phase,
+                         std::string(e.what()),
+                         "This is not a problem meshtie checks for: please report the scene.");
+      }
+    catch (...)
+      {
+        throw PhaseError(phase,
+                         "an exception of unknown type (Trilinos or a library below it).",
+                         "Please report the scene.");
+      }
   }
 
   void

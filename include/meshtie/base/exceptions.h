@@ -39,6 +39,20 @@ namespace meshtie
     {}
   };
 
+  /**
+   * An exception from deal.II, Trilinos or the standard library that escaped
+   * a phase of the run (memory exhausted, or a bug), raised on the rank that
+   * met it: main() prints it there with the phase and the likely cause and
+   * aborts the job, since the other ranks may be waiting in a collective call.
+   */
+  class PhaseError : public std::runtime_error
+  {
+  public:
+    PhaseError(const std::string &phase, const std::string &what, const std::string &cause)
+      : std::runtime_error("in phase '" + phase + "': " + what + (cause.empty() ? "" : " " + cause))
+    {}
+  };
+
 /**
  * Throw an InputError with the given message if the condition fails. Unlike
  * deal.II's Assert this is never compiled out.
