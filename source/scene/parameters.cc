@@ -331,10 +331,12 @@ namespace meshtie
       "at an edge every normal there is held.");
     prm.declare_entry("Boundary ids",
                       "",
-                      Patterns::List(Patterns::Integer(0, 254)),
-                      "Boundary ids of this body that the condition applies "
-                      "to (see 'Source' in subsection Mesh for the ids of "
-                      "generated meshes). Required.");
+                      Patterns::Anything(),
+                      "Boundary ids (0..254) or boundary names of this body that "
+                      "the condition applies to: x0, x1, y0, y1, z0, z1 of a box, "
+                      "hull, x0, x1 of a cylinder, inner, outer, bottom, top, "
+                      "cut0, cut1 of a tube, the physical surface names of a gmsh "
+                      "file (see 'Source' in subsection Mesh). Required.");
     prm.declare_entry("Components",
                       "x, y, z",
                       Patterns::MultipleSelection("x|y|z"),
@@ -369,9 +371,21 @@ namespace meshtie
             t == "pressure"     ? Type::pressure :
                                   Type::normal_displacement);
     boundary_ids.clear();
-    for (const int id :
-         Utilities::string_to_int(Utilities::split_string_list(prm.get("Boundary ids"))))
-      boundary_ids.push_back(static_cast<types::boundary_id>(id));
+    boundary_names.clear();
+    for (const auto &item : Utilities::split_string_list(prm.get("Boundary ids")))
+      {
+        const bool number = !item.empty() && item.find_first_not_of("0123456789") == std::string::npos;
+        if (!number)
+          {
+            boundary_names.push_back(item);
+            continue;
+          }
+        const int id = Utilities::string_to_int(item);
+        MESHTIE_REQUIRE(id >= 0 && id <= 254,
+                        "Subsection 'Boundary condition " + name + "', entry 'Boundary ids': " +
+                          item + " is outside 0..254.");
+        boundary_ids.push_back(static_cast<types::boundary_id>(id));
+      }
     const auto comps = Utilities::split_string_list(prm.get("Components"));
     components       = {{false, false, false}};
     for (const auto &c : comps)
@@ -467,6 +481,78 @@ namespace meshtie
         prm.leave_subsection();
         boundary_conditions.push_back(p);
       }
+    // boundary names: resolved against the mesh's names here, so that
+    // --validate checks them too
+    const auto names = mesh.boundary_names();
+    for (auto &bc : boundary_conditions)
+      for (const auto &n : bc.boundary_names)
+        {
+          const auto it = names.find(n);
+          if (it == names.end())
+            {
+              std::string have;
+              for (const auto &k : names)
+                have += (have.empty() ? "" : ", ") + k.first + " (" + std::to_string(k.second) + ")";
+              throw InputError("Body '" + name + "', subsection 'Boundary condition " + bc.name +
+                               "', entry 'Boundary ids': the mesh has no boundary named '" + n +
+                               "'; its names are " + (have.empty() ? std::string("none") : have) +
+                               ". Use one of them or a numeric id.");
+            }
+          bc.boundary_ids.push_back(it->second);
+        }
+  }
+
+  std::map<std::string, types::boundary_id>
+  MeshParameters::boundary_names() const
+  {
+    switch (source)
+      {
+        case Source::box:
+          return {{"x0", 0}, {"x1", 1}, {"y0", 2}, {"y1", 3}, {"z0", 4}, {"z1", 5}};
+        case Source::cylinder:
+          return {{"hull", 0}, {"x0", 1}, {"x1", 2}};
+        case Source::tube:
+          {
+            std::map<std::string, types::boundary_id> n = {{"inner", 0},
+                                                           {"outer", 1},
+                                                           {"bottom", 2},
+                                                           {"top", 3}};
+            if (sector_angle < 360)
+              {
+                n["cut0"] = 4;
+                n["cut1"] = 5;
+              }
+            return n;
+          }
+        case Source::gmsh:
+          {
+            // $PhysicalNames (formats 2.2 and 4.1): "dim tag \"name\"" per line
+            std::map<std::string, types::boundary_id> n;
+            std::ifstream in(file_name);
+            std::string   line;
+            while (std::getline(in, line))
+              if (Utilities::trim(line) == "$PhysicalNames")
+                {
+                  unsigned int count = 0;
+                  if (!(in >> count))
+                    break;
+                  for (unsigned int i = 0; i < count; ++i)
+                    {
+                      int dim = 0, tag = 0;
+                      in >> dim >> tag;
+                      std::getline(in, line);
+                      const auto a = line.find('"'), b = line.rfind('"');
+                      if (dim == 2 && a != std::string::npos && b > a && tag >= 0 && tag <= 254)
+                        n[line.substr(a + 1, b - a - 1)] = static_cast<types::boundary_id>(tag);
+                    }
+                  break;
+                }
+              else if (Utilities::trim(line) == "$Nodes")
+                break;
+            return n;
+          }
+      }
+    return {};
   }
 
   void
@@ -1157,6 +1243,7 @@ namespace meshtie
         solver.parse_parameters(prm);
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
+        resolve_names();
         check();
         map_verification_to_scene();
       }
@@ -1178,6 +1265,38 @@ namespace meshtie
       if (m.name == body.material)
         return m;
     throw InputError("Body '" + body.name + "' refers to an unknown material.");
+  }
+
+  void
+  Parameters::resolve_names()
+  {
+    for (const auto &named : contact.surface_names)
+      for (const auto &b : bodies)
+        if (b.name == named.first)
+          {
+            const auto names = b.mesh.boundary_names();
+            for (const auto &n : named.second)
+              {
+                const auto it = names.find(n);
+                std::string have;
+                for (const auto &k : names)
+                  have += (have.empty() ? "" : ", ") + k.first;
+                MESHTIE_REQUIRE(it != names.end(),
+                                "Subsection Contact, entry 'Contact surfaces': body '" +
+                                  b.name + "' has no boundary named '" + n + "'; its names are " +
+                                  (have.empty() ? std::string("none") : have) + ".");
+                contact.surfaces[b.name].push_back(it->second);
+              }
+          }
+    for (const auto &surface : contact.surface_names)
+      {
+        bool found = false;
+        for (const auto &b : bodies)
+          found = found || b.name == surface.first;
+        MESHTIE_REQUIRE(found,
+                        "Subsection Contact, entry 'Contact surfaces' names the body '" +
+                          surface.first + "', which is not in the list 'Bodies'.");
+      }
   }
 
   void

@@ -33,7 +33,8 @@ namespace meshtie
                       "",
                       Patterns::Anything(),
                       "Restrict the ties of some bodies to some of their boundary "
-                      "ids: 'body: id, id; body: id', e.g. 'frame: 3, 4; panel: 0'. "
+                      "ids or names: 'body: id, id; body: id', e.g. 'frame: 3, 4; "
+                      "panel: 0' or 'bracket: x0; panel: top'. "
                       "Bodies not listed take part with their whole boundary.");
     prm.declare_entry("Slave side",
                       "denser",
@@ -156,30 +157,26 @@ namespace meshtie
     slave_as_listed     = prm.get("Slave side") == "first listed";
     coarser_slave_limit = prm.get_double("Coarser slave limit");
     surfaces.clear();
+    surface_names.clear();
     for (const auto &item : Utilities::split_string_list(prm.get("Contact surfaces"), ';'))
       {
         const auto parts = Utilities::split_string_list(item, ':');
         MESHTIE_REQUIRE(parts.size() == 2 && !parts[0].empty() && !parts[1].empty(),
                         "Subsection Contact, entry 'Contact surfaces': '" + item +
                           "' is not of the form 'body: id, id'.");
-        try
+        for (const auto &token : Utilities::split_string_list(parts[1]))
           {
-            for (const int id : Utilities::string_to_int(Utilities::split_string_list(parts[1])))
+            if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos)
               {
-                MESHTIE_REQUIRE(id >= 0 && id < 255,
-                                "Subsection Contact, entry 'Contact surfaces': boundary "
-                                "id " + std::to_string(id) + " is outside 0..254.");
-                surfaces[parts[0]].push_back(static_cast<types::boundary_id>(id));
+                // a boundary name, resolved against the body's mesh later
+                surface_names[parts[0]].push_back(token);
+                continue;
               }
-          }
-        catch (const InputError &)
-          {
-            throw;
-          }
-        catch (...)
-          {
-            throw InputError("Subsection Contact, entry 'Contact surfaces': '" + parts[1] +
-                             "' is not a list of boundary ids.");
+            const int id = Utilities::string_to_int(token);
+            MESHTIE_REQUIRE(id >= 0 && id < 255,
+                            "Subsection Contact, entry 'Contact surfaces': boundary "
+                            "id " + std::to_string(id) + " is outside 0..254.");
+            surfaces[parts[0]].push_back(static_cast<types::boundary_id>(id));
           }
       }
     absolute_tolerances = prm.get("Tolerance type") == "absolute";

@@ -87,6 +87,12 @@ namespace meshtie
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;
 
+    /**
+     * The names of the boundary ids: x0, x1, y0, y1, z0, z1 of a box; hull,
+     * x0, x1 of a cylinder; inner, outer, bottom, top, cut0, cut1 of a tube;
+     * the physical surface names of a gmsh file ($PhysicalNames, dimension 2).
+     */
+    std::map<std::string, types::boundary_id> boundary_names() const;
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
     void        check(const std::string &body) const;
@@ -106,6 +112,8 @@ namespace meshtie
     std::string                    name;
     Type                           type = Type::fixed;
     std::vector<types::boundary_id> boundary_ids;
+    /** Names given in 'Boundary ids' (resolved into boundary_ids by the body). */
+    std::vector<std::string> boundary_names;
     /** Which displacement components a `displacement` condition prescribes. */
     std::array<bool, 3> components{{true, true, true}};
     /** Three expressions in x, y, z (and t = 0) separated by semicolons. */
@@ -262,6 +270,8 @@ namespace meshtie
                        const std::vector<std::string> &               bodies,
                        const std::vector<std::vector<std::string>> &bcs);
 
+    /** Boundary names of 'Contact surfaces' into ids (each body's mesh knows its names). */
+    void resolve_names();
     /** Cross-object checks (materials exist, boundary ids unique, ...). */
     void check() const;
 

@@ -28,6 +28,8 @@ namespace meshtie
     std::vector<std::pair<std::string, std::string>> excluded;
     /** Per body name: the only boundary ids that take part in ties (absent: all). */
     std::map<std::string, std::vector<types::boundary_id>> surfaces;
+    /** Per body name: boundary names given in 'Contact surfaces' (resolved into surfaces). */
+    std::map<std::string, std::vector<std::string>> surface_names;
     /** Which side of a pair is slave: the denser one, or the first of a listed pair. */
     bool slave_as_listed = false;
     /** `Coarser slave limit`: largest master/slave face density ratio allowed when
