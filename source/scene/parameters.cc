@@ -1288,15 +1288,9 @@ namespace meshtie
                 contact.surfaces[b.name].push_back(it->second);
               }
           }
-    for (const auto &surface : contact.surface_names)
-      {
-        bool found = false;
-        for (const auto &b : bodies)
-          found = found || b.name == surface.first;
-        MESHTIE_REQUIRE(found,
-                        "Subsection Contact, entry 'Contact surfaces' names the body '" +
-                          surface.first + "', which is not in the list 'Bodies'.");
-      }
+    // a name given for a body that does not exist: check() names it
+    for (const auto &named : contact.surface_names)
+      contact.surfaces[named.first];
   }
 
   void

@@ -11,19 +11,6 @@
 
 namespace meshtie
 {
-  namespace
-  {
-    bool
-    boxes_meet(const BoundingBox<3> &a, const BoundingBox<3> &b)
-    {
-      for (unsigned int d = 0; d < 3; ++d)
-        if (a.get_boundary_points().second[d] < b.get_boundary_points().first[d] ||
-            b.get_boundary_points().second[d] < a.get_boundary_points().first[d])
-          return false;
-      return true;
-    }
-  } // namespace
-
   void
   check_volume_overlaps(const std::vector<std::unique_ptr<Body>> &bodies, const MPI_Comm comm)
   {
@@ -34,7 +21,8 @@ namespace meshtie
     for (unsigned int a = 0; a < bodies.size(); ++a)
       for (unsigned int b = 0; b < bodies.size(); ++b)
         {
-          if (a == b || !boxes_meet(bodies[a]->bounding_box, bodies[b]->bounding_box))
+          if (a == b || bodies[a]->bounding_box.get_neighbor_type(bodies[b]->bounding_box) ==
+                          NeighborType::not_neighbors)
             continue;
           const Body &A = *bodies[a];
           const Body &B = *bodies[b];
