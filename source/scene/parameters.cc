@@ -483,7 +483,11 @@ namespace meshtie
       }
     // boundary names: resolved against the mesh's names here, so that
     // --validate checks them too
-    const auto names = mesh.boundary_names();
+    bool any_name = false;
+    for (const auto &bc : boundary_conditions)
+      any_name = any_name || !bc.boundary_names.empty();
+    // (a gmsh file's names are read from its header only when asked for)
+    const auto names = any_name ? mesh.boundary_names() : std::map<std::string, types::boundary_id>();
     for (auto &bc : boundary_conditions)
       for (const auto &n : bc.boundary_names)
         {

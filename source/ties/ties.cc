@@ -221,23 +221,23 @@ namespace meshtie
     if (parameters.slave_as_listed && parameters.coarser_slave_limit > 0)
       for (const auto &p : pairs)
         if (!p.mortar)
-        {
-          const double ratio = p.master_density / std::max(p.slave_density, 1e-300);
-          if (ratio > parameters.coarser_slave_limit)
-            {
-              std::ostringstream o;
-              o << "Subsection Contact: 'Slave side = first listed' makes '"
-                << bodies[p.slave]->parameters.name << "' the slave of '"
-                << bodies[p.master]->parameters.name << "', but it has " << std::setprecision(3)
-                << ratio << " times fewer face DoFs per length on the contact region (limit "
-                << "'Coarser slave limit' = " << parameters.coarser_slave_limit
-                << "). Node-to-face ties with a coarser slave do not converge and give "
-                   "wrong answers. Swap the pair in 'Tie pairs', use 'Slave side = denser', "
-                   "use 'Tie method = mortar', or set 'Coarser slave limit = 0' if you mean "
-                   "it.";
-              throw InputError(o.str());
-            }
-        }
+          {
+            const double ratio = p.master_density / std::max(p.slave_density, 1e-300);
+            if (ratio > parameters.coarser_slave_limit)
+              {
+                std::ostringstream o;
+                o << "Subsection Contact: 'Slave side = first listed' makes '"
+                  << bodies[p.slave]->parameters.name << "' the slave of '"
+                  << bodies[p.master]->parameters.name << "', but it has " << std::setprecision(3)
+                  << ratio << " times fewer face DoFs per length on the contact region (limit "
+                  << "'Coarser slave limit' = " << parameters.coarser_slave_limit
+                  << "). Node-to-face ties with a coarser slave do not converge and give "
+                     "wrong answers. Swap the pair in 'Tie pairs', use 'Slave side = denser', "
+                     "use 'Tie method = mortar', or set 'Coarser slave limit = 0' if you mean "
+                     "it.";
+                throw InputError(o.str());
+              }
+          }
   }
 
   void
