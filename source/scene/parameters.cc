@@ -620,7 +620,7 @@ namespace meshtie
     prm.declare_entry("Aggregation threshold",
                       "-1",
                       Patterns::Double(-1, 1),
-                      "ML aggregation threshold; -1 chooses 1e-4 for "
+                      "ML aggregation threshold; -1 chooses 1e-3 for "
                       "polynomial degree 1 and 0.02 for higher degrees "
                       "(measured best).");
     prm.declare_entry("Smoother sweeps",

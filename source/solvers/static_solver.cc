@@ -28,7 +28,7 @@ namespace meshtie
     for (const auto &b : system.bodies)
       max_degree = std::max(max_degree, b->parameters.fe_degree);
     const double threshold = prm.aggregation_threshold >= 0 ? prm.aggregation_threshold :
-                                                              (max_degree == 1 ? 1e-4 : 0.02);
+                                                              (max_degree == 1 ? 1e-3 : 0.02);
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic              = true;
     data.higher_order_elements = max_degree > 1;

@@ -256,6 +256,7 @@ namespace meshtie
     // slave reference coordinates (s, t) of a point of the plane (Newton)
     // for a parallelogram face the map is affine: (s, t) = G^-1 (p - p00)
     Point2 p00 = {{0, 0}}, q1 = {{0, 0}}, q2 = {{0, 0}};
+    Tensor<1, 3> s1, s2; // the slave face's corner edges, when it is a parallelogram
     if (slave_affine)
       {
         const auto &unit = fs.get_unit_support_points();
@@ -274,7 +275,36 @@ namespace meshtie
             q1[d] -= p00[d];
             q2[d] -= p00[d];
           }
+        for (const auto k : fn)
+          {
+            const double s = unit[k][sframe.a0], t = unit[k][sframe.a1];
+            if (s == 1 && t == 0)
+              s1 = slave.points[k];
+            else if (s == 0 && t == 1)
+              s2 = slave.points[k];
+          }
+        for (const auto k : fn)
+          if (unit[k][sframe.a0] == 0 && unit[k][sframe.a1] == 0)
+            {
+              s1 -= slave.points[k];
+              s2 -= slave.points[k];
+            }
       }
+    // whether the reference directions of an affine master face (corner
+    // edges e1, e2, inverse metric ginv) follow those of the affine slave face:
+    // each master coordinate depends on one slave coordinate only
+    auto aligned = [&](const Tensor<1, 3> &e1, const Tensor<1, 3> &e2, const double (&ginv)[2][2]) {
+      double j[2][2];
+      for (unsigned int b = 0; b < 2; ++b)
+        {
+          const Tensor<1, 3> &sb = (b == 0 ? s1 : s2);
+          j[0][b]                = ginv[0][0] * (e1 * sb) + ginv[0][1] * (e2 * sb);
+          j[1][b]                = ginv[1][0] * (e1 * sb) + ginv[1][1] * (e2 * sb);
+        }
+      const double diag = std::abs(j[0][0]) + std::abs(j[1][1]);
+      const double off  = std::abs(j[0][1]) + std::abs(j[1][0]);
+      return off <= 1e-10 * diag || diag <= 1e-10 * off;
+    };
     auto to_reference = [&](const Point2 &p) -> Point2 {
       Point2 st = {{0.5, 0.5}};
       if (slave_affine)
@@ -408,83 +438,117 @@ namespace meshtie
           std::reverse(ref.begin(), ref.end());
         if (!(signed_area(ref) > 1e-12))
           continue;
-        Point2 centroid = {{0, 0}};
+        // the segment's quadrature in the slave's reference coordinates
+        // (s, t, weight of the reference measure)
+        thread_local std::vector<std::array<double, 3>> rule;
+        rule.clear();
+        const unsigned int pmax = std::max(slave.degree, mf.degree);
+        double smin = 1, smax = 0, tmin = 1, tmax = 0;
         for (const auto &p : ref)
           {
-            centroid[0] += p[0] / ref.size();
-            centroid[1] += p[1] / ref.size();
+            smin = std::min(smin, p[0]);
+            smax = std::max(smax, p[0]);
+            tmin = std::min(tmin, p[1]);
+            tmax = std::max(tmax, p[1]);
           }
-        // degree 4 max(p) + 1: the mass matrix of the face, and with it the
-        // dual basis, is integrated exactly, so it does not depend on how the
-        // overlaps are cut into triangles (results keep the symmetry of the
-        // scene); non-affine faces get two more points
-        const unsigned int n_gauss = 2 * std::max(slave.degree, mf.degree) + (exact ? 1 : 3);
-        const QGauss<1>    g(n_gauss);
+        const double box_area = (smax - smin) * (tmax - tmin);
+        if (exact && aligned(e1, e2, ginv) &&
+            std::abs(signed_area(ref) - box_area) <= 1e-12 * box_area)
+          {
+            // the overlap is a rectangle in both faces' reference coordinates
+            // (structured meshes of a flat interface): the integrands are
+            // tensor polynomials of degree 2 max(p) in each direction, which
+            // max(p) + 1 Gauss points per direction integrate exactly
+            const QGauss<1> g(pmax + 1);
+            for (unsigned int i = 0; i < g.size(); ++i)
+              for (unsigned int j = 0; j < g.size(); ++j)
+                rule.push_back({{smin + (smax - smin) * g.point(i)[0],
+                                 tmin + (tmax - tmin) * g.point(j)[0],
+                                 g.weight(i) * g.weight(j) * box_area}});
+          }
+        else
+          {
+            Point2 centroid = {{0, 0}};
+            for (const auto &p : ref)
+              {
+                centroid[0] += p[0] / ref.size();
+                centroid[1] += p[1] / ref.size();
+              }
+            // degree 4 max(p) + 1: the mass matrix of the face, and with it the
+            // dual basis, is integrated exactly, so it does not depend on how the
+            // overlaps are cut into triangles (results keep the symmetry of the
+            // scene); non-affine faces get two more points
+            const QGauss<1> g(2 * pmax + (exact ? 1 : 3));
+            // a fan from the centroid (a fan from a vertex breaks down on the
+            // degenerate vertices clipping leaves: measured)
+            for (unsigned int e = 0; e < ref.size(); ++e)
+              {
+                const Point2 &A = centroid, &B = ref[e], &C = ref[(e + 1) % ref.size()];
+                const double  det =
+                  (B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]);
+                // signed: the fan of a polygon that is not star-shaped about
+                // its centroid still integrates exactly (folds cancel)
+                if (det == 0)
+                  continue;
+                for (unsigned int i = 0; i < g.size(); ++i)
+                  for (unsigned int j = 0; j < g.size(); ++j)
+                    {
+                      // collapsed (Duffy) rule on the triangle A, B, C
+                      const double u = g.point(i)[0], v = g.point(j)[0];
+                      rule.push_back({{A[0] + u * (B[0] - A[0]) + u * v * (C[0] - B[0]),
+                                       A[1] + u * (B[1] - A[1]) + u * v * (C[1] - B[1]),
+                                       g.weight(i) * g.weight(j) * u * det}});
+                    }
+              }
+          }
         const unsigned int segment_start = n_points;
         Point<3>           start;
         bool               have_start = false;
         bool               ok         = true;
-        double             area = 0;
-        // a fan from the centroid (a fan from a vertex breaks down on the
-        // degenerate vertices clipping leaves: measured)
-        for (unsigned int e = 0; e < ref.size() && ok; ++e)
+        double             area       = 0;
+        for (const auto &q : rule)
           {
-            const Point2 &A = centroid, &B = ref[e], &C = ref[(e + 1) % ref.size()];
-            const double  det =
-              (B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]);
-            // signed: the fan of a polygon that is not star-shaped about
-            // its centroid still integrates exactly (folds cancel)
-            if (det == 0)
-              continue;
-            for (unsigned int i = 0; i < g.size() && ok; ++i)
-              for (unsigned int j = 0; j < g.size() && ok; ++j)
-                {
-                  // collapsed (Duffy) rule on the triangle A, B, C
-                  const double u = g.point(i)[0], v = g.point(j)[0];
-                  const double s = A[0] + u * (B[0] - A[0]) + u * v * (C[0] - B[0]);
-                  const double t = A[1] + u * (B[1] - A[1]) + u * v * (C[1] - B[1]);
-                  const Point<3> xi = sframe.unit(s, t);
-                  Tensor<1, 3>   x;
-                  Tensor<2, 3>   jac;
-                  evaluate(es, slave.points, origin, xi, x, jac, phis);
-                  QP &qp = new_point();
-                  qp.w   = g.weight(i) * g.weight(j) * u * det * sframe.area_element(jac);
-                  qp.phi.resize(nf);
-                  for (unsigned int k = 0; k < nf; ++k)
-                    qp.phi[k] = phis[fn[k]];
-                  const Point<3> xs = origin + x;
-                  qp.master         = mi;
-                  if (master_affine)
-                    {
-                      const Tensor<1, 3> d  = x - c00;
-                      const double       b1 = e1 * d, b2 = e2 * d;
-                      const double       sm = ginv[0][0] * b1 + ginv[0][1] * b2;
-                      const double       tm = ginv[1][0] * b1 + ginv[1][1] * b2;
-                      surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm), qp.values);
-                      qp.offset = d - sm * e1 - tm * e2;
-                    }
-                  else
-                    {
-                      const Projection proj =
-                        surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
-                      // the next point is close by: start from this one
-                      start      = proj.unit;
-                      have_start = proj.converged;
-                      if (!proj.converged)
-                        {
-                          ok = false;
-                          break;
-                        }
-                      qp.values = proj.values;
-                      qp.offset = xs - proj.point;
-                    }
-                  if (qp.offset.norm() > max_distance(mf.diameter))
-                    {
-                      ok = false;
-                      break;
-                    }
-                  area += qp.w;
-                }
+            const Point<3> xi = sframe.unit(q[0], q[1]);
+            Tensor<1, 3>   x;
+            Tensor<2, 3>   jac;
+            evaluate(es, slave.points, origin, xi, x, jac, phis);
+            QP &qp = new_point();
+            qp.w   = q[2] * sframe.area_element(jac);
+            qp.phi.resize(nf);
+            for (unsigned int k = 0; k < nf; ++k)
+              qp.phi[k] = phis[fn[k]];
+            const Point<3> xs = origin + x;
+            qp.master         = mi;
+            if (master_affine)
+              {
+                const Tensor<1, 3> d  = x - c00;
+                const double       b1 = e1 * d, b2 = e2 * d;
+                const double       sm = ginv[0][0] * b1 + ginv[0][1] * b2;
+                const double       tm = ginv[1][0] * b1 + ginv[1][1] * b2;
+                surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm), qp.values);
+                qp.offset = d - sm * e1 - tm * e2;
+              }
+            else
+              {
+                const Projection proj =
+                  surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
+                // the next point is close by: start from this one
+                start      = proj.unit;
+                have_start = proj.converged;
+                if (!proj.converged)
+                  {
+                    ok = false;
+                    break;
+                  }
+                qp.values = proj.values;
+                qp.offset = xs - proj.point;
+              }
+            if (qp.offset.norm() > max_distance(mf.diameter))
+              {
+                ok = false;
+                break;
+              }
+            area += qp.w;
           }
         if (!ok)
           {
@@ -633,33 +697,32 @@ namespace meshtie
                       psi[i] * qp.w * qp.phi[rem[bi]];
               }
           }
+        // the rows of this face's tied DoFs, looked up once
+        std::vector<MortarRow *> row_of(na * nc);
+        for (unsigned int i = 0; i < na; ++i)
+          for (unsigned int ci = 0; ci < nc; ++ci)
+            row_of[i * nc + ci] = &rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
         for (const auto &ms : master_sums)
           {
             const MasterFace & mf  = surface.faces[ms.first];
             const unsigned int nsm = mf.dofs.size() / 3;
-            for (unsigned int i = 0; i < na; ++i)
-              for (unsigned int ci = 0; ci < nc; ++ci)
-                {
-                  MortarRow &   row = rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
-                  const double *src = &ms.second[((i * nc + ci) * 3) * nsm];
-                  for (unsigned int q = 0; q < 3 * nsm; ++q)
-                    if (src[q] != 0)
-                      row.entries[mf.dofs[q]] += src[q];
-                }
+            for (unsigned int i = 0; i < na * nc; ++i)
+              {
+                MortarRow &   row = *row_of[i];
+                const double *src = &ms.second[i * 3 * nsm];
+                for (unsigned int q = 0; q < 3 * nsm; ++q)
+                  if (src[q] != 0)
+                    row.entries.emplace_back(mf.dofs[q], src[q]);
+              }
           }
         for (unsigned int i = 0; i < na; ++i)
           for (unsigned int ci = 0; ci < nc; ++ci)
             {
-              MortarRow &row = rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
+              MortarRow &row = *row_of[i * nc + ci];
               row.moment += moments[i * nc + ci];
               for (unsigned int bi = 0; bi < rem.size(); ++bi)
-                row.entries[slave.dofs[comps[ci] * ns + fn[rem[bi]]]] -=
-                  removed_sums[(i * nc + ci) * rem.size() + bi];
-            }
-        for (unsigned int i = 0; i < na; ++i)
-          for (const auto c : comps)
-            {
-              MortarRow &row = rows[slave.dofs[c * ns + fn[act[i]]]];
+                row.entries.emplace_back(slave.dofs[comps[ci] * ns + fn[rem[bi]]],
+                                         -removed_sums[(i * nc + ci) * rem.size() + bi]);
               row.d += dc[act[i]];
               row.d_full += d_full[act[i]];
             }

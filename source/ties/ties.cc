@@ -581,6 +581,7 @@ namespace meshtie
         const unsigned int owner = dof_map.owner(it->first);
         if (owner != my_rank)
           {
+            it->second.compress();
             send[owner].emplace_back(it->first, std::move(it->second));
             it = rows.erase(it);
           }
@@ -595,8 +596,7 @@ namespace meshtie
             row.d += r.second.d;
             row.d_full += r.second.d_full;
             row.moment += r.second.moment;
-            for (const auto &e : r.second.entries)
-              row.entries[e.first] += e.second;
+            row.entries.insert(row.entries.end(), r.second.entries.begin(), r.second.entries.end());
           }
     // the owned tied nodes by the global index of each of their DoFs
     std::map<types::global_dof_index, std::pair<const SlaveNode *, unsigned int>> node_of;
@@ -629,7 +629,7 @@ namespace meshtie
                   {
                     const double w = 0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
                     if (w != 0)
-                      row.entries[mf.dofs[e * nsm + k]] += w;
+                      row.entries.emplace_back(mf.dofs[e * nsm + k], w);
                   }
               }
           }
@@ -640,6 +640,7 @@ namespace meshtie
             ++mortar_weak_nodes;
             continue;
           }
+        row.compress();
         TieLine line;
         line.row  = r.first;
         line.area = row.d;

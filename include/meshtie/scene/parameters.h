@@ -170,7 +170,7 @@ namespace meshtie
     Type         type = Type::amg_cg;
     double       tolerance = 1e-10;
     unsigned int max_iterations = 2000;
-    /** Negative means automatic: 1e-4 for p = 1, 0.02 for p >= 2. */
+    /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
     double       aggregation_threshold = -1;
     unsigned int smoother_sweeps       = 2;
     bool         rigid_body_null_space = true;

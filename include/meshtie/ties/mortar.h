@@ -30,7 +30,9 @@
 
 #include <meshtie/ties/master_surface.h>
 
+#include <algorithm>
 #include <map>
+#include <vector>
 
 namespace meshtie
 {
@@ -39,10 +41,30 @@ namespace meshtie
   {
     /** D_i over the covered slave surface, and the integral of phi_i over the same faces. */
     double d = 0, d_full = 0;
-    /** M_ij for master DoFs, -E_ib for untied slave DoFs. */
-    std::map<types::global_dof_index, double> entries;
+    /**
+     * M_ij for master DoFs, -E_ib for untied slave DoFs: contributions in the
+     * order they were integrated (an index may appear many times) until
+     * compress() sums them.
+     */
+    std::vector<std::pair<types::global_dof_index, double>> entries;
     /** R_i = int psi_i (x_s - x_p): the offset the rigid-body correction rotates. */
     Tensor<1, 3> moment;
+
+    /** Sort the entries by index and sum the contributions to each. */
+    void
+    compress()
+    {
+      std::stable_sort(entries.begin(), entries.end(), [](const auto &a, const auto &b) {
+        return a.first < b.first;
+      });
+      unsigned int n = 0;
+      for (unsigned int i = 0; i < entries.size(); ++i)
+        if (n > 0 && entries[n - 1].first == entries[i].first)
+          entries[n - 1].second += entries[i].second;
+        else
+          entries[n++] = entries[i];
+      entries.resize(n);
+    }
 
     template <class Archive>
     void
