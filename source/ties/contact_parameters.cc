@@ -93,7 +93,7 @@ namespace meshtie
                       "u_s = u_m(x_p) with the nodes where they are (rigid "
                       "rotations are not exact across gaps).");
     prm.declare_entry("Tie method",
-                      "node-to-face",
+                      "mortar",
                       Patterns::Selection("node-to-face|mortar"),
                       "'node-to-face': every slave node follows the master surface "
                       "at its projection, u_s = sum_j N_j(xi) u_j (Kukushkin et al. "
@@ -105,9 +105,9 @@ namespace meshtie
                       "function times the master shape function over the slave "
                       "surface (segment-based integration: master faces clipped "
                       "against each slave face); passes the patch test and keeps "
-                      "the rate of every order. Both are eliminated through the "
-                      "same constraints, with the same detection, slave choice "
-                      "and 'Rigid-body correction'.");
+                      "the rate of every order (the default). Both are eliminated "
+                      "through the same constraints, with the same detection, "
+                      "slave choice and 'Rigid-body correction'.");
     prm.declare_entry("Pair tie methods",
                       "",
                       Patterns::Anything(),
@@ -209,9 +209,10 @@ namespace meshtie
       any_mortar = any_mortar || pm.second == Method::mortar;
     MESHTIE_REQUIRE(!(any_mortar && adjust_slave_nodes),
                     "Subsection Contact: 'Rigid-body correction = adjust' moves the slave "
-                    "nodes after the ties are built, which 'Tie method = mortar' does not "
-                    "support (its integrals follow the slave geometry). Use 'offset', which "
-                    "keeps all rigid motions exact across gaps, or 'none'.");
+                    "nodes after the ties are built, which 'Tie method = mortar' (the "
+                    "default) does not support (its integrals follow the slave geometry). "
+                    "Use 'offset', which keeps all rigid motions exact across gaps, or "
+                    "'none'; or set 'Tie method = node-to-face' to move the nodes.");
     prm.leave_subsection();
   }
 

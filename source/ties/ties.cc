@@ -399,9 +399,16 @@ namespace meshtie
                     nearest = std::min(nearest, proj.distance);
                     if (proj.distance > gf + 1e-12 * face.diameter)
                       continue;
-                    // a clearly closer face wins; equally close faces (edges of
-                    // touching bodies) keep the first found, whatever the round-off
-                    if (proj.distance < best_distance - 1e-12 * face.diameter)
+                    // a clearly closer face wins; of equally close faces the
+                    // first pair's (in the order of the pairs), and of one master
+                    // (a node over a master edge) the first face in mesh order,
+                    // so that the choice does not depend on the order the search
+                    // finds them in (which follows the coordinates: a moved or
+                    // rotated scene would take the other face's rotation W_m)
+                    const double tie_tolerance = 1e-12 * face.diameter;
+                    if (proj.distance < best_distance - tie_tolerance ||
+                        (node.tied && node.master == m &&
+                         proj.distance <= best_distance + tie_tolerance && fi < node.face))
                       {
                         best_distance   = proj.distance;
                         node.tied       = true;
@@ -519,12 +526,26 @@ namespace meshtie
                     const auto x_local = local[body.fe.component_to_system_index(0, fn[j])];
                     if (!(tied_flag(x_local) > 0.5))
                       continue;
+                    // a node with every component given (a clamp) has no dual
+                    // function: it is given to its neighbours, whose equations
+                    // take its values. A node with some components free (a
+                    // roller, in any orientation) keeps its dual functions, the
+                    // equations of its constrained components are dropped for
+                    // the roller's (Dirichlet wins): giving them away would make
+                    // the neighbours' equations refer to components that a
+                    // roller normal to a face not aligned with the axes couples
+                    // to the node's tied ones, a cycle of constraints, and would
+                    // make the answer depend on the orientation of the scene
+                    bool all_constrained = true;
+                    for (unsigned int c = 0; c < 3; ++c)
+                      all_constrained =
+                        all_constrained &&
+                        is_constrained(dof_map.to_global(
+                          s, local[body.fe.component_to_system_index(c, fn[j])]));
                     for (unsigned int c = 0; c < 3; ++c)
                       {
-                        const auto g = dof_map.to_global(
-                          s, local[body.fe.component_to_system_index(c, fn[j])]);
-                        tied[c * fn.size() + j] = !is_constrained(g);
-                        any                     = any || tied[c * fn.size() + j];
+                        tied[c * fn.size() + j] = !all_constrained;
+                        any                     = any || !all_constrained;
                       }
                   }
                 if (!any)
@@ -610,6 +631,9 @@ namespace meshtie
         ++mortar_weak_nodes;
     for (auto &r : rows)
       {
+        if (is_constrained(r.first))
+          // a roller's component (see build_mortar_rows): the roller wins
+          continue;
         MortarRow &row = r.second;
         if (parameters.rigid_correction && row.moment.norm() > 0)
           {
