@@ -19,7 +19,7 @@ from meshtie_run import DEFAULT_MESHTIE, run
 here = os.path.dirname(os.path.abspath(__file__))
 
 
-def scene(p, cycles, single, method="node-to-face"):
+def scene(p, cycles, single, method="node-to-face", right=6):
     src = open(os.path.join(here, "..", "tests", "static", "manufactured_p1.prm")).read()
     get = lambda key: re.search(r"set " + key + r" = (.*)", src).group(1)
     u, f = get("Exact displacement"), get("Body force")
@@ -49,13 +49,28 @@ def scene(p, cycles, single, method="node-to-face"):
     else:
         bodies = ("set Bodies = left, right\n" +
                   body("left", "0, 0, 0", "0.5, 1, 1", "2, 4, 4", [sup] + common) +
-                  body("right", "0.5, 0, 0", "1, 1, 1", "3, 6, 6",
+                  body("right", "0.5, 0, 0", "1, 1, 1", f"{right // 2}, {right}, {right}",
                        [("support", "displacement", "2, 4", u), ("tx", "traction", "1", t[0])] + common))
     return (bodies + "set Materials = unit\nsubsection Material unit\n  set Young's modulus = 1\n"
             "  set Poisson's ratio = 0.3\nend\nsubsection Solver\n  set Tolerance = 1e-12\nend\n"
             "subsection Output\n  set Graphics = none\n  set Directory = {out}\nend\n"
             f"subsection Contact\n  set Tie method = {method}\nend\n"
             f"subsection Verification\n  set Exact displacement = {u}\n  set Refinement cycles = {cycles}\nend\n")
+
+
+def at_dofs(one, dofs, col):
+    """The one-body error at @p dofs: log-log interpolation between the two one-body
+    meshes around it (extrapolation with the nearest pair's slope outside them)."""
+    import math
+    pts = sorted((r[3], r[col]) for r in one)
+    if len(pts) < 2:
+        return float("nan")
+    k = 0
+    while k < len(pts) - 2 and pts[k + 1][0] < dofs:
+        k += 1
+    (n0, e0), (n1, e1) = pts[k], pts[k + 1]
+    slope = math.log(e1 / e0) / math.log(n1 / n0)
+    return e0 * (dofs / n0) ** slope
 
 
 def main():
@@ -66,26 +81,35 @@ def main():
     ap.add_argument("--cycles-high", type=int, default=2,
                     help="refinement cycles for p >= 3 (the finest mesh grows fast)")
     ap.add_argument("--methods", default="node-to-face,mortar")
+    ap.add_argument("--right-cells", type=int, default=6,
+                    help="cells across the right body (1/4 on the left): 6 is graded, 5 nearly balanced")
     ap.add_argument("--csv", default="")
     ap.add_argument("--plot", default="")
     a = ap.parse_args()
-    print("# tied (x = 0.5, cells 1/4 | 1/6) vs one body (cells 1/4), manufactured solution")
-    print("# p  mesh          cycle     DoFs        h   L2 error  rate  energy error  rate")
+    rc = a.right_cells
+    print(f"# tied (x = 0.5, cells 1/4 | 1/{rc}) vs one body (cells 1/4), manufactured solution")
+    print("# p  mesh          cycle     DoFs        h   L2 error  rate  energy error  rate"
+          "  L2 / one body  energy / one body (at equal DoFs)")
     rows = []
     for p in map(int, a.degrees.split(",")):
         cycles = a.cycles if p <= 2 else a.cycles_high
-        for method in a.methods.split(",") + ["one body"]:
+        for method in ["one body"] + a.methods.split(","):
             single = method == "one body"
-            s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method))
+            s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method, rc))
             if s is None:
                 print(out, err)
                 continue
             for i, c in enumerate(s["convergence"]):
                 rows.append((p, method, i, c["dofs"], c["h"], c["relative_l2"], c.get("l2_rate", float("nan")),
                              c["relative_energy"], c.get("energy_rate", float("nan"))))
+                ratio = ""
+                if not single:
+                    one = [r for r in rows if r[0] == p and r[1] == "one body"]
+                    ratio = (f" {c['relative_l2'] / at_dofs(one, c['dofs'], 5):14.3f}"
+                             f" {c['relative_energy'] / at_dofs(one, c['dofs'], 7):17.3f}")
                 print(f"{p:3d}  {method:12s} {i:6d} {c['dofs']:8d} {c['h']:8.4f}"
                       f" {c['relative_l2']:10.3e} {rows[-1][6]:5.2f}"
-                      f" {c['relative_energy']:12.3e} {rows[-1][8]:5.2f}", flush=True)
+                      f" {c['relative_energy']:12.3e} {rows[-1][8]:5.2f}" + ratio, flush=True)
     if a.csv:
         with open(a.csv, "w") as f:
             f.write("p,method,cycle,dofs,h,relative_l2,l2_rate,relative_energy,energy_rate\n")
@@ -109,7 +133,7 @@ def main():
             ax.set_ylabel(name)
             ax.grid(True, which="both", alpha=0.3)
         axes[1].legend(fontsize=7, ncol=2)
-        fig.suptitle("Tied manufactured solution (x = 0.5, cells 1/4 | 1/6): node-to-face vs dual mortar vs one body")
+        fig.suptitle(f"Tied manufactured solution (x = 0.5, cells 1/4 | 1/{rc}): node-to-face vs dual mortar vs one body")
         fig.tight_layout()
         fig.savefig(a.plot, dpi=110)
 

@@ -226,6 +226,60 @@ namespace meshtie
           c.set_inhomogeneity(l.first, l.second.inhomogeneity);
         }
     }
+
+    /**
+     * A DoF whose constraint refers, through a chain of constraints, back to
+     * itself (AffineConstraints::close() does not end on such a chain in a
+     * release build: it grows until memory runs out); numbers::invalid_dof_index
+     * if there is none. @p chain gets the DoFs of the cycle.
+     */
+    types::global_dof_index
+    find_constraint_cycle(const std::map<types::global_dof_index, Line> &lines,
+                          std::vector<types::global_dof_index> &         chain)
+    {
+      // iterative depth-first search: 0 unvisited, 1 on the path, 2 done
+      std::map<types::global_dof_index, char> state;
+      for (const auto &start : lines)
+        {
+          if (state[start.first] != 0)
+            continue;
+          std::vector<std::pair<types::global_dof_index, unsigned int>> path = {{start.first, 0}};
+          state[start.first] = 1;
+          while (!path.empty())
+            {
+              auto &      top     = path.back();
+              const auto &entries = lines.at(top.first).entries;
+              if (top.second == entries.size())
+                {
+                  state[top.first] = 2;
+                  path.pop_back();
+                  continue;
+                }
+              const types::global_dof_index next = entries[top.second++].first;
+              if (lines.find(next) == lines.end())
+                continue;
+              char &st = state[next];
+              if (st == 1)
+                {
+                  chain.clear();
+                  bool on = false;
+                  for (const auto &p : path)
+                    if (on || p.first == next)
+                      {
+                        on = true;
+                        chain.push_back(p.first);
+                      }
+                  return next;
+                }
+              if (st == 0)
+                {
+                  st = 1;
+                  path.emplace_back(next, 0);
+                }
+            }
+        }
+      return numbers::invalid_dof_index;
+    }
   } // namespace
 
   void
@@ -258,6 +312,29 @@ namespace meshtie
           break;
       }
     relevant_dofs = relevant;
+    {
+      std::vector<types::global_dof_index> chain;
+      std::string                          found;
+      if (find_constraint_cycle(known, chain) != numbers::invalid_dof_index)
+        {
+          found = "DoFs";
+          for (unsigned int i = 0; i < chain.size() && i < 8; ++i)
+            found += " " + std::to_string(chain[i]) + " ->";
+          found += " " + std::to_string(chain[0]);
+        }
+      std::string first;
+      for (const auto &f : Utilities::MPI::all_gather(comm, found))
+        if (first.empty())
+          first = f;
+      if (!first.empty())
+        throw ComputationError(
+          "the constraints form a cycle (" + first +
+          "): a DoF's tie or boundary condition refers back to itself through other "
+          "constrained DoFs, which cannot be eliminated. This is a defect of meshtie "
+          "for this combination of ties and boundary conditions; as a workaround, set "
+          "'Tie method = node-to-face' in subsection Contact, or move the boundary "
+          "condition off the tied surface.");
+    }
     constraints.clear();
     constraints.reinit(relevant_dofs);
     fill(constraints, known);
