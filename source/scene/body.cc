@@ -130,6 +130,54 @@ namespace meshtie
   }
 
   void
+  Body::select_volume(const Triangulation<3> &whole,
+                      const types::material_id volume,
+                      Triangulation<3> &       part) const
+  {
+    // the cells of the physical volume (gmsh's physical tag is deal.II's
+    // material id), with the boundary ids of their faces on the file's
+    // boundary; faces that the part shares with other parts of the file
+    // become boundary faces with id 0 (deal.II's default), where ties find them
+    std::vector<Point<3>>    vertices = whole.get_vertices();
+    std::vector<CellData<3>> cells;
+    SubCellData              faces;
+    std::set<types::material_id> present;
+    for (const auto &cell : whole.active_cell_iterators())
+      {
+        present.insert(cell->material_id());
+        if (cell->material_id() != volume)
+          continue;
+        CellData<3> c;
+        for (const unsigned int v : cell->vertex_indices())
+          c.vertices[v] = cell->vertex_index(v);
+        c.material_id = cell->material_id();
+        cells.push_back(c);
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() != 0)
+            {
+              CellData<2> q;
+              for (const unsigned int v : cell->face(f)->vertex_indices())
+                q.vertices[v] = cell->face(f)->vertex_index(v);
+              q.boundary_id = cell->face(f)->boundary_id();
+              faces.boundary_quads.push_back(q);
+            }
+      }
+    if (cells.empty())
+      {
+        std::string have;
+        for (const auto t : present)
+          have += (have.empty() ? "" : ", ") + std::to_string(t);
+        throw InputError("Body '" + parameters.name + "', subsection Mesh, entry 'Physical "
+                         "volume': the gmsh file '" + parameters.mesh.file_name +
+                         "' has no cells in physical volume " + std::to_string(volume) +
+                         " ('" + parameters.mesh.physical_volume + "'); its cells are in "
+                         "the physical volumes " + have + ".");
+      }
+    GridTools::delete_unused_vertices(vertices, cells, faces);
+    part.create_triangulation(vertices, cells, faces);
+  }
+
+  void
   Body::create_coarse_mesh(Triangulation<3> &coarse) const
   {
     const MeshParameters &m = parameters.mesh;
@@ -218,8 +266,10 @@ namespace meshtie
           }
         case MeshParameters::Source::gmsh:
           {
-            GridIn<3> grid_in;
-            grid_in.attach_triangulation(coarse);
+            const int        volume = m.physical_volume_tag(parameters.name);
+            Triangulation<3> whole;
+            GridIn<3>        grid_in;
+            grid_in.attach_triangulation(volume < 0 ? coarse : whole);
             try
               {
                 // deal.II's own reader (formats 2.2 and 4.1): physical tags
@@ -236,6 +286,8 @@ namespace meshtie
                                  "' ('File name' in subsection Mesh): " +
                                  Utilities::trim(o.str()));
               }
+            if (volume >= 0)
+              select_volume(whole, static_cast<types::material_id>(volume), coarse);
             MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
                             "Body '" + parameters.name + "': the gmsh file '" +
                               m.file_name + "' contains no volume cells.");

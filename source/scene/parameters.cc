@@ -7,6 +7,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <set>
@@ -224,6 +225,16 @@ namespace meshtie
                       "Gmsh only: path of the .msh file (format 2 or 4), "
                       "relative to the working directory. All cells must be "
                       "hexahedra.");
+    prm.declare_entry("Physical volume",
+                      "",
+                      Patterns::Anything(),
+                      "Gmsh only: the physical volume (its name in $PhysicalNames "
+                      "or its numeric tag) whose cells make this body; empty takes "
+                      "every cell of the file. One file of an assembly can so feed "
+                      "many bodies, one per part; they are tied where they touch "
+                      "(parts meshed conformally in the file share nodes: they are "
+                      "tied node to node). A file given to two bodies needs a "
+                      "volume for each.");
     prm.declare_entry("Global refinements",
                       "0",
                       Patterns::Integer(0, 12),
@@ -263,6 +274,7 @@ namespace meshtie
     n_radial_cells     = prm.get_integer("Circumferential cells");
     sector_angle       = prm.get_double("Sector angle");
     file_name          = prm.get("File name");
+    physical_volume    = Utilities::trim(prm.get("Physical volume"));
     global_refinements = prm.get_integer("Global refinements");
     distortion         = prm.get_double("Distortion");
     prm.leave_subsection();
@@ -309,9 +321,36 @@ namespace meshtie
                               "' given as 'File name'. Check the path "
                               "(relative paths start at the working "
                               "directory) and the permissions.");
+            physical_volume_tag(body);
             break;
           }
       }
+    MESHTIE_REQUIRE(source == Source::gmsh || physical_volume.empty(),
+                    where + ": 'Physical volume' is set ('" + physical_volume +
+                      "') but 'Source' is not gmsh; remove it or read the body from a "
+                      ".msh file.");
+  }
+
+  int
+  MeshParameters::physical_volume_tag(const std::string &body) const
+  {
+    if (source != Source::gmsh || physical_volume.empty())
+      return -1;
+    const auto names = gmsh_physical_names(3);
+    const auto it    = names.find(physical_volume);
+    if (it != names.end())
+      return it->second;
+    const bool numeric = physical_volume.find_first_not_of("0123456789") == std::string::npos;
+    if (numeric && physical_volume.size() < 10)
+      return std::stoi(physical_volume);
+    std::string have;
+    for (const auto &k : names)
+      have += (have.empty() ? "" : ", ") + k.first + " (" + std::to_string(k.second) + ")";
+    throw InputError("Body '" + body + "', subsection Mesh, entry 'Physical volume': the gmsh "
+                     "file '" + file_name + "' has no physical volume named '" +
+                     physical_volume + "'; its physical volumes are " +
+                     (have.empty() ? std::string("not named (give a numeric tag)") : have) +
+                     ".");
   }
 
   // ------------------------------------------------------------ Boundary condition
@@ -530,33 +569,43 @@ namespace meshtie
           }
         case Source::gmsh:
           {
-            // $PhysicalNames (formats 2.2 and 4.1): "dim tag \"name\"" per line
             std::map<std::string, types::boundary_id> n;
-            std::ifstream in(file_name);
-            std::string   line;
-            while (std::getline(in, line))
-              if (Utilities::trim(line) == "$PhysicalNames")
-                {
-                  unsigned int count = 0;
-                  if (!(in >> count))
-                    break;
-                  for (unsigned int i = 0; i < count; ++i)
-                    {
-                      int dim = 0, tag = 0;
-                      in >> dim >> tag;
-                      std::getline(in, line);
-                      const auto a = line.find('"'), b = line.rfind('"');
-                      if (dim == 2 && a != std::string::npos && b > a && tag >= 0 && tag <= 254)
-                        n[line.substr(a + 1, b - a - 1)] = static_cast<types::boundary_id>(tag);
-                    }
-                  break;
-                }
-              else if (Utilities::trim(line) == "$Nodes")
-                break;
+            for (const auto &k : gmsh_physical_names(2))
+              if (k.second >= 0 && k.second <= 254)
+                n[k.first] = static_cast<types::boundary_id>(k.second);
             return n;
           }
       }
     return {};
+  }
+
+  std::map<std::string, int>
+  MeshParameters::gmsh_physical_names(const int wanted_dim) const
+  {
+    // $PhysicalNames (formats 2.2 and 4.1): "dim tag \"name\"" per line, before $Nodes
+    std::map<std::string, int> n;
+    std::ifstream              in(file_name);
+    std::string                line;
+    while (std::getline(in, line))
+      if (Utilities::trim(line) == "$PhysicalNames")
+        {
+          unsigned int count = 0;
+          if (!(in >> count))
+            break;
+          for (unsigned int i = 0; i < count; ++i)
+            {
+              int dim = 0, tag = 0;
+              in >> dim >> tag;
+              std::getline(in, line);
+              const auto a = line.find('"'), b = line.rfind('"');
+              if (dim == wanted_dim && a != std::string::npos && b > a)
+                n[line.substr(a + 1, b - a - 1)] = tag;
+            }
+          break;
+        }
+      else if (Utilities::trim(line) == "$Nodes")
+        break;
+    return n;
   }
 
   void
@@ -1328,6 +1377,36 @@ namespace meshtie
                           b.material + "'.");
         b.check();
       }
+    // one gmsh file feeding several bodies: each takes its own physical volume
+    for (unsigned int i = 0; i < bodies.size(); ++i)
+      for (unsigned int j = i + 1; j < bodies.size(); ++j)
+        {
+          const MeshParameters &a = bodies[i].mesh, &b = bodies[j].mesh;
+          if (a.source != MeshParameters::Source::gmsh || b.source != MeshParameters::Source::gmsh)
+            continue;
+          std::error_code ec1, ec2;
+          const auto      pa = std::filesystem::weakly_canonical(a.file_name, ec1);
+          const auto      pb = std::filesystem::weakly_canonical(b.file_name, ec2);
+          if (ec1 || ec2 || pa != pb)
+            continue;
+          MESHTIE_REQUIRE(!a.physical_volume.empty() && !b.physical_volume.empty(),
+                          "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
+                            "' are both read from the gmsh file '" + a.file_name +
+                            "' and " +
+                            (a.physical_volume.empty() && b.physical_volume.empty() ?
+                               std::string("neither selects") :
+                               "'" + (a.physical_volume.empty() ? bodies[i].name : bodies[j].name) +
+                                 "' does not select") +
+                            " a 'Physical volume' (subsection Mesh): every cell would be there "
+                            "twice. Give each body the physical volume (name or tag) of its part.");
+          MESHTIE_REQUIRE(a.physical_volume_tag(bodies[i].name) !=
+                            b.physical_volume_tag(bodies[j].name),
+                          "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
+                            "' both select the physical volume '" + a.physical_volume +
+                            "' of the gmsh file '" + a.file_name +
+                            "': every cell of it would be there twice. Give each body its "
+                            "own part.");
+        }
     verification.check();
     for (const auto &list : {contact.pairs, contact.excluded})
       for (const auto &pair : list)

@@ -97,6 +97,10 @@ namespace meshtie
     LinearAlgebra::distributed::Vector<double> node_shift;
 
     void create_coarse_mesh(Triangulation<3> &coarse) const;
+    /** The cells of physical volume @p volume of @p whole, as the mesh @p part. */
+    void select_volume(const Triangulation<3> &whole,
+                       const types::material_id volume,
+                       Triangulation<3> &       part) const;
     void attach_manifolds();
     void distort(const double fraction);
 

@@ -83,6 +83,11 @@ namespace meshtie
     /** Tube only: `Sector angle` in degrees (360: the whole tube). */
     double sector_angle = 360;
     std::string  file_name;
+    /**
+     * Gmsh only: `Physical volume`, the name or tag of the physical volume
+     * whose cells make the body (empty: every cell of the file).
+     */
+    std::string  physical_volume;
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;
@@ -93,6 +98,13 @@ namespace meshtie
      * the physical surface names of a gmsh file ($PhysicalNames, dimension 2).
      */
     std::map<std::string, types::boundary_id> boundary_names() const;
+    /** Gmsh only: the physical names of dimension @p dim in the file's header. */
+    std::map<std::string, int> gmsh_physical_names(const int dim) const;
+    /**
+     * Gmsh only: the tag of the selected physical volume, -1 for none; a name
+     * that the file does not have is an InputError naming the ones it has.
+     */
+    int physical_volume_tag(const std::string &body) const;
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
     void        check(const std::string &body) const;
