@@ -4,6 +4,8 @@
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q_eulerian.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
@@ -17,6 +19,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace meshtie
@@ -127,6 +130,24 @@ namespace meshtie
     bounding_box = BoundingBox<3>(std::make_pair(lo, hi));
 
     dof_handler.reinit(*triangulation);
+  }
+
+  double
+  Body::boundary_area(const std::vector<types::boundary_id> &ids, const MPI_Comm comm) const
+  {
+    const std::set<types::boundary_id> wanted(ids.begin(), ids.end());
+    FEFaceValues<3> fv(mapping(), fe, QGauss<2>(parameters.fe_degree + 2), update_JxW_values);
+    double          area = 0;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->is_locally_owned() && cell->at_boundary())
+        for (const auto f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && wanted.count(cell->face(f)->boundary_id()))
+            {
+              fv.reinit(cell, f);
+              for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+                area += fv.JxW(q);
+            }
+    return Utilities::MPI::sum(area, comm);
   }
 
   void

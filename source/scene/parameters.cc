@@ -6,6 +6,7 @@
 #include <meshtie/scene/parameters.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -360,10 +361,12 @@ namespace meshtie
     prm.declare_entry(
       "Type",
       "fixed",
-      Patterns::Selection("fixed|displacement|traction|pressure|normal displacement"),
+      Patterns::Selection("fixed|displacement|traction|force|pressure|normal displacement"),
       "'fixed': all displacement components zero. 'displacement': the "
       "components named in 'Components' follow 'Displacement'. 'traction': "
-      "surface force per area 'Traction'. 'pressure': normal pressure "
+      "surface force per area 'Traction'. 'force': the total force 'Force' "
+      "spread uniformly over the condition's faces (a traction of Force "
+      "divided by their area, computed on the body's geometry). 'pressure': normal pressure "
       "'Pressure' (positive pushes into the body). 'normal displacement': "
       "u . n = 0 with n the face normal, tangential motion free (a symmetry "
       "plane or a roller on a face in any orientation); where such faces meet "
@@ -393,6 +396,11 @@ namespace meshtie
                       Patterns::Anything(),
                       "For 'traction': the surface force per area, three "
                       "expressions in x, y, z separated by semicolons.");
+    prm.declare_entry("Force",
+                      "0, 0, 0",
+                      Patterns::Anything(),
+                      "For 'force': the total force on the condition's faces, three "
+                      "numbers (units of force).");
     prm.declare_entry("Pressure",
                       "0",
                       Patterns::Anything(),
@@ -407,6 +415,7 @@ namespace meshtie
     type = (t == "fixed"        ? Type::fixed :
             t == "displacement" ? Type::displacement :
             t == "traction"     ? Type::traction :
+            t == "force"        ? Type::force :
             t == "pressure"     ? Type::pressure :
                                   Type::normal_displacement);
     boundary_ids.clear();
@@ -433,6 +442,21 @@ namespace meshtie
       components = {{true, true, true}};
     displacement = prm.get("Displacement");
     traction     = prm.get("Traction");
+    {
+      const auto f = Utilities::split_string_list(prm.get("Force"), ',');
+      bool       ok = f.size() == 3;
+      for (unsigned int d = 0; d < 3 && ok; ++d)
+        {
+          char *end = nullptr;
+          force[d]  = std::strtod(f[d].c_str(), &end);
+          ok        = end != f[d].c_str() && *end == '\0' && std::isfinite(force[d]);
+        }
+      MESHTIE_REQUIRE(type != Type::force || ok,
+                      "Subsection 'Boundary condition " + name + "', entry 'Force': '" +
+                        prm.get("Force") +
+                        "' is not three finite numbers separated by commas (the total "
+                        "force, for example '0, 0, -1000').");
+    }
     pressure     = prm.get("Pressure");
   }
 

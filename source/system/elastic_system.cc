@@ -7,6 +7,8 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/system/elastic_system.h>
 
+#include <sstream>
+
 namespace meshtie
 {
   namespace
@@ -85,6 +87,21 @@ namespace meshtie
                 case BoundaryConditionParameters::Type::traction:
                   l.traction[id] = make_function(bc.traction, 3);
                   break;
+                case BoundaryConditionParameters::Type::force:
+                  {
+                    const double area = bodies[b]->boundary_area(bc.boundary_ids, comm);
+                    MESHTIE_REQUIRE(area > 0,
+                                    "Body '" + bp.name + "', subsection 'Boundary condition " +
+                                      bc.name + "': its 'Boundary ids' have no faces on the "
+                                      "body's boundary, so the total 'Force' cannot be spread "
+                                      "over them. Check the ids or names.");
+                    std::ostringstream t;
+                    t.precision(17);
+                    t << bc.force[0] / area << "; " << bc.force[1] / area << "; "
+                      << bc.force[2] / area;
+                    l.traction[id] = make_function(t.str(), 3);
+                    break;
+                  }
                 case BoundaryConditionParameters::Type::pressure:
                   l.pressure[id] = make_function(bc.pressure, 1);
                   break;

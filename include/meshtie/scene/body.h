@@ -72,6 +72,8 @@ namespace meshtie
      * polynomial degree on top of the body's mapping degree geometry.
      */
     void move_nodes(const LinearAlgebra::distributed::Vector<double> &shift);
+    /** Area of the boundary faces with ids in @p ids, on the body's geometry. Collective. */
+    double boundary_area(const std::vector<types::boundary_id> &ids, const MPI_Comm comm) const;
     DoFHandler<3>           dof_handler;
     IndexSet                locally_owned_dofs;
     IndexSet                locally_relevant_dofs;

@@ -118,6 +118,7 @@ namespace meshtie
       fixed,
       displacement,
       traction,
+      force,
       pressure,
       normal_displacement
     };
@@ -131,6 +132,8 @@ namespace meshtie
     /** Three expressions in x, y, z (and t = 0) separated by semicolons. */
     std::string displacement;
     std::string traction;
+    /** For `force`: the total force, spread over the faces as a uniform traction. */
+    Tensor<1, 3> force;
     /** Scalar pressure expression; positive pressure pushes into the body. */
     std::string pressure;
 
