@@ -4,6 +4,7 @@
 #include <deal.II/base/revision.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/log.h>
 #include <meshtie/scene/parameters.h>
 #include <meshtie/simulator.h>
 
@@ -55,6 +56,10 @@ main(int argc, char **argv)
   const MPI_Comm                   comm    = MPI_COMM_WORLD;
   const bool                       is_root = Utilities::MPI::this_mpi_process(comm) == 0;
   limit_blas_threads();
+  // lines reach a redirected stdout as they are printed; the output folder's
+  // log.txt gets them all (the root's: only it prints)
+  if (is_root)
+    start_log();
 
   const std::vector<std::string> args(argv + 1, argv + argc);
   try

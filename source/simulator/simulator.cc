@@ -5,6 +5,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
+#include <meshtie/base/log.h>
 #include <meshtie/output/output_folder.h>
 
 #include "cycle.h"
@@ -37,6 +38,10 @@ namespace meshtie
   Simulator::write_input_copies()
   {
     folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
+    if (Utilities::MPI::this_mpi_process(comm) == 0 &&
+        !log_to_file(parameters.output.directory + "/log.txt"))
+      pcout << "Warning: cannot write " << parameters.output.directory
+            << "/log.txt; the log is on the standard output only.\n";
     // (not in test mode: it depends on what the folder held, not on the scene)
     if (!folder->cleanup_note().empty() && !parameters.test_mode)
       pcout << folder->cleanup_note() << '\n';
