@@ -114,6 +114,16 @@ namespace meshtie
                       "The tie method of particular body pairs, overriding 'Tie "
                       "method' for them: 'a:b: mortar; c:d: node-to-face' (either "
                       "order of the two bodies).");
+    prm.declare_entry("Mortar integration",
+                      "segments",
+                      Patterns::Selection("segments|element-based"),
+                      "Mortar ties: 'segments' clips the master faces against each "
+                      "slave face and integrates every overlap (exact for flat "
+                      "interfaces: the patch test holds to round-off). "
+                      "'element-based' projects the Gauss points of the whole slave "
+                      "face onto the master faces, without clipping: cheaper, but "
+                      "the master's edges inside a slave face are not resolved, so "
+                      "the patch test is only approximate (measured in the README).");
     prm.declare_entry("Mortar edge subdivisions",
                       "0",
                       Patterns::Integer(0, 256),
@@ -188,6 +198,7 @@ namespace meshtie
     adjust_slave_nodes  = prm.get("Rigid-body correction") == "adjust";
     method = prm.get("Tie method") == "mortar" ? Method::mortar : Method::node_to_face;
     mortar_edge_subdivisions = prm.get_integer("Mortar edge subdivisions");
+    mortar_element_based     = prm.get("Mortar integration") == "element-based";
     pair_methods.clear();
     for (const auto &item : Utilities::split_string_list(prm.get("Pair tie methods"), ';'))
       {

@@ -5,6 +5,7 @@
 #include <meshtie/ties/mortar.h>
 
 #include <array>
+#include <limits>
 #include <cmath>
 
 namespace meshtie
@@ -160,11 +161,13 @@ namespace meshtie
   MortarIntegrator::MortarIntegrator(const MasterSurface &                surface_,
                                      const bool                           rigid_correction_,
                                      const unsigned int                   edge_subdivisions_,
+                                     const bool                           element_based_,
                                      const double                         cos_angle_,
                                      const std::function<double(double)> &max_distance_)
     : surface(surface_)
     , rigid_correction(rigid_correction_)
     , edge_subdivisions(edge_subdivisions_)
+    , element_based(element_based_)
     , cos_angle(cos_angle_)
     , max_distance(max_distance_)
   {}
@@ -368,17 +371,25 @@ namespace meshtie
         pool.emplace_back();
       return pool[n_points++];
     };
+    // the candidate master faces that face the slave face, with the affine
+    // map of those that are parallelograms: x_p = c00 + s e1 + t e2, no Newton
+    struct MasterData
+    {
+      unsigned int mi;
+      bool         affine;
+      Tensor<1, 3> c00, e1, e2;
+      double       ginv[2][2];
+    };
+    std::vector<MasterData> masters;
     for (const unsigned int mi : candidates)
       {
         const MasterFace &mf = surface.faces[mi];
         const FE_Q<3> &   fm = fe(mf.degree);
         const std::vector<unsigned int> &mfn = face_nodes(mf.degree, mf.face_no);
-        const bool master_affine = is_affine(fm, mf, mfn);
-        // a parallelogram master face: x_p = c00 + s e1 + t e2, no Newton
+        MasterData md{mi, is_affine(fm, mf, mfn), {}, {}, {}, {{0, 0}, {0, 0}}};
         const FaceFrame mframe(mf.face_no);
-        Tensor<1, 3>    c00, e1, e2, nm;
-        double          ginv[2][2] = {{0, 0}, {0, 0}};
-        if (master_affine)
+        Tensor<1, 3>    nm;
+        if (md.affine)
           {
             const auto &unit = fm.get_unit_support_points();
             Point<3>    cell_center;
@@ -388,36 +399,43 @@ namespace meshtie
               {
                 const double s = unit[k][mframe.a0], t = unit[k][mframe.a1];
                 if (s == 0 && t == 0)
-                  c00 = mf.points[k] - origin;
+                  md.c00 = mf.points[k] - origin;
                 else if (s == 1 && t == 0)
-                  e1 = mf.points[k] - origin;
+                  md.e1 = mf.points[k] - origin;
                 else if (s == 0 && t == 1)
-                  e2 = mf.points[k] - origin;
+                  md.e2 = mf.points[k] - origin;
               }
-            e1 -= c00;
-            e2 -= c00;
-            nm = cross_product_3d(e1, e2);
+            md.e1 -= md.c00;
+            md.e2 -= md.c00;
+            nm = cross_product_3d(md.e1, md.e2);
             nm /= nm.norm();
-            if (nm * (Point<3>(origin + c00) - cell_center) < 0)
+            if (nm * (Point<3>(origin + md.c00) - cell_center) < 0)
               nm = -nm;
-            const double g11 = e1 * e1, g12 = e1 * e2, g22 = e2 * e2;
+            const double g11 = md.e1 * md.e1, g12 = md.e1 * md.e2, g22 = md.e2 * md.e2;
             const double det = g11 * g22 - g12 * g12;
-            ginv[0][0]       = g22 / det;
-            ginv[0][1]       = -g12 / det;
-            ginv[1][0]       = -g12 / det;
-            ginv[1][1]       = g11 / det;
+            md.ginv[0][0]    = g22 / det;
+            md.ginv[0][1]    = -g12 / det;
+            md.ginv[1][0]    = -g12 / det;
+            md.ginv[1][1]    = g11 / det;
           }
         // facing each other?
-        {
-          Tensor<1, 3> normal = nm;
-          if (!master_affine)
-            // (the centre may project outside the master face: the Newton
-            // iteration then stops at the face's edge, where the normal is
-            // still the face's)
-            normal = surface.project(mf, Point<3>(origin + xc), 0.5).normal;
-          if (!(normal * n0 <= -cos_angle))
-            continue;
-        }
+        Tensor<1, 3> normal = nm;
+        if (!md.affine)
+          // (the centre may project outside the master face: the Newton
+          // iteration then stops at the face's edge, where the normal is
+          // still the face's)
+          normal = surface.project(mf, Point<3>(origin + xc), 0.5).normal;
+        if (normal * n0 <= -cos_angle)
+          masters.push_back(md);
+      }
+    for (const auto &md : (element_based ? std::vector<MasterData>() : masters))
+      {
+        const unsigned int mi            = md.mi;
+        const MasterFace & mf            = surface.faces[mi];
+        const bool         master_affine = md.affine;
+        const FaceFrame    mframe(mf.face_no);
+        const Tensor<1, 3> &c00 = md.c00, &e1 = md.e1, &e2 = md.e2;
+        const auto &        ginv = md.ginv;
         // faces that are parallelograms map straight edges to straight
         // edges and polynomials to polynomials: one piece per edge and a
         // Gauss rule of 2 max(p) + 1 points integrate exactly. Otherwise the master
@@ -557,6 +575,74 @@ namespace meshtie
             continue;
           }
         result.covered_area[mf.body] += area;
+      }
+    if (element_based)
+      {
+        // element-based integration (the cheap variant): a Gauss rule on the
+        // whole slave face, every point projected onto the facing candidate
+        // that contains its projection; no clipping, so the master's kinks
+        // inside the slave face are not resolved (the patch test is not exact)
+        const QGauss<1> g(2 * slave.degree + 2);
+        std::map<unsigned int, double> area_of;
+        for (unsigned int i = 0; i < g.size(); ++i)
+          for (unsigned int j = 0; j < g.size(); ++j)
+            {
+              const Point<3> xi = sframe.unit(g.point(i)[0], g.point(j)[0]);
+              Tensor<1, 3>   x;
+              Tensor<2, 3>   jac;
+              evaluate(es, slave.points, origin, xi, x, jac, phis);
+              const Point<3> xs   = origin + x;
+              double         best = std::numeric_limits<double>::max();
+              QP *           qp   = nullptr;
+              for (const auto &md : masters)
+                {
+                  const MasterFace &mf = surface.faces[md.mi];
+                  std::vector<double> values;
+                  Tensor<1, 3>        offset;
+                  if (md.affine)
+                    {
+                      const Tensor<1, 3> d  = x - md.c00;
+                      const double       b1 = md.e1 * d, b2 = md.e2 * d;
+                      const double       sm = md.ginv[0][0] * b1 + md.ginv[0][1] * b2;
+                      const double       tm = md.ginv[1][0] * b1 + md.ginv[1][1] * b2;
+                      const double       eps = 1e-12;
+                      if (sm < -eps || sm > 1 + eps || tm < -eps || tm > 1 + eps)
+                        continue;
+                      surface.evaluator(mf.degree)
+                        .evaluate(FaceFrame(mf.face_no).unit(sm, tm), values);
+                      offset = d - sm * md.e1 - tm * md.e2;
+                    }
+                  else
+                    {
+                      const Projection proj = surface.project(mf, xs, 1e-12);
+                      if (!proj.converged || !proj.inside)
+                        continue;
+                      values = proj.values;
+                      offset = xs - proj.point;
+                    }
+                  const double dist = offset.norm();
+                  const double tol  = 1e-12 * mf.diameter;
+                  // a closer face wins; of equally close ones (a point over a
+                  // master edge) the first in mesh order
+                  if (dist > max_distance(mf.diameter) ||
+                      !(dist < best - tol || (dist <= best + tol && qp != nullptr && md.mi < qp->master)))
+                    continue;
+                  best = dist;
+                  if (qp == nullptr)
+                    qp = &new_point();
+                  qp->w      = g.weight(i) * g.weight(j) * sframe.area_element(jac);
+                  qp->master = md.mi;
+                  qp->values = values;
+                  qp->offset = offset;
+                  qp->phi.resize(nf);
+                  for (unsigned int k = 0; k < nf; ++k)
+                    qp->phi[k] = phis[fn[k]];
+                }
+              if (qp != nullptr)
+                area_of[surface.faces[qp->master].body] += qp->w;
+            }
+        for (const auto &a : area_of)
+          result.covered_area[a.first] += a.second;
       }
     if (n_points == 0)
       return result;

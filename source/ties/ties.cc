@@ -500,6 +500,7 @@ namespace meshtie
       surface,
       parameters.rigid_correction,
       parameters.mortar_edge_subdivisions,
+      parameters.mortar_element_based,
       cos_angle,
       [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
 

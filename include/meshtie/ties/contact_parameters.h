@@ -65,6 +65,8 @@ namespace meshtie
     Method method_of(const std::string &a, const std::string &b) const;
     /** Entry 'Mortar edge subdivisions': straight pieces per face edge in the clipping. */
     unsigned int mortar_edge_subdivisions = 1;
+    /** `Mortar integration = element-based`: slave Gauss points projected, no clipping. */
+    bool mortar_element_based = false;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -97,6 +97,7 @@ namespace meshtie
     MortarIntegrator(const MasterSurface &                   surface,
                      const bool                              rigid_correction,
                      const unsigned int                      edge_subdivisions,
+                     const bool                              element_based,
                      const double                            cos_angle,
                      const std::function<double(double)> &   max_distance);
 
@@ -122,6 +123,8 @@ namespace meshtie
     const MasterSurface &                                     surface;
     const bool                                                rigid_correction;
     const unsigned int                                        edge_subdivisions;
+    /** Gauss points of the whole slave face projected, no clipping (the cheap variant). */
+    const bool                                                element_based;
     const double                                              cos_angle;
     const std::function<double(double)>                       max_distance;
     mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>>  fe_cache;
