@@ -13,7 +13,9 @@
 #include <deal.II/base/point.h>
 #include <deal.II/base/types.h>
 
+#include <meshtie/output/output_parameters.h>
 #include <meshtie/scene/transform.h>
+#include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/ties/contact_parameters.h>
 
 #include <array>
@@ -172,58 +174,6 @@ namespace meshtie
     {
       return mapping_degree == 0 ? fe_degree : mapping_degree;
     }
-  };
-
-  /** Subsection `Solver`: the static linear solver. */
-  struct SolverParameters
-  {
-    enum class Type
-    {
-      amg_cg,
-      direct
-    };
-    Type         type = Type::amg_cg;
-    double       tolerance = 1e-10;
-    unsigned int max_iterations = 2000;
-    /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
-    double       aggregation_threshold = -1;
-    unsigned int smoother_sweeps       = 2;
-    bool         rigid_body_null_space = true;
-
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-  };
-
-  /** Subsection `Modal analysis`: natural modes by Krylov-Schur with shift-invert. */
-  struct ModalParameters
-  {
-    unsigned int n_modes = 10;
-    /** Shift sigma in (rad/s)^2; NaN: automatic (below zero, so free assemblies work). */
-    double       shift = std::numeric_limits<double>::quiet_NaN();
-    bool         lumped_mass = false;
-    double       tolerance   = 1e-8;
-    unsigned int block_size  = 1;
-    unsigned int n_blocks    = 0;
-    unsigned int max_restarts = 100;
-    /** "auto", "direct" or "AMG-CG": how (K - sigma M) y = M x is solved. */
-    std::string inner_solver = "auto";
-
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-  };
-
-  /** Subsection `Output`. */
-  struct OutputParameters
-  {
-    std::string           directory = "results";
-    bool                  write_vtu  = true;
-    bool                  write_hdf5 = false;
-    bool                  stress     = true;
-    std::vector<Point<3>> probe_points;
-    unsigned int          n_groups = 0;
-
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
   };
 
   /** Subsection `Verification`: exact answers and acceptance limits. */

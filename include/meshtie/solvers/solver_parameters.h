@@ -1,0 +1,58 @@
+/**
+ * Subsections `Solver` and `Modal analysis`: the parameters of the static and
+ * modal solvers, declared, parsed and checked next to the solvers that use them.
+ */
+#ifndef meshtie_solvers_solver_parameters_h
+#define meshtie_solvers_solver_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  /** Subsection `Solver`: the static linear solver. */
+  struct SolverParameters
+  {
+    enum class Type
+    {
+      amg_cg,
+      direct
+    };
+    Type         type = Type::amg_cg;
+    double       tolerance = 1e-10;
+    unsigned int max_iterations = 2000;
+    /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
+    double       aggregation_threshold = -1;
+    unsigned int smoother_sweeps       = 2;
+    bool         rigid_body_null_space = true;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
+  /** Subsection `Modal analysis`: natural modes by Krylov-Schur with shift-invert. */
+  struct ModalParameters
+  {
+    unsigned int n_modes = 10;
+    /** Shift sigma in (rad/s)^2; NaN: automatic (below zero, so free assemblies work). */
+    double       shift = std::numeric_limits<double>::quiet_NaN();
+    bool         lumped_mass = false;
+    double       tolerance   = 1e-8;
+    unsigned int block_size  = 1;
+    unsigned int n_blocks    = 0;
+    unsigned int max_restarts = 100;
+    /** "auto", "direct" or "AMG-CG": how (K - sigma M) y = M x is solved. */
+    std::string inner_solver = "auto";
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,156 @@
+#include <deal.II/base/utilities.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/solvers/solver_parameters.h>
+
+#include <cmath>
+
+namespace meshtie
+{
+  // ------------------------------------------------------------ Solver
+  void
+  SolverParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    prm.declare_entry("Type",
+                      "AMG-CG",
+                      Patterns::Selection("AMG-CG|direct"),
+                      "'AMG-CG': conjugate gradients preconditioned by "
+                      "Trilinos ML algebraic multigrid with the six rigid-body "
+                      "modes as near-null space (scales to large problems). "
+                      "'direct': a sparse LU factorization (Amesos MUMPS), "
+                      "robust and fast for small problems.");
+    prm.declare_entry("Tolerance",
+                      "1e-10",
+                      Patterns::Double(1e-16, 1),
+                      "The solve must bring the true residual |f - K u| of the "
+                      "condensed system below this fraction of |f|: AMG-CG stops "
+                      "there and is restarted from its solution while the true "
+                      "residual is above it; the direct solver refines its solution "
+                      "with the same factorization. A solve that cannot reach it "
+                      "fails and says what it reached.");
+    prm.declare_entry("Maximum iterations",
+                      "2000",
+                      Patterns::Integer(1, 1000000),
+                      "AMG-CG: the run fails if CG has not converged after "
+                      "this many iterations.");
+    prm.declare_entry("Aggregation threshold",
+                      "-1",
+                      Patterns::Double(-1, 1),
+                      "ML aggregation threshold; -1 chooses 1e-3 for "
+                      "polynomial degree 1 and 0.02 for higher degrees "
+                      "(measured best).");
+    prm.declare_entry("Smoother sweeps",
+                      "2",
+                      Patterns::Integer(1, 10),
+                      "Degree of ML's Chebyshev smoother.");
+    prm.declare_entry("Rigid-body near-null space",
+                      "true",
+                      Patterns::Bool(),
+                      "Give ML the six rigid-body modes (three translations, "
+                      "three rotations); false gives it the three "
+                      "translations only (for comparison; much slower).");
+    prm.leave_subsection();
+  }
+
+  void
+  SolverParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    type = prm.get("Type") == "direct" ? Type::direct : Type::amg_cg;
+    tolerance             = prm.get_double("Tolerance");
+    max_iterations        = prm.get_integer("Maximum iterations");
+    aggregation_threshold = prm.get_double("Aggregation threshold");
+    smoother_sweeps       = prm.get_integer("Smoother sweeps");
+    rigid_body_null_space = prm.get_bool("Rigid-body near-null space");
+    prm.leave_subsection();
+  }
+
+  // ------------------------------------------------------------ Modal
+  void
+  ModalParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Modal analysis");
+    prm.declare_entry("Number of modes",
+                      "10",
+                      Patterns::Integer(1, 1000),
+                      "How many natural modes (lowest frequencies, rigid-body modes "
+                      "included) to compute.");
+    prm.declare_entry("Shift",
+                      "auto",
+                      Patterns::Anything(),
+                      "Shift sigma of the shift-invert transformation (K - sigma "
+                      "M)^-1 M, in (rad/s)^2, or 'auto': a small negative value "
+                      "(-1e-3 of the square of the lowest longitudinal wave "
+                      "frequency pi c / L of the assembly), so that free assemblies "
+                      "with a singular stiffness work.");
+    prm.declare_entry("Mass matrix",
+                      "consistent",
+                      Patterns::Selection("consistent|spectral"),
+                      "'consistent': Gauss quadrature of p+1 points per direction. "
+                      "'spectral': Gauss-Lobatto quadrature collocated with the "
+                      "nodes, hence a diagonal (lumped) mass matrix.");
+    prm.declare_entry("Tolerance",
+                      "1e-8",
+                      Patterns::Double(1e-14, 1e-2),
+                      "Convergence tolerance of the Krylov-Schur iteration (relative "
+                      "residual of the transformed eigenproblem).");
+    prm.declare_entry("Block size",
+                      "1",
+                      Patterns::Integer(1, 64),
+                      "Block size of the block Krylov-Schur method.");
+    prm.declare_entry("Number of blocks",
+                      "0",
+                      Patterns::Integer(0, 10000),
+                      "Blocks of the Krylov basis; 0 chooses twice the number of modes "
+                      "divided by the block size (at least 3).");
+    prm.declare_entry("Inner solver",
+                      "auto",
+                      Patterns::Selection("auto|direct|AMG-CG"),
+                      "How each step solves (K - sigma M) y = M x. 'direct': one Amesos "
+                      "MUMPS factorization reused by every step (much faster than AMG-CG, "
+                      "but memory-hungry: 5 GB at 1.3e5 DoFs, 21 GB at 4.3e5 DoFs, p = 2/3). "
+                      "'AMG-CG': conjugate gradients with ML AMG (rigid-body near-null "
+                      "space, settings of subsection Solver) to 1e-3 of 'Tolerance'. 'auto': "
+                      "direct up to 3e5 DoFs, AMG-CG above; a model of at most 1500 free DoFs "
+                      "gets every mode from a dense LAPACK solve instead (also with 'direct' "
+                      "or 'AMG-CG' when the Krylov basis would not be smaller than its free "
+                      "DoFs).");
+    prm.declare_entry("Maximum restarts",
+                      "100",
+                      Patterns::Integer(0, 100000),
+                      "The run fails if the modes have not converged after this many "
+                      "restarts.");
+    prm.leave_subsection();
+  }
+
+  void
+  ModalParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Modal analysis");
+    n_modes = prm.get_integer("Number of modes");
+    const std::string s = Utilities::trim(prm.get("Shift"));
+    if (s == "auto")
+      shift = std::numeric_limits<double>::quiet_NaN();
+    else
+      try
+        {
+          shift = Utilities::string_to_double(s);
+        }
+      catch (...)
+        {
+          throw InputError("Subsection 'Modal analysis', entry 'Shift': '" + s +
+                           "' is neither 'auto' nor a number.");
+        }
+    MESHTIE_REQUIRE(s == "auto" || std::isfinite(shift),
+                    "Subsection 'Modal analysis', entry 'Shift': '" + s +
+                      "' is not a finite number; give a finite shift in (rad/s)^2 or 'auto'.");
+    lumped_mass  = prm.get("Mass matrix") == "spectral";
+    tolerance    = prm.get_double("Tolerance");
+    block_size   = prm.get_integer("Block size");
+    n_blocks     = prm.get_integer("Number of blocks");
+    max_restarts = prm.get_integer("Maximum restarts");
+    inner_solver = prm.get("Inner solver");
+    prm.leave_subsection();
+  }
+} // namespace meshtie
