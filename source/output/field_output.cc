@@ -209,6 +209,22 @@ namespace meshtie
   }
 
   std::string
+  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps)
+  {
+    std::ostringstream o;
+    o.precision(17);
+    o << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "  <Collection>\n";
+    for (const auto &step : steps)
+      for (unsigned int part = 0; part < step.second.size(); ++part)
+        o << "    <DataSet timestep=\"" << step.first << "\" group=\"\" part=\"" << part
+          << "\" file=\"" << step.second[part] << "\"/>\n";
+    o << "  </Collection>\n</VTKFile>\n";
+    return o.str();
+  }
+
+  std::string
   interface_traction_csv(const ElasticSystem &system, const Ties &ties, const InterfaceTraction &traction)
   {
     std::ostringstream o;

@@ -4,6 +4,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
+#include <meshtie/output/output_folder.h>
 #include <meshtie/output/modal_postprocess.h>
 #include <meshtie/simulator.h>
 #include <meshtie/solvers/modal_solver.h>
@@ -157,6 +158,19 @@ namespace meshtie
         jmodes.push_back(j);
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
           write_static_fields(system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode");
+      }
+    // the whole assembly, one mode per "time" (the mode number)
+    if (!parameters.test_mode && parameters.output.write_vtu)
+      {
+        std::vector<std::pair<double, std::vector<std::string>>> steps;
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            steps.emplace_back(i + 1, std::vector<std::string>());
+            for (const auto &body : system.bodies)
+              steps.back().second.push_back("mode-" + body->parameters.name + "_" +
+                                            Utilities::int_to_string(i + 1, 2) + ".pvtu");
+          }
+        folder->write("modes.pvd", assembly_pvd(steps));
       }
     // one series per body: mode number as "time"
     if (!parameters.test_mode && parameters.output.write_vtu &&

@@ -388,6 +388,20 @@ namespace meshtie
             folder->write(csv_name, csv);
             jf.push_back(csv_name);
           }
+        // every body of every cycle so far, one collection for ParaView
+        if (parameters.output.write_vtu)
+          {
+            std::vector<std::pair<double, std::vector<std::string>>> steps;
+            for (unsigned int k = 0; k <= cycle; ++k)
+              {
+                steps.emplace_back(k, std::vector<std::string>());
+                for (const auto &body : system.bodies)
+                  steps.back().second.push_back("static-" + body->parameters.name + "_" +
+                                                Utilities::int_to_string(k, 2) + ".pvtu");
+              }
+            folder->write("static.pvd", assembly_pvd(steps));
+            jf.push_back("static.pvd");
+          }
         c["graphics"] = jf;
       }
     end_phase(phases, "Output", timer);

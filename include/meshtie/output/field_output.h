@@ -32,6 +32,14 @@ namespace meshtie
                       const std::string &name = "static");
 
   /**
+   * A ParaView collection (.pvd) of the whole assembly: one time step per
+   * entry of @p steps (its time, then the files of the bodies, one part each),
+   * so that every body of an analysis opens in one step.
+   */
+  std::string
+  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps);
+
+  /**
    * The interface traction at the tied slave nodes as CSV text (rank 0; empty
    * elsewhere and when there are none): position, outward slave normal,
    * traction lambda, sigma n on the slave and the master side, the node's
