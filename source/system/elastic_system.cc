@@ -71,44 +71,49 @@ namespace meshtie
           l.body_force = make_function(bp.body_force, 3);
         l.gravity_force = bodies[b]->material.density * parameters.gravity;
         for (const auto &bc : bp.boundary_conditions)
-          for (const auto id : bc.boundary_ids)
-            switch (bc.type)
+          {
+            // a total force: the uniform traction F / area of all the condition's faces
+            std::string force_traction;
+            if (bc.type == BoundaryConditionParameters::Type::force)
               {
-                case BoundaryConditionParameters::Type::fixed:
-                  l.dirichlet[id] = {make_function("0; 0; 0", 3),
-                                     ComponentMask(3, true)};
-                  break;
-                case BoundaryConditionParameters::Type::displacement:
-                  l.dirichlet[id] = {make_function(bc.displacement, 3),
-                                     ComponentMask({bc.components[0],
-                                                    bc.components[1],
-                                                    bc.components[2]})};
-                  break;
-                case BoundaryConditionParameters::Type::traction:
-                  l.traction[id] = make_function(bc.traction, 3);
-                  break;
-                case BoundaryConditionParameters::Type::force:
-                  {
-                    const double area = bodies[b]->boundary_area(bc.boundary_ids, comm);
-                    MESHTIE_REQUIRE(area > 0,
-                                    "Body '" + bp.name + "', subsection 'Boundary condition " +
-                                      bc.name + "': its 'Boundary ids' have no faces on the "
-                                      "body's boundary, so the total 'Force' cannot be spread "
-                                      "over them. Check the ids or names.");
-                    std::ostringstream t;
-                    t.precision(17);
-                    t << bc.force[0] / area << "; " << bc.force[1] / area << "; "
-                      << bc.force[2] / area;
-                    l.traction[id] = make_function(t.str(), 3);
-                    break;
-                  }
-                case BoundaryConditionParameters::Type::pressure:
-                  l.pressure[id] = make_function(bc.pressure, 1);
-                  break;
-                case BoundaryConditionParameters::Type::normal_displacement:
-                  l.normal_displacement.insert(id);
-                  break;
+                const double area = bodies[b]->boundary_area(bc.boundary_ids, comm);
+                MESHTIE_REQUIRE(area > 0,
+                                "Body '" + bp.name + "', subsection 'Boundary condition " +
+                                  bc.name + "': its 'Boundary ids' have no faces on the "
+                                  "body's boundary, so the total 'Force' cannot be spread "
+                                  "over them. Check the ids or names.");
+                std::ostringstream t;
+                t.precision(17);
+                t << bc.force[0] / area << "; " << bc.force[1] / area << "; " << bc.force[2] / area;
+                force_traction = t.str();
               }
+            for (const auto id : bc.boundary_ids)
+              switch (bc.type)
+                {
+                  case BoundaryConditionParameters::Type::fixed:
+                    l.dirichlet[id] = {make_function("0; 0; 0", 3),
+                                       ComponentMask(3, true)};
+                    break;
+                  case BoundaryConditionParameters::Type::displacement:
+                    l.dirichlet[id] = {make_function(bc.displacement, 3),
+                                       ComponentMask({bc.components[0],
+                                                      bc.components[1],
+                                                      bc.components[2]})};
+                    break;
+                  case BoundaryConditionParameters::Type::traction:
+                    l.traction[id] = make_function(bc.traction, 3);
+                    break;
+                  case BoundaryConditionParameters::Type::force:
+                    l.traction[id] = make_function(force_traction, 3);
+                    break;
+                  case BoundaryConditionParameters::Type::pressure:
+                    l.pressure[id] = make_function(bc.pressure, 1);
+                    break;
+                  case BoundaryConditionParameters::Type::normal_displacement:
+                    l.normal_displacement.insert(id);
+                    break;
+                }
+          }
       }
   }
 

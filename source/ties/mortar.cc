@@ -263,35 +263,22 @@ namespace meshtie
     if (slave_affine)
       {
         const auto &unit = fs.get_unit_support_points();
+        Point<3>    c00, c10, c01;
         for (const auto k : fn)
           {
             const double s = unit[k][sframe.a0], t = unit[k][sframe.a1];
             if (s == 0 && t == 0)
-              p00 = to_plane(slave.points[k] - origin);
+              c00 = slave.points[k];
             else if (s == 1 && t == 0)
-              q1 = to_plane(slave.points[k] - origin);
+              c10 = slave.points[k];
             else if (s == 0 && t == 1)
-              q2 = to_plane(slave.points[k] - origin);
+              c01 = slave.points[k];
           }
-        for (unsigned int d = 0; d < 2; ++d)
-          {
-            q1[d] -= p00[d];
-            q2[d] -= p00[d];
-          }
-        for (const auto k : fn)
-          {
-            const double s = unit[k][sframe.a0], t = unit[k][sframe.a1];
-            if (s == 1 && t == 0)
-              s1 = slave.points[k];
-            else if (s == 0 && t == 1)
-              s2 = slave.points[k];
-          }
-        for (const auto k : fn)
-          if (unit[k][sframe.a0] == 0 && unit[k][sframe.a1] == 0)
-            {
-              s1 -= slave.points[k];
-              s2 -= slave.points[k];
-            }
+        s1  = c10 - c00;
+        s2  = c01 - c00;
+        p00 = to_plane(c00 - origin);
+        q1  = {{s1 * t1, s1 * t2}};
+        q2  = {{s2 * t1, s2 * t2}};
       }
     // whether the reference directions of an affine master face (corner
     // edges e1, e2, inverse metric ginv) follow those of the affine slave face:
@@ -379,6 +366,17 @@ namespace meshtie
       bool         affine;
       Tensor<1, 3> c00, e1, e2;
       double       ginv[2][2];
+
+      /** Reference coordinates (s, t) of @p x on the face; returns x - x_p. */
+      Tensor<1, 3>
+      locate(const Tensor<1, 3> &x, double &sm, double &tm) const
+      {
+        const Tensor<1, 3> d  = x - c00;
+        const double       b1 = e1 * d, b2 = e2 * d;
+        sm                    = ginv[0][0] * b1 + ginv[0][1] * b2;
+        tm                    = ginv[1][0] * b1 + ginv[1][1] * b2;
+        return d - sm * e1 - tm * e2;
+      }
     };
     std::vector<MasterData> masters;
     for (const unsigned int mi : candidates)
@@ -434,8 +432,6 @@ namespace meshtie
         const MasterFace & mf            = surface.faces[mi];
         const bool         master_affine = md.affine;
         const FaceFrame    mframe(mf.face_no);
-        const Tensor<1, 3> &c00 = md.c00, &e1 = md.e1, &e2 = md.e2;
-        const auto &        ginv = md.ginv;
         // faces that are parallelograms map straight edges to straight
         // edges and polynomials to polynomials: one piece per edge and a
         // Gauss rule of 2 max(p) + 1 points integrate exactly. Otherwise the master
@@ -470,7 +466,7 @@ namespace meshtie
             tmax = std::max(tmax, p[1]);
           }
         const double box_area = (smax - smin) * (tmax - tmin);
-        if (exact && aligned(e1, e2, ginv) &&
+        if (exact && aligned(md.e1, md.e2, md.ginv) &&
             std::abs(signed_area(ref) - box_area) <= 1e-12 * box_area)
           {
             // the overlap is a rectangle in both faces' reference coordinates
@@ -539,12 +535,9 @@ namespace meshtie
             qp.master         = mi;
             if (master_affine)
               {
-                const Tensor<1, 3> d  = x - c00;
-                const double       b1 = e1 * d, b2 = e2 * d;
-                const double       sm = ginv[0][0] * b1 + ginv[0][1] * b2;
-                const double       tm = ginv[1][0] * b1 + ginv[1][1] * b2;
+                double sm, tm;
+                qp.offset = md.locate(x, sm, tm);
                 surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm), qp.values);
-                qp.offset = d - sm * e1 - tm * e2;
               }
             else
               {
@@ -601,16 +594,13 @@ namespace meshtie
                   Tensor<1, 3>        offset;
                   if (md.affine)
                     {
-                      const Tensor<1, 3> d  = x - md.c00;
-                      const double       b1 = md.e1 * d, b2 = md.e2 * d;
-                      const double       sm = md.ginv[0][0] * b1 + md.ginv[0][1] * b2;
-                      const double       tm = md.ginv[1][0] * b1 + md.ginv[1][1] * b2;
-                      const double       eps = 1e-12;
+                      double       sm, tm;
+                      const double eps = 1e-12;
+                      offset           = md.locate(x, sm, tm);
                       if (sm < -eps || sm > 1 + eps || tm < -eps || tm > 1 + eps)
                         continue;
                       surface.evaluator(mf.degree)
                         .evaluate(FaceFrame(mf.face_no).unit(sm, tm), values);
-                      offset = d - sm * md.e1 - tm * md.e2;
                     }
                   else
                     {
