@@ -86,6 +86,8 @@ namespace meshtie
                    Json &               phases,
                    Timer &              timer);
     void check_verification(const std::vector<CycleRecord> &records) const;
+    /** Relative deviation of the assembly's volume from 'Exact volume' (last cycle). */
+    double volume_deviation = 0;
 
     const Parameters & parameters;
     ParameterHandler & prm;

@@ -4,8 +4,10 @@
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_tools.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q_cache.h>
 #include <deal.II/fe/mapping_q_eulerian.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
@@ -95,6 +97,8 @@ namespace meshtie
                                  extra_refinements);
     if (parameters.mesh.distortion > 0)
       distort(parameters.mesh.distortion);
+    if (!high_order.empty())
+      curve_cells();
     piece_centres.assign(n_pieces, Point<3>());
     std::vector<unsigned int> cells_in_piece(n_pieces, 0);
     for (const auto &cell : triangulation->cell_iterators_on_level(0))
@@ -105,7 +109,7 @@ namespace meshtie
     for (unsigned int p = 0; p < n_pieces; ++p)
       piece_centres[p] /= std::max(1u, cells_in_piece[p]);
     geometry = check_cell_geometry(
-      *triangulation, mapping(), parameters.effective_mapping_degree(), parameters.name, comm);
+      *triangulation, mapping(), mapping_degree(), parameters.name, comm);
 
     // Bounding box over all ranks
     Point<3> lo, hi;
@@ -148,6 +152,21 @@ namespace meshtie
                 area += fv.JxW(q);
             }
     return Utilities::MPI::sum(area, comm);
+  }
+
+  double
+  Body::volume(const MPI_Comm comm) const
+  {
+    FEValues<3> fv(mapping(), fe, QGauss<3>(mapping_degree() + 2), update_JxW_values);
+    double      v = 0;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fv.reinit(cell);
+          for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+            v += fv.JxW(q);
+        }
+    return Utilities::MPI::sum(v, comm);
   }
 
   void
@@ -199,7 +218,49 @@ namespace meshtie
   }
 
   void
-  Body::create_coarse_mesh(Triangulation<3> &coarse) const
+  Body::curve_cells()
+  {
+    MESHTIE_REQUIRE(parameters.mesh.distortion == 0,
+                    "Body '" + parameters.name + "': 'Distortion' (subsection Mesh) moves "
+                    "vertices of generated meshes; the gmsh file '" + parameters.mesh.file_name +
+                    "' has second-order elements, whose geometry is the file's. Set "
+                    "'Distortion = 0'.");
+    // vertices made by refinement (midpoints of the trilinear cells) go to
+    // the curved geometry, so that what uses vertices (bounding boxes,
+    // candidate searches) sees the curved cells too
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->level() > 0)
+        for (const unsigned int v : cell->vertex_indices())
+          cell->vertex(v) = high_order.position(cell, GeometryInfo<3>::unit_cell_vertex(v));
+    // the mapping's support points: the Gauss-Lobatto points of its degree,
+    // in MappingQ's (hierarchical) order, placed by the file's elements
+    const unsigned int      degree = mapping_degree();
+    const QGaussLobatto<3>  gl(degree + 1);
+    std::vector<Point<3>>   unit_points;
+    for (const unsigned int i : FETools::hierarchic_to_lexicographic_numbering<3>(degree))
+      unit_points.push_back(gl.point(i));
+    auto cache = std::make_unique<MappingQCache<3>>(degree);
+    cache->initialize(*triangulation, [&](const Triangulation<3>::cell_iterator &cell) {
+      std::vector<Point<3>> points(unit_points.size());
+      for (unsigned int i = 0; i < points.size(); ++i)
+        points[i] = high_order.position(cell, unit_points[i]);
+      return points;
+    });
+    mapping_ptr = std::move(cache);
+  }
+
+  unsigned int
+  Body::mapping_degree() const
+  {
+    // a second-order file's geometry is quadratic: isoparametric p = 1
+    // would make it faceted again
+    if (!high_order.empty() && parameters.mapping_degree == 0)
+      return std::max(2u, parameters.fe_degree);
+    return parameters.effective_mapping_degree();
+  }
+
+  void
+  Body::create_coarse_mesh(Triangulation<3> &coarse)
   {
     const MeshParameters &m = parameters.mesh;
     switch (m.source)
@@ -291,11 +352,15 @@ namespace meshtie
             Triangulation<3> whole;
             GridIn<3>        grid_in;
             grid_in.attach_triangulation(volume < 0 ? coarse : whole);
+            // second-order elements are lowered to their corners for
+            // deal.II's reader; their other nodes define the geometry
+            const GmshFile file =
+              read_gmsh_file(m.file_name, "Body '" + parameters.name + "'");
             try
               {
                 // deal.II's own reader (formats 2.2 and 4.1): physical tags
                 // become boundary and material ids
-                std::ifstream in(m.file_name);
+                std::istringstream in(file.first_order_text);
                 grid_in.read_msh(in);
               }
             catch (const ExceptionBase &e)
@@ -309,6 +374,7 @@ namespace meshtie
               }
             if (volume >= 0)
               select_volume(whole, static_cast<types::material_id>(volume), coarse);
+            high_order.initialize(coarse, file, "Body '" + parameters.name + "'");
             MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
                             "Body '" + parameters.name + "': the gmsh file '" +
                               m.file_name + "' contains no volume cells.");
@@ -329,6 +395,7 @@ namespace meshtie
         const TransformParameters t = parameters.transform;
         GridTools::transform([&t](const Point<3> &p) { return t.apply(p); },
                              coarse);
+        high_order.transform([&t](const Point<3> &p) { return t.apply(p); });
       }
   }
 
@@ -450,8 +517,17 @@ namespace meshtie
   {
     node_shift = shift;
     node_shift.update_ghost_values();
+    if (!high_order.empty())
+      {
+        // on top of the file's curved geometry (MappingQEulerian would
+        // start from the trilinear cells)
+        auto cache = std::make_unique<MappingQCache<3>>(std::max(parameters.fe_degree, mapping_degree()));
+        cache->initialize(*mapping_ptr, dof_handler, node_shift, true);
+        mapping_ptr = std::move(cache);
+        return;
+      }
     mapping_ptr = std::make_unique<MappingQEulerian<3, LinearAlgebra::distributed::Vector<double>>>(
-      std::max(parameters.fe_degree, parameters.effective_mapping_degree()), dof_handler, node_shift);
+      std::max(parameters.fe_degree, mapping_degree()), dof_handler, node_shift);
   }
 
   std::vector<types::boundary_id>

@@ -749,6 +749,18 @@ namespace meshtie
                       "0.005",
                       Patterns::Double(0),
                       "Relative tolerance of the reference frequency check.");
+    prm.declare_entry("Exact volume",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive, the volume of the assembly (the sum over the "
+                      "bodies, on their geometry mappings) is compared with it and "
+                      "the run fails when the relative deviation of the last cycle "
+                      "exceeds 'Volume tolerance': a check of curved geometry "
+                      "(second-order gmsh meshes, manifolds, mapping degree).");
+    prm.declare_entry("Volume tolerance",
+                      "1e-6",
+                      Patterns::Double(0),
+                      "Largest relative deviation of the volume from 'Exact volume'.");
     prm.declare_entry("Maximum solver iterations",
                       "0",
                       Patterns::Integer(0),
@@ -778,6 +790,8 @@ namespace meshtie
       Utilities::string_to_double(Utilities::split_string_list(prm.get("Reference frequencies")));
     frequency_tolerance = prm.get_double("Frequency tolerance");
     max_solver_iterations = prm.get_integer("Maximum solver iterations");
+    exact_volume          = prm.get_double("Exact volume");
+    volume_tolerance      = prm.get_double("Volume tolerance");
     probe_references.clear();
     for (const auto &p :
          Utilities::split_string_list(prm.get("Reference probe displacements"), ';'))
@@ -948,11 +962,14 @@ namespace meshtie
                       "'Material <name>'.");
     prm.declare_entry("Analysis",
                       "static",
-                      Patterns::Selection("static|modal"),
+                      Patterns::MultipleSelection("static|modal"),
                       "'static': displacements under the loads. 'modal': natural "
                       "frequencies and mode shapes (loads are ignored; prescribed "
-                      "displacements act as supports). Only a modal analysis "
-                      "assembles a mass matrix.");
+                      "displacements act as supports, with zero value). "
+                      "'static, modal': both in one run, sharing the meshes, the "
+                      "ties, the constraints and the stiffness matrix (the static "
+                      "analysis first; the supports must then hold every body). Only "
+                      "a modal analysis assembles a mass matrix.");
     prm.declare_entry("Test mode",
                       "false",
                       Patterns::Bool(),
@@ -1099,9 +1116,18 @@ namespace meshtie
         gravity = parse_tensor(prm.get("Gravity"));
         prm.leave_subsection();
         contact.parse_parameters(prm);
-        modal = prm.get("Analysis") == "modal";
+        {
+          const auto a = Utilities::split_string_list(prm.get("Analysis"));
+          statics      = std::count(a.begin(), a.end(), "static") > 0;
+          modal        = std::count(a.begin(), a.end(), "modal") > 0;
+          MESHTIE_REQUIRE(statics || modal,
+                          "Entry 'Analysis' is empty; give 'static', 'modal' or "
+                          "'static, modal'.");
+        }
         modes.parse_parameters(prm);
         solver.parse_parameters(prm);
+        if (test_mode)
+          solver.progress_interval = 0; // timing-dependent lines
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
         resolve_names();
@@ -1254,7 +1280,7 @@ namespace meshtie
                           "'Density' in subsection 'Material " + m.name + "'.");
     MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
                     "Subsection Verification: 'Refinement cycles' above 1 is only "
-                    "available for 'Analysis = static'.");
+                    "available for 'Analysis = static' (without 'modal').");
     for (const auto &surface : contact.surfaces)
       {
         bool found = false;

@@ -106,6 +106,7 @@ namespace meshtie
     end_phase(phases, "Distribute DoFs", timer);
     Json jbodies = Json::array();
     double &h_max = cy.h_max;
+    double  total_volume = 0;
     for (const auto &body : bodies)
       {
         double h = 0;
@@ -115,8 +116,12 @@ namespace meshtie
         h_max = std::max(h_max, Utilities::MPI::max(h, comm));
         pcout << "Body " << body->parameters.name << ": " << body->n_cells()
               << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
-              << body->parameters.effective_mapping_degree() << ", "
-              << body->dof_handler.n_dofs() << " DoFs";
+              << body->mapping_degree() << ", " << body->dof_handler.n_dofs() << " DoFs";
+        const double volume = body->volume(comm);
+        total_volume += volume;
+        if (!body->curved_elements().empty())
+          pcout << ", geometry from the file's " << body->curved_elements()
+                << " nodes, volume " << num(volume, 10);
         if (body->n_pieces > 1)
           pcout << ", " << body->n_pieces << " disconnected pieces (each is checked for "
                    "supports on its own)";
@@ -143,16 +148,26 @@ namespace meshtie
         jb["name"]           = body->parameters.name;
         jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
         jb["degree"]         = body->parameters.fe_degree;
-        jb["mapping_degree"] = body->parameters.effective_mapping_degree();
+        jb["mapping_degree"] = body->mapping_degree();
         jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
         jb["pieces"]         = body->n_pieces;
+        jb["volume"]         = volume;
         jb["min_scaled_jacobian"] = body->geometry.min_scaled_jacobian;
         jbodies.push_back(jb);
       }
     c["bodies"] = jbodies;
+    c["volume"] = total_volume;
+    if (parameters.verification.exact_volume > 0)
+      {
+        volume_deviation = std::abs(total_volume - parameters.verification.exact_volume) /
+                           parameters.verification.exact_volume;
+        pcout << "Volume = " << num(total_volume, 10) << ", exact "
+              << num(parameters.verification.exact_volume, 10) << ": relative deviation "
+              << num(volume_deviation, 2) << '\n';
+      }
     {
       TimerOutput::Scope scope(timer_output, "Build constraints");
-      system.setup_dirichlet(parameters.modal);
+      system.setup_dirichlet(!parameters.statics);
     }
     end_phase(phases, "Build constraints", timer);
   }
@@ -361,7 +376,7 @@ namespace meshtie
       };
       for (const auto &g : free)
         expected_rigid_modes += g.free_modes.size();
-      if (!free.empty() && parameters.modal)
+      if (!free.empty() && !parameters.statics)
         {
           pcout << "Supports: " << expected_rigid_modes
                 << " rigid-body motions are free (expected as zero-frequency modes):";

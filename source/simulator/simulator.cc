@@ -104,12 +104,17 @@ namespace meshtie
         in_phase("building the ties", [&] { build_ties(cy); });
         in_phase("checking the supports", [&] { check_supports(cy); });
         in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
-        if (parameters.modal)
-          in_phase("the modal analysis", [&] {
-            run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
-          });
-        else
+        if (parameters.statics)
           in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
+        if (parameters.modal)
+          {
+            // the supports of the modes are the static ones at zero value
+            if (parameters.statics)
+              cy.system->make_constraints_homogeneous();
+            in_phase("the modal analysis", [&] {
+              run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
+            });
+          }
         cy.json["phases"] = cy.phases;
         cycles.push_back(cy.json);
       }
@@ -226,7 +231,8 @@ namespace meshtie
     const VerificationParameters &v = parameters.verification;
     const bool asked = v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
                        v.expected_l2_rate > 0 || v.expected_energy_rate > 0 ||
-                       !v.probe_references.empty() || !v.reference_frequencies.empty();
+                       !v.probe_references.empty() || !v.reference_frequencies.empty() ||
+                       v.exact_volume > 0;
     summary["verification"] = !verification_failure.empty() ? "failed" : asked ? "passed" : "none";
     folder->write_summary(summary);
     folder.reset();
@@ -237,10 +243,18 @@ namespace meshtie
   void
   Simulator::check_verification(const std::vector<CycleRecord> &records) const
   {
-    if (records.empty())
-      return;
     const VerificationParameters &v = parameters.verification;
     std::ostringstream            failures;
+    if (v.exact_volume > 0 && !(volume_deviation <= v.volume_tolerance))
+      failures << "\n  the volume deviates from 'Exact volume' by " << num(volume_deviation, 3)
+               << " (relative), more than 'Volume tolerance' = " << v.volume_tolerance;
+    if (records.empty())
+      {
+        if (!failures.str().empty())
+          throw ComputationError("verification failed (subsection Verification):" +
+                                 failures.str());
+        return;
+      }
     const CycleRecord &           last = records.back();
     if (v.max_l2_error > 0 && !(last.l2 <= v.max_l2_error))
       failures << "\n  relative L2 error " << num(last.l2, 4) << " exceeds the limit "
@@ -287,7 +301,7 @@ namespace meshtie
     if (!failures.str().empty())
       throw ComputationError("verification failed (subsection Verification):" + failures.str());
     if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
-        v.expected_l2_rate > 0 ||
+        v.expected_l2_rate > 0 || v.exact_volume > 0 ||
         v.expected_energy_rate > 0 || !v.probe_references.empty())
       pcout << "Verification: passed\n";
   }

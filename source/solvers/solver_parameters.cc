@@ -44,6 +44,12 @@ namespace meshtie
                       "2",
                       Patterns::Integer(1, 10),
                       "Degree of ML's Chebyshev smoother.");
+    prm.declare_entry("Progress interval",
+                      "10",
+                      Patterns::Double(0),
+                      "AMG-CG: a line with the iteration and the relative residual "
+                      "every this many seconds of a long solve, so that a batch job "
+                      "shows it is alive (0: none; none in test mode).");
     prm.declare_entry("Rigid-body near-null space",
                       "true",
                       Patterns::Bool(),
@@ -63,6 +69,7 @@ namespace meshtie
     aggregation_threshold = prm.get_double("Aggregation threshold");
     smoother_sweeps       = prm.get_integer("Smoother sweeps");
     rigid_body_null_space = prm.get_bool("Rigid-body near-null space");
+    progress_interval     = prm.get_double("Progress interval");
     prm.leave_subsection();
   }
 

@@ -13,7 +13,9 @@
 #include <Epetra_Vector.h>
 #include <Teuchos_ParameterList.hpp>
 
+#include <chrono>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 
 namespace meshtie
@@ -174,6 +176,28 @@ namespace meshtie
                                       0;
           SolverControl control(std::max(left, 1u), prm.tolerance * rhs_norm, false, false);
           SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+          // a line now and then: a batch user sees a long solve progress
+          const auto start     = std::chrono::steady_clock::now();
+          double     last_line = 0;
+          const bool talk =
+            prm.progress_interval > 0 && Utilities::MPI::this_mpi_process(system.comm) == 0;
+          if (talk)
+            cg.connect([&](const unsigned int                   it,
+                           const double                         residual,
+                           const TrilinosWrappers::MPI::Vector &) {
+              const double t =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              if (t - last_line >= prm.progress_interval)
+                {
+                  last_line = t;
+                  std::cout << "  AMG-CG: iteration " << stats.iterations + it
+                            << ", relative residual " << std::setprecision(2)
+                            << residual / rhs_norm << std::setprecision(6) << " ("
+                            << std::fixed << std::setprecision(0) << t << " s)"
+                            << std::defaultfloat << std::setprecision(6) << std::endl;
+                }
+              return SolverControl::success;
+            });
           try
             {
               cg.solve(system.matrix, x, b, amg);

@@ -305,6 +305,16 @@ namespace meshtie
   } // namespace
 
   void
+  ElasticSystem::make_constraints_homogeneous()
+  {
+    // closing is linear: the lines of homogeneous conditions close to the
+    // same entries with zero inhomogeneity
+    for (const auto &line : constraints.get_lines())
+      if (line.inhomogeneity != 0)
+        constraints.set_inhomogeneity(line.index, 0.);
+  }
+
+  void
   ElasticSystem::setup_constraints(const std::vector<TieLine> &tie_lines)
   {
     std::map<types::global_dof_index, Line> known;

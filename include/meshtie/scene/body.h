@@ -16,6 +16,7 @@
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/lac/la_parallel_vector.h>
 
+#include <meshtie/scene/gmsh_high_order.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/scene/mesh_check.h>
 #include <meshtie/scene/parameters.h>
@@ -43,6 +44,18 @@ namespace meshtie
 
     /** Distribute DoFs, numbered so that the three components of a node are consecutive. */
     void distribute_dofs();
+
+    /**
+     * The degree of the geometry mapping: 'Mapping degree', or isoparametric,
+     * at least 2 on a second-order gmsh mesh.
+     */
+    unsigned int mapping_degree() const;
+    /** The curved elements' name ("hex27", "hex20") if the mesh has any, else "". */
+    std::string
+    curved_elements() const
+    {
+      return high_order.empty() ? "" : high_order.element_name();
+    }
 
     /** Boundary ids present anywhere in the mesh (all ranks). */
     std::vector<types::boundary_id> boundary_ids() const;
@@ -72,6 +85,8 @@ namespace meshtie
      * polynomial degree on top of the body's mapping degree geometry.
      */
     void move_nodes(const LinearAlgebra::distributed::Vector<double> &shift);
+    /** Volume of the body on its geometry. Collective. */
+    double volume(const MPI_Comm comm) const;
     /** Area of the boundary faces with ids in @p ids, on the body's geometry. Collective. */
     double boundary_area(const std::vector<types::boundary_id> &ids, const MPI_Comm comm) const;
     DoFHandler<3>           dof_handler;
@@ -98,7 +113,11 @@ namespace meshtie
     std::unique_ptr<Mapping<3>>                mapping_ptr;
     LinearAlgebra::distributed::Vector<double> node_shift;
 
-    void create_coarse_mesh(Triangulation<3> &coarse) const;
+    void create_coarse_mesh(Triangulation<3> &coarse);
+    /** Second-order gmsh geometry: vertices and MappingQCache from the file's nodes. */
+    void curve_cells();
+    /** The curved geometry of a second-order gmsh file (empty otherwise). */
+    HighOrderGeometry high_order;
     /** The cells of physical volume @p volume of @p whole, as the mesh @p part. */
     void select_volume(const Triangulation<3> &whole,
                        const types::material_id volume,

@@ -196,6 +196,8 @@ namespace meshtie
     /** Known frequencies (Hz) of modes 1, 2, ...; 0 marks a rigid-body mode. */
     std::vector<double> reference_frequencies;
     double              frequency_tolerance = 0.005;
+    /** Exact volume of the assembly (0: unknown) and the tolerance on it. */
+    double exact_volume = 0, volume_tolerance = 1e-6;
     /** Bound on the static solver's iterations (0: none), entry 'Maximum solver iterations'. */
     unsigned int max_solver_iterations = 0;
 
@@ -213,6 +215,8 @@ namespace meshtie
     Tensor<1, 3>                    gravity;
     ContactParameters               contact;
     /** Top-level `Analysis`: static or modal. */
+    /** `Analysis`: a static analysis, a modal one, or both (static first). */
+    bool                            statics = true;
     bool                            modal = false;
     ModalParameters                 modes;
     SolverParameters                solver;

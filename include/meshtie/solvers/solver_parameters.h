@@ -31,6 +31,8 @@ namespace meshtie
     double       aggregation_threshold = -1;
     unsigned int smoother_sweeps       = 2;
     bool         rigid_body_null_space = true;
+    /** Seconds between progress lines of a long CG solve (0: none; none in test mode). */
+    double progress_interval = 10;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

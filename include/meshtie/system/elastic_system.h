@@ -66,6 +66,12 @@ namespace meshtie
      * constraint become locally relevant) and closed.
      */
     void setup_constraints(const std::vector<TieLine> &tie_lines);
+    /**
+     * Set every inhomogeneity of the closed constraints to zero (prescribed
+     * displacements become supports): a modal analysis after a static one on
+     * the same system. The stiffness matrix does not depend on them.
+     */
+    void make_constraints_homogeneous();
     /** Sparsity pattern and matrix/vector layout. */
     void setup_matrix();
     /** Assemble stiffness and loads with constraints eliminated. */

@@ -1,0 +1,470 @@
+#include <deal.II/base/geometry_info.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/scene/gmsh_high_order.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** What a gmsh element type becomes at first order. */
+    struct Lowering
+    {
+      int type;     // the first-order type
+      int corners;  // nodes kept
+      int nodes;    // nodes of the element
+    };
+
+    bool
+    lowering(const int type, Lowering &l)
+    {
+      switch (type)
+        {
+            // clang-format off
+          case 1:  l = {1, 2, 2};   return true; // line2
+          case 8:  l = {1, 2, 3};   return true; // line3
+          case 2:  l = {2, 3, 3};   return true; // tri3
+          case 9:  l = {2, 3, 6};   return true; // tri6
+          case 3:  l = {3, 4, 4};   return true; // quad4
+          case 10: l = {3, 4, 9};   return true; // quad9
+          case 16: l = {3, 4, 8};   return true; // quad8
+          case 4:  l = {4, 4, 4};   return true; // tet4
+          case 11: l = {4, 4, 10};  return true; // tet10
+          case 5:  l = {5, 8, 8};   return true; // hex8
+          case 12: l = {5, 8, 27};  return true; // hex27
+          case 17: l = {5, 8, 20};  return true; // hex20
+          case 6:  l = {6, 6, 6};   return true; // prism6
+          case 13: l = {6, 6, 18};  return true; // prism18
+          case 18: l = {6, 6, 15};  return true; // prism15
+          case 7:  l = {7, 5, 5};   return true; // pyramid5
+          case 14: l = {7, 5, 14};  return true; // pyramid14
+          case 19: l = {7, 5, 13};  return true; // pyramid13
+          case 15: l = {15, 1, 1};  return true; // point
+          default: return false;
+            // clang-format on
+        }
+    }
+
+    // gmsh's reference hexahedron [-1, 1]^3: corners, then the mid-edge
+    // nodes, the face centres and the centre (hex27; hex20 has the first 20)
+    const int corner_eta[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                  {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+    const int edge_nodes[12][2] = {{0, 1}, {0, 3}, {0, 4}, {1, 2}, {1, 5}, {2, 3},
+                                   {2, 6}, {3, 7}, {4, 5}, {4, 7}, {5, 6}, {6, 7}};
+    const int face_nodes[6][4] = {{0, 1, 2, 3}, {0, 1, 4, 5}, {0, 3, 4, 7},
+                                  {1, 2, 5, 6}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+
+    /** Reference coordinates (-1, 0, 1 in each direction) of gmsh hex node @p k. */
+    std::array<int, 3>
+    node_eta(const unsigned int k)
+    {
+      std::array<int, 3> e{{0, 0, 0}};
+      if (k < 8)
+        for (unsigned int d = 0; d < 3; ++d)
+          e[d] = corner_eta[k][d];
+      else if (k < 20)
+        for (unsigned int d = 0; d < 3; ++d)
+          e[d] = (corner_eta[edge_nodes[k - 8][0]][d] + corner_eta[edge_nodes[k - 8][1]][d]) / 2;
+      else if (k < 26)
+        for (unsigned int d = 0; d < 3; ++d)
+          e[d] = (corner_eta[face_nodes[k - 20][0]][d] + corner_eta[face_nodes[k - 20][2]][d] +
+                  corner_eta[face_nodes[k - 20][1]][d] + corner_eta[face_nodes[k - 20][3]][d]) /
+                 4;
+      return e;
+    }
+
+    double
+    lagrange2(const int a, const double t)
+    {
+      return a == 0 ? 1 - t * t : 0.5 * t * (t + a);
+    }
+
+    /** gmsh's shape function of node @p k of a hex with @p n nodes (27 or 20) at @p eta. */
+    double
+    shape(const unsigned int n, const unsigned int k, const double *eta)
+    {
+      const auto a = node_eta(k);
+      if (n == 27)
+        return lagrange2(a[0], eta[0]) * lagrange2(a[1], eta[1]) * lagrange2(a[2], eta[2]);
+      if (n == 8)
+        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) * (1 + a[2] * eta[2]);
+      // 20-node serendipity
+      if (k < 8)
+        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) * (1 + a[2] * eta[2]) *
+               (a[0] * eta[0] + a[1] * eta[1] + a[2] * eta[2] - 2);
+      double v = 0.25;
+      for (unsigned int d = 0; d < 3; ++d)
+        v *= a[d] == 0 ? 1 - eta[d] * eta[d] : 1 + a[d] * eta[d];
+      return v;
+    }
+
+    Point<3>
+    interpolate(const std::vector<Point<3>> &nodes, const unsigned int n, const double *eta)
+    {
+      Point<3> x;
+      for (unsigned int k = 0; k < n; ++k)
+        x += shape(n, k, eta) * nodes[k];
+      return x;
+    }
+
+    std::array<double, 24>
+    corner_key(std::array<Point<3>, 8> p)
+    {
+      std::sort(p.begin(), p.end(), [](const Point<3> &a, const Point<3> &b) {
+        return std::lexicographical_compare(&a[0], &a[0] + 3, &b[0], &b[0] + 3);
+      });
+      std::array<double, 24> k;
+      for (unsigned int v = 0; v < 8; ++v)
+        for (unsigned int d = 0; d < 3; ++d)
+          k[3 * v + d] = p[v][d];
+      return k;
+    }
+  } // namespace
+
+  GmshFile
+  read_gmsh_file(const std::string &file_name, const std::string &what)
+  {
+    std::ifstream in(file_name);
+    MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+      {
+        if (!line.empty() && line.back() == '\r')
+          line.pop_back();
+        lines.push_back(line);
+      }
+
+    GmshFile                              file;
+    std::ostringstream                    out;
+    std::unordered_map<long, Point<3>>    nodes;
+    std::vector<std::vector<long>>        hex_node_tags;
+    std::vector<int>                      hex_types;
+    double                                version = 0;
+    const auto fail = [&](const std::string &why) {
+      throw InputError(what + ": cannot read the gmsh file '" + file_name +
+                       "' ('File name' in subsection Mesh): " + why);
+    };
+    const auto numbers = [&](const std::string &line) {
+      std::istringstream s(line);
+      std::vector<double> v;
+      for (double x; s >> x;)
+        v.push_back(x);
+      return v;
+    };
+
+    std::size_t i = 0;
+    const auto next = [&]() -> const std::string & {
+      if (i >= lines.size())
+        fail("the file ends inside a section.");
+      return lines[i++];
+    };
+    while (i < lines.size())
+      {
+        const std::string line = lines[i++];
+        if (line == "$MeshFormat")
+          {
+            out << line << '\n';
+            const std::string f = next();
+            out << f << '\n';
+            const auto v = numbers(f);
+            if (v.size() < 2)
+              fail("the $MeshFormat line '" + f + "' is not 'version file-type data-size'.");
+            version = v[0];
+            if (v[1] != 0)
+              fail("it is a binary file; meshtie reads ASCII gmsh files (save with "
+                   "'Mesh.Binary = 0', or 'gmsh -save -bin 0').");
+            if (!(version == 2.2 || (version >= 4 && version < 5)))
+              fail("format version " + f + " is not 2.2 or 4.1 (save with "
+                   "'Mesh.MshFileVersion = 4.1').");
+          }
+        else if (line == "$Nodes")
+          {
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv = numbers(h);
+            if (version < 4)
+              {
+                const long n = static_cast<long>(hv.at(0));
+                for (long k = 0; k < n; ++k)
+                  {
+                    const std::string &l = next();
+                    out << l << '\n';
+                    const auto v = numbers(l);
+                    if (v.size() < 4)
+                      fail("node line '" + l + "' is not 'tag x y z'.");
+                    nodes[static_cast<long>(v[0])] = Point<3>(v[1], v[2], v[3]);
+                  }
+              }
+            else
+              {
+                if (hv.size() < 2)
+                  fail("the $Nodes header '" + h + "' is not 'blocks nodes min max'.");
+                const long n_blocks = static_cast<long>(hv[0]);
+                for (long b = 0; b < n_blocks; ++b)
+                  {
+                    const std::string &bh = next();
+                    out << bh << '\n';
+                    const auto bv = numbers(bh);
+                    if (bv.size() < 4)
+                      fail("node block header '" + bh + "' is not 'dim tag parametric n'.");
+                    const long        n = static_cast<long>(bv[3]);
+                    std::vector<long> tags(n);
+                    for (long k = 0; k < n; ++k)
+                      {
+                        const std::string &l = next();
+                        out << l << '\n';
+                        tags[k] = std::stol(l);
+                      }
+                    for (long k = 0; k < n; ++k)
+                      {
+                        const std::string &l = next();
+                        out << l << '\n';
+                        const auto v = numbers(l);
+                        if (v.size() < 3)
+                          fail("node coordinates '" + l + "' are not 'x y z'.");
+                        nodes[tags[k]] = Point<3>(v[0], v[1], v[2]);
+                      }
+                  }
+              }
+          }
+        else if (line == "$Elements")
+          {
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv   = numbers(h);
+            const auto keep = [&](const std::string &l, const std::size_t n_first) {
+              // the first n_first numbers of the line, as written
+              std::istringstream s(l);
+              std::string        w, r;
+              for (std::size_t k = 0; k < n_first && (s >> w); ++k)
+                r += (k ? " " : "") + w;
+              return r;
+            };
+            const auto lower = [&](const int type) {
+              Lowering l;
+              if (!lowering(type, l))
+                fail("gmsh element type " + std::to_string(type) +
+                     " (third or higher order, or not a standard element) is not "
+                     "supported; mesh with 'Mesh.ElementOrder = 1' or '= 2'.");
+              return l;
+            };
+            const auto record = [&](const int type, const std::vector<double> &v, const std::size_t first) {
+              if (type != 12 && type != 17)
+                return;
+              const unsigned int n = type == 12 ? 27 : 20;
+              std::vector<long>  t(n);
+              for (unsigned int k = 0; k < n; ++k)
+                t[k] = static_cast<long>(v.at(first + k));
+              hex_node_tags.push_back(t);
+              hex_types.push_back(type);
+            };
+            if (version < 4)
+              {
+                const long n = static_cast<long>(hv.at(0));
+                for (long k = 0; k < n; ++k)
+                  {
+                    const std::string &l = next();
+                    const auto         v = numbers(l);
+                    if (v.size() < 3)
+                      fail("element line '" + l + "' is not 'tag type n-tags ...'.");
+                    const int      type   = static_cast<int>(v[1]);
+                    const Lowering low    = lower(type);
+                    const auto     n_tags = static_cast<std::size_t>(v[2]);
+                    if (v.size() < 3 + n_tags + low.nodes)
+                      fail("element line '" + l + "' has fewer nodes than its type.");
+                    record(type, v, 3 + n_tags);
+                    std::string r = keep(l, 3 + n_tags + low.corners);
+                    // the type is the second number
+                    std::istringstream s(r);
+                    std::string        tag, t, rest;
+                    s >> tag >> t;
+                    std::getline(s, rest);
+                    out << tag << ' ' << low.type << rest << '\n';
+                  }
+              }
+            else
+              {
+                if (hv.size() < 2)
+                  fail("the $Elements header '" + h + "' is not 'blocks elements min max'.");
+                const long n_blocks = static_cast<long>(hv[0]);
+                for (long b = 0; b < n_blocks; ++b)
+                  {
+                    const std::string &bh = next();
+                    const auto         bv = numbers(bh);
+                    if (bv.size() < 4)
+                      fail("element block header '" + bh + "' is not 'dim tag type n'.");
+                    const int      type = static_cast<int>(bv[2]);
+                    const Lowering low  = lower(type);
+                    out << static_cast<long>(bv[0]) << ' ' << static_cast<long>(bv[1]) << ' '
+                        << low.type << ' ' << static_cast<long>(bv[3]) << '\n';
+                    for (long k = 0; k < static_cast<long>(bv[3]); ++k)
+                      {
+                        const std::string &l = next();
+                        const auto         v = numbers(l);
+                        if (v.size() < 1 + static_cast<std::size_t>(low.nodes))
+                          fail("element line '" + l + "' has fewer nodes than its type.");
+                        record(type, v, 1);
+                        out << keep(l, 1 + low.corners) << '\n';
+                      }
+                  }
+              }
+          }
+        else
+          out << line << '\n';
+      }
+
+    file.first_order_text = out.str();
+    file.high_order_hexes.reserve(hex_node_tags.size());
+    for (const auto &t : hex_node_tags)
+      {
+        std::vector<Point<3>> x;
+        x.reserve(t.size());
+        for (const long tag : t)
+          {
+            const auto it = nodes.find(tag);
+            if (it == nodes.end())
+              fail("an element refers to node " + std::to_string(tag) +
+                   ", which is not in $Nodes.");
+            x.push_back(it->second);
+          }
+        file.high_order_hexes.push_back(std::move(x));
+      }
+    file.hex_types = std::move(hex_types);
+    return file;
+  }
+
+  void
+  HighOrderGeometry::initialize(const Triangulation<3> &coarse,
+                                const GmshFile &        file,
+                                const std::string &     what)
+  {
+    cells.clear();
+    if (file.high_order_hexes.empty())
+      return;
+    std::map<std::array<double, 24>, unsigned int> element_of;
+    for (unsigned int e = 0; e < file.high_order_hexes.size(); ++e)
+      {
+        std::array<Point<3>, 8> c;
+        for (unsigned int v = 0; v < 8; ++v)
+          c[v] = file.high_order_hexes[e][v];
+        element_of.emplace(corner_key(c), e);
+      }
+
+    cells.resize(coarse.n_cells(0));
+    std::set<int> types;
+    for (const auto &cell : coarse.cell_iterators_on_level(0))
+      {
+        Cell &c = cells[cell->index()];
+        for (unsigned int v = 0; v < 8; ++v)
+          c.vertices[v] = cell->vertex(v);
+        const auto it = element_of.find(corner_key(c.vertices));
+        if (it == element_of.end())
+          continue;
+        const auto &nodes = file.high_order_hexes[it->second];
+        // which gmsh corner each deal.II vertex is
+        std::array<unsigned int, 8> g;
+        for (unsigned int v = 0; v < 8; ++v)
+          {
+            g[v] = 8;
+            for (unsigned int k = 0; k < 8; ++k)
+              if (nodes[k] == c.vertices[v])
+                g[v] = k;
+            AssertThrow(g[v] < 8, ExcInternalError());
+          }
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            c.eta0[d] = corner_eta[g[0]][d];
+            c.A[d][0] = corner_eta[g[1]][d] - corner_eta[g[0]][d];
+            c.A[d][1] = corner_eta[g[2]][d] - corner_eta[g[0]][d];
+            c.A[d][2] = corner_eta[g[4]][d] - corner_eta[g[0]][d];
+          }
+        // the corners must map to the corners: deal.II's and gmsh's
+        // orderings describe the same hexahedron
+        for (unsigned int v = 0; v < 8; ++v)
+          {
+            const Point<3> xi = GeometryInfo<3>::unit_cell_vertex(v);
+            for (unsigned int d = 0; d < 3; ++d)
+              if (c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] + c.A[d][2] * xi[2] !=
+                  corner_eta[g[v]][d])
+                throw InputError(what + ": the corners of the second-order element at " +
+                                 std::to_string(cell->center()[0]) + ", " +
+                                 std::to_string(cell->center()[1]) + ", " +
+                                 std::to_string(cell->center()[2]) +
+                                 " are not ordered as a gmsh hexahedron.");
+          }
+        // every node near where the corners put it: a node order that is
+        // not gmsh's or a tangled element would give a wrong geometry
+        const unsigned int n = nodes.size();
+        double             diameter = 0;
+        for (unsigned int a = 0; a < 8; ++a)
+          for (unsigned int b = a + 1; b < 8; ++b)
+            diameter = std::max(diameter, nodes[a].distance(nodes[b]));
+        for (unsigned int k = 8; k < n; ++k)
+          {
+            const auto   e = node_eta(k);
+            const double eta[3] = {double(e[0]), double(e[1]), double(e[2])};
+            const Point<3> trilinear = interpolate(nodes, 8, eta);
+            if (nodes[k].distance(trilinear) > 0.3 * diameter)
+              throw InputError(
+                what + ": node " + std::to_string(k + 1) + " of the second-order element "
+                "with corners at " + std::to_string(nodes[0][0]) + ", " +
+                std::to_string(nodes[0][1]) + ", " + std::to_string(nodes[0][2]) +
+                " ... lies " + std::to_string(nodes[k].distance(trilinear) / diameter) +
+                " element diameters from where its corners put it: the element is "
+                "tangled or its nodes are not in gmsh's order.");
+          }
+        c.curved = true;
+        c.nodes  = nodes;
+        types.insert(file.hex_types[it->second]);
+      }
+    type = types.count(12) ? 12 : 17;
+    if (types.size() > 1)
+      type = 0;
+  }
+
+  Point<3>
+  HighOrderGeometry::position(const unsigned int coarse_index, const Point<3> &xi) const
+  {
+    const Cell &c = cells[coarse_index];
+    if (!c.curved)
+      {
+        Point<3> x;
+        for (unsigned int v = 0; v < 8; ++v)
+          x += GeometryInfo<3>::d_linear_shape_function(xi, v) * c.vertices[v];
+        return x;
+      }
+    double eta[3];
+    for (unsigned int d = 0; d < 3; ++d)
+      eta[d] = c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] + c.A[d][2] * xi[2];
+    return interpolate(c.nodes, c.nodes.size(), eta);
+  }
+
+  Point<3>
+  HighOrderGeometry::position(const Triangulation<3>::cell_iterator &cell, const Point<3> &xi) const
+  {
+    // xi of the coarse ancestor: child i of a cell covers [o, o + 1/2]^3
+    // of its parent, o = (i & 1, i >> 1 & 1, i >> 2 & 1) / 2
+    Point<3>                         x = xi;
+    Triangulation<3>::cell_iterator c  = cell;
+    while (c->level() > 0)
+      {
+        const auto   parent = c->parent();
+        unsigned int i      = 0;
+        while (parent->child(i) != c)
+          ++i;
+        for (unsigned int d = 0; d < 3; ++d)
+          x[d] = 0.5 * (x[d] + ((i >> d) & 1));
+        c = parent;
+      }
+    return position(c->index(), x);
+  }
+} // namespace meshtie
