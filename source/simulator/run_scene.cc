@@ -228,15 +228,26 @@ namespace meshtie
       system.setup_constraints(ties.lines);
     }
     end_phase(phases, "Merge constraints", timer);
-    Json jties = Json::array();
+    Json         jties = Json::array();
+    unsigned int no_contact = 0;
     for (const auto &tp : ties.pairs)
       {
         const std::string pair_name =
           bodies[tp.slave]->parameters.name + ":" + bodies[tp.master]->parameters.name;
+        // bodies whose boxes are near but whose faces never meet: one line
+        // for all of them (listed pairs are always reported)
+        if (!tp.requested && tp.contact_nodes == 0)
+          {
+            ++no_contact;
+            continue;
+          }
         pcout << "Tie " << pair_name << " (slave:master): " << tp.tied << " of "
               << tp.contact_nodes << " contact nodes tied";
         if (tp.untied > 0)
           pcout << ", " << tp.untied << " untied";
+        if (tp.edge_only > 0)
+          pcout << ", " << tp.edge_only
+                << " meet the master along an edge or at a point only (no area to tie)";
         if (tp.reversed)
           pcout << " (the denser side is master here: the other orientation would "
                    "close a cycle of ties)";
@@ -256,7 +267,7 @@ namespace meshtie
                       "accurate.\n" :
                       "; node-to-face ties with a coarser slave do not converge. Let the "
                       "denser body be the slave, or use 'Tie method = mortar'.\n");
-        if (tp.mortar)
+        if (tp.mortar && tp.mortar_faces > 0)
           pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
                 << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
         if (tp.untied > 0)
@@ -293,6 +304,7 @@ namespace meshtie
         j["contact_nodes"]               = tp.contact_nodes;
         j["tied_nodes"]                  = tp.tied;
         j["untied_nodes"]                = tp.untied;
+        j["edge_contact_nodes"]          = tp.edge_only;
         j["unconverged_projections"]     = tp.unconverged;
         j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
         j["max_gap"]                     = tp.max_gap;
@@ -308,6 +320,10 @@ namespace meshtie
           }
         jties.push_back(j);
       }
+    if (no_contact > 0)
+      pcout << "Tie search: " << no_contact << " more pair" << (no_contact > 1 ? "s" : "")
+            << " of nearby bodies with no contact nodes (bounding boxes close, no faces "
+               "within the tolerances)\n";
     for (const auto &pm : parameters.contact.pair_methods)
       {
         bool tied = false;

@@ -462,6 +462,7 @@ namespace meshtie
         st.contact_nodes       = Utilities::MPI::sum(st.contact_nodes, comm);
         st.tied                = Utilities::MPI::sum(st.tied, comm);
         st.untied              = Utilities::MPI::sum(st.untied, comm);
+        st.edge_only           = Utilities::MPI::sum(st.edge_only, comm);
         st.unconverged         = Utilities::MPI::sum(st.unconverged, comm);
         st.dropped_constrained = Utilities::MPI::sum(st.dropped_constrained, comm);
         st.max_gap             = Utilities::MPI::max(st.max_gap, comm);
@@ -626,6 +627,29 @@ namespace meshtie
       if (node.tied && is_mortar(node))
         for (unsigned int c = 0; c < 3; ++c)
           node_of[node.dofs[c]] = {&node, c};
+    // a tied node none of whose free DoFs has a row: no face around it
+    // overlaps the master (it meets the master along an edge or at a point,
+    // within the tolerances): there is no area to tie, so it is not tied
+    for (auto &node : nodes)
+      if (node.tied && is_mortar(node))
+        {
+          unsigned int free = 0, with_row = 0;
+          for (unsigned int c = 0; c < 3; ++c)
+            if (!is_constrained(node.dofs[c]))
+              {
+                ++free;
+                with_row += rows.count(node.dofs[c]);
+              }
+          if (free > 0 && with_row == 0)
+            {
+              node.tied = false;
+              TiePairStatistics &st = pairs[pair_index(node.body, node.master)];
+              st.tied -= 1;
+              st.edge_only += 1;
+              for (unsigned int c = 0; c < 3; ++c)
+                node_of.erase(node.dofs[c]);
+            }
+        }
     // a tied DoF without a row: every face around it lost its overlap
     for (const auto &n : node_of)
       if (!is_constrained(n.first) && rows.find(n.first) == rows.end())

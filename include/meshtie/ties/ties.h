@@ -35,6 +35,9 @@ namespace meshtie
     /** Face DoFs per length on the contact region (p / mean face diameter). */
     double             slave_density = 0, master_density = 0;
     unsigned long long contact_nodes = 0, tied = 0, untied = 0;
+    /** Mortar: contact nodes that meet the master along an edge or at a point only
+     * (no face around them overlaps it): nothing to tie, so not tied. */
+    unsigned long long edge_only = 0;
     /** Untied contact nodes whose projection on a nearby master face did not converge. */
     unsigned long long unconverged = 0;
     unsigned long long dropped_constrained = 0;
