@@ -1,0 +1,184 @@
+#!/usr/bin/env python3
+"""Render meshtie's VTU output with matplotlib only (no ParaView needed).
+
+    python3 scripts/plot_vtu.py RESULTS FIELD OUT.png [--prefix mode --index 7]
+        [--warp 0.1] [--view 30,-60] [--categorical] [--title TEXT]
+
+Reads every PREFIX-<body>_INDEX.pvtu of RESULTS (all their pieces; deal.II's
+zlib-compressed binary VTU), keeps the outer faces of the cells (faces that no
+other cell of the same body shares), colours them by FIELD (a point field; vector
+fields by their magnitude) and draws them with flat shading. --warp moves the
+points by that fraction of the largest extent along the displacement (scaled to
+its largest magnitude).
+"""
+import argparse
+import base64
+import glob
+import os
+import re
+import struct
+import zlib
+
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+DTYPES = {"Float32": np.float32, "Float64": np.float64, "Int32": np.int32, "Int64": np.int64,
+          "UInt8": np.uint8, "UInt32": np.uint32}
+# the faces of a VTK hexahedron (type 12) by its local vertices
+HEX_FACES = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+
+
+def decode(text, dtype):
+    """A binary DataArray of vtkZLibDataCompressor: a base64 header of UInt32
+    (blocks, block size, last block size, compressed sizes), then base64 data."""
+    text = "".join(text.split())
+    first = base64.b64decode(text[:8])
+    n_blocks = struct.unpack("<I", first[:4])[0]
+    header_bytes = 4 * (3 + n_blocks)
+    header_chars = 4 * ((header_bytes + 2) // 3)
+    header = struct.unpack("<%dI" % (3 + n_blocks), base64.b64decode(text[:header_chars])[:header_bytes])
+    data = base64.b64decode(text[header_chars:])
+    out, pos = [], 0
+    for size in header[3:]:
+        out.append(zlib.decompress(data[pos:pos + size]))
+        pos += size
+    return np.frombuffer(b"".join(out), dtype=dtype)
+
+
+def read_vtu(path):
+    with open(path) as f:
+        xml = f.read()
+    arrays = {}
+    for m in re.finditer(r"<DataArray([^>]*)>(.*?)</DataArray>", xml, re.S):
+        attrs, body = m.group(1), m.group(2)
+        t = re.search(r'type="(\w+)"', attrs).group(1)
+        name = re.search(r'Name="(\w+)"', attrs)
+        nc = re.search(r'NumberOfComponents="(\d+)"', attrs)
+        a = decode(body, DTYPES[t])
+        if nc and int(nc.group(1)) > 1:
+            a = a.reshape(-1, int(nc.group(1)))
+        arrays[name.group(1) if name else "points"] = a
+    return arrays
+
+
+def outer_faces(arrays):
+    """Quadrilaterals of the body's boundary: faces of its hexahedra whose points
+    (by position: deal.II writes the points of every cell separately) appear once."""
+    pts, conn, offsets = arrays["points"], arrays["connectivity"], arrays["offsets"]
+    # linear hexahedra (8 points) or Lagrange hexahedra (VTK type 72, (p+1)^3
+    # points, the 8 corners first): the corners make the faces drawn
+    starts = np.concatenate([[0], offsets[:-1]])
+    hexes = conn[starts[:, None] + np.arange(8)[None, :]]
+    key = np.round(pts / (np.abs(pts).max() + 1e-300) * 1e9).astype(np.int64)
+    _, ids = np.unique(key, axis=0, return_inverse=True)
+    faces = np.concatenate([hexes[:, list(f)] for f in HEX_FACES])
+    sig = np.sort(ids.reshape(-1)[faces], axis=1)
+    _, inv, count = np.unique(sig, axis=0, return_inverse=True, return_counts=True)
+    return faces[count[inv.reshape(-1)] == 1]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("directory")
+    ap.add_argument("field")
+    ap.add_argument("png")
+    ap.add_argument("--prefix", default="static")
+    ap.add_argument("--index", type=int, default=0)
+    ap.add_argument("--warp", type=float, default=0.0)
+    ap.add_argument("--view", default="25,-55", help="elevation,azimuth in degrees")
+    ap.add_argument("--categorical", action="store_true", help="contact_status: tied / untied / other")
+    ap.add_argument("--title", default="")
+    ap.add_argument("--hide", default="", help="regular expression: bodies not drawn (e.g. 'panel')")
+    ap.add_argument("--explode", type=float, default=0.0,
+                    help="move every body away from the assembly's centre by this fraction of "
+                         "its centre's distance (opens the joints)")
+    a = ap.parse_args()
+
+    polys, values = [], []
+    for pvtu in sorted(glob.glob(os.path.join(a.directory, "%s-*_%02d.pvtu" % (a.prefix, a.index)))):
+        body = os.path.basename(pvtu)[len(a.prefix) + 1:-len("_00.pvtu")]
+        if a.hide and re.search(a.hide, body):
+            continue
+        with open(pvtu) as f:
+            pieces = re.findall(r'Piece Source="([^"]+)"', f.read())
+        for piece in pieces:
+            arr = read_vtu(os.path.join(a.directory, piece))
+            if arr["connectivity"].size == 0:
+                continue
+            pts = arr["points"].astype(float)
+            if a.warp and "displacement" in arr:
+                u = arr["displacement"].astype(float)
+                pts = pts + u  # scaled below, once all bodies are read
+                arr["_u"] = u
+            faces = outer_faces(arr)
+            # a body without the field (a master only has no contact_status) shows 0
+            f = arr[a.field].astype(float) if a.field in arr else np.zeros(len(arr["points"]))
+            if f.ndim > 1:
+                f = np.linalg.norm(f, axis=1)
+            polys.append([arr["points"].astype(float), arr.get("_u"), faces, body])
+            values.append(f[faces].mean(axis=1))
+    if not polys:
+        raise SystemExit("no %s-*_%02d.pvtu in %s" % (a.prefix, a.index, a.directory))
+    allpts = np.concatenate([p[0] for p in polys])
+    if a.explode:
+        centre = (allpts.max(axis=0) + allpts.min(axis=0)) / 2
+        bodies = {}
+        for p in polys:
+            bodies.setdefault(p[3], []).append(p[0])
+        shift = {b: a.explode * (np.concatenate(x).mean(axis=0) - centre) for b, x in bodies.items()}
+        for p in polys:
+            p[0] = p[0] + shift[p[3]]
+    extent = (allpts.max(axis=0) - allpts.min(axis=0)).max()
+    umax = max((np.linalg.norm(p[1], axis=1).max() if p[1] is not None else 0) for p in polys)
+    scale = a.warp * extent / umax if a.warp and umax > 0 else 0.0
+    quads = np.concatenate([(p[0] + (scale * p[1] if p[1] is not None else 0))[p[2]] for p in polys])
+    vals = np.concatenate(values)
+
+    fig = plt.figure(figsize=(9, 7))
+    ax = fig.add_subplot(projection="3d")
+    if a.categorical:
+        # contact_status: 1 tied slave node, -1 untied contact node, 0 elsewhere;
+        # a face is tied (untied) when the mean over its corners is above 1/2
+        # (below -1/2)
+        colours = np.array([[0.8, 0.8, 0.8, 1], [0.85, 0.1, 0.1, 1], [0.1, 0.6, 0.1, 1]])
+        c = colours[np.where(vals > 0.5, 2, np.where(vals < -0.5, 1, 0))]
+    else:
+        norm = plt.Normalize(vals.min(), vals.max())
+        c = plt.cm.viridis(norm(vals))
+    # flat shading by the face normal against a fixed light
+    n = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
+    n /= np.linalg.norm(n, axis=1)[:, None] + 1e-300
+    light = np.array([0.4, -0.5, 0.77])
+    shade = 0.55 + 0.45 * np.abs(n @ light)
+    c = c.copy()
+    c[:, :3] *= shade[:, None]
+    ax.add_collection3d(Poly3DCollection(quads, facecolors=c, edgecolors=(0, 0, 0, 0.15), linewidths=0.2))
+    lo, hi = quads.reshape(-1, 3).min(axis=0), quads.reshape(-1, 3).max(axis=0)
+    mid, half = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
+    elev, azim = (float(v) for v in a.view.split(","))
+    ax.view_init(elev, azim)
+    ax.set_axis_off()
+    if a.categorical:
+        from matplotlib.patches import Patch
+        ax.legend(handles=[Patch(color=colours[2], label="tied slave face"),
+                           Patch(color=colours[1], label="contact face left untied"),
+                           Patch(color=colours[0], label="other faces (masters included)")],
+                  loc="lower left")
+    else:
+        sm = plt.cm.ScalarMappable(cmap="viridis", norm=norm)
+        fig.colorbar(sm, ax=ax, shrink=0.6, label=a.field)
+    ax.set_title(a.title or "%s (%s %d)" % (a.field, a.prefix, a.index))
+    fig.tight_layout()
+    fig.savefig(a.png, dpi=110)
+    print("wrote", a.png, "(%d faces)" % len(quads))
+
+
+if __name__ == "__main__":
+    main()
