@@ -58,7 +58,10 @@ def read_vtu(path):
         t = re.search(r'type="(\w+)"', attrs).group(1)
         name = re.search(r'Name="(\w+)"', attrs)
         nc = re.search(r'NumberOfComponents="(\d+)"', attrs)
-        a = decode(body, DTYPES[t])
+        if 'format="ascii"' in attrs:
+            a = np.array(body.split(), dtype=DTYPES[t])  # FieldData: TIME, CYCLE
+        else:
+            a = decode(body, DTYPES[t])
         if nc and int(nc.group(1)) > 1:
             a = a.reshape(-1, int(nc.group(1)))
         arrays[name.group(1) if name else "points"] = a
@@ -76,9 +79,11 @@ def outer_faces(arrays):
     key = np.round(pts / (np.abs(pts).max() + 1e-300) * 1e9).astype(np.int64)
     _, ids = np.unique(key, axis=0, return_inverse=True)
     faces = np.concatenate([hexes[:, list(f)] for f in HEX_FACES])
+    cells = np.tile(np.arange(len(hexes)), len(HEX_FACES))
     sig = np.sort(ids.reshape(-1)[faces], axis=1)
     _, inv, count = np.unique(sig, axis=0, return_inverse=True, return_counts=True)
-    return faces[count[inv.reshape(-1)] == 1]
+    outer = count[inv.reshape(-1)] == 1
+    return faces[outer], cells[outer]
 
 
 def main():
@@ -91,7 +96,7 @@ def main():
     ap.add_argument("--warp", type=float, default=0.0)
     ap.add_argument("--view", default="25,-55", help="elevation,azimuth in degrees")
     ap.add_argument("--categorical", action="store_true", help="contact_status: tied / untied / other")
-    ap.add_argument("--title", default="")
+    ap.add_argument("--title", default="", help="default: the field and, for modes, the frequency (TIME)")
     ap.add_argument("--hide", default="", help="regular expression: bodies not drawn (e.g. 'panel')")
     ap.add_argument("--explode", type=float, default=0.0,
                     help="move every body away from the assembly's centre by this fraction of "
@@ -114,13 +119,16 @@ def main():
                 u = arr["displacement"].astype(float)
                 pts = pts + u  # scaled below, once all bodies are read
                 arr["_u"] = u
-            faces = outer_faces(arr)
+            faces, cells = outer_faces(arr)
             # a body without the field (a master only has no contact_status) shows 0
             f = arr[a.field].astype(float) if a.field in arr else np.zeros(len(arr["points"]))
             if f.ndim > 1:
                 f = np.linalg.norm(f, axis=1)
             polys.append([arr["points"].astype(float), arr.get("_u"), faces, body])
-            values.append(f[faces].mean(axis=1))
+            # cell data (one value per cell: contact_status) or point data
+            n_cells = len(arr["offsets"])
+            values.append(f[cells] if len(f) == n_cells and len(f) != len(arr["points"])
+                          else f[faces].mean(axis=1))
     if not polys:
         raise SystemExit("no %s-*_%02d.pvtu in %s" % (a.prefix, a.index, a.directory))
     allpts = np.concatenate([p[0] for p in polys])
@@ -141,9 +149,8 @@ def main():
     fig = plt.figure(figsize=(9, 7))
     ax = fig.add_subplot(projection="3d")
     if a.categorical:
-        # contact_status: 1 tied slave node, -1 untied contact node, 0 elsewhere;
-        # a face is tied (untied) when the mean over its corners is above 1/2
-        # (below -1/2)
+        # contact_status (cell data): 1 a cell with tied slave nodes, -1 one
+        # with an untied contact node, 0 elsewhere
         colours = np.array([[0.8, 0.8, 0.8, 1], [0.85, 0.1, 0.1, 1], [0.1, 0.6, 0.1, 1]])
         c = colours[np.where(vals > 0.5, 2, np.where(vals < -0.5, 1, 0))]
     else:
@@ -167,9 +174,9 @@ def main():
     ax.set_axis_off()
     if a.categorical:
         from matplotlib.patches import Patch
-        ax.legend(handles=[Patch(color=colours[2], label="tied slave face"),
-                           Patch(color=colours[1], label="contact face left untied"),
-                           Patch(color=colours[0], label="other faces (masters included)")],
+        ax.legend(handles=[Patch(color=colours[2], label="slave cell, tied"),
+                           Patch(color=colours[1], label="contact node left untied"),
+                           Patch(color=colours[0], label="other cells (masters included)")],
                   loc="lower left")
     else:
         sm = plt.cm.ScalarMappable(cmap="viridis", norm=norm)

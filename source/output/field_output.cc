@@ -1,6 +1,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/data_out.h>
 
@@ -80,7 +81,8 @@ namespace meshtie
                       const InterfaceTraction &                                       traction,
                       const OutputParameters &                                        prm,
                       const unsigned int                                              cycle,
-                      const std::string &                                             name)
+                      const std::string &                                             name,
+                      const double                                                    time)
   {
     std::vector<std::string> files;
     const MPI_Comm           comm = system.comm;
@@ -103,11 +105,42 @@ namespace meshtie
                                  std::vector<std::string>(3, "displacement"),
                                  DataOut<3>::type_dof_data,
                                  vector_kind);
-        static const char *names[7] = {"stress_xx", "stress_yy", "stress_zz",
-                                       "stress_xy", "stress_yz", "stress_xz",
-                                       "von_mises"};
-        for (unsigned int c = 0; c < stress.size(); ++c)
-          data_out.add_data_vector(sdh, stress[c], names[c]);
+        // the stress as one symmetric tensor (ParaView's 9-component
+        // tensor, row by row), on the scalar FE repeated nine times
+        FESystem<3>                                tensor_fe(body.scalar_fe, 9);
+        DoFHandler<3>                              tdh(*body.triangulation);
+        LinearAlgebra::distributed::Vector<double> stress_tensor;
+        if (prm.stress)
+          {
+            tdh.distribute_dofs(tensor_fe);
+            IndexSet relevant;
+            DoFTools::extract_locally_relevant_dofs(tdh, relevant);
+            stress_tensor.reinit(tdh.locally_owned_dofs(), relevant, comm);
+            // component (row, column) of the tensor -> field of recover_stress
+            static const unsigned int field_of[9] = {0, 3, 5, 3, 1, 4, 5, 4, 2};
+            const unsigned int        ns = body.scalar_fe.n_dofs_per_cell();
+            std::vector<types::global_dof_index> sidx(ns), tidx(9 * ns);
+            for (const auto &cell : sdh.active_cell_iterators())
+              if (cell->is_locally_owned())
+                {
+                  cell->get_dof_indices(sidx);
+                  const DoFHandler<3>::active_cell_iterator tcell(
+                    &sdh.get_triangulation(), cell->level(), cell->index(), &tdh);
+                  tcell->get_dof_indices(tidx);
+                  for (unsigned int c = 0; c < 9; ++c)
+                    for (unsigned int k = 0; k < ns; ++k)
+                      stress_tensor(tidx[tensor_fe.component_to_system_index(c, k)]) =
+                        stress[field_of[c]](sidx[k]);
+                }
+            stress_tensor.compress(VectorOperation::insert);
+            stress_tensor.update_ghost_values();
+            data_out.add_data_vector(tdh,
+                                     stress_tensor,
+                                     std::vector<std::string>(9, "stress"),
+                                     std::vector<DataComponentInterpretation::DataComponentInterpretation>(
+                                       9, DataComponentInterpretation::component_is_part_of_tensor));
+            data_out.add_data_vector(sdh, stress[6], "von_mises");
+          }
         // contact status of the slave nodes, as a three-component nodal field
         LinearAlgebra::distributed::Vector<double> contact;
         bool has_slaves = false;
@@ -120,16 +153,55 @@ namespace meshtie
             for (const auto &node : ties.nodes)
               if (node.body == b)
                 {
-                  contact(system.dof_map.owned_to_local(b, node.dofs[0])) = node.tied ? 1. : -1.;
+                  // an edge contact has no area to tie: not a failure
+                  contact(system.dof_map.owned_to_local(b, node.dofs[0])) =
+                    node.tied ? 1. : node.edge_only ? 0. : -1.;
                   contact(system.dof_map.owned_to_local(b, node.dofs[1])) = node.tied ? node.signed_gap : 0.;
                   contact(system.dof_map.owned_to_local(b, node.dofs[2])) = node.tied ? node.master : -1.;
                 }
             contact.update_ghost_values();
-            data_out.add_data_vector(contact,
-                                     std::vector<std::string>{"contact_status",
-                                                              "contact_gap",
-                                                              "contact_master"},
-                                     DataOut<3>::type_dof_data);
+          }
+        // cell data (an interpolated nodal field overshoots between nodes at
+        // high order): a cell with contact nodes is tied (1) if none of them
+        // is untied, else -1; its gap is the tied nodes' largest in size, its
+        // master the body of its tied nodes (-1: none)
+        Vector<float> cell_status, cell_gap, cell_master;
+        if (has_slaves)
+          {
+            const unsigned int n = body.triangulation->n_active_cells();
+            cell_status.reinit(n);
+            cell_gap.reinit(n);
+            cell_master.reinit(n);
+            std::vector<types::global_dof_index> idx(body.fe.n_dofs_per_cell());
+            for (const auto &cell : body.dof_handler.active_cell_iterators())
+              if (cell->is_locally_owned())
+                {
+                  cell->get_dof_indices(idx);
+                  bool   tied = false, untied = false;
+                  double gap = 0, master = -1;
+                  for (unsigned int k = 0; k < body.scalar_fe.n_dofs_per_cell(); ++k)
+                    {
+                      const auto   i0     = idx[body.fe.component_to_system_index(0, k)];
+                      const double status = contact(i0);
+                      if (status > 0.5)
+                        {
+                          tied = true;
+                          const double g = contact(idx[body.fe.component_to_system_index(1, k)]);
+                          if (std::abs(g) > std::abs(gap))
+                            gap = g;
+                          master = contact(idx[body.fe.component_to_system_index(2, k)]);
+                        }
+                      else if (status < -0.5)
+                        untied = true;
+                    }
+                  const auto c   = cell->active_cell_index();
+                  cell_status(c) = untied ? -1 : tied ? 1 : 0;
+                  cell_gap(c)    = gap;
+                  cell_master(c) = master;
+                }
+            data_out.add_data_vector(cell_status, "contact_status");
+            data_out.add_data_vector(cell_gap, "contact_gap");
+            data_out.add_data_vector(cell_master, "contact_master");
           }
         // the interface traction (vector) and its normal and shear parts and
         // its misfit to the slave stresses (scalars), at the tied slave nodes
@@ -178,6 +250,11 @@ namespace meshtie
           {
             DataOutBase::VtkFlags flags;
             flags.write_higher_order_cells = true;
+            if (time != std::numeric_limits<double>::lowest())
+              {
+                flags.time  = time;
+                flags.cycle = cycle;
+              }
             data_out.set_flags(flags);
             data_out.build_patches(body.mapping(),
                                    body.parameters.fe_degree,
@@ -209,17 +286,23 @@ namespace meshtie
   }
 
   std::string
-  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps)
+  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps,
+               const std::vector<std::string> &                                 labels)
   {
     std::ostringstream o;
     o.precision(17);
     o << "<?xml version=\"1.0\"?>\n"
       << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       << "  <Collection>\n";
-    for (const auto &step : steps)
-      for (unsigned int part = 0; part < step.second.size(); ++part)
-        o << "    <DataSet timestep=\"" << step.first << "\" group=\"\" part=\"" << part
-          << "\" file=\"" << step.second[part] << "\"/>\n";
+    for (unsigned int s = 0; s < steps.size(); ++s)
+      {
+        const auto &step = steps[s];
+        if (s < labels.size())
+          o << "    <!-- " << labels[s] << " -->\n";
+        for (unsigned int part = 0; part < step.second.size(); ++part)
+          o << "    <DataSet timestep=\"" << step.first << "\" group=\"\" part=\"" << part
+            << "\" file=\"" << step.second[part] << "\"/>\n";
+      }
     o << "  </Collection>\n</VTKFile>\n";
     return o.str();
   }

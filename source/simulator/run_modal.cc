@@ -116,6 +116,7 @@ namespace meshtie
     Tensor<1, 3> effective_sum;
     double       max_residual = 0;
     Json jmodes = Json::array();
+    std::vector<std::string> mode_labels;
     std::vector<LinearAlgebra::distributed::Vector<double>> phi(system.bodies.size());
     for (unsigned int i = 0; i < n; ++i)
       {
@@ -124,6 +125,8 @@ namespace meshtie
         const ModeMasses mm = mode_masses(system, phi, mp.lumped_mass);
         const double     f  = frequency(res.eigenvalues[i]);
         const bool       rigid = is_rigid(res.eigenvalues[i]);
+        mode_labels.push_back("mode " + std::to_string(i + 1) + ": " +
+                              (rigid ? "rigid, " : "") + num(f, 7) + " Hz");
         effective_sum += mm.effective_mass;
         max_residual = std::max(max_residual, res.residuals[i]);
         std::ostringstream o;
@@ -157,7 +160,9 @@ namespace meshtie
           }
         jmodes.push_back(j);
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
-          write_static_fields(system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode");
+          // the frequency as the files' TIME, the mode number as CYCLE
+          write_static_fields(
+            system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode", f);
       }
     // the whole assembly, one mode per "time" (the mode number)
     if (!parameters.test_mode && parameters.output.write_vtu)
@@ -170,7 +175,7 @@ namespace meshtie
               steps.back().second.push_back("mode-" + body->parameters.name + "_" +
                                             Utilities::int_to_string(i + 1, 2) + ".pvtu");
           }
-        folder->write("modes.pvd", assembly_pvd(steps));
+        folder->write("modes.pvd", assembly_pvd(steps, mode_labels));
       }
     // one series per body: mode number as "time"
     if (!parameters.test_mode && parameters.output.write_vtu &&

@@ -275,7 +275,7 @@ namespace meshtie
             // up to five of them, from all ranks
             std::vector<Point<3>> mine;
             for (const auto &node : ties.nodes)
-              if (!node.tied && node.body == tp.slave && mine.size() < 5)
+              if (!node.tied && !node.edge_only && node.body == tp.slave && mine.size() < 5)
                 mine.push_back(node.position);
             std::vector<Point<3>> some;
             for (const auto &list : Utilities::MPI::all_gather(comm, mine))

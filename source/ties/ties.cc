@@ -642,7 +642,8 @@ namespace meshtie
               }
           if (free > 0 && with_row == 0)
             {
-              node.tied = false;
+              node.tied      = false;
+              node.edge_only = true;
               TiePairStatistics &st = pairs[pair_index(node.body, node.master)];
               st.tied -= 1;
               st.edge_only += 1;

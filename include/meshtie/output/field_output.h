@@ -13,6 +13,7 @@
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/ties/ties.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,11 @@ namespace meshtie
 {
   /**
    * Write the fields of cycle @p cycle; returns the names of the master files
-   * written (relative to the output directory). Collective.
+   * written (relative to the output directory). Collective. @p time, if
+   * given (a mode's frequency), is written as the files' TIME field data, the
+   * cycle as CYCLE. The stress is one symmetric tensor field (9 components),
+   * the contact status, gap and master of the slave nodes are cell data (no
+   * overshoot of interpolated high-order cells).
    */
   std::vector<std::string>
   write_static_fields(const ElasticSystem &                                           system,
@@ -29,7 +34,8 @@ namespace meshtie
                       const InterfaceTraction &                                       traction,
                       const OutputParameters &                                        parameters,
                       const unsigned int                                              cycle,
-                      const std::string &name = "static");
+                      const std::string &name = "static",
+                      const double       time = std::numeric_limits<double>::lowest());
 
   /**
    * A ParaView collection (.pvd) of the whole assembly: one time step per
@@ -37,7 +43,8 @@ namespace meshtie
    * so that every body of an analysis opens in one step.
    */
   std::string
-  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps);
+  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps,
+               const std::vector<std::string> &labels = {});
 
   /**
    * The interface traction at the tied slave nodes as CSV text (rank 0; empty
