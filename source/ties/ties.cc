@@ -627,12 +627,33 @@ namespace meshtie
       if (node.tied && is_mortar(node))
         for (unsigned int c = 0; c < 3; ++c)
           node_of[node.dofs[c]] = {&node, c};
+    // the slave faces that overlap each pair's master, over all ranks
+    std::vector<unsigned long long> overlapping(pairs.size());
+    for (unsigned int pi = 0; pi < pairs.size(); ++pi)
+      overlapping[pi] = Utilities::MPI::sum(pairs[pi].mortar_faces, comm);
     // a tied node none of whose free DoFs has a row: no face around it
     // overlaps the master (it meets the master along an edge or at a point,
-    // within the tolerances): there is no area to tie, so it is not tied
+    // within the tolerances): there is no area to tie, so it is not tied.
+    // A node whose own master overlaps no slave face at all but whose DoFs
+    // are tied through the faces of other masters (a panel's edge on a
+    // plate's rim, its faces on the rails) is tied, but not to that master.
     for (auto &node : nodes)
       if (node.tied && is_mortar(node))
         {
+          const unsigned int pi = pair_index(node.body, node.master);
+          if (overlapping[pi] == 0)
+            {
+              bool with_row = false;
+              for (unsigned int c = 0; c < 3; ++c)
+                with_row = with_row || rows.count(node.dofs[c]) > 0;
+              if (with_row)
+                {
+                  node.edge_only = true;
+                  pairs[pi].tied -= 1;
+                  pairs[pi].edge_only += 1;
+                  continue;
+                }
+            }
           unsigned int free = 0, with_row = 0;
           for (unsigned int c = 0; c < 3; ++c)
             if (!is_constrained(node.dofs[c]))
@@ -705,10 +726,10 @@ namespace meshtie
     mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
     mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
     mortar_singular         = Utilities::MPI::sum(mortar_singular, comm);
-    for (auto &p : pairs)
+    for (unsigned int pi = 0; pi < pairs.size(); ++pi)
       {
-        p.mortar_area  = Utilities::MPI::sum(p.mortar_area, comm);
-        p.mortar_faces = Utilities::MPI::sum(p.mortar_faces, comm);
+        pairs[pi].mortar_area  = Utilities::MPI::sum(pairs[pi].mortar_area, comm);
+        pairs[pi].mortar_faces = overlapping[pi];
       }
   }
 
@@ -741,7 +762,8 @@ namespace meshtie
   {
     std::set<std::array<unsigned int, 4>> mine;
     for (const auto &node : nodes)
-      if (node.tied)
+      // a node on a master's edge only links nothing to that master
+      if (node.tied && !node.edge_only)
         {
           const Body &       b = *bodies[node.body];
           const auto         j = node.dofs[0] - dof_map.first_owned(node.body);

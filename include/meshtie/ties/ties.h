@@ -61,7 +61,8 @@ namespace meshtie
     std::array<types::global_dof_index, 3> dofs;
     Point<3>                               position;
     bool                                   tied   = false;
-    /** Mortar: it meets the master along an edge or at a point only (not tied). */
+    /** Mortar: it meets its master along an edge or at a point only: not tied,
+     * or tied through the faces of other masters (then 'tied' stays true). */
     bool                                   edge_only = false;
     unsigned int                           master = 0;
     unsigned int                           face   = 0;
