@@ -116,25 +116,25 @@ def write_prm(path, parts, analysis, degree, mesh, test=""):
     with open(path, "w") as f:
         f.write("# CubeSat-like assembly (paper 4.5), written by scripts/make_cubesat.py: %d parts\n"
                 % len(names))
-        f.write("# from one gmsh file, tied automatically across 0.01 mm gaps; mm-t-s units.\n")
+        f.write("# from one gmsh file (each physical volume is a body: 'Bodies from file'), tied\n"
+                "# automatically across 0.01 mm gaps; mm-t-s units.\n")
         f.write(test)
-        f.write("set Analysis  = %s\n" % analysis)
-        f.write("set Bodies    = %s\n" % ", ".join(names))
-        f.write("set Materials = aluminium\n")
+        f.write("set Analysis         = %s\n" % analysis)
+        f.write("set Bodies from file = %s\n" % mesh)
+        f.write("set Materials        = aluminium\n")
         f.write("subsection Material aluminium\n  set Young's modulus = 70000\n"
                 "  set Poisson's ratio = 0.33\n  set Density         = 2.7e-9\nend\n")
-        for n in names:
-            f.write("subsection Body %s\n" % n)
-            f.write("  set Material          = aluminium\n  set Polynomial degree = %d\n" % degree)
-            if analysis == "static" and n == "base_plate":
-                f.write("  set Boundary conditions = clamp\n")
-                f.write("  subsection Boundary condition clamp\n    set Type         = fixed\n"
-                        "    set Boundary ids = base\n  end\n")
-            f.write("  subsection Mesh\n    set Source          = gmsh\n")
-            f.write("    set File name       = %s\n    set Physical volume = %s\n  end\nend\n" % (mesh, n))
+        f.write("subsection Body defaults\n  set Polynomial degree = %d\nend\n" % degree)
         if analysis == "static":
+            f.write("subsection Body base_plate\n  set Boundary conditions = clamp\n"
+                    "  subsection Boundary condition clamp\n    set Type         = fixed\n"
+                    "    set Boundary ids = base\n  end\nend\n")
             # 10 g launch load along the axis, in mm/s^2
             f.write("subsection Loads\n  set Gravity = 0, 0, -98100\nend\n")
+            # thin panels one cell thick: |K||u| is 1e5 |f|, so 1e-10 is at the
+            # round-off floor; 1e-8 is far below what an engineer reads
+            if not test:
+                f.write("subsection Solver\n  set Tolerance = 1e-8\nend\n")
         else:
             f.write("subsection Modal analysis\n  set Number of modes = 12\nend\n")
         if test and analysis == "modal":

@@ -955,6 +955,27 @@ namespace meshtie
                       "Names of the bodies (parts) of the assembly; each gets "
                       "a subsection 'Body <name>' with its own mesh, order "
                       "and material. Required.");
+    prm.declare_entry("Bodies from file",
+                      "",
+                      Patterns::Anything(),
+                      "A gmsh file of an assembly: every named physical volume "
+                      "becomes a body of that name (after those of 'Bodies'), "
+                      "reading its own volume of the file ('Source = gmsh', "
+                      "'Physical volume = <name>'); 'Body defaults' gives their "
+                      "material and order, a 'subsection Body <name>' anything "
+                      "else (boundary conditions, Transform).");
+    prm.enter_subsection("Body defaults");
+    prm.declare_entry("Material",
+                      "",
+                      Patterns::Anything(),
+                      "The material of every body that does not name one (empty: "
+                      "the only material if 'Materials' lists one).");
+    prm.declare_entry("Polynomial degree",
+                      "",
+                      Patterns::Anything(),
+                      "The polynomial degree of every body that does not set one "
+                      "(empty: the bodies' default, 2).");
+    prm.leave_subsection();
     prm.declare_entry("Materials",
                       "",
                       Patterns::List(Patterns::Anything()),
@@ -1055,14 +1076,58 @@ namespace meshtie
         }
         // Pre-scan 1: the names of materials and bodies.
         std::vector<std::string> material_names, body_names;
+        std::string              assembly_file, default_material, default_degree;
         {
           ParameterHandler scan;
           scan.declare_entry("Bodies", "", Patterns::Anything());
+          scan.declare_entry("Bodies from file", "", Patterns::Anything());
           scan.declare_entry("Materials", "", Patterns::Anything());
+          scan.enter_subsection("Body defaults");
+          scan.declare_entry("Material", "", Patterns::Anything());
+          scan.declare_entry("Polynomial degree", "", Patterns::Anything());
+          scan.leave_subsection();
           scan.parse_input(filename, "", true);
           body_names     = names_of(scan.get("Bodies"), "Bodies");
           material_names = names_of(scan.get("Materials"), "Materials");
+          assembly_file  = Utilities::trim(scan.get("Bodies from file"));
+          scan.enter_subsection("Body defaults");
+          default_material = Utilities::trim(scan.get("Material"));
+          default_degree   = Utilities::trim(scan.get("Polynomial degree"));
+          scan.leave_subsection();
+          if (default_material.empty() && material_names.size() == 1)
+            default_material = material_names[0];
         }
+        // the named physical volumes of 'Bodies from file', in the order of their tags
+        std::vector<std::string> file_bodies;
+        if (!assembly_file.empty())
+          {
+            MESHTIE_REQUIRE(std::ifstream(assembly_file).good(),
+                            "cannot open the gmsh file '" + assembly_file +
+                              "' of the top-level entry 'Bodies from file'. Check the path "
+                              "(relative to the directory meshtie runs in).");
+            MeshParameters m;
+            m.file_name = assembly_file;
+            std::vector<std::pair<int, std::string>> by_tag;
+            for (const auto &n : m.gmsh_physical_names(3))
+              by_tag.emplace_back(n.second, n.first);
+            std::sort(by_tag.begin(), by_tag.end());
+            MESHTIE_REQUIRE(!by_tag.empty(),
+                            "the gmsh file '" + assembly_file + "' of 'Bodies from file' has no "
+                            "named physical volumes; name the parts in gmsh "
+                            "(Physical Volume(\"bracket\") = {...};) or list the bodies in "
+                            "'Bodies' with their own meshes.");
+            for (const auto &t : by_tag)
+              {
+                MESHTIE_REQUIRE(std::find(body_names.begin(), body_names.end(), t.second) ==
+                                  body_names.end(),
+                                "the body '" + t.second + "' is listed in 'Bodies' and is a "
+                                "physical volume of 'Bodies from file' = '" + assembly_file +
+                                "'; remove it from 'Bodies' (its subsection 'Body " +
+                                t.second + "' still applies).");
+                body_names.push_back(t.second);
+                file_bodies.push_back(t.second);
+              }
+          }
         MESHTIE_REQUIRE(!body_names.empty(),
                         "the top-level entry 'Bodies' is empty or missing. "
                         "Name at least one body, e.g. 'set Bodies = beam', "
@@ -1089,6 +1154,29 @@ namespace meshtie
         }
 
         declare_parameters(prm, material_names, body_names, bc_names);
+        // defaults of the bodies, before the file's own values
+        for (const auto &b : body_names)
+          {
+            prm.enter_subsection("Body " + b);
+            if (!default_material.empty())
+              prm.set("Material", default_material);
+            if (!default_degree.empty())
+              {
+                MESHTIE_REQUIRE(Patterns::Integer(1, 8).match(default_degree),
+                                "Subsection Body defaults, entry 'Polynomial degree': '" +
+                                  default_degree + "' is not an integer from 1 to 8.");
+                prm.set("Polynomial degree", default_degree);
+              }
+            if (std::find(file_bodies.begin(), file_bodies.end(), b) != file_bodies.end())
+              {
+                prm.enter_subsection("Mesh");
+                prm.set("Source", "gmsh");
+                prm.set("File name", assembly_file);
+                prm.set("Physical volume", b);
+                prm.leave_subsection();
+              }
+            prm.leave_subsection();
+          }
         prm.parse_input(filename, "", false, true);
 
         test_mode = prm.get_bool("Test mode");
