@@ -40,6 +40,9 @@ namespace meshtie
                       " rigid-body motions free, so K - 0 M is singular and cannot be "
                       "factorized. Use a negative shift (or 'auto', which is below zero).");
     ModalResults res;
+    if (!parameters.test_mode)
+      pcout << "Solving for " << mp.n_modes << " modes (Krylov-Schur, shift-invert) ..."
+            << std::endl;
     {
       TimerOutput::Scope scope(timer_output, "Eigen solve");
       res = solve_modes(system, mass, mp, parameters.solver);

@@ -440,6 +440,10 @@ namespace meshtie
     Json &         phases = cy.phases;
     Timer &        timer  = cy.timer;
 
+    // a line before each long phase, so that a batch log shows where a run
+    // is (not in test mode: the reference outputs hold results only)
+    if (!parameters.test_mode)
+      pcout << "Assembling the stiffness matrix ..." << std::endl;
     {
       TimerOutput::Scope scope(timer_output, "Setup matrix");
       system.setup_matrix();

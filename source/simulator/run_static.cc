@@ -25,6 +25,10 @@ namespace meshtie
     Json &               c      = cy.json;
     Json &               phases = cy.phases;
     Timer &              timer  = cy.timer;
+    if (!parameters.test_mode)
+      pcout << "Solving the static system ("
+            << (parameters.solver.type == SolverParameters::Type::direct ? "direct" : "AMG-CG")
+            << ") ..." << std::endl;
     {
       TimerOutput::Scope scope(timer_output, "Solve static");
       stats = solve_static(system, parameters.solver, solution);
