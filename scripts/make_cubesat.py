@@ -20,7 +20,7 @@ import os
 
 GAP = 0.01
 # lowest elastic frequency (Hz) of the test decks (p = 1, h = 10 mm), measured
-test_f7 = "1649.416"
+test_f7 = "1659.8"
 
 
 class Geo:
@@ -61,8 +61,9 @@ class Geo:
             % (b, z_corner - z0, a, z_corner - z0),
             "%s[] = Extrude {0, 0, %.6g} {Line{%s[0]}; Layers{Ceil(%.6g / h)}; Recombine;};"
             % (c, z_top - z_corner, b, z_top - z_corner),
-            # the flange from the corner's outer side (the lateral line of the end point)
-            "%s[] = Extrude {%.6g, 0, 0} {Line{%s[3]}; Layers{Ceil(%.6g / h)}; Recombine;};"
+            # the flange from the corner block's outer side: the lateral line that
+            # gmsh makes from the start point of the extruded top line (x = x_web)
+            "%s[] = Extrude {%.6g, 0, 0} {Line{%s[2]}; Layers{Ceil(%.6g / h)}; Recombine;};"
             % (d, x_end - x_web, c, abs(x_end - x_web)),
             "%s[] = Extrude {0, %.6g, 0} {Surface{%s[1], %s[1], %s[1]}; Layers{Ceil(%.6g / h)}; Recombine;};"
             % (v, y1 - y0, b, c, d, y1 - y0),

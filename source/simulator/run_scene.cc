@@ -1,3 +1,4 @@
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
@@ -267,6 +268,65 @@ namespace meshtie
                       "accurate.\n" :
                       "; node-to-face ties with a coarser slave do not converge. Let the "
                       "denser body be the slave, or use 'Tie method = mortar'.\n");
+        {
+          // the spread of the tied nodes: on one line (or at one point) the
+          // joint holds no rotation about that line, and if nothing else
+          // holds the body the system is singular
+          const unsigned int pi = &tp - ties.pairs.data();
+          double             n  = 0;
+          Tensor<1, 3>       sum;
+          Tensor<2, 3>       sum2;
+          // relative to the slave body's centre: the sums lose nothing to
+          // where the scene sits
+          const Point<3> origin = bodies[tp.slave]->bounding_box.center();
+          for (const auto &node : ties.nodes)
+            if (node.tied && !node.edge_only && ties.pair_index(node.body, node.master) == pi)
+              {
+                const Tensor<1, 3> x = node.position - origin;
+                n += 1;
+                sum += x;
+                sum2 += outer_product(x, x);
+              }
+          n    = Utilities::MPI::sum(n, comm);
+          sum  = Utilities::MPI::sum(sum, comm);
+          sum2 = Utilities::MPI::sum(sum2, comm);
+          // other joints or supports of the slave body hold what this one
+          // does not: then a line of tied nodes is no mechanism
+          bool held_otherwise = false;
+          for (const auto &other : ties.pairs)
+            if (&other != &tp && other.tied > 0 &&
+                (other.slave == tp.slave || other.master == tp.slave))
+              held_otherwise = true;
+          for (const auto &bc : bodies[tp.slave]->parameters.boundary_conditions)
+            if (bc.type != BoundaryConditionParameters::Type::traction &&
+                bc.type != BoundaryConditionParameters::Type::force &&
+                bc.type != BoundaryConditionParameters::Type::pressure)
+              held_otherwise = true;
+          if (n > 0 && !held_otherwise)
+            {
+              const Tensor<1, 3>          mean = sum / n;
+              SymmetricTensor<2, 3>       cov;
+              for (unsigned int i = 0; i < 3; ++i)
+                for (unsigned int j = i; j < 3; ++j)
+                  cov[i][j] = sum2[i][j] / n - mean[i] * mean[j];
+              const auto ev = eigenvalues(cov); // descending
+              if (!(ev[1] > 1e-10 * std::max(ev[0], 1e-300)) || n < 3)
+                {
+                  std::ostringstream o;
+                  o << "tie " << pair_name << ": its " << n
+                    << " tied slave nodes lie on one line (around " << vec(origin + mean)
+                    << "): the joint holds no rotation about it, and nothing else holds body "
+                    << bodies[tp.slave]->parameters.name
+                    << ", so the stiffness matrix is singular. Refine the slave mesh across "
+                       "the contact region (it is narrower than its cells), or support the "
+                       "body.";
+                  // a static solve would return one of infinitely many answers
+                  if (parameters.statics)
+                    throw ComputationError(o.str());
+                  pcout << "Warning: " << o.str() << " Expect an extra zero-frequency mode.\n";
+                }
+            }
+        }
         if (tp.mortar && tp.mortar_faces > 0)
           pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
                 << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
