@@ -228,10 +228,16 @@ namespace meshtie
     // vertices made by refinement (midpoints of the trilinear cells) go to
     // the curved geometry, so that what uses vertices (bounding boxes,
     // candidate searches) sees the curved cells too
+    std::vector<Point<3>> unit_vertices;
+    for (const unsigned int v : GeometryInfo<3>::vertex_indices())
+      unit_vertices.push_back(GeometryInfo<3>::unit_cell_vertex(v));
     for (const auto &cell : triangulation->active_cell_iterators())
       if (cell->level() > 0)
-        for (const unsigned int v : cell->vertex_indices())
-          cell->vertex(v) = high_order.position(cell, GeometryInfo<3>::unit_cell_vertex(v));
+        {
+          const auto x = high_order.positions(cell, unit_vertices);
+          for (const unsigned int v : cell->vertex_indices())
+            cell->vertex(v) = x[v];
+        }
     // the mapping's support points: the Gauss-Lobatto points of its degree,
     // in MappingQ's (hierarchical) order, placed by the file's elements
     const unsigned int      degree = mapping_degree();
@@ -241,10 +247,7 @@ namespace meshtie
       unit_points.push_back(gl.point(i));
     auto cache = std::make_unique<MappingQCache<3>>(degree);
     cache->initialize(*triangulation, [&](const Triangulation<3>::cell_iterator &cell) {
-      std::vector<Point<3>> points(unit_points.size());
-      for (unsigned int i = 0; i < points.size(); ++i)
-        points[i] = high_order.position(cell, unit_points[i]);
-      return points;
+      return high_order.positions(cell, unit_points);
     });
     mapping_ptr = std::move(cache);
   }

@@ -192,7 +192,9 @@ namespace meshtie
             const auto hv = numbers(h);
             if (version < 4)
               {
-                const long n = static_cast<long>(hv.at(0));
+                if (hv.empty())
+                  fail("the $Nodes section has no node count.");
+                const long n = static_cast<long>(hv[0]);
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -221,7 +223,10 @@ namespace meshtie
                       {
                         const std::string &l = next();
                         out << l << '\n';
-                        tags[k] = std::stol(l);
+                        const auto t = numbers(l);
+                        if (t.empty())
+                          fail("node tag line '" + l + "' is not a number.");
+                        tags[k] = static_cast<long>(t[0]);
                       }
                     for (long k = 0; k < n; ++k)
                       {
@@ -269,7 +274,9 @@ namespace meshtie
             };
             if (version < 4)
               {
-                const long n = static_cast<long>(hv.at(0));
+                if (hv.empty())
+                  fail("the $Elements section has no element count.");
+                const long n = static_cast<long>(hv[0]);
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -448,13 +455,16 @@ namespace meshtie
     return interpolate(c.nodes, c.nodes.size(), eta);
   }
 
-  Point<3>
-  HighOrderGeometry::position(const Triangulation<3>::cell_iterator &cell, const Point<3> &xi) const
+  std::vector<Point<3>>
+  HighOrderGeometry::positions(const Triangulation<3>::cell_iterator &cell,
+                               const std::vector<Point<3>> &          xi) const
   {
-    // xi of the coarse ancestor: child i of a cell covers [o, o + 1/2]^3
-    // of its parent, o = (i & 1, i >> 1 & 1, i >> 2 & 1) / 2
-    Point<3>                         x = xi;
-    Triangulation<3>::cell_iterator c  = cell;
+    // the cell in its coarse ancestor's unit coordinates, x = o + s xi:
+    // child i of a cell covers [o, o + 1/2]^3 of its parent,
+    // o = (i & 1, i >> 1 & 1, i >> 2 & 1) / 2
+    Point<3>                        o;
+    double                          scale = 1;
+    Triangulation<3>::cell_iterator c     = cell;
     while (c->level() > 0)
       {
         const auto   parent = c->parent();
@@ -462,9 +472,13 @@ namespace meshtie
         while (parent->child(i) != c)
           ++i;
         for (unsigned int d = 0; d < 3; ++d)
-          x[d] = 0.5 * (x[d] + ((i >> d) & 1));
+          o[d] = 0.5 * (o[d] + ((i >> d) & 1));
+        scale *= 0.5;
         c = parent;
       }
-    return position(c->index(), x);
+    std::vector<Point<3>> x(xi.size());
+    for (unsigned int q = 0; q < xi.size(); ++q)
+      x[q] = position(c->index(), o + scale * xi[q]);
+    return x;
   }
 } // namespace meshtie

@@ -229,6 +229,27 @@ namespace meshtie
       system.setup_constraints(ties.lines);
     }
     end_phase(phases, "Merge constraints", timer);
+    // per pair, the count, first and second moments of the tied slave nodes
+    // (n, sum x, sum x_i x_j for i <= j), about the slave body's centre so
+    // that they lose nothing to where the scene sits: one pass, one reduction
+    std::vector<double> moments(10 * ties.pairs.size(), 0.);
+    for (const auto &node : ties.nodes)
+      if (node.tied && !node.edge_only)
+        {
+          const unsigned int pi = ties.pair_index(node.body, node.master);
+          const Tensor<1, 3> x  = node.position - bodies[node.body]->bounding_box.center();
+          double *           m  = &moments[10 * pi];
+          m[0] += 1;
+          for (unsigned int i = 0, k = 4; i < 3; ++i)
+            {
+              m[1 + i] += x[i];
+              for (unsigned int j = i; j < 3; ++j, ++k)
+                m[k] += x[i] * x[j];
+            }
+        }
+    Utilities::MPI::sum(moments, comm, moments);
+    // gaps below 1e-12 of the assembly size are round-off
+    const double lscale = 2 * assembly_extent(system).second;
     Json         jties = Json::array();
     unsigned int no_contact = 0;
     for (const auto &tp : ties.pairs)
@@ -254,8 +275,6 @@ namespace meshtie
                    "close a cycle of ties)";
         if (tp.dropped_constrained > 0)
           pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
-        // gaps below 1e-12 of the assembly size are round-off
-        const double lscale = 2 * assembly_extent(system).second;
         pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
               << ", max overlap "
               << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
@@ -272,24 +291,9 @@ namespace meshtie
           // the spread of the tied nodes: on one line (or at one point) the
           // joint holds no rotation about that line, and if nothing else
           // holds the body the system is singular
-          const unsigned int pi = &tp - ties.pairs.data();
-          double             n  = 0;
-          Tensor<1, 3>       sum;
-          Tensor<2, 3>       sum2;
-          // relative to the slave body's centre: the sums lose nothing to
-          // where the scene sits
+          const double *m    = &moments[10 * (&tp - ties.pairs.data())];
+          const double  n    = m[0];
           const Point<3> origin = bodies[tp.slave]->bounding_box.center();
-          for (const auto &node : ties.nodes)
-            if (node.tied && !node.edge_only && ties.pair_index(node.body, node.master) == pi)
-              {
-                const Tensor<1, 3> x = node.position - origin;
-                n += 1;
-                sum += x;
-                sum2 += outer_product(x, x);
-              }
-          n    = Utilities::MPI::sum(n, comm);
-          sum  = Utilities::MPI::sum(sum, comm);
-          sum2 = Utilities::MPI::sum(sum2, comm);
           // other joints or supports of the slave body hold what this one
           // does not: then a line of tied nodes is no mechanism
           bool held_otherwise = false;
@@ -304,11 +308,11 @@ namespace meshtie
               held_otherwise = true;
           if (n > 0 && !held_otherwise)
             {
-              const Tensor<1, 3>          mean = sum / n;
-              SymmetricTensor<2, 3>       cov;
-              for (unsigned int i = 0; i < 3; ++i)
-                for (unsigned int j = i; j < 3; ++j)
-                  cov[i][j] = sum2[i][j] / n - mean[i] * mean[j];
+              const Tensor<1, 3>    mean({m[1] / n, m[2] / n, m[3] / n});
+              SymmetricTensor<2, 3> cov;
+              for (unsigned int i = 0, k = 4; i < 3; ++i)
+                for (unsigned int j = i; j < 3; ++j, ++k)
+                  cov[i][j] = m[k] / n - mean[i] * mean[j];
               const auto ev = eigenvalues(cov); // descending
               if (!(ev[1] > 1e-10 * std::max(ev[0], 1e-300)) || n < 3)
                 {

@@ -83,9 +83,9 @@ namespace meshtie
     Point<3>
     position(const unsigned int coarse_index, const Point<3> &xi) const;
 
-    /** The position of @p xi of @p cell (any level), through its coarse ancestor. */
-    Point<3>
-    position(const Triangulation<3>::cell_iterator &cell, const Point<3> &xi) const;
+    /** The positions of the unit points @p xi of @p cell (any level), through its coarse ancestor. */
+    std::vector<Point<3>>
+    positions(const Triangulation<3>::cell_iterator &cell, const std::vector<Point<3>> &xi) const;
 
     /** "hex27", "hex20" or "hex27 and hex20". */
     std::string
