@@ -41,6 +41,7 @@ subsection Body cube
 end
 subsection Solver
   set Tolerance = 1e-8
+  set Preconditioner = {pre}
 end
 subsection Output
   set Graphics = none
@@ -55,13 +56,17 @@ def main():
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--degrees", default="1,2,3,4")
     ap.add_argument("--sizes", default="16,32,48")
+    ap.add_argument("--preconditioners", default="stiffness matrix,low-order refined",
+                    help="what ML's AMG is built on (subsection Solver, 'Preconditioner')")
     a = ap.parse_args()
     print(f"# clamped unit cube, AMG-CG to 1e-8, {a.np} MPI rank(s)")
-    print("# p     DoFs   setup_s  assembly_s  amg_setup_s  cg_s  iters  cg_it/spmv  peak_MB  B/DoF")
+    print("# AMG on: K = the stiffness matrix, LOR = its low-order refined version")
+    print("# p AMG      DoFs   setup_s  assembly_s  amg_setup_s  cg_s  iters  cg_it/spmv  peak_MB  B/DoF")
     for p in map(int, a.degrees.split(",")):
-        for nodes in map(int, a.sizes.split(",")):
+      for nodes in map(int, a.sizes.split(",")):
+        for pre in a.preconditioners.split(","):
             n = max(1, round((nodes - 1) / p))
-            s, out, err = run(a.meshtie, PRM.format(p=p, n=n, out="{out}"), a.np)
+            s, out, err = run(a.meshtie, PRM.format(p=p, n=n, pre=pre, out="{out}"), a.np)
             if s is None:
                 print(f"# p={p} n={n}: meshtie failed:\n{out}\n{err}", file=sys.stderr)
                 continue
@@ -72,7 +77,8 @@ def main():
                          "Check supports", "Setup matrix"))
             sol = c["solver"]
             peak = max(x["peak_memory_mb_max_rank"] for x in c["phases"])
-            print(f"{p:3d} {c['dofs']:8d} {setup:9.2f} {ph['Assemble stiffness']['wall_time_s']:11.2f}"
+            tag = "LOR" if pre.startswith("low") else "K"
+            print(f"{p:3d} {tag:3s} {c['dofs']:8d} {setup:9.2f} {ph['Assemble stiffness']['wall_time_s']:11.2f}"
                   f" {sol['setup_time_s']:12.2f} {sol['solve_time_s']:5.2f} {sol['iterations']:6d}"
                   f" {sol.get('cg_iteration_in_spmv', 0):11.2f} {peak:8.0f}"
                   f" {peak * 2**20 * a.np / c['dofs']:6.0f}", flush=True)

@@ -19,7 +19,7 @@ from meshtie_run import DEFAULT_MESHTIE, run
 here = os.path.dirname(os.path.abspath(__file__))
 
 
-def scene(p, cycles, single, method="node-to-face", right=6):
+def scene(p, cycles, single, method="node-to-face", right=6, left=4):
     src = open(os.path.join(here, "..", "tests", "static", "manufactured_p1.prm")).read()
     get = lambda key: re.search(r"set " + key + r" = (.*)", src).group(1)
     u, f = get("Exact displacement"), get("Body force")
@@ -48,7 +48,7 @@ def scene(p, cycles, single, method="node-to-face", right=6):
                                                [sup, ("tx", "traction", "1", t[0])] + common)
     else:
         bodies = ("set Bodies = left, right\n" +
-                  body("left", "0, 0, 0", "0.5, 1, 1", "2, 4, 4", [sup] + common) +
+                  body("left", "0, 0, 0", "0.5, 1, 1", f"{left // 2}, {left}, {left}", [sup] + common) +
                   body("right", "0.5, 0, 0", "1, 1, 1", f"{right // 2}, {right}, {right}",
                        [("support", "displacement", "2, 4", u), ("tx", "traction", "1", t[0])] + common))
     return (bodies + "set Materials = unit\nsubsection Material unit\n  set Young's modulus = 1\n"
@@ -83,6 +83,10 @@ def main():
     ap.add_argument("--methods", default="node-to-face,mortar")
     ap.add_argument("--right-cells", type=int, default=6,
                     help="cells across the right body (1/4 on the left): 6 is graded, 5 nearly balanced")
+    ap.add_argument("--same-meshes", action="store_true",
+                    help="also solve the conformal scenes 1/4 | 1/4 and 1/N | 1/N (ties of matching "
+                         "meshes are exact) and compare the tied error with the error the same two "
+                         "meshes give without a joint: sqrt(e_left(1/4)^2 + e_right(1/N)^2)")
     ap.add_argument("--csv", default="")
     ap.add_argument("--plot", default="")
     a = ap.parse_args()
@@ -91,8 +95,17 @@ def main():
     print("# p  mesh          cycle     DoFs        h   L2 error  rate  energy error  rate"
           "  L2 / one body  energy / one body (at equal DoFs)")
     rows = []
+    same = []
     for p in map(int, a.degrees.split(",")):
         cycles = a.cycles if p <= 2 else a.cycles_high
+        if a.same_meshes:
+            ref = {}
+            for key, lc in (("left", 4), ("right", rc)):
+                sr, out, err = run(a.meshtie, scene(p, cycles, False, "mortar", lc, lc))
+                if sr is None:
+                    print(out, err)
+                    continue
+                ref[key] = [c["errors"]["per_body"][key] for c in sr["cycles"]]
         for method in ["one body"] + a.methods.split(","):
             single = method == "one body"
             s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method, rc))
@@ -107,6 +120,14 @@ def main():
                     one = [r for r in rows if r[0] == p and r[1] == "one body"]
                     ratio = (f" {c['relative_l2'] / at_dofs(one, c['dofs'], 5):14.3f}"
                              f" {c['relative_energy'] / at_dofs(one, c['dofs'], 7):17.3f}")
+                if a.same_meshes and not single and len(ref) == 2:
+                    import math
+                    e = {k: math.hypot(ref["left"][i][k], ref["right"][i][k])
+                         for k in ("relative_l2", "relative_energy")}
+                    ratio += (f"   same meshes, no joint: L2 {e['relative_l2']:.3e} (x {c['relative_l2'] / e['relative_l2']:.3f}),"
+                              f" energy {e['relative_energy']:.3e} (x {c['relative_energy'] / e['relative_energy']:.3f})")
+                    same.append((p, method, i, c["relative_l2"] / e["relative_l2"],
+                                 c["relative_energy"] / e["relative_energy"]))
                 print(f"{p:3d}  {method:12s} {i:6d} {c['dofs']:8d} {c['h']:8.4f}"
                       f" {c['relative_l2']:10.3e} {rows[-1][6]:5.2f}"
                       f" {c['relative_energy']:12.3e} {rows[-1][8]:5.2f}" + ratio, flush=True)

@@ -42,10 +42,13 @@ namespace meshtie
     LinearAlgebra::distributed::Vector<double> residual(system.dof_map.locally_owned,
                                                         system.relevant_dofs,
                                                         comm);
+    res.body_l2_error.assign(system.bodies.size(), 0.);
+    res.body_energy_error.assign(system.bodies.size(), 0.);
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
         const Body &body = *system.bodies[b];
         const double lambda = body.material.lambda(), mu = body.material.mu();
+        const double l2_before = res.l2_error, energy_before = res.energy_error;
         const FEValuesExtractors::Vector displacement(0);
 
         // --- energy, errors, maximum nodal displacement
@@ -112,6 +115,9 @@ namespace meshtie
                     }
                 }
             }
+
+        res.body_l2_error[b]     = res.l2_error - l2_before;
+        res.body_energy_error[b] = res.energy_error - energy_before;
 
         // --- loads, and the residual r = K u - f of the unconstrained system
         // at the DoFs of cells that touch a support or a tie
@@ -289,6 +295,12 @@ namespace meshtie
     res.force_balance = scale > 0 ? balance.norm() / scale : 0.;
     if (res.has_exact)
       {
+        for (unsigned int b = 0; b < res.body_l2_error.size(); ++b)
+          {
+            res.body_l2_error[b] = std::sqrt(Utilities::MPI::sum(res.body_l2_error[b], comm));
+            res.body_energy_error[b] =
+              std::sqrt(Utilities::MPI::sum(res.body_energy_error[b], comm));
+          }
         res.l2_error     = std::sqrt(Utilities::MPI::sum(res.l2_error, comm));
         res.l2_norm      = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
         res.energy_error = std::sqrt(Utilities::MPI::sum(res.energy_error, comm));

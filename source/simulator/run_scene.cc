@@ -412,6 +412,31 @@ namespace meshtie
             << " face systems left out (slivers of coverage). The ties stay consistent; "
                "check the contact region if these are many.\n";
 
+    if (ties.mortar_curved_faces > 0)
+      {
+        // the error of the segment integration falls like n^-4 in the pieces
+        // per master edge (measured): the change from n / 2 to n is about
+        // 15 times the error at n
+        const double estimate = ties.mortar_integration_change / 15;
+        pcout << "Mortar integration: " << ties.mortar_curved_faces
+              << " slave faces curved or distorted, " << ties.mortar_pieces
+              << " pieces per master edge; tie coefficients change by at most "
+              << num_or_below(ties.mortar_integration_change, 1e-10, 2) << " from " << ties.mortar_pieces / 2
+              << " pieces (integration error about " << num_or_below(estimate, 1e-10, 2) << ")\n";
+        if (estimate > parameters.contact.mortar_integration_tolerance)
+          pcout << "Warning: the estimated error of the mortar integration on curved faces, "
+                << num(estimate, 2) << ", is above 'Mortar integration tolerance' ("
+                << num(parameters.contact.mortar_integration_tolerance, 2)
+                << "); raise 'Mortar edge subdivisions' in subsection Contact (the error "
+                   "falls like n^-4) or refine the contact faces.\n";
+        Json m;
+        m["curved_slave_faces"]    = ties.mortar_curved_faces;
+        m["pieces_per_edge"]       = ties.mortar_pieces;
+        m["coefficient_change"]    = ties.mortar_integration_change;
+        m["estimated_error"]       = estimate;
+        c["mortar_integration"]    = m;
+      }
+
     const unsigned long long n_dofs = system.dof_map.n_dofs();
     pcout << "Total DoFs: " << n_dofs
           << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "

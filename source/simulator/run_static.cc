@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
@@ -287,7 +288,12 @@ namespace meshtie
             if (p.n_nodes == 0)
               continue;
             Json &jt = cy.tie_results[i];
-            const double force_scale = std::max(res.force_scale, 1e-300);
+            // the loads, or the force of the scene's strain scale over its
+            // extent squared (a rigid motion prescribed, no loads: every
+            // force is round-off)
+            const double extent      = 2 * assembly_extent(system).second;
+            const double force_scale =
+              std::max({res.force_scale, stress_scale * extent * extent, 1e-300});
             pcout << "Tie " << name << " interface force on the slave = "
                   << vec(p.force, force_scale) << '\n';
             jt["interface_force"] = json_vec(p.force);
@@ -351,6 +357,29 @@ namespace meshtie
               << ", relative energy = " << num_or_below(rec.energy, 1e-8, 4)
               << ", relative stress L2 = " << num_or_below(rec.stress, 1e-8, 4) << '\n';
         Json je;
+        if (res.body_l2_error.size() > 1)
+          {
+            // where the error lives: each body's share, relative to the
+            // whole scene's norms (the squares add up to the totals)
+            pcout << "Error vs exact per body (relative to the whole scene's norms):";
+            Json jb = Json::object();
+            for (unsigned int b = 0; b < res.body_l2_error.size(); ++b)
+              {
+                const double l2 = res.l2_norm > 0 ? res.body_l2_error[b] / res.l2_norm :
+                                                    res.body_l2_error[b];
+                const double en = energy_ref > 0 ? res.body_energy_error[b] / energy_ref :
+                                                   res.body_energy_error[b];
+                pcout << (b > 0 ? ";" : "") << ' ' << cy.system->bodies[b]->parameters.name
+                      << " L2 " << num_or_below(l2, 1e-8, 4) << ", energy "
+                      << num_or_below(en, 1e-8, 4);
+                Json j;
+                j["relative_l2"]     = l2;
+                j["relative_energy"] = en;
+                jb[cy.system->bodies[b]->parameters.name] = j;
+              }
+            pcout << '\n';
+            je["per_body"] = jb;
+          }
         je["relative_l2"]     = rec.l2;
         je["relative_energy"] = rec.energy;
         je["relative_stress_l2"] = rec.stress;

@@ -20,6 +20,18 @@ namespace meshtie
                       "modes as near-null space (scales to large problems). "
                       "'direct': a sparse LU factorization (Amesos MUMPS), "
                       "robust and fast for small problems.");
+    prm.declare_entry("Preconditioner",
+                      "automatic",
+                      Patterns::Selection("automatic|stiffness matrix|low-order refined"),
+                      "AMG-CG: the matrix ML's algebraic multigrid is built on. "
+                      "'stiffness matrix': K itself. 'low-order refined': trilinear "
+                      "elements on the sub-cells between the Gauss-Lobatto nodes of "
+                      "every cell, on the same DoFs and constraints (spectrally "
+                      "equivalent to K independently of p: the CG iterations do not "
+                      "grow much with p, and its set-up is cheaper). 'automatic': the "
+                      "low-order refined matrix where some body has p >= 3 and "
+                      "the system has at least 20000 DoFs, K otherwise (measured "
+                      "in the README).");
     prm.declare_entry("Tolerance",
                       "1e-10",
                       Patterns::Double(1e-16, 1),
@@ -64,6 +76,11 @@ namespace meshtie
   {
     prm.enter_subsection("Solver");
     type = prm.get("Type") == "direct" ? Type::direct : Type::amg_cg;
+    preconditioner = prm.get("Preconditioner") == "stiffness matrix" ?
+                       Preconditioner::stiffness :
+                       prm.get("Preconditioner") == "low-order refined" ?
+                       Preconditioner::low_order_refined :
+                       Preconditioner::automatic;
     tolerance             = prm.get_double("Tolerance");
     max_iterations        = prm.get_integer("Maximum iterations");
     aggregation_threshold = prm.get_double("Aggregation threshold");

@@ -6,6 +6,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Epetra_CrsMatrix.h>
@@ -24,11 +25,13 @@ namespace meshtie
   setup_amg(const ElasticSystem &                 system,
             const TrilinosWrappers::SparseMatrix &matrix,
             const SolverParameters &              prm,
-            TrilinosWrappers::PreconditionAMG &   amg)
+            TrilinosWrappers::PreconditionAMG &   amg,
+            const bool                            low_order)
   {
     unsigned int max_degree = 1;
-    for (const auto &b : system.bodies)
-      max_degree = std::max(max_degree, b->parameters.fe_degree);
+    if (!low_order)
+      for (const auto &b : system.bodies)
+        max_degree = std::max(max_degree, b->parameters.fe_degree);
     const double threshold = prm.aggregation_threshold >= 0 ? prm.aggregation_threshold :
                                                               (max_degree == 1 ? 1e-3 : 0.02);
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
@@ -55,6 +58,19 @@ namespace meshtie
     list.set("null space: add default vectors", false);
     amg.initialize(matrix, list);
     return threshold;
+  }
+
+  bool
+  use_low_order_refined(const ElasticSystem &system, const SolverParameters &prm)
+  {
+    if (prm.preconditioner != SolverParameters::Preconditioner::automatic)
+      return prm.preconditioner == SolverParameters::Preconditioner::low_order_refined;
+    unsigned int max_degree = 1;
+    for (const auto &b : system.bodies)
+      max_degree = std::max(max_degree, b->parameters.fe_degree);
+    // below ~2e4 DoFs AMG on K is cheap and, on few cells, nearly a direct
+    // solve (a plate of 4 cells: 4 iterations against 329 on its LOR matrix)
+    return max_degree >= 3 && system.dof_map.n_dofs() >= 20000;
   }
 
   namespace
@@ -160,12 +176,20 @@ namespace meshtie
     else
       {
         stats.iterative = true;
-        stats.method = prm.rigid_body_null_space ?
-                         "AMG-CG (ML, 6 rigid-body modes)" :
-                         "AMG-CG (ML, 3 translations)";
+        const bool lor = use_low_order_refined(system, prm);
+        stats.method   = std::string("AMG-CG (ML") + (lor ? " on the low-order refined matrix" : "") +
+                       (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
+                                                    ", 3 translations)");
         timer.restart();
         TrilinosWrappers::PreconditionAMG amg;
-        stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
+        TrilinosWrappers::SparseMatrix    lor_matrix;
+        if (lor)
+          {
+            assemble_low_order_refined(system, lor_matrix);
+            stats.aggregation_threshold = setup_amg(system, lor_matrix, prm, amg, true);
+          }
+        else
+          stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
         stats.setup_time = timer.wall_time();
 
         Timer solve_timer(system.comm, true);

@@ -568,6 +568,7 @@ namespace meshtie
             continue;
           }
         result.covered_area[mf.body] += area;
+        result.exact = result.exact && exact;
       }
     if (element_based)
       {

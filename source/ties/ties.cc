@@ -480,6 +480,50 @@ namespace meshtie
       }
   }
 
+
+  namespace
+  {
+    /**
+     * The change of the coefficients c_ij = M_ij / D_i of every row of one
+     * face between two integrations of the face, sum_j |c_ij - c'_ij| (the
+     * coefficients of a row sum to one, so this is relative), times D_i,
+     * into the rows of @p a.
+     */
+    void
+    coefficient_change(std::map<types::global_dof_index, MortarRow> &a,
+                       std::map<types::global_dof_index, MortarRow> &b)
+    {
+      for (auto &ra : a)
+        {
+          auto it = b.find(ra.first);
+          MortarRow empty;
+          MortarRow &rb = (it == b.end() ? empty : it->second);
+          ra.second.compress();
+          rb.compress();
+          const double da = ra.second.d, db = rb.d;
+          if (!(da > 0) || !(db > 0))
+            {
+              ra.second.change = std::abs(da);
+              continue;
+            }
+          double sum = 0;
+          auto   ea = ra.second.entries.begin(), eb = rb.entries.begin();
+          while (ea != ra.second.entries.end() || eb != rb.entries.end())
+            if (eb == rb.entries.end() || (ea != ra.second.entries.end() && ea->first < eb->first))
+              sum += std::abs((ea++)->second / da);
+            else if (ea == ra.second.entries.end() || eb->first < ea->first)
+              sum += std::abs((eb++)->second / db);
+            else
+              {
+                sum += std::abs(ea->second / da - eb->second / db);
+                ++ea;
+                ++eb;
+              }
+          ra.second.change = std::abs(da) * sum;
+        }
+    }
+  } // namespace
+
   void
   Ties::build_mortar_rows(const unsigned int                                   s,
                           const std::vector<unsigned int> &                    pair_ids,
@@ -504,6 +548,20 @@ namespace meshtie
       parameters.mortar_element_based,
       cos_angle,
       [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
+    // the same integration with half the pieces per master edge, on the faces
+    // that are not integrated exactly: an estimate of the integration error
+    const unsigned int half_pieces = integrator.pieces() / 2;
+    std::unique_ptr<MortarIntegrator> half;
+    if (parameters.mortar_error_estimate && !parameters.mortar_element_based && half_pieces >= 1)
+      half = std::make_unique<MortarIntegrator>(
+        surface,
+        parameters.rigid_correction,
+        half_pieces,
+        false,
+        cos_angle,
+        [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
+    mortar_pieces = integrator.pieces();
+    std::map<types::global_dof_index, MortarRow> face_rows, half_rows;
 
     const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
     FEValues<3>        fv(body.mapping(),
@@ -576,7 +634,26 @@ namespace meshtie
                       sf.center, 0.5 * sf.diameter + 3 * gap_length(max_face_diameter[m]) + 1e-12 * sf.diameter, m);
                     candidates.insert(candidates.end(), c.begin(), c.end());
                   }
-                const MortarFaceResult r = integrator.integrate(sf, candidates, tied, rows);
+                face_rows.clear();
+                const MortarFaceResult r = integrator.integrate(sf, candidates, tied, face_rows);
+                if (!r.exact && half)
+                  {
+                    half_rows.clear();
+                    half->integrate(sf, candidates, tied, half_rows);
+                    coefficient_change(face_rows, half_rows);
+                    ++mortar_curved_faces;
+                  }
+                for (auto &fr : face_rows)
+                  {
+                    MortarRow &row = rows[fr.first];
+                    row.d += fr.second.d;
+                    row.d_full += fr.second.d_full;
+                    row.moment += fr.second.moment;
+                    row.change += fr.second.change;
+                    row.entries.insert(row.entries.end(),
+                                       fr.second.entries.begin(),
+                                       fr.second.entries.end());
+                  }
                 for (const unsigned int pi : pair_ids)
                   {
                     const auto it = r.covered_area.find(pairs[pi].master);
@@ -619,6 +696,7 @@ namespace meshtie
             row.d += r.second.d;
             row.d_full += r.second.d_full;
             row.moment += r.second.moment;
+            row.change += r.second.change;
             row.entries.insert(row.entries.end(), r.second.entries.begin(), r.second.entries.end());
           }
     // the owned tied nodes by the global index of each of their DoFs
@@ -712,6 +790,7 @@ namespace meshtie
             continue;
           }
         row.compress();
+        mortar_integration_change = std::max(mortar_integration_change, row.change / row.d);
         TieLine line;
         line.row  = r.first;
         line.area = row.d;
@@ -726,6 +805,8 @@ namespace meshtie
     mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
     mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
     mortar_singular         = Utilities::MPI::sum(mortar_singular, comm);
+    mortar_curved_faces       = Utilities::MPI::sum(mortar_curved_faces, comm);
+    mortar_integration_change = Utilities::MPI::max(mortar_integration_change, comm);
     for (unsigned int pi = 0; pi < pairs.size(); ++pi)
       {
         pairs[pi].mortar_area  = Utilities::MPI::sum(pairs[pi].mortar_area, comm);

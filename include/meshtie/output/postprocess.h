@@ -48,6 +48,9 @@ namespace meshtie
     double                  l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
     /** L2 norms of the stress error and of the exact stress. */
     double stress_error = 0, stress_norm = 0;
+    /** Per body: the L2 and energy norms of the error over that body (their
+     * squares sum to the squares of l2_error and energy_error). */
+    std::vector<double> body_l2_error, body_energy_error;
     /** sqrt(int (lambda + 2 mu) |u|^2) / L: the energy norm of a strain |u|/L. */
     double energy_scale = 0;
     /** sqrt(int (lambda + 2 mu)^2 |u|^2) / L: the L2 norm of the stress of a strain |u|/L. */

@@ -25,6 +25,14 @@ namespace meshtie
       direct
     };
     Type         type = Type::amg_cg;
+    /** What ML's AMG is built on: the stiffness matrix, or its low-order refined version. */
+    enum class Preconditioner
+    {
+      automatic,
+      stiffness,
+      low_order_refined
+    };
+    Preconditioner preconditioner = Preconditioner::automatic;
     double       tolerance = 1e-10;
     unsigned int max_iterations = 2000;
     /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */

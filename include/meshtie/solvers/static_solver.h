@@ -45,7 +45,11 @@ namespace meshtie
   double setup_amg(const ElasticSystem &                 system,
                    const TrilinosWrappers::SparseMatrix &matrix,
                    const SolverParameters &              parameters,
-                   TrilinosWrappers::PreconditionAMG &   amg);
+                   TrilinosWrappers::PreconditionAMG &   amg,
+                   const bool                            low_order = false);
+
+  /** Whether AMG-CG builds its AMG on the low-order refined matrix ('Preconditioner'). */
+  bool use_low_order_refined(const ElasticSystem &system, const SolverParameters &parameters);
 
   /**
    * Solve for @p solution (owned entries, constraints distributed).

@@ -67,6 +67,11 @@ namespace meshtie
     unsigned int mortar_edge_subdivisions = 1;
     /** `Mortar integration = element-based`: slave Gauss points projected, no clipping. */
     bool mortar_element_based = false;
+    /** Entry 'Mortar integration tolerance': the estimated integration error on
+     * curved faces above which a run warns. */
+    double mortar_integration_tolerance = 1e-5;
+    /** Entry 'Mortar integration error estimate'. */
+    bool mortar_error_estimate = true;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

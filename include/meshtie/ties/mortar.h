@@ -49,6 +49,12 @@ namespace meshtie
     std::vector<std::pair<types::global_dof_index, double>> entries;
     /** R_i = int psi_i (x_s - x_p): the offset the rigid-body correction rotates. */
     Tensor<1, 3> moment;
+    /**
+     * sum over faces of D_i(face) times the change of the face's coefficients
+     * when the face is integrated with half the pieces (curved faces only):
+     * change / d bounds the change of the row's coefficients.
+     */
+    double change = 0;
 
     /** Sort the entries by index and sum the contributions to each. */
     void
@@ -70,7 +76,7 @@ namespace meshtie
     void
     serialize(Archive &ar, const unsigned int)
     {
-      ar &d &d_full &entries &moment;
+      ar &d &d_full &entries &moment &change;
     }
   };
 
@@ -84,6 +90,9 @@ namespace meshtie
     unsigned int dropped_segments = 0;
     /** Dual-basis systems that were singular (face left out for those DoFs). */
     unsigned int singular = 0;
+    /** Every overlap was integrated exactly (both faces parallelograms, or the
+     * element-based rule, which is not refined by subdivision). */
+    bool exact = true;
   };
 
   class MortarIntegrator
@@ -112,6 +121,13 @@ namespace meshtie
                                const std::vector<unsigned int> &               candidates,
                                const std::vector<bool> &                       tied,
                                std::map<types::global_dof_index, MortarRow> &  rows) const;
+
+    /** Straight pieces per master edge where a face is curved or distorted. */
+    unsigned int
+    pieces() const
+    {
+      return edge_subdivisions > 0 ? edge_subdivisions : 16;
+    }
 
     /** Cell-local indices of the scalar shape functions of face @p face_no, degree @p p. */
     const std::vector<unsigned int> &face_nodes(const unsigned int degree,

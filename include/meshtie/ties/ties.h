@@ -102,6 +102,16 @@ namespace meshtie
     std::vector<TieLine>           lines;
     /** Mortar ties: nodes left free (barely covered), segments dropped, singular dual bases. */
     unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_singular = 0;
+    /**
+     * Mortar ties on curved or distorted faces (not integrated exactly): how
+     * many slave faces, the pieces per master edge, and the largest change of
+     * a tie coefficient (sum over the row of |c_ij(n) - c_ij(n/2)|, every
+     * face's own equations) when the faces are integrated again with half the
+     * pieces: the error falls like n^-4, so the error at n is about this / 15.
+     */
+    unsigned long long mortar_curved_faces = 0;
+    unsigned int       mortar_pieces = 0;
+    double             mortar_integration_change = 0;
     std::vector<TiePairStatistics> pairs;
     std::vector<SlaveNode>         nodes;
     MasterSurface                  surface;
