@@ -269,12 +269,26 @@ namespace meshtie
     switch (m.source)
       {
         case MeshParameters::Source::box:
-          GridGenerator::subdivided_hyper_rectangle(
-            coarse,
-            {m.subdivisions[0], m.subdivisions[1], m.subdivisions[2]},
-            m.lower_corner,
-            m.upper_corner,
-            true);
+          if (m.grading.empty())
+            GridGenerator::subdivided_hyper_rectangle(
+              coarse,
+              {m.subdivisions[0], m.subdivisions[1], m.subdivisions[2]},
+              m.lower_corner,
+              m.upper_corner,
+              true);
+          else
+            {
+              GridGenerator::subdivided_hyper_rectangle(
+                coarse, m.box_step_sizes(), m.lower_corner, m.upper_corner, true);
+              // the vertices on the upper faces exactly where they belong (the
+              // steps are summed from the lower corner)
+              for (auto &cell : coarse.active_cell_iterators())
+                for (const auto v : cell->vertex_indices())
+                  for (unsigned int d = 0; d < 3; ++d)
+                    if (std::abs(cell->vertex(v)[d] - m.upper_corner[d]) <=
+                        1e-12 * (m.upper_corner[d] - m.lower_corner[d]))
+                      cell->vertex(v)[d] = m.upper_corner[d];
+            }
           break;
         case MeshParameters::Source::cylinder:
           GridGenerator::subdivided_cylinder(

@@ -7,6 +7,7 @@
 
 #include <cctype>
 #include <cstdlib>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -186,6 +187,18 @@ namespace meshtie
                       Patterns::List(Patterns::Integer(1, 10000), 3, 3),
                       "Box only: number of cells in x, y and z before global "
                       "refinement.");
+    prm.declare_entry("Grading",
+                      "",
+                      Patterns::Anything(),
+                      "Box only: cells that shrink geometrically toward named "
+                      "faces, 'face: ratio' separated by ';' (faces x0, x1, y0, y1, "
+                      "z0, z1), e.g. 'x0: 0.1' for cells along x whose size at x0 "
+                      "is 0.1 of their size at x1 (a clamped root). With both faces "
+                      "of an axis named, each half of the cells along it shrinks "
+                      "toward its face, the ratio taken against the middle cell. "
+                      "Ratios in (0, 1]; an axis graded toward one face needs at "
+                      "least 2 cells, toward both at least 4. Global refinement "
+                      "keeps the grading of the coarse cells.");
     prm.declare_entry("Radius",
                       "1",
                       Patterns::Double(0),
@@ -278,13 +291,129 @@ namespace meshtie
     physical_volume    = Utilities::trim(prm.get("Physical volume"));
     global_refinements = prm.get_integer("Global refinements");
     distortion         = prm.get_double("Distortion");
+    grading            = Utilities::trim(prm.get("Grading"));
     prm.leave_subsection();
+  }
+
+  namespace
+  {
+    /**
+     * 'Grading' of a box: the ratio per face (x0, x1, y0, y1, z0, z1; 0 where
+     * the face is not graded), checked against the subdivisions.
+     */
+    std::array<double, 6>
+    parse_grading(const std::string &text,
+                  const std::array<unsigned int, 3> &subdivisions,
+                  const std::string &where)
+    {
+      std::array<double, 6> ratio{{0, 0, 0, 0, 0, 0}};
+      const std::vector<std::string> names = {"x0", "x1", "y0", "y1", "z0", "z1"};
+      for (const auto &item : Utilities::split_string_list(text, ';'))
+        {
+          const auto parts = Utilities::split_string_list(item, ':');
+          MESHTIE_REQUIRE(parts.size() == 2,
+                          where + ": 'Grading' entry '" + item +
+                            "' is not 'face: ratio' (for example 'x0: 0.1').");
+          const auto it = std::find(names.begin(), names.end(), parts[0]);
+          MESHTIE_REQUIRE(it != names.end(),
+                          where + ": 'Grading' names the face '" + parts[0] +
+                            "'; a box has the faces x0, x1, y0, y1, z0 and z1.");
+          const unsigned int f = it - names.begin();
+          MESHTIE_REQUIRE(ratio[f] == 0,
+                          where + ": 'Grading' names the face " + parts[0] +
+                            " twice; give each face once.");
+          double r = 0;
+          try
+            {
+              std::size_t end = 0;
+              r               = std::stod(parts[1], &end);
+              if (end != parts[1].size())
+                r = -1;
+            }
+          catch (const std::exception &)
+            {
+              r = -1;
+            }
+          MESHTIE_REQUIRE(r > 0 && r <= 1 && std::isfinite(r),
+                          where + ": 'Grading' gives the face " + parts[0] + " the ratio '" +
+                            parts[1] +
+                            "'; the ratio is the size of the cell at the face over the "
+                            "size of the cell farthest from it, a number in (0, 1] "
+                            "(a ratio above 1 is the opposite face graded by its "
+                            "inverse).");
+          ratio[f] = r;
+        }
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const unsigned int graded = (ratio[2 * d] > 0) + (ratio[2 * d + 1] > 0);
+          const unsigned int need   = graded == 2 ? 4 : graded == 1 ? 2 : 1;
+          MESHTIE_REQUIRE(subdivisions[d] >= need,
+                          where + ": 'Grading' shrinks the cells along " +
+                            std::string(1, "xyz"[d]) + " toward " +
+                            (graded == 2 ? "both faces" : "a face") + ", which needs at least " +
+                            std::to_string(need) + " cells along it; 'Subdivisions' gives " +
+                            std::to_string(subdivisions[d]) + ".");
+        }
+      return ratio;
+    }
+
+    /** @p n sizes that shrink geometrically by the factor @p ratio from the last to the first. */
+    std::vector<double>
+    geometric_sizes(const unsigned int n, const double ratio)
+    {
+      std::vector<double> h(n, 1.);
+      if (n > 1)
+        for (unsigned int i = 0; i < n; ++i)
+          h[i] = std::pow(ratio, double(n - 1 - i) / (n - 1));
+      return h;
+    }
+  } // namespace
+
+  std::vector<std::vector<double>>
+  MeshParameters::box_step_sizes() const
+  {
+    const std::array<double, 6> ratio = parse_grading(grading, subdivisions, "subsection Mesh");
+    std::vector<std::vector<double>> steps(3);
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        const unsigned int n = subdivisions[d];
+        const double       r0 = ratio[2 * d], r1 = ratio[2 * d + 1];
+        std::vector<double> h;
+        if (r0 > 0 && r1 > 0)
+          {
+            // the first half shrinks toward face 0, the second toward face 1
+            h = geometric_sizes((n + 1) / 2, r0);
+            auto right = geometric_sizes(n / 2, r1);
+            h.insert(h.end(), right.rbegin(), right.rend());
+          }
+        else if (r0 > 0)
+          h = geometric_sizes(n, r0);
+        else if (r1 > 0)
+          {
+            h = geometric_sizes(n, r1);
+            std::reverse(h.begin(), h.end());
+          }
+        else
+          h.assign(n, 1.);
+        double sum = 0;
+        for (const double x : h)
+          sum += x;
+        const double length = upper_corner[d] - lower_corner[d];
+        for (auto &x : h)
+          x *= length / sum;
+        steps[d] = h;
+      }
+    return steps;
   }
 
   void
   MeshParameters::check(const std::string &body) const
   {
     const std::string where = "Body '" + body + "', subsection Mesh";
+    MESHTIE_REQUIRE(source == Source::box || grading.empty(),
+                    where + ": 'Grading' is for box meshes only (Source = box); remove "
+                            "it, or grade the mesh in gmsh (Transfinite Line ... Using "
+                            "Progression).");
     switch (source)
       {
         case Source::box:
@@ -294,6 +423,7 @@ namespace meshtie
                               ": 'Upper corner' must exceed 'Lower corner' in "
                               "every coordinate; coordinate " +
                               std::to_string(d) + " does not.");
+          parse_grading(grading, subdivisions, where);
           break;
         case Source::cylinder:
           MESHTIE_REQUIRE(radius > 0 && length > 0,

@@ -93,6 +93,14 @@ namespace meshtie
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;
+    /** Box only: `Grading`, e.g. "x0: 0.1; z1: 0.5" (empty: uniform cells). */
+    std::string grading;
+
+    /**
+     * Box only: the cell sizes along x, y and z (they sum to the box's edges):
+     * uniform, or shrinking geometrically toward the faces 'Grading' names.
+     */
+    std::vector<std::vector<double>> box_step_sizes() const;
 
     /**
      * The names of the boundary ids: x0, x1, y0, y1, z0, z1 of a box; hull,
