@@ -5,6 +5,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/modal_solver.h>
+#include <meshtie/system/low_order_refined.h>
 #include <meshtie/solvers/static_solver.h>
 
 #include <deal.II/lac/solver_cg.h>
@@ -306,7 +307,29 @@ namespace meshtie
     const Epetra_CrsMatrix &k = system.matrix.trilinos_matrix();
     const Epetra_CrsMatrix &m = mass.trilinos_matrix();
     TrilinosWrappers::PreconditionAMG amg;
-    if (!direct)
+    TrilinosWrappers::SparseMatrix    lor;
+    if (!direct && use_low_order_refined(system, amg_prm))
+      {
+        // AMG on the low-order refined K minus sigma times the row sums of
+        // M (positive: the integrals of the shape functions times the
+        // density), which a negative shift makes definite for free assemblies
+        assemble_low_order_refined(system, lor);
+        TrilinosWrappers::MPI::Vector ones(system.dof_map.locally_owned, system.comm),
+          row_sums(system.dof_map.locally_owned, system.comm);
+        ones = 1.;
+        mass.vmult(row_sums, ones);
+        for (const auto i : system.dof_map.locally_owned)
+          lor.add(i, i, -res.shift * row_sums(i));
+        lor.compress(VectorOperation::add);
+        setup_amg(system, lor, amg_prm, amg, true);
+        const std::string what = "on K - sigma M";
+        const auto        at   = res.inner_solver.find(what);
+        if (at != std::string::npos)
+          res.inner_solver.replace(at,
+                                   what.size(),
+                                   "on the low-order refined K - sigma diag(M 1)");
+      }
+    else if (!direct)
       setup_amg(system, shifted, amg_prm, amg);
     auto op = Teuchos::rcp(new ShiftInvert(shifted, m, direct ? nullptr : &amg,
                                            system.dof_map.locally_owned, system.comm,
