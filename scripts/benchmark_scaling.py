@@ -17,7 +17,7 @@ solve time, iterations, peak memory and bytes per DoF.
 """
 import argparse, sys
 
-from meshtie_run import DEFAULT_MESHTIE, run
+from meshtie_run import DEFAULT_MESHTIE, cost, run
 from benchmark_static import PRM
 
 SOLVERS = {
@@ -58,13 +58,8 @@ def main():
                           file=sys.stderr)
                     continue
                 c = s["cycles"][-1]
-                ph = {x["phase"]: x for x in c["phases"]}
-                setup = sum(ph[k]["wall_time_s"] for k in
-                            ("Build meshes", "Distribute DoFs", "Build constraints",
-                             "Check supports", "Setup matrix") if k in ph)
+                setup, asm, peak = cost(c)
                 sol = c["solver"]
-                asm = ph["Assemble stiffness"]["wall_time_s"]
-                peak = max(x["peak_memory_mb_max_rank"] for x in c["phases"])
                 total = setup + asm + sol["setup_time_s"] + sol["solve_time_s"]
                 row = dict(p=p, solver=name, dofs=c["dofs"], setup_s=setup, assembly_s=asm,
                            precond_s=sol["setup_time_s"], solve_s=sol["solve_time_s"],

@@ -13,7 +13,7 @@ matrix-vector products and the peak memory.
 """
 import argparse, sys
 
-from meshtie_run import DEFAULT_MESHTIE, run
+from meshtie_run import DEFAULT_MESHTIE, cost, run
 
 PRM = """set Bodies = cube
 set Materials = m
@@ -71,14 +71,10 @@ def main():
                 print(f"# p={p} n={n}: meshtie failed:\n{out}\n{err}", file=sys.stderr)
                 continue
             c = s["cycles"][-1]
-            ph = {x["phase"]: x for x in c["phases"]}
-            setup = sum(ph[k]["wall_time_s"] for k in
-                        ("Build meshes", "Distribute DoFs", "Build constraints",
-                         "Check supports", "Setup matrix"))
+            setup, asm, peak = cost(c)
             sol = c["solver"]
-            peak = max(x["peak_memory_mb_max_rank"] for x in c["phases"])
             tag = "LOR" if pre.startswith("low") else "K"
-            print(f"{p:3d} {tag:3s} {c['dofs']:8d} {setup:9.2f} {ph['Assemble stiffness']['wall_time_s']:11.2f}"
+            print(f"{p:3d} {tag:3s} {c['dofs']:8d} {setup:9.2f} {asm:11.2f}"
                   f" {sol['setup_time_s']:12.2f} {sol['solve_time_s']:5.2f} {sol['iterations']:6d}"
                   f" {sol.get('cg_iteration_in_spmv', 0):11.2f} {peak:8.0f}"
                   f" {peak * 2**20 * a.np / c['dofs']:6.0f}", flush=True)

@@ -4,6 +4,10 @@ run(meshtie, scene, np=1) writes `scene` (in which "{out}" stands for the output
 directory) to a temporary parameter file, runs meshtie on `np` MPI ranks with one
 BLAS thread per rank, and returns (summary, stdout, stderr); summary is the parsed
 summary.json, or None if meshtie failed.
+
+cost(cycle) sums a cycle's phases of summary.json into the figures the benchmarks
+print: set-up (meshes, DoFs, constraints, support check, matrix layout), assembly
+and the peak memory over the phases.
 """
 import json
 import os
@@ -29,3 +33,15 @@ def run(meshtie, scene, np=1):
             return None, r.stdout, r.stderr
         with open(os.path.join(tmp, "summary.json")) as f:
             return json.load(f), r.stdout, r.stderr
+
+
+SETUP_PHASES = ("Build meshes", "Distribute DoFs", "Build constraints", "Check supports",
+                "Setup matrix")
+
+
+def cost(cycle):
+    """(set-up seconds, assembly seconds, peak MB of the largest rank) of one cycle."""
+    ph = {x["phase"]: x for x in cycle["phases"]}
+    setup = sum(ph[k]["wall_time_s"] for k in SETUP_PHASES if k in ph)
+    return (setup, ph["Assemble stiffness"]["wall_time_s"],
+            max(x["peak_memory_mb_max_rank"] for x in cycle["phases"]))

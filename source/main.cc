@@ -51,13 +51,20 @@ namespace
    * The rank of this process under mpirun, from the launcher's environment
    * (Open MPI, PMIx, MPICH), without initializing MPI; 0 when run alone.
    */
-  unsigned int
-  launcher_rank()
+  const char *
+  launcher_rank_variable()
   {
     for (const char *name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
       if (const char *v = std::getenv(name))
-        return static_cast<unsigned int>(std::atoi(v));
-    return 0;
+        return v;
+    return nullptr;
+  }
+
+  unsigned int
+  launcher_rank()
+  {
+    const char *v = launcher_rank_variable();
+    return v ? static_cast<unsigned int>(std::atoi(v)) : 0;
   }
 
   /**
@@ -70,7 +77,7 @@ namespace
   start_mpi_quickly()
   {
 #ifdef OMPI_MAJOR_VERSION
-    if (std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMIX_RANK") != nullptr)
+    if (launcher_rank_variable() != nullptr)
       return;
     setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
     setenv("OMPI_MCA_pml", "ob1", 0);
@@ -78,86 +85,22 @@ namespace
 #endif
   }
 
+  /** What went wrong in the input, once (rank 0), as 'meshtie: error ...'. */
+  void
+  report_input_error(const meshtie::InputError &e, const bool is_root)
+  {
+    if (!is_root)
+      return;
+    const std::string what = e.what();
+    std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ") << what
+              << std::endl;
+  }
+
   /**
    * The commands that need neither MPI nor a solver (help, version, the
    * parameter listing, validation): answered without starting MPI, which is
    * most of what a small run spends before its work. Returns -1 for a run.
    */
-  int
-  answer_without_mpi(const std::vector<std::string> &args);
-} // namespace
-
-int
-main(int argc, char **argv)
-{
-  using namespace meshtie;
-  {
-    const int code = answer_without_mpi(std::vector<std::string>(argv + 1, argv + argc));
-    if (code >= 0)
-      return code;
-  }
-  start_mpi_quickly();
-  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const MPI_Comm                   comm    = MPI_COMM_WORLD;
-  const bool                       is_root = Utilities::MPI::this_mpi_process(comm) == 0;
-  limit_blas_threads();
-  // lines reach a redirected stdout as they are printed; the output folder's
-  // log.txt gets them all (the root's: only it prints)
-  if (is_root)
-    start_log();
-
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  try
-    {
-      ParameterHandler prm;
-      Parameters       parameters;
-      parameters.read(args[0], prm);
-      Simulator simulator(parameters, prm, comm);
-      simulator.run();
-    }
-  catch (const InputError &e)
-    {
-      if (is_root)
-        {
-          const std::string what = e.what();
-          std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ") << what
-                    << std::endl;
-        }
-      return 1;
-    }
-  catch (const ComputationError &e)
-    {
-      if (is_root)
-        std::cerr << "meshtie: error: " << e.what() << std::endl;
-      return 1;
-    }
-  catch (const PhaseError &e)
-    {
-      // met by one rank, which says so; the others may wait in a collective call
-      std::cerr << "meshtie: error on MPI rank " << Utilities::MPI::this_mpi_process(comm) << " "
-                << e.what() << std::endl;
-      if (Utilities::MPI::n_mpi_processes(comm) > 1)
-        MPI_Abort(comm, 4);
-      return 4;
-    }
-  catch (const std::exception &e)
-    {
-      std::cerr << "meshtie: internal error on MPI rank "
-                << Utilities::MPI::this_mpi_process(comm) << ":\n"
-                << e.what() << std::endl;
-      MPI_Abort(comm, 3);
-    }
-  catch (...)
-    {
-      std::cerr << "meshtie: unknown internal error on MPI rank "
-                << Utilities::MPI::this_mpi_process(comm) << std::endl;
-      MPI_Abort(comm, 3);
-    }
-  return 0;
-}
-
-namespace
-{
   int
   answer_without_mpi(const std::vector<std::string> &args)
   {
@@ -198,10 +141,10 @@ namespace
               prm.print_parameters(std::cout, ParameterHandler::PRM);
             return 0;
           }
-        const bool        validate = args[0] == "--validate";
-        if (!validate && !args.empty() && args.size() == 1 && args[0][0] != '-')
+        const bool validate = args[0] == "--validate";
+        if (!validate && args.size() == 1 && args[0][0] != '-')
           return -1; // a run
-        const std::string file     = validate ? (args.size() > 1 ? args[1] : "") : args[0];
+        const std::string file = validate ? (args.size() > 1 ? args[1] : "") : args[0];
         if (file.empty() || file[0] == '-' || args.size() > (validate ? 2u : 1u))
           {
             if (is_root)
@@ -225,12 +168,7 @@ namespace
       }
     catch (const InputError &e)
       {
-        if (is_root)
-          {
-            const std::string what = e.what();
-            std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ") << what
-                      << std::endl;
-          }
+        report_input_error(e, is_root);
         return 1;
       }
     catch (const std::exception &e)
@@ -240,3 +178,68 @@ namespace
       }
   }
 } // namespace
+
+int
+main(int argc, char **argv)
+{
+  using namespace meshtie;
+  {
+    const int code = answer_without_mpi(std::vector<std::string>(argv + 1, argv + argc));
+    if (code >= 0)
+      return code;
+  }
+  start_mpi_quickly();
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const MPI_Comm                   comm    = MPI_COMM_WORLD;
+  const bool                       is_root = Utilities::MPI::this_mpi_process(comm) == 0;
+  limit_blas_threads();
+  // lines reach a redirected stdout as they are printed; the output folder's
+  // log.txt gets them all (the root's: only it prints)
+  if (is_root)
+    start_log();
+
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try
+    {
+      ParameterHandler prm;
+      Parameters       parameters;
+      parameters.read(args[0], prm);
+      Simulator simulator(parameters, prm, comm);
+      simulator.run();
+    }
+  catch (const InputError &e)
+    {
+      report_input_error(e, is_root);
+      return 1;
+    }
+  catch (const ComputationError &e)
+    {
+      if (is_root)
+        std::cerr << "meshtie: error: " << e.what() << std::endl;
+      return 1;
+    }
+  catch (const PhaseError &e)
+    {
+      // met by one rank, which says so; the others may wait in a collective call
+      std::cerr << "meshtie: error on MPI rank " << Utilities::MPI::this_mpi_process(comm) << " "
+                << e.what() << std::endl;
+      if (Utilities::MPI::n_mpi_processes(comm) > 1)
+        MPI_Abort(comm, 4);
+      return 4;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "meshtie: internal error on MPI rank "
+                << Utilities::MPI::this_mpi_process(comm) << ":\n"
+                << e.what() << std::endl;
+      MPI_Abort(comm, 3);
+    }
+  catch (...)
+    {
+      std::cerr << "meshtie: unknown internal error on MPI rank "
+                << Utilities::MPI::this_mpi_process(comm) << std::endl;
+      MPI_Abort(comm, 3);
+    }
+  return 0;
+}
+

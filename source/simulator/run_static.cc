@@ -1,4 +1,3 @@
-#include <algorithm>
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
@@ -12,6 +11,7 @@
 
 #include "cycle.h"
 
+#include <algorithm>
 #include <sstream>
 
 // The static phases of a cycle: solve, results (reactions and their
