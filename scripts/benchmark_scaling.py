@@ -4,13 +4,14 @@ figures, writes CSV and a PNG; never fails on time).
 
 The clamped unit cube of scripts/benchmark_static.py (clamped at z = 0, traction on
 z = 1, E = 1, nu = 0.3), solved to 1e-8 by AMG-CG with ML's AMG on the stiffness
-matrix K, AMG-CG with AMG on the low-order refined matrix (LOR), and the direct
+matrix K, AMG-CG with AMG on the low-order refined matrix (LOR), CG on the
+matrix-free operator with AMG on the LOR matrix (MF), and the direct
 solver (MUMPS, up to --direct-max-dofs). For each run: DoFs, set-up time (meshes,
 DoFs, constraints, matrix layout), assembly, preconditioner or factorization time,
 solve time, iterations, peak memory and bytes per DoF.
 
     python3 scripts/benchmark_scaling.py [--meshtie build/meshtie] [--np 1]
-        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,direct]
+        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,MF,direct]
         [--direct-max-dofs 150000] [--csv doc/scaling.csv] [--plot doc/scaling.png]
 
 --sizes are nodes per edge (p * cells + 1): equal sizes give equal DoFs for every p.
@@ -23,6 +24,7 @@ from benchmark_static import PRM
 SOLVERS = {
     "K": ("AMG-CG", "stiffness matrix"),
     "LOR": ("AMG-CG", "low-order refined"),
+    "MF": ("matrix-free", "automatic"),
     "direct": ("direct", "automatic"),
 }
 
@@ -33,13 +35,13 @@ def main():
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--degrees", default="1,2,4")
     ap.add_argument("--sizes", default="13,25,37")
-    ap.add_argument("--solvers", default="K,LOR,direct")
+    ap.add_argument("--solvers", default="K,LOR,MF,direct")
     ap.add_argument("--direct-max-dofs", type=int, default=150000)
     ap.add_argument("--csv", default="")
     ap.add_argument("--plot", default="")
     a = ap.parse_args()
     print(f"# clamped unit cube, tolerance 1e-8, {a.np} MPI rank(s); AMG on K or on its "
-          "low-order refined matrix (LOR), or MUMPS")
+          "low-order refined matrix (LOR), matrix-free CG with AMG on LOR (MF), or MUMPS")
     print("# p solver     DoFs  setup_s  assembly_s  precond_s  solve_s  total_s  iters  peak_MB  B/DoF")
     rows = []
     for p in map(int, a.degrees.split(",")):
@@ -80,7 +82,7 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        marks = {"K": "s--", "LOR": "o-", "direct": "^:"}
+        marks = {"K": "s--", "LOR": "o-", "MF": "D-", "direct": "^:"}
         for p in sorted(set(r["p"] for r in rows)):
             for name in a.solvers.split(","):
                 pts = sorted((r["dofs"], r["total_s"], r["peak_mb"]) for r in rows
@@ -98,7 +100,7 @@ def main():
             ax.set_xlabel("DoFs")
             ax.grid(True, which="both", alpha=0.3)
         axes[1].legend(fontsize=7, ncol=2)
-        fig.suptitle(f"Clamped cube, static, tolerance 1e-8, {a.np} rank(s): AMG on K, AMG on LOR, MUMPS")
+        fig.suptitle(f"Clamped cube, static, tolerance 1e-8, {a.np} rank(s): AMG on K, AMG on LOR, matrix-free, MUMPS")
         fig.tight_layout()
         fig.savefig(a.plot, dpi=110)
 

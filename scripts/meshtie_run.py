@@ -43,5 +43,7 @@ def cost(cycle):
     """(set-up seconds, assembly seconds, peak MB of the largest rank) of one cycle."""
     ph = {x["phase"]: x for x in cycle["phases"]}
     setup = sum(ph[k]["wall_time_s"] for k in SETUP_PHASES if k in ph)
-    return (setup, ph["Assemble stiffness"]["wall_time_s"],
+    # the assembled matrix, or the matrix-free operator's set-up and the loads
+    assembly = ph.get("Assemble stiffness", ph.get("Matrix-free operator and loads"))
+    return (setup, assembly["wall_time_s"],
             max(x["peak_memory_mb_max_rank"] for x in cycle["phases"]))

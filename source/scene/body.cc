@@ -73,7 +73,9 @@ namespace meshtie
     Triangulation<3> coarse;
     create_coarse_mesh(coarse);
     require_memory(parameters.name, coarse.n_active_cells() * refinement, parameters.fe_degree, budget);
-    estimated_bytes = estimated_static_bytes(coarse.n_active_cells() * refinement, parameters.fe_degree);
+    estimated_bytes = estimated_static_bytes(coarse.n_active_cells() * refinement,
+                                             parameters.fe_degree,
+                                             budget.matrix_free);
     piece_of_coarse_cell = coarse_mesh_pieces(
       coarse,
       parameters.name,

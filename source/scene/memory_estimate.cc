@@ -13,13 +13,20 @@ namespace meshtie
   using namespace dealii;
 
   double
-  estimated_static_bytes(const double cells, const unsigned int degree)
+  per_dof_bytes(const unsigned int degree, const bool matrix_free)
   {
-    // vector FE_Q(p): about 3 p^3 DoFs per cell; matrix, AMG hierarchy and
-    // vectors about (3 + 2.8 p) KB per DoF (measured 4.9 / 11.5 / 16 KB at
-    // p = 1 / 3 / 4); the mesh about 1.5 KB per cell
+    // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
+    // (measured 4.9 / 11.5 / 16 KB at p = 1 / 3 / 4); matrix-free with AMG
+    // on the low-order refined matrix 4.8 KB at p = 2, 4 and 6
+    return matrix_free && degree >= 2 ? 5000. : 3000. + 2800. * degree;
+  }
+
+  double
+  estimated_static_bytes(const double cells, const unsigned int degree, const bool matrix_free)
+  {
+    // vector FE_Q(p): about 3 p^3 DoFs per cell; the mesh about 1.5 KB per cell
     const double p = degree;
-    return cells * (1500. + 3 * p * p * p * (3000. + 2800. * p));
+    return cells * (1500. + 3 * p * p * p * per_dof_bytes(degree, matrix_free));
   }
 
   namespace
@@ -66,14 +73,15 @@ namespace meshtie
                  const MemoryBudget &budget)
   {
     const double available = budget.available;
-    const double need = estimated_static_bytes(cells, degree);
+    const double need = estimated_static_bytes(cells, degree, budget.matrix_free);
     if (available > 0 && need > available)
       {
         std::ostringstream o;
         o << "Body '" << name << "': " << num(cells, 3) << " cells of degree " << degree
           << " need about " << num(need / 1e9, 3)
-          << " GB (an estimate: about 3 p^3 DoFs per cell, " << num((3 + 2.8 * degree), 2)
-          << " KB per DoF), more than the ranks of this run have";
+          << " GB (an estimate: about 3 p^3 DoFs per cell, "
+          << num(per_dof_bytes(degree, budget.matrix_free) / 1000., 2) << " KB per DoF"
+          << (budget.matrix_free && degree >= 2 ? " matrix-free" : "") << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
         o << ". Use fewer 'Global refinements' or 'Subdivisions', a lower "

@@ -899,6 +899,13 @@ namespace meshtie
                       "count: iteration counts change with the processor and the "
                       "BLAS kernel). In test mode the solver line then says "
                       "'iterations within N' instead of the count. 0: no bound.");
+    prm.declare_entry("Compare matrix-free operator",
+                      "false",
+                      Patterns::Bool(),
+                      "With the assembled stiffness matrix: also set up the "
+                      "matrix-free operator and compare K v of both for a fixed "
+                      "vector v (constraints eliminated); the run fails when they "
+                      "differ by more than 1e-12 relative.");
     prm.leave_subsection();
   }
 
@@ -920,6 +927,7 @@ namespace meshtie
       Utilities::string_to_double(Utilities::split_string_list(prm.get("Reference frequencies")));
     frequency_tolerance = prm.get_double("Frequency tolerance");
     max_solver_iterations = prm.get_integer("Maximum solver iterations");
+    compare_matrix_free   = prm.get_bool("Compare matrix-free operator");
     exact_volume          = prm.get_double("Exact volume");
     volume_tolerance      = prm.get_double("Volume tolerance");
     probe_references.clear();
@@ -1496,6 +1504,17 @@ namespace meshtie
                         "Material '" + m.name + "': 'Density' is " + std::to_string(m.density) +
                           ", but a modal analysis needs a positive density. Set "
                           "'Density' in subsection 'Material " + m.name + "'.");
+    MESHTIE_REQUIRE(!modal || solver.type != SolverParameters::Type::matrix_free,
+                    "Subsection Solver: 'Type = matrix-free' solves static analyses "
+                    "only, and 'Analysis' includes modal: the eigen-solver needs the "
+                    "assembled stiffness matrix. Set 'Type = automatic' (it chooses "
+                    "per analysis) or 'AMG-CG'.");
+    MESHTIE_REQUIRE(solver.type != SolverParameters::Type::matrix_free ||
+                      solver.preconditioner != SolverParameters::Preconditioner::stiffness,
+                    "Subsection Solver: 'Type = matrix-free' stores no stiffness matrix, "
+                    "so ML's AMG cannot be built on it ('Preconditioner = stiffness "
+                    "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
+                    "or 'Type = AMG-CG'.");
     MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
                     "Subsection Verification: 'Refinement cycles' above 1 is only "
                     "available for 'Analysis = static' (without 'modal').");

@@ -5,6 +5,8 @@
 #include <meshtie/base/format.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/scene/volume_overlap.h>
+#include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include "cycle.h"
@@ -29,6 +31,11 @@ namespace meshtie
         MemoryBudget budget;
         budget.available = available_bytes(comm);
         budget.quiet     = parameters.test_mode;
+        budget.matrix_free = parameters.statics && !parameters.modal &&
+                             (parameters.solver.type == SolverParameters::Type::matrix_free ||
+                              (parameters.solver.type == SolverParameters::Type::automatic &&
+                               parameters.solver.preconditioner !=
+                                 SolverParameters::Preconditioner::stiffness));
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];
@@ -521,6 +528,37 @@ namespace meshtie
     end_phase(phases, "Check supports", timer);
   }
 
+  namespace
+  {
+    /**
+     * K v of the assembled matrix against the matrix-free operator for a
+     * vector v that is no rigid motion (Verification/Compare matrix-free
+     * operator); the run fails above 1e-12.
+     */
+    void
+    compare_matrix_free(const ElasticSystem &system, Json &c)
+    {
+      MatrixFreeElasticOperator op(system);
+      op.set_constrained_diagonal(system.matrix);
+      TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned, system.comm), k_v(v), a_v(v);
+      for (const auto i : system.dof_map.locally_owned)
+        v(i) = std::sin(0.37 * i) + 0.5 * std::cos(0.011 * i);
+      system.matrix.vmult(k_v, v);
+      op.vmult(a_v, v);
+      a_v -= k_v;
+      const double difference = a_v.l2_norm() / k_v.l2_norm();
+      ConditionalOStream pcout(std::cout, Utilities::MPI::this_mpi_process(system.comm) == 0);
+      pcout << "Matrix-free operator vs assembled matrix: relative difference of K v "
+            << num_or_below(difference, 1e-13, 2) << " (limit 1e-12)\n";
+      c["matrix_free_difference"] = difference;
+      if (!(difference <= 1e-12))
+        throw ComputationError("the matrix-free operator and the assembled stiffness matrix "
+                               "differ by " + num(difference, 3) + " relative in K v, more "
+                               "than 1e-12 (Verification/Compare matrix-free operator): a "
+                               "defect of meshtie for this scene.");
+    }
+  } // namespace
+
   void
   Simulator::assemble_system(Cycle &cy)
   {
@@ -529,26 +567,49 @@ namespace meshtie
     Json &         phases = cy.phases;
     Timer &        timer  = cy.timer;
 
+    std::string why;
+    const bool  matrix_free = parameters.statics &&
+                             use_matrix_free(system, parameters.solver, parameters.modal, why);
+    // (test mode: only when it changes the solver, the references stay short)
+    if (parameters.solver.type == SolverParameters::Type::automatic && parameters.statics &&
+        (matrix_free || !parameters.test_mode))
+      pcout << "Stiffness operator: " << (matrix_free ? "matrix-free" : "assembled matrix")
+            << " (automatic: " << why << ")\n";
     // a line before each long phase, so that a batch log shows where a run
     // is (not in test mode: the reference outputs hold results only)
-    if (!parameters.test_mode)
-      pcout << "Assembling the stiffness matrix ..." << std::endl;
-    {
-      TimerOutput::Scope scope(timer_output, "Setup matrix");
-      system.setup_matrix();
-    }
-    end_phase(phases, "Setup matrix", timer);
-    {
-      TimerOutput::Scope scope(timer_output, "Assemble stiffness");
-      system.assemble();
-    }
-    end_phase(phases, "Assemble stiffness", timer);
+    if (matrix_free)
+      {
+        if (!parameters.test_mode)
+          pcout << "Setting up the matrix-free operator and the loads ..." << std::endl;
+        TimerOutput::Scope scope(timer_output, "Matrix-free operator");
+        system.assemble_matrix_free();
+        end_phase(phases, "Matrix-free operator and loads", timer);
+      }
+    else
+      {
+        if (!parameters.test_mode)
+          pcout << "Assembling the stiffness matrix ..." << std::endl;
+        {
+          TimerOutput::Scope scope(timer_output, "Setup matrix");
+          system.setup_matrix();
+        }
+        end_phase(phases, "Setup matrix", timer);
+        {
+          TimerOutput::Scope scope(timer_output, "Assemble stiffness");
+          system.assemble();
+        }
+        end_phase(phases, "Assemble stiffness", timer);
+        if (parameters.verification.compare_matrix_free)
+          compare_matrix_free(system, c);
+      }
     {
       // loads and geometry that double precision cannot carry: an infinite,
       // NaN or overflowing traction, pressure, body force or prescribed
       // displacement, or a scene so small or large that its element
       // integrals overflow
-      const double f_norm = system.rhs.l2_norm(), k_norm = system.matrix.frobenius_norm();
+      const double f_norm = system.rhs.l2_norm(),
+                   k_norm = matrix_free ? system.matrix_free->norm_estimate() :
+                                          system.matrix.frobenius_norm();
       if (!std::isfinite(k_norm) || !(k_norm > 0))
         throw InputError(
           "in parameter file '" + parameters.input_file +
@@ -564,6 +625,11 @@ namespace meshtie
                          "displacement evaluates to inf or NaN, or is near the largest "
                          "double (1e308). Check the expressions of the loads.");
     }
-    c["matrix_nonzeros"] = static_cast<unsigned long long>(system.matrix.n_nonzero_elements());
+    c["stiffness_operator"] = matrix_free ? "matrix-free" : "assembled";
+    if (matrix_free)
+      c["matrix_free_memory_mb"] =
+        Utilities::MPI::sum(system.matrix_free->memory_consumption() / 1048576., comm);
+    else
+      c["matrix_nonzeros"] = static_cast<unsigned long long>(system.matrix.n_nonzero_elements());
   }
 } // namespace meshtie

@@ -7,6 +7,7 @@
 #include <meshtie/output/postprocess.h>
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include "cycle.h"
@@ -28,7 +29,9 @@ namespace meshtie
     Timer &              timer  = cy.timer;
     if (!parameters.test_mode)
       pcout << "Solving the static system ("
-            << (parameters.solver.type == SolverParameters::Type::direct ? "direct" : "AMG-CG")
+            << (parameters.solver.type == SolverParameters::Type::direct ? "direct" :
+                cy.system->matrix_free                                 ? "matrix-free CG" :
+                                                                         "AMG-CG")
             << ") ..." << std::endl;
     {
       TimerOutput::Scope scope(timer_output, "Solve static");
@@ -94,6 +97,8 @@ namespace meshtie
       js["refinement_steps"]  = stats.refinement_steps;
       js["tolerance"]         = parameters.solver.tolerance;
       js["setup_time_s"]      = stats.setup_time;
+      if (stats.low_order_refined_time > 0)
+        js["low_order_refined_assembly_s"] = stats.low_order_refined_time;
       js["solve_time_s"]      = stats.solve_time;
       js["spmv_time_s"]       = stats.spmv_time;
       if (stats.iterations > 0 && stats.spmv_time > 0)
@@ -440,7 +445,13 @@ namespace meshtie
     end_phase(phases, "Output", timer);
     if (!parameters.test_mode)
       {
-        pcout << "Cost: " << system.dof_map.n_dofs() << " DoFs, " << system.matrix.n_nonzero_elements() << " nonzeros";
+        pcout << "Cost: " << system.dof_map.n_dofs() << " DoFs, ";
+        if (system.matrix_free)
+          pcout << "matrix-free ("
+                << num(Utilities::MPI::sum(system.matrix_free->memory_consumption() / 1048576., comm), 3)
+                << " MB of operator data and vectors)";
+        else
+          pcout << system.matrix.n_nonzero_elements() << " nonzeros";
         pcout << ", peak memory " << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
               << " MB/rank\n";
       }

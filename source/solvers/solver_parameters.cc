@@ -13,13 +13,19 @@ namespace meshtie
   {
     prm.enter_subsection("Solver");
     prm.declare_entry("Type",
-                      "AMG-CG",
-                      Patterns::Selection("AMG-CG|direct"),
-                      "'AMG-CG': conjugate gradients preconditioned by "
-                      "Trilinos ML algebraic multigrid with the six rigid-body "
-                      "modes as near-null space (scales to large problems). "
-                      "'direct': a sparse LU factorization (Amesos MUMPS), "
-                      "robust and fast for small problems.");
+                      "automatic",
+                      Patterns::Selection("automatic|AMG-CG|matrix-free|direct"),
+                      "'AMG-CG': conjugate gradients on the assembled stiffness "
+                      "matrix, preconditioned by Trilinos ML algebraic multigrid with "
+                      "the six rigid-body modes as near-null space. 'matrix-free': "
+                      "conjugate gradients on the stiffness operator evaluated cell by "
+                      "cell (sum factorization, no stiffness matrix is stored: a "
+                      "fraction of the memory and, at p >= 2, faster), preconditioned "
+                      "by ML on the low-order refined matrix; static analyses only. "
+                      "'direct': a sparse LU factorization (Amesos MUMPS), robust and "
+                      "fast for small problems. 'automatic': matrix-free for a static "
+                      "analysis where some body has p >= 2 and the system has at least "
+                      "20000 DoFs, AMG-CG otherwise (the run says which and why).");
     prm.declare_entry("Preconditioner",
                       "automatic",
                       Patterns::Selection("automatic|stiffness matrix|low-order refined"),
@@ -75,7 +81,10 @@ namespace meshtie
   SolverParameters::parse_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Solver");
-    type = prm.get("Type") == "direct" ? Type::direct : Type::amg_cg;
+    const std::string t = prm.get("Type");
+    type = t == "direct" ? Type::direct :
+           t == "AMG-CG" ? Type::amg_cg :
+           t == "matrix-free" ? Type::matrix_free : Type::automatic;
     preconditioner = prm.get("Preconditioner") == "stiffness matrix" ?
                        Preconditioner::stiffness :
                        prm.get("Preconditioner") == "low-order refined" ?

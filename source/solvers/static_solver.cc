@@ -7,6 +7,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
+#include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Epetra_CrsMatrix.h>
@@ -15,6 +16,7 @@
 #include <Teuchos_ParameterList.hpp>
 
 #include <chrono>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -61,6 +63,46 @@ namespace meshtie
   }
 
   bool
+  use_matrix_free(const ElasticSystem &   system,
+                  const SolverParameters &prm,
+                  const bool              modal,
+                  std::string &           why)
+  {
+    unsigned int max_degree = 1;
+    for (const auto &b : system.bodies)
+      max_degree = std::max(max_degree, b->parameters.fe_degree);
+    const auto n = system.dof_map.n_dofs();
+    switch (prm.type)
+      {
+        case SolverParameters::Type::direct:
+        case SolverParameters::Type::amg_cg:
+          return false;
+        case SolverParameters::Type::matrix_free:
+          // (a modal analysis or 'Preconditioner = stiffness matrix' with it is
+          // refused when the parameters are read)
+          why = "'Type = matrix-free'";
+          return true;
+        case SolverParameters::Type::automatic:
+          break;
+      }
+    if (modal)
+      why = "the modal analysis needs the assembled stiffness matrix";
+    else if (max_degree < 2)
+      why = "p = 1: the assembled matrix is as cheap as the operator";
+    else if (n < 20000)
+      why = "fewer than 20000 DoFs: AMG on the assembled matrix is nearly a direct solve";
+    else if (prm.preconditioner == SolverParameters::Preconditioner::stiffness)
+      why = "'Preconditioner = stiffness matrix' needs the assembled matrix";
+    else
+      {
+        why = "static analysis, p = " + std::to_string(max_degree) + ", " + std::to_string(n) +
+              " DoFs";
+        return true;
+      }
+    return false;
+  }
+
+  bool
   use_low_order_refined(const ElasticSystem &system, const SolverParameters &prm)
   {
     if (prm.preconditioner != SolverParameters::Preconditioner::automatic)
@@ -75,6 +117,18 @@ namespace meshtie
 
   namespace
   {
+    /** A matrix for SolverCG: y = A x by a function (assembled or matrix-free). */
+    struct OperatorReference
+    {
+      const std::function<void(TrilinosWrappers::MPI::Vector &,
+                               const TrilinosWrappers::MPI::Vector &)> &apply;
+      void
+      vmult(TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) const
+      {
+        apply(y, x);
+      }
+    };
+
     /**
      * || |K| |u| + |f| ||: the size of the terms whose sum is the residual.
      * Evaluating f - K u in double precision leaves an error of a few
@@ -112,8 +166,13 @@ namespace meshtie
   {
     SolveStatistics stats;
     solution.reinit(system.dof_map.locally_owned, system.comm);
-    const double rhs_norm = system.rhs.l2_norm();
-    Timer        timer(system.comm, true);
+    MatrixFreeElasticOperator *const matrix_free = system.matrix_free.get();
+    // the matrix-free system's right-hand side gets the diagonal of its
+    // constrained rows once the low-order refined matrix is known
+    TrilinosWrappers::MPI::Vector        matrix_free_rhs;
+    const TrilinosWrappers::MPI::Vector *f        = &system.rhs;
+    double                               rhs_norm = f->l2_norm();
+    Timer                                timer(system.comm, true);
 
     if (rhs_norm == 0)
       {
@@ -122,15 +181,29 @@ namespace meshtie
         return stats;
       }
 
+    // y = K x: the assembled matrix, or the matrix-free operator
+    const std::function<void(TrilinosWrappers::MPI::Vector &, const TrilinosWrappers::MPI::Vector &)>
+      apply = [&](TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) {
+        if (matrix_free)
+          matrix_free->vmult(y, x);
+        else
+          system.matrix.vmult(y, x);
+      };
+    const OperatorReference k_operator{apply};
+    // the matrix for |K| in the round-off floor: K, or its LOR counterpart
+    // (spectrally equivalent, entries of the same size) when there is no K
+    TrilinosWrappers::SparseMatrix        lor_matrix;
+    const TrilinosWrappers::SparseMatrix *entries_matrix = &system.matrix;
+
     // the true residual r = f - K u of the condensed system; the recursive
     // residual of CG and the accuracy of a factorization both drift from it
     // when K is badly conditioned (thin parts, stiffness contrasts)
     TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs);
     const auto true_residual = [&]() {
       timer.restart();
-      system.matrix.vmult(r, solution);
+      apply(r, solution);
       stats.spmv_time = timer.wall_time();
-      r.sadd(-1., 1., system.rhs);
+      r.sadd(-1., 1., *f);
       return r.l2_norm() / rhs_norm;
     };
     // at most this many corrections u += K^-1 r (iterative refinement)
@@ -144,12 +217,13 @@ namespace meshtie
         return true;
       if (stats.roundoff_floor == 0)
         stats.roundoff_floor =
-          1e-14 * residual_terms_norm(system.matrix, solution, system.rhs) / rhs_norm;
+          1e-14 * residual_terms_norm(*entries_matrix, solution, *f) / rhs_norm;
       return stats.relative_residual <= floor_factor * stats.roundoff_floor;
     };
 
     if (prm.type == SolverParameters::Type::direct)
       {
+        AssertThrow(!matrix_free, ExcMessage("a direct solve needs the assembled matrix"));
         stats.method = "direct (Amesos_Mumps)";
         SolverControl                                control(1, 0);
         TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Mumps");
@@ -176,20 +250,32 @@ namespace meshtie
     else
       {
         stats.iterative = true;
-        const bool lor = use_low_order_refined(system, prm);
-        stats.method   = std::string("AMG-CG (ML") + (lor ? " on the low-order refined matrix" : "") +
+        const bool lor = matrix_free || use_low_order_refined(system, prm);
+        stats.method   = std::string(matrix_free ? "matrix-free CG (ML" : "AMG-CG (ML") +
+                       (lor ? " on the low-order refined matrix" : "") +
                        (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
                                                     ", 3 translations)");
         timer.restart();
         TrilinosWrappers::PreconditionAMG amg;
-        TrilinosWrappers::SparseMatrix    lor_matrix;
         if (lor)
           {
             assemble_low_order_refined(system, lor_matrix);
-            stats.aggregation_threshold = setup_amg(system, lor_matrix, prm, amg, true);
+            stats.low_order_refined_time = timer.wall_time();
+            stats.aggregation_threshold  = setup_amg(system, lor_matrix, prm, amg, true);
           }
         else
           stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
+        if (matrix_free)
+          {
+            // constrained rows: the LOR matrix's diagonal, so that they are
+            // the same decoupled equations for the operator and its AMG
+            entries_matrix = &lor_matrix;
+            matrix_free->set_constrained_diagonal(lor_matrix);
+            matrix_free_rhs = system.rhs;
+            matrix_free->set_constrained_rows(matrix_free_rhs);
+            f        = &matrix_free_rhs;
+            rhs_norm = f->l2_norm();
+          }
         stats.setup_time = timer.wall_time();
 
         Timer solve_timer(system.comm, true);
@@ -214,7 +300,7 @@ namespace meshtie
               if (t - last_line >= prm.progress_interval)
                 {
                   last_line = t;
-                  std::cout << "  AMG-CG: iteration " << stats.iterations + it
+                  std::cout << "  CG: iteration " << stats.iterations + it
                             << ", relative residual " << std::setprecision(2)
                             << residual / rhs_norm << std::setprecision(6) << " ("
                             << std::fixed << std::setprecision(0) << t << " s)"
@@ -224,7 +310,7 @@ namespace meshtie
             });
           try
             {
-              cg.solve(system.matrix, x, b, amg);
+              cg.solve(k_operator, x, b, amg);
             }
           catch (const SolverControl::NoConvergence &e)
             {
@@ -240,7 +326,7 @@ namespace meshtie
             }
           stats.iterations += control.last_step();
         };
-        run_cg(solution, system.rhs);
+        run_cg(solution, *f);
         stats.relative_residual = true_residual();
         // CG's own residual is updated by recursion and can sit below the
         // tolerance while the true one does not: restart from the solution
@@ -263,9 +349,9 @@ namespace meshtie
       {
         // the normwise backward error says whether the matrix is to blame
         // (round-off of a badly conditioned K) rather than the solver
-        const double backward = r.linfty_norm() / (system.matrix.linfty_norm() *
+        const double backward = r.linfty_norm() / (entries_matrix->linfty_norm() *
                                                      solution.linfty_norm() +
-                                                   system.rhs.linfty_norm());
+                                                   f->linfty_norm());
         std::ostringstream o;
         o << "the static solve (" << stats.method << ") reached a relative residual of "
           << std::setprecision(2) << stats.relative_residual << ", not the asked 'Tolerance' = "

@@ -6,6 +6,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/system/elastic_system.h>
+#include <meshtie/system/matrix_free_operator.h>
 
 #include <sstream>
 
@@ -413,10 +414,10 @@ namespace meshtie
     fv.reinit(typename Triangulation<3>::cell_iterator(cell));
     const unsigned int nq = fv.n_quadrature_points;
 
-    k.reinit(n, n);
     f.reinit(n);
     if (want_matrix)
       {
+        k.reinit(n, n);
         // G = D^T D with D(q, a*ns + k) = dN_k/dx_a (q) sqrt(JxW_q)
         s.d.reinit(nq, 3 * ns);
         for (unsigned int q = 0; q < nq; ++q)
@@ -522,6 +523,48 @@ namespace meshtie
       }
     matrix.compress(VectorOperation::add);
     rhs.compress(VectorOperation::add);
+  }
+
+  void
+  ElasticSystem::assemble_matrix_free()
+  {
+    scratch.clear();
+    for (const auto &body : bodies)
+      scratch.push_back(std::make_unique<AssemblyScratch>(*body));
+    matrix.clear();
+    rhs.reinit(dof_map.locally_owned, comm);
+    FullMatrix<double>                   k;
+    Vector<double>                       f;
+    std::vector<types::global_dof_index> indices;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &body = *bodies[b];
+        indices.resize(body.fe.n_dofs_per_cell());
+        // only cells with loads contribute (no FEValues for the others)
+        const BodyLoads &l = loads[b];
+        const bool volume_loads = l.body_force || l.gravity_force.norm() > 0;
+        const auto loaded = [&](const DoFHandler<3>::active_cell_iterator &cell) {
+          if (volume_loads)
+            return true;
+          for (const auto face : cell->face_indices())
+            if (cell->face(face)->at_boundary() &&
+                (l.traction.count(cell->face(face)->boundary_id()) > 0 ||
+                 l.pressure.count(cell->face(face)->boundary_id()) > 0))
+              return true;
+          return false;
+        };
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned() && loaded(cell))
+            {
+              cell_matrix_and_rhs(body, cell, k, f, false);
+              cell->get_dof_indices(indices);
+              dof_map.to_global(b, indices);
+              constraints.distribute_local_to_global(f, indices, rhs);
+            }
+      }
+    rhs.compress(VectorOperation::add);
+    matrix_free = std::make_unique<MatrixFreeElasticOperator>(*this);
+    matrix_free->condensed_rhs(rhs);
   }
 
   void

@@ -15,8 +15,15 @@
 
 namespace meshtie
 {
-  /** Estimated bytes of a static run on @p cells cells of degree @p degree (all ranks). */
-  double estimated_static_bytes(const double cells, const unsigned int degree);
+  /**
+   * Estimated bytes of a static run on @p cells cells of degree @p degree
+   * (all ranks), with the assembled matrix or matrix-free (the operator, the
+   * low-order refined matrix and its AMG: about 4.8 KB per DoF measured for
+   * p = 2, 4 and 6).
+   */
+  double estimated_static_bytes(const double       cells,
+                                const unsigned int degree,
+                                const bool         matrix_free = false);
 
   /**
    * The memory available to this run: MemAvailable of every node the ranks
@@ -31,6 +38,8 @@ namespace meshtie
     double available = 0;
     /** Test mode: say that the memory is exceeded, not by how much the machine has. */
     bool quiet = false;
+    /** The static solve will run matrix-free where p >= 2 (Solver/Type). */
+    bool matrix_free = false;
   };
 
   /**

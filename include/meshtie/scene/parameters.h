@@ -208,6 +208,8 @@ namespace meshtie
     double exact_volume = 0, volume_tolerance = 1e-6;
     /** Bound on the static solver's iterations (0: none), entry 'Maximum solver iterations'. */
     unsigned int max_solver_iterations = 0;
+    /** Compare the matrix-free operator with the assembled matrix (K v). */
+    bool compare_matrix_free = false;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -21,10 +21,12 @@ namespace meshtie
   {
     enum class Type
     {
+      automatic,
       amg_cg,
+      matrix_free,
       direct
     };
-    Type         type = Type::amg_cg;
+    Type         type = Type::automatic;
     /** What ML's AMG is built on: the stiffness matrix, or its low-order refined version. */
     enum class Preconditioner
     {

@@ -33,6 +33,8 @@ namespace meshtie
     /** That floor, ~1e-14 || |K||u| + |f| || / ||f|| (0 if not computed). */
     double roundoff_floor = 0;
     double setup_time = 0, solve_time = 0;
+    /** Of the set-up: the assembly of the low-order refined matrix (0 if none). */
+    double low_order_refined_time = 0;
     /** Wall time of one matrix-vector product with K. */
     double spmv_time = 0;
     double aggregation_threshold = 0;
@@ -47,6 +49,16 @@ namespace meshtie
                    const SolverParameters &              parameters,
                    TrilinosWrappers::PreconditionAMG &   amg,
                    const bool                            low_order = false);
+
+  /**
+   * Whether the static solve runs matrix-free ('Type'; 'automatic': a static
+   * analysis with p >= 2 somewhere and at least 20000 DoFs), with the reason
+   * in @p why. Refuses a matrix-free solve that the run cannot use.
+   */
+  bool use_matrix_free(const ElasticSystem &   system,
+                       const SolverParameters &parameters,
+                       const bool              modal,
+                       std::string &           why);
 
   /** Whether AMG-CG builds its AMG on the low-order refined matrix ('Preconditioner'). */
   bool use_low_order_refined(const ElasticSystem &system, const SolverParameters &parameters);

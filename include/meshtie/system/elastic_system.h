@@ -45,6 +45,7 @@ namespace meshtie
   };
 
   struct AssemblyScratch;
+  class MatrixFreeElasticOperator;
 
   class ElasticSystem
   {
@@ -76,6 +77,13 @@ namespace meshtie
     void setup_matrix();
     /** Assemble stiffness and loads with constraints eliminated. */
     void assemble();
+    /**
+     * Without a stiffness matrix: set up the matrix-free operator of every
+     * body (in `matrix_free`) and assemble the condensed loads, the
+     * prescribed displacements moved to the right-hand side through the
+     * operator.
+     */
+    void assemble_matrix_free();
 
     /**
      * Assemble the mass matrix (density times the L2 product), consistent
@@ -112,7 +120,10 @@ namespace meshtie
     types::global_dof_index             n_tie_constraints       = 0;
     /** Locally relevant DoFs including the masters of all known constraints. */
     IndexSet                            relevant_dofs;
+    /** The assembled stiffness matrix (empty when the system is matrix-free). */
     TrilinosWrappers::SparseMatrix      matrix;
+    /** The stiffness operator without a matrix, if the solver asked for one. */
+    std::unique_ptr<MatrixFreeElasticOperator> matrix_free;
     TrilinosWrappers::MPI::Vector       rhs;
 
   private:

@@ -1,0 +1,112 @@
+/**
+ * The stiffness operator of the assembly without a matrix: every body keeps
+ * a deal.II MatrixFree object on its own triangulation, mapping and FE_Q(p)
+ * (sum factorization on Gauss points, the same quadrature as the assembled
+ * matrix), and the product with the condensed global system is
+ *
+ *   y = C^T K C x   (unconstrained rows),   y_i = d_i x_i   (constrained rows),
+ *
+ * where C is the one AffineConstraints object of the system (ties and
+ * Dirichlet conditions, homogeneous part): distribute the constrained values
+ * from their masters, apply every body's cell operator, and condense the
+ * constrained rows onto their masters. This is the matrix that
+ * AffineConstraints::distribute_local_to_global() assembles, to round-off,
+ * at a fraction of its memory (no stiffness matrix is stored).
+ */
+#ifndef meshtie_system_matrix_free_operator_h
+#define meshtie_system_matrix_free_operator_h
+
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/base/vectorization.h>
+
+#include <meshtie/system/elastic_system.h>
+
+#include <memory>
+#include <vector>
+
+DEAL_II_NAMESPACE_OPEN
+// declared here so that users of the operator do not compile matrix_free.h
+template <int dim, typename Number, typename VectorizedArrayType>
+class MatrixFree;
+DEAL_II_NAMESPACE_CLOSE
+
+namespace meshtie
+{
+  class MatrixFreeElasticOperator
+  {
+  public:
+    using Vector      = TrilinosWrappers::MPI::Vector;
+    using LocalVector = LinearAlgebra::distributed::Vector<double>;
+
+    /** Set up the MatrixFree data of every body (the bodies' final geometry). */
+    explicit MatrixFreeElasticOperator(const ElasticSystem &system);
+    ~MatrixFreeElasticOperator();
+
+    /** y = A x (the condensed system; constrained rows y_i = d_i x_i). */
+    void vmult(Vector &y, const Vector &x) const;
+
+    /**
+     * The diagonal d_i of the constrained rows, taken from @p matrix (the
+     * low-order refined matrix, so that its AMG sees the same decoupled
+     * rows); 1 times the mean diagonal scale of the body until then.
+     */
+    void set_constrained_diagonal(const TrilinosWrappers::SparseMatrix &matrix);
+
+    /**
+     * The right-hand side of the condensed system from the condensed load
+     * vector @p condensed_loads: subtract C^T K u_0, where u_0 carries the
+     * inhomogeneities of the constraints (prescribed displacements), and put
+     * d_i g_i on the constrained rows (g_i: the inhomogeneity).
+     */
+    void condensed_rhs(Vector &rhs) const;
+
+    /** rhs_i = d_i g_i on the constrained rows (after set_constrained_diagonal()). */
+    void set_constrained_rows(Vector &rhs) const;
+
+    /**
+     * |A v| / |v| for a fixed vector v that is no rigid motion: a size of
+     * the operator, to check that it is finite and nonzero.
+     */
+    double norm_estimate() const;
+
+    /** Bytes held by the MatrixFree data and the work vectors on this rank. */
+    std::size_t memory_consumption() const;
+
+    /** The rank's number of cells over all bodies, and their quadrature points. */
+    std::size_t n_cells() const;
+
+  private:
+    const ElasticSystem &system;
+    /** One MatrixFree per body and its vectors (body numbering). */
+    std::vector<std::unique_ptr<MatrixFree<3, double, VectorizedArray<double>>>> matrix_free;
+    mutable std::vector<LocalVector>                     body_src, body_dst;
+    /** Per body, per entry of the body vector: the position in the global vector. */
+    std::vector<std::vector<unsigned int>> body_to_global;
+    /** Per body: number of its owned entries (they come first). */
+    std::vector<unsigned int> body_owned;
+    /** Global vectors with ghosts at the relevant DoFs (masters of every known line). */
+    mutable LocalVector global_src, global_dst;
+    /**
+     * The constraints with local positions: for every constrained entry of
+     * the global vector (owned or ghost) its position, and its entries
+     * (positions and coefficients) in CSR form; inhomogeneities per line.
+     */
+    std::vector<unsigned int> line_row;
+    std::vector<unsigned int> line_start;
+    std::vector<unsigned int> entry_column;
+    std::vector<double>       entry_value;
+    std::vector<double>       line_inhomogeneity;
+    /** Owned constrained rows (owned positions) and their diagonals d_i. */
+    std::vector<unsigned int> owned_constrained;
+    std::vector<double>       constrained_diagonal;
+    std::vector<double>       owned_inhomogeneity;
+
+    /** global_dst = C^T K global_src (owned rows; constrained rows left as they are). */
+    void apply_and_condense() const;
+    void apply_body(const unsigned int b) const;
+  };
+} // namespace meshtie
+
+#endif
