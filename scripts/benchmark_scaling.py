@@ -5,13 +5,14 @@ figures, writes CSV and a PNG; never fails on time).
 The clamped unit cube of scripts/benchmark_static.py (clamped at z = 0, traction on
 z = 1, E = 1, nu = 0.3), solved to 1e-8 by AMG-CG with ML's AMG on the stiffness
 matrix K, AMG-CG with AMG on the low-order refined matrix (LOR), CG on the
-matrix-free operator with AMG on the LOR matrix (MF), and the direct
+matrix-free operator with p-multigrid (MF: Chebyshev smoothing, AMG on the
+trilinear level) or with AMG on the LOR matrix (MF-LOR), and the direct
 solver (MUMPS, up to --direct-max-dofs). For each run: DoFs, set-up time (meshes,
 DoFs, constraints, matrix layout), assembly, preconditioner or factorization time,
 solve time, iterations, peak memory and bytes per DoF.
 
     python3 scripts/benchmark_scaling.py [--meshtie build/meshtie] [--np 1]
-        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,MF,direct]
+        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,MF,MF-LOR,direct]
         [--direct-max-dofs 150000] [--csv doc/scaling.csv] [--plot doc/scaling.png]
 
 --sizes are nodes per edge (p * cells + 1): equal sizes give equal DoFs for every p.
@@ -24,7 +25,8 @@ from benchmark_static import PRM
 SOLVERS = {
     "K": ("AMG-CG", "stiffness matrix"),
     "LOR": ("AMG-CG", "low-order refined"),
-    "MF": ("matrix-free", "automatic"),
+    "MF": ("matrix-free", "p-multigrid"),
+    "MF-LOR": ("matrix-free", "low-order refined"),
     "direct": ("direct", "automatic"),
 }
 
@@ -41,7 +43,7 @@ def main():
     ap.add_argument("--plot", default="")
     a = ap.parse_args()
     print(f"# clamped unit cube, tolerance 1e-8, {a.np} MPI rank(s); AMG on K or on its "
-          "low-order refined matrix (LOR), matrix-free CG with AMG on LOR (MF), or MUMPS")
+          "low-order refined matrix (LOR), matrix-free CG with p-multigrid (MF) or AMG on LOR (MF-LOR), or MUMPS")
     print("# p solver     DoFs  setup_s  assembly_s  precond_s  solve_s  total_s  iters  peak_MB  B/DoF")
     rows = []
     for p in map(int, a.degrees.split(",")):
@@ -82,7 +84,7 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        marks = {"K": "s--", "LOR": "o-", "MF": "D-", "direct": "^:"}
+        marks = {"K": "s--", "LOR": "o-", "MF": "D-", "MF-LOR": "v-", "direct": "^:"}
         for p in sorted(set(r["p"] for r in rows)):
             for name in a.solvers.split(","):
                 pts = sorted((r["dofs"], r["total_s"], r["peak_mb"]) for r in rows
@@ -100,7 +102,7 @@ def main():
             ax.set_xlabel("DoFs")
             ax.grid(True, which="both", alpha=0.3)
         axes[1].legend(fontsize=7, ncol=2)
-        fig.suptitle(f"Clamped cube, static, tolerance 1e-8, {a.np} rank(s): AMG on K, AMG on LOR, matrix-free, MUMPS")
+        fig.suptitle(f"Clamped cube, static, tolerance 1e-8, {a.np} rank(s): AMG on K, AMG on LOR, matrix-free (p-MG, LOR), MUMPS")
         fig.tight_layout()
         fig.savefig(a.plot, dpi=110)
 

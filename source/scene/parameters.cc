@@ -1515,6 +1515,17 @@ namespace meshtie
                     "so ML's AMG cannot be built on it ('Preconditioner = stiffness "
                     "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
                     "or 'Type = AMG-CG'.");
+    MESHTIE_REQUIRE(solver.preconditioner != SolverParameters::Preconditioner::p_multigrid ||
+                      (!modal && (solver.type == SolverParameters::Type::matrix_free ||
+                                  solver.type == SolverParameters::Type::automatic)),
+                    "Subsection Solver: 'Preconditioner = p-multigrid' smooths on the "
+                    "matrix-free operator, so it needs 'Type = matrix-free' or "
+                    "'automatic' and a static analysis only (found 'Type = " +
+                      std::string(solver.type == SolverParameters::Type::direct ? "direct" :
+                                  solver.type == SolverParameters::Type::amg_cg ? "AMG-CG" :
+                                                                                  "matrix-free") +
+                      "'" + (modal ? " and a modal analysis" : "") +
+                      "). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
     MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
                     "Subsection Verification: 'Refinement cycles' above 1 is only "
                     "available for 'Analysis = static' (without 'modal').");

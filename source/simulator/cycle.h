@@ -39,6 +39,12 @@ namespace meshtie
     double h_max = 0;
     /** Rigid-body motions the supports leave free (modal runs only). */
     unsigned int expected_rigid_modes = 0;
+    /**
+     * How accurately the static solve determined reactions and interface
+     * forces, relative to the loads: 10 x max('Tolerance', the reached
+     * relative residual). Forces below it print as 0 (solver noise).
+     */
+    double force_accuracy = 1e-9;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */
     Json tie_results = Json::array();
   };

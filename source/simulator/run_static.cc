@@ -56,6 +56,9 @@ namespace meshtie
         {
           if (stats.iterations > 0)
             pcout << ", " << stats.iterations << " iterations";
+          if (stats.coarse_dofs > 0)
+            pcout << ", " << stats.coarse_dofs << " coarse DoFs, Chebyshev degree "
+                  << stats.smoother_degree;
           if (stats.refinement_steps > 0)
             pcout << ", " << stats.refinement_steps
                   << (stats.iterative ? " restarts on the true residual" :
@@ -105,6 +108,12 @@ namespace meshtie
         js["cg_iteration_in_spmv"] = stats.solve_time / stats.iterations / stats.spmv_time;
       if (stats.aggregation_threshold > 0)
         js["aggregation_threshold"] = stats.aggregation_threshold;
+      if (stats.coarse_dofs > 0)
+        {
+          js["multigrid_coarse_dofs"]         = static_cast<unsigned long long>(stats.coarse_dofs);
+          js["multigrid_smoother_degree"]     = stats.smoother_degree;
+          js["multigrid_max_eigenvalue_DinvA"] = stats.max_eigenvalue;
+        }
       c["solver"] = js;
     }
   }
@@ -144,6 +153,11 @@ namespace meshtie
       pcout << "Strain energy = " << num(res.strain_energy) << '\n';
     const double force_scale = std::max(res.force_scale, stiff_force);
     pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
+    // a reaction is known to about the relative residual times the loads:
+    // below that it prints as 0 (vec() zeroes entries below 1e-10 of its scale)
+    cy.force_accuracy = 10 * std::max(parameters.solver.tolerance, stats.relative_residual);
+    const double reaction_scale =
+      std::max(force_scale, cy.force_accuracy * res.force_scale / 1e-10);
     Json jr;
     jr["max_displacement"]      = res.max_displacement;
     jr["max_displacement_body"] = bodies[res.max_body]->parameters.name;
@@ -154,7 +168,7 @@ namespace meshtie
     for (const auto &rf : res.reactions)
       {
         pcout << "Reaction " << bodies[rf.body]->parameters.name << "/" << rf.condition
-              << " = " << vec(rf.force, force_scale) << '\n';
+              << " = " << vec(rf.force, reaction_scale) << '\n';
         Json j;
         j["body"]      = bodies[rf.body]->parameters.name;
         j["condition"] = rf.condition;
@@ -298,7 +312,8 @@ namespace meshtie
             // force is round-off)
             const double extent      = 2 * assembly_extent(system).second;
             const double force_scale =
-              std::max({res.force_scale, stress_scale * extent * extent, 1e-300});
+              std::max({res.force_scale, stress_scale * extent * extent, 1e-300,
+                        cy.force_accuracy * res.force_scale / 1e-10});
             pcout << "Tie " << name << " interface force on the slave = "
                   << vec(p.force, force_scale) << '\n';
             jt["interface_force"] = json_vec(p.force);

@@ -21,23 +21,33 @@ namespace meshtie
                       "conjugate gradients on the stiffness operator evaluated cell by "
                       "cell (sum factorization, no stiffness matrix is stored: a "
                       "fraction of the memory and, at p >= 2, faster), preconditioned "
-                      "by ML on the low-order refined matrix; static analyses only. "
+                      "by p-multigrid ('Preconditioner'); static analyses only. "
                       "'direct': a sparse LU factorization (Amesos MUMPS), robust and "
                       "fast for small problems. 'automatic': matrix-free for a static "
                       "analysis where some body has p >= 2 and the system has at least "
                       "20000 DoFs, AMG-CG otherwise (the run says which and why).");
     prm.declare_entry("Preconditioner",
                       "automatic",
-                      Patterns::Selection("automatic|stiffness matrix|low-order refined"),
-                      "AMG-CG: the matrix ML's algebraic multigrid is built on. "
-                      "'stiffness matrix': K itself. 'low-order refined': trilinear "
-                      "elements on the sub-cells between the Gauss-Lobatto nodes of "
-                      "every cell, on the same DoFs and constraints (spectrally "
-                      "equivalent to K independently of p: the CG iterations do not "
-                      "grow much with p, and its set-up is cheaper). 'automatic': the "
-                      "low-order refined matrix where some body has p >= 3 and "
-                      "the system has at least 20000 DoFs, K otherwise (measured "
+                      Patterns::Selection("automatic|stiffness matrix|low-order refined|p-multigrid"),
+                      "What preconditions CG. 'stiffness matrix': ML's algebraic "
+                      "multigrid on K itself (AMG-CG only). 'low-order refined': ML on "
+                      "trilinear elements on the sub-cells between the Gauss-Lobatto "
+                      "nodes of every cell, on the same DoFs and constraints "
+                      "(spectrally equivalent to K independently of p: the CG "
+                      "iterations do not grow much with p, and its set-up is cheaper). "
+                      "'p-multigrid' (matrix-free only): Chebyshev smoothing on the "
+                      "matrix-free operator and ML on the trilinear field of the same "
+                      "cells (the Galerkin product of the condensed system, ties "
+                      "included): no matrix of the size of the fine system is stored. "
+                      "'automatic': p-multigrid for the matrix-free operator; for "
+                      "AMG-CG the low-order refined matrix where some body has p >= 3 "
+                      "and the system has at least 20000 DoFs, K otherwise (measured "
                       "in the README).");
+    prm.declare_entry("Multigrid smoother degree",
+                      "4",
+                      Patterns::Integer(1, 20),
+                      "'Preconditioner = p-multigrid': degree of the Chebyshev "
+                      "smoother (matrix-free products per smoothing step).");
     prm.declare_entry("Tolerance",
                       "1e-10",
                       Patterns::Double(1e-16, 1),
@@ -85,11 +95,12 @@ namespace meshtie
     type = t == "direct" ? Type::direct :
            t == "AMG-CG" ? Type::amg_cg :
            t == "matrix-free" ? Type::matrix_free : Type::automatic;
-    preconditioner = prm.get("Preconditioner") == "stiffness matrix" ?
-                       Preconditioner::stiffness :
-                       prm.get("Preconditioner") == "low-order refined" ?
-                       Preconditioner::low_order_refined :
-                       Preconditioner::automatic;
+    const std::string pre = prm.get("Preconditioner");
+    preconditioner = pre == "stiffness matrix"  ? Preconditioner::stiffness :
+                     pre == "low-order refined" ? Preconditioner::low_order_refined :
+                     pre == "p-multigrid"       ? Preconditioner::p_multigrid :
+                                                  Preconditioner::automatic;
+    smoother_degree = prm.get_integer("Multigrid smoother degree");
     tolerance             = prm.get_double("Tolerance");
     max_iterations        = prm.get_integer("Maximum iterations");
     aggregation_threshold = prm.get_double("Aggregation threshold");

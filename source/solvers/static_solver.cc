@@ -5,6 +5,7 @@
 #include <deal.II/lac/trilinos_solver.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>
@@ -28,7 +29,8 @@ namespace meshtie
             const TrilinosWrappers::SparseMatrix &matrix,
             const SolverParameters &              prm,
             TrilinosWrappers::PreconditionAMG &   amg,
-            const bool                            low_order)
+            const bool                            low_order,
+            const Epetra_MultiVector *            given_modes)
   {
     unsigned int max_degree = 1;
     if (!low_order)
@@ -52,7 +54,10 @@ namespace meshtie
     data.set_parameters(list, constant_modes, matrix);
     const Epetra_Map & map = matrix.trilinos_matrix().RowMap();
     Epetra_MultiVector modes(map, 6, true);
-    fill_rigid_body_modes(system, modes);
+    if (given_modes)
+      modes = *given_modes;
+    else
+      fill_rigid_body_modes(system, modes);
     list.set("PDE equations", 3);
     list.set("null space: type", "pre-computed");
     list.set("null space: dimension", prm.rigid_body_null_space ? 6 : 3);
@@ -84,6 +89,11 @@ namespace meshtie
           return true;
         case SolverParameters::Type::automatic:
           break;
+      }
+    if (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid)
+      {
+        why = "'Preconditioner = p-multigrid' smooths on the matrix-free operator";
+        return true;
       }
     if (modal)
       why = "the modal analysis needs the assembled stiffness matrix";
@@ -194,6 +204,21 @@ namespace meshtie
     // (spectrally equivalent, entries of the same size) when there is no K
     TrilinosWrappers::SparseMatrix        lor_matrix;
     const TrilinosWrappers::SparseMatrix *entries_matrix = &system.matrix;
+    TrilinosWrappers::PreconditionAMG     amg;
+    std::unique_ptr<PolynomialMultigrid>  multigrid;
+    // || |K||u| + |f| ||, or without any matrix its lower bound || D|u| + |f| ||
+    const auto terms_norm = [&]() {
+      if (entries_matrix)
+        return residual_terms_norm(*entries_matrix, solution, *f);
+      TrilinosWrappers::MPI::Vector t(solution);
+      double                        norm = 0;
+      for (unsigned int i = 0; i < t.locally_owned_size(); ++i)
+        norm += std::pow(multigrid->diagonal().trilinos_vector()[0][i] *
+                             std::abs(solution.trilinos_vector()[0][i]) +
+                           std::abs(f->trilinos_vector()[0][i]),
+                         2);
+      return std::sqrt(Utilities::MPI::sum(norm, system.comm));
+    };
 
     // the true residual r = f - K u of the condensed system; the recursive
     // residual of CG and the accuracy of a factorization both drift from it
@@ -217,7 +242,7 @@ namespace meshtie
         return true;
       if (stats.roundoff_floor == 0)
         stats.roundoff_floor =
-          1e-14 * residual_terms_norm(*entries_matrix, solution, *f) / rhs_norm;
+          1e-14 * terms_norm() / rhs_norm;
       return stats.relative_residual <= floor_factor * stats.roundoff_floor;
     };
 
@@ -250,14 +275,26 @@ namespace meshtie
     else
       {
         stats.iterative = true;
-        const bool lor = matrix_free || use_low_order_refined(system, prm);
-        stats.method   = std::string(matrix_free ? "matrix-free CG (ML" : "AMG-CG (ML") +
-                       (lor ? " on the low-order refined matrix" : "") +
+        // matrix-free: p-multigrid unless the low-order refined matrix is asked for
+        const bool pmg = matrix_free &&
+                         (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
+                          prm.preconditioner == SolverParameters::Preconditioner::automatic);
+        const bool lor = !pmg && (matrix_free || use_low_order_refined(system, prm));
+        stats.method   = std::string(matrix_free ? "matrix-free CG (" : "AMG-CG (") +
+                       (pmg ? "p-multigrid: Chebyshev smoothing, ML on the trilinear level" :
+                              std::string("ML") + (lor ? " on the low-order refined matrix" : "")) +
                        (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
                                                     ", 3 translations)");
         timer.restart();
-        TrilinosWrappers::PreconditionAMG amg;
-        if (lor)
+        if (pmg)
+          {
+            multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm);
+            entries_matrix = nullptr;
+            stats.coarse_dofs     = multigrid->n_coarse_dofs();
+            stats.smoother_degree = multigrid->smoother_degree();
+            stats.max_eigenvalue  = multigrid->max_eigenvalue();
+          }
+        else if (lor)
           {
             assemble_low_order_refined(system, lor_matrix);
             stats.low_order_refined_time = timer.wall_time();
@@ -267,10 +304,14 @@ namespace meshtie
           stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
         if (matrix_free)
           {
-            // constrained rows: the LOR matrix's diagonal, so that they are
-            // the same decoupled equations for the operator and its AMG
-            entries_matrix = &lor_matrix;
-            matrix_free->set_constrained_diagonal(lor_matrix);
+            // constrained rows: the LOR matrix's diagonal (or K's for
+            // p-multigrid), so that they are the same decoupled equations for
+            // the operator and its preconditioner
+            if (lor)
+              {
+                entries_matrix = &lor_matrix;
+                matrix_free->set_constrained_diagonal(lor_matrix);
+              }
             matrix_free_rhs = system.rhs;
             matrix_free->set_constrained_rows(matrix_free_rhs);
             f        = &matrix_free_rhs;
@@ -310,7 +351,10 @@ namespace meshtie
             });
           try
             {
-              cg.solve(k_operator, x, b, amg);
+              if (multigrid)
+                cg.solve(k_operator, x, b, *multigrid);
+              else
+                cg.solve(k_operator, x, b, amg);
             }
           catch (const SolverControl::NoConvergence &e)
             {
@@ -349,9 +393,10 @@ namespace meshtie
       {
         // the normwise backward error says whether the matrix is to blame
         // (round-off of a badly conditioned K) rather than the solver
-        const double backward = r.linfty_norm() / (entries_matrix->linfty_norm() *
-                                                     solution.linfty_norm() +
-                                                   f->linfty_norm());
+        const double k_norm =
+          entries_matrix ? entries_matrix->linfty_norm() : multigrid->diagonal().linfty_norm();
+        const double backward =
+          r.linfty_norm() / (k_norm * solution.linfty_norm() + f->linfty_norm());
         std::ostringstream o;
         o << "the static solve (" << stats.method << ") reached a relative residual of "
           << std::setprecision(2) << stats.relative_residual << ", not the asked 'Tolerance' = "

@@ -150,6 +150,13 @@ namespace meshtie
   }
 
   void
+  MatrixFreeElasticOperator::set_constrained_diagonal(const Vector &diagonal)
+  {
+    for (unsigned int k = 0; k < owned_constrained.size(); ++k)
+      constrained_diagonal[k] = diagonal.trilinos_vector()[0][owned_constrained[k]];
+  }
+
+  void
   MatrixFreeElasticOperator::apply_body(const unsigned int b) const
   {
     const Body & body   = *system.bodies[b];

@@ -32,7 +32,8 @@ namespace meshtie
     {
       automatic,
       stiffness,
-      low_order_refined
+      low_order_refined,
+      p_multigrid
     };
     Preconditioner preconditioner = Preconditioner::automatic;
     double       tolerance = 1e-10;
@@ -40,6 +41,8 @@ namespace meshtie
     /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
     double       aggregation_threshold = -1;
     unsigned int smoother_sweeps       = 2;
+    /** p-multigrid: degree of the Chebyshev smoother on the matrix-free level. */
+    unsigned int smoother_degree = 4;
     bool         rigid_body_null_space = true;
     /** Seconds between progress lines of a long CG solve (0: none; none in test mode). */
     double progress_interval = 10;

@@ -15,6 +15,8 @@
 
 #include <string>
 
+class Epetra_MultiVector;
+
 namespace meshtie
 {
   /** What a solve did and cost. */
@@ -38,6 +40,10 @@ namespace meshtie
     /** Wall time of one matrix-vector product with K. */
     double spmv_time = 0;
     double aggregation_threshold = 0;
+    /** p-multigrid: DoFs of the trilinear level, Chebyshev degree, lambda_max(D^-1 A). */
+    types::global_dof_index coarse_dofs     = 0;
+    unsigned int            smoother_degree = 0;
+    double                  max_eigenvalue  = 0;
   };
 
   /**
@@ -48,7 +54,8 @@ namespace meshtie
                    const TrilinosWrappers::SparseMatrix &matrix,
                    const SolverParameters &              parameters,
                    TrilinosWrappers::PreconditionAMG &   amg,
-                   const bool                            low_order = false);
+                   const bool                            low_order = false,
+                   const Epetra_MultiVector *            modes     = nullptr);
 
   /**
    * Whether the static solve runs matrix-free ('Type'; 'automatic': a static

@@ -53,6 +53,8 @@ namespace meshtie
      * rows); 1 times the mean diagonal scale of the body until then.
      */
     void set_constrained_diagonal(const TrilinosWrappers::SparseMatrix &matrix);
+    /** The same from a vector of diagonal entries (owned rows). */
+    void set_constrained_diagonal(const Vector &diagonal);
 
     /**
      * The right-hand side of the condensed system from the condensed load

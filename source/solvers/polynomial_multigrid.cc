@@ -1,0 +1,551 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_renumbering.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+
+#include <meshtie/solvers/polynomial_multigrid.h>
+#include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include <Epetra_MultiVector.h>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <set>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** Q1 shape function @p v (deal.II's vertex order) at unit point @p x. */
+    double
+    trilinear_value(const unsigned int v, const Point<3> &x)
+    {
+      double value = 1;
+      for (unsigned int d = 0; d < 3; ++d)
+        value *= ((v >> d) & 1) ? x[d] : 1 - x[d];
+      return value;
+    }
+
+    /** A sparse row of the prolongation: coarse global columns and weights. */
+    using Row = std::vector<std::pair<types::global_dof_index, double>>;
+  } // namespace
+
+  PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem &      system_,
+                                           MatrixFreeElasticOperator &fine_,
+                                           const SolverParameters &   prm)
+    : system(system_)
+    , fine(fine_)
+    , degree(prm.smoother_degree)
+  {
+    build_coarse_space();
+    compute_diagonal();
+    fine_.set_constrained_diagonal(diag);
+    build_transfer_and_coarse_matrix(prm);
+    residual.reinit(diag);
+    update.reinit(diag);
+    work.reinit(diag);
+    estimate_max_eigenvalue();
+  }
+
+  PolynomialMultigrid::~PolynomialMultigrid() = default;
+
+  void
+  PolynomialMultigrid::build_coarse_space()
+  {
+    const FESystem<3>                   q1(FE_Q<3>(1), 3);
+    std::vector<const DoFHandler<3> *>  handlers;
+    std::vector<IndexSet>               relevant;
+    for (const auto &body : system.bodies)
+      {
+        auto dh = std::make_unique<DoFHandler<3>>(*body->triangulation);
+        dh->distribute_dofs(q1);
+        DoFRenumbering::support_point_wise(*dh);
+        IndexSet rel;
+        DoFTools::extract_locally_relevant_dofs(*dh, rel);
+        relevant.push_back(rel);
+        handlers.push_back(dh.get());
+        coarse_dof_handlers.push_back(std::move(dh));
+      }
+    coarse_map.initialize(handlers, relevant, system.comm);
+  }
+
+  void
+  PolynomialMultigrid::compute_diagonal()
+  {
+    // the diagonal of K cell by cell: for component c of node k,
+    // (lambda + mu) int (d phi_k / dx_c)^2 + mu int |grad phi_k|^2
+    LinearAlgebra::distributed::Vector<double> raw(system.dof_map.locally_owned,
+                                                   system.relevant_dofs,
+                                                   system.comm);
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body &       body = *system.bodies[b];
+        const unsigned int p    = body.parameters.fe_degree;
+        const double       lambda = body.material.lambda(), mu = body.material.mu();
+        FEValues<3>        fv(body.mapping(), body.scalar_fe, QGauss<3>(p + 1),
+                       update_gradients | update_JxW_values);
+        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+        std::vector<Tensor<1, 3>>            h(ns);
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+              for (unsigned int k = 0; k < ns; ++k)
+                {
+                  h[k] = Tensor<1, 3>();
+                  for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+                    for (unsigned int d = 0; d < 3; ++d)
+                      h[k][d] += fv.shape_grad(k, q)[d] * fv.shape_grad(k, q)[d] * fv.JxW(q);
+                }
+              cell->get_dof_indices(indices);
+              system.dof_map.to_global(b, indices);
+              for (unsigned int i = 0; i < indices.size(); ++i)
+                {
+                  const auto         ci = body.fe.system_to_component_index(i);
+                  const Tensor<1, 3> hk = h[ci.second];
+                  raw(indices[i]) += (lambda + mu) * hk[ci.first] + mu * (hk[0] + hk[1] + hk[2]);
+                }
+            }
+      }
+    raw.compress(VectorOperation::add);
+    raw.update_ghost_values();
+
+    // the condensed system C^T K C: a master gains c^2 K_ss of each of its
+    // slaves (the cross terms between slaves are left out: a smoother's scaling)
+    LinearAlgebra::distributed::Vector<double> d(raw);
+    d.zero_out_ghost_values();
+    for (const auto &line : system.constraints.get_lines())
+      if (system.dof_map.locally_owned.is_element(line.index))
+        for (const auto &e : line.entries)
+          d(e.first) += e.second * e.second * raw(line.index);
+    d.compress(VectorOperation::add);
+
+    diag.reinit(system.dof_map.locally_owned, system.comm);
+    inverse_diagonal.reinit(diag);
+    for (const auto i : system.dof_map.locally_owned)
+      {
+        diag(i)             = d(i);
+        inverse_diagonal(i) = d(i) > 0 ? 1. / d(i) : 1.;
+      }
+    diag.compress(VectorOperation::insert);
+    inverse_diagonal.compress(VectorOperation::insert);
+  }
+
+  void
+  PolynomialMultigrid::build_transfer_and_coarse_matrix(const SolverParameters &prm)
+  {
+    const MPI_Comm comm      = system.comm;
+    const auto     first     = system.dof_map.locally_owned.n_elements() > 0 ?
+                                 system.dof_map.locally_owned.nth_index_in_set(0) :
+                                 0;
+    const auto     n_owned   = system.dof_map.locally_owned.n_elements();
+    const auto &   cons      = system.constraints;
+
+    // ---- P rows of the owned fine DoFs (all of them, constrained ones too):
+    // the trilinear field of the cell's vertices at the node
+    std::vector<Row> owned_rows(n_owned);
+    std::vector<bool> done(n_owned, false);
+    // per body: Q1 values at the fine unit support points
+    std::vector<std::vector<std::array<double, 8>>> table(system.bodies.size());
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const auto &points = system.bodies[b]->scalar_fe.get_unit_support_points();
+        for (const auto &x : points)
+          {
+            std::array<double, 8> t;
+            for (unsigned int v = 0; v < 8; ++v)
+              t[v] = trilinear_value(v, x);
+            table[b].push_back(t);
+          }
+      }
+    // the interpolation row of fine cell DoF i (from its own cell's vertices)
+    const auto interpolation_row = [&](const unsigned int                          b,
+                                       const unsigned int                          i,
+                                       const std::vector<types::global_dof_index> &coarse,
+                                       Row &                                       row) {
+      const Body &body = *system.bodies[b];
+      const auto  ci   = body.fe.system_to_component_index(i);
+      row.clear();
+      for (unsigned int v = 0; v < 8; ++v)
+        {
+          const double w = table[b][ci.second][v];
+          if (std::abs(w) > 1e-14)
+            row.emplace_back(coarse[coarse_dof_handlers[b]->get_fe().component_to_system_index(
+                               ci.first, v)],
+                             w);
+        }
+    };
+
+    // visit every owned cell with its fine and coarse global indices
+    const auto for_each_cell = [&](const auto &f) {
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        {
+          const Body &                         body = *system.bodies[b];
+          std::vector<types::global_dof_index> fine_indices(body.fe.n_dofs_per_cell()),
+            coarse_indices(24);
+          for (const auto &cell : body.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(fine_indices);
+                system.dof_map.to_global(b, fine_indices);
+                const typename DoFHandler<3>::active_cell_iterator coarse_cell(
+                  &body.dof_handler.get_triangulation(), cell->level(), cell->index(),
+                  coarse_dof_handlers[b].get());
+                coarse_cell->get_dof_indices(coarse_indices);
+                coarse_map.to_global(b, coarse_indices);
+                f(b, cell, fine_indices, coarse_indices);
+              }
+        }
+    };
+
+    Row row;
+    for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+                      const auto &coarse_indices) {
+      for (unsigned int i = 0; i < fine_indices.size(); ++i)
+        {
+          const auto g = fine_indices[i];
+          if (!system.dof_map.locally_owned.is_element(g) || done[g - first])
+            continue;
+          interpolation_row(b, i, coarse_indices, owned_rows[g - first]);
+          done[g - first] = true;
+        }
+    });
+
+    // ---- the P rows of the masters of constrained DoFs on owned cells that
+    // other ranks own
+    std::map<unsigned int, std::vector<types::global_dof_index>> requests;
+    {
+      std::set<types::global_dof_index> wanted;
+      for_each_cell([&](const unsigned int, const auto &, const auto &fine_indices, const auto &) {
+        for (const auto g : fine_indices)
+          if (cons.is_constrained(g))
+            for (const auto &e : *cons.get_constraint_entries(g))
+              if (!system.dof_map.locally_owned.is_element(e.first))
+                wanted.insert(e.first);
+      });
+      for (const auto j : wanted)
+        requests[system.dof_map.owner(j)].push_back(j);
+    }
+    const auto asked = Utilities::MPI::some_to_some(comm, requests);
+    std::map<unsigned int, std::vector<double>> answers;
+    for (const auto &a : asked)
+      {
+        auto &out = answers[a.first];
+        for (const auto j : a.second)
+          {
+            const Row &r = owned_rows[j - first];
+            out.push_back(r.size());
+            for (const auto &e : r)
+              {
+                out.push_back(e.first);
+                out.push_back(e.second);
+              }
+          }
+      }
+    const auto replies = Utilities::MPI::some_to_some(comm, answers);
+    std::map<types::global_dof_index, Row> remote_rows;
+    for (const auto &r : replies)
+      {
+        const auto &indices = requests[r.first];
+        std::size_t pos     = 0;
+        for (const auto j : indices)
+          {
+            Row &row_j = remote_rows[j];
+            const unsigned int n = static_cast<unsigned int>(r.second[pos++]);
+            for (unsigned int k = 0; k < n; ++k, pos += 2)
+              row_j.emplace_back(static_cast<types::global_dof_index>(r.second[pos]),
+                                 r.second[pos + 1]);
+          }
+      }
+    const auto p_row = [&](const types::global_dof_index j) -> const Row & {
+      return system.dof_map.locally_owned.is_element(j) ? owned_rows[j - first] :
+                                                          remote_rows.at(j);
+    };
+
+    // ---- Q = C P on a cell: for constrained fine DoFs the weighted rows of
+    // their masters (Dirichlet: none); the columns the cell couples
+    struct CellCoupling
+    {
+      std::vector<types::global_dof_index> columns;
+      /** Constrained local DoFs and (Q - I) of their rows, by column position. */
+      std::vector<unsigned int>        constrained;
+      std::vector<std::vector<double>> difference;
+    };
+    const auto cell_coupling = [&](const unsigned int b, const auto &fine_indices,
+                                   const auto &coarse_indices, CellCoupling &cc) {
+      cc.columns.assign(coarse_indices.begin(), coarse_indices.end());
+      cc.constrained.clear();
+      cc.difference.clear();
+      std::vector<Row> q_rows, i_rows;
+      for (unsigned int i = 0; i < fine_indices.size(); ++i)
+        if (cons.is_constrained(fine_indices[i]))
+          {
+            cc.constrained.push_back(i);
+            Row q;
+            for (const auto &e : *cons.get_constraint_entries(fine_indices[i]))
+              for (const auto &pe : p_row(e.first))
+                q.emplace_back(pe.first, e.second * pe.second);
+            q_rows.push_back(q);
+            interpolation_row(b, i, coarse_indices, row);
+            i_rows.push_back(row);
+            for (const auto &qe : q)
+              if (std::find(cc.columns.begin(), cc.columns.end(), qe.first) == cc.columns.end())
+                cc.columns.push_back(qe.first);
+          }
+      for (unsigned int k = 0; k < cc.constrained.size(); ++k)
+        {
+          std::vector<double> diff(cc.columns.size(), 0.);
+          for (const auto &qe : q_rows[k])
+            diff[std::find(cc.columns.begin(), cc.columns.end(), qe.first) - cc.columns.begin()] +=
+              qe.second;
+          for (const auto &ie : i_rows[k])
+            diff[std::find(cc.columns.begin(), cc.columns.end(), ie.first) - cc.columns.begin()] -=
+              ie.second;
+          cc.difference.push_back(diff);
+        }
+    };
+
+    // ---- sparsity of the coarse matrix, then its cell integrals
+    IndexSet writable(coarse_map.n_dofs());
+    CellCoupling cc;
+    {
+      std::vector<types::global_dof_index> all;
+      for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+                        const auto &coarse_indices) {
+        cell_coupling(b, fine_indices, coarse_indices, cc);
+        all.insert(all.end(), cc.columns.begin(), cc.columns.end());
+      });
+      std::sort(all.begin(), all.end());
+      all.erase(std::unique(all.begin(), all.end()), all.end());
+      writable.add_indices(all.begin(), all.end());
+      writable.add_indices(coarse_map.locally_owned);
+    }
+    TrilinosWrappers::SparsityPattern sp(coarse_map.locally_owned,
+                                         coarse_map.locally_owned,
+                                         writable,
+                                         comm);
+    for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+                      const auto &coarse_indices) {
+      cell_coupling(b, fine_indices, coarse_indices, cc);
+      for (const auto r : cc.columns)
+        sp.add_entries(r, cc.columns.begin(), cc.columns.end());
+    });
+    sp.compress();
+    coarse_matrix.reinit(sp);
+
+    {
+      FullMatrix<double> a;
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        {
+          const Body &       body = *system.bodies[b];
+          const unsigned int p    = body.parameters.fe_degree;
+          const double       lambda = body.material.lambda(), mu = body.material.mu();
+          const FE_Q<3>      q1(1);
+          // unconstrained cells: the trilinear element (2 Gauss points, exact on
+          // affine cells); cells with constrained DoFs: the Galerkin product on
+          // the fine element's quadrature
+          FEValues<3> q1_values(body.mapping(), q1, QGauss<3>(2), update_gradients | update_JxW_values);
+          FEValues<3> q1_fine(body.mapping(), q1, QGauss<3>(p + 1), update_gradients | update_JxW_values);
+          FEValues<3> fine_values(body.mapping(), body.scalar_fe, QGauss<3>(p + 1), update_gradients);
+          std::vector<types::global_dof_index> fine_indices(body.fe.n_dofs_per_cell()),
+            coarse_indices(24);
+          std::vector<std::vector<Tensor<2, 3>>> g;
+          for (const auto &cell : body.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(fine_indices);
+                system.dof_map.to_global(b, fine_indices);
+                const typename DoFHandler<3>::active_cell_iterator coarse_cell(
+                  &body.dof_handler.get_triangulation(), cell->level(), cell->index(),
+                  coarse_dof_handlers[b].get());
+                coarse_cell->get_dof_indices(coarse_indices);
+                coarse_map.to_global(b, coarse_indices);
+                cell_coupling(b, fine_indices, coarse_indices, cc);
+                const bool   constrained = !cc.constrained.empty();
+                FEValues<3> &qv          = constrained ? q1_fine : q1_values;
+                qv.reinit(typename Triangulation<3>::cell_iterator(cell));
+                if (constrained)
+                  fine_values.reinit(typename Triangulation<3>::cell_iterator(cell));
+                const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
+                // displacement gradient of every column at every point
+                g.assign(m, std::vector<Tensor<2, 3>>(nq));
+                for (unsigned int col = 0; col < 24; ++col)
+                  {
+                    const auto cv = coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
+                    for (unsigned int q = 0; q < nq; ++q)
+                      g[col][q][cv.first] = qv.shape_grad(cv.second, q);
+                  }
+                for (unsigned int k = 0; k < cc.constrained.size(); ++k)
+                  {
+                    const auto ci = body.fe.system_to_component_index(cc.constrained[k]);
+                    for (unsigned int col = 0; col < m; ++col)
+                      if (cc.difference[k][col] != 0)
+                        for (unsigned int q = 0; q < nq; ++q)
+                          g[col][q][ci.first] +=
+                            cc.difference[k][col] * fine_values.shape_grad(ci.second, q);
+                  }
+                a.reinit(m, m);
+                for (unsigned int q = 0; q < nq; ++q)
+                  {
+                    const double w = qv.JxW(q);
+                    for (unsigned int i = 0; i < m; ++i)
+                      {
+                        const Tensor<2, 3> &gi = g[i][q];
+                        const double        tri = trace(gi);
+                        // stress of column i
+                        Tensor<2, 3> s = mu * (gi + transpose(gi));
+                        for (unsigned int d = 0; d < 3; ++d)
+                          s[d][d] += lambda * tri;
+                        for (unsigned int j = 0; j < m; ++j)
+                          a(i, j) += w * scalar_product(s, g[j][q]);
+                      }
+                  }
+                coarse_matrix.add(cc.columns, a);
+              }
+        }
+      coarse_matrix.compress(VectorOperation::add);
+    }
+    // a coarse DoF that no fine DoF sees (a vertex of a p = 1 body whose
+    // fine DoF is constrained): a decoupled unit row
+    for (const auto i : coarse_map.locally_owned)
+      if (!(coarse_matrix.diag_element(i) > 0))
+        coarse_matrix.set(i, i, 1.);
+    coarse_matrix.compress(VectorOperation::insert);
+
+    // ---- the prolongation (constrained fine rows empty: their values come
+    // from the constraints when the solution is distributed)
+    {
+      TrilinosWrappers::SparsityPattern psp(system.dof_map.locally_owned,
+                                            coarse_map.locally_owned,
+                                            comm);
+      std::vector<types::global_dof_index> cols;
+      for (types::global_dof_index k = 0; k < n_owned; ++k)
+        if (!cons.is_constrained(first + k))
+          {
+            cols.clear();
+            for (const auto &e : owned_rows[k])
+              cols.push_back(e.first);
+            psp.add_entries(first + k, cols.begin(), cols.end());
+          }
+      psp.compress();
+      prolongation.reinit(psp);
+      for (types::global_dof_index k = 0; k < n_owned; ++k)
+        if (!cons.is_constrained(first + k))
+          for (const auto &e : owned_rows[k])
+            prolongation.set(first + k, e.first, e.second);
+      prolongation.compress(VectorOperation::insert);
+    }
+
+    // ---- ML on the coarse matrix with the rigid-body modes at the vertices
+    {
+      const Epetra_Map & map = coarse_matrix.trilinos_matrix().RowMap();
+      Epetra_MultiVector modes(map, 6, true);
+      const auto         extent      = assembly_extent(system);
+      const auto         coarse_first = coarse_map.locally_owned.n_elements() > 0 ?
+                                          coarse_map.locally_owned.nth_index_in_set(0) :
+                                          0;
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        {
+          const Body &                         body = *system.bodies[b];
+          std::vector<types::global_dof_index> coarse_indices(24);
+          for (const auto &cell : coarse_dof_handlers[b]->active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(coarse_indices);
+                coarse_map.to_global(b, coarse_indices);
+                for (unsigned int i = 0; i < 24; ++i)
+                  if (coarse_map.locally_owned.is_element(coarse_indices[i]))
+                    {
+                      const auto     cv = cell->get_fe().system_to_component_index(i);
+                      const Point<3> x  = body.mapping().transform_unit_to_real_cell(
+                        cell, GeometryInfo<3>::unit_cell_vertex(cv.second));
+                      for (unsigned int m = 0; m < 6; ++m)
+                        modes[m][coarse_indices[i] - coarse_first] =
+                          rigid_mode_value(m, cv.first, x, extent.first, extent.second);
+                    }
+              }
+        }
+      setup_amg(system, coarse_matrix, prm, coarse_amg, true, &modes);
+    }
+    coarse_residual.reinit(coarse_map.locally_owned, comm);
+    coarse_correction.reinit(coarse_residual);
+  }
+
+  void
+  PolynomialMultigrid::estimate_max_eigenvalue()
+  {
+    // power iterations on D^-1 A from a rough start (no rigid motion)
+    Vector &v = work;
+    for (const auto i : system.dof_map.locally_owned)
+      v(i) = std::sin(0.37 * i) + 0.5 * std::cos(0.011 * i);
+    v.compress(VectorOperation::insert);
+    v /= v.l2_norm();
+    double lambda = 0;
+    for (unsigned int it = 0; it < 30; ++it)
+      {
+        fine.vmult(residual, v);
+        residual.scale(inverse_diagonal);
+        const double norm = residual.l2_norm();
+        if (!(norm > 0))
+          break;
+        const double previous = lambda;
+        lambda = norm;
+        v.equ(1. / norm, residual);
+        if (it > 5 && std::abs(lambda - previous) < 1e-3 * lambda)
+          break;
+      }
+    lambda_max = lambda;
+  }
+
+  void
+  PolynomialMultigrid::smooth(Vector &x, const Vector &b, const bool zero_start) const
+  {
+    // Chebyshev iteration on [upper / range, upper], upper = 1.2 lambda_max
+    const double upper = 1.2 * lambda_max, lower = upper / 20.;
+    const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower);
+    const double sigma = theta / delta;
+    double       rho_old = 1. / sigma;
+    if (zero_start)
+      residual = b;
+    else
+      {
+        fine.vmult(residual, x);
+        residual.sadd(-1., 1., b);
+      }
+    update.equ(1. / theta, residual);
+    update.scale(inverse_diagonal);
+    x += update;
+    for (unsigned int k = 1; k < degree; ++k)
+      {
+        fine.vmult(residual, x);
+        residual.sadd(-1., 1., b);
+        residual.scale(inverse_diagonal);
+        const double rho = 1. / (2. * sigma - rho_old);
+        update.sadd(rho * rho_old, 2. * rho / delta, residual);
+        x += update;
+        rho_old = rho;
+      }
+  }
+
+  void
+  PolynomialMultigrid::vmult(Vector &z, const Vector &r) const
+  {
+    z = 0;
+    smooth(z, r, true);
+    fine.vmult(work, z);
+    work.sadd(-1., 1., r);
+    prolongation.Tvmult(coarse_residual, work);
+    coarse_amg.vmult(coarse_correction, coarse_residual);
+    prolongation.vmult(work, coarse_correction);
+    z += work;
+    smooth(z, r, false);
+  }
+} // namespace meshtie
