@@ -75,7 +75,7 @@ namespace meshtie
     require_memory(parameters.name, coarse.n_active_cells() * refinement, parameters.fe_degree, budget);
     estimated_bytes = estimated_static_bytes(coarse.n_active_cells() * refinement,
                                              parameters.fe_degree,
-                                             budget.matrix_free);
+                                             budget);
     piece_of_coarse_cell = coarse_mesh_pieces(
       coarse,
       parameters.name,

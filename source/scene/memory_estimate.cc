@@ -12,21 +12,28 @@ namespace meshtie
 {
   using namespace dealii;
 
-  double
-  per_dof_bytes(const unsigned int degree, const bool matrix_free)
+  namespace
   {
-    // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
-    // (measured 4.9 / 11.5 / 16 KB at p = 1 / 3 / 4); matrix-free with AMG
-    // on the low-order refined matrix 4.8 KB at p = 2, 4 and 6
-    return matrix_free && degree >= 2 ? 5000. : 3000. + 2800. * degree;
-  }
+    double
+    per_dof_bytes(const unsigned int degree, const MemoryBudget &budget)
+    {
+      // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
+      // (measured 4.9 / 11.5 / 16 KB at p = 1 / 3 / 4); matrix-free with
+      // AMG on the low-order refined matrix 4.8 KB at p = 2, 4 and 6; with
+      // p-multigrid 1.4 / 1.05 / 0.99 / 1.08 KB at p = 2 / 3 / 4 / 6 and 3.5e5
+      // DoFs, 0.64 KB at p = 4 and 1e6 DoFs (whole process)
+      if (budget.matrix_free && degree >= 2)
+        return budget.low_order_refined ? 5000. : 1500.;
+      return 3000. + 2800. * degree;
+    }
+  } // namespace
 
   double
-  estimated_static_bytes(const double cells, const unsigned int degree, const bool matrix_free)
+  estimated_static_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
   {
     // vector FE_Q(p): about 3 p^3 DoFs per cell; the mesh about 1.5 KB per cell
     const double p = degree;
-    return cells * (1500. + 3 * p * p * p * per_dof_bytes(degree, matrix_free));
+    return cells * (1500. + 3 * p * p * p * per_dof_bytes(degree, budget));
   }
 
   namespace
@@ -73,14 +80,14 @@ namespace meshtie
                  const MemoryBudget &budget)
   {
     const double available = budget.available;
-    const double need = estimated_static_bytes(cells, degree, budget.matrix_free);
+    const double need = estimated_static_bytes(cells, degree, budget);
     if (available > 0 && need > available)
       {
         std::ostringstream o;
         o << "Body '" << name << "': " << num(cells, 3) << " cells of degree " << degree
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
-          << num(per_dof_bytes(degree, budget.matrix_free) / 1000., 2) << " KB per DoF"
+          << num(per_dof_bytes(degree, budget) / 1000., 2) << " KB per DoF"
           << (budget.matrix_free && degree >= 2 ? " matrix-free" : "") << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";

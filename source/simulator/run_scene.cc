@@ -36,6 +36,8 @@ namespace meshtie
                               (parameters.solver.type == SolverParameters::Type::automatic &&
                                parameters.solver.preconditioner !=
                                  SolverParameters::Preconditioner::stiffness));
+        budget.low_order_refined =
+          parameters.solver.preconditioner == SolverParameters::Preconditioner::low_order_refined;
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];

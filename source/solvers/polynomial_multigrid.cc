@@ -42,8 +42,13 @@ namespace meshtie
                                            const SolverParameters &   prm)
     : system(system_)
     , fine(fine_)
-    , degree(prm.smoother_degree)
   {
+    unsigned int max_degree = 1;
+    for (const auto &b : system.bodies)
+      max_degree = std::max(max_degree, b->parameters.fe_degree);
+    degree = prm.smoother_degree > 0 ? prm.smoother_degree :
+             max_degree <= 4         ? 4 :
+                                       max_degree + 2;
     build_coarse_space();
     compute_diagonal();
     fine_.set_constrained_diagonal(diag);

@@ -15,23 +15,6 @@
 
 namespace meshtie
 {
-  /**
-   * Estimated bytes of a static run on @p cells cells of degree @p degree
-   * (all ranks), with the assembled matrix or matrix-free (the operator, the
-   * low-order refined matrix and its AMG: about 4.8 KB per DoF measured for
-   * p = 2, 4 and 6).
-   */
-  double estimated_static_bytes(const double       cells,
-                                const unsigned int degree,
-                                const bool         matrix_free = false);
-
-  /**
-   * The memory available to this run: MemAvailable of every node the ranks
-   * run on (each node counted once), within the cgroup limit where there is
-   * one. Collective.
-   */
-  double available_bytes(const MPI_Comm comm);
-
   /** What a run may use: available bytes (0: unknown), and whether to print the figure. */
   struct MemoryBudget
   {
@@ -40,7 +23,27 @@ namespace meshtie
     bool quiet = false;
     /** The static solve will run matrix-free where p >= 2 (Solver/Type). */
     bool matrix_free = false;
+    /** ... with AMG on the low-order refined matrix instead of p-multigrid. */
+    bool low_order_refined = false;
   };
+
+  /**
+   * Estimated bytes of a static run on @p cells cells of degree @p degree
+   * (all ranks), with the assembled matrix or matrix-free (p-multigrid:
+   * 0.6-1.4 KB per DoF measured for p = 2..6; with AMG on the low-order
+   * refined matrix 4.8 KB).
+   */
+  double estimated_static_bytes(const double        cells,
+                                const unsigned int  degree,
+                                const MemoryBudget &budget);
+
+  /**
+   * The memory available to this run: MemAvailable of every node the ranks
+   * run on (each node counted once), within the cgroup limit where there is
+   * one. Collective.
+   */
+  double available_bytes(const MPI_Comm comm);
+
 
   /**
    * Throw InputError when body @p name with @p cells cells of degree

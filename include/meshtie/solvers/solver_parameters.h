@@ -41,8 +41,8 @@ namespace meshtie
     /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
     double       aggregation_threshold = -1;
     unsigned int smoother_sweeps       = 2;
-    /** p-multigrid: degree of the Chebyshev smoother on the matrix-free level. */
-    unsigned int smoother_degree = 4;
+    /** p-multigrid: degree of the Chebyshev smoother on the matrix-free level (0: by p). */
+    unsigned int smoother_degree = 0;
     bool         rigid_body_null_space = true;
     /** Seconds between progress lines of a long CG solve (0: none; none in test mode). */
     double progress_interval = 10;
