@@ -347,75 +347,77 @@ namespace meshtie
     coarse_matrix.reinit(sp);
 
     {
-      FullMatrix<double> a;
-      for (unsigned int b = 0; b < system.bodies.size(); ++b)
-        {
-          const Body &       body = *system.bodies[b];
-          const unsigned int p    = body.parameters.fe_degree;
-          const double       lambda = body.material.lambda(), mu = body.material.mu();
-          const FE_Q<3>      q1(1);
-          // unconstrained cells: the trilinear element (2 Gauss points, exact on
-          // affine cells); cells with constrained DoFs: the Galerkin product on
-          // the fine element's quadrature
-          FEValues<3> q1_values(body.mapping(), q1, QGauss<3>(2), update_gradients | update_JxW_values);
-          FEValues<3> q1_fine(body.mapping(), q1, QGauss<3>(p + 1), update_gradients | update_JxW_values);
-          FEValues<3> fine_values(body.mapping(), body.scalar_fe, QGauss<3>(p + 1), update_gradients);
-          std::vector<types::global_dof_index> fine_indices(body.fe.n_dofs_per_cell()),
-            coarse_indices(24);
-          std::vector<std::vector<Tensor<2, 3>>> g;
-          for (const auto &cell : body.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                cell->get_dof_indices(fine_indices);
-                system.dof_map.to_global(b, fine_indices);
-                const typename DoFHandler<3>::active_cell_iterator coarse_cell(
-                  &body.dof_handler.get_triangulation(), cell->level(), cell->index(),
-                  coarse_dof_handlers[b].get());
-                coarse_cell->get_dof_indices(coarse_indices);
-                coarse_map.to_global(b, coarse_indices);
-                cell_coupling(b, fine_indices, coarse_indices, cc);
-                const bool   constrained = !cc.constrained.empty();
-                FEValues<3> &qv          = constrained ? q1_fine : q1_values;
-                qv.reinit(typename Triangulation<3>::cell_iterator(cell));
-                if (constrained)
-                  fine_values.reinit(typename Triangulation<3>::cell_iterator(cell));
-                const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
-                // displacement gradient of every column at every point
-                g.assign(m, std::vector<Tensor<2, 3>>(nq));
-                for (unsigned int col = 0; col < 24; ++col)
-                  {
-                    const auto cv = coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
-                    for (unsigned int q = 0; q < nq; ++q)
-                      g[col][q][cv.first] = qv.shape_grad(cv.second, q);
-                  }
-                for (unsigned int k = 0; k < cc.constrained.size(); ++k)
-                  {
-                    const auto ci = body.fe.system_to_component_index(cc.constrained[k]);
-                    for (unsigned int col = 0; col < m; ++col)
-                      if (cc.difference[k][col] != 0)
-                        for (unsigned int q = 0; q < nq; ++q)
-                          g[col][q][ci.first] +=
-                            cc.difference[k][col] * fine_values.shape_grad(ci.second, q);
-                  }
-                a.reinit(m, m);
+      // per body: unconstrained cells take the trilinear element (2 Gauss
+      // points, exact on affine cells); cells with constrained DoFs the
+      // Galerkin product on the fine element's quadrature
+      struct BodyValues
+      {
+        BodyValues(const Body &body)
+          : q1(1)
+          , q1_values(body.mapping(), q1, QGauss<3>(2), update_gradients | update_JxW_values)
+          , q1_fine(body.mapping(),
+                    q1,
+                    QGauss<3>(body.parameters.fe_degree + 1),
+                    update_gradients | update_JxW_values)
+          , fine_values(body.mapping(),
+                        body.scalar_fe,
+                        QGauss<3>(body.parameters.fe_degree + 1),
+                        update_gradients)
+        {}
+        FE_Q<3>     q1;
+        FEValues<3> q1_values, q1_fine, fine_values;
+      };
+      std::vector<std::unique_ptr<BodyValues>> values;
+      for (const auto &body : system.bodies)
+        values.push_back(std::make_unique<BodyValues>(*body));
+      FullMatrix<double>                     a;
+      std::vector<std::vector<Tensor<2, 3>>> g;
+      for_each_cell([&](const unsigned int b, const auto &cell, const auto &fine_indices,
+                        const auto &coarse_indices) {
+        const Body & body   = *system.bodies[b];
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        cell_coupling(b, fine_indices, coarse_indices, cc);
+        const bool   constrained = !cc.constrained.empty();
+        FEValues<3> &qv          = constrained ? values[b]->q1_fine : values[b]->q1_values;
+        qv.reinit(typename Triangulation<3>::cell_iterator(cell));
+        if (constrained)
+          values[b]->fine_values.reinit(typename Triangulation<3>::cell_iterator(cell));
+        const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
+        // displacement gradient of every column at every point
+        g.assign(m, std::vector<Tensor<2, 3>>(nq));
+        for (unsigned int col = 0; col < 24; ++col)
+          {
+            const auto cv = coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
+            for (unsigned int q = 0; q < nq; ++q)
+              g[col][q][cv.first] = qv.shape_grad(cv.second, q);
+          }
+        for (unsigned int k = 0; k < cc.constrained.size(); ++k)
+          {
+            const auto ci = body.fe.system_to_component_index(cc.constrained[k]);
+            for (unsigned int col = 0; col < m; ++col)
+              if (cc.difference[k][col] != 0)
                 for (unsigned int q = 0; q < nq; ++q)
-                  {
-                    const double w = qv.JxW(q);
-                    for (unsigned int i = 0; i < m; ++i)
-                      {
-                        const Tensor<2, 3> &gi = g[i][q];
-                        const double        tri = trace(gi);
-                        // stress of column i
-                        Tensor<2, 3> s = mu * (gi + transpose(gi));
-                        for (unsigned int d = 0; d < 3; ++d)
-                          s[d][d] += lambda * tri;
-                        for (unsigned int j = 0; j < m; ++j)
-                          a(i, j) += w * scalar_product(s, g[j][q]);
-                      }
-                  }
-                coarse_matrix.add(cc.columns, a);
+                  g[col][q][ci.first] +=
+                    cc.difference[k][col] * values[b]->fine_values.shape_grad(ci.second, q);
+          }
+        a.reinit(m, m);
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const double w = qv.JxW(q);
+            for (unsigned int i = 0; i < m; ++i)
+              {
+                const Tensor<2, 3> &gi  = g[i][q];
+                const double        tri = trace(gi);
+                // stress of column i
+                Tensor<2, 3> s = mu * (gi + transpose(gi));
+                for (unsigned int d = 0; d < 3; ++d)
+                  s[d][d] += lambda * tri;
+                for (unsigned int j = 0; j < m; ++j)
+                  a(i, j) += w * scalar_product(s, g[j][q]);
               }
-        }
+          }
+        coarse_matrix.add(cc.columns, a);
+      });
       coarse_matrix.compress(VectorOperation::add);
     }
     // a coarse DoF that no fine DoF sees (a vertex of a p = 1 body whose

@@ -497,12 +497,18 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::assemble()
+  ElasticSystem::reset_scratch()
   {
     // FEValues with the bodies' final geometry (after any node adjustment)
     scratch.clear();
     for (const auto &body : bodies)
       scratch.push_back(std::make_unique<AssemblyScratch>(*body));
+  }
+
+  void
+  ElasticSystem::assemble()
+  {
+    reset_scratch();
     matrix = 0;
     rhs    = 0;
     FullMatrix<double>                   k;
@@ -528,9 +534,7 @@ namespace meshtie
   void
   ElasticSystem::assemble_matrix_free()
   {
-    scratch.clear();
-    for (const auto &body : bodies)
-      scratch.push_back(std::make_unique<AssemblyScratch>(*body));
+    reset_scratch();
     matrix.clear();
     rhs.reinit(dof_map.locally_owned, comm);
     FullMatrix<double>                   k;

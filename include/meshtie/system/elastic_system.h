@@ -127,6 +127,8 @@ namespace meshtie
     TrilinosWrappers::MPI::Vector       rhs;
 
   private:
+    /** FEValues of every body for cell_matrix_and_rhs(), on the final geometry. */
+    void reset_scratch();
     /** Per body, FEValues reused by cell_matrix_and_rhs(). */
     std::vector<std::unique_ptr<AssemblyScratch>> scratch;
   };
