@@ -210,9 +210,8 @@ namespace meshtie
     const auto terms_norm = [&]() {
       if (entries_matrix)
         return residual_terms_norm(*entries_matrix, solution, *f);
-      TrilinosWrappers::MPI::Vector t(solution);
-      double                        norm = 0;
-      for (unsigned int i = 0; i < t.locally_owned_size(); ++i)
+      double norm = 0;
+      for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
         norm += std::pow(multigrid->diagonal().trilinos_vector()[0][i] *
                              std::abs(solution.trilinos_vector()[0][i]) +
                            std::abs(f->trilinos_vector()[0][i]),

@@ -278,13 +278,4 @@ namespace meshtie
                sizeof(double);
     return bytes;
   }
-
-  std::size_t
-  MatrixFreeElasticOperator::n_cells() const
-  {
-    std::size_t n = 0;
-    for (const auto &mf : matrix_free)
-      n += mf->n_physical_cells();
-    return n;
-  }
 } // namespace meshtie

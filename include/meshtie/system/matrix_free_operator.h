@@ -76,8 +76,6 @@ namespace meshtie
     /** Bytes held by the MatrixFree data and the work vectors on this rank. */
     std::size_t memory_consumption() const;
 
-    /** The rank's number of cells over all bodies, and their quadrature points. */
-    std::size_t n_cells() const;
 
   private:
     const ElasticSystem &system;
