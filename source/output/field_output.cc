@@ -16,7 +16,8 @@ namespace meshtie
   {
     /** Nodal averages of the six stress components and von Mises, on the scalar FE. */
     void
-    recover_stress(const Body &                                        body,
+    recover_stress(const ElasticSystem &                               system,
+                   const Body &                                        body,
                    const LinearAlgebra::distributed::Vector<double> &  u,
                    const DoFHandler<3> &                               sdh,
                    std::vector<LinearAlgebra::distributed::Vector<double>> &fields,
@@ -37,20 +38,31 @@ namespace meshtie
       std::vector<Tensor<2, 3>>            grads(ns);
       std::vector<types::global_dof_index> sidx(ns);
       const double lambda = body.material.lambda(), mu = body.material.mu();
+      const bool   mixed  = system.mixed(body.index);
+      Vector<double> local(body.fe.n_dofs_per_cell()), dilatation;
       static const unsigned int ij[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {0, 2}};
       for (const auto &cell : body.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fv.reinit(cell);
             fv[FEValuesExtractors::Vector(0)].get_function_gradients(u, grads);
+            if (mixed)
+              {
+                cell->get_dof_values(u, local);
+                system.cell_dilatation(body, cell, local, dilatation);
+              }
             const typename DoFHandler<3>::active_cell_iterator scell(
               &body.dof_handler.get_triangulation(), cell->level(), cell->index(), &sdh);
             scell->get_dof_indices(sidx);
             for (unsigned int k = 0; k < ns; ++k)
               {
                 const SymmetricTensor<2, 3> eps = symmetrize(grads[k]);
+                // the projected dilatation with the mixed formulation
+                const double theta =
+                  mixed ? system.dilatation_value(body, dilatation, fv.get_quadrature().point(k)) :
+                          trace(eps);
                 const SymmetricTensor<2, 3> sigma =
-                  lambda * trace(eps) * unit_symmetric_tensor<3>() + 2 * mu * eps;
+                  lambda * theta * unit_symmetric_tensor<3>() + 2 * mu * eps;
                 for (unsigned int c = 0; c < 6; ++c)
                   fields[c](sidx[k]) += sigma[ij[c][0]][ij[c][1]];
                 count(sidx[k]) += 1;
@@ -94,7 +106,7 @@ namespace meshtie
         if (prm.stress)
           {
             sdh.distribute_dofs(body.scalar_fe);
-            recover_stress(body, u[b], sdh, stress, comm);
+            recover_stress(system, body, u[b], sdh, stress, comm);
           }
 
         DataOut<3> data_out;

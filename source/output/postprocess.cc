@@ -15,10 +15,18 @@ namespace meshtie
 {
   namespace
   {
+    /**
+     * 2 x the strain energy density for the strain @p eps and the dilatation
+     * @p theta the stress sees: trace(eps), or its projection on P_{p-1} with
+     * the mixed formulation.
+     */
     double
-    energy_density(const SymmetricTensor<2, 3> &eps, const double lambda, const double mu)
+    energy_density(const SymmetricTensor<2, 3> &eps,
+                   const double                 theta,
+                   const double                 lambda,
+                   const double                 mu)
     {
-      return lambda * trace(eps) * trace(eps) + 2 * mu * (eps * eps);
+      return lambda * theta * theta + 2 * mu * (eps * eps);
     }
   } // namespace
 
@@ -62,7 +70,8 @@ namespace meshtie
         std::vector<Tensor<2, 3>> grads(nq);
         std::vector<Tensor<1, 3>> exact_values(nq);
         std::vector<Tensor<2, 3>> exact_grads(nq);
-        Vector<double> local(body.fe.n_dofs_per_cell());
+        Vector<double> local(body.fe.n_dofs_per_cell()), dilatation;
+        const bool     mixed = system.mixed(b);
         const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
         const auto unit_points = body.scalar_fe.get_unit_support_points();
         for (const auto &cell : body.dof_handler.active_cell_iterators())
@@ -71,6 +80,9 @@ namespace meshtie
               fv.reinit(cell);
               fv[displacement].get_function_values(u[b], values);
               fv[displacement].get_function_gradients(u[b], grads);
+              cell->get_dof_values(u[b], local);
+              if (mixed)
+                system.cell_dilatation(body, cell, local, dilatation);
               if (exact)
                 {
                   exact->evaluate(fv.get_quadrature_points(), exact_values, exact_grads);
@@ -78,29 +90,36 @@ namespace meshtie
               for (unsigned int q = 0; q < nq; ++q)
                 {
                   const SymmetricTensor<2, 3> eps = symmetrize(grads[q]);
-                  res.strain_energy += 0.5 * energy_density(eps, lambda, mu) * fv.JxW(q);
+                  // the dilatation the stress sees (projected: mixed formulation)
+                  const double theta =
+                    mixed ? system.dilatation_value(body, dilatation, fv.get_quadrature().point(q)) :
+                            trace(eps);
+                  res.strain_energy += 0.5 * energy_density(eps, theta, lambda, mu) * fv.JxW(q);
                   if (exact)
                     {
                       const Tensor<1, 3> &        ue    = exact_values[q];
                       const SymmetricTensor<2, 3> eps_e = symmetrize(exact_grads[q]);
                       const SymmetricTensor<2, 3> d     = eps - eps_e;
-                      const auto stress = [lambda, mu](const SymmetricTensor<2, 3> &e) {
-                        return lambda * trace(e) * unit_symmetric_tensor<3>() + 2 * mu * e;
+                      const double                theta_d = theta - trace(eps_e);
+                      const auto stress = [lambda, mu](const SymmetricTensor<2, 3> &e,
+                                                       const double                 t) {
+                        return lambda * t * unit_symmetric_tensor<3>() + 2 * mu * e;
                       };
-                      res.stress_error += stress(d).norm() * stress(d).norm() * fv.JxW(q);
-                      res.stress_norm +=
-                        stress(eps_e).norm() * stress(eps_e).norm() * fv.JxW(q);
+                      res.stress_error +=
+                        stress(d, theta_d).norm() * stress(d, theta_d).norm() * fv.JxW(q);
+                      res.stress_norm += stress(eps_e, trace(eps_e)).norm() *
+                                         stress(eps_e, trace(eps_e)).norm() * fv.JxW(q);
                       res.l2_error += (values[q] - ue).norm_square() * fv.JxW(q);
                       res.l2_norm += ue.norm_square() * fv.JxW(q);
                       res.energy_error +=
-                        energy_density(eps - eps_e, lambda, mu) * fv.JxW(q);
-                      res.energy_norm += energy_density(eps_e, lambda, mu) * fv.JxW(q);
+                        energy_density(d, theta_d, lambda, mu) * fv.JxW(q);
+                      res.energy_norm +=
+                        energy_density(eps_e, trace(eps_e), lambda, mu) * fv.JxW(q);
                       res.energy_scale += (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
                       res.stress_scale +=
                         (lambda + 2 * mu) * (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
                     }
                 }
-              cell->get_dof_values(u[b], local);
               for (unsigned int k = 0; k < ns; ++k)
                 {
                   Tensor<1, 3> un;

@@ -1,9 +1,15 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_dgp.h>
 #include <deal.II/fe/fe_values.h>
 
 #include <meshtie/output/tie_diagnostics.h>
+#include <meshtie/ties/shape_evaluator.h>
 
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
 #include <set>
 
 namespace meshtie
@@ -24,12 +30,128 @@ namespace meshtie
 
   namespace
   {
+    /**
+     * The stress of the displacement gradient @p grad; with the mixed
+     * formulation the dilatation @p theta is the projected one of the cell
+     * (NaN: trace of the strain).
+     */
     SymmetricTensor<2, 3>
-    stress(const Tensor<2, 3> &grad, const MaterialParameters &m)
+    stress(const Tensor<2, 3> &        grad,
+           const MaterialParameters &  m,
+           const double                theta = std::numeric_limits<double>::quiet_NaN())
     {
       const SymmetricTensor<2, 3> eps = symmetrize(grad);
-      return m.lambda() * trace(eps) * unit_symmetric_tensor<3>() + 2 * m.mu() * eps;
+      return m.lambda() * (std::isnan(theta) ? trace(eps) : theta) * unit_symmetric_tensor<3>() +
+             2 * m.mu() * eps;
     }
+
+    /**
+     * The projected dilatation Pi(div u) in the cells of master faces of
+     * mixed bodies, at a point of the cell's reference coordinates. The cell
+     * is known by its face only (support points and DoFs, possibly of another
+     * rank), so its geometry is the isoparametric one of the support points,
+     * as in the projections onto it; M and B on p + 1 Gauss points per
+     * direction as in the assembly.
+     */
+    class MasterDilatation
+    {
+    public:
+      MasterDilatation(const ElasticSystem &system, const TrilinosWrappers::MPI::Vector &ghosted)
+        : system(system)
+        , ghosted(ghosted)
+      {}
+
+      /** NaN if the face's body does not have the mixed formulation. */
+      double
+      value(const unsigned int face_index, const MasterFace &face, const Point<3> &unit)
+      {
+        if (!system.mixed(face.body))
+          return std::numeric_limits<double>::quiet_NaN();
+        const Degree &d = degree(face.degree);
+        auto          it = coefficients.find(face_index);
+        if (it == coefficients.end())
+          it = coefficients.emplace(face_index, project(d, face)).first;
+        double v = 0;
+        for (unsigned int a = 0; a < it->second.size(); ++a)
+          v += it->second[a] * d.pressure.shape_value(a, unit);
+        return v;
+      }
+
+    private:
+      struct Degree
+      {
+        Degree(const unsigned int p)
+          : shapes(p)
+          , pressure(p - 1)
+          , quadrature(p + 1)
+        {
+          values.resize(quadrature.size());
+          gradients.resize(quadrature.size());
+          pressure_values.reinit(pressure.n_dofs_per_cell(), quadrature.size());
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              shapes.evaluate(quadrature.point(q), values[q], &gradients[q]);
+              for (unsigned int a = 0; a < pressure.n_dofs_per_cell(); ++a)
+                pressure_values(a, q) = pressure.shape_value(a, quadrature.point(q));
+            }
+        }
+        ShapeEvaluator                         shapes;
+        FE_DGP<3>                              pressure;
+        QGauss<3>                              quadrature;
+        std::vector<std::vector<double>>       values;
+        std::vector<std::vector<Tensor<1, 3>>> gradients;
+        FullMatrix<double>                     pressure_values;
+      };
+
+      const Degree &
+      degree(const unsigned int p)
+      {
+        auto &d = degrees[p];
+        if (!d)
+          d = std::make_unique<Degree>(p);
+        return *d;
+      }
+
+      Vector<double>
+      project(const Degree &d, const MasterFace &face) const
+      {
+        const unsigned int n = face.points.size(), np = d.pressure.n_dofs_per_cell();
+        FullMatrix<double> m(np, np);
+        Vector<double>     b(np), c(np);
+        for (unsigned int q = 0; q < d.quadrature.size(); ++q)
+          {
+            Tensor<2, 3> jacobian;
+            for (unsigned int k = 0; k < n; ++k)
+              for (unsigned int i = 0; i < 3; ++i)
+                jacobian[i] += face.points[k][i] * d.gradients[q][k];
+            const double       jxw = determinant(jacobian) * d.quadrature.weight(q);
+            const Tensor<2, 3> inverse_transpose = transpose(invert(jacobian));
+            double             div = 0;
+            for (unsigned int k = 0; k < n; ++k)
+              {
+                const Tensor<1, 3> g = inverse_transpose * d.gradients[q][k];
+                for (unsigned int i = 0; i < 3; ++i)
+                  div += ghosted(face.dofs[i * n + k]) * g[i];
+              }
+            for (unsigned int a = 0; a < np; ++a)
+              {
+                const double qa = d.pressure_values(a, q) * jxw;
+                b[a] += qa * div;
+                for (unsigned int e = 0; e < np; ++e)
+                  m(a, e) += qa * d.pressure_values(e, q);
+              }
+          }
+        FullMatrix<double> inverse(np, np);
+        inverse.invert(m);
+        inverse.vmult(c, b);
+        return c;
+      }
+
+      const ElasticSystem &                             system;
+      const TrilinosWrappers::MPI::Vector &             ghosted;
+      std::map<unsigned int, std::unique_ptr<Degree>>   degrees;
+      std::map<unsigned int, Vector<double>>            coefficients;
+    };
   } // namespace
 
   std::vector<TieJumps>
@@ -40,6 +162,7 @@ namespace meshtie
                      const bool rigid_correction)
   {
     std::vector<TieJumps> jumps(ties.pairs.size());
+    MasterDilatation      master_dilatation(system, ghosted);
     const auto            value = [&ghosted](const types::global_dof_index i) { return ghosted(i); };
     const NodeToFaceRule rule(rigid_correction);
 
@@ -82,6 +205,8 @@ namespace meshtie
         std::vector<Tensor<2, 3>>            grads(fv.n_quadrature_points);
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
+        const bool                           mixed = system.mixed(s);
+        Vector<double>                       local(body.fe.n_dofs_per_cell()), dilatation;
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned() && cell->at_boundary())
             for (const auto f : cell->face_indices())
@@ -107,6 +232,11 @@ namespace meshtie
                   fv.reinit(cell, f);
                   fv[FEValuesExtractors::Vector(0)].get_function_values(u[s], vals);
                   fv[FEValuesExtractors::Vector(0)].get_function_gradients(u[s], grads);
+                  if (mixed)
+                    {
+                      cell->get_dof_values(u[s], local);
+                      system.cell_dilatation(body, cell, local, dilatation);
+                    }
                   for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
                     {
                       const Point<3> &x    = fv.quadrature_point(q);
@@ -143,9 +273,19 @@ namespace meshtie
                         um += 0.5 * (gm - transpose(gm)) * (x - bp.point);
                       TieJumps &j = jumps[ties.pair_index(s, face.body)];
                       j.max_between_jump = std::max(j.max_between_jump, (vals[q] - um).norm());
-                      const Tensor<1, 3> ts = stress(grads[q], body.material) * fv.normal_vector(q);
+                      const double theta =
+                        mixed ? system.dilatation_value(
+                                  body,
+                                  dilatation,
+                                  body.mapping().transform_real_to_unit_cell(cell, x)) :
+                                std::numeric_limits<double>::quiet_NaN();
+                      const Tensor<1, 3> ts =
+                        stress(grads[q], body.material, theta) * fv.normal_vector(q);
                       const Tensor<1, 3> tm =
-                        stress(gm, system.bodies[face.body]->material) * fv.normal_vector(q);
+                        stress(gm,
+                               system.bodies[face.body]->material,
+                               master_dilatation.value(bf, face, bp.unit)) *
+                        fv.normal_vector(q);
                       j.max_traction       = std::max(j.max_traction, ts.norm());
                       j.max_traction_jump  = std::max(j.max_traction_jump, (ts - tm).norm());
                       j.rms_traction_jump += (ts - tm).norm_square();
@@ -177,6 +317,7 @@ namespace meshtie
   {
     InterfaceTraction result;
     result.pairs.resize(ties.pairs.size());
+    MasterDilatation  master_dilatation(system, ghosted);
     const MPI_Comm comm = system.comm;
 
     // lumped areas (integral of the slave shape function over the slave
@@ -206,6 +347,8 @@ namespace meshtie
                            update_gradients);
         std::vector<Tensor<2, 3>>            grads(ns);
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        const bool                           mixed = system.mixed(s);
+        Vector<double>                       local(body.fe.n_dofs_per_cell()), dilatation;
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned() && cell->at_boundary())
             {
@@ -233,6 +376,11 @@ namespace meshtie
                       {
                         fnodes.reinit(cell);
                         fnodes[FEValuesExtractors::Vector(0)].get_function_gradients(u[s], grads);
+                        if (mixed)
+                          {
+                            cell->get_dof_values(u[s], local);
+                            system.cell_dilatation(body, cell, local, dilatation);
+                          }
                         gradients_done = true;
                       }
                     for (unsigned int k = 0; k < ns; ++k)
@@ -248,7 +396,13 @@ namespace meshtie
                               s, indices[body.fe.component_to_system_index(c, k)]);
                           area(g[0]) += a;
                           count(g[0]) += 1;
-                          const SymmetricTensor<2, 3> sigma = stress(grads[k], body.material);
+                          const SymmetricTensor<2, 3> sigma = stress(
+                            grads[k],
+                            body.material,
+                            mixed ? system.dilatation_value(body,
+                                                            dilatation,
+                                                            fnodes.get_quadrature().point(k)) :
+                                    std::numeric_limits<double>::quiet_NaN());
                           for (unsigned int c = 0; c < 3; ++c)
                             {
                               normal_stress(g[c]) += sigma[c][c];
@@ -303,7 +457,10 @@ namespace meshtie
         for (unsigned int c = 0; c < 3; ++c)
           for (unsigned int k = 0; k < nm; ++k)
             gm[c] += ghosted(face.dofs[c * nm + k]) * node.projection.gradients[k];
-        tn.master = stress(gm, system.bodies[face.body]->material) * tn.normal;
+        tn.master = stress(gm,
+                           system.bodies[face.body]->material,
+                           master_dilatation.value(node.face, face, node.projection.unit)) *
+                    tn.normal;
         result.nodes.push_back(tn);
       }
 

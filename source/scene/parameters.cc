@@ -3,6 +3,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/scene/parameters.h>
 
 #include <cctype>
@@ -100,14 +101,28 @@ namespace meshtie
                       Patterns::Double(-1, 0.5),
                       "Poisson's ratio nu, dimensionless, -1 < nu < 0.5. "
                       "Values close to 0.5 (nearly incompressible) make the "
-                      "displacement formulation lock at low order; raise the "
-                      "polynomial degree there.");
+                      "displacement formulation lock at low order and its "
+                      "stiffness matrix ill-conditioned: see 'Formulation'.");
     prm.declare_entry("Density",
                       "0",
                       Patterns::Double(0),
                       "Mass density, in mass per volume of the consistent "
                       "unit system. Multiplies the gravity acceleration of "
                       "subsection Loads.");
+    prm.declare_entry("Formulation",
+                      "automatic",
+                      Patterns::Selection("automatic|displacement|mixed"),
+                      "'displacement': the displacement-only formulation. 'mixed': "
+                      "the mixed u-p formulation, with the dilatation of every cell "
+                      "projected on polynomials of degree p - 1 (discontinuous "
+                      "pressure): free of volumetric locking as nu approaches 0.5. "
+                      "The direct solver and the modal analysis eliminate the "
+                      "pressure cell by cell; AMG-CG becomes GMRES on the saddle "
+                      "point (block triangular: ML on the shear part, the pressure "
+                      "mass for the Schur complement), whose iterations do not "
+                      "grow with lambda / mu. "
+                      "Not available with 'Type = matrix-free'. 'automatic': mixed "
+                      "for nu > 0.49, displacement otherwise.");
   }
 
   void
@@ -116,6 +131,10 @@ namespace meshtie
     youngs_modulus = prm.get_double("Young's modulus");
     poissons_ratio = prm.get_double("Poisson's ratio");
     density        = prm.get_double("Density");
+    const std::string f = prm.get("Formulation");
+    formulation = f == "mixed"        ? Formulation::mixed :
+                  f == "displacement" ? Formulation::displacement :
+                                        Formulation::automatic;
   }
 
   void
@@ -147,6 +166,13 @@ namespace meshtie
   MaterialParameters::mu() const
   {
     return youngs_modulus / (2 * (1 + poissons_ratio));
+  }
+
+  bool
+  MaterialParameters::mixed() const
+  {
+    return formulation == Formulation::mixed ||
+           (formulation == Formulation::automatic && poissons_ratio > 0.49);
   }
 
   // ------------------------------------------------------------ Mesh
@@ -1526,6 +1552,27 @@ namespace meshtie
                                                                                   "matrix-free") +
                       "'" + (modal ? " and a modal analysis" : "") +
                       "). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
+    for (const auto &b : bodies)
+      if (material_of(b).mixed())
+        {
+          const std::string what =
+            solver.type == SolverParameters::Type::matrix_free ? "'Type = matrix-free'" :
+            solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ?
+                                                                 "'Preconditioner = p-multigrid'" :
+                                                                 "";
+          MESHTIE_REQUIRE(what.empty(),
+                          "Material '" + b.material + "' of body '" + b.name +
+                            "' uses the mixed u-p formulation (" +
+                            (material_of(b).formulation == MaterialParameters::Formulation::mixed ?
+                               std::string("'Formulation = mixed'") :
+                               "nu = " + num(material_of(b).poissons_ratio) +
+                                 " > 0.49 with 'Formulation = automatic'") +
+                            "), which the matrix-free operator does not have, and subsection "
+                            "Solver asks for " + what + ". Set 'Type = automatic' (or AMG-CG, or "
+                            "direct) and 'Preconditioner = automatic', or 'Formulation = "
+                            "displacement' in subsection 'Material " + b.material +
+                            "' (which locks and is badly conditioned as nu approaches 0.5).");
+        }
     MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
                     "Subsection Verification: 'Refinement cycles' above 1 is only "
                     "available for 'Analysis = static' (without 'modal').");

@@ -135,6 +135,10 @@ namespace meshtie
         if (body->n_pieces > 1)
           pcout << ", " << body->n_pieces << " disconnected pieces (each is checked for "
                    "supports on its own)";
+        if (body->material.mixed())
+          pcout << ", mixed u-p formulation (pressure of degree " << body->parameters.fe_degree - 1
+                << " per cell, " << cy.system->n_pressure_dofs_per_cell(body->index) * body->n_cells()
+                << " pressure DoFs)";
         pcout << '\n';
         // badly shaped cells cost accuracy: say so (inverted and degenerate
         // ones were refused when the mesh was built)
@@ -145,20 +149,23 @@ namespace meshtie
                 << vec(body->geometry.worst)
                 << "); expect lower accuracy there and slower convergence of the solver.\n";
         // pure displacement elements lock as nu -> 1/2: volumetric strain
-        // is over-constrained at low order (measured: p = 2 at nu = 0.499
-        // needs 17 x the AMG-CG iterations of nu = 0.3 as well)
-        if (cycle == 0 && body->material.poissons_ratio > 0.49 &&
-            body->parameters.fe_degree <= 2)
+        // is over-constrained (measured on the tied Lame tubes at nu =
+        // 0.4999, p = 2 | 3: L2 error 8.4e-2 against 2.4e-4 with the mixed
+        // formulation, and 1264 AMG-CG iterations against 43)
+        if (cycle == 0 && body->material.poissons_ratio > 0.49 && !body->material.mixed())
           pcout << "Warning: body " << body->parameters.name << " is nearly incompressible (nu = "
                 << body->material.poissons_ratio << ") with p = " << body->parameters.fe_degree
-                << ": displacement elements of low order lock (too stiff, stresses "
-                   "oscillate). Use 'Polynomial degree' 3 or more there, and expect many more "
-                   "AMG-CG iterations than for nu = 0.3.\n";
+                << " and 'Formulation = displacement': displacement elements lock (too "
+                   "stiff, stresses oscillate; worst at low order), and AMG-CG needs many more "
+                   "iterations than for nu = 0.3. Use 'Formulation = mixed' (or automatic) in "
+                   "subsection 'Material "
+                << body->parameters.material << "'.\n";
         Json jb;
         jb["name"]           = body->parameters.name;
         jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
         jb["degree"]         = body->parameters.fe_degree;
         jb["mapping_degree"] = body->mapping_degree();
+        jb["formulation"]    = body->material.mixed() ? "mixed u-p" : "displacement";
         jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
         jb["pieces"]         = body->n_pieces;
         jb["volume"]         = volume;
@@ -598,7 +605,11 @@ namespace meshtie
         end_phase(phases, "Setup matrix", timer);
         {
           TimerOutput::Scope scope(timer_output, "Assemble stiffness");
-          system.assemble();
+          // the mixed formulation's saddle point for an iterative static
+          // solve (the direct solver and the modes take Kbar)
+          system.assemble(parameters.statics && !parameters.modal &&
+                          parameters.solver.type != SolverParameters::Type::direct &&
+                          system.any_mixed());
         }
         end_phase(phases, "Assemble stiffness", timer);
         if (parameters.verification.compare_matrix_free)

@@ -13,6 +13,7 @@
 #include "cycle.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 // The static phases of a cycle: solve, results (reactions and their
@@ -262,6 +263,16 @@ namespace meshtie
         const auto jumps = evaluate_tie_jumps(
           system, ties, ghosted, u, parameters.contact.rigid_correction);
         const double umax = std::max(res.max_displacement, 1e-300);
+        // below this, a relative stress difference is round-off: stresses
+        // from displacements carry lambda / (2 mu) times their relative error
+        // (5000 at nu = 0.4999), so the floor grows with it
+        const auto stress_floor = [&](const TiePairStatistics &tp) {
+          double ratio = 1;
+          for (const unsigned int b : {tp.slave, tp.master})
+            ratio = std::max(ratio,
+                             bodies[b]->material.lambda() / (2 * bodies[b]->material.mu()));
+          return std::pow(10., std::ceil(std::log10(1e-10 * ratio) - 1e-9));
+        };
         for (unsigned int i = 0; i < jumps.size(); ++i)
           {
             const auto &j = jumps[i];
@@ -282,9 +293,10 @@ namespace meshtie
               pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                     << bodies[tp.master]->parameters.name
                     << " traction jump / max slave traction: max "
-                    << num_or_below(j.max_traction_jump / j.max_traction, 1e-10, 3)
+                    << num_or_below(j.max_traction_jump / j.max_traction, stress_floor(tp), 3)
                     << ", rms "
-                    << num_or_below(j.rms_traction_jump / j.max_traction, 1e-10, 3) << " ("
+                    << num_or_below(j.rms_traction_jump / j.max_traction, stress_floor(tp), 3)
+                    << " ("
                     << j.n_points << " points)\n";
             Json &jt = cy.tie_results[i];
             jt["max_node_jump"]            = j.max_node_jump;
@@ -332,10 +344,11 @@ namespace meshtie
                   << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4) << '\n';
             pcout << "Tie " << name
                   << " interface traction vs sigma n / max |traction|: slave side max "
-                  << num_or_below(p.max_slave_misfit / t, 1e-10, 3) << ", rms "
-                  << num_or_below(p.rms_slave_misfit / t, 1e-10, 3) << "; master side max "
-                  << num_or_below(p.max_master_misfit / t, 1e-10, 3) << ", rms "
-                  << num_or_below(p.rms_master_misfit / t, 1e-10, 3) << '\n';
+                  << num_or_below(p.max_slave_misfit / t, stress_floor(tp), 3) << ", rms "
+                  << num_or_below(p.rms_slave_misfit / t, stress_floor(tp), 3)
+                  << "; master side max "
+                  << num_or_below(p.max_master_misfit / t, stress_floor(tp), 3) << ", rms "
+                  << num_or_below(p.rms_master_misfit / t, stress_floor(tp), 3) << '\n';
             jt["interface_traction_nodes"]            = p.n_nodes;
             jt["interface_traction_max"]              = p.max_lambda;
             jt["interface_normal_traction_min"]       = p.min_normal;

@@ -1,6 +1,8 @@
 #include <deal.II/base/timer.h>
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/trilinos_parallel_block_vector.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_solver.h>
 
@@ -9,6 +11,7 @@
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>
+#include <meshtie/system/pressure_blocks.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Epetra_CrsMatrix.h>
@@ -17,6 +20,7 @@
 #include <Teuchos_ParameterList.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -77,6 +81,12 @@ namespace meshtie
     for (const auto &b : system.bodies)
       max_degree = std::max(max_degree, b->parameters.fe_degree);
     const auto n = system.dof_map.n_dofs();
+    if (system.any_mixed())
+      {
+        // (an explicit matrix-free solve is refused when the parameters are read)
+        why = "a body has the mixed u-p formulation, which the matrix-free operator does not";
+        return false;
+      }
     switch (prm.type)
       {
         case SolverParameters::Type::direct:
@@ -127,6 +137,161 @@ namespace meshtie
 
   namespace
   {
+    using BlockVector = TrilinosWrappers::MPI::BlockVector;
+
+    /** The saddle point [A B^T; B -C] of the mixed formulation. */
+    struct SaddlePoint
+    {
+      const TrilinosWrappers::SparseMatrix &a;
+      const PressureBlocks &                blocks;
+      void
+      vmult(BlockVector &y, const BlockVector &x) const
+      {
+        a.vmult(y.block(0), x.block(0));
+        blocks.vmult_add_blocks(y.block(0), y.block(1), x.block(0), x.block(1));
+      }
+    };
+
+    /** diag(AMG of A, S^-1): the norm of the saddle point's residual. */
+    struct SaddlePointPreconditioner
+    {
+      const TrilinosWrappers::PreconditionAMG &amg;
+      const PressureBlocks &                   blocks;
+      void
+      vmult(BlockVector &y, const BlockVector &x) const
+      {
+        amg.vmult(y.block(0), x.block(0));
+        blocks.schur_inverse(y.block(1), x.block(1));
+      }
+    };
+
+    /** D [A B^T; B -C], D = diag(1, gamma): the pressure equation in units of force. */
+    struct ScaledSaddlePoint
+    {
+      const SaddlePoint &op;
+      const double       gamma;
+      void
+      vmult(BlockVector &y, const BlockVector &x) const
+      {
+        op.vmult(y, x);
+        y.block(1) *= gamma;
+      }
+    };
+
+    /**
+     * [A B^T; 0 -S]^-1 D^-1 (block upper triangular, AMG for A^-1): the
+     * right preconditioner of GMRES for the scaled saddle point.
+     */
+    struct ScaledTriangularPreconditioner
+    {
+      const TrilinosWrappers::PreconditionAMG &amg;
+      const PressureBlocks &                   blocks;
+      const double                             gamma;
+      mutable TrilinosWrappers::MPI::Vector    t, xp;
+      void
+      vmult(BlockVector &y, const BlockVector &x) const
+      {
+        xp = x.block(1);
+        xp *= -1. / gamma;
+        blocks.schur_inverse(y.block(1), xp);
+        t = x.block(0);
+        blocks.add_transpose(t, y.block(1), -1.);
+        amg.vmult(y.block(0), t);
+      }
+    };
+
+    /**
+     * The mixed formulation: GMRES on the saddle point [A B^T; B -C] (u, p)
+     * = (f, 0), right-preconditioned by the block upper triangular
+     * [A B^T; 0 -S]^-1 with AMG for A^-1 and S = (3 / (2 mu) + 1 / lambda) M
+     * for the Schur complement B A^-1 B^T + C (measured: 23 / 35 / 35
+     * iterations at nu = 0.3 / 0.499 / 0.4999 on the clamped cube, p = 2,
+     * against 42 / 78 / 78 with MINRES and the block diagonal). The residual
+     * is measured in the norm of the block diagonal's inverse, sqrt(r^T P^-1
+     * r) with P = diag(A, S), relative to that of the right-hand side: an
+     * energy (independent of units and of the scaling between u and p), and
+     * equivalent to the error in the energy of A and of the pressure mass
+     * uniformly in lambda / mu (the Euclidean residual of Kbar = A + B^T C^-1
+     * B would weigh the pressure equation by lambda / mu). Restarted from the
+     * solution until that true residual is below the tolerance.
+     */
+    template <typename GoodEnough>
+    void
+    solve_saddle_point(const ElasticSystem &                    system,
+                       const SolverParameters &                 prm,
+                       const TrilinosWrappers::PreconditionAMG &amg,
+                       const TrilinosWrappers::MPI::Vector &    f,
+                       TrilinosWrappers::MPI::Vector &          solution,
+                       TrilinosWrappers::MPI::Vector &          residual,
+                       SolveStatistics &                        stats,
+                       const GoodEnough &                       good_enough)
+    {
+      const PressureBlocks &          blocks = *system.pressure;
+      const SaddlePoint               op{system.matrix, blocks};
+      const SaddlePointPreconditioner preconditioner{amg, blocks};
+      const std::vector<IndexSet>     partitioning = {system.dof_map.locally_owned, blocks.owned};
+      BlockVector x(partitioning, system.comm), b(x), r(x), z(x);
+      // mean diagonal of A over the mean diagonal of S: force / (length^3)
+      // squared, so that gamma (B u - C p) is a force
+      double a_diagonal = 0;
+      for (const auto i : system.dof_map.locally_owned)
+        a_diagonal += std::abs(system.matrix.diag_element(i));
+      a_diagonal = Utilities::MPI::sum(a_diagonal, system.comm) / system.dof_map.n_dofs();
+      const double gamma = std::sqrt(a_diagonal / blocks.mean_schur_diagonal());
+      b.block(0) = f;
+      preconditioner.vmult(z, b);
+      const double b_norm = std::sqrt(z * b);
+      const auto   true_residual = [&]() {
+        op.vmult(r, x);
+        r.sadd(-1., 1., b);
+        preconditioner.vmult(z, r);
+        return std::sqrt(std::max(0., z * r)) / b_norm;
+      };
+      for (unsigned int restart = 0; restart <= 6; ++restart)
+        {
+          const unsigned int left =
+            prm.max_iterations > stats.iterations ? prm.max_iterations - stats.iterations : 0;
+          // (GMRES measures the Euclidean residual of (f - A u - B^T p,
+          // gamma (B u - C p)), gamma in units that make both forces; the
+          // true residual decides)
+          const double current = restart == 0 ? 1. : stats.relative_residual;
+          ReductionControl control(std::max(left, 1u),
+                                   0.,
+                                   std::min(0.5, 0.3 * prm.tolerance / current),
+                                   false,
+                                   false);
+          try
+            {
+              SolverGMRES<BlockVector>::AdditionalData data(100, true);
+              SolverGMRES<BlockVector>                 gmres(control, data);
+              gmres.solve(ScaledSaddlePoint{op, gamma},
+                          x,
+                          b,
+                          ScaledTriangularPreconditioner{amg, blocks, gamma, {}, {}});
+            }
+          catch (const SolverControl::NoConvergence &e)
+            {
+              std::ostringstream o;
+              o << "the static solve did not converge: GMRES stopped at 'Maximum iterations' = "
+                << prm.max_iterations << " having reduced its residual by " << std::setprecision(2)
+                << e.last_residual / control.initial_value() << " (asked for "
+                << control.reduction()
+                << "). Raise 'Maximum iterations' in subsection Solver, loosen 'Tolerance', or "
+                   "use 'Type = direct' for a small problem. A stagnating residual often "
+                   "means a body is not fully supported.";
+              throw ComputationError(o.str());
+            }
+          stats.iterations += control.last_step();
+          const double previous   = stats.relative_residual;
+          stats.relative_residual = true_residual();
+          solution                = x.block(0);
+          residual                = r.block(0);
+          if (good_enough(0.1) || (restart > 0 && !(stats.relative_residual < 0.5 * previous)))
+            break;
+          ++stats.refinement_steps;
+        }
+    }
+
     /** A matrix for SolverCG: y = A x by a function (assembled or matrix-free). */
     struct OperatorReference
     {
@@ -191,7 +356,9 @@ namespace meshtie
         return stats;
       }
 
-    // y = K x: the assembled matrix, or the matrix-free operator
+    // y = K x: the assembled matrix or the matrix-free operator (the mixed
+    // formulation's saddle point: solve_saddle_point())
+    const PressureBlocks *const pressure = system.pressure.get();
     const std::function<void(TrilinosWrappers::MPI::Vector &, const TrilinosWrappers::MPI::Vector &)>
       apply = [&](TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) {
         if (matrix_free)
@@ -247,7 +414,8 @@ namespace meshtie
 
     if (prm.type == SolverParameters::Type::direct)
       {
-        AssertThrow(!matrix_free, ExcMessage("a direct solve needs the assembled matrix"));
+        AssertThrow(!matrix_free && !pressure,
+                    ExcMessage("a direct solve needs the assembled matrix"));
         stats.method = "direct (Amesos_Mumps)";
         SolverControl                                control(1, 0);
         TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Mumps");
@@ -279,9 +447,12 @@ namespace meshtie
                          (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
                           prm.preconditioner == SolverParameters::Preconditioner::automatic);
         const bool lor = !pmg && (matrix_free || use_low_order_refined(system, prm));
-        stats.method   = std::string(matrix_free ? "matrix-free CG (" : "AMG-CG (") +
+        stats.method   = std::string(matrix_free ? "matrix-free CG (" :
+                                     pressure    ? "AMG-GMRES (mixed u-p: " :
+                                                   "AMG-CG (") +
                        (pmg ? "p-multigrid: Chebyshev smoothing, ML on the trilinear level" :
                               std::string("ML") + (lor ? " on the low-order refined matrix" : "")) +
+                       (pressure ? " of the shear part, block triangular with the pressure mass" : "") +
                        (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
                                                     ", 3 translations)");
         timer.restart();
@@ -369,20 +540,25 @@ namespace meshtie
             }
           stats.iterations += control.last_step();
         };
-        run_cg(solution, *f);
-        stats.relative_residual = true_residual();
-        // CG's own residual is updated by recursion and can sit below the
-        // tolerance while the true one does not: restart from the solution
-        while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
+        if (pressure)
+          solve_saddle_point(system, prm, amg, *f, solution, r, stats, good_enough);
+        else
           {
-            correction = 0;
-            run_cg(correction, r);
-            solution += correction;
-            const double previous = stats.relative_residual;
+            run_cg(solution, *f);
             stats.relative_residual = true_residual();
-            ++stats.refinement_steps;
-            if (!(stats.relative_residual < 0.5 * previous))
-              break;
+            // CG's own residual is updated by recursion and can sit below the
+            // tolerance while the true one does not: restart from the solution
+            while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
+              {
+                correction = 0;
+                run_cg(correction, r);
+                solution += correction;
+                const double previous = stats.relative_residual;
+                stats.relative_residual = true_residual();
+                ++stats.refinement_steps;
+                if (!(stats.relative_residual < 0.5 * previous))
+                  break;
+              }
           }
         stats.solve_time = solve_timer.wall_time();
       }

@@ -1,5 +1,6 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_dgp.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/numerics/vector_tools.h>
@@ -7,6 +8,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/matrix_free_operator.h>
+#include <meshtie/system/pressure_blocks.h>
 
 #include <sstream>
 
@@ -47,12 +49,51 @@ namespace meshtie
           component[i] = body.fe.system_to_component_index(i).first;
           base[i]      = body.fe.system_to_component_index(i).second;
         }
+      if (body.material.mixed())
+        {
+          // the pressure basis P_{p-1} at the quadrature points
+          pressure_fe = std::make_unique<FE_DGP<3>>(body.parameters.fe_degree - 1);
+          const auto &q = fe_values.get_quadrature();
+          pressure_values.reinit(pressure_fe->n_dofs_per_cell(), q.size());
+          for (unsigned int a = 0; a < pressure_fe->n_dofs_per_cell(); ++a)
+            for (unsigned int k = 0; k < q.size(); ++k)
+              pressure_values(a, k) = pressure_fe->shape_value(a, q.point(k));
+        }
+    }
+    /**
+     * M and B of the mixed formulation on the cell fe_values is at: B(a, i)
+     * = (q_a, div N_i) (the divergence of N_i is dN_base / dx_component).
+     */
+    void
+    dilatation_blocks(CellDilatation &out)
+    {
+      const unsigned int np = pressure_values.m(), nq = fe_values.n_quadrature_points,
+                         n  = component.size();
+      out.m.reinit(np, np);
+      out.b.reinit(np, n);
+      for (unsigned int q = 0; q < nq; ++q)
+        {
+          const double w = fe_values.JxW(q);
+          for (unsigned int a = 0; a < np; ++a)
+            {
+              const double qa = pressure_values(a, q) * w;
+              for (unsigned int c = 0; c < np; ++c)
+                out.m(a, c) += qa * pressure_values(c, q);
+              for (unsigned int i = 0; i < n; ++i)
+                out.b(a, i) += qa * fe_values.shape_grad(base[i], q)[component[i]];
+            }
+        }
     }
     FEValues<3>               fe_values;
     FEFaceValues<3>           fe_face_values;
     std::vector<unsigned int> component, base;
     FullMatrix<double>        d, g;
     std::vector<Vector<double>> load_values;
+    /** Mixed formulation: the pressure element and its values at the quadrature points. */
+    std::unique_ptr<FE_DGP<3>> pressure_fe;
+    FullMatrix<double>         pressure_values;
+    CellDilatation             blocks;
+    FullMatrix<double>         inverse_mass, mb;
   };
 
   ElasticSystem::ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies_,
@@ -403,7 +444,8 @@ namespace meshtie
                                      const DoFHandler<3>::active_cell_iterator &cell,
                                      FullMatrix<double> &                       k,
                                      Vector<double> &                           f,
-                                     const bool want_matrix) const
+                                     const bool want_matrix,
+                                     CellDilatation *split) const
   {
     AssemblyScratch &s = *scratch[body.index];
 
@@ -432,7 +474,9 @@ namespace meshtie
           }
         s.g.reinit(3 * ns, 3 * ns);
         s.d.Tmmult(s.g, s.d);
-        const double lambda = body.material.lambda(), mu = body.material.mu();
+        // the mixed formulation: lambda acts on the projected dilatation only
+        const bool   mixed  = s.pressure_fe != nullptr;
+        const double lambda = mixed ? 0. : body.material.lambda(), mu = body.material.mu();
         for (unsigned int i = 0; i < n; ++i)
           {
             const unsigned int ci = s.component[i], ki = s.base[i];
@@ -445,6 +489,21 @@ namespace meshtie
                   v += mu * (s.g(ki, kj) + s.g(ns + ki, ns + kj) +
                              s.g(2 * ns + ki, 2 * ns + kj));
                 k(i, j) = v;
+              }
+          }
+        if (mixed)
+          {
+            CellDilatation &blocks = split ? *split : s.blocks;
+            s.dilatation_blocks(blocks);
+            if (!split)
+              {
+                // Kbar = A + lambda B^T M^-1 B
+                s.inverse_mass.reinit(blocks.m.m(), blocks.m.n());
+                s.inverse_mass.invert(blocks.m);
+                s.mb.reinit(blocks.m.m(), n);
+                s.inverse_mass.mmult(s.mb, blocks.b);
+                s.mb *= body.material.lambda();
+                blocks.b.Tmmult(k, s.mb, true);
               }
           }
       }
@@ -506,29 +565,113 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::assemble()
+  ElasticSystem::assemble(const bool pressure_blocks)
   {
     reset_scratch();
     matrix = 0;
     rhs    = 0;
-    FullMatrix<double>                   k;
-    Vector<double>                       f;
+    pressure.reset();
+    if (pressure_blocks && any_mixed())
+      pressure = std::make_unique<PressureBlocks>(*this);
+    FullMatrix<double>                   k, m_inverse, mb, k_lambda;
+    Vector<double>                       f, prescribed, k_prescribed;
+    CellDilatation                       blocks;
     std::vector<types::global_dof_index> indices;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &body = *bodies[b];
-        indices.resize(body.fe.n_dofs_per_cell());
+        const Body &body  = *bodies[b];
+        const bool  split = pressure && mixed(b);
+        const unsigned int n = body.fe.n_dofs_per_cell();
+        indices.resize(n);
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
-              cell_matrix_and_rhs(body, cell, k, f, true);
+              cell_matrix_and_rhs(body, cell, k, f, true, split ? &blocks : nullptr);
               cell->get_dof_indices(indices);
               dof_map.to_global(b, indices);
+              if (split)
+                {
+                  // the prescribed displacements' share through the pressure:
+                  // f -= lambda B^T M^-1 B u_0 (A's share is taken below)
+                  prescribed.reinit(n);
+                  bool any = false;
+                  for (unsigned int i = 0; i < n; ++i)
+                    if (constraints.is_inhomogeneously_constrained(indices[i]))
+                      {
+                        prescribed[i] = constraints.get_inhomogeneity(indices[i]);
+                        any           = true;
+                      }
+                  if (any)
+                    {
+                      m_inverse.reinit(blocks.m.m(), blocks.m.n());
+                      m_inverse.invert(blocks.m);
+                      mb.reinit(blocks.m.m(), n);
+                      m_inverse.mmult(mb, blocks.b);
+                      k_lambda.reinit(n, n);
+                      blocks.b.Tmmult(k_lambda, mb);
+                      k_prescribed.reinit(n);
+                      k_lambda.vmult(k_prescribed, prescribed);
+                      f.add(-body.material.lambda(), k_prescribed);
+                    }
+                  pressure->add_cell(b, cell->active_cell_index(), blocks.m, blocks.b, indices);
+                }
               constraints.distribute_local_to_global(k, f, indices, matrix, rhs);
             }
       }
     matrix.compress(VectorOperation::add);
     rhs.compress(VectorOperation::add);
+    if (pressure)
+      pressure->compress();
+  }
+
+  bool
+  ElasticSystem::mixed(const unsigned int b) const
+  {
+    return bodies[b]->material.mixed();
+  }
+
+  bool
+  ElasticSystem::any_mixed() const
+  {
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      if (mixed(b))
+        return true;
+    return false;
+  }
+
+  unsigned int
+  ElasticSystem::n_pressure_dofs_per_cell(const unsigned int b) const
+  {
+    const unsigned int p = bodies[b]->parameters.fe_degree;
+    return p * (p + 1) * (p + 2) / 6;
+  }
+
+  void
+  ElasticSystem::cell_dilatation(const Body &                               body,
+                                 const DoFHandler<3>::active_cell_iterator &cell,
+                                 const Vector<double> &                     u_local,
+                                 Vector<double> &                           c) const
+  {
+    AssemblyScratch &s = *scratch[body.index];
+    Assert(s.pressure_fe, ExcInternalError());
+    s.fe_values.reinit(typename Triangulation<3>::cell_iterator(cell));
+    s.dilatation_blocks(s.blocks);
+    Vector<double> bu(s.blocks.m.m());
+    s.blocks.b.vmult(bu, u_local);
+    c.reinit(bu.size());
+    s.inverse_mass.reinit(s.blocks.m.m(), s.blocks.m.n());
+    s.inverse_mass.invert(s.blocks.m);
+    s.inverse_mass.vmult(c, bu);
+  }
+
+  double
+  ElasticSystem::dilatation_value(const Body &body, const Vector<double> &c, const Point<3> &unit) const
+  {
+    const AssemblyScratch &s = *scratch[body.index];
+    double                 v = 0;
+    for (unsigned int a = 0; a < c.size(); ++a)
+      v += c[a] * s.pressure_fe->shape_value(a, unit);
+    return v;
   }
 
   void

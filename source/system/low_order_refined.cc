@@ -135,7 +135,10 @@ namespace meshtie
                       true,
                       [&](const Body &body, const std::vector<types::global_dof_index> &sub,
                           const std::array<Point<3>, 8> &corners) {
-                        trilinear_stiffness(corners, body.material.lambda(), body.material.mu(), k);
+                        // the shear part A of a mixed body in the saddle-point solve
+                        const double lambda =
+                          system.pressure && body.material.mixed() ? 0. : body.material.lambda();
+                        trilinear_stiffness(corners, lambda, body.material.mu(), k);
                         system.constraints.distribute_local_to_global(k, sub, lor);
                       });
     lor.compress(VectorOperation::add);

@@ -55,6 +55,19 @@ namespace meshtie
     double poissons_ratio = 0;
     /** `Density`, mass per volume; used by gravity loads. */
     double density = 0;
+    /**
+     * `Formulation`: the pure displacement formulation, or the mixed u-p one
+     * (the dilatation of every cell projected on P_{p-1}, discontinuous:
+     * free of volumetric locking, and solved as a saddle point by the
+     * iterative solver); automatic: mixed for nu > 0.49.
+     */
+    enum class Formulation
+    {
+      automatic,
+      displacement,
+      mixed
+    };
+    Formulation formulation = Formulation::automatic;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
@@ -64,6 +77,8 @@ namespace meshtie
     double lambda() const;
     /** Shear modulus. */
     double mu() const;
+    /** Whether the mixed u-p formulation is used ('Formulation', automatic: nu > 0.49). */
+    bool mixed() const;
   };
 
   /** Subsection `Body <name>/Mesh`: where the body's hexahedral mesh comes from. */

@@ -46,6 +46,16 @@ namespace meshtie
 
   struct AssemblyScratch;
   class MatrixFreeElasticOperator;
+  class PressureBlocks;
+
+  /**
+   * The pressure blocks of one cell of a body with the mixed u-p formulation:
+   * M = (q_a, q_b) and B = (q_a, div N_i) for the P_{p-1} basis q (FE_DGP).
+   */
+  struct CellDilatation
+  {
+    FullMatrix<double> m, b;
+  };
 
   class ElasticSystem
   {
@@ -75,8 +85,13 @@ namespace meshtie
     void make_constraints_homogeneous();
     /** Sparsity pattern and matrix/vector layout. */
     void setup_matrix();
-    /** Assemble stiffness and loads with constraints eliminated. */
-    void assemble();
+    /**
+     * Assemble stiffness and loads with constraints eliminated. Bodies with
+     * the mixed formulation get Kbar (the pressure eliminated cell by cell),
+     * or, with @p pressure_blocks, only their shear part A in `matrix` and the
+     * pressure blocks in `pressure` (for the saddle-point solve).
+     */
+    void assemble(const bool pressure_blocks = false);
     /**
      * Without a stiffness matrix: set up the matrix-free operator of every
      * body (in `matrix_free`) and assemble the condensed loads, the
@@ -93,12 +108,34 @@ namespace meshtie
      */
     void assemble_mass(const bool lumped, TrilinosWrappers::SparseMatrix &mass) const;
 
-    /** Element stiffness and load of one cell (no constraints applied). */
+    /**
+     * Element stiffness and load of one cell (no constraints applied). For a
+     * body with the mixed formulation: Kbar = A + lambda B^T M^-1 B, or with
+     * @p split only A, the pressure blocks going to @p split.
+     */
     void cell_matrix_and_rhs(const Body &                                  body,
                              const DoFHandler<3>::active_cell_iterator &cell,
                              FullMatrix<double> &                          k,
                              Vector<double> &                              f,
-                             const bool                                    want_matrix) const;
+                             const bool                                    want_matrix,
+                             CellDilatation *                              split = nullptr) const;
+
+    /** Whether body @p b has the mixed u-p formulation (its material's 'Formulation'). */
+    bool mixed(const unsigned int b) const;
+    /** Whether any body has it. */
+    bool any_mixed() const;
+    /** Pressure DoFs per cell of a mixed body: dim P_{p-1} = p (p + 1) (p + 2) / 6. */
+    unsigned int n_pressure_dofs_per_cell(const unsigned int b) const;
+    /**
+     * The dilatation of a cell of a mixed body as the stress sees it,
+     * Pi(div u) = sum_a c_a q_a, from the cell's displacement values @p u_local.
+     */
+    void cell_dilatation(const Body &                               body,
+                         const DoFHandler<3>::active_cell_iterator &cell,
+                         const Vector<double> &                     u_local,
+                         Vector<double> &                           c) const;
+    /** sum_a c_a q_a at the point @p unit of the reference cell. */
+    double dilatation_value(const Body &body, const Vector<double> &c, const Point<3> &unit) const;
 
     /** Copy the part of a global vector that belongs to body @p b into a ghosted body vector. */
     void extract_body_vector(const TrilinosWrappers::MPI::Vector &global,
@@ -124,6 +161,8 @@ namespace meshtie
     TrilinosWrappers::SparseMatrix      matrix;
     /** The stiffness operator without a matrix, if the solver asked for one. */
     std::unique_ptr<MatrixFreeElasticOperator> matrix_free;
+    /** The saddle-point blocks of the mixed bodies, if assemble() was asked for them. */
+    std::unique_ptr<PressureBlocks> pressure;
     TrilinosWrappers::MPI::Vector       rhs;
 
   private:
