@@ -143,9 +143,14 @@ namespace meshtie
                       "Convergence tolerance of the Krylov-Schur iteration (relative "
                       "residual of the transformed eigenproblem).");
     prm.declare_entry("Block size",
-                      "1",
+                      "3",
                       Patterns::Integer(1, 64),
-                      "Block size of the block Krylov-Schur method.");
+                      "Block size of the block Krylov-Schur method: the largest "
+                      "multiplicity of an eigenvalue it is sure to find in full. "
+                      "Symmetric parts on symmetric meshes have exactly repeated "
+                      "frequencies (a cube: pairs and triples); with 1, a triple "
+                      "was measured to come out as two of its modes and the next "
+                      "frequency. Raise it for parts of higher symmetry.");
     prm.declare_entry("Number of blocks",
                       "0",
                       Patterns::Integer(0, 10000),

@@ -59,7 +59,7 @@ namespace meshtie
     double       shift = std::numeric_limits<double>::quiet_NaN();
     bool         lumped_mass = false;
     double       tolerance   = 1e-8;
-    unsigned int block_size  = 1;
+    unsigned int block_size  = 3;
     unsigned int n_blocks    = 0;
     unsigned int max_restarts = 100;
     /** "auto", "direct" or "AMG-CG": how (K - sigma M) y = M x is solved. */
