@@ -409,6 +409,36 @@ namespace meshtie
           }
       }
 
+    // cylinders and tubes graded along their axis: the layers of vertices
+    // (uniform as generated) moved to the graded positions
+    if (!m.grading.empty() &&
+        (m.source == MeshParameters::Source::cylinder || m.source == MeshParameters::Source::tube))
+      {
+        const unsigned int  axis = m.source == MeshParameters::Source::cylinder ? 0 : 2;
+        const double        first = axis == 0 ? -m.length / 2 : 0., last = first + m.length;
+        std::vector<double> layers;
+        for (const auto &v : coarse.get_vertices())
+          layers.push_back(v[axis]);
+        std::sort(layers.begin(), layers.end());
+        const double tolerance = 1e-9 * m.length;
+        layers.erase(std::unique(layers.begin(),
+                                 layers.end(),
+                                 [tolerance](const double a, const double b) {
+                                   return std::abs(a - b) <= tolerance;
+                                 }),
+                     layers.end());
+        const std::vector<double> graded =
+          m.axial_positions(first, last, static_cast<unsigned int>(layers.size() - 1));
+        GridTools::transform(
+          [&](const Point<3> &p) {
+            Point<3>     q = p;
+            const auto   it = std::lower_bound(layers.begin(), layers.end(), p[axis] - tolerance);
+            q[axis]         = graded[it - layers.begin()];
+            return q;
+          },
+          coarse);
+      }
+
     if (!parameters.transform.is_identity())
       {
         const TransformParameters t = parameters.transform;

@@ -216,10 +216,12 @@ namespace meshtie
     prm.declare_entry("Grading",
                       "",
                       Patterns::Anything(),
-                      "Box only: cells that shrink geometrically toward named "
-                      "faces, 'face: ratio' separated by ';' (faces x0, x1, y0, y1, "
-                      "z0, z1), e.g. 'x0: 0.1' for cells along x whose size at x0 "
-                      "is 0.1 of their size at x1 (a clamped root). With both faces "
+                      "Cells that shrink geometrically toward named faces, 'face: "
+                      "ratio' separated by ';': a box toward x0, x1, y0, y1, z0, z1, "
+                      "a cylinder along its axis toward its ends x0 and x1, a tube "
+                      "along its axis toward bottom and top. 'x0: 0.1': cells "
+                      "along x whose size at x0 is 0.1 of their size at x1 (a "
+                      "clamped root). With both faces "
                       "of an axis named, each half of the cells along it shrinks "
                       "toward its face, the ratio taken against the middle cell. "
                       "Ratios in (0, 1]; an axis graded toward one face needs at "
@@ -324,26 +326,33 @@ namespace meshtie
   namespace
   {
     /**
-     * 'Grading' of a box: the ratio per face (x0, x1, y0, y1, z0, z1; 0 where
-     * the face is not graded), checked against the subdivisions.
+     * 'Grading': the ratio per face (x0, x1, y0, y1, z0, z1 of a box; the
+     * ends of a cylinder and a tube in the slots of their axis; 0 where the
+     * face is not graded). @p names gives the face names that can be graded
+     * in those slots ("" for none), @p shape the mesh for the messages.
      */
     std::array<double, 6>
-    parse_grading(const std::string &text,
-                  const std::array<unsigned int, 3> &subdivisions,
-                  const std::string &where)
+    parse_grading(const std::string &               text,
+                  const std::array<std::string, 6> &names,
+                  const std::string &               shape,
+                  const std::string &               where)
     {
       std::array<double, 6> ratio{{0, 0, 0, 0, 0, 0}};
-      const std::vector<std::string> names = {"x0", "x1", "y0", "y1", "z0", "z1"};
+      std::string           known;
+      for (const auto &n : names)
+        if (!n.empty())
+          known += (known.empty() ? "" : ", ") + n;
       for (const auto &item : Utilities::split_string_list(text, ';'))
         {
           const auto parts = Utilities::split_string_list(item, ':');
           MESHTIE_REQUIRE(parts.size() == 2,
-                          where + ": 'Grading' entry '" + item +
-                            "' is not 'face: ratio' (for example 'x0: 0.1').");
-          const auto it = std::find(names.begin(), names.end(), parts[0]);
+                          where + ": 'Grading' entry '" + item + "' is not 'face: ratio' (for "
+                            "example '" + (names[0].empty() ? names[4] : names[0]) + ": 0.1').");
+          const auto it = parts[0].empty() ? names.end() :
+                                             std::find(names.begin(), names.end(), parts[0]);
           MESHTIE_REQUIRE(it != names.end(),
-                          where + ": 'Grading' names the face '" + parts[0] +
-                            "'; a box has the faces x0, x1, y0, y1, z0 and z1.");
+                          where + ": 'Grading' names the face '" + parts[0] + "'; " + shape +
+                            " can be graded toward " + known + ".");
           const unsigned int f = it - names.begin();
           MESHTIE_REQUIRE(ratio[f] == 0,
                           where + ": 'Grading' names the face " + parts[0] +
@@ -369,17 +378,38 @@ namespace meshtie
                             "inverse).");
           ratio[f] = r;
         }
+      return ratio;
+    }
+
+    /** Cells along an axis graded toward one face need 2, toward both 4. */
+    void
+    check_graded_cells(const std::array<double, 6> &ratio,
+                       const unsigned int           d,
+                       const unsigned int           n,
+                       const std::string &          what,
+                       const std::string &          where)
+    {
+      const unsigned int graded = (ratio[2 * d] > 0) + (ratio[2 * d + 1] > 0);
+      const unsigned int need   = graded == 2 ? 4 : graded == 1 ? 2 : 1;
+      MESHTIE_REQUIRE(n >= need,
+                      where + ": 'Grading' shrinks the cells along " + std::string(1, "xyz"[d]) +
+                        " toward " + (graded == 2 ? "both faces" : "a face") +
+                        ", which needs at least " + std::to_string(need) + " cells along it; " +
+                        what + " gives " + std::to_string(n) + ".");
+    }
+
+    const std::array<std::string, 6> box_faces = {{"x0", "x1", "y0", "y1", "z0", "z1"}};
+    const std::array<std::string, 6> cylinder_faces = {{"x0", "x1", "", "", "", ""}};
+    const std::array<std::string, 6> tube_faces = {{"", "", "", "", "bottom", "top"}};
+
+    std::array<double, 6>
+    parse_box_grading(const std::string &                text,
+                      const std::array<unsigned int, 3> &subdivisions,
+                      const std::string &                where)
+    {
+      const auto ratio = parse_grading(text, box_faces, "a box", where);
       for (unsigned int d = 0; d < 3; ++d)
-        {
-          const unsigned int graded = (ratio[2 * d] > 0) + (ratio[2 * d + 1] > 0);
-          const unsigned int need   = graded == 2 ? 4 : graded == 1 ? 2 : 1;
-          MESHTIE_REQUIRE(subdivisions[d] >= need,
-                          where + ": 'Grading' shrinks the cells along " +
-                            std::string(1, "xyz"[d]) + " toward " +
-                            (graded == 2 ? "both faces" : "a face") + ", which needs at least " +
-                            std::to_string(need) + " cells along it; 'Subdivisions' gives " +
-                            std::to_string(subdivisions[d]) + ".");
-        }
+        check_graded_cells(ratio, d, subdivisions[d], "'Subdivisions'", where);
       return ratio;
     }
 
@@ -393,42 +423,67 @@ namespace meshtie
           h[i] = std::pow(ratio, double(n - 1 - i) / (n - 1));
       return h;
     }
+
+    /**
+     * @p n cell sizes summing to @p length, shrinking toward face 0 by @p r0
+     * and toward face 1 by @p r1 (0: that face not graded; both: each half
+     * toward its face).
+     */
+    std::vector<double>
+    graded_sizes(const unsigned int n, const double r0, const double r1, const double length)
+    {
+      std::vector<double> h;
+      if (r0 > 0 && r1 > 0)
+        {
+          h          = geometric_sizes((n + 1) / 2, r0);
+          auto right = geometric_sizes(n / 2, r1);
+          h.insert(h.end(), right.rbegin(), right.rend());
+        }
+      else if (r0 > 0)
+        h = geometric_sizes(n, r0);
+      else if (r1 > 0)
+        {
+          h = geometric_sizes(n, r1);
+          std::reverse(h.begin(), h.end());
+        }
+      else
+        h.assign(n, 1.);
+      double sum = 0;
+      for (const double x : h)
+        sum += x;
+      for (auto &x : h)
+        x *= length / sum;
+      return h;
+    }
   } // namespace
+
+  std::vector<double>
+  MeshParameters::axial_positions(const double first, const double last, const unsigned int n) const
+  {
+    const auto ratio = parse_grading(grading,
+                                     source == Source::cylinder ? cylinder_faces : tube_faces,
+                                     source == Source::cylinder ? "a cylinder" : "a tube",
+                                     "subsection Mesh");
+    const unsigned int d = source == Source::cylinder ? 0 : 2;
+    check_graded_cells(ratio, d, n, "the mesh (see 'Axial cells')", "subsection Mesh");
+    const auto          h = graded_sizes(n, ratio[2 * d], ratio[2 * d + 1], last - first);
+    std::vector<double> x = {first};
+    for (const double s : h)
+      x.push_back(x.back() + s);
+    x.back() = last;
+    return x;
+  }
 
   std::vector<std::vector<double>>
   MeshParameters::box_step_sizes() const
   {
-    const std::array<double, 6> ratio = parse_grading(grading, subdivisions, "subsection Mesh");
+    const std::array<double, 6> ratio = parse_box_grading(grading, subdivisions, "subsection Mesh");
     std::vector<std::vector<double>> steps(3);
     for (unsigned int d = 0; d < 3; ++d)
-      {
-        const unsigned int n = subdivisions[d];
-        const double       r0 = ratio[2 * d], r1 = ratio[2 * d + 1];
-        std::vector<double> h;
-        if (r0 > 0 && r1 > 0)
-          {
-            // the first half shrinks toward face 0, the second toward face 1
-            h = geometric_sizes((n + 1) / 2, r0);
-            auto right = geometric_sizes(n / 2, r1);
-            h.insert(h.end(), right.rbegin(), right.rend());
-          }
-        else if (r0 > 0)
-          h = geometric_sizes(n, r0);
-        else if (r1 > 0)
-          {
-            h = geometric_sizes(n, r1);
-            std::reverse(h.begin(), h.end());
-          }
-        else
-          h.assign(n, 1.);
-        double sum = 0;
-        for (const double x : h)
-          sum += x;
-        const double length = upper_corner[d] - lower_corner[d];
-        for (auto &x : h)
-          x *= length / sum;
-        steps[d] = h;
-      }
+      steps[d] = graded_sizes(subdivisions[d],
+                              ratio[2 * d],
+                              ratio[2 * d + 1],
+                              upper_corner[d] - lower_corner[d]);
     return steps;
   }
 
@@ -436,10 +491,14 @@ namespace meshtie
   MeshParameters::check(const std::string &body) const
   {
     const std::string where = "Body '" + body + "', subsection Mesh";
-    MESHTIE_REQUIRE(source == Source::box || grading.empty(),
-                    where + ": 'Grading' is for box meshes only (Source = box); remove "
-                            "it, or grade the mesh in gmsh (Transfinite Line ... Using "
-                            "Progression).");
+    MESHTIE_REQUIRE(source != Source::gmsh || grading.empty(),
+                    where + ": 'Grading' is for generated meshes (box, cylinder, tube); "
+                            "grade a gmsh mesh in gmsh (Transfinite Line ... Using "
+                            "Progression) and remove 'Grading'.");
+    if (source == Source::cylinder)
+      parse_grading(grading, cylinder_faces, "a cylinder", where);
+    if (source == Source::tube)
+      parse_grading(grading, tube_faces, "a tube", where);
     switch (source)
       {
         case Source::box:
@@ -449,7 +508,7 @@ namespace meshtie
                               ": 'Upper corner' must exceed 'Lower corner' in "
                               "every coordinate; coordinate " +
                               std::to_string(d) + " does not.");
-          parse_grading(grading, subdivisions, where);
+          parse_box_grading(grading, subdivisions, where);
           break;
         case Source::cylinder:
           MESHTIE_REQUIRE(radius > 0 && length > 0,

@@ -108,7 +108,10 @@ namespace meshtie
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;
-    /** Box only: `Grading`, e.g. "x0: 0.1; z1: 0.5" (empty: uniform cells). */
+    /**
+     * `Grading`, e.g. "x0: 0.1; z1: 0.5" for a box, "x0: 0.1" for a cylinder
+     * (its ends), "bottom: 0.2" for a tube (empty: uniform cells).
+     */
     std::string grading;
 
     /**
@@ -116,6 +119,11 @@ namespace meshtie
      * uniform, or shrinking geometrically toward the faces 'Grading' names.
      */
     std::vector<std::vector<double>> box_step_sizes() const;
+    /**
+     * Cylinder and tube: the @p n + 1 positions along the axis of the cell
+     * layers from @p first to @p last, graded toward the ends 'Grading' names.
+     */
+    std::vector<double> axial_positions(const double first, const double last, const unsigned int n) const;
 
     /**
      * The names of the boundary ids: x0, x1, y0, y1, z0, z1 of a box; hull,
