@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""Accuracy against time on the split cantilever of issue #11 (a benchmark, not a test).
+
+The beam [0,10] x [0,1]^2 (E = 1e5, nu = 0.3) is two bodies tied by mortar at
+x = 4.3, their cells in the ratio 1.37 (the right body coarser), clamped at x = 0,
+a shear traction (0, 0, -1) on x = 10. For each order p, mesh and grading the
+script runs meshtie and prints the whole-process wall time (start-up included),
+the DoFs, the solver's iterations and the relative error of the tip deflection
+u_z(10, 0.5, 0.5) against a reference (--reference; the default is a p = 8 run,
+trusted to about 3e-6). Results: doc/split-cantilever.txt.
+
+Grading: the left body's cells shrink toward the clamp along x ('x0: r') and,
+with --edges, toward the four clamped edges across (y0, y1, z0, z1), where the
+3D solution is singular.
+
+    python3 scripts/split_cantilever_study.py                   # the default table
+    python3 scripts/split_cantilever_study.py --cases "8,8,4,0.1,0.3,automatic"
+"""
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from meshtie_run import DEFAULT_MESHTIE, ENV  # noqa: E402
+
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import tempfile  # noqa: E402
+
+SCENE = """set Bodies = left, right
+set Materials = m
+set Test mode = true
+subsection Material m
+  set Young's modulus = 1e5
+  set Poisson's ratio = 0.3
+end
+subsection Body left
+  set Material = m
+  set Polynomial degree = {p}
+  set Boundary conditions = clamp
+  subsection Mesh
+    set Source = box
+    set Lower corner = 0, 0, 0
+    set Upper corner = 4.3, 1, 1
+    set Subdivisions = {nl}, {ml}, {ml}
+{grading}  end
+  subsection Boundary condition clamp
+    set Type = fixed
+    set Boundary ids = x0
+  end
+end
+subsection Body right
+  set Material = m
+  set Polynomial degree = {p}
+  set Boundary conditions = tip
+  subsection Mesh
+    set Source = box
+    set Lower corner = 4.3, 0, 0
+    set Upper corner = 10, 1, 1
+    set Subdivisions = {nr}, {mr}, {mr}
+  end
+  subsection Boundary condition tip
+    set Type = traction
+    set Boundary ids = x1
+    set Traction = 0; 0; -1
+  end
+end
+subsection Contact
+  set Tie method = mortar
+end
+subsection Solver
+  set Type = {solver}
+  set Tolerance = 1e-12
+end
+subsection Output
+  set Graphics = none
+  set Directory = {out}
+  set Probe points = 10, 0.5, 0.5
+end
+"""
+
+
+def run(meshtie, scene):
+    """Whole-process wall time, summary."""
+    with tempfile.TemporaryDirectory() as tmp:
+        prm = os.path.join(tmp, "scene.prm")
+        with open(prm, "w") as f:
+            f.write(scene.replace("{out}", tmp))
+        start = time.perf_counter()
+        r = subprocess.run([meshtie, prm], env=ENV, capture_output=True, text=True)
+        wall = time.perf_counter() - start
+        if r.returncode != 0:
+            return wall, None, r.stdout + r.stderr
+        with open(os.path.join(tmp, "summary.json")) as f:
+            return wall, json.load(f), ""
+
+
+def scene(p, nl, ml, ratio, edges, solver):
+    # right body: cells 1.37 x the left body's (uniform) size
+    h = 4.3 / nl
+    nr = max(1, round(5.7 / (1.37 * h)))
+    mr = max(1, round(ml / 1.37))
+    grading = ""
+    if ratio < 1:
+        g = f"x0: {ratio}"
+        if edges < 1:
+            g += f"; y0: {edges}; y1: {edges}; z0: {edges}; z1: {edges}"
+        grading = f"    set Grading = {g}\n"
+    return SCENE.format(p=p, nl=nl, ml=ml, nr=nr, mr=mr, grading=grading, solver=solver,
+                        out="{out}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
+    ap.add_argument("--reference", type=float, default=-0.0400395770583,
+                    help="exact tip deflection u_z (default: p = 8 on 8 x 4 x 4 left cells "
+                         "graded x0: 0.1 and edges 0.3, which agrees with x0: 0.08, edges "
+                         "0.4 to 1e-8 but moves by 2e-6 with x0: 0.05: trust it to ~3e-6)")
+    ap.add_argument("--cases", default="2,4,2,1,1,direct;3,4,2,1,1,direct;3,4,2,0.1,1,direct;"
+                    "4,4,2,0.1,1,direct;3,6,4,1,1,matrix-free;3,6,4,0.05,0.3,matrix-free;"
+                    "4,6,4,1,1,matrix-free;4,6,4,0.05,0.3,matrix-free;"
+                    "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic",
+                    help="p,cells along x (left),cells across (left),x0 ratio,edge ratio,"
+                         "solver (subsection Solver, 'Type'); ...")
+    a = ap.parse_args()
+    rows = []
+    for case in a.cases.split(";"):
+        p, nl, ml, ratio, edges, solver = case.split(",")
+        p, nl, ml, ratio, edges = int(p), int(nl), int(ml), float(ratio), float(edges)
+        wall, s, err = run(a.meshtie, scene(p, nl, ml, ratio, edges, solver))
+        if s is None:
+            print(f"# p={p} {nl}x{ml}: meshtie failed: {err[-400:]}", file=sys.stderr)
+            continue
+        c = s["cycles"][-1]
+        uz = c["results"]["probes"][0]["displacement"][2]
+        rows.append((p, nl, ml, ratio, edges, c["dofs"], wall, c["solver"].get("iterations", 0),
+                     c["solver"]["method"].split(" (")[0], uz))
+        print(f"# done p={p} {nl}x{ml} x0:{ratio} edges:{edges} {wall:.2f} s", file=sys.stderr,
+              flush=True)
+    ref = a.reference
+    print(f"# split cantilever, tied by mortar at x = 4.3 (cells 1.37 x coarser on the right),"
+          f" tip deflection reference {ref:.12g}")
+    print("#  p  cells(left)  x0-ratio edge-ratio     DoFs  wall[s]  its  solver"
+          "        u_z(tip)          rel. error")
+    for p, nl, ml, ratio, edges, dofs, wall, its, method, uz in rows:
+        e = abs(uz - ref) / abs(ref)
+        print(f"{p:4d}  {nl:3d}x{ml}x{ml}     {ratio:8.3g} {edges:8.3g} {dofs:9d} {wall:8.2f}"
+              f" {its:4d}  {method:12s} {uz:.12g}  {e:.2e}")
+
+
+if __name__ == "__main__":
+    main()
