@@ -71,7 +71,7 @@ subsection Contact
 end
 subsection Solver
   set Type = {solver}
-  set Tolerance = 1e-12
+  set Tolerance = {tolerance}
 end
 subsection Output
   set Graphics = none
@@ -96,7 +96,7 @@ def run(meshtie, scene):
             return wall, json.load(f), ""
 
 
-def scene(p, nl, ml, ratio, edges, solver):
+def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10):
     # right body: cells 1.37 x the left body's (uniform) size
     h = 4.3 / nl
     nr = max(1, round(5.7 / (1.37 * h)))
@@ -108,7 +108,7 @@ def scene(p, nl, ml, ratio, edges, solver):
             g += f"; y0: {edges}; y1: {edges}; z0: {edges}; z1: {edges}"
         grading = f"    set Grading = {g}\n"
     return SCENE.format(p=p, nl=nl, ml=ml, nr=nr, mr=mr, grading=grading, solver=solver,
-                        out="{out}")
+                        tolerance=tolerance, out="{out}")
 
 
 def main():
@@ -124,12 +124,14 @@ def main():
                     "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic",
                     help="p,cells along x (left),cells across (left),x0 ratio,edge ratio,"
                          "solver (subsection Solver, 'Type'); ...")
+    ap.add_argument("--tolerance", type=float, default=1e-10,
+                    help="subsection Solver, 'Tolerance' (meshtie's default 1e-10)")
     a = ap.parse_args()
     rows = []
     for case in a.cases.split(";"):
         p, nl, ml, ratio, edges, solver = case.split(",")
         p, nl, ml, ratio, edges = int(p), int(nl), int(ml), float(ratio), float(edges)
-        wall, s, err = run(a.meshtie, scene(p, nl, ml, ratio, edges, solver))
+        wall, s, err = run(a.meshtie, scene(p, nl, ml, ratio, edges, solver, a.tolerance))
         if s is None:
             print(f"# p={p} {nl}x{ml}: meshtie failed: {err[-400:]}", file=sys.stderr)
             continue
@@ -141,7 +143,7 @@ def main():
               flush=True)
     ref = a.reference
     print(f"# split cantilever, tied by mortar at x = 4.3 (cells 1.37 x coarser on the right),"
-          f" tip deflection reference {ref:.12g}")
+          f" tip deflection reference {ref:.12g}, solver tolerance {a.tolerance:g}")
     print("#  p  cells(left)  x0-ratio edge-ratio     DoFs  wall[s]  its  solver"
           "        u_z(tip)          rel. error")
     for p, nl, ml, ratio, edges, dofs, wall, its, method, uz in rows:
