@@ -616,8 +616,9 @@ namespace meshtie
         {
           TimerOutput::Scope scope(timer_output, "Assemble stiffness");
           // the mixed formulation's saddle point for an iterative static
-          // solve (the direct solver and the modes take Kbar)
-          system.assemble(parameters.statics && !parameters.modal &&
+          // solve (the direct solver takes Kbar; so do the modes, assembled
+          // again after the static solve if it had the saddle point)
+          system.assemble(parameters.statics &&
                           parameters.solver.type != SolverParameters::Type::direct &&
                           system.any_mixed());
         }

@@ -111,6 +111,13 @@ namespace meshtie
             // the supports of the modes are the static ones at zero value
             if (parameters.statics)
               cy.system->make_constraints_homogeneous();
+            // the static solve had the mixed formulation's saddle point: the
+            // modes take Kbar, the pressure eliminated cell by cell
+            if (cy.system->pressure)
+              in_phase("assembling the stiffness matrix", [&] {
+                cy.system->assemble();
+                end_phase(cy.phases, "Assemble stiffness (pressure eliminated)", cy.timer);
+              });
             in_phase("the modal analysis", [&] {
               run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
             });
