@@ -1618,7 +1618,9 @@ namespace meshtie
             solver.type == SolverParameters::Type::matrix_free ? "'Type = matrix-free'" :
             solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ?
                                                                  "'Preconditioner = p-multigrid'" :
-                                                                 "";
+            verification.compare_matrix_free ?
+              "'Compare matrix-free operator' (subsection Verification)" :
+              "";
           MESHTIE_REQUIRE(what.empty(),
                           "Material '" + b.material + "' of body '" + b.name +
                             "' uses the mixed u-p formulation (" +
@@ -1626,9 +1628,10 @@ namespace meshtie
                                std::string("'Formulation = mixed'") :
                                "nu = " + num(material_of(b).poissons_ratio) +
                                  " > 0.49 with 'Formulation = automatic'") +
-                            "), which the matrix-free operator does not have, and subsection "
-                            "Solver asks for " + what + ". Set 'Type = automatic' (or AMG-CG, or "
-                            "direct) and 'Preconditioner = automatic', or 'Formulation = "
+                            "), which the matrix-free operator does not have, and the run "
+                            "asks for " + what + ". Set 'Type = automatic' (or AMG-CG, or "
+                            "direct) and 'Preconditioner = automatic' in subsection Solver and "
+                            "leave 'Compare matrix-free operator' off, or set 'Formulation = "
                             "displacement' in subsection 'Material " + b.material +
                             "' (which locks and is badly conditioned as nu approaches 0.5).");
         }
