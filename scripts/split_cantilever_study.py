@@ -22,11 +22,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from meshtie_run import DEFAULT_MESHTIE, ENV  # noqa: E402
-
-import json  # noqa: E402
-import subprocess  # noqa: E402
-import tempfile  # noqa: E402
+from meshtie_run import DEFAULT_MESHTIE, run  # noqa: E402
 
 SCENE = """set Bodies = left, right
 set Materials = m
@@ -81,19 +77,11 @@ end
 """
 
 
-def run(meshtie, scene):
-    """Whole-process wall time, summary."""
-    with tempfile.TemporaryDirectory() as tmp:
-        prm = os.path.join(tmp, "scene.prm")
-        with open(prm, "w") as f:
-            f.write(scene.replace("{out}", tmp))
-        start = time.perf_counter()
-        r = subprocess.run([meshtie, prm], env=ENV, capture_output=True, text=True)
-        wall = time.perf_counter() - start
-        if r.returncode != 0:
-            return wall, None, r.stdout + r.stderr
-        with open(os.path.join(tmp, "summary.json")) as f:
-            return wall, json.load(f), ""
+def timed_run(meshtie, scene):
+    """Whole-process wall time (start-up included), summary, output on failure."""
+    start = time.perf_counter()
+    summary, out, err = run(meshtie, scene)
+    return time.perf_counter() - start, summary, out + err
 
 
 def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10):
@@ -131,7 +119,7 @@ def main():
     for case in a.cases.split(";"):
         p, nl, ml, ratio, edges, solver = case.split(",")
         p, nl, ml, ratio, edges = int(p), int(nl), int(ml), float(ratio), float(edges)
-        wall, s, err = run(a.meshtie, scene(p, nl, ml, ratio, edges, solver, a.tolerance))
+        wall, s, err = timed_run(a.meshtie, scene(p, nl, ml, ratio, edges, solver, a.tolerance))
         if s is None:
             print(f"# p={p} {nl}x{ml}: meshtie failed: {err[-400:]}", file=sys.stderr)
             continue

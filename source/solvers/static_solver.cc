@@ -20,7 +20,6 @@
 #include <Teuchos_ParameterList.hpp>
 
 #include <chrono>
-#include <cstdlib>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -195,7 +194,7 @@ namespace meshtie
         xp *= -1. / gamma;
         blocks.schur_inverse(y.block(1), xp);
         t = x.block(0);
-        blocks.add_transpose(t, y.block(1), -1.);
+        blocks.subtract_transpose(t, y.block(1));
         amg.vmult(y.block(0), t);
       }
     };

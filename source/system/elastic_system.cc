@@ -84,6 +84,17 @@ namespace meshtie
             }
         }
     }
+    /** c = M^-1 B u: the coefficients of the projected dilatation of @p u on the cell. */
+    void
+    project_dilatation(const CellDilatation &blocks, const Vector<double> &u, Vector<double> &c)
+    {
+      Vector<double> bu(blocks.m.m());
+      blocks.b.vmult(bu, u);
+      inverse_mass.reinit(blocks.m.m(), blocks.m.n());
+      inverse_mass.invert(blocks.m);
+      c.reinit(bu.size());
+      inverse_mass.vmult(c, bu);
+    }
     FEValues<3>               fe_values;
     FEFaceValues<3>           fe_face_values;
     std::vector<unsigned int> component, base;
@@ -573,8 +584,8 @@ namespace meshtie
     pressure.reset();
     if (pressure_blocks && any_mixed())
       pressure = std::make_unique<PressureBlocks>(*this);
-    FullMatrix<double>                   k, m_inverse, mb, k_lambda;
-    Vector<double>                       f, prescribed, k_prescribed;
+    FullMatrix<double>                   k;
+    Vector<double>                       f, prescribed, c, share;
     CellDilatation                       blocks;
     std::vector<types::global_dof_index> indices;
     for (unsigned int b = 0; b < bodies.size(); ++b)
@@ -603,15 +614,10 @@ namespace meshtie
                       }
                   if (any)
                     {
-                      m_inverse.reinit(blocks.m.m(), blocks.m.n());
-                      m_inverse.invert(blocks.m);
-                      mb.reinit(blocks.m.m(), n);
-                      m_inverse.mmult(mb, blocks.b);
-                      k_lambda.reinit(n, n);
-                      blocks.b.Tmmult(k_lambda, mb);
-                      k_prescribed.reinit(n);
-                      k_lambda.vmult(k_prescribed, prescribed);
-                      f.add(-body.material.lambda(), k_prescribed);
+                      scratch[b]->project_dilatation(blocks, prescribed, c);
+                      share.reinit(n);
+                      blocks.b.Tvmult(share, c);
+                      f.add(-body.material.lambda(), share);
                     }
                   pressure->add_cell(b, cell->active_cell_index(), blocks.m, blocks.b, indices);
                 }
@@ -656,12 +662,7 @@ namespace meshtie
     Assert(s.pressure_fe, ExcInternalError());
     s.fe_values.reinit(typename Triangulation<3>::cell_iterator(cell));
     s.dilatation_blocks(s.blocks);
-    Vector<double> bu(s.blocks.m.m());
-    s.blocks.b.vmult(bu, u_local);
-    c.reinit(bu.size());
-    s.inverse_mass.reinit(s.blocks.m.m(), s.blocks.m.n());
-    s.inverse_mass.invert(s.blocks.m);
-    s.inverse_mass.vmult(c, bu);
+    s.project_dilatation(s.blocks, u_local, c);
   }
 
   double

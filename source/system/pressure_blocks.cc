@@ -48,8 +48,7 @@ namespace meshtie
     // B: rows of the owned pressure DoFs, columns of the displacement DoFs
     // with the constraints eliminated
     TrilinosWrappers::SparsityPattern sp(owned, system.dof_map.locally_owned, owned, system.comm);
-    AffineConstraints<double>         none;
-    none.close();
+    no_constraints.close();
     std::vector<types::global_dof_index> u_indices, p_indices;
     const types::global_dof_index        first = owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0;
     for (unsigned int b = 0; b < bodies.size(); ++b)
@@ -67,11 +66,13 @@ namespace meshtie
               p_indices.resize(c.n);
               for (unsigned int k = 0; k < c.n; ++k)
                 p_indices[k] = first + c.first + k;
-              none.add_entries_local_to_global(p_indices, system.constraints, u_indices, sp, false);
+              no_constraints.add_entries_local_to_global(p_indices, system.constraints, u_indices, sp, false);
             }
       }
     sp.compress();
     divergence.reinit(sp);
+    p_work.reinit(owned, system.comm);
+    u_work.reinit(system.dof_map.locally_owned, system.comm);
   }
 
   void
@@ -96,9 +97,7 @@ namespace meshtie
     std::vector<types::global_dof_index> p_indices(c.n);
     for (unsigned int k = 0; k < c.n; ++k)
       p_indices[k] = first + c.first + k;
-    AffineConstraints<double> none;
-    none.close();
-    none.distribute_local_to_global(b, p_indices, system.constraints, u_indices, divergence);
+    no_constraints.distribute_local_to_global(b, p_indices, system.constraints, u_indices, divergence);
   }
 
   void
@@ -138,20 +137,17 @@ namespace meshtie
                                    const TrilinosWrappers::MPI::Vector &x_p) const
   {
     divergence.Tvmult_add(y_u, x_p);
-    TrilinosWrappers::MPI::Vector cx(owned, system.comm);
-    apply_cell_blocks(cx, x_p, false, c_factor);
+    apply_cell_blocks(p_work, x_p, false, c_factor);
     divergence.vmult(y_p, x_u);
-    y_p -= cx;
+    y_p -= p_work;
   }
 
   void
-  PressureBlocks::add_transpose(TrilinosWrappers::MPI::Vector &      y_u,
-                                const TrilinosWrappers::MPI::Vector &x_p,
-                                const double                         s) const
+  PressureBlocks::subtract_transpose(TrilinosWrappers::MPI::Vector &      y_u,
+                                     const TrilinosWrappers::MPI::Vector &x_p) const
   {
-    TrilinosWrappers::MPI::Vector t(y_u);
-    divergence.Tvmult(t, x_p);
-    y_u.add(s, t);
+    divergence.Tvmult(u_work, x_p);
+    y_u -= u_work;
   }
 
   void

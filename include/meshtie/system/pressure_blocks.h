@@ -22,6 +22,7 @@
 #define meshtie_system_pressure_blocks_h
 
 #include <deal.II/base/index_set.h>
+#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -57,8 +58,9 @@ namespace meshtie
                           TrilinosWrappers::MPI::Vector &      y_p,
                           const TrilinosWrappers::MPI::Vector &x_u,
                           const TrilinosWrappers::MPI::Vector &x_p) const;
-    /** y_u += s B^T x_p. */
-    void add_transpose(TrilinosWrappers::MPI::Vector &y_u, const TrilinosWrappers::MPI::Vector &x_p, const double s) const;
+    /** y_u -= B^T x_p. */
+    void subtract_transpose(TrilinosWrappers::MPI::Vector &      y_u,
+                            const TrilinosWrappers::MPI::Vector &x_p) const;
     /** y = S^-1 x with S = M (3 / (2 mu) + 1 / lambda): the Schur complement's stand-in. */
     void schur_inverse(TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) const;
 
@@ -90,6 +92,10 @@ namespace meshtie
     /** 1 / lambda and 1 / (1 / (2 mu) + 1 / lambda) per cell. */
     std::vector<double>                    c_factor, s_factor;
     TrilinosWrappers::SparseMatrix         divergence;
+    /** The pressure rows of B have no constraints. */
+    AffineConstraints<double>              no_constraints;
+    /** Work vectors of the products (pressure and displacement layouts). */
+    mutable TrilinosWrappers::MPI::Vector  p_work, u_work;
     const ElasticSystem &                  system;
   };
 } // namespace meshtie
