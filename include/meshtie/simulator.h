@@ -78,13 +78,8 @@ namespace meshtie
     /** Leave the current phase: record wall time and peak memory. */
     void end_phase(Json &phases, const std::string &name, Timer &timer);
     void write_input_copies();
-    /** The modal phase of a cycle: mass matrix, eigen-solve, results. */
-    void run_modal(const ElasticSystem &system,
-                   const Ties &         ties,
-                   const unsigned int   expected_rigid_modes,
-                   Json &               cycle,
-                   Json &               phases,
-                   Timer &              timer);
+    /** The modal phase of a cycle: mass (or its operator), eigen-solve, results. */
+    void run_modal(Cycle &cycle);
     void check_verification(const std::vector<CycleRecord> &records) const;
     /** Relative deviation of the assembly's volume from 'Exact volume' (last cycle). */
     double volume_deviation = 0;

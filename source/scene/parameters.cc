@@ -1589,11 +1589,6 @@ namespace meshtie
                         "Material '" + m.name + "': 'Density' is " + std::to_string(m.density) +
                           ", but a modal analysis needs a positive density. Set "
                           "'Density' in subsection 'Material " + m.name + "'.");
-    MESHTIE_REQUIRE(!modal || solver.type != SolverParameters::Type::matrix_free,
-                    "Subsection Solver: 'Type = matrix-free' solves static analyses "
-                    "only, and 'Analysis' includes modal: the eigen-solver needs the "
-                    "assembled stiffness matrix. Set 'Type = automatic' (it chooses "
-                    "per analysis) or 'AMG-CG'.");
     MESHTIE_REQUIRE(solver.type != SolverParameters::Type::matrix_free ||
                       solver.preconditioner != SolverParameters::Preconditioner::stiffness,
                     "Subsection Solver: 'Type = matrix-free' stores no stiffness matrix, "
@@ -1601,21 +1596,21 @@ namespace meshtie
                     "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
                     "or 'Type = AMG-CG'.");
     MESHTIE_REQUIRE(solver.preconditioner != SolverParameters::Preconditioner::p_multigrid ||
-                      (!modal && (solver.type == SolverParameters::Type::matrix_free ||
-                                  solver.type == SolverParameters::Type::automatic)),
+                      solver.type == SolverParameters::Type::matrix_free ||
+                      solver.type == SolverParameters::Type::automatic,
                     "Subsection Solver: 'Preconditioner = p-multigrid' smooths on the "
                     "matrix-free operator, so it needs 'Type = matrix-free' or "
-                    "'automatic' and a static analysis only (found 'Type = " +
+                    "'automatic' (found 'Type = " +
                       std::string(solver.type == SolverParameters::Type::direct ? "direct" :
-                                  solver.type == SolverParameters::Type::amg_cg ? "AMG-CG" :
-                                                                                  "matrix-free") +
-                      "'" + (modal ? " and a modal analysis" : "") +
-                      "). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
+                                                                                  "AMG-CG") +
+                      "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
     for (const auto &b : bodies)
       if (material_of(b).mixed())
         {
           const std::string what =
             solver.type == SolverParameters::Type::matrix_free ? "'Type = matrix-free'" :
+            modal && modes.inner_solver == "matrix-free" ?
+                                                                 "'Inner solver = matrix-free' (subsection 'Modal analysis')" :
             solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ?
                                                                  "'Preconditioner = p-multigrid'" :
             verification.compare_matrix_free ?
@@ -1630,11 +1625,19 @@ namespace meshtie
                                  " > 0.49 with 'Formulation = automatic'") +
                             "), which the matrix-free operator does not have, and the run "
                             "asks for " + what + ". Set 'Type = automatic' (or AMG-CG, or "
-                            "direct) and 'Preconditioner = automatic' in subsection Solver and "
-                            "leave 'Compare matrix-free operator' off, or set 'Formulation = "
+                            "direct) and 'Preconditioner = automatic' in subsection Solver" +
+                            (modal ? std::string(", 'Inner solver = auto' (or direct, or "
+                                                 "AMG-CG) for the modes,") :
+                                     std::string()) +
+                            " and leave 'Compare matrix-free operator' off, or set 'Formulation = "
                             "displacement' in subsection 'Material " + b.material +
                             "' (which locks and is badly conditioned as nu approaches 0.5).");
         }
+    MESHTIE_REQUIRE(!modal || modes.method != "LOBPCG" || modes.inner_solver != "direct",
+                    "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
+                    "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
+                    "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'auto' above 3e5 DoFs), "
+                    "or 'Eigen-solver = Krylov-Schur'.");
     MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
                     "Subsection Verification: 'Refinement cycles' above 1 is only "
                     "available for 'Analysis = static' (without 'modal').");

@@ -13,6 +13,7 @@
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator.h>
 #include <meshtie/system/elastic_system.h>
+#include <meshtie/system/rigid_modes.h>
 #include <meshtie/ties/ties.h>
 
 #include <memory>
@@ -39,6 +40,8 @@ namespace meshtie
     double h_max = 0;
     /** Rigid-body motions the supports leave free (modal runs only). */
     unsigned int expected_rigid_modes = 0;
+    /** The groups of bodies that the supports leave free, and their free motions. */
+    std::vector<UnsupportedGroup> free_groups;
     /**
      * How accurately the static solve determined reactions and interface
      * forces, relative to the loads: 10 x max('Tolerance', the reached

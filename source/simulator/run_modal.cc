@@ -9,7 +9,11 @@
 #include <meshtie/simulator.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/system/elastic_system.h>
+#include <meshtie/system/matrix_free_operator.h>
+#include <meshtie/system/rigid_modes.h>
 #include <meshtie/ties/ties.h>
+
+#include "cycle.h"
 
 #include <fstream>
 #include <iomanip>
@@ -20,20 +24,39 @@
 namespace meshtie
 {
   void
-  Simulator::run_modal(const ElasticSystem &system,
-                       const Ties &         ties,
-                       const unsigned int   expected_rigid_modes,
-                       Json &               c,
-                       Json &               phases,
-                       Timer &              timer)
+  Simulator::run_modal(Cycle &cy)
   {
-    const ModalParameters &mp = parameters.modes;
+    ElasticSystem &        system               = *cy.system;
+    const Ties &           ties                 = *cy.ties;
+    const unsigned int     expected_rigid_modes = cy.expected_rigid_modes;
+    Json &                 c                    = cy.json;
+    Json &                 phases               = cy.phases;
+    Timer &                timer                = cy.timer;
+    const ModalParameters &mp                   = parameters.modes;
+    std::string            why;
+    const bool             matrix_free = modal_matrix_free(system, mp, why);
+    // what the static phase left may not be what the modes need
+    if (matrix_free && !system.matrix_free)
+      {
+        TimerOutput::Scope scope(timer_output, "Matrix-free operator");
+        system.matrix.clear();
+        system.matrix_free = std::make_unique<MatrixFreeElasticOperator>(system);
+        end_phase(phases, "Matrix-free operator", timer);
+      }
+    else if (!matrix_free && system.matrix.m() == 0)
+      {
+        TimerOutput::Scope scope(timer_output, "Assemble stiffness");
+        system.setup_matrix();
+        system.assemble();
+        end_phase(phases, "Assemble stiffness", timer);
+      }
     TrilinosWrappers::SparseMatrix mass;
-    {
-      TimerOutput::Scope scope(timer_output, "Assemble mass");
-      system.assemble_mass(mp.lumped_mass, mass);
-    }
-    end_phase(phases, "Assemble mass", timer);
+    if (!matrix_free)
+      {
+        TimerOutput::Scope scope(timer_output, "Assemble mass");
+        system.assemble_mass(mp.lumped_mass, mass);
+        end_phase(phases, "Assemble mass", timer);
+      }
     MESHTIE_REQUIRE(!(expected_rigid_modes > 0 && mp.shift == 0),
                     "subsection 'Modal analysis': 'Shift' is 0, but the supports leave " +
                       std::to_string(expected_rigid_modes) +
@@ -41,11 +64,14 @@ namespace meshtie
                       "factorized. Use a negative shift (or 'auto', which is below zero).");
     ModalResults res;
     if (!parameters.test_mode)
-      pcout << "Solving for " << mp.n_modes << " modes (Krylov-Schur, shift-invert) ..."
-            << std::endl;
+      pcout << "Solving for " << mp.n_modes << " modes ..." << std::endl;
     {
       TimerOutput::Scope scope(timer_output, "Eigen solve");
-      res = solve_modes(system, mass, mp, parameters.solver);
+      res = solve_modes(system,
+                        matrix_free ? nullptr : &mass,
+                        mp,
+                        parameters.solver,
+                        free_rigid_motions(system, cy.free_groups));
     }
     end_phase(phases, "Eigen solve", timer);
 
@@ -60,11 +86,7 @@ namespace meshtie
     // free DoFs): rigid if |lambda| <= 1e-12 lambda_max (~4500 epsilon), in
     // any unit system. Ties that break rigid motions (gaps tied without the
     // offset correction) leave modes far above that: spurious low modes.
-    double lambda_max = 0;
-    for (const auto i : system.dof_map.locally_owned)
-      if (!system.constraints.is_constrained(i) && mass.diag_element(i) > 0)
-        lambda_max = std::max(lambda_max, system.matrix.diag_element(i) / mass.diag_element(i));
-    lambda_max                   = Utilities::MPI::max(lambda_max, comm);
+    const double lambda_max      = res.lambda_max;
     const double rigid_threshold = 1e-12 * lambda_max;
     const unsigned int e         = std::min(expected_rigid_modes, n - 1);
     const double       f_elastic = std::abs(frequency(res.eigenvalues[e]));
@@ -82,16 +104,21 @@ namespace meshtie
             << " free DoFs: a small model), "
             << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass";
     else
-      pcout << "Eigen-solver: Krylov-Schur, shift " << num(res.shift, 4) << " (rad/s)^2, "
+      pcout << "Eigen-solver: " << res.method << ", shift " << num(res.shift, 4) << " (rad/s)^2"
+            << (res.method == "LOBPCG" ? " (of the preconditioner's K - sigma M)" : "") << ", "
             << (mp.lumped_mass ? "spectral (lumped)" : "consistent") << " mass, inner solver "
             << res.inner_solver;
     if (!parameters.test_mode && !res.dense)
       {
         // counts change with the processor and the BLAS kernel
         pcout << "; " << res.restarts << " iterations, " << res.operator_applications
-              << " operator applications";
+              << (res.method == "LOBPCG" ? " block products with K" : " operator applications");
         if (res.inner_iterations > 0)
           pcout << ", " << res.inner_iterations << " inner CG iterations";
+        if (res.coarse_dofs > 0)
+          pcout << ", " << res.coarse_dofs << " coarse DoFs";
+        if (res.n_deflated > 0)
+          pcout << "; " << res.n_deflated << " rigid-body motions deflated (exact modes)";
       }
     pcout << '\n';
     const double m_total = total_mass(system);
@@ -242,16 +269,20 @@ namespace meshtie
         if (!failures.str().empty())
           throw ComputationError("verification failed (subsection Verification):" +
                                  failures.str());
-        pcout << "Reference frequencies: largest relative deviation " << num(worst, 3)
+        // (below 1e-9: the references' own digits and the solver's tolerance)
+        pcout << "Reference frequencies: largest relative deviation " << num_or_below(worst, 1e-9, 3)
               << " (limit " << parameters.verification.frequency_tolerance << "): passed\n";
       }
 
     Json js;
     js["shift"]                 = res.shift;
     js["inner_solver"]          = res.inner_solver;
+    js["method"]                = res.method;
     js["restarts"]              = res.restarts;
     js["operator_applications"] = res.operator_applications;
     js["inner_cg_iterations"]   = res.inner_iterations;
+    js["deflated_rigid_modes"]  = res.n_deflated;
+    js["multigrid_coarse_dofs"] = res.coarse_dofs;
     js["factorization_time_s"]  = res.factorization_time;
     js["eigen_time_s"]          = res.eigen_time;
     js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";

@@ -5,6 +5,7 @@
 #include <meshtie/base/format.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/scene/volume_overlap.h>
+#include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/pressure_blocks.h>
@@ -507,6 +508,7 @@ namespace meshtie
       };
       for (const auto &g : free)
         expected_rigid_modes += g.free_modes.size();
+      cy.free_groups = free;
       if (!free.empty() && !parameters.statics)
         {
           pcout << "Supports: " << expected_rigid_modes
@@ -586,14 +588,25 @@ namespace meshtie
     Json &         phases = cy.phases;
     Timer &        timer  = cy.timer;
 
+    // the modal analysis may go without matrices (large scenes); the static
+    // one then need not keep the assembled matrix for it
+    std::string modal_why;
+    const bool  modal_mf =
+      parameters.modal && modal_matrix_free(system, parameters.modes, modal_why);
     std::string why;
-    const bool  matrix_free = parameters.statics &&
-                             use_matrix_free(system, parameters.solver, parameters.modal, why);
+    const bool  static_mf =
+      parameters.statics &&
+      use_matrix_free(system, parameters.solver, parameters.modal && !modal_mf, why);
+    const bool matrix_free = static_mf || (!parameters.statics && modal_mf);
     // (test mode: only when it changes the solver, the references stay short)
     if (parameters.solver.type == SolverParameters::Type::automatic && parameters.statics &&
         (matrix_free || !parameters.test_mode))
       pcout << "Stiffness operator: " << (matrix_free ? "matrix-free" : "assembled matrix")
             << " (automatic: " << why << ")\n";
+    if (!parameters.statics && parameters.modes.inner_solver == "auto" &&
+        (matrix_free || !parameters.test_mode))
+      pcout << "Stiffness and mass: " << (matrix_free ? "matrix-free" : "assembled matrices")
+            << " (automatic: " << modal_why << ")\n";
     // a line before each long phase, so that a batch log shows where a run
     // is (not in test mode: the reference outputs hold results only)
     if (matrix_free)

@@ -119,7 +119,7 @@ namespace meshtie
                 end_phase(cy.phases, "Assemble stiffness (pressure eliminated)", cy.timer);
               });
             in_phase("the modal analysis", [&] {
-              run_modal(*cy.system, *cy.ties, cy.expected_rigid_modes, cy.json, cy.phases, cy.timer);
+              run_modal(cy);
             });
           }
         cy.json["phases"] = cy.phases;

@@ -2,116 +2,496 @@
 #include <deal.II/base/timer.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/lapack_full_matrix.h>
+#include <deal.II/lac/solver_cg.h>
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/modal_solver.h>
-#include <meshtie/system/low_order_refined.h>
+#include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/static_solver.h>
-
-#include <deal.II/lac/solver_cg.h>
+#include <meshtie/system/low_order_refined.h>
+#include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Amesos.h>
 #include <AnasaziBasicEigenproblem.hpp>
 #include <AnasaziBlockKrylovSchurSolMgr.hpp>
+#include <AnasaziLOBPCGSolMgr.hpp>
 #include <AnasaziEpetraAdapter.hpp>
 #include <Epetra_LinearProblem.h>
 #include <Epetra_MultiVector.h>
 #include <Epetra_Operator.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 namespace meshtie
 {
   namespace
   {
+    using Vec    = TrilinosWrappers::MPI::Vector;
+    using MV     = Epetra_MultiVector;
+    using OP     = Epetra_Operator;
+
+    void
+    copy_column(Vec &v, const MV &x, const int j)
+    {
+      if (x.MyLength() > 0)
+        std::memcpy(v.trilinos_vector()[0], x[j], x.MyLength() * sizeof(double));
+    }
+
+    void
+    copy_column(MV &y, const int j, const Vec &v)
+    {
+      if (y.MyLength() > 0)
+        std::memcpy(y[j], v.trilinos_vector()[0], y.MyLength() * sizeof(double));
+    }
+
     /**
-     * Y = (K - sigma M)^-1 M X, with a factorization of K - sigma M (direct)
-     * or by AMG-preconditioned CG.
+     * The pencil (K, M) of the constrained system and the inner solves of
+     * K - sigma M: assembled matrices (direct or AMG-CG) or matrix-free
+     * operators (p-multigrid CG). Vectors have their constrained entries 0.
      */
-    class ShiftInvert : public Epetra_Operator
+    class Pencil
     {
     public:
-      ShiftInvert(const TrilinosWrappers::SparseMatrix &shifted_,
-                  const Epetra_CrsMatrix &              mass_,
-                  const TrilinosWrappers::PreconditionAMG *amg_,
-                  const IndexSet &                      owned_,
-                  const MPI_Comm                        comm_,
-                  const double                          inner_tolerance_)
-        : mass(mass_)
-        , shifted(shifted_)
-        , problem(const_cast<Epetra_CrsMatrix *>(&shifted_.trilinos_matrix()), nullptr, nullptr)
-        , amg(amg_)
-        , owned(owned_)
-        , comm(comm_)
-        , inner_tolerance(inner_tolerance_)
+      virtual ~Pencil() = default;
+      virtual void stiffness(Vec &y, const Vec &x) const = 0;
+      virtual void mass(Vec &y, const Vec &x) const = 0;
+      /** The columns of @p y = (K - sigma M)^-1 the columns of @p b. */
+      virtual void solve(const MV &b, MV &y) const = 0;
+      /** The columns of @p y = M the columns of @p x. */
+      virtual void
+      mass(const MV &x, MV &y) const
       {
-        if (amg != nullptr)
-          return;
-        Amesos factory;
-        solver.reset(factory.Create("Amesos_Mumps", problem));
-        AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
-        AssertThrow(solver->SymbolicFactorization() == 0 && solver->NumericFactorization() == 0,
-                    ExcMessage("the factorization of K - sigma M failed"));
+        by_columns([this](Vec &v, const Vec &u) { mass(v, u); }, x, y);
       }
-
-      int
-      Apply(const Epetra_MultiVector &x, Epetra_MultiVector &y) const override
+      /** The columns of @p y = K the columns of @p x. */
+      void
+      stiffness(const MV &x, MV &y) const
       {
-        Epetra_MultiVector mx(x);
-        mass.Apply(x, mx);
-        ++applications;
-        if (amg == nullptr)
-          {
-            auto &p = const_cast<Epetra_LinearProblem &>(problem);
-            p.SetLHS(&y);
-            p.SetRHS(&mx);
-            return solver->Solve();
-          }
-        TrilinosWrappers::MPI::Vector b(owned, comm), u(owned, comm);
+        by_columns([this](Vec &v, const Vec &u) { stiffness(v, u); }, x, y);
+      }
+      /** A preconditioner of K - sigma M (iterative pencils). */
+      virtual void
+      precondition(const MV &, MV &) const
+      {
+        AssertThrow(false, ExcMessage("this pencil has no preconditioner"));
+      }
+      /** max K_ii / M_ii over the free DoFs. */
+      virtual double lambda_max() const = 0;
+
+      mutable unsigned long long inner_iterations = 0;
+
+    protected:
+      Pencil(const ElasticSystem &system)
+        : in(system.dof_map.locally_owned, system.comm)
+        , out(in)
+      {}
+      mutable Vec in, out;
+
+      /** The columns of @p y = f(the columns of @p x), through Trilinos vectors. */
+      template <typename F>
+      void
+      by_columns(const F &f, const MV &x, MV &y) const
+      {
         for (int j = 0; j < x.NumVectors(); ++j)
           {
-            for (int i = 0; i < mx.MyLength(); ++i)
-              b.trilinos_vector()[0][i] = mx[j][i];
-            const double norm = b.l2_norm();
-            u                 = 0;
+            copy_column(in, x, j);
+            f(out, in);
+            copy_column(y, j, out);
+          }
+      }
+
+      /** CG on @p a with @p preconditioner, column by column, to @p tolerance relative. */
+      template <typename Matrix, typename Preconditioner>
+      void
+      cg_solve(const Matrix &        a,
+               const Preconditioner &preconditioner,
+               const double          tolerance,
+               const MV &            b,
+               MV &                  y) const
+      {
+        for (int j = 0; j < b.NumVectors(); ++j)
+          {
+            copy_column(in, b, j);
+            const double norm = in.l2_norm();
+            out               = 0;
             if (norm > 0)
               {
-                SolverControl control(5000, inner_tolerance * norm, false, false);
-                SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-                cg.solve(shifted, u, b, *amg);
+                SolverControl control(5000, tolerance * norm, false, false);
+                SolverCG<Vec> cg(control);
+                try
+                  {
+                    cg.solve(a, out, in, preconditioner);
+                  }
+                catch (const SolverControl::NoConvergence &e)
+                  {
+                    throw ComputationError(
+                      "an inner solve of (K - sigma M) y = M x did not converge (CG, " +
+                      std::to_string(e.last_step) + " iterations, relative residual " +
+                      std::to_string(e.last_residual / norm) +
+                      "). K - sigma M must be positive definite for CG: with a positive "
+                      "'Shift' in subsection 'Modal analysis', keep it below the lowest "
+                      "eigenvalue, or use 'auto' (below zero) or 'Inner solver = direct'.");
+                  }
                 inner_iterations += control.last_step();
               }
-            for (int i = 0; i < mx.MyLength(); ++i)
-              y[j][i] = u.trilinos_vector()[0][i];
+            copy_column(y, j, out);
+          }
+      }
+    };
+
+    class AssembledPencil : public Pencil
+    {
+    public:
+      enum class Inner
+      {
+        none,
+        direct,
+        amg_cg
+      };
+
+      AssembledPencil(const ElasticSystem &                 system_,
+                      const TrilinosWrappers::SparseMatrix &mass_,
+                      const double                          shift,
+                      const Inner                           inner,
+                      const SolverParameters &              amg_prm,
+                      const double                          tolerance_,
+                      std::string &                         description)
+        : Pencil(system_)
+        , system(system_)
+        , mass_matrix(mass_)
+        , tolerance(tolerance_)
+      {
+        if (inner == Inner::none)
+          return;
+        shifted.reinit(system.matrix);
+        shifted.copy_from(system.matrix);
+        shifted.add(-shift, mass_matrix);
+        if (inner == Inner::direct)
+          {
+            problem = std::make_unique<Epetra_LinearProblem>(
+              const_cast<Epetra_CrsMatrix *>(&shifted.trilinos_matrix()), nullptr, nullptr);
+            Amesos factory;
+            solver.reset(factory.Create("Amesos_Mumps", *problem));
+            AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
+            AssertThrow(solver->SymbolicFactorization() == 0 &&
+                          solver->NumericFactorization() == 0,
+                        ExcMessage("the factorization of K - sigma M failed"));
+          }
+        else if (use_low_order_refined(system, amg_prm))
+          {
+            // AMG on the low-order refined K minus sigma times the row sums of
+            // M (positive: the integrals of the shape functions times the
+            // density), which a negative shift makes definite for free assemblies
+            assemble_low_order_refined(system, lor);
+            Vec ones(system.dof_map.locally_owned, system.comm), row_sums(ones);
+            ones = 1.;
+            mass_matrix.vmult(row_sums, ones);
+            for (const auto i : system.dof_map.locally_owned)
+              lor.add(i, i, -shift * row_sums(i));
+            lor.compress(VectorOperation::add);
+            setup_amg(system, lor, amg_prm, amg, true);
+            const std::string what = "on K - sigma M";
+            const auto        at   = description.find(what);
+            if (at != std::string::npos)
+              description.replace(at, what.size(), "on the low-order refined K - sigma diag(M 1)");
+          }
+        else
+          setup_amg(system, shifted, amg_prm, amg);
+      }
+
+      void
+      stiffness(Vec &y, const Vec &x) const override
+      {
+        system.matrix.vmult(y, x);
+      }
+      using Pencil::mass;
+      void
+      mass(Vec &y, const Vec &x) const override
+      {
+        mass_matrix.vmult(y, x);
+      }
+      void
+      mass(const MV &x, MV &y) const override
+      {
+        mass_matrix.trilinos_matrix().Apply(x, y);
+      }
+      void
+      solve(const MV &b, MV &y) const override
+      {
+        if (solver)
+          {
+            problem->SetLHS(&y);
+            problem->SetRHS(const_cast<MV *>(&b));
+            AssertThrow(solver->Solve() == 0, ExcMessage("the MUMPS solve failed"));
+          }
+        else
+          cg_solve(shifted, amg, tolerance, b, y);
+      }
+      void
+      precondition(const MV &r, MV &z) const override
+      {
+        by_columns([this](Vec &v, const Vec &u) { amg.vmult(v, u); }, r, z);
+      }
+      double
+      lambda_max() const override
+      {
+        double l = 0;
+        for (const auto i : system.dof_map.locally_owned)
+          if (!system.constraints.is_constrained(i) && mass_matrix.diag_element(i) > 0)
+            l = std::max(l, system.matrix.diag_element(i) / mass_matrix.diag_element(i));
+        return Utilities::MPI::max(l, system.comm);
+      }
+
+    private:
+      const ElasticSystem &                 system;
+      const TrilinosWrappers::SparseMatrix &mass_matrix;
+      const double                          tolerance;
+      TrilinosWrappers::SparseMatrix        shifted, lor;
+      std::unique_ptr<Epetra_LinearProblem> problem;
+      std::unique_ptr<Amesos_BaseSolver>    solver;
+      TrilinosWrappers::PreconditionAMG     amg;
+    };
+
+    /**
+     * K - sigma M as the matrix-free operator with a mass term (no matrix
+     * of the system's size), CG preconditioned by p-multigrid on it (the
+     * coarse level: the Galerkin product of K - sigma M on the trilinear
+     * field, with ML).
+     */
+    class MatrixFreePencil : public Pencil
+    {
+    public:
+      MatrixFreePencil(const ElasticSystem &   system_,
+                       const bool              lumped,
+                       const double            shift_,
+                       const SolverParameters &prm,
+                       const double            tolerance_)
+        : Pencil(system_)
+        , system(system_)
+        , op(*system_.matrix_free)
+        , shift(shift_)
+        , tolerance(tolerance_)
+        , work(in)
+      {
+        op.set_mass(lumped, -shift);
+        multigrid = std::make_unique<PolynomialMultigrid>(system, op, prm);
+      }
+
+      void
+      stiffness(Vec &y, const Vec &x) const override
+      {
+        // (K - sigma M) x + sigma M x (constrained entries of x are 0)
+        op.vmult(y, x);
+        op.vmult_mass(work, x);
+        y.add(shift, work);
+      }
+      using Pencil::mass;
+      void
+      mass(Vec &y, const Vec &x) const override
+      {
+        op.vmult_mass(y, x);
+      }
+      void
+      solve(const MV &b, MV &y) const override
+      {
+        cg_solve(op, *multigrid, tolerance, b, y);
+      }
+      void
+      precondition(const MV &r, MV &z) const override
+      {
+        by_columns([this](Vec &v, const Vec &u) { multigrid->vmult(v, u); }, r, z);
+      }
+      double
+      lambda_max() const override
+      {
+        // the diagonal of the condensed K - sigma M over M's
+        double l = 0;
+        for (const auto i : system.dof_map.locally_owned)
+          if (!system.constraints.is_constrained(i) && op.mass_diagonal()(i) > 0)
+            l = std::max(l,
+                         (multigrid->diagonal()(i) + shift * op.mass_diagonal()(i)) /
+                           op.mass_diagonal()(i));
+        return Utilities::MPI::max(l, system.comm);
+      }
+      types::global_dof_index
+      coarse_dofs() const
+      {
+        return multigrid->n_coarse_dofs();
+      }
+
+    private:
+      const ElasticSystem &                system;
+      MatrixFreeElasticOperator &          op;
+      const double                         shift;
+      const double                         tolerance;
+      std::unique_ptr<PolynomialMultigrid> multigrid;
+      mutable Vec                       work;
+    };
+
+    /**
+     * An Epetra operator for Anasazi: M, K, the shift-inverted
+     * (K - sigma M)^-1 M, or the preconditioner of K - sigma M.
+     */
+    class PencilOperator : public Epetra_Operator
+    {
+    public:
+      enum class What
+      {
+        mass,
+        stiffness,
+        shift_invert,
+        preconditioner
+      };
+      PencilOperator(const Pencil &pencil_, const Epetra_Map &map_, const What what_)
+        : pencil(pencil_)
+        , map(map_)
+        , what(what_)
+      {}
+
+      int
+      Apply(const MV &x, MV &y) const override
+      {
+        ++applications;
+        switch (what)
+          {
+            case What::mass: pencil.mass(x, y); break;
+            case What::stiffness: pencil.stiffness(x, y); break;
+            case What::preconditioner: pencil.precondition(x, y); break;
+            case What::shift_invert:
+              {
+                MV mx(x);
+                pencil.mass(x, mx);
+                pencil.solve(mx, y);
+                break;
+              }
           }
         return 0;
       }
 
       int SetUseTranspose(bool) override { return -1; }
-      int ApplyInverse(const Epetra_MultiVector &, Epetra_MultiVector &) const override { return -1; }
+      int ApplyInverse(const MV &, MV &) const override { return -1; }
       double NormInf() const override { return 0; }
-      const char *Label() const override { return "(K - sigma M)^-1 M"; }
+      const char *Label() const override { return "pencil operator"; }
       bool UseTranspose() const override { return false; }
       bool HasNormInf() const override { return false; }
-      const Epetra_Comm &Comm() const override { return mass.Comm(); }
-      const Epetra_Map &OperatorDomainMap() const override { return mass.OperatorDomainMap(); }
-      const Epetra_Map &OperatorRangeMap() const override { return mass.OperatorRangeMap(); }
+      const Epetra_Comm &Comm() const override { return map.Comm(); }
+      const Epetra_Map &OperatorDomainMap() const override { return map; }
+      const Epetra_Map &OperatorRangeMap() const override { return map; }
 
-      mutable unsigned int       applications     = 0;
-      mutable unsigned long long inner_iterations = 0;
+      mutable unsigned int applications = 0;
 
     private:
-      const Epetra_CrsMatrix &                 mass;
-      const TrilinosWrappers::SparseMatrix &   shifted;
-      Epetra_LinearProblem                     problem;
-      std::unique_ptr<Amesos_BaseSolver>       solver;
-      const TrilinosWrappers::PreconditionAMG *amg;
-      const IndexSet &                         owned;
-      const MPI_Comm                           comm;
-      const double                             inner_tolerance;
+      const Pencil &     pencil;
+      const Epetra_Map & map;
+      const What         what;
     };
+
+    /**
+     * Rayleigh quotient lambda of @p x and its residual ||K x - lambda M x||
+     * relative to max(||K x||, scale ||M x||) (rigid modes have K x ~ 0).
+     */
+    std::pair<double, double>
+    rayleigh_quotient(const Pencil &pencil, const Vec &x, const double scale)
+    {
+      Vec kx(x), mx(x);
+      pencil.stiffness(kx, x);
+      pencil.mass(mx, x);
+      const double lambda = (x * kx) / (x * mx);
+      const double k_norm = kx.l2_norm();
+      kx.add(-lambda, mx);
+      return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
+    }
+
+    /**
+     * The rigid motions that are modes of the pencil: Rayleigh-Ritz on the
+     * span of @p motions (M-orthonormalized), keeping the Ritz vectors with
+     * |theta| <= 1e-12 lambda_max and ||K y - theta M y|| <= 1e-10 lambda_max
+     * ||M y|| (exact null vectors, to round-off). A motion that the ties do
+     * not reproduce (a gap tied without the offset correction) fails and is
+     * left to the eigen-solver, which then finds a spurious low mode.
+     */
+    std::vector<std::pair<double, Vec>>
+    exact_rigid_modes(const Pencil &pencil, const std::vector<Vec> &motions, const double lambda_max)
+    {
+      std::vector<std::pair<double, Vec>> result;
+      const unsigned int n = motions.size();
+      if (n == 0)
+        return result;
+      std::vector<Vec> km, mm;
+      for (const auto &r : motions)
+        {
+          km.emplace_back(r);
+          mm.emplace_back(r);
+          pencil.stiffness(km.back(), r);
+          pencil.mass(mm.back(), r);
+        }
+      LAPACKFullMatrix<double> mr(n, n), kr(n, n);
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int j = 0; j < n; ++j)
+          {
+            mr(i, j) = 0.5 * (motions[i] * mm[j] + motions[j] * mm[i]);
+            kr(i, j) = 0.5 * (motions[i] * km[j] + motions[j] * km[i]);
+          }
+      // an M-orthonormal basis B = R Q L^-1/2 of the span (drop null combinations)
+      dealii::Vector<double> mu;
+      FullMatrix<double> q;
+      LAPACKFullMatrix<double> mcopy(mr);
+      mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
+      double mu_max = 0;
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        mu_max = std::max(mu_max, mu[i]);
+      std::vector<std::vector<double>> basis; // coefficients on the motions
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        if (mu[i] > 1e-12 * mu_max)
+          {
+            std::vector<double> c(n);
+            for (unsigned int k = 0; k < n; ++k)
+              c[k] = q(k, i) / std::sqrt(mu[i]);
+            basis.push_back(c);
+          }
+      const unsigned int nb = basis.size();
+      if (nb == 0)
+        return result;
+      LAPACKFullMatrix<double> kb(nb, nb);
+      for (unsigned int a = 0; a < nb; ++a)
+        for (unsigned int b = 0; b < nb; ++b)
+          {
+            double v = 0;
+            for (unsigned int i = 0; i < n; ++i)
+              for (unsigned int j = 0; j < n; ++j)
+                v += basis[a][i] * kr(i, j) * basis[b][j];
+            kb(a, b) = v;
+          }
+      dealii::Vector<double> theta;
+      FullMatrix<double> w;
+      kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
+      for (unsigned int t = 0; t < theta.size(); ++t)
+        {
+          // y = sum_i c_i r_i with c = B w_t
+          std::vector<double> c(n, 0.);
+          for (unsigned int a = 0; a < nb; ++a)
+            for (unsigned int i = 0; i < n; ++i)
+              c[i] += basis[a][i] * w(a, t);
+          Vec y(motions[0]), ky(km[0]), my(mm[0]);
+          y = 0;
+          ky = 0;
+          my = 0;
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              y.add(c[i], motions[i]);
+              ky.add(c[i], km[i]);
+              my.add(c[i], mm[i]);
+            }
+          ky.add(-theta[t], my);
+          if (std::abs(theta[t]) <= 1e-12 * lambda_max &&
+              ky.l2_norm() <= 1e-10 * lambda_max * my.l2_norm())
+            result.emplace_back(theta[t], y);
+        }
+      return result;
+    }
 
     /** -1e-3 (pi c / L)^2 with the slowest longitudinal wave speed c and the assembly size L. */
     double
@@ -122,25 +502,6 @@ namespace meshtie
         c2 = std::min(c2, b->material.youngs_modulus / b->material.density);
       const double length = 2 * assembly_extent(system).second;
       return -1e-3 * numbers::PI * numbers::PI * c2 / (length * length);
-    }
-
-    /**
-     * Rayleigh quotient lambda of @p x and its residual ||K x - lambda M x||
-     * relative to max(||K x||, scale ||M x||) (rigid modes have K x ~ 0).
-     */
-    std::pair<double, double>
-    rayleigh_quotient(const TrilinosWrappers::SparseMatrix &k,
-                      const TrilinosWrappers::SparseMatrix &m,
-                      const TrilinosWrappers::MPI::Vector & x,
-                      const double                          scale)
-    {
-      TrilinosWrappers::MPI::Vector kx(x), mx(x);
-      k.vmult(kx, x);
-      m.vmult(mx, x);
-      const double lambda = (x * kx) / (x * mx);
-      const double k_norm = kx.l2_norm();
-      kx.add(-lambda, mx);
-      return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
     }
 
     /**
@@ -229,16 +590,39 @@ namespace meshtie
     }
   } // namespace
 
+  bool
+  modal_matrix_free(const ElasticSystem &system, const ModalParameters &prm, std::string &why)
+  {
+    if (prm.inner_solver == "matrix-free")
+      {
+        why = "'Inner solver = matrix-free'";
+        return true;
+      }
+    if (prm.inner_solver != "auto")
+      return false;
+    if (system.dof_map.n_dofs() <= 300000)
+      {
+        why = "at most 3e5 DoFs: one factorization of K - sigma M is the fastest";
+        return false;
+      }
+    if (system.any_mixed())
+      {
+        why = "a body has the mixed u-p formulation, which the matrix-free operator does not";
+        return false;
+      }
+    why = "more than 3e5 DoFs: a factorization would need tens of GB";
+    return true;
+  }
+
   ModalResults
   solve_modes(const ElasticSystem &                 system,
-              const TrilinosWrappers::SparseMatrix &mass,
+              const TrilinosWrappers::SparseMatrix *mass,
               const ModalParameters &               prm,
-              const SolverParameters &              amg_prm)
+              const SolverParameters &              amg_prm,
+              const std::vector<Vec> &           rigid_motions)
   {
-    using MV = Epetra_MultiVector;
-    using OP = Epetra_Operator;
     ModalResults res;
-    res.shift        = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
+    res.shift = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
 
     // what the model can give: one mode per free (unconstrained) DoF
     types::global_dof_index n_free = 0;
@@ -264,23 +648,35 @@ namespace meshtie
           std::max(3u, (2 * (prm.n_modes + std::max(4u, prm.n_modes / 4)) + prm.block_size - 1) /
                            prm.block_size +
                          1);
+    const bool matrix_free = mass == nullptr;
     if ((prm.inner_solver == "auto" && n_free <= 1500) ||
         (prm.n_blocks == 0 && krylov_basis >= n_free))
       {
+        MESHTIE_REQUIRE(!matrix_free,
+                        "subsection 'Modal analysis': the model has only " +
+                          std::to_string(n_free) +
+                          " free DoFs, too few for a Krylov basis of " +
+                          std::to_string(krylov_basis) +
+                          " vectors; such models take every mode from a dense solve of the "
+                          "assembled matrices, which 'Inner solver = matrix-free' does not "
+                          "have. Set 'Inner solver = auto'.");
         // dense: exact for small models, where a Krylov basis would exhaust the space
         res.inner_solver = "none (dense LAPACK eigen-solver)";
         res.shift  = 0;
         res.dense  = true;
         res.n_free = n_free;
+        AssembledPencil pencil(
+          system, *mass, 0., AssembledPencil::Inner::none, amg_prm, 0., res.inner_solver);
+        res.lambda_max = pencil.lambda_max();
         Timer timer(system.comm, true);
-        const auto modes = dense_modes(system, mass, prm.n_modes);
+        const auto modes = dense_modes(system, *mass, prm.n_modes);
         res.eigen_time   = timer.wall_time();
         // residuals relative to the largest mode's scale (rigid modes have K x ~ 0)
         const double top = std::abs(modes.back().first);
         for (const auto &mode : modes)
           {
-            TrilinosWrappers::MPI::Vector x = mode.second;
-            const auto [lambda, residual]   = rayleigh_quotient(system.matrix, mass, x, top);
+            Vec x = mode.second;
+            const auto [lambda, residual] = rayleigh_quotient(pencil, x, top);
             res.residuals.push_back(residual);
             system.constraints.distribute(x);
             x /= std::max(x.linfty_norm(), 1e-300);
@@ -289,58 +685,78 @@ namespace meshtie
           }
         return res;
       }
-    const bool direct = prm.inner_solver == "direct" ||
-                        (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 300000);
-    res.inner_solver =
-      direct ? std::string("direct (one Amesos_Mumps factorization of K - sigma M reused by every "
-                           "step") +
-                 (prm.inner_solver == "auto" ? ", chosen for <= 3e5 DoFs)" : ")") :
-               std::string("AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of the "
-                           "tolerance") +
-                 (prm.inner_solver == "auto" ? ", chosen for > 3e5 DoFs: a factorization would need tens of GB)" : ")");
+    const bool direct =
+      !matrix_free && (prm.inner_solver == "direct" ||
+                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 300000));
+    // LOBPCG iterates on K x = lambda M x with a preconditioner of K - sigma
+    // M, no inner solves: for the iterative inner solvers
+    MESHTIE_REQUIRE(!(direct && prm.method == "LOBPCG"),
+                    "subsection 'Modal analysis': 'Eigen-solver = LOBPCG' needs a "
+                    "preconditioner of K - sigma M, which the direct inner solver (" +
+                      std::string(prm.inner_solver == "auto" ? "the automatic choice up to "
+                                                               "3e5 DoFs" :
+                                                               "'Inner solver = direct'") +
+                      ") does not give. Set 'Inner solver = matrix-free' or 'AMG-CG', or "
+                      "'Eigen-solver = auto'.");
+    const bool lobpcg = !direct && (prm.method == "LOBPCG" || (prm.method == "auto" && matrix_free));
+    res.method        = lobpcg ? "LOBPCG" : "Krylov-Schur";
+    const bool        automatic = prm.inner_solver == "auto";
+    const double      inner_tolerance = 1e-3 * prm.tolerance;
+    if (lobpcg)
+      res.inner_solver =
+        std::string("none (LOBPCG preconditioned by ") +
+        (matrix_free ? "p-multigrid on the matrix-free K - sigma M; no matrix of the "
+                       "system's size" :
+                       "ML with the rigid-body modes on K - sigma M") +
+        (matrix_free && automatic ? ", chosen for > 3e5 DoFs: a factorization would need "
+                                    "tens of GB)" :
+                                    ")");
+    else
+      res.inner_solver =
+        direct ? std::string("direct (one Amesos_Mumps factorization of K - sigma M reused by "
+                             "every step") +
+                   (automatic ? ", chosen for <= 3e5 DoFs)" : ")") :
+        matrix_free ?
+                 std::string("matrix-free (CG with p-multigrid on the matrix-free K - sigma M, "
+                             "to 1e-3 of the tolerance; no matrix of the system's size)") :
+                 std::string("AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of "
+                             "the tolerance") +
+                   (automatic ? ", chosen for > 3e5 DoFs with a mixed u-p body: a "
+                                "factorization would need tens of GB, the matrix-free operator "
+                                "has no pressure)" :
+                                ")");
     Timer timer(system.comm, true);
-
-    TrilinosWrappers::SparseMatrix shifted;
-    shifted.reinit(system.matrix);
-    shifted.copy_from(system.matrix);
-    shifted.add(-res.shift, mass);
-    const Epetra_CrsMatrix &k = system.matrix.trilinos_matrix();
-    const Epetra_CrsMatrix &m = mass.trilinos_matrix();
-    TrilinosWrappers::PreconditionAMG amg;
-    TrilinosWrappers::SparseMatrix    lor;
-    if (!direct && use_low_order_refined(system, amg_prm))
+    std::unique_ptr<Pencil> pencil;
+    if (matrix_free)
       {
-        // AMG on the low-order refined K minus sigma times the row sums of
-        // M (positive: the integrals of the shape functions times the
-        // density), which a negative shift makes definite for free assemblies
-        assemble_low_order_refined(system, lor);
-        TrilinosWrappers::MPI::Vector ones(system.dof_map.locally_owned, system.comm),
-          row_sums(system.dof_map.locally_owned, system.comm);
-        ones = 1.;
-        mass.vmult(row_sums, ones);
-        for (const auto i : system.dof_map.locally_owned)
-          lor.add(i, i, -res.shift * row_sums(i));
-        lor.compress(VectorOperation::add);
-        setup_amg(system, lor, amg_prm, amg, true);
-        const std::string what = "on K - sigma M";
-        const auto        at   = res.inner_solver.find(what);
-        if (at != std::string::npos)
-          res.inner_solver.replace(at,
-                                   what.size(),
-                                   "on the low-order refined K - sigma diag(M 1)");
+        auto mf = std::make_unique<MatrixFreePencil>(
+          system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+        res.coarse_dofs = mf->coarse_dofs();
+        pencil          = std::move(mf);
       }
-    else if (!direct)
-      setup_amg(system, shifted, amg_prm, amg);
-    auto op = Teuchos::rcp(new ShiftInvert(shifted, m, direct ? nullptr : &amg,
-                                           system.dof_map.locally_owned, system.comm,
-                                           1e-3 * prm.tolerance));
+    else
+      pencil = std::make_unique<AssembledPencil>(
+        system, *mass, res.shift,
+        direct ? AssembledPencil::Inner::direct : AssembledPencil::Inner::amg_cg, amg_prm,
+        inner_tolerance, res.inner_solver);
+    res.lambda_max = pencil->lambda_max();
+    const Epetra_Map map = system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
+    auto op_k  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::stiffness));
+    auto op_si = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::shift_invert));
+    auto op_m  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::mass));
+    auto op_p  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::preconditioner));
     res.factorization_time = timer.wall_time();
     timer.restart();
+
+    // the rigid motions that are exact modes: deflated, reported first
+    const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
+    res.n_deflated   = rigid.size();
 
     // a few more modes than asked for: clustered (nearly repeated) eigenvalues
     // are otherwise easily missed by a single-vector Krylov basis
     const unsigned int wanted     = prm.n_modes;
-    const unsigned int nev        = wanted + std::max(4u, wanted / 4);
+    const unsigned int elastic    = wanted > rigid.size() ? wanted - rigid.size() : 1;
+    const unsigned int nev        = elastic + std::max(4u, elastic / 4);
     const unsigned int block_size = prm.block_size;
     const unsigned int n_blocks =
       prm.n_blocks > 0 ? prm.n_blocks : std::max(3u, (2 * nev + block_size - 1) / block_size + 1);
@@ -349,81 +765,127 @@ namespace meshtie
                       " with 'Block size' = " + std::to_string(block_size) +
                       " gives a Krylov basis of " + std::to_string(n_blocks * block_size) +
                       " vectors, too few for the " + std::to_string(nev) +
-                      " modes computed (the asked ones and a few more): it needs at least " +
+                      " modes computed (the asked ones and a few more" +
+                      (rigid.empty() ? std::string() :
+                                       ", less the " + std::to_string(rigid.size()) +
+                                         " rigid-body modes known exactly") +
+                      "): it needs at least " +
                       std::to_string((nev + 2 * block_size - 1) / block_size) +
                       " blocks. Raise it or set 0 (automatic).");
-    MESHTIE_REQUIRE(n_blocks * block_size < n_free,
+    MESHTIE_REQUIRE(n_blocks * block_size + rigid.size() < n_free,
                     "subsection 'Modal analysis': the Krylov basis ('Number of blocks' x 'Block "
                     "size' = " + std::to_string(n_blocks * block_size) +
                       ") must be smaller than the model's " + std::to_string(n_free) +
                       " free DoFs. Lower 'Number of blocks' or set it to 0 (automatic).");
-    auto start = Teuchos::rcp(new MV(k.RowMap(), block_size));
+    // LOBPCG: one block of all the computed modes and a third more (fewer
+    // iterations; measured on the split cube: block 24 for 18 modes 24
+    // iterations, block 18 38)
+    const unsigned int lobpcg_block = nev + (nev + 2) / 3;
+    const unsigned int start_size   = lobpcg ? lobpcg_block : block_size;
+    auto start = Teuchos::rcp(new MV(map, start_size));
     start->Random();
     const auto first = system.dof_map.locally_owned.n_elements() > 0 ?
                          system.dof_map.locally_owned.nth_index_in_set(0) :
                          0;
     for (int i = 0; i < start->MyLength(); ++i)
       if (system.constraints.is_constrained(first + i))
-        for (unsigned int j = 0; j < block_size; ++j)
+        for (unsigned int j = 0; j < start_size; ++j)
           (*start)[j][i] = 0.;
 
-    auto problem = Teuchos::rcp(new Anasazi::BasicEigenproblem<double, MV, OP>(
-      op, Teuchos::rcp(&m, false), start));
+    auto problem = Teuchos::rcp(
+      new Anasazi::BasicEigenproblem<double, MV, OP>(lobpcg ? op_k : op_si, op_m, start));
     problem->setHermitian(true);
     problem->setNEV(nev);
+    if (lobpcg)
+      problem->setPrec(op_p);
+    if (!rigid.empty())
+      {
+        // M-orthonormal (Rayleigh-Ritz vectors of an M-orthonormal basis)
+        auto aux = Teuchos::rcp(new MV(map, rigid.size()));
+        for (unsigned int j = 0; j < rigid.size(); ++j)
+          copy_column(*aux, j, rigid[j].second);
+        problem->setAuxVecs(aux);
+      }
     AssertThrow(problem->setProblem(), ExcMessage("Anasazi rejected the eigenproblem"));
     Teuchos::ParameterList list;
-    list.set("Which", "LM");
-    list.set("Block Size", static_cast<int>(block_size));
-    list.set("Num Blocks", static_cast<int>(n_blocks));
-    list.set("Maximum Restarts", static_cast<int>(prm.max_restarts));
     list.set("Convergence Tolerance", prm.tolerance);
     list.set("Verbosity", static_cast<int>(Anasazi::Errors));
-    Anasazi::BlockKrylovSchurSolMgr<double, MV, OP> manager(problem, list);
-    const Anasazi::ReturnType ret = manager.solve();
-    res.restarts              = manager.getNumIters();
+    Anasazi::ReturnType ret;
+    if (lobpcg)
+      {
+        list.set("Which", "SR");
+        list.set("Block Size", static_cast<int>(lobpcg_block));
+        list.set("Maximum Iterations", static_cast<int>(10 * prm.max_restarts));
+        list.set("Use Locking", true);
+        list.set("Full Ortho", true);
+        Anasazi::LOBPCGSolMgr<double, MV, OP> manager(problem, list);
+        ret          = manager.solve();
+        res.restarts = manager.getNumIters();
+      }
+    else
+      {
+        list.set("Which", "LM");
+        list.set("Block Size", static_cast<int>(block_size));
+        list.set("Num Blocks", static_cast<int>(n_blocks));
+        list.set("Maximum Restarts", static_cast<int>(prm.max_restarts));
+        // keep one more Ritz vector per converged one at a restart (as ARPACK
+        // does): with the fixed nev a cut through a close pair (2777.733 /
+        // 2777.834 Hz on the split cube) stalled for 700 iterations
+        list.set("Dynamic Extra NEV", true);
+        Anasazi::BlockKrylovSchurSolMgr<double, MV, OP> manager(problem, list);
+        ret          = manager.solve();
+        res.restarts = manager.getNumIters();
+      }
+    const auto &op = lobpcg ? op_k : op_si;
     res.operator_applications = op->applications;
-    res.inner_iterations      = op->inner_iterations;
+    res.inner_iterations      = pencil->inner_iterations;
     const auto &solution      = problem->getSolution();
     if (ret != Anasazi::Converged || solution.numVecs < static_cast<int>(nev))
       {
         std::ostringstream o;
-        o << "the eigen-solver did not converge: " << solution.numVecs << " of " << nev
-          << " modes after " << res.restarts << " restarts (tolerance " << prm.tolerance
-          << "). Raise 'Maximum restarts' or 'Number of blocks' in subsection 'Modal "
-             "analysis', or move 'Shift' closer to the wanted frequencies.";
+        o << "the eigen-solver (" << res.method << ") did not converge: " << solution.numVecs
+          << " of " << nev << " modes after " << res.restarts << " iterations (tolerance "
+          << prm.tolerance << "). Raise 'Maximum restarts'"
+          << (lobpcg ? " (LOBPCG: 10 iterations each)" : " or 'Number of blocks'")
+          << " in subsection 'Modal analysis'"
+          << (lobpcg ? ", or set 'Eigen-solver = Krylov-Schur'." :
+                       ", or move 'Shift' closer to the wanted frequencies.");
         throw ComputationError(o.str());
       }
     res.eigen_time = timer.wall_time();
 
-    // Rayleigh quotients, residuals, normalization, constraints
+    // Rayleigh quotients, residuals, normalization, constraints; the
+    // deflated rigid modes first
     std::vector<std::pair<double, unsigned int>> order;
-    std::vector<TrilinosWrappers::MPI::Vector>   vectors;
+    std::vector<Vec>                          vectors;
+    std::vector<double>                          residuals;
+    const auto add = [&](const Vec &x, const double scale) {
+      const auto [lambda, residual] = rayleigh_quotient(*pencil, x, scale);
+      residuals.push_back(residual);
+      order.emplace_back(lambda, vectors.size());
+      vectors.push_back(x);
+    };
+    // (the deflated modes' K x is the round-off of K: relative to lambda_max)
+    for (const auto &r : rigid)
+      add(r.second, res.lambda_max);
     for (int j = 0; j < solution.numVecs; ++j)
       {
-        TrilinosWrappers::MPI::Vector x(system.dof_map.locally_owned, system.comm);
-        for (int i = 0; i < solution.Evecs->MyLength(); ++i)
-          x.trilinos_vector()[0][i] = (*solution.Evecs)[j][i];
-        const auto [lambda, residual] =
-          rayleigh_quotient(system.matrix, mass, x, std::abs(res.shift));
-        res.residuals.push_back(residual);
-        order.emplace_back(lambda, j);
-        vectors.push_back(x);
+        Vec x(system.dof_map.locally_owned, system.comm);
+        copy_column(x, *solution.Evecs, j);
+        add(x, std::abs(res.shift));
       }
-    std::vector<double> residuals;
     std::sort(order.begin(), order.end());
     order.resize(std::min<std::size_t>(order.size(), wanted));
     for (const auto &o : order)
       {
-        TrilinosWrappers::MPI::Vector x = vectors[o.second];
+        Vec x = vectors[o.second];
         system.constraints.distribute(x);
         const double scale = std::max(x.linfty_norm(), 1e-300);
         x /= scale;
         res.eigenvalues.push_back(o.first);
         res.modes.push_back(x);
-        residuals.push_back(res.residuals[o.second]);
+        res.residuals.push_back(residuals[o.second]);
       }
-    res.residuals = residuals;
     return res;
   }
 } // namespace meshtie

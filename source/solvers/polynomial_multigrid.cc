@@ -121,6 +121,10 @@ namespace meshtie
             }
       }
     raw.compress(VectorOperation::add);
+    // the mass term of a shifted operator K + a M (modal analysis)
+    if (fine.mass_factor() != 0)
+      for (const auto i : system.dof_map.locally_owned)
+        raw(i) += fine.mass_factor() * fine.mass_diagonal()(i);
     raw.update_ghost_values();
 
     // the condensed system C^T K C: a master gains c^2 K_ss of each of its
@@ -354,15 +358,18 @@ namespace meshtie
       {
         BodyValues(const Body &body)
           : q1(1)
-          , q1_values(body.mapping(), q1, QGauss<3>(2), update_gradients | update_JxW_values)
+          , q1_values(body.mapping(),
+                      q1,
+                      QGauss<3>(2),
+                      update_values | update_gradients | update_JxW_values)
           , q1_fine(body.mapping(),
                     q1,
                     QGauss<3>(body.parameters.fe_degree + 1),
-                    update_gradients | update_JxW_values)
+                    update_values | update_gradients | update_JxW_values)
           , fine_values(body.mapping(),
                         body.scalar_fe,
                         QGauss<3>(body.parameters.fe_degree + 1),
-                        update_gradients)
+                        update_values | update_gradients)
         {}
         FE_Q<3>     q1;
         FEValues<3> q1_values, q1_fine, fine_values;
@@ -372,6 +379,11 @@ namespace meshtie
         values.push_back(std::make_unique<BodyValues>(*body));
       FullMatrix<double>                     a;
       std::vector<std::vector<Tensor<2, 3>>> g;
+      // the mass term of a shifted operator: the consistent mass of the
+      // coarse field (the Galerkin product of a lumped fine mass is close
+      // to it; the coarse level only has to see the rigid motions' mass)
+      const double                           mass_factor = fine.mass_factor();
+      std::vector<std::vector<Tensor<1, 3>>> u;
       for_each_cell([&](const unsigned int b, const auto &cell, const auto &fine_indices,
                         const auto &coarse_indices) {
         const Body & body   = *system.bodies[b];
@@ -385,11 +397,17 @@ namespace meshtie
         const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
         // displacement gradient of every column at every point
         g.assign(m, std::vector<Tensor<2, 3>>(nq));
+        if (mass_factor != 0)
+          u.assign(m, std::vector<Tensor<1, 3>>(nq));
         for (unsigned int col = 0; col < 24; ++col)
           {
             const auto cv = coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
             for (unsigned int q = 0; q < nq; ++q)
-              g[col][q][cv.first] = qv.shape_grad(cv.second, q);
+              {
+                g[col][q][cv.first] = qv.shape_grad(cv.second, q);
+                if (mass_factor != 0)
+                  u[col][q][cv.first] = qv.shape_value(cv.second, q);
+              }
           }
         for (unsigned int k = 0; k < cc.constrained.size(); ++k)
           {
@@ -397,8 +415,13 @@ namespace meshtie
             for (unsigned int col = 0; col < m; ++col)
               if (cc.difference[k][col] != 0)
                 for (unsigned int q = 0; q < nq; ++q)
-                  g[col][q][ci.first] +=
-                    cc.difference[k][col] * values[b]->fine_values.shape_grad(ci.second, q);
+                  {
+                    g[col][q][ci.first] +=
+                      cc.difference[k][col] * values[b]->fine_values.shape_grad(ci.second, q);
+                    if (mass_factor != 0)
+                      u[col][q][ci.first] +=
+                        cc.difference[k][col] * values[b]->fine_values.shape_value(ci.second, q);
+                  }
           }
         a.reinit(m, m);
         for (unsigned int q = 0; q < nq; ++q)
@@ -414,6 +437,12 @@ namespace meshtie
                   s[d][d] += lambda * tri;
                 for (unsigned int j = 0; j < m; ++j)
                   a(i, j) += w * scalar_product(s, g[j][q]);
+                if (mass_factor != 0)
+                  {
+                    const double wm = w * mass_factor * body.material.density;
+                    for (unsigned int j = 0; j < m; ++j)
+                      a(i, j) += wm * (u[i][q] * u[j][q]);
+                  }
               }
           }
         coarse_matrix.add(cc.columns, a);

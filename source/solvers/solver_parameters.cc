@@ -158,21 +158,38 @@ namespace meshtie
                       "divided by the block size (at least 3).");
     prm.declare_entry("Inner solver",
                       "auto",
-                      Patterns::Selection("auto|direct|AMG-CG"),
+                      Patterns::Selection("auto|direct|AMG-CG|matrix-free"),
                       "How each step solves (K - sigma M) y = M x. 'direct': one Amesos "
                       "MUMPS factorization reused by every step (much faster than AMG-CG, "
                       "but memory-hungry: 5 GB at 1.3e5 DoFs, 21 GB at 4.3e5 DoFs, p = 2/3). "
                       "'AMG-CG': conjugate gradients with ML AMG (rigid-body near-null "
-                      "space, settings of subsection Solver) to 1e-3 of 'Tolerance'. 'auto': "
-                      "direct up to 3e5 DoFs, AMG-CG above; a model of at most 1500 free DoFs "
-                      "gets every mode from a dense LAPACK solve instead (also with 'direct' "
-                      "or 'AMG-CG' when the Krylov basis would not be smaller than its free "
-                      "DoFs).");
+                      "space, settings of subsection Solver) on the assembled matrices to "
+                      "1e-3 of 'Tolerance'. 'matrix-free': no matrix of the system's size "
+                      "(K and M as matrix-free operators, the spectral mass as a diagonal), "
+                      "CG with p-multigrid on K - sigma M (its shift below zero, or below "
+                      "the lowest eigenvalue) to 1e-3 of 'Tolerance'; not with the mixed "
+                      "u-p formulation. 'auto': direct up to 3e5 DoFs, matrix-free above "
+                      "(AMG-CG if a body is mixed); a model of at most 1500 free DoFs gets "
+                      "every mode from a dense LAPACK solve instead (also with 'direct' or "
+                      "'AMG-CG' when the Krylov basis would not be smaller than its free "
+                      "DoFs). Rigid-body motions that the supports leave free and the ties "
+                      "reproduce are deflated exactly whatever the inner solver.");
+    prm.declare_entry("Eigen-solver",
+                      "auto",
+                      Patterns::Selection("auto|Krylov-Schur|LOBPCG"),
+                      "'Krylov-Schur': block Krylov-Schur on the shift-inverted "
+                      "(K - sigma M)^-1 M, one inner solve per vector and step. 'LOBPCG': "
+                      "locally optimal block preconditioned conjugate gradients on "
+                      "K x = lambda M x with the preconditioner of K - sigma M (p-multigrid "
+                      "with the matrix-free inner solver, ML with AMG-CG; not with the "
+                      "direct one), no inner solves, one block of all computed modes. "
+                      "'auto': LOBPCG for the matrix-free inner solver (2-6 x faster than its "
+                      "inner solves), Krylov-Schur otherwise.");
     prm.declare_entry("Maximum restarts",
                       "100",
                       Patterns::Integer(0, 100000),
                       "The run fails if the modes have not converged after this many "
-                      "restarts.");
+                      "restarts (LOBPCG: 10 x this many iterations).");
     prm.leave_subsection();
   }
 
@@ -203,6 +220,7 @@ namespace meshtie
     n_blocks     = prm.get_integer("Number of blocks");
     max_restarts = prm.get_integer("Maximum restarts");
     inner_solver = prm.get("Inner solver");
+    method       = prm.get("Eigen-solver");
     prm.leave_subsection();
   }
 } // namespace meshtie

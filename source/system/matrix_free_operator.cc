@@ -1,4 +1,5 @@
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/matrix_free/fe_evaluation.h>
 #include <deal.II/matrix_free/matrix_free.h>
 
@@ -13,8 +14,9 @@ namespace meshtie
   {
     /**
      * The elasticity cell operator of degree @p degree on Gauss points
-     * (degree + 1 per direction, as the assembled matrix): sigma = 2 mu
-     * eps(u) + lambda tr(eps(u)) I tested with eps(v).
+     * (degree + 1 per direction, as the assembled matrix), times @p k:
+     * sigma = 2 mu eps(u) + lambda tr(eps(u)) I tested with eps(v); plus
+     * @p rho_m times the consistent mass, rho_m u tested with v.
      */
     template <int degree>
     void
@@ -22,30 +24,40 @@ namespace meshtie
                       LinearAlgebra::distributed::Vector<double> &      dst,
                       const LinearAlgebra::distributed::Vector<double> &src,
                       const double                                      lambda,
-                      const double                                      mu)
+                      const double                                      mu,
+                      const double                                      k,
+                      const double                                      rho_m)
     {
+      const EvaluationFlags::EvaluationFlags flags =
+        (k != 0 ? EvaluationFlags::gradients : EvaluationFlags::nothing) |
+        (rho_m != 0 ? EvaluationFlags::values : EvaluationFlags::nothing);
       mf.template cell_loop<LinearAlgebra::distributed::Vector<double>,
                             LinearAlgebra::distributed::Vector<double>>(
-        [lambda, mu](const MatrixFree<3, double> &                     data,
-                     LinearAlgebra::distributed::Vector<double> &      out,
-                     const LinearAlgebra::distributed::Vector<double> &in,
-                     const std::pair<unsigned int, unsigned int> &     range) {
+        [lambda, mu, k, rho_m, flags](const MatrixFree<3, double> &                     data,
+                                      LinearAlgebra::distributed::Vector<double> &      out,
+                                      const LinearAlgebra::distributed::Vector<double> &in,
+                                      const std::pair<unsigned int, unsigned int> &     range) {
           FEEvaluation<3, degree, degree + 1, 3, double> phi(data);
           for (unsigned int cell = range.first; cell < range.second; ++cell)
             {
               phi.reinit(cell);
-              phi.gather_evaluate(in, EvaluationFlags::gradients);
+              phi.gather_evaluate(in, flags);
               for (unsigned int q = 0; q < phi.n_q_points; ++q)
                 {
-                  SymmetricTensor<2, 3, VectorizedArray<double>> s =
-                    phi.get_symmetric_gradient(q);
-                  const VectorizedArray<double> l_tr = lambda * trace(s);
-                  s *= 2. * mu;
-                  for (unsigned int d = 0; d < 3; ++d)
-                    s[d][d] += l_tr;
-                  phi.submit_symmetric_gradient(s, q);
+                  if (k != 0)
+                    {
+                      SymmetricTensor<2, 3, VectorizedArray<double>> s =
+                        phi.get_symmetric_gradient(q);
+                      const VectorizedArray<double> l_tr = (k * lambda) * trace(s);
+                      s *= 2. * k * mu;
+                      for (unsigned int d = 0; d < 3; ++d)
+                        s[d][d] += l_tr;
+                      phi.submit_symmetric_gradient(s, q);
+                    }
+                  if (rho_m != 0)
+                    phi.submit_value(rho_m * phi.get_value(q), q);
                 }
-              phi.integrate_scatter(EvaluationFlags::gradients, out);
+              phi.integrate_scatter(flags, out);
             }
         },
         dst,
@@ -157,44 +169,56 @@ namespace meshtie
   }
 
   void
-  MatrixFreeElasticOperator::apply_body(const unsigned int b) const
+  MatrixFreeElasticOperator::apply_body(const unsigned int b, const double k, const double m) const
   {
     const Body & body   = *system.bodies[b];
     const double lambda = body.material.lambda(), mu = body.material.mu();
+    // the consistent mass in the cell loop (the lumped one is diagonal)
+    const double rho_m = lumped ? 0. : m * body.material.density;
     auto &       src    = body_src[b];
     auto &       dst    = body_dst[b];
     // owned and ghost entries straight from the global vector, whose ghosts
     // are current: the cell loop then needs no exchange of its own
     src.zero_out_ghost_values();
-    for (unsigned int k = 0; k < body_to_global[b].size(); ++k)
-      src.local_element(k) = global_src.local_element(body_to_global[b][k]);
+    for (unsigned int i = 0; i < body_to_global[b].size(); ++i)
+      src.local_element(i) = global_src.local_element(body_to_global[b][i]);
     src.set_ghost_state(true);
     switch (body.parameters.fe_degree)
       {
-        case 1: elastic_cell_loop<1>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 2: elastic_cell_loop<2>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 3: elastic_cell_loop<3>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 4: elastic_cell_loop<4>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 5: elastic_cell_loop<5>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 6: elastic_cell_loop<6>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 7: elastic_cell_loop<7>(*matrix_free[b], dst, src, lambda, mu); break;
-        case 8: elastic_cell_loop<8>(*matrix_free[b], dst, src, lambda, mu); break;
+#define MESHTIE_CELL_LOOP(P)                                                        \
+  case P:                                                                           \
+    elastic_cell_loop<P>(*matrix_free[b], dst, src, lambda, mu, k, rho_m);          \
+    break;
+        MESHTIE_CELL_LOOP(1)
+        MESHTIE_CELL_LOOP(2)
+        MESHTIE_CELL_LOOP(3)
+        MESHTIE_CELL_LOOP(4)
+        MESHTIE_CELL_LOOP(5)
+        MESHTIE_CELL_LOOP(6)
+        MESHTIE_CELL_LOOP(7)
+        MESHTIE_CELL_LOOP(8)
+#undef MESHTIE_CELL_LOOP
         default: AssertThrow(false, ExcInternalError());
       }
-    for (unsigned int k = 0; k < body_owned[b]; ++k)
-      global_dst.local_element(body_to_global[b][k]) += dst.local_element(k);
+    for (unsigned int i = 0; i < body_owned[b]; ++i)
+      global_dst.local_element(body_to_global[b][i]) += dst.local_element(i);
   }
 
   void
-  MatrixFreeElasticOperator::apply_and_condense() const
+  MatrixFreeElasticOperator::apply_and_condense(const double k, const double m) const
   {
     global_dst = 0.;
     global_dst.zero_out_ghost_values();
-    for (unsigned int b = 0; b < system.bodies.size(); ++b)
-      apply_body(b);
+    if (k != 0 || (m != 0 && !lumped))
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        apply_body(b, k, m);
+    // the lumped mass: diagonal in the global numbering
+    const unsigned int n_owned = global_dst.locally_owned_size();
+    if (m != 0 && lumped)
+      for (unsigned int i = 0; i < n_owned; ++i)
+        global_dst.local_element(i) += m * mass_diag.local_element(i) * global_src.local_element(i);
     // condense: the owner of a constrained row holds its complete value and
     // adds it to the row's masters (owned or ghost) with the line's weights
-    const unsigned int n_owned = global_dst.locally_owned_size();
     for (unsigned int l = 0; l < line_row.size(); ++l)
       {
         const unsigned int row = line_row[l];
@@ -208,7 +232,7 @@ namespace meshtie
   }
 
   void
-  MatrixFreeElasticOperator::vmult(Vector &y, const Vector &x) const
+  MatrixFreeElasticOperator::distribute(const Vector &x) const
   {
     copy_owned(global_src, x);
     global_src.update_ghost_values();
@@ -220,11 +244,68 @@ namespace meshtie
           v += entry_value[e] * global_src.local_element(entry_column[e]);
         global_src.local_element(line_row[l]) = v;
       }
-    apply_and_condense();
+  }
+
+  void
+  MatrixFreeElasticOperator::vmult(Vector &y, const Vector &x) const
+  {
+    distribute(x);
+    apply_and_condense(1., mass_coefficient);
     for (unsigned int k = 0; k < owned_constrained.size(); ++k)
       global_dst.local_element(owned_constrained[k]) =
         constrained_diagonal[k] * x.trilinos_vector()[0][owned_constrained[k]];
     copy_owned(y, global_dst);
+  }
+
+  void
+  MatrixFreeElasticOperator::vmult_mass(Vector &y, const Vector &x) const
+  {
+    AssertThrow(mass_diag.size() > 0, ExcMessage("vmult_mass() before set_mass()"));
+    distribute(x);
+    apply_and_condense(0., 1.);
+    for (const auto k : owned_constrained)
+      global_dst.local_element(k) = 0.;
+    copy_owned(y, global_dst);
+  }
+
+  void
+  MatrixFreeElasticOperator::set_mass(const bool lumped_, const double factor)
+  {
+    lumped           = lumped_;
+    mass_coefficient = factor;
+    // the diagonal of M: sum over cells of rho int phi_i^2 on the mass's
+    // quadrature (GLL collocated with the nodes: the lumped mass itself)
+    mass_diag.reinit(global_src);
+    std::vector<types::global_dof_index> indices;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body &       body = *system.bodies[b];
+        const unsigned int p    = body.parameters.fe_degree;
+        const Quadrature<3> q =
+          lumped ? Quadrature<3>(QGaussLobatto<3>(p + 1)) : Quadrature<3>(QGauss<3>(p + 1));
+        FEValues<3>        fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
+        const unsigned int ns  = body.scalar_fe.n_dofs_per_cell();
+        const double       rho = body.material.density;
+        std::vector<double> m(ns);
+        indices.resize(body.fe.n_dofs_per_cell());
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+              for (unsigned int i = 0; i < ns; ++i)
+                {
+                  m[i] = 0;
+                  for (unsigned int qp = 0; qp < fv.n_quadrature_points; ++qp)
+                    m[i] += rho * fv.shape_value(i, qp) * fv.shape_value(i, qp) * fv.JxW(qp);
+                }
+              cell->get_dof_indices(indices);
+              system.dof_map.to_global(b, indices);
+              for (unsigned int i = 0; i < indices.size(); ++i)
+                mass_diag(indices[i]) += m[body.fe.system_to_component_index(i).second];
+            }
+      }
+    mass_diag.compress(VectorOperation::add);
+    mass_diag.update_ghost_values();
   }
 
   void
@@ -240,7 +321,7 @@ namespace meshtie
       }
     if (Utilities::MPI::max(any ? 1 : 0, system.comm) > 0)
       {
-        apply_and_condense();
+        apply_and_condense(1., 0.);
         TrilinosWrappers::MPI::Vector k_u0(rhs);
         copy_owned(k_u0, global_dst);
         rhs -= k_u0;
@@ -268,7 +349,8 @@ namespace meshtie
   std::size_t
   MatrixFreeElasticOperator::memory_consumption() const
   {
-    std::size_t bytes = global_src.memory_consumption() + global_dst.memory_consumption();
+    std::size_t bytes = global_src.memory_consumption() + global_dst.memory_consumption() +
+                        (mass_diag.size() > 0 ? mass_diag.memory_consumption() : 0);
     for (unsigned int b = 0; b < matrix_free.size(); ++b)
       bytes += matrix_free[b]->memory_consumption() + body_src[b].memory_consumption() +
                body_dst[b].memory_consumption() + body_to_global[b].size() * sizeof(unsigned int);

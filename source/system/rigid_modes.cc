@@ -213,10 +213,46 @@ namespace meshtie
               for (unsigned int m = 0; m < 6; ++m)
                 v[m] = eigenvectors(m, i);
               group.free_modes.push_back(describe_mode(v));
+              std::array<double, 6> c;
+              for (unsigned int m = 0; m < 6; ++m)
+                c[m] = v[m];
+              group.free_mode_coefficients.push_back(c);
             }
+        group.centre = centre[g];
+        group.size   = size[g];
         if (!group.free_modes.empty())
           result.push_back(group);
       }
+    return result;
+  }
+
+  std::vector<TrilinosWrappers::MPI::Vector>
+  free_rigid_motions(const ElasticSystem &system, const std::vector<UnsupportedGroup> &groups)
+  {
+    std::vector<TrilinosWrappers::MPI::Vector> result;
+    for (const auto &g : groups)
+      for (const auto &c : g.free_mode_coefficients)
+        {
+          TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned, system.comm);
+          for (const auto &piece : g.pieces)
+            {
+              const unsigned int b     = piece.first;
+              const NodalData &  nd    = system.nodal_data[b];
+              const auto         first = system.dof_map.first_owned(b);
+              for (unsigned int j = 0; j < nd.points.size(); ++j)
+                if (system.bodies[b]->piece_of_owned_dof[j] == piece.second &&
+                    !system.constraints.is_constrained(first + j))
+                  {
+                    double value = 0;
+                    for (unsigned int m = 0; m < 6; ++m)
+                      value += c[m] * rigid_mode_value(
+                                        m, nd.components[j], nd.points[j], g.centre, g.size);
+                    v(first + j) = value;
+                  }
+            }
+          v.compress(VectorOperation::insert);
+          result.push_back(v);
+        }
     return result;
   }
 } // namespace meshtie

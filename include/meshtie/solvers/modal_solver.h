@@ -1,10 +1,15 @@
 /**
  * Natural modes of the constrained system, K x = lambda M x: Trilinos
  * Anasazi block Krylov-Schur on the shift-inverted operator
- * (K - sigma M)^-1 M in the M inner product, with a sparse direct
- * factorization (Amesos MUMPS) of K - sigma M. The shift may be negative,
- * so free assemblies (singular K) work and show their rigid-body modes.
- * Eigenvalues are the Rayleigh quotients of the converged vectors.
+ * (K - sigma M)^-1 M in the M inner product. The inner solves of
+ * (K - sigma M) y = M x are a sparse direct factorization (Amesos MUMPS)
+ * reused by every step, AMG-CG on the assembled matrices, or, without any
+ * matrix of the system's size, CG on the matrix-free K - sigma M with
+ * p-multigrid. The shift may be negative, so free assemblies (singular K)
+ * work. Their rigid-body motions are known: those that the ties reproduce
+ * exactly (a Rayleigh-Ritz check) are deflated (Anasazi's auxiliary
+ * vectors) and reported as the first modes. Eigenvalues are the Rayleigh
+ * quotients of the converged vectors.
  */
 #ifndef meshtie_solvers_modal_solver_h
 #define meshtie_solvers_modal_solver_h
@@ -26,16 +31,39 @@ namespace meshtie
     bool                dense = false;
     unsigned long long  n_free = 0;
     std::string         inner_solver;
+    /** "Krylov-Schur" or "LOBPCG". */
+    std::string         method = "Krylov-Schur";
     unsigned int        restarts = 0, operator_applications = 0;
     /** Total CG iterations of the inner solves (AMG-CG only). */
     unsigned long long inner_iterations = 0;
     double              factorization_time = 0, eigen_time = 0;
+    /** Rigid-body motions deflated (known exactly, not iterated for). */
+    unsigned int        n_deflated = 0;
+    /** max K_ii / M_ii over the free DoFs: the scale of the pencil's round-off. */
+    double              lambda_max = 0;
+    /** Matrix-free inner solves: DoFs of the coarse level of the p-multigrid. */
+    unsigned long long  coarse_dofs = 0;
   };
 
-  ModalResults solve_modes(const ElasticSystem &                  system,
-                           const TrilinosWrappers::SparseMatrix &mass,
-                           const ModalParameters &                parameters,
-                           const SolverParameters &               amg_parameters);
+  /**
+   * Whether the modal analysis runs without matrices ('Inner solver =
+   * matrix-free', or 'auto' above 3e5 DoFs unless a body is mixed), and why.
+   */
+  bool modal_matrix_free(const ElasticSystem &   system,
+                         const ModalParameters & parameters,
+                         std::string &           why);
+
+  /**
+   * The lowest modes. @p mass is the assembled mass matrix, or nullptr for
+   * the matrix-free analysis (system.matrix_free set up). @p rigid_motions:
+   * the supports' free rigid motions (free_rigid_motions()), deflated where
+   * the ties reproduce them.
+   */
+  ModalResults solve_modes(const ElasticSystem &                             system,
+                           const TrilinosWrappers::SparseMatrix *            mass,
+                           const ModalParameters &                           parameters,
+                           const SolverParameters &                          amg_parameters,
+                           const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions);
 } // namespace meshtie
 
 #endif

@@ -13,7 +13,10 @@
  * coarse problem sees the ties exactly as the fine one does. No fine-level
  * matrix is stored: the memory is the operator's, a few vectors, P (8
  * entries per row) and the coarse matrix with its AMG (about p^-3 of the
- * DoFs).
+ * DoFs). With a mass term in the operator (a modal analysis:
+ * K - sigma M, MatrixFreeElasticOperator::set_mass() before the
+ * constructor), the smoother's diagonal and the coarse matrix have it too
+ * (the coarse mass: the consistent one of the trilinear field).
  */
 #ifndef meshtie_solvers_polynomial_multigrid_h
 #define meshtie_solvers_polynomial_multigrid_h

@@ -62,8 +62,10 @@ namespace meshtie
     unsigned int block_size  = 3;
     unsigned int n_blocks    = 0;
     unsigned int max_restarts = 100;
-    /** "auto", "direct" or "AMG-CG": how (K - sigma M) y = M x is solved. */
+    /** "auto", "direct", "AMG-CG" or "matrix-free": how (K - sigma M) y = M x is solved. */
     std::string inner_solver = "auto";
+    /** "auto", "Krylov-Schur" or "LOBPCG". */
+    std::string method = "auto";
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -48,6 +48,28 @@ namespace meshtie
     void vmult(Vector &y, const Vector &x) const;
 
     /**
+     * Add a mass term for the shifted operators of a modal analysis: from
+     * now on vmult() applies C^T (K + factor M) C. The mass is the spectral
+     * (GLL-lumped, diagonal) one if @p lumped, else the consistent one on
+     * the operator's Gauss points (in the cell loop), with each body's
+     * density. The same M as ElasticSystem::assemble_mass().
+     */
+    void set_mass(const bool lumped, const double factor);
+
+    /** y = C^T M C x, the constrained rows 0 (after set_mass()). */
+    void vmult_mass(Vector &y, const Vector &x) const;
+
+    /** The factor of the mass term in vmult() (0 without set_mass()). */
+    double mass_factor() const { return mass_coefficient; }
+
+    /**
+     * The diagonal of M before condensation, at the owned and ghost entries
+     * of the global vector (after set_mass()): the lumped mass itself, or
+     * rho times the integral of phi_i^2 for the consistent one.
+     */
+    const LocalVector &mass_diagonal() const { return mass_diag; }
+
+    /**
      * The diagonal d_i of the constrained rows, taken from @p matrix (the
      * low-order refined matrix, so that its AMG sees the same decoupled
      * rows); 1 times the mean diagonal scale of the body until then.
@@ -103,9 +125,19 @@ namespace meshtie
     std::vector<double>       constrained_diagonal;
     std::vector<double>       owned_inhomogeneity;
 
-    /** global_dst = C^T K global_src (owned rows; constrained rows left as they are). */
-    void apply_and_condense() const;
-    void apply_body(const unsigned int b) const;
+    /** Mass term (set_mass()): its factor, lumped or consistent, the diagonal of M. */
+    double      mass_coefficient = 0;
+    bool        lumped           = true;
+    LocalVector mass_diag;
+
+    /**
+     * global_dst = C^T (k K + m M) global_src (owned rows; constrained rows
+     * left as they are), with k 0 or 1.
+     */
+    void apply_and_condense(const double k = 1., const double m = 0.) const;
+    void apply_body(const unsigned int b, const double k, const double m) const;
+    /** global_src: the owned entries of @p x, ghosts, the constrained entries from their masters. */
+    void distribute(const Vector &x) const;
   };
 } // namespace meshtie
 

@@ -45,6 +45,11 @@ namespace meshtie
     std::vector<std::pair<unsigned int, unsigned int>> pieces;
     /** Descriptions such as "translation y" or "rotation about z". */
     std::vector<std::string> free_modes;
+    /** The same motions as combinations of the six rigid_mode_value() modes. */
+    std::vector<std::array<double, 6>> free_mode_coefficients;
+    /** Centre and size of the group (the rotations' origin and length scale). */
+    Point<3> centre;
+    double   size = 1;
   };
 
   /**
@@ -56,6 +61,14 @@ namespace meshtie
   std::vector<UnsupportedGroup>
   find_unsupported_groups(const ElasticSystem &                           system,
                           const std::vector<std::array<unsigned int, 4>> &links);
+
+  /**
+   * The free rigid motions of @p groups as vectors of the system (owned
+   * entries; constrained entries 0, as the eigen-solver's vectors have
+   * them). Whether the ties reproduce a motion is for the caller to check.
+   */
+  std::vector<TrilinosWrappers::MPI::Vector>
+  free_rigid_motions(const ElasticSystem &system, const std::vector<UnsupportedGroup> &groups);
 } // namespace meshtie
 
 #endif
