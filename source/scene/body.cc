@@ -97,6 +97,7 @@ namespace meshtie
     attach_manifolds();
     triangulation->refine_global(parameters.mesh.global_refinements +
                                  extra_refinements);
+    refine_toward_boundaries();
     if (parameters.mesh.distortion > 0)
       distort(parameters.mesh.distortion);
     if (!high_order.empty())
@@ -476,6 +477,38 @@ namespace meshtie
           break;
         default:
           break;
+      }
+  }
+
+  void
+  Body::refine_toward_boundaries()
+  {
+    const auto toward = parameters.mesh.refinement_toward();
+    if (toward.empty())
+      return;
+    const auto ids = triangulation->get_boundary_ids();
+    for (const auto &t : toward)
+      MESHTIE_REQUIRE(std::find(ids.begin(), ids.end(), t.first) != ids.end(),
+                      "Body '" + parameters.name + "', subsection Mesh: 'Local refinement' "
+                        "names boundary id " + std::to_string(t.first) +
+                        ", which this mesh does not have; check the name or id of the "
+                        "boundary.");
+    unsigned int levels = 0;
+    for (const auto &t : toward)
+      levels = std::max(levels, t.second);
+    // a shared triangulation holds every cell on every rank: all mark the same
+    const bool shared =
+      dynamic_cast<parallel::shared::Triangulation<3> *>(triangulation.get()) != nullptr;
+    for (unsigned int level = 1; level <= levels; ++level)
+      {
+        for (const auto &cell : triangulation->active_cell_iterators())
+          if (shared || cell->is_locally_owned())
+            for (const auto face : cell->face_indices())
+              if (cell->face(face)->at_boundary())
+                for (const auto &t : toward)
+                  if (t.second >= level && cell->face(face)->boundary_id() == t.first)
+                    cell->set_refine_flag();
+        triangulation->execute_coarsening_and_refinement();
       }
   }
 

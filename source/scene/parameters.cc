@@ -281,6 +281,16 @@ namespace meshtie
                       "0",
                       Patterns::Integer(0, 12),
                       "Number of times every cell is split into 8.");
+    prm.declare_entry("Local refinement",
+                      "",
+                      Patterns::Anything(),
+                      "Cells that touch named boundaries split into 8, 'boundary: "
+                      "levels' separated by ';' (a boundary name such as x0 of a box "
+                      "or a physical surface of a gmsh file, or a boundary id): "
+                      "'x0: 2' refines the cells at x0 twice, after 'Global "
+                      "refinements'; neighbours differ by at most one level, with "
+                      "the hanging nodes constrained in the one AffineConstraints "
+                      "object. Levels 1 to 8.");
     prm.declare_entry("Distortion",
                       "0",
                       Patterns::Double(0, 0.4),
@@ -320,6 +330,7 @@ namespace meshtie
     global_refinements = prm.get_integer("Global refinements");
     distortion         = prm.get_double("Distortion");
     grading            = Utilities::trim(prm.get("Grading"));
+    local_refinement   = Utilities::trim(prm.get("Local refinement"));
     prm.leave_subsection();
   }
 
@@ -487,10 +498,78 @@ namespace meshtie
     return steps;
   }
 
+  std::vector<std::pair<types::boundary_id, unsigned int>>
+  MeshParameters::refinement_toward() const
+  {
+    std::vector<std::pair<types::boundary_id, unsigned int>> result;
+    if (local_refinement.empty())
+      return result;
+    const auto names = boundary_names();
+    std::string known;
+    for (const auto &n : names)
+      known += (known.empty() ? "" : ", ") + n.first;
+    for (const auto &item : Utilities::split_string_list(local_refinement, ';'))
+      {
+        const auto parts = Utilities::split_string_list(item, ':');
+        MESHTIE_REQUIRE(parts.size() == 2,
+                        "'Local refinement' entry '" + item + "' is not 'boundary: levels' "
+                        "(for example 'x0: 2').");
+        types::boundary_id id = numbers::invalid_boundary_id;
+        const auto         named = names.find(parts[0]);
+        if (named != names.end())
+          id = named->second;
+        else
+          {
+            try
+              {
+                std::size_t end = 0;
+                const int   i   = std::stoi(parts[0], &end);
+                if (end == parts[0].size() && i >= 0 && i < 255)
+                  id = static_cast<types::boundary_id>(i);
+              }
+            catch (const std::exception &)
+              {}
+          }
+        MESHTIE_REQUIRE(id != numbers::invalid_boundary_id,
+                        "'Local refinement' names the boundary '" + parts[0] +
+                          "', which is neither a boundary name of this mesh (" +
+                          (known.empty() ? std::string("it has none") : known) +
+                          ") nor a boundary id (0 to 254).");
+        int levels = -1;
+        try
+          {
+            std::size_t end = 0;
+            levels          = std::stoi(parts[1], &end);
+            if (end != parts[1].size())
+              levels = -1;
+          }
+        catch (const std::exception &)
+          {}
+        MESHTIE_REQUIRE(levels >= 1 && levels <= 8,
+                        "'Local refinement' gives the boundary '" + parts[0] + "' " + parts[1] +
+                          " levels; give a whole number from 1 to 8 (each level splits the "
+                          "cells at the boundary into 8).");
+        for (const auto &r : result)
+          MESHTIE_REQUIRE(r.first != id,
+                          "'Local refinement' names the boundary '" + parts[0] +
+                            "' twice; give each boundary once.");
+        result.emplace_back(id, static_cast<unsigned int>(levels));
+      }
+    return result;
+  }
+
   void
   MeshParameters::check(const std::string &body) const
   {
     const std::string where = "Body '" + body + "', subsection Mesh";
+    try
+      {
+        refinement_toward();
+      }
+    catch (const InputError &e)
+      {
+        throw InputError(where + ": " + e.what());
+      }
     MESHTIE_REQUIRE(source != Source::gmsh || grading.empty(),
                     where + ": 'Grading' is for generated meshes (box, cylinder, tube); "
                             "grade a gmsh mesh in gmsh (Transfinite Line ... Using "

@@ -215,9 +215,29 @@ namespace meshtie
         TimerOutput::Scope scope(timer_output, "Build ties");
         try
           {
-            ties.build([&system](const types::global_dof_index i) {
+            // a hanging node on a tied face (local refinement that ends on
+            // it) would be a slave or master DoF that is itself an
+            // interpolation of its neighbours: not supported, refused
+            bool hanging_slave = false;
+            ties.build([&system, &hanging_slave](const types::global_dof_index i) {
+              hanging_slave = hanging_slave || system.hanging_dofs.count(i) > 0;
               return system.dirichlet.is_constrained(i);
             });
+            bool hanging_master = false;
+            for (const auto &line : ties.lines)
+              for (const auto &e : line.entries)
+                hanging_master = hanging_master || system.hanging_dofs.count(e.first) > 0;
+            hanging_slave  = Utilities::MPI::logical_or(hanging_slave, comm);
+            hanging_master = Utilities::MPI::logical_or(hanging_master, comm);
+            MESHTIE_REQUIRE(!hanging_slave && !hanging_master,
+                            std::string("'Local refinement' leaves hanging nodes on a tied ") +
+                              (hanging_slave ? "slave" : "master") +
+                              " face: cells of different refinement levels meet on the "
+                              "contact surface, and ties between hanging nodes are not "
+                              "supported. Refine every cell at the tied face alike (name "
+                              "the tied face itself in 'Local refinement', or refine "
+                              "toward faces that do not reach it), or use 'Grading'.");
+
           }
         catch (const InputError &e)
           {

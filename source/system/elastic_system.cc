@@ -229,6 +229,7 @@ namespace meshtie
     dirichlet.clear();
     dirichlet.reinit(dof_map.locally_relevant);
     n_dirichlet_constraints = 0;
+    hanging_dofs.clear();
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
         const Body &              body = *bodies[b];
@@ -236,7 +237,10 @@ namespace meshtie
         DoFTools::make_hanging_node_constraints(body.dof_handler, local);
         std::set<types::global_dof_index> hanging;
         for (const auto &line : local.get_lines())
-          hanging.insert(line.index);
+          {
+            hanging.insert(line.index);
+            hanging_dofs.insert(dof_map.to_global(b, line.index));
+          }
         for (const auto &d : loads[b].dirichlet)
           VectorTools::interpolate_boundary_values(body.mapping(),
                                                    body.dof_handler,

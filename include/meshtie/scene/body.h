@@ -123,6 +123,8 @@ namespace meshtie
                        const types::material_id volume,
                        Triangulation<3> &       part) const;
     void attach_manifolds();
+    /** 'Local refinement': the cells at the named boundaries, level by level. */
+    void refine_toward_boundaries();
     void distort(const double fraction);
 
     const MPI_Comm comm;

@@ -113,6 +113,13 @@ namespace meshtie
      * (its ends), "bottom: 0.2" for a tube (empty: uniform cells).
      */
     std::string grading;
+    /**
+     * `Local refinement`, e.g. "x0: 2; clamp: 1": cells touching the named
+     * boundary (a name of boundary_names() or an id) refined that many times.
+     */
+    std::string local_refinement;
+    /** The parsed `Local refinement`: (boundary id, levels), checked. */
+    std::vector<std::pair<types::boundary_id, unsigned int>> refinement_toward() const;
 
     /**
      * Box only: the cell sizes along x, y and z (they sum to the box's edges):

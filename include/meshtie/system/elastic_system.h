@@ -149,6 +149,8 @@ namespace meshtie
     GlobalDoFMap                        dof_map;
     std::vector<NodalData>              nodal_data;
     std::vector<BodyLoads>              loads;
+    /** The hanging-node DoFs ('Local refinement'), global, locally relevant ones. */
+    std::set<types::global_dof_index> hanging_dofs;
     /** Dirichlet conditions only (for the tie search and the support check). */
     AffineConstraints<double>           dirichlet;
     /** Dirichlet conditions and ties: the constraints of the system. */
