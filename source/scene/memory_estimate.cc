@@ -22,6 +22,11 @@ namespace meshtie
       // AMG on the low-order refined matrix 4.8 KB at p = 2, 4 and 6; with
       // p-multigrid 1.4 / 1.05 / 0.99 / 1.08 KB at p = 2 / 3 / 4 / 6 and 3.5e5
       // DoFs, 0.64 KB at p = 4 and 1e6 DoFs (whole process)
+      // matrix-free modes: LOBPCG holds about 12 vectors per block column,
+      // the block 4/3 of the modes (measured 4.1 KB per DoF for 20 modes,
+      // p = 3, 1.1e6 DoFs, whole process)
+      if (budget.matrix_free_modes > 0)
+        return 1500. + 8. * 12. * (4. / 3.) * (budget.matrix_free_modes + 4);
       if (budget.matrix_free && degree >= 2)
         return budget.low_order_refined ? 5000. : 1500.;
       return 3000. + 2800. * degree;
@@ -88,7 +93,10 @@ namespace meshtie
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
           << num(per_dof_bytes(degree, budget) / 1000., 2) << " KB per DoF"
-          << (budget.matrix_free && degree >= 2 ? " matrix-free" : "") << "), more than the ranks of this run have";
+          << (budget.matrix_free_modes > 0       ? " matrix-free modes" :
+              budget.matrix_free && degree >= 2 ? " matrix-free" :
+                                                  "")
+          << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
         o << ". Use fewer 'Global refinements' or 'Subdivisions', a lower "

@@ -40,6 +40,11 @@ namespace meshtie
                                  SolverParameters::Preconditioner::stiffness));
         budget.low_order_refined =
           parameters.solver.preconditioner == SolverParameters::Preconditioner::low_order_refined;
+        // (the automatic choice is made once the DoFs are known; an explicit
+        // matrix-free modal analysis is estimated as one)
+        if (parameters.modal && parameters.modes.inner_solver == "matrix-free" &&
+            (!parameters.statics || budget.matrix_free))
+          budget.matrix_free_modes = parameters.modes.n_modes;
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];

@@ -25,6 +25,11 @@ namespace meshtie
     bool matrix_free = false;
     /** ... with AMG on the low-order refined matrix instead of p-multigrid. */
     bool low_order_refined = false;
+    /**
+     * A modal analysis without matrices ('Inner solver = matrix-free'): the
+     * number of modes asked (its vectors dominate), 0 otherwise.
+     */
+    unsigned int matrix_free_modes = 0;
   };
 
   /**
