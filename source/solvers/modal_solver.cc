@@ -588,6 +588,8 @@ namespace meshtie
         }
       return result;
     }
+    /** 'Inner solver = auto' factorizes K - sigma M up to this many DoFs (3e5). */
+    constexpr types::global_dof_index direct_dof_limit = 300000;
   } // namespace
 
   bool
@@ -600,7 +602,7 @@ namespace meshtie
       }
     if (prm.inner_solver != "auto")
       return false;
-    if (system.dof_map.n_dofs() <= 300000)
+    if (system.dof_map.n_dofs() <= direct_dof_limit)
       {
         why = "at most 3e5 DoFs: one factorization of K - sigma M is the fastest";
         return false;
@@ -687,7 +689,7 @@ namespace meshtie
       }
     const bool direct =
       !matrix_free && (prm.inner_solver == "direct" ||
-                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= 300000));
+                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= direct_dof_limit));
     // LOBPCG iterates on K x = lambda M x with a preconditioner of K - sigma
     // M, no inner solves: for the iterative inner solvers
     MESHTIE_REQUIRE(!(direct && prm.method == "LOBPCG"),
