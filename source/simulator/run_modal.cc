@@ -117,8 +117,6 @@ namespace meshtie
           pcout << ", " << res.inner_iterations << " inner CG iterations";
         if (res.coarse_dofs > 0)
           pcout << ", " << res.coarse_dofs << " coarse DoFs";
-        if (res.n_deflated > 0)
-          pcout << "; " << res.n_deflated << " rigid-body motions deflated (exact modes)";
       }
     pcout << '\n';
     const double m_total = total_mass(system);
@@ -129,6 +127,10 @@ namespace meshtie
     if (!parameters.test_mode)
       pcout << " " << num(lambda_max, 3) << " (rad/s)^2";
     pcout << ")";
+    if (res.n_deflated > 0)
+      pcout << ", " << res.n_deflated
+            << " of them deflated exactly (rigid motions the supports leave free and the ties "
+                 "reproduce)";
     if (n_zero != expected_rigid_modes || n_near > 0)
       pcout << "\nWarning: the supports leave " << expected_rigid_modes
             << " rigid-body motions free, but " << n_zero << " zero-frequency modes and "
