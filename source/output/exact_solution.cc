@@ -1,7 +1,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <meshtie/output/exact_solution.h>
-#include <meshtie/scene/parameters.h>
+#include <meshtie/base/expressions.h>
 
 namespace meshtie
 {

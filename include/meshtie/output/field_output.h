@@ -9,6 +9,7 @@
 #ifndef meshtie_output_field_output_h
 #define meshtie_output_field_output_h
 
+#include <meshtie/output/output_parameters.h>
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/ties/ties.h>

@@ -19,7 +19,8 @@
 #include <meshtie/scene/gmsh_high_order.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/scene/mesh_check.h>
-#include <meshtie/scene/parameters.h>
+#include <meshtie/scene/body_parameters.h>
+#include <meshtie/scene/material_parameters.h>
 
 #include <memory>
 

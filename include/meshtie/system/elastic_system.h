@@ -15,6 +15,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/scene/body.h>
+#include <meshtie/scene/parameters.h>
 #include <meshtie/system/dof_map.h>
 #include <meshtie/system/tie_line.h>
 

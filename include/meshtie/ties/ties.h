@@ -14,6 +14,7 @@
 #define meshtie_ties_ties_h
 
 #include <meshtie/scene/body.h>
+#include <meshtie/ties/contact_parameters.h>
 #include <meshtie/system/dof_map.h>
 #include <meshtie/ties/master_surface.h>
 #include <meshtie/ties/mortar.h>
