@@ -73,9 +73,7 @@ namespace meshtie
     Triangulation<3> coarse;
     create_coarse_mesh(coarse);
     require_memory(parameters.name, coarse.n_active_cells() * refinement, parameters.fe_degree, budget);
-    estimated_bytes = estimated_static_bytes(coarse.n_active_cells() * refinement,
-                                             parameters.fe_degree,
-                                             budget);
+    estimated_cells = coarse.n_active_cells() * refinement;
     piece_of_coarse_cell = coarse_mesh_pieces(
       coarse,
       parameters.name,

@@ -14,8 +14,19 @@ namespace meshtie
 
   namespace
   {
+    /** The modes of a matrix-free modal analysis (explicit, or automatic above the limit). */
+    unsigned int
+    matrix_free_modes(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    {
+      if (budget.matrix_free_modes > 0)
+        return budget.matrix_free_modes;
+      const double dofs = budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+      return budget.automatic_modes > 0 && dofs > modal_direct_dof_limit ? budget.automatic_modes :
+                                                                            0;
+    }
+
     double
-    per_dof_bytes(const unsigned int degree, const MemoryBudget &budget)
+    per_dof_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
     {
       // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
       // (measured 4.9 / 11.5 / 16 KB at p = 1 / 3 / 4); matrix-free with
@@ -25,8 +36,8 @@ namespace meshtie
       // matrix-free modes: LOBPCG holds about 12 vectors per block column,
       // the block 4/3 of the modes (measured 4.1 KB per DoF for 20 modes,
       // p = 3, 1.1e6 DoFs, whole process)
-      if (budget.matrix_free_modes > 0)
-        return 1500. + 8. * 12. * (4. / 3.) * (budget.matrix_free_modes + 4);
+      if (const unsigned int modes = matrix_free_modes(cells, degree, budget); modes > 0)
+        return 1500. + 8. * 12. * (4. / 3.) * (modes + 4);
       if (budget.matrix_free && degree >= 2)
         return budget.low_order_refined ? 5000. : 1500.;
       return 3000. + 2800. * degree;
@@ -36,9 +47,8 @@ namespace meshtie
   double
   estimated_static_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
   {
-    // vector FE_Q(p): about 3 p^3 DoFs per cell; the mesh about 1.5 KB per cell
-    const double p = degree;
-    return cells * (1500. + 3 * p * p * p * per_dof_bytes(degree, budget));
+    // the mesh about 1.5 KB per cell
+    return 1500. * cells + estimated_dofs(cells, degree) * per_dof_bytes(cells, degree, budget);
   }
 
   namespace
@@ -92,8 +102,8 @@ namespace meshtie
         o << "Body '" << name << "': " << num(cells, 3) << " cells of degree " << degree
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
-          << num(per_dof_bytes(degree, budget) / 1000., 2) << " KB per DoF"
-          << (budget.matrix_free_modes > 0       ? " matrix-free modes" :
+          << num(per_dof_bytes(cells, degree, budget) / 1000., 2) << " KB per DoF"
+          << (matrix_free_modes(cells, degree, budget) > 0 ? " matrix-free modes" :
               budget.matrix_free && degree >= 2 ? " matrix-free" :
                                                   "")
           << "), more than the ranks of this run have";

@@ -13,6 +13,7 @@
 
 #include "cycle.h"
 
+#include <algorithm>
 #include <sstream>
 
 // The phases of a cycle that build the scene: meshes, DoFs and Dirichlet
@@ -40,11 +41,20 @@ namespace meshtie
                                  SolverParameters::Preconditioner::stiffness));
         budget.low_order_refined =
           parameters.solver.preconditioner == SolverParameters::Preconditioner::low_order_refined;
-        // (the automatic choice is made once the DoFs are known; an explicit
-        // matrix-free modal analysis is estimated as one)
-        if (parameters.modal && parameters.modes.inner_solver == "matrix-free" &&
-            (!parameters.statics || budget.matrix_free))
-          budget.matrix_free_modes = parameters.modes.n_modes;
+        // a matrix-free modal analysis is estimated as one: explicit, or
+        // automatic (no mixed body, more than modal_direct_dof_limit DoFs)
+        const bool any_mixed = std::any_of(parameters.bodies.begin(),
+                                           parameters.bodies.end(),
+                                           [&](const BodyParameters &bp) {
+                                             return parameters.material_of(bp).mixed();
+                                           });
+        if (parameters.modal && (!parameters.statics || budget.matrix_free))
+          {
+            if (parameters.modes.inner_solver == "matrix-free")
+              budget.matrix_free_modes = parameters.modes.n_modes;
+            else if (parameters.modes.inner_solver == "auto" && !any_mixed)
+              budget.automatic_modes = parameters.modes.n_modes;
+          }
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];
@@ -84,8 +94,11 @@ namespace meshtie
         // all bodies together against the memory of the run (each alone was
         // checked before its mesh was refined)
         double need = 0;
+        budget.total_dofs = 0;
         for (const auto &body : bodies)
-          need += body->estimated_bytes;
+          budget.total_dofs += estimated_dofs(body->estimated_cells, body->fe.degree);
+        for (const auto &body : bodies)
+          need += estimated_static_bytes(body->estimated_cells, body->fe.degree, budget);
         if (budget.available > 0 && need > budget.available)
           throw InputError("the bodies together need about " + num(need / 1e9, 3) +
                            " GB (an estimate), more than the ranks of this run have" +

@@ -5,6 +5,7 @@
 #include <deal.II/lac/solver_cg.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/static_solver.h>
@@ -589,7 +590,7 @@ namespace meshtie
       return result;
     }
     /** 'Inner solver = auto' factorizes K - sigma M up to this many DoFs (3e5). */
-    constexpr types::global_dof_index direct_dof_limit = 300000;
+    constexpr auto direct_dof_limit = static_cast<types::global_dof_index>(modal_direct_dof_limit);
   } // namespace
 
   bool

@@ -105,8 +105,8 @@ namespace meshtie
     std::vector<unsigned int> piece_of_owned_dof;
     /** The piece of @p cell (of its coarse ancestor). */
     unsigned int piece(const Triangulation<3>::cell_iterator &cell) const;
-    /** Estimated bytes of a static run of this body (memory_estimate.h). */
-    double estimated_bytes = 0;
+    /** The cells of the refined mesh, estimated before it is built (memory_estimate.h). */
+    double estimated_cells = 0;
     /** The geometry check of the cells (scaled Jacobians). */
     CellGeometryReport geometry;
 

@@ -30,7 +30,28 @@ namespace meshtie
      * number of modes asked (its vectors dominate), 0 otherwise.
      */
     unsigned int matrix_free_modes = 0;
+    /**
+     * A modal analysis with 'Inner solver = auto' and no mixed body: the
+     * number of modes asked. Above modal_direct_dof_limit DoFs (all bodies
+     * together) the run is matrix-free, and estimated as one.
+     */
+    unsigned int automatic_modes = 0;
+    /** The DoFs of all bodies together, once known (0: this body's alone). */
+    double total_dofs = 0;
   };
+
+  /**
+   * 'Inner solver = auto' of a modal analysis factorizes K - sigma M up to
+   * this many DoFs and is matrix-free above.
+   */
+  constexpr double modal_direct_dof_limit = 3e5;
+
+  /** About 3 p^3 DoFs per cell of vector FE_Q(p). */
+  inline double
+  estimated_dofs(const double cells, const unsigned int degree)
+  {
+    return 3. * cells * degree * degree * degree;
+  }
 
   /**
    * Estimated bytes of a static run on @p cells cells of degree @p degree
