@@ -4,6 +4,8 @@
 #include <meshtie/base/format.h>
 #include <meshtie/scene/memory_estimate.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -25,6 +27,14 @@ namespace meshtie
                                                                             0;
     }
 
+    /** Whether a direct factorization is made (explicit, or automatic up to the limit). */
+    bool
+    factorized(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    {
+      const double dofs = budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+      return budget.direct || (budget.automatic_direct && dofs <= modal_direct_dof_limit);
+    }
+
     double
     per_dof_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
     {
@@ -36,6 +46,17 @@ namespace meshtie
       // matrix-free modes: LOBPCG holds about 12 vectors per block column,
       // the block 4/3 of the modes (measured 4.1 KB per DoF for 20 modes,
       // p = 3, 1.1e6 DoFs, whole process)
+      // a MUMPS factorization: denser with p, and its factors grow faster
+      // than the DoFs (nested dissection). Measured (static, clamped cube,
+      // whole process) 25 / 28 / 35 / 43 / 82 KB per DoF at p = 1 / 2 / 3 /
+      // 4 / 6 and 1e5 DoFs; modes 38 KB at 1.3e5 and 49 KB at 4.3e5 DoFs
+      if (factorized(cells, degree, budget))
+        {
+          const double p    = degree;
+          const double dofs =
+            budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+          return (26000. + 1600. * p * p) * std::pow(std::max(dofs, 1e4) / 1e5, 0.2);
+        }
       if (const unsigned int modes = matrix_free_modes(cells, degree, budget); modes > 0)
         return 1500. + 8. * 12. * (4. / 3.) * (modes + 4);
       if (budget.matrix_free && degree >= 2)
@@ -103,14 +124,19 @@ namespace meshtie
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
           << num(per_dof_bytes(cells, degree, budget) / 1000., 2) << " KB per DoF"
-          << (matrix_free_modes(cells, degree, budget) > 0 ? " matrix-free modes" :
+          << (factorized(cells, degree, budget)            ? " with a direct factorization" :
+              matrix_free_modes(cells, degree, budget) > 0 ? " matrix-free modes" :
               budget.matrix_free && degree >= 2 ? " matrix-free" :
                                                   "")
           << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
         o << ". Use fewer 'Global refinements' or 'Subdivisions', a lower "
-             "'Polynomial degree', or more memory (more nodes).";
+             "'Polynomial degree', ";
+        if (factorized(cells, degree, budget))
+          o << "an iterative solver (subsection Solver, 'Type = automatic'; subsection "
+               "'Modal analysis', 'Inner solver = matrix-free'), ";
+        o << "or more memory (more nodes).";
         throw InputError(o.str());
       }
   }

@@ -55,6 +55,11 @@ namespace meshtie
             else if (parameters.modes.inner_solver == "auto" && !any_mixed)
               budget.automatic_modes = parameters.modes.n_modes;
           }
+        // a direct factorization costs more than the matrix it factors
+        budget.direct =
+          (parameters.statics && parameters.solver.type == SolverParameters::Type::direct) ||
+          (parameters.modal && parameters.modes.inner_solver == "direct");
+        budget.automatic_direct = parameters.modal && parameters.modes.inner_solver == "auto";
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             const BodyParameters &bp = parameters.bodies[b];
@@ -104,8 +109,14 @@ namespace meshtie
                            " GB (an estimate), more than the ranks of this run have" +
                            (budget.quiet ? std::string() :
                                            " (" + num(budget.available / 1e9, 3) + " GB available)") +
-                           ". Use fewer 'Global refinements', coarser meshes or lower degrees, or "
-                           "more memory (more nodes).");
+                           ". Use fewer 'Global refinements', coarser meshes or lower degrees, " +
+                           (budget.direct || (budget.automatic_direct &&
+                                              budget.total_dofs <= modal_direct_dof_limit) ?
+                              std::string("an iterative solver (subsection Solver, 'Type = "
+                                          "automatic'; subsection 'Modal analysis', 'Inner "
+                                          "solver = matrix-free'), ") :
+                              std::string()) +
+                           "or more memory (more nodes).");
         if (!parameters.test_mode)
           pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
                 << num(budget.available / 1e9, 3) << " GB available\n";

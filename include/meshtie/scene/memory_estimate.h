@@ -2,9 +2,10 @@
  * An estimate of what a body will cost in memory, checked against what the
  * machine has before the mesh is refined, so that a scene that cannot fit is
  * refused with the estimate in the message instead of running out of memory
- * an hour later. Figures measured with AMG-CG on this code (summary.json
- * phases): about 4.9 KB per DoF at p = 1, 11.5 KB at p = 3, 16 KB at p = 4,
- * plus about 1.5 KB per cell for the mesh.
+ * an hour later. Figures measured on this code (summary.json phases): with
+ * AMG-CG about 4.9 KB per DoF at p = 1, 11.5 KB at p = 3, 16 KB at p = 4;
+ * matrix-free 0.6-1.4 KB; a direct factorization 25-82 KB at p = 1-6 and
+ * 1e5 DoFs, growing like DoFs^0.2; plus about 1.5 KB per cell for the mesh.
  */
 #ifndef meshtie_scene_memory_estimate_h
 #define meshtie_scene_memory_estimate_h
@@ -36,6 +37,14 @@ namespace meshtie
      * together) the run is matrix-free, and estimated as one.
      */
     unsigned int automatic_modes = 0;
+    /**
+     * A sparse direct factorization (MUMPS) is made: 'Type = direct' of the
+     * static solve or 'Inner solver = direct' of the modes; with 'Inner
+     * solver = auto' up to modal_direct_dof_limit DoFs (automatic_direct).
+     */
+    bool direct = false;
+    /** 'Inner solver = auto': direct up to modal_direct_dof_limit DoFs. */
+    bool automatic_direct = false;
     /** The DoFs of all bodies together, once known (0: this body's alone). */
     double total_dofs = 0;
   };
