@@ -84,7 +84,7 @@ def timed_run(meshtie, scene):
     return time.perf_counter() - start, summary, out + err
 
 
-def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10):
+def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10, local=0):
     # right body: cells 1.37 x the left body's (uniform) size
     h = 4.3 / nl
     nr = max(1, round(5.7 / (1.37 * h)))
@@ -95,6 +95,8 @@ def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10):
         if edges < 1:
             g += f"; y0: {edges}; y1: {edges}; z0: {edges}; z1: {edges}"
         grading = f"    set Grading = {g}\n"
+    if local > 0:
+        grading += f"    set Local refinement = x0: {local}\n"
     return SCENE.format(p=p, nl=nl, ml=ml, nr=nr, mr=mr, grading=grading, solver=solver,
                         tolerance=tolerance, out="{out}")
 
@@ -111,32 +113,37 @@ def main():
                     "4,6,4,1,1,matrix-free;4,6,4,0.05,0.3,matrix-free;"
                     "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic",
                     help="p,cells along x (left),cells across (left),x0 ratio,edge ratio,"
-                         "solver (subsection Solver, 'Type'); ...")
+                         "solver (subsection Solver, 'Type')[,levels of local refinement "
+                         "toward the clamp]; ...")
     ap.add_argument("--tolerance", type=float, default=1e-10,
                     help="subsection Solver, 'Tolerance' (meshtie's default 1e-10)")
     a = ap.parse_args()
     rows = []
     for case in a.cases.split(";"):
-        p, nl, ml, ratio, edges, solver = case.split(",")
+        fields = case.split(",")
+        p, nl, ml, ratio, edges, solver = fields[:6]
+        local = int(fields[6]) if len(fields) > 6 else 0
         p, nl, ml, ratio, edges = int(p), int(nl), int(ml), float(ratio), float(edges)
-        wall, s, err = timed_run(a.meshtie, scene(p, nl, ml, ratio, edges, solver, a.tolerance))
+        wall, s, err = timed_run(a.meshtie,
+                                 scene(p, nl, ml, ratio, edges, solver, a.tolerance, local))
         if s is None:
             print(f"# p={p} {nl}x{ml}: meshtie failed: {err[-400:]}", file=sys.stderr)
             continue
         c = s["cycles"][-1]
         uz = c["results"]["probes"][0]["displacement"][2]
-        rows.append((p, nl, ml, ratio, edges, c["dofs"], wall, c["solver"].get("iterations", 0),
+        its = c["solver"].get("iterations", 0)
+        rows.append((p, nl, ml, ratio, edges, local, c["dofs"], wall, its,
                      c["solver"]["method"].split(" (")[0], uz))
-        print(f"# done p={p} {nl}x{ml} x0:{ratio} edges:{edges} {wall:.2f} s", file=sys.stderr,
-              flush=True)
+        print(f"# done p={p} {nl}x{ml} x0:{ratio} edges:{edges} local:{local} {c['dofs']} DoFs"
+              f" {wall:.2f} s {its} its u_z {uz:.13g}", file=sys.stderr, flush=True)
     ref = a.reference
     print(f"# split cantilever, tied by mortar at x = 4.3 (cells 1.37 x coarser on the right),"
           f" tip deflection reference {ref:.12g}, solver tolerance {a.tolerance:g}")
-    print("#  p  cells(left)  x0-ratio edge-ratio     DoFs  wall[s]  its  solver"
+    print("#  p  cells(left)  x0-ratio edge-ratio local     DoFs  wall[s]  its  solver"
           "        u_z(tip)          rel. error")
-    for p, nl, ml, ratio, edges, dofs, wall, its, method, uz in rows:
+    for p, nl, ml, ratio, edges, local, dofs, wall, its, method, uz in rows:
         e = abs(uz - ref) / abs(ref)
-        print(f"{p:4d}  {nl:3d}x{ml}x{ml}     {ratio:8.3g} {edges:8.3g} {dofs:9d} {wall:8.2f}"
+        print(f"{p:4d}  {nl:3d}x{ml}x{ml}     {ratio:8.3g} {edges:8.3g} {local:5d} {dofs:9d} {wall:8.2f}"
               f" {its:4d}  {method:12s} {uz:.12g}  {e:.2e}")
 
 
