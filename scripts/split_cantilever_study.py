@@ -6,8 +6,9 @@ x = 4.3, their cells in the ratio 1.37 (the right body coarser), clamped at x = 
 a shear traction (0, 0, -1) on x = 10. For each order p, mesh and grading the
 script runs meshtie and prints the whole-process wall time (start-up included),
 the DoFs, the solver's iterations and the relative error of the tip deflection
-u_z(10, 0.5, 0.5) against a reference (--reference; the default is a p = 8 run,
-trusted to about 3e-6). Results: doc/split-cantilever.txt.
+u_z(10, 0.5, 0.5) against a reference (--reference; the default is extrapolated
+from p = 4, 5, 6 on strongly graded meshes and trusted to about 2e-7). Results:
+doc/split-cantilever.txt.
 
 Grading: the left body's cells shrink toward the clamp along x ('x0: r') and,
 with --edges, toward the four clamped edges across (y0, y1, z0, z1), where the
@@ -77,17 +78,18 @@ end
 """
 
 
-def timed_run(meshtie, scene):
+def timed_run(meshtie, scene, np=1):
     """Whole-process wall time (start-up included), summary, output on failure."""
     start = time.perf_counter()
-    summary, out, err = run(meshtie, scene)
+    summary, out, err = run(meshtie, scene, np)
     return time.perf_counter() - start, summary, out + err
 
 
-def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10, local=0):
-    # right body: cells 1.37 x the left body's (uniform) size
+def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10, local=0, nr=0):
+    # right body: cells 1.37 x the left body's (uniform) size across; along x
+    # the same unless nr is given
     h = 4.3 / nl
-    nr = max(1, round(5.7 / (1.37 * h)))
+    nr = nr if nr > 0 else max(1, round(5.7 / (1.37 * h)))
     mr = max(1, round(ml / 1.37))
     grading = ""
     if ratio < 1:
@@ -104,17 +106,21 @@ def scene(p, nl, ml, ratio, edges, solver, tolerance=1e-10, local=0):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--meshtie", default=DEFAULT_MESHTIE)
-    ap.add_argument("--reference", type=float, default=-0.0400395770583,
-                    help="exact tip deflection u_z (default: p = 8 on 8 x 4 x 4 left cells "
-                         "graded x0: 0.1 and edges 0.3, which agrees with x0: 0.08, edges "
-                         "0.4 to 1e-8 but moves by 2e-6 with x0: 0.05: trust it to ~3e-6)")
+    ap.add_argument("--reference", type=float, default=-0.04004002,
+                    help="exact tip deflection u_z (default: the p = 4, 5, 6 sequence on 10 x "
+                         "8 x 8 left cells graded x0: 0.001, edges 0.01, extrapolated in p "
+                         "(-0.0400400138), plus the grading floor estimated from the 8 x 6 x 6 "
+                         "sequence; trusted to about 2e-7, see doc/split-cantilever.txt)")
     ap.add_argument("--cases", default="2,4,2,1,1,direct;3,4,2,1,1,direct;3,4,2,0.1,1,direct;"
                     "4,4,2,0.1,1,direct;3,6,4,1,1,matrix-free;3,6,4,0.05,0.3,matrix-free;"
                     "4,6,4,1,1,matrix-free;4,6,4,0.05,0.3,matrix-free;"
-                    "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic",
+                    "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic;"
+                    "4,8,6,0.005,0.02,direct;4,10,8,0.001,0.01,direct",
                     help="p,cells along x (left),cells across (left),x0 ratio,edge ratio,"
                          "solver (subsection Solver, 'Type')[,levels of local refinement "
-                         "toward the clamp]; ...")
+                         "toward the clamp[,cells along x of the right body (0: as the "
+                         "left body's uniform size, times 1.37)]]; ...")
+    ap.add_argument("--np", type=int, default=1, help="MPI ranks of every run")
     ap.add_argument("--tolerance", type=float, default=1e-10,
                     help="subsection Solver, 'Tolerance' (meshtie's default 1e-10)")
     a = ap.parse_args()
@@ -123,9 +129,11 @@ def main():
         fields = case.split(",")
         p, nl, ml, ratio, edges, solver = fields[:6]
         local = int(fields[6]) if len(fields) > 6 else 0
+        nr = int(fields[7]) if len(fields) > 7 else 0
         p, nl, ml, ratio, edges = int(p), int(nl), int(ml), float(ratio), float(edges)
         wall, s, err = timed_run(a.meshtie,
-                                 scene(p, nl, ml, ratio, edges, solver, a.tolerance, local))
+                                 scene(p, nl, ml, ratio, edges, solver, a.tolerance, local, nr),
+                                 a.np)
         if s is None:
             print(f"# p={p} {nl}x{ml}: meshtie failed: {err[-400:]}", file=sys.stderr)
             continue
