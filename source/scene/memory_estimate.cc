@@ -14,25 +14,41 @@ namespace meshtie
 {
   using namespace dealii;
 
+  bool
+  factorizes(const MemoryBudget &budget, const double dofs)
+  {
+    return budget.direct || (budget.automatic_direct && dofs <= modal_direct_dof_limit);
+  }
+
+  std::string
+  memory_advice(const MemoryBudget &budget, const double dofs, const std::string &meshes)
+  {
+    return "Use " + meshes + ", " +
+           (factorizes(budget, dofs) ?
+              "an iterative solver (subsection Solver, 'Type = automatic'; subsection "
+              "'Modal analysis', 'Inner solver = matrix-free'), " :
+              "") +
+           "or more memory (more nodes).";
+  }
+
   namespace
   {
+    /** The DoFs the choices depend on: all bodies' once known, else this body's. */
+    double
+    dofs_of(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    {
+      return budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+    }
+
     /** The modes of a matrix-free modal analysis (explicit, or automatic above the limit). */
     unsigned int
     matrix_free_modes(const double cells, const unsigned int degree, const MemoryBudget &budget)
     {
       if (budget.matrix_free_modes > 0)
         return budget.matrix_free_modes;
-      const double dofs = budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
-      return budget.automatic_modes > 0 && dofs > modal_direct_dof_limit ? budget.automatic_modes :
-                                                                            0;
-    }
-
-    /** Whether a direct factorization is made (explicit, or automatic up to the limit). */
-    bool
-    factorized(const double cells, const unsigned int degree, const MemoryBudget &budget)
-    {
-      const double dofs = budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
-      return budget.direct || (budget.automatic_direct && dofs <= modal_direct_dof_limit);
+      return budget.automatic_modes > 0 && dofs_of(cells, degree, budget) > modal_direct_dof_limit ?
+               budget.automatic_modes :
+               0;
     }
 
     double
@@ -50,11 +66,10 @@ namespace meshtie
       // than the DoFs (nested dissection). Measured (static, clamped cube,
       // whole process) 25 / 28 / 35 / 43 / 82 KB per DoF at p = 1 / 2 / 3 /
       // 4 / 6 and 1e5 DoFs; modes 38 KB at 1.3e5 and 49 KB at 4.3e5 DoFs
-      if (factorized(cells, degree, budget))
+      const double dofs = dofs_of(cells, degree, budget);
+      if (factorizes(budget, dofs))
         {
-          const double p    = degree;
-          const double dofs =
-            budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+          const double p = degree;
           return (26000. + 1600. * p * p) * std::pow(std::max(dofs, 1e4) / 1e5, 0.2);
         }
       if (const unsigned int modes = matrix_free_modes(cells, degree, budget); modes > 0)
@@ -124,19 +139,19 @@ namespace meshtie
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
           << num(per_dof_bytes(cells, degree, budget) / 1000., 2) << " KB per DoF"
-          << (factorized(cells, degree, budget)            ? " with a direct factorization" :
+          << (factorizes(budget, dofs_of(cells, degree, budget)) ?
+                " with a direct factorization" :
               matrix_free_modes(cells, degree, budget) > 0 ? " matrix-free modes" :
               budget.matrix_free && degree >= 2 ? " matrix-free" :
                                                   "")
           << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
-        o << ". Use fewer 'Global refinements' or 'Subdivisions', a lower "
-             "'Polynomial degree', ";
-        if (factorized(cells, degree, budget))
-          o << "an iterative solver (subsection Solver, 'Type = automatic'; subsection "
-               "'Modal analysis', 'Inner solver = matrix-free'), ";
-        o << "or more memory (more nodes).";
+        o << ". "
+          << memory_advice(budget,
+                           dofs_of(cells, degree, budget),
+                           "fewer 'Global refinements' or 'Subdivisions', a lower "
+                           "'Polynomial degree'");
         throw InputError(o.str());
       }
   }

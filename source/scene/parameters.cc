@@ -1,6 +1,4 @@
-#include <deal.II/base/function_parser.h>
 #include <deal.II/base/utilities.h>
-#include <deal.II/lac/vector.h>
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>

@@ -109,14 +109,11 @@ namespace meshtie
                            " GB (an estimate), more than the ranks of this run have" +
                            (budget.quiet ? std::string() :
                                            " (" + num(budget.available / 1e9, 3) + " GB available)") +
-                           ". Use fewer 'Global refinements', coarser meshes or lower degrees, " +
-                           (budget.direct || (budget.automatic_direct &&
-                                              budget.total_dofs <= modal_direct_dof_limit) ?
-                              std::string("an iterative solver (subsection Solver, 'Type = "
-                                          "automatic'; subsection 'Modal analysis', 'Inner "
-                                          "solver = matrix-free'), ") :
-                              std::string()) +
-                           "or more memory (more nodes).");
+                           ". " +
+                           memory_advice(budget,
+                                         budget.total_dofs,
+                                         "fewer 'Global refinements', coarser meshes or lower "
+                                         "degrees"));
         if (!parameters.test_mode)
           pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
                 << num(budget.available / 1e9, 3) << " GB available\n";

@@ -63,6 +63,19 @@ namespace meshtie
   }
 
   /**
+   * Whether a run of @p dofs DoFs (all bodies, or one body's before the
+   * others are known) makes a direct factorization under @p budget.
+   */
+  bool factorizes(const MemoryBudget &budget, const double dofs);
+
+  /**
+   * The advice of a refusal: fewer cells or degrees, an iterative solver
+   * where a factorization was the cost, or more memory. @p meshes names what
+   * to coarsen.
+   */
+  std::string memory_advice(const MemoryBudget &budget, const double dofs, const std::string &meshes);
+
+  /**
    * Estimated bytes of a static run on @p cells cells of degree @p degree
    * (all ranks), with the assembled matrix or matrix-free (p-multigrid:
    * 0.6-1.4 KB per DoF measured for p = 2..6; with AMG on the low-order
