@@ -322,6 +322,11 @@ namespace meshtie
       {
         return multigrid->n_coarse_dofs();
       }
+      std::string
+      smoother_description() const
+      {
+        return multigrid->smoother_description();
+      }
 
     private:
       const ElasticSystem &                system;
@@ -735,6 +740,11 @@ namespace meshtie
         auto mf = std::make_unique<MatrixFreePencil>(
           system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
         res.coarse_dofs = mf->coarse_dofs();
+        // name the smoother the p-multigrid chose
+        const auto at = res.inner_solver.find("p-multigrid");
+        if (at != std::string::npos)
+          res.inner_solver.insert(at + std::string("p-multigrid").size(),
+                                  " (" + mf->smoother_description() + ")");
         pencil          = std::move(mf);
       }
     else

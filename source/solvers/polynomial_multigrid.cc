@@ -56,6 +56,22 @@ namespace meshtie
     residual.reinit(diag);
     update.reinit(diag);
     work.reinit(diag);
+    // the smoother's preconditioner: cell blocks at high p or on stretched cells
+    using Smoother = SolverParameters::Smoother;
+    aspect_ratio   = max_cell_aspect_ratio(system);
+    use_blocks     = prm.multigrid_smoother == Smoother::cell_blocks ||
+                 (prm.multigrid_smoother == Smoother::automatic &&
+                  (max_degree >= 4 || aspect_ratio > 2));
+    if (use_blocks)
+      {
+        blocks = std::make_unique<CellBlockSmoother>(system, fine_);
+        preconditioned.reinit(diag);
+        constrained_inverse_diagonal.reinit(diag);
+        for (const auto &line : system.constraints.get_lines())
+          if (system.dof_map.locally_owned.is_element(line.index))
+            constrained_inverse_diagonal(line.index) = inverse_diagonal(line.index);
+        constrained_inverse_diagonal.compress(VectorOperation::insert);
+      }
     estimate_max_eigenvalue();
   }
 
@@ -528,7 +544,7 @@ namespace meshtie
     for (unsigned int it = 0; it < 30; ++it)
       {
         fine.vmult(residual, v);
-        residual.scale(inverse_diagonal);
+        precondition(residual);
         const double norm = residual.l2_norm();
         if (!(norm > 0))
           break;
@@ -541,11 +557,38 @@ namespace meshtie
     lambda_max = lambda;
   }
 
+  std::string
+  PolynomialMultigrid::smoother_description() const
+  {
+    return blocks ? "Chebyshev smoothing on cell blocks" : "Chebyshev-Jacobi smoothing";
+  }
+
+  void
+  PolynomialMultigrid::precondition(Vector &v) const
+  {
+    if (!blocks)
+      {
+        v.scale(inverse_diagonal);
+        return;
+      }
+    blocks->vmult(preconditioned, v);
+    // the constrained rows: Jacobi (the operator is d_i x_i there)
+    double *      out = preconditioned.trilinos_vector()[0];
+    const double *in  = v.trilinos_vector()[0];
+    const double *c   = constrained_inverse_diagonal.trilinos_vector()[0];
+    const auto    n   = v.locally_owned_size();
+    for (unsigned int i = 0; i < n; ++i)
+      out[i] += c[i] * in[i];
+    v = preconditioned;
+  }
+
   void
   PolynomialMultigrid::smooth(Vector &x, const Vector &b, const bool zero_start) const
   {
-    // Chebyshev iteration on [upper / range, upper], upper = 1.2 lambda_max
-    const double upper = 1.2 * lambda_max, lower = upper / 20.;
+    // Chebyshev iteration on [upper / range, upper], upper = 1.2 lambda_max;
+    // [upper / 30, upper] with cell blocks (measured: 72 instead of 76
+    // iterations on the aspect-270 split cantilever, the same on cubic cells)
+    const double upper = 1.2 * lambda_max, lower = upper / (blocks ? 30. : 20.);
     const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower);
     const double sigma = theta / delta;
     double       rho_old = 1. / sigma;
@@ -556,14 +599,14 @@ namespace meshtie
         fine.vmult(residual, x);
         residual.sadd(-1., 1., b);
       }
+    precondition(residual);
     update.equ(1. / theta, residual);
-    update.scale(inverse_diagonal);
     x += update;
     for (unsigned int k = 1; k < degree; ++k)
       {
         fine.vmult(residual, x);
         residual.sadd(-1., 1., b);
-        residual.scale(inverse_diagonal);
+        precondition(residual);
         const double rho = 1. / (2. * sigma - rho_old);
         update.sadd(rho * rho_old, 2. * rho / delta, residual);
         x += update;

@@ -51,6 +51,20 @@ namespace meshtie
                       "where every body has p <= 4, p + 2 for the largest p above "
                       "(measured: fewest iterations per time at p <= 4, iterations "
                       "within 1.4 x those of p = 2 at p = 6).");
+    prm.declare_entry("Multigrid smoother",
+                      "automatic",
+                      Patterns::Selection("automatic|point Jacobi|cell blocks"),
+                      "'Preconditioner = p-multigrid': what preconditions the "
+                      "Chebyshev smoother. 'point Jacobi': the diagonal. 'cell "
+                      "blocks': every cell's block of the operator (by displacement "
+                      "component, with its neighbours' end entries), inverted by fast "
+                      "diagonalization; robust on stretched cells (graded meshes). "
+                      "'automatic': cell blocks where some body has p >= 4 or some "
+                      "cell an aspect ratio above 2, point Jacobi otherwise "
+                      "(measured: on the split cantilever at p = 4, 25 / 35 / 76 "
+                      "iterations on uniform / aspect-84 / aspect-270 meshes instead "
+                      "of 46 / 161 / 298; on cubic cells at p <= 3 point Jacobi is "
+                      "15-40 % faster).");
     prm.declare_entry("Tolerance",
                       "1e-10",
                       Patterns::Double(1e-16, 1),
@@ -104,6 +118,10 @@ namespace meshtie
                      pre == "p-multigrid"       ? Preconditioner::p_multigrid :
                                                   Preconditioner::automatic;
     smoother_degree = prm.get_integer("Multigrid smoother degree");
+    const std::string sm = prm.get("Multigrid smoother");
+    multigrid_smoother   = sm == "point Jacobi" ? Smoother::point_jacobi :
+                           sm == "cell blocks"  ? Smoother::cell_blocks :
+                                                  Smoother::automatic;
     tolerance             = prm.get_double("Tolerance");
     max_iterations        = prm.get_integer("Maximum iterations");
     aggregation_threshold = prm.get_double("Aggregation threshold");

@@ -446,18 +446,20 @@ namespace meshtie
                          (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
                           prm.preconditioner == SolverParameters::Preconditioner::automatic);
         const bool lor = !pmg && (matrix_free || use_low_order_refined(system, prm));
-        stats.method   = std::string(matrix_free ? "matrix-free CG (" :
-                                     pressure    ? "AMG-GMRES (mixed u-p: " :
-                                                   "AMG-CG (") +
-                       (pmg ? "p-multigrid: Chebyshev smoothing, ML on the trilinear level" :
+        timer.restart();
+        if (pmg)
+          multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm);
+        stats.method = std::string(matrix_free ? "matrix-free CG (" :
+                                   pressure    ? "AMG-GMRES (mixed u-p: " :
+                                                 "AMG-CG (") +
+                       (pmg ? "p-multigrid: " + multigrid->smoother_description() +
+                                ", ML on the trilinear level" :
                               std::string("ML") + (lor ? " on the low-order refined matrix" : "")) +
                        (pressure ? " of the shear part, block triangular with the pressure mass" : "") +
                        (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
                                                     ", 3 translations)");
-        timer.restart();
         if (pmg)
           {
-            multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm);
             entries_matrix = nullptr;
             stats.coarse_dofs     = multigrid->n_coarse_dofs();
             stats.smoother_degree = multigrid->smoother_degree();

@@ -258,6 +258,34 @@ namespace meshtie
   }
 
   void
+  MatrixFreeElasticOperator::apply_cellwise(Vector &y, const Vector &x, const BodyKernel &kernel) const
+  {
+    copy_owned(global_src, x);
+    global_src.update_ghost_values();
+    for (const auto row : line_row)
+      global_src.local_element(row) = 0.;
+    global_dst = 0.;
+    global_dst.zero_out_ghost_values();
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        auto &src = body_src[b];
+        auto &dst = body_dst[b];
+        src.zero_out_ghost_values();
+        for (unsigned int i = 0; i < body_to_global[b].size(); ++i)
+          src.local_element(i) = global_src.local_element(body_to_global[b][i]);
+        src.set_ghost_state(true);
+        dst = 0.;
+        kernel(b, dst, src);
+        for (unsigned int i = 0; i < body_owned[b]; ++i)
+          global_dst.local_element(body_to_global[b][i]) += dst.local_element(i);
+      }
+    global_dst.compress(VectorOperation::add);
+    for (const auto k : owned_constrained)
+      global_dst.local_element(k) = 0.;
+    copy_owned(y, global_dst);
+  }
+
+  void
   MatrixFreeElasticOperator::vmult_mass(Vector &y, const Vector &x) const
   {
     AssertThrow(mass_diag.size() > 0, ExcMessage("vmult_mass() before set_mass()"));

@@ -1,8 +1,9 @@
 /**
  * A two-level polynomial multigrid preconditioner for the matrix-free
- * system: Chebyshev smoothing (Jacobi-preconditioned, on the matrix-free
- * operator) at the bodies' own degrees p, and one V-cycle of ML's AMG on the
- * trilinear (p = 1) space of the same cells as the coarse level.
+ * system: Chebyshev smoothing (on the matrix-free operator, preconditioned
+ * by its diagonal or by cell blocks, CellBlockSmoother) at the bodies' own
+ * degrees p, and one V-cycle of ML's AMG on the trilinear (p = 1) space of
+ * the same cells as the coarse level.
  *
  * The coarse space is the Q1 field of every cell's vertices, body by body,
  * and the prolongation P interpolates it into the FE_Q(p) space of the same
@@ -29,6 +30,8 @@
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/system/dof_map.h>
 #include <meshtie/system/matrix_free_operator.h>
+
+#include <meshtie/solvers/cell_block_smoother.h>
 
 #include <memory>
 #include <vector>
@@ -58,6 +61,11 @@ namespace meshtie
     /** Degree of the Chebyshev smoother and the largest eigenvalue estimate of D^-1 A. */
     unsigned int smoother_degree() const { return degree; }
     double       max_eigenvalue() const { return lambda_max; }
+    /** "Chebyshev smoothing on cell blocks" or "Chebyshev-Jacobi smoothing". */
+    std::string smoother_description() const;
+    /** Whether the smoother is preconditioned by cell blocks, and the largest cell aspect ratio. */
+    bool   cell_blocks() const { return use_blocks; }
+    double max_aspect_ratio() const { return aspect_ratio; }
     /** The diagonal of the condensed system (K's on the constrained rows). */
     const Vector &diagonal() const { return diag; }
 
@@ -73,7 +81,15 @@ namespace meshtie
     Vector                            diag, inverse_diagonal;
     unsigned int                      degree     = 3;
     double                            lambda_max = 0;
-    mutable Vector                    residual, update, work;
+    bool                              use_blocks   = false;
+    double                            aspect_ratio = 1;
+    /** The cell-block preconditioner of the smoother (null: point Jacobi). */
+    std::unique_ptr<CellBlockSmoother> blocks;
+    /** 1 / d_i at the constrained rows, 0 elsewhere (with the cell blocks). */
+    Vector                            constrained_inverse_diagonal;
+    mutable Vector                    residual, update, work, preconditioned;
+    /** v = the smoother's preconditioner applied to v (Jacobi or cell blocks). */
+    void precondition(Vector &v) const;
     mutable Vector                    coarse_residual, coarse_correction;
 
     void   build_coarse_space();

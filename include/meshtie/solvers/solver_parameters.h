@@ -43,6 +43,14 @@ namespace meshtie
     unsigned int smoother_sweeps       = 2;
     /** p-multigrid: degree of the Chebyshev smoother on the matrix-free level (0: by p). */
     unsigned int smoother_degree = 0;
+    /** p-multigrid: what the Chebyshev smoother is preconditioned with. */
+    enum class Smoother
+    {
+      automatic,
+      point_jacobi,
+      cell_blocks
+    };
+    Smoother     multigrid_smoother = Smoother::automatic;
     bool         rigid_body_null_space = true;
     /** Seconds between progress lines of a long CG solve (0: none; none in test mode). */
     double progress_interval = 10;

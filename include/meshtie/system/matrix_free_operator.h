@@ -23,6 +23,7 @@
 
 #include <meshtie/system/elastic_system.h>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -94,6 +95,24 @@ namespace meshtie
      * the operator, to check that it is finite and nonzero.
      */
     double norm_estimate() const;
+
+    /**
+     * y = sum over the bodies b of kernel(b, x_b) at the unconstrained rows,
+     * y_i = 0 at the constrained ones: x_b is the body's vector of @p x with
+     * the constrained entries zero (owned and ghost entries set), and the
+     * kernel adds its result into the body's vector dst (zero on entry; a
+     * MatrixFree cell loop with its compress). A cell-wise preconditioner
+     * runs on the operator's own body vectors this way.
+     */
+    using BodyKernel =
+      std::function<void(unsigned int b, LocalVector &dst, const LocalVector &src)>;
+    void apply_cellwise(Vector &y, const Vector &x, const BodyKernel &kernel) const;
+
+    /** The MatrixFree data of body @p b. */
+    const MatrixFree<3, double, VectorizedArray<double>> &body_matrix_free(const unsigned int b) const
+    {
+      return *matrix_free[b];
+    }
 
     /** Bytes held by the MatrixFree data and the work vectors on this rank. */
     std::size_t memory_consumption() const;
