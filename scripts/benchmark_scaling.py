@@ -6,13 +6,14 @@ The clamped unit cube of scripts/benchmark_static.py (clamped at z = 0, traction
 z = 1, E = 1, nu = 0.3), solved to 1e-8 by AMG-CG with ML's AMG on the stiffness
 matrix K, AMG-CG with AMG on the low-order refined matrix (LOR), CG on the
 matrix-free operator with p-multigrid (MF: Chebyshev smoothing, AMG on the
-trilinear level) or with AMG on the LOR matrix (MF-LOR), and the direct
+trilinear level; the smoother chosen automatically, or MF-J / MF-CB: point Jacobi /
+cell blocks) or with AMG on the LOR matrix (MF-LOR), and the direct
 solver (MUMPS, up to --direct-max-dofs). For each run: DoFs, set-up time (meshes,
 DoFs, constraints, matrix layout), assembly, preconditioner or factorization time,
 solve time, iterations, peak memory and bytes per DoF.
 
     python3 scripts/benchmark_scaling.py [--meshtie build/meshtie] [--np 1]
-        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,MF,MF-LOR,direct]
+        [--degrees 1,2,4] [--sizes 13,25,37] [--solvers K,LOR,MF,MF-J,MF-CB,MF-LOR,direct]
         [--direct-max-dofs 150000] [--csv doc/scaling.csv] [--plot doc/scaling.png]
 
 --sizes are nodes per edge (p * cells + 1): equal sizes give equal DoFs for every p.
@@ -26,6 +27,8 @@ SOLVERS = {
     "K": ("AMG-CG", "stiffness matrix"),
     "LOR": ("AMG-CG", "low-order refined"),
     "MF": ("matrix-free", "p-multigrid"),
+    "MF-J": ("matrix-free", "p-multigrid", "point Jacobi"),
+    "MF-CB": ("matrix-free", "p-multigrid", "cell blocks"),
     "MF-LOR": ("matrix-free", "low-order refined"),
     "direct": ("direct", "automatic"),
 }
@@ -51,11 +54,13 @@ def main():
             n = max(1, round((nodes - 1) / p))
             dofs = 3 * (n * p + 1) ** 3
             for name in a.solvers.split(","):
-                solver_type, pre = SOLVERS[name]
+                solver_type, pre = SOLVERS[name][:2]
+                smoother = SOLVERS[name][2] if len(SOLVERS[name]) > 2 else ""
                 if name == "direct" and dofs > a.direct_max_dofs:
                     continue
                 prm = PRM.format(p=p, n=n, pre=pre, out="{out}").replace(
-                    "  set Tolerance = 1e-8", f"  set Tolerance = 1e-8\n  set Type = {solver_type}")
+                    "  set Tolerance = 1e-8", f"  set Tolerance = 1e-8\n  set Type = {solver_type}" +
+                    (f"\n  set Multigrid smoother = {smoother}" if smoother else ""))
                 s, out, err = run(a.meshtie, prm, a.np)
                 if s is None:
                     print(f"# p={p} n={n} {name}: meshtie failed:\n{out[-500:]}\n{err[-500:]}",
@@ -84,7 +89,8 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        marks = {"K": "s--", "LOR": "o-", "MF": "D-", "MF-LOR": "v-", "direct": "^:"}
+        marks = {"K": "s--", "LOR": "o-", "MF": "D-", "MF-J": "d-", "MF-CB": "P-", "MF-LOR": "v-",
+                 "direct": "^:"}
         for p in sorted(set(r["p"] for r in rows)):
             for name in a.solvers.split(","):
                 pts = sorted((r["dofs"], r["total_s"], r["peak_mb"]) for r in rows

@@ -59,12 +59,12 @@ namespace meshtie
                       "blocks': every cell's block of the operator (by displacement "
                       "component, with its neighbours' end entries), inverted by fast "
                       "diagonalization; robust on stretched cells (graded meshes). "
-                      "'automatic': cell blocks where some body has p >= 4 or some "
-                      "cell an aspect ratio above 2, point Jacobi otherwise "
-                      "(measured: on the split cantilever at p = 4, 25 / 35 / 76 "
-                      "iterations on uniform / aspect-84 / aspect-270 meshes instead "
-                      "of 46 / 161 / 298; on cubic cells at p <= 3 point Jacobi is "
-                      "15-40 % faster).");
+                      "'automatic': cell blocks where some cell has an aspect ratio "
+                      "(of its extents) above 2, point Jacobi otherwise (measured: on "
+                      "the split cantilever at p = 4, 25 / 35 / 76 iterations on "
+                      "uniform (aspect 3) / aspect-84 / aspect-270 meshes instead of "
+                      "46 / 161 / 298; on cubic cells the cell blocks save iterations "
+                      "but not time).");
     prm.declare_entry("Tolerance",
                       "1e-10",
                       Patterns::Double(1e-16, 1),
