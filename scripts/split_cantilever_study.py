@@ -115,7 +115,9 @@ def main():
                     "4,4,2,0.1,1,direct;3,6,4,1,1,matrix-free;3,6,4,0.05,0.3,matrix-free;"
                     "4,6,4,1,1,matrix-free;4,6,4,0.05,0.3,matrix-free;"
                     "6,6,4,0.05,0.3,automatic;7,6,4,0.05,0.3,automatic;"
-                    "4,8,6,0.005,0.02,direct;4,10,8,0.001,0.01,direct",
+                    "4,8,6,0.005,0.02,matrix-free;4,10,8,0.001,0.01,matrix-free;"
+                    "4,10,8,0.001,0.01,direct;4,12,8,0.0002,0.01,matrix-free;"
+                    "6,8,6,0.005,0.02,matrix-free",
                     help="p,cells along x (left),cells across (left),x0 ratio,edge ratio,"
                          "solver (subsection Solver, 'Type')[,levels of local refinement "
                          "toward the clamp[,cells along x of the right body (0: as the "

@@ -219,9 +219,13 @@ namespace meshtie
         j["point"] = json_vec(pv.point);
         if (pv.found)
           {
+            // components below 100 x the solver's tolerance of the largest
+            // displacement are the solve's round-off: printed as 0
+            const double zero_below =
+              100 * std::max(parameters.solver.tolerance, 1e-12) * res.max_displacement;
             pcout << "Probe " << vec(pv.point) << " in body "
-                  << bodies[pv.body]->parameters.name << ": u = " << vec(pv.displacement, res.max_displacement)
-                  << '\n';
+                  << bodies[pv.body]->parameters.name
+                  << ": u = " << vec(pv.displacement, zero_below / 1e-10) << '\n';
             j["body"]         = bodies[pv.body]->parameters.name;
             j["displacement"] = json_vec(pv.displacement);
           }

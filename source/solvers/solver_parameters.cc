@@ -25,7 +25,8 @@ namespace meshtie
                       "'direct': a sparse LU factorization (Amesos MUMPS), robust and "
                       "fast for small problems. 'automatic': matrix-free for a static "
                       "analysis where some body has p >= 2 and the system has at least "
-                      "20000 DoFs, AMG-CG otherwise (the run says which and why).");
+                      "20000 DoFs or some cell an aspect ratio above 2, AMG-CG "
+                      "otherwise (the run says which and why).");
     prm.declare_entry("Preconditioner",
                       "automatic",
                       Patterns::Selection("automatic|stiffness matrix|low-order refined|p-multigrid"),

@@ -7,7 +7,9 @@
 #include <deal.II/lac/trilinos_solver.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
+#include <meshtie/solvers/cell_block_smoother.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>
@@ -108,15 +110,32 @@ namespace meshtie
       why = "the modal analysis needs the assembled stiffness matrix";
     else if (max_degree < 2)
       why = "p = 1: the assembled matrix is as cheap as the operator";
-    else if (n < 20000)
-      why = "fewer than 20000 DoFs: AMG on the assembled matrix is nearly a direct solve";
     else if (prm.preconditioner == SolverParameters::Preconditioner::stiffness)
       why = "'Preconditioner = stiffness matrix' needs the assembled matrix";
-    else
+    else if (n >= 20000)
       {
         why = "static analysis, p = " + std::to_string(max_degree) + ", " + std::to_string(n) +
               " DoFs";
         return true;
+      }
+    else
+      {
+        // small: AMG on K is nearly a direct solve, unless the cells are
+        // stretched (split cantilever, p = 3, 15333 DoFs, uniform cells of
+        // aspect 3: 88 iterations, 8.1 s, against 20 and 0.9 s matrix-free
+        // with the cell-block smoother; graded to aspect 17: 142, 8.4 s
+        // against 21, 0.66 s)
+        const double aspect = max_cell_aspect_ratio(system);
+        if (aspect > 2)
+          {
+            why = "static analysis, p = " + std::to_string(max_degree) + ", " +
+                  std::to_string(n) + " DoFs, cells of aspect ratio up to " +
+                  num(aspect, 3) +
+                  " (AMG on the assembled matrix is slow on stretched cells)";
+            return true;
+          }
+        why = "fewer than 20000 DoFs and no cell of aspect ratio above 2: AMG on the "
+              "assembled matrix is nearly a direct solve";
       }
     return false;
   }
