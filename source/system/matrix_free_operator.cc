@@ -175,14 +175,8 @@ namespace meshtie
     const double lambda = body.material.lambda(), mu = body.material.mu();
     // the consistent mass in the cell loop (the lumped one is diagonal)
     const double rho_m = lumped ? 0. : m * body.material.density;
-    auto &       src    = body_src[b];
+    auto &       src    = gather_body(b);
     auto &       dst    = body_dst[b];
-    // owned and ghost entries straight from the global vector, whose ghosts
-    // are current: the cell loop then needs no exchange of its own
-    src.zero_out_ghost_values();
-    for (unsigned int i = 0; i < body_to_global[b].size(); ++i)
-      src.local_element(i) = global_src.local_element(body_to_global[b][i]);
-    src.set_ghost_state(true);
     switch (body.parameters.fe_degree)
       {
 #define MESHTIE_CELL_LOOP(P)                                                        \
@@ -200,8 +194,27 @@ namespace meshtie
 #undef MESHTIE_CELL_LOOP
         default: AssertThrow(false, ExcInternalError());
       }
+    scatter_body(b);
+  }
+
+  MatrixFreeElasticOperator::LocalVector &
+  MatrixFreeElasticOperator::gather_body(const unsigned int b) const
+  {
+    // owned and ghost entries straight from the global vector, whose ghosts
+    // are current: the cell loop then needs no exchange of its own
+    auto &src = body_src[b];
+    src.zero_out_ghost_values();
+    for (unsigned int i = 0; i < body_to_global[b].size(); ++i)
+      src.local_element(i) = global_src.local_element(body_to_global[b][i]);
+    src.set_ghost_state(true);
+    return src;
+  }
+
+  void
+  MatrixFreeElasticOperator::scatter_body(const unsigned int b) const
+  {
     for (unsigned int i = 0; i < body_owned[b]; ++i)
-      global_dst.local_element(body_to_global[b][i]) += dst.local_element(i);
+      global_dst.local_element(body_to_global[b][i]) += body_dst[b].local_element(i);
   }
 
   void
@@ -268,16 +281,10 @@ namespace meshtie
     global_dst.zero_out_ghost_values();
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        auto &src = body_src[b];
-        auto &dst = body_dst[b];
-        src.zero_out_ghost_values();
-        for (unsigned int i = 0; i < body_to_global[b].size(); ++i)
-          src.local_element(i) = global_src.local_element(body_to_global[b][i]);
-        src.set_ghost_state(true);
-        dst = 0.;
-        kernel(b, dst, src);
-        for (unsigned int i = 0; i < body_owned[b]; ++i)
-          global_dst.local_element(body_to_global[b][i]) += dst.local_element(i);
+        const auto &src = gather_body(b);
+        body_dst[b]     = 0.;
+        kernel(b, body_dst[b], src);
+        scatter_body(b);
       }
     global_dst.compress(VectorOperation::add);
     for (const auto k : owned_constrained)

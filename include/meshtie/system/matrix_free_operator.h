@@ -155,6 +155,10 @@ namespace meshtie
      */
     void apply_and_condense(const double k = 1., const double m = 0.) const;
     void apply_body(const unsigned int b, const double k, const double m) const;
+    /** body_src[b] from global_src (owned and ghost entries; ghost state set). */
+    LocalVector &gather_body(const unsigned int b) const;
+    /** global_dst += body_dst[b] at the body's owned entries. */
+    void scatter_body(const unsigned int b) const;
     /** global_src: the owned entries of @p x, ghosts, the constrained entries from their masters. */
     void distribute(const Vector &x) const;
   };
