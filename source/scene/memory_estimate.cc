@@ -51,7 +51,14 @@ namespace meshtie
                0;
     }
 
-    double
+    /** Bytes per DoF of a body and which estimate gave them (for the message). */
+    struct PerDoF
+    {
+      double      bytes;
+      const char *label;
+    };
+
+    PerDoF
     per_dof_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
     {
       // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
@@ -67,16 +74,35 @@ namespace meshtie
       // whole process) 25 / 28 / 35 / 43 / 82 KB per DoF at p = 1 / 2 / 3 /
       // 4 / 6 and 1e5 DoFs; modes 38 KB at 1.3e5 and 49 KB at 4.3e5 DoFs
       const double dofs = dofs_of(cells, degree, budget);
-      if (factorizes(budget, dofs))
+      const double p    = degree;
+      const PerDoF factorization{(26000. + 1600. * p * p) *
+                                   std::pow(std::max(dofs, 1e4) / 1e5, 0.2),
+                                 " with a direct factorization"};
+      // without a factorization; automatic modes taken matrix-free if @p above_limit
+      const auto iterative = [&](const bool above_limit) -> PerDoF {
+        const unsigned int modes =
+          budget.matrix_free_modes > 0 ? budget.matrix_free_modes :
+          above_limit                  ? budget.automatic_modes :
+                                         0;
+        if (modes > 0)
+          return {1500. + 8. * 12. * (4. / 3.) * (modes + 4), " matrix-free modes"};
+        if (budget.matrix_free && degree >= 2)
+          return {budget.low_order_refined ? 5000. : 1500., " matrix-free"};
+        return {3000. + 2800. * degree, ""};
+      };
+      // 'Inner solver = auto' chooses by the DoFs of all bodies: while a body
+      // is checked alone (total unknown), the other bodies may take the total
+      // above the limit, so the cheaper of the two choices is checked here
+      // and the right one with the total
+      if (!budget.direct && budget.automatic_direct && budget.total_dofs == 0 &&
+          dofs <= modal_direct_dof_limit)
         {
-          const double p = degree;
-          return (26000. + 1600. * p * p) * std::pow(std::max(dofs, 1e4) / 1e5, 0.2);
+          const PerDoF other = iterative(true);
+          return other.bytes < factorization.bytes ? other : factorization;
         }
-      if (const unsigned int modes = matrix_free_modes(cells, degree, budget); modes > 0)
-        return 1500. + 8. * 12. * (4. / 3.) * (modes + 4);
-      if (budget.matrix_free && degree >= 2)
-        return budget.low_order_refined ? 5000. : 1500.;
-      return 3000. + 2800. * degree;
+      if (factorizes(budget, dofs))
+        return factorization;
+      return iterative(matrix_free_modes(cells, degree, budget) > 0);
     }
   } // namespace
 
@@ -84,7 +110,7 @@ namespace meshtie
   estimated_static_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
   {
     // the mesh about 1.5 KB per cell
-    return 1500. * cells + estimated_dofs(cells, degree) * per_dof_bytes(cells, degree, budget);
+    return 1500. * cells + estimated_dofs(cells, degree) * per_dof_bytes(cells, degree, budget).bytes;
   }
 
   namespace
@@ -138,13 +164,8 @@ namespace meshtie
         o << "Body '" << name << "': " << num(cells, 3) << " cells of degree " << degree
           << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
-          << num(per_dof_bytes(cells, degree, budget) / 1000., 2) << " KB per DoF"
-          << (factorizes(budget, dofs_of(cells, degree, budget)) ?
-                " with a direct factorization" :
-              matrix_free_modes(cells, degree, budget) > 0 ? " matrix-free modes" :
-              budget.matrix_free && degree >= 2 ? " matrix-free" :
-                                                  "")
-          << "), more than the ranks of this run have";
+          << num(per_dof_bytes(cells, degree, budget).bytes / 1000., 2) << " KB per DoF"
+          << per_dof_bytes(cells, degree, budget).label << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
         o << ". "
