@@ -182,7 +182,6 @@ namespace meshtie
                const LinearAlgebra::distributed::Vector<double> &     src,
                const std::vector<CellBlockSmoother::Eigen1D> &        problems,
                const std::vector<CellBlockSmoother::CellData> &       cells,
-               const LinearAlgebra::distributed::Vector<double> &     weight,
                const std::array<std::array<double, 3>, 3> &           k,
                const double                                           mass)
     {
@@ -193,19 +192,14 @@ namespace meshtie
             LinearAlgebra::distributed::Vector<double> &      out,
             const LinearAlgebra::distributed::Vector<double> &in,
             const std::pair<unsigned int, unsigned int> &     range) {
-          FEEvaluation<3, degree, degree + 1, 3, double> phi(data), w(data);
+          FEEvaluation<3, degree, degree + 1, 3, double> phi(data);
           constexpr unsigned int width = VectorizedArray<double>::size();
           double values[n3];
           for (unsigned int batch = range.first; batch < range.second; ++batch)
             {
               phi.reinit(batch);
-              w.reinit(batch);
               phi.read_dof_values(in);
-              w.read_dof_values(weight);
-              VectorizedArray<double> *v  = phi.begin_dof_values();
-              const VectorizedArray<double> *wv = w.begin_dof_values();
-              for (int i = 0; i < 3 * n3; ++i)
-                v[i] *= wv[i];
+              VectorizedArray<double> *v = phi.begin_dof_values();
               for (unsigned int lane = 0; lane < data.n_active_entries_per_cell_batch(batch); ++lane)
                 {
                   const auto &cell = cells[batch * width + lane];
@@ -224,23 +218,25 @@ namespace meshtie
                         values[i] = v[d * n3 + i][lane];
                       apply_tensor<n, true>(S, values);
                       // the eigenvalues of A_c,d: sum_e k_de lambda_e / h_e^2 + m rho
-                      double largest = 0;
+                      double ev[3][n], largest = 0;
                       for (unsigned int e2 = 0; e2 < 3; ++e2)
-                        largest += k[d][e2] * e[e2]->values[n - 1] / (h[e2] * h[e2]);
+                        {
+                          const double c = k[d][e2] / (h[e2] * h[e2]);
+                          for (int i = 0; i < n; ++i)
+                            ev[e2][i] = c * e[e2]->values[i];
+                          largest += ev[e2][n - 1];
+                        }
                       const double floor = 1e-3 * largest;
                       for (int i2 = 0, i = 0; i2 < n; ++i2)
                         for (int i1 = 0; i1 < n; ++i1)
-                          for (int i0 = 0; i0 < n; ++i0, ++i)
-                            {
-                              const double lambda =
-                                k[d][0] * e[0]->values[i0] / (h[0] * h[0]) +
-                                k[d][1] * e[1]->values[i1] / (h[1] * h[1]) +
-                                k[d][2] * e[2]->values[i2] / (h[2] * h[2]) + mass;
-                              values[i] *= scale / std::max(lambda, floor);
-                            }
+                          {
+                            const double base = ev[2][i2] + ev[1][i1] + mass;
+                            for (int i0 = 0; i0 < n; ++i0, ++i)
+                              values[i] *= scale / std::max(base + ev[0][i0], floor);
+                          }
                       apply_tensor<n, false>(S, values);
                       for (int i = 0; i < n3; ++i)
-                        v[d * n3 + i][lane] = values[i] * wv[d * n3 + i][lane];
+                        v[d * n3 + i][lane] = values[i];
                     }
                 }
               phi.distribute_local_to_global(out);
@@ -259,7 +255,6 @@ namespace meshtie
     const unsigned int n_bodies = system.bodies.size();
     problems.resize(n_bodies);
     cells.resize(n_bodies);
-    weights.resize(n_bodies);
     for (unsigned int b = 0; b < n_bodies; ++b)
       {
         const Body &                body = *system.bodies[b];
@@ -322,29 +317,39 @@ namespace meshtie
                 for (unsigned int dir = 0; dir < 3; ++dir)
                   data.problem[3 * d + dir] = problem(ends[d][2 * dir], ends[d][2 * dir + 1]);
             }
+      }
 
-        // W: 1 / sqrt(number of cells sharing the DoF)
-        auto &w = weights[b];
-        mf.initialize_dof_vector(w);
-        std::vector<types::global_dof_index> indices(fe.n_dofs_per_cell());
+    // W: 1 / sqrt(number of cells sharing the DoF), in the global numbering
+    // (every DoF belongs to one body), applied to the input and the output
+    MatrixFreeElasticOperator::LocalVector count(system.dof_map.locally_owned,
+                                                 system.relevant_dofs,
+                                                 system.comm);
+    for (unsigned int b = 0; b < n_bodies; ++b)
+      {
+        const Body &                         body = *system.bodies[b];
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
               cell->get_dof_indices(indices);
+              system.dof_map.to_global(b, indices);
               for (const auto i : indices)
-                w(i) += 1.;
+                count(i) += 1.;
             }
-        w.compress(VectorOperation::add);
-        for (unsigned int i = 0; i < w.locally_owned_size(); ++i)
-          w.local_element(i) = 1. / std::sqrt(std::max(w.local_element(i), 1.));
-        w.update_ghost_values();
       }
+    count.compress(VectorOperation::add);
+    weight.reinit(system.dof_map.locally_owned, system.comm);
+    scaled.reinit(weight);
+    for (unsigned int i = 0; i < count.locally_owned_size(); ++i)
+      weight.trilinos_vector()[0][i] = 1. / std::sqrt(std::max(count.local_element(i), 1.));
   }
 
   void
   CellBlockSmoother::vmult(Vector &y, const Vector &x) const
   {
-    op.apply_cellwise(y, x, [this](const unsigned int b, auto &dst, const auto &src) {
+    scaled = x;
+    scaled.scale(weight);
+    op.apply_cellwise(y, scaled, [this](const unsigned int b, auto &dst, const auto &src) {
       const Body & body   = *system.bodies[b];
       const double lambda = body.material.lambda(), mu = body.material.mu();
       std::array<std::array<double, 3>, 3> k;
@@ -356,8 +361,7 @@ namespace meshtie
         {
 #define MESHTIE_BLOCK_LOOP(P)                                                              \
   case P:                                                                                  \
-    block_loop<P>(op.body_matrix_free(b), dst, src, problems[b], cells[b], weights[b], k,  \
-                  mass);                                                                   \
+    block_loop<P>(op.body_matrix_free(b), dst, src, problems[b], cells[b], k, mass);        \
     break;
           MESHTIE_BLOCK_LOOP(1)
           MESHTIE_BLOCK_LOOP(2)
@@ -371,6 +375,7 @@ namespace meshtie
           default: AssertThrow(false, ExcInternalError());
         }
     });
+    y.scale(weight);
   }
 
   double
@@ -401,7 +406,8 @@ namespace meshtie
   {
     std::size_t bytes = 0;
     for (unsigned int b = 0; b < cells.size(); ++b)
-      bytes += cells[b].size() * sizeof(CellData) + weights[b].memory_consumption();
+      bytes += cells[b].size() * sizeof(CellData);
+    bytes += weight.memory_consumption() + scaled.memory_consumption();
     for (const auto &p : problems)
       for (const auto &e : p)
         bytes += (e.vectors.size() + e.values.size()) * sizeof(double);

@@ -78,8 +78,9 @@ namespace meshtie
     /** Per body: the distinct 1D problems, the cells (MatrixFree batch * width + lane). */
     std::vector<std::vector<Eigen1D>>  problems;
     std::vector<std::vector<CellData>> cells;
-    /** Per body: W, 1 / sqrt(cells sharing the DoF), at the body vector's owned and ghost entries. */
-    std::vector<MatrixFreeElasticOperator::LocalVector> weights;
+    /** W, 1 / sqrt(cells sharing the DoF), at the owned DoFs; the scaled input. */
+    Vector         weight;
+    mutable Vector scaled;
   };
 } // namespace meshtie
 
