@@ -571,6 +571,33 @@ namespace meshtie
                       std::string(solver.type == SolverParameters::Type::direct ? "direct" :
                                                                                   "AMG-CG") +
                       "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
+    {
+      // the smoother's entries act on the p-multigrid of a matrix-free solve
+      const bool static_pmg =
+        statics &&
+        (solver.type == SolverParameters::Type::matrix_free ||
+         solver.type == SolverParameters::Type::automatic) &&
+        (solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
+         solver.preconditioner == SolverParameters::Preconditioner::automatic);
+      const bool modal_pmg =
+        modal && (modes.inner_solver == "matrix-free" || modes.inner_solver == "auto");
+      const bool explicit_smoother =
+        solver.multigrid_smoother != SolverParameters::Smoother::automatic ||
+        solver.smoother_degree > 0;
+      MESHTIE_REQUIRE(!explicit_smoother || static_pmg || modal_pmg,
+                      std::string("Subsection Solver: '") +
+                        (solver.smoother_degree > 0 ? "Multigrid smoother degree" :
+                                                      "Multigrid smoother") +
+                        "' sets the smoother of the p-multigrid preconditioner of the "
+                        "matrix-free solver, which this run does not use (" +
+                        (!statics && !modal_pmg ?
+                           std::string("the modal inner solver is '") + modes.inner_solver + "'" :
+                         solver.type == SolverParameters::Type::direct ? "'Type = direct'" :
+                         solver.type == SolverParameters::Type::amg_cg ? "'Type = AMG-CG'" :
+                                                                         "'Preconditioner' is not p-multigrid") +
+                        "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
+                        "'Preconditioner = p-multigrid' (or automatic).");
+    }
     for (const auto &b : bodies)
       if (material_of(b).mixed())
         {
