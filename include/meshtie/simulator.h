@@ -53,6 +53,8 @@ namespace meshtie
     void build_bodies(Cycle &cycle);
     void build_system(Cycle &cycle);
     void build_ties(Cycle &cycle);
+    /** The tie pairs' counts, gaps, moments and mortar diagnostics, and the totals of DoFs (log and JSON). */
+    void report_ties(Cycle &cycle);
     void check_supports(Cycle &cycle);
     void assemble_system(Cycle &cycle);
     CycleRecord run_static(Cycle &cycle);

@@ -231,7 +231,6 @@ namespace meshtie
   {
     auto &         bodies = cy.bodies;
     ElasticSystem &system = *cy.system;
-    Json &         c      = cy.json;
     Json &         phases = cy.phases;
     Timer &        timer  = cy.timer;
     cy.ties = std::make_unique<Ties>(bodies, system.dof_map, parameters.contact, comm);
@@ -302,6 +301,16 @@ namespace meshtie
       system.setup_constraints(ties.lines);
     }
     end_phase(phases, "Merge constraints", timer);
+    report_ties(cy);
+  }
+
+  void
+  Simulator::report_ties(Cycle &cy)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               c      = cy.json;
     // per pair, the count, first and second moments of the tied slave nodes
     // (n, sum x, sum x_i x_j for i <= j), about the slave body's centre so
     // that they lose nothing to where the scene sits: one pass, one reduction
@@ -521,7 +530,6 @@ namespace meshtie
     cy.tie_results = Json::array();
     for (unsigned int i = 0; i < ties.pairs.size(); ++i)
       cy.tie_results.push_back(Json::object());
-
   }
 
   void
