@@ -392,25 +392,4 @@ namespace meshtie
     return Utilities::MPI::max(ratio, system.comm);
   }
 
-  unsigned int
-  CellBlockSmoother::n_1d_problems() const
-  {
-    unsigned int n = 0;
-    for (const auto &p : problems)
-      n += p.size();
-    return n;
-  }
-
-  std::size_t
-  CellBlockSmoother::memory_consumption() const
-  {
-    std::size_t bytes = 0;
-    for (unsigned int b = 0; b < cells.size(); ++b)
-      bytes += cells[b].size() * sizeof(CellData);
-    bytes += weight.memory_consumption() + scaled.memory_consumption();
-    for (const auto &p : problems)
-      for (const auto &e : p)
-        bytes += (e.vectors.size() + e.values.size()) * sizeof(double);
-    return bytes;
-  }
 } // namespace meshtie

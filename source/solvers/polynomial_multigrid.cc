@@ -60,10 +60,8 @@ namespace meshtie
     // cells they save iterations, not time: p = 4, 985527 DoFs, 10 against 15
     // iterations, 7.6 against 8.7 s on 1 rank, 5.0 against 4.7 s on 2)
     using Smoother = SolverParameters::Smoother;
-    aspect_ratio   = max_cell_aspect_ratio(system);
-    use_blocks     = prm.multigrid_smoother == Smoother::cell_blocks ||
-                 (prm.multigrid_smoother == Smoother::automatic && aspect_ratio > 2);
-    if (use_blocks)
+    if (prm.multigrid_smoother == Smoother::cell_blocks ||
+        (prm.multigrid_smoother == Smoother::automatic && max_cell_aspect_ratio(system) > 2))
       {
         blocks = std::make_unique<CellBlockSmoother>(system, fine_);
         preconditioned.reinit(diag);

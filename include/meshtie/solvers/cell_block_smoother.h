@@ -54,11 +54,6 @@ namespace meshtie
     /** y = the preconditioned @p x at the unconstrained rows; 0 at the constrained ones. */
     void vmult(Vector &y, const Vector &x) const;
 
-    /** Distinct 1D eigenproblems over all bodies on this rank. */
-    unsigned int n_1d_problems() const;
-
-    std::size_t memory_consumption() const;
-
     /** One 1D eigenproblem of unit extent: n eigenvectors (row i: node, column k) and eigenvalues. */
     struct Eigen1D
     {

@@ -63,9 +63,6 @@ namespace meshtie
     double       max_eigenvalue() const { return lambda_max; }
     /** "Chebyshev smoothing on cell blocks" or "Chebyshev-Jacobi smoothing". */
     std::string smoother_description() const;
-    /** Whether the smoother is preconditioned by cell blocks, and the largest cell aspect ratio. */
-    bool   cell_blocks() const { return use_blocks; }
-    double max_aspect_ratio() const { return aspect_ratio; }
     /** The diagonal of the condensed system (K's on the constrained rows). */
     const Vector &diagonal() const { return diag; }
 
@@ -81,8 +78,6 @@ namespace meshtie
     Vector                            diag, inverse_diagonal;
     unsigned int                      degree     = 3;
     double                            lambda_max = 0;
-    bool                              use_blocks   = false;
-    double                            aspect_ratio = 1;
     /** The cell-block preconditioner of the smoother (null: point Jacobi). */
     std::unique_ptr<CellBlockSmoother> blocks;
     /** 1 / d_i at the constrained rows, 0 elsewhere (with the cell blocks). */
