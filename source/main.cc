@@ -5,8 +5,8 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/log.h>
-#include <meshtie/scene/parameters.h>
-#include <meshtie/simulator.h>
+#include <meshtie/simulator/parameters.h>
+#include <meshtie/simulator/simulator.h>
 
 #include <dlfcn.h>
 #include <cstdlib>

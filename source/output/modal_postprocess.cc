@@ -36,8 +36,7 @@ namespace meshtie
       {
         const Body &       body = *system.bodies[b];
         const unsigned int p    = body.parameters.fe_degree;
-        const Quadrature<3> q =
-          lumped ? Quadrature<3>(QGaussLobatto<3>(p + 1)) : Quadrature<3>(QGauss<3>(p + 1));
+        const Quadrature<3> q    = mass_quadrature(p, lumped);
         FEValues<3>               fv(body.mapping(), body.fe, q, update_values | update_JxW_values);
         std::vector<Tensor<1, 3>> v(fv.n_quadrature_points);
         for (const auto &cell : body.dof_handler.active_cell_iterators())

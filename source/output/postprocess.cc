@@ -34,15 +34,17 @@ namespace meshtie
   evaluate_static(const ElasticSystem &                                          system,
                   const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                   const std::vector<TieLine> &                                   tie_lines,
-                  const Parameters &                                             parameters)
+                  const VerificationParameters &                                 verification,
+                  const TransformParameters &                                    frame,
+                  const std::vector<Point<3>> &                                  probe_points)
   {
     StaticResults res;
     const MPI_Comm comm = system.comm;
-    const auto     exact = parameters.verification.exact_displacement.empty() ?
+    const auto     exact = verification.exact_displacement.empty() ?
                              nullptr :
                              std::make_unique<ExactSolution>(
-                               parameters.verification.exact_displacement,
-                               parameters.verification_frame(),
+                               verification.exact_displacement,
+                               frame,
                                2 * assembly_extent(system).second);
     res.has_exact        = exact != nullptr;
 
@@ -355,7 +357,7 @@ namespace meshtie
     // --- probes
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
     const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
-    for (const auto &p : parameters.output.probe_points)
+    for (const auto &p : probe_points)
       {
         ProbeValue   pv;
         pv.point = p;

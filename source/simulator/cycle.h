@@ -11,7 +11,7 @@
 
 #include <meshtie/base/json.h>
 #include <meshtie/scene/body.h>
-#include <meshtie/simulator.h>
+#include <meshtie/simulator/simulator.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/rigid_modes.h>
 #include <meshtie/ties/ties.h>

@@ -6,7 +6,7 @@
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/output_folder.h>
 #include <meshtie/output/modal_postprocess.h>
-#include <meshtie/simulator.h>
+#include <meshtie/simulator/simulator.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/matrix_free_operator.h>

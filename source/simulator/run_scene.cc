@@ -131,7 +131,7 @@ namespace meshtie
   Simulator::build_system(Cycle &cy)
   {
     auto &bodies = cy.bodies;
-    cy.system          = std::make_unique<ElasticSystem>(bodies, parameters, comm);
+    cy.system          = std::make_unique<ElasticSystem>(bodies, parameters.gravity, comm);
     ElasticSystem &system = *cy.system;
     Json &         c      = cy.json;
     Json &         phases = cy.phases;

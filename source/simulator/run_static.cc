@@ -136,7 +136,12 @@ namespace meshtie
       TimerOutput::Scope scope(timer_output, "Postprocess");
       for (unsigned int b = 0; b < bodies.size(); ++b)
         system.extract_body_vector(solution, b, u[b]);
-      res = evaluate_static(system, u, ties.lines, parameters);
+      res = evaluate_static(system,
+                            u,
+                            ties.lines,
+                            parameters.verification,
+                            parameters.verification_frame(),
+                            parameters.output.probe_points);
     }
     end_phase(phases, "Postprocess", timer);
 

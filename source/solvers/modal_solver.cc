@@ -8,6 +8,7 @@
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
+#include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>

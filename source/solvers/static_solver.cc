@@ -10,6 +10,7 @@
 #include <meshtie/base/format.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/cell_block_smoother.h>
+#include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>

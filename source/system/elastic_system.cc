@@ -6,6 +6,7 @@
 #include <deal.II/numerics/vector_tools.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/expressions.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/pressure_blocks.h>
@@ -107,11 +108,18 @@ namespace meshtie
     FullMatrix<double>         inverse_mass, mb;
   };
 
+  Quadrature<3>
+  mass_quadrature(const unsigned int degree, const bool lumped)
+  {
+    return lumped ? Quadrature<3>(QGaussLobatto<3>(degree + 1)) :
+                    Quadrature<3>(QGauss<3>(degree + 1));
+  }
+
   ElasticSystem::ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies_,
-                               const Parameters &                  parameters_,
+                               const Tensor<1, 3> &                gravity_,
                                const MPI_Comm                      comm_)
     : bodies(bodies_)
-    , parameters(parameters_)
+    , gravity(gravity_)
     , comm(comm_)
   {
     loads.resize(bodies.size());
@@ -122,7 +130,7 @@ namespace meshtie
         BodyLoads &           l  = loads[b];
         if (!is_zero_expression(bp.body_force))
           l.body_force = make_function(bp.body_force, 3);
-        l.gravity_force = bodies[b]->material.density * parameters.gravity;
+        l.gravity_force = bodies[b]->material.density * gravity;
         for (const auto &bc : bp.boundary_conditions)
           {
             // a total force: the uniform traction F / area of all the condition's faces
@@ -730,8 +738,7 @@ namespace meshtie
       {
         const Body &       body = *bodies[b];
         const unsigned int p    = body.parameters.fe_degree;
-        const Quadrature<3> q =
-          lumped ? Quadrature<3>(QGaussLobatto<3>(p + 1)) : Quadrature<3>(QGauss<3>(p + 1));
+        const Quadrature<3> q    = mass_quadrature(p, lumped);
         FEValues<3> fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
         const unsigned int n  = body.fe.n_dofs_per_cell();
         const unsigned int ns = body.scalar_fe.n_dofs_per_cell();

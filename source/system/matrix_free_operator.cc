@@ -316,8 +316,7 @@ namespace meshtie
       {
         const Body &       body = *system.bodies[b];
         const unsigned int p    = body.parameters.fe_degree;
-        const Quadrature<3> q =
-          lumped ? Quadrature<3>(QGaussLobatto<3>(p + 1)) : Quadrature<3>(QGauss<3>(p + 1));
+        const Quadrature<3> q    = mass_quadrature(p, lumped);
         FEValues<3>        fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
         const unsigned int ns  = body.scalar_fe.n_dofs_per_cell();
         const double       rho = body.material.density;

@@ -157,60 +157,18 @@ namespace meshtie
         pairs.push_back(s);
       }
 
-    // The slave -> master graph of bodies must be acyclic, so that chains of
-    // constraints always end (the constraint system is then in echelon form
-    // body by body). Orient the most clear-cut pairs first; a pair whose
-    // preferred orientation would close a cycle is reversed (reported).
-    auto reaches = [&](const std::vector<TiePairStatistics> &graph,
-                       const unsigned int from, const unsigned int to) {
-      std::vector<bool>         seen(n, false);
-      std::vector<unsigned int> stack{from};
-      while (!stack.empty())
-        {
-          const unsigned int v = stack.back();
-          stack.pop_back();
-          if (v == to)
-            return true;
-          if (seen[v])
-            continue;
-          seen[v] = true;
-          for (const auto &e : graph)
-            if (e.slave == v)
-              stack.push_back(e.master);
-        }
-      return false;
-    };
-    std::vector<unsigned int> order(pairs.size());
-    std::iota(order.begin(), order.end(), 0u);
-    auto confidence = [&](const TiePairStatistics &p) {
-      return std::abs(std::log(std::max(p.slave_density, 1e-300) /
-                               std::max(p.master_density, 1e-300)));
-    };
-    if (!parameters.slave_as_listed)
-      std::stable_sort(order.begin(), order.end(), [&](unsigned int a, unsigned int b) {
-        return confidence(pairs[a]) > confidence(pairs[b]);
-      });
-    std::vector<TiePairStatistics> oriented;
-    for (const unsigned int i : order)
-      {
-        TiePairStatistics p = pairs[i];
-        if (reaches(oriented, p.master, p.slave))
-          {
-            MESHTIE_REQUIRE(!parameters.slave_as_listed,
-                            "Subsection Contact: with 'Slave side = first listed' the pair '" +
-                              bodies[p.slave]->parameters.name + ":" +
-                              bodies[p.master]->parameters.name +
-                              "' closes a cycle of slave-master pairs, which would make "
-                              "the tie constraints circular. Reorder the pairs in 'Tie "
-                              "pairs' so that no body is, through a chain of pairs, its "
-                              "own master.");
-            std::swap(p.slave, p.master);
-            std::swap(p.slave_density, p.master_density);
-            p.reversed = true;
-          }
-        oriented.push_back(p);
-      }
-    pairs = oriented;
+    // The slave -> master graph of bodies must be acyclic (tie_pairs.h); a
+    // pair whose preferred orientation would close a cycle is reversed
+    // (reported), unless the user fixed the sides
+    unsigned int closing = 0;
+    if (!orient_acyclic(pairs, n, parameters.slave_as_listed, closing))
+      throw InputError("Subsection Contact: with 'Slave side = first listed' the pair '" +
+                       bodies[pairs[closing].slave]->parameters.name + ":" +
+                       bodies[pairs[closing].master]->parameters.name +
+                       "' closes a cycle of slave-master pairs, which would make "
+                       "the tie constraints circular. Reorder the pairs in 'Tie "
+                       "pairs' so that no body is, through a chain of pairs, its "
+                       "own master.");
     for (auto &p : pairs)
       p.mortar = parameters.method_of(bodies[p.slave]->parameters.name,
                                       bodies[p.master]->parameters.name) ==

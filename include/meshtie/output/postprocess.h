@@ -7,6 +7,8 @@
 #ifndef meshtie_output_postprocess_h
 #define meshtie_output_postprocess_h
 
+#include <meshtie/output/verification_parameters.h>
+#include <meshtie/scene/transform.h>
 #include <meshtie/system/elastic_system.h>
 
 #include <map>
@@ -68,13 +70,18 @@ namespace meshtie
    * of a support is the residual K u - f of the unconstrained system at its
    * constrained components, with the residual of every tied slave DoF passed
    * on to its masters by the weights of @p tie_lines (the lines this rank
-   * built), so that the reactions balance the loads. Collective.
+   * built), so that the reactions balance the loads. The errors are taken
+   * against the exact displacement of @p verification (written in the frame
+   * @p frame), the displacements at @p probe_points (scene coordinates).
+   * Collective.
    */
   StaticResults
   evaluate_static(const ElasticSystem &                                   system,
                   const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                   const std::vector<TieLine> &                            tie_lines,
-                  const Parameters &                                      parameters);
+                  const VerificationParameters &                          verification,
+                  const TransformParameters &                             frame,
+                  const std::vector<Point<3>> &                           probe_points);
 } // namespace meshtie
 
 #endif

@@ -18,6 +18,9 @@
 
 namespace meshtie
 {
+  struct ModalParameters;
+  struct SolverParameters;
+
   struct ModalResults
   {
     /** lambda = omega^2, ascending. */

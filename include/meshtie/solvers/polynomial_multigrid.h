@@ -28,7 +28,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/solvers/solver_parameters.h>
-#include <meshtie/system/dof_map.h>
+#include <meshtie/scene/dof_map.h>
 #include <meshtie/system/matrix_free_operator.h>
 
 #include <meshtie/solvers/cell_block_smoother.h>

@@ -19,6 +19,8 @@ class Epetra_MultiVector;
 
 namespace meshtie
 {
+  struct SolverParameters;
+
   /** What a solve did and cost. */
   struct SolveStatistics
   {

@@ -8,6 +8,7 @@
 #define meshtie_system_elastic_system_h
 
 #include <deal.II/base/function_parser.h>
+#include <deal.II/base/quadrature.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/la_parallel_vector.h>
@@ -15,9 +16,8 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/scene/body.h>
-#include <meshtie/scene/parameters.h>
-#include <meshtie/system/dof_map.h>
-#include <meshtie/system/tie_line.h>
+#include <meshtie/scene/dof_map.h>
+#include <meshtie/ties/tie_line.h>
 
 #include <map>
 #include <set>
@@ -58,11 +58,21 @@ namespace meshtie
     FullMatrix<double> m, b;
   };
 
+  /**
+   * The quadrature of a mass matrix of degree @p degree: Gauss-Lobatto
+   * points on the nodes (the spectral, diagonal mass) if @p lumped, else
+   * Gauss with degree + 1 points per direction (the consistent mass).
+   * The assembled mass, the matrix-free mass term and the modal
+   * postprocessing integrate with it, so that they agree.
+   */
+  Quadrature<3> mass_quadrature(const unsigned int degree, const bool lumped);
+
   class ElasticSystem
   {
   public:
+    /** @p gravity: the acceleration of 'Gravity' (length / time^2), times each body's density a load. */
     ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies,
-                  const Parameters &                  parameters,
+                  const Tensor<1, 3> &                gravity,
                   const MPI_Comm                      comm);
     ~ElasticSystem();
 
@@ -144,7 +154,8 @@ namespace meshtie
                              LinearAlgebra::distributed::Vector<double> &body_vector) const;
 
     std::vector<std::unique_ptr<Body>> &bodies;
-    const Parameters &                  parameters;
+    /** The acceleration of gravity ('Gravity'). */
+    const Tensor<1, 3>                  gravity;
     const MPI_Comm                      comm;
 
     GlobalDoFMap                        dof_map;

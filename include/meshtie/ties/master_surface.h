@@ -19,7 +19,7 @@
 #include <deal.II/numerics/rtree.h>
 
 #include <meshtie/scene/body.h>
-#include <meshtie/system/dof_map.h>
+#include <meshtie/scene/dof_map.h>
 #include <meshtie/ties/shape_evaluator.h>
 
 #include <functional>

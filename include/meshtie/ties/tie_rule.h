@@ -10,7 +10,7 @@
 #ifndef meshtie_ties_tie_rule_h
 #define meshtie_ties_tie_rule_h
 
-#include <meshtie/system/tie_line.h>
+#include <meshtie/ties/tie_line.h>
 #include <meshtie/ties/master_surface.h>
 
 #include <array>

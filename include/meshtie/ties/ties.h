@@ -15,42 +15,16 @@
 
 #include <meshtie/scene/body.h>
 #include <meshtie/ties/contact_parameters.h>
-#include <meshtie/system/dof_map.h>
+#include <meshtie/scene/dof_map.h>
 #include <meshtie/ties/master_surface.h>
 #include <meshtie/ties/mortar.h>
+#include <meshtie/ties/tie_pairs.h>
 #include <meshtie/ties/tie_rule.h>
 
 #include <functional>
 
 namespace meshtie
 {
-  /** What the search found for one pair of bodies (all ranks). */
-  struct TiePairStatistics
-  {
-    unsigned int slave = 0, master = 0;
-    bool         requested = false;
-    /** Tied by dual mortar (else node-to-face): 'Tie method' or 'Pair tie methods'. */
-    bool mortar = false;
-    /** The denser side was made master to keep the body graph acyclic. */
-    bool reversed = false;
-    /** Face DoFs per length on the contact region (p / mean face diameter). */
-    double             slave_density = 0, master_density = 0;
-    unsigned long long contact_nodes = 0, tied = 0, untied = 0;
-    /** Mortar: contact nodes that meet the master along an edge or at a point only
-     * (no face around them overlaps it): nothing to tie, so not tied. */
-    unsigned long long edge_only = 0;
-    /** Untied contact nodes whose projection on a nearby master face did not converge. */
-    unsigned long long unconverged = 0;
-    unsigned long long dropped_constrained = 0;
-    /** Largest gap (slave outside master) and overlap among tied nodes. */
-    double max_gap = 0, max_overlap = 0;
-    /** Largest distance of an untied contact node to its nearest master face. */
-    double max_untied_distance = 0;
-    /** Mortar ties: slave area covered by this master, and the slave faces that touch it. */
-    double             mortar_area  = 0;
-    unsigned long long mortar_faces = 0;
-  };
-
   /**
    * A slave node owned by this rank that faces a master face (normal
    * criterion) and projects inside it within three times the gap tolerance

@@ -1,6 +1,6 @@
 #include <deal.II/base/mpi.h>
 
-#include <meshtie/system/dof_map.h>
+#include <meshtie/scene/dof_map.h>
 
 namespace meshtie
 {

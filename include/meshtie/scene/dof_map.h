@@ -6,8 +6,8 @@
  * contiguous block of the global space (simple Trilinos maps) and the three
  * components of a node stay consecutive (ML's "PDE equations = 3").
  */
-#ifndef meshtie_system_dof_map_h
-#define meshtie_system_dof_map_h
+#ifndef meshtie_scene_dof_map_h
+#define meshtie_scene_dof_map_h
 
 #include <deal.II/base/index_set.h>
 #include <deal.II/dofs/dof_handler.h>

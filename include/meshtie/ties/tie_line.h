@@ -2,8 +2,8 @@
  * One constraint line of a tie, u_row = sum_j weight_j u_j, as the system
  * puts it into its one AffineConstraints object (ties/ builds them).
  */
-#ifndef meshtie_system_tie_line_h
-#define meshtie_system_tie_line_h
+#ifndef meshtie_ties_tie_line_h
+#define meshtie_ties_tie_line_h
 
 #include <deal.II/base/types.h>
 

@@ -9,8 +9,8 @@
  * solver_parameters.h, contact_parameters.h); Parameters reads the file and
  * holds the checks that involve several of them.
  */
-#ifndef meshtie_scene_parameters_h
-#define meshtie_scene_parameters_h
+#ifndef meshtie_simulator_parameters_h
+#define meshtie_simulator_parameters_h
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/point.h>

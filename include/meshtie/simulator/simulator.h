@@ -4,8 +4,8 @@
  * machine-readable summary, once per refinement cycle. Progress goes to
  * rank 0's standard output in fixed, grep-friendly lines.
  */
-#ifndef meshtie_simulator_h
-#define meshtie_simulator_h
+#ifndef meshtie_simulator_simulator_h
+#define meshtie_simulator_simulator_h
 
 #include <functional>
 #include <memory>
@@ -17,7 +17,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/base/json.h>
-#include <meshtie/scene/parameters.h>
+#include <meshtie/simulator/parameters.h>
 
 namespace meshtie
 {

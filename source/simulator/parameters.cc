@@ -2,7 +2,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
-#include <meshtie/scene/parameters.h>
+#include <meshtie/simulator/parameters.h>
 
 #include <cctype>
 #include <cstdlib>
