@@ -28,7 +28,11 @@
 #ifndef meshtie_ties_mortar_h
 #define meshtie_ties_mortar_h
 
+#include <deal.II/base/array_view.h>
+#include <deal.II/lac/full_matrix.h>
+
 #include <meshtie/ties/master_surface.h>
+#include <meshtie/ties/mortar_geometry.h>
 
 #include <algorithm>
 #include <map>
@@ -95,6 +99,45 @@ namespace meshtie
     bool exact = true;
   };
 
+  /** A quadrature point of the covered part of a slave face. */
+  struct MortarPoint
+  {
+    double w;
+    /** The slave face's shape functions (in the order of face_nodes()). */
+    std::vector<double> phi;
+    /** The master face (index into the surface) and its cell's shape functions at x_p. */
+    unsigned int        master;
+    std::vector<double> values;
+    /** x_s - x_p. */
+    Tensor<1, 3> offset;
+  };
+
+  /**
+   * The dual basis of the tied nodes @p act of a slave face,
+   * psi_i = sum_l a_il (phi_act[l] + gamma_l sum_b phi_rem[b]): the untied
+   * nodes' shape functions (@p rem) are given to the tied ones in proportion
+   * to their integrals, so that the dual functions still sum to one.
+   */
+  struct FaceDualBasis
+  {
+    std::vector<unsigned int> act, rem;
+    std::vector<double>       gamma;
+    FullMatrix<double>        a;
+  };
+
+  /**
+   * The dual basis a = D N^-1 of a slave face from its mass matrix @p mc
+   * over the covered part (face nodes), the row sums @p dc of it, the
+   * integrals @p d_full over the whole face and which face nodes are tied.
+   * Returns false if N is singular (reciprocal condition below 1e-12: a
+   * sliver of coverage); with no tied node, `act` is empty.
+   */
+  bool make_dual_basis(const FullMatrix<double> & mc,
+                       const std::vector<double> &dc,
+                       const std::vector<double> &d_full,
+                       const std::vector<bool> &  tied_nodes,
+                       FaceDualBasis &            basis);
+
   class MortarIntegrator
   {
   public:
@@ -134,7 +177,38 @@ namespace meshtie
                                                 const unsigned int face_no) const;
 
   private:
+    struct PointPool;
+
     const FE_Q<3> &fe(const unsigned int degree) const;
+
+    /** The candidates whose normals oppose the slave face's (within the angle). */
+    std::vector<AffineFaceMap> facing_masters(const SlaveFacePlane &           plane,
+                                              const std::vector<unsigned int> &candidates) const;
+    /**
+     * The points of the overlap of the slave face (outline @p slave_poly)
+     * with master face @p md: clipping, the overlap's rule, every point
+     * projected onto the master face. A segment whose projection fails or
+     * lies too far is dropped.
+     */
+    void segment_points(const MasterFace &         slave,
+                        const SlaveFacePlane &     plane,
+                        const std::vector<Point2> &slave_poly,
+                        const AffineFaceMap &      md,
+                        MortarFaceResult &         result,
+                        PointPool &                pool) const;
+    /** The points of the element-based variant: a Gauss rule on the whole slave face. */
+    void element_points(const MasterFace &                slave,
+                        const SlaveFacePlane &            plane,
+                        const std::vector<AffineFaceMap> &masters,
+                        MortarFaceResult &                result,
+                        PointPool &                       pool) const;
+    /** The face mass, the dual basis of each set of tied components, and the rows. */
+    void add_rows(const MasterFace &                            slave,
+                  const ArrayView<const MortarPoint> &          points,
+                  const std::vector<double> &                   d_full,
+                  const std::vector<bool> &                     tied,
+                  MortarFaceResult &                            result,
+                  std::map<types::global_dof_index, MortarRow> &rows) const;
 
     const MasterSurface &                                     surface;
     const bool                                                rigid_correction;
