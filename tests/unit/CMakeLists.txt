@@ -1,0 +1,13 @@
+# Unit tests: small programs against the library (pure helpers, tested alone
+# in milliseconds). Each prints what it checked to standard output (the
+# harness compares it with the .output file) and exits non-zero on a failed
+# check, so a broken helper fails even if its printout happened to match.
+set(TEST_LIBRARIES meshtie_lib)
+deal_ii_pickup_tests()
+
+# The house: no include points from a room to a later one (doc/architecture.md).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/include_graph
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/include_graph.py)
+endif()

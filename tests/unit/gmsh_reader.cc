@@ -1,0 +1,107 @@
+// meshtie's gmsh reader (scene/gmsh_high_order.h) on tiny files written
+// here: a hex27 in format 2.2 and 4.1 is lowered to a hex8 with its 27
+// nodes kept in gmsh's order; third-order elements, binary files and
+// elements with unknown nodes are refused with meshtie's words.
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/scene/gmsh_high_order.h>
+
+#include "check.h"
+
+#include <fstream>
+#include <sstream>
+
+using namespace meshtie;
+
+namespace
+{
+  std::string
+  nodes_22(const unsigned int n)
+  {
+    std::ostringstream o;
+    o << "$Nodes\n" << n << '\n';
+    for (unsigned int k = 1; k <= n; ++k)
+      o << k << ' ' << 0.5 * k << ' ' << -1. * k << ' ' << 2 << '\n';
+    o << "$EndNodes\n";
+    return o.str();
+  }
+
+  std::string
+  element_22(const int type, const unsigned int n_nodes)
+  {
+    std::ostringstream o;
+    o << "$Elements\n1\n1 " << type << " 2 7 1";
+    for (unsigned int k = 1; k <= n_nodes; ++k)
+      o << ' ' << k;
+    o << "\n$EndElements\n";
+    return o.str();
+  }
+
+  void
+  write(const std::string &name, const std::string &text)
+  {
+    std::ofstream(name) << text;
+  }
+
+  void
+  refused(const std::string &name, const std::string &text, const std::string &expect, const std::string &what)
+  {
+    write(name, text);
+    try
+      {
+        read_gmsh_file(name, "Body 'b'");
+      }
+    catch (const InputError &e)
+      {
+        const std::string m = e.what();
+        std::cout << "  message: " << m << '\n';
+        unit::check(m.find(expect) != std::string::npos && m.find("Body 'b'") != std::string::npos,
+                    what + " is refused, naming the body and saying why");
+        return;
+      }
+    unit::check(false, what + " is refused");
+  }
+} // namespace
+
+int
+main()
+{
+  const std::string header = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
+  write("hex27.msh", header + nodes_22(27) + element_22(12, 27));
+  const GmshFile f = read_gmsh_file("hex27.msh", "Body 'b'");
+  unit::check(f.high_order_hexes.size() == 1 && f.high_order_hexes[0].size() == 27 && f.hex_types[0] == 12,
+              "format 2.2: one hex27 with 27 nodes");
+  bool order = true;
+  for (unsigned int k = 0; k < 27; ++k)
+    order = order && f.high_order_hexes[0][k] == Point<3>(0.5 * (k + 1), -1. * (k + 1), 2);
+  unit::check(order, "its nodes in the file's order");
+  unit::check(f.first_order_text.find("1 5 2 7 1 1 2 3 4 5 6 7 8\n") != std::string::npos,
+              "lowered to a hex8 (type 5) of its eight corners, tags kept");
+
+  // the same element in format 4.1 (one entity block of nodes, one of elements)
+  {
+    std::ostringstream o;
+    o << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 27 1 27\n3 1 0 27\n";
+    for (unsigned int k = 1; k <= 27; ++k)
+      o << k << '\n';
+    for (unsigned int k = 1; k <= 27; ++k)
+      o << 0.5 * k << ' ' << -1. * k << ' ' << 2 << '\n';
+    o << "$EndNodes\n$Elements\n1 1 1 1\n3 1 12 1\n1";
+    for (unsigned int k = 1; k <= 27; ++k)
+      o << ' ' << k;
+    o << "\n$EndElements\n";
+    write("hex27_41.msh", o.str());
+    const GmshFile g = read_gmsh_file("hex27_41.msh", "Body 'b'");
+    unit::check(g.high_order_hexes.size() == 1 && g.high_order_hexes[0] == f.high_order_hexes[0],
+                "format 4.1: the same element and nodes");
+    unit::check(g.first_order_text.find("3 1 5 1\n1 1 2 3 4 5 6 7 8\n") != std::string::npos,
+                "format 4.1: lowered to a block of hex8");
+  }
+
+  refused("hex64.msh", header + nodes_22(64) + element_22(92, 64), "third or higher order",
+          "a third-order hexahedron");
+  refused("binary.msh", "$MeshFormat\n2.2 1 8\n$EndMeshFormat\n", "binary", "a binary file");
+  refused("missing.msh", header + nodes_22(26) + element_22(12, 27), "node 27", "an element with an unknown node");
+  refused("short.msh", header + "$Nodes\n5\n1 0 0 0\n", "ends inside a section", "a file cut short");
+  return unit::finish();
+}
