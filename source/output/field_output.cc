@@ -94,7 +94,8 @@ namespace meshtie
                       const OutputParameters &                                        prm,
                       const unsigned int                                              cycle,
                       const std::string &                                             name,
-                      const double                                                    time)
+                      const double                                                    time,
+                      const std::vector<Vector<float>> &error_indicator)
   {
     std::vector<std::string> files;
     const MPI_Comm           comm = system.comm;
@@ -256,6 +257,8 @@ namespace meshtie
         rank    = body.triangulation->locally_owned_subdomain();
         data_out.add_data_vector(body_id, "body");
         data_out.add_data_vector(rank, "rank");
+        if (b < error_indicator.size())
+          data_out.add_data_vector(error_indicator[b], "error_indicator");
 
         const std::string base = name + "-" + body.parameters.name;
         if (prm.write_vtu)

@@ -84,6 +84,22 @@ namespace meshtie
                       "0.01",
                       Patterns::Double(0),
                       "Relative tolerance of the probe reference check.");
+    prm.declare_entry("Effectivity range",
+                      "",
+                      Patterns::List(Patterns::Double(0), 0, 2),
+                      "Two numbers 'low, high': the run fails if the effectivity of an "
+                      "error estimate (estimate / true error, printed where an exact "
+                      "answer is known: subsection Error estimate) falls outside. Empty: "
+                      "not checked.");
+    prm.declare_entry("Reference accuracy",
+                      "0",
+                      Patterns::Double(0),
+                      "How accurate the probe references are as answers of the "
+                      "elasticity problem itself (relative): 0 if they are not (beam "
+                      "theory, a coarser model, a conformal mesh of its own error). "
+                      "Where it is given, the probe error estimates are compared with "
+                      "the references (their effectivity is printed) when the deviation "
+                      "is above 10 times it.");
     prm.declare_entry("Reference frequencies",
                       "",
                       Patterns::List(Patterns::Double(0)),
@@ -140,6 +156,15 @@ namespace meshtie
     expected_energy_rate = prm.get_double("Expected energy rate");
     rate_tolerance       = prm.get_double("Rate tolerance");
     probe_tolerance      = prm.get_double("Reference tolerance");
+    reference_accuracy   = prm.get_double("Reference accuracy");
+    {
+      const auto r = Utilities::string_to_double(Utilities::split_string_list(prm.get("Effectivity range")));
+      MESHTIE_REQUIRE(r.empty() || (r.size() == 2 && r[0] <= r[1]),
+                      "Subsection Verification, entry 'Effectivity range': expected two "
+                      "numbers 'low, high' with low <= high, found '" +
+                        prm.get("Effectivity range") + "'.");
+      effectivity_range = r;
+    }
     reference_frequencies =
       Utilities::string_to_double(Utilities::split_string_list(prm.get("Reference frequencies")));
     frequency_tolerance = prm.get_double("Frequency tolerance");
@@ -165,6 +190,11 @@ namespace meshtie
   void
   VerificationParameters::check() const
   {
+    MESHTIE_REQUIRE(effectivity_range.empty() || !exact_displacement.empty() ||
+                      (!probe_references.empty() && reference_accuracy > 0),
+                    "Subsection Verification: 'Effectivity range' checks the error estimate "
+                    "against an exact answer, and there is none: give 'Exact displacement', "
+                    "or 'Probe references' with their 'Reference accuracy', or remove the entry.");
     if (!exact_displacement.empty())
       check_expressions(exact_displacement,
                         3,

@@ -215,6 +215,7 @@ namespace meshtie
     SolverParameters::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
     VerificationParameters::declare_parameters(prm);
+    ErrorEstimateParameters::declare_parameters(prm);
   }
 
   namespace
@@ -408,6 +409,7 @@ namespace meshtie
           solver.progress_interval = 0; // timing-dependent lines
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
+        error_estimate.parse_parameters(prm);
         resolve_names();
         check();
         map_verification_to_scene();
@@ -520,6 +522,24 @@ namespace meshtie
                             "own part.");
         }
     verification.check();
+    MESHTIE_REQUIRE(verification.effectivity_range.empty() ||
+                      (statics && error_estimate.method != ErrorEstimateParameters::Method::none),
+                    "Subsection Verification: 'Effectivity range' checks the static analysis' "
+                    "error estimate, and this run makes none ('Analysis' without 'static', or "
+                    "'Method = none' in subsection Error estimate). Remove the entry.");
+    if (error_estimate.method == ErrorEstimateParameters::Method::p_hierarchical)
+      {
+        MESHTIE_REQUIRE(statics,
+                        "Subsection Error estimate: 'Method = p-hierarchical' estimates the "
+                        "error of a static analysis, and this run has none ('Analysis'). "
+                        "Remove the entry, or add 'static' to 'Analysis'.");
+        for (const auto &b : bodies)
+          MESHTIE_REQUIRE(b.fe_degree < 8,
+                          "Subsection Error estimate: 'Method = p-hierarchical' solves the "
+                          "scene again with every order raised by one, but body '" +
+                            b.name + "' has 'Degree' = 8, the highest order. Use "
+                            "'Method = automatic' (no estimate then) or a lower degree.");
+      }
     for (const auto &list : {contact.pairs, contact.excluded})
       for (const auto &pair : list)
         for (const auto &name : {pair.first, pair.second})

@@ -62,7 +62,8 @@ namespace meshtie
         budget.automatic_direct = parameters.modal && parameters.modes.inner_solver == "auto";
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
-            const BodyParameters &bp = parameters.bodies[b];
+            BodyParameters bp = parameters.bodies[b];
+            bp.fe_degree += cy.degree_increment;
             bodies.push_back(std::make_unique<Body>(
               bp, parameters.material_of(bp), b, cycle, budget, comm));
             // every boundary id named in a condition must exist in the mesh
@@ -690,7 +691,7 @@ namespace meshtie
                           system.any_mixed());
         }
         end_phase(phases, "Assemble stiffness", timer);
-        if (parameters.verification.compare_matrix_free)
+        if (parameters.verification.compare_matrix_free && cy.degree_increment == 0)
           compare_matrix_free(system, c);
       }
     {

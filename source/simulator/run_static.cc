@@ -162,6 +162,9 @@ namespace meshtie
     // a reaction is known to about the relative residual times the loads:
     // below that it prints as 0 (vec() zeroes entries below 1e-10 of its scale)
     cy.force_accuracy = 10 * std::max(parameters.solver.tolerance, stats.relative_residual);
+    cy.solution_accuracy =
+      stats.iterative ? std::max(parameters.solver.tolerance, stats.relative_residual) :
+                        parameters.solver.tolerance;
     const double reaction_scale =
       std::max(force_scale, cy.force_accuracy * res.force_scale / 1e-10);
     Json jr;
@@ -446,11 +449,20 @@ namespace meshtie
     const StaticResults res = static_results(cy, solution, stats, u);
     const InterfaceTraction traction = tie_results(cy, solution, u, res);
     const CycleRecord rec = static_record(cy, res);
+    const std::vector<Vector<float>> error_indicator = estimate_static_error(cy, res, u);
     // ---- graphics
     if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
       {
         TimerOutput::Scope scope(timer_output, "Output");
-        const auto         files = write_static_fields(system, u, *cy.ties, traction, parameters.output, cycle);
+        const auto         files = write_static_fields(system,
+                                                       u,
+                                                       *cy.ties,
+                                                       traction,
+                                                       parameters.output,
+                                                       cycle,
+                                                       "static",
+                                                       std::numeric_limits<double>::lowest(),
+                                                       error_indicator);
         Json               jf    = Json::array();
         for (const auto &f : files)
           jf.push_back(f);

@@ -67,7 +67,10 @@ namespace meshtie
     list.set("PDE equations", 3);
     list.set("null space: type", "pre-computed");
     list.set("null space: dimension", prm.rigid_body_null_space ? 6 : 3);
-    list.set("null space: vectors", modes.Values());
+    // (a rank that owns no rows has no storage: ML takes a null pointer as
+    // "no null space given" and warns; give it a valid one)
+    static double no_rows = 0;
+    list.set("null space: vectors", modes.MyLength() > 0 ? modes.Values() : &no_rows);
     list.set("null space: add default vectors", false);
     amg.initialize(matrix, list);
     return threshold;

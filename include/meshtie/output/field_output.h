@@ -26,7 +26,9 @@ namespace meshtie
    * given (a mode's frequency), is written as the files' TIME field data, the
    * cycle as CYCLE. The stress is one symmetric tensor field (9 components),
    * the contact status, gap and master of the slave nodes are cell data (no
-   * overshoot of interpolated high-order cells).
+   * overshoot of interpolated high-order cells). @p error_indicator, if not
+   * empty, is one cell vector per body (the estimated error per cell in the
+   * energy norm), written as the cell field "error_indicator".
    */
   std::vector<std::string>
   write_static_fields(const ElasticSystem &                                           system,
@@ -36,7 +38,8 @@ namespace meshtie
                       const OutputParameters &                                        parameters,
                       const unsigned int                                              cycle,
                       const std::string &name = "static",
-                      const double       time = std::numeric_limits<double>::lowest());
+                      const double       time = std::numeric_limits<double>::lowest(),
+                      const std::vector<Vector<float>> &error_indicator = {});
 
   /**
    * A ParaView collection (.pvd) of the whole assembly: one time step per

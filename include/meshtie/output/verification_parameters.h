@@ -33,6 +33,10 @@ namespace meshtie
     /** Reference displacement at each probe point (beam theory, literature). */
     std::vector<Tensor<1, 3>> probe_references;
     double                    probe_tolerance = 0.01;
+    /** Relative accuracy of the probe references as elasticity answers (0: not exact answers). */
+    double reference_accuracy = 0;
+    /** 'Effectivity range': low and high bounds of every printed effectivity (empty: none). */
+    std::vector<double> effectivity_range;
     /** Known frequencies (Hz) of modes 1, 2, ...; 0 marks a rigid-body mode. */
     std::vector<double> reference_frequencies;
     double              frequency_tolerance = 0.005;

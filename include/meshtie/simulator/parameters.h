@@ -17,6 +17,7 @@
 #include <deal.II/base/types.h>
 
 #include <meshtie/base/expressions.h>
+#include <meshtie/output/error_estimate_parameters.h>
 #include <meshtie/output/output_parameters.h>
 #include <meshtie/output/verification_parameters.h>
 #include <meshtie/scene/body_parameters.h>
@@ -51,6 +52,7 @@ namespace meshtie
     SolverParameters                solver;
     OutputParameters                output;
     VerificationParameters          verification;
+    ErrorEstimateParameters         error_estimate;
     /** `Test mode`: no banner, no timings, no graphics, fixed-format output. */
     bool test_mode = false;
 

@@ -14,6 +14,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/vector.h>
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/base/json.h>
@@ -70,6 +71,17 @@ namespace meshtie
                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                      const StaticResults &                                          res);
     CycleRecord static_record(Cycle &cycle, const StaticResults &res);
+    /**
+     * The estimated discretisation error of the static solution @p u
+     * (run_estimate.cc): the scene built and solved again with every order
+     * raised by one, quietly; the estimates printed and recorded, with their
+     * effectivity where an exact answer is known. Returns each body's error
+     * indicator per cell (empty if there is no estimate).
+     */
+    std::vector<Vector<float>>
+    estimate_static_error(Cycle &                                                        cycle,
+                          const StaticResults &                                          res,
+                          const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
     void report_convergence(const std::vector<CycleRecord> &records);
     /** Verification verdict, then summary.json (last). */
     void finish(const std::vector<CycleRecord> &records);

@@ -1,0 +1,55 @@
+/**
+ * The estimated discretisation error of a static solution, without an exact
+ * answer: p-hierarchical. The same scene is solved again with every body's
+ * order raised by one on the same meshes (and ties); the difference d =
+ * u_{p+1} - u_p estimates the error e = u - u_p. With nested spaces Galerkin
+ * orthogonality gives |e|^2 = |d|^2 + |u - u_{p+1}|^2 in the energy norm, so
+ * the estimate is below the true error by the factor sqrt(1 - theta^2),
+ * theta = |u - u_{p+1}| / |u - u_p| (about 0.9 to 1 on smooth solutions,
+ * less where a singularity makes p-enrichment slow: measured, see the
+ * README). The difference is measured cell by cell at the reference points
+ * of a Gauss rule of degree p + 3 on both meshes (which are the same
+ * cells, built the same way), in the energy norm of each body's material:
+ * per cell (the indicator of the graphics and of refinement), per body and
+ * for the assembly.
+ */
+#ifndef meshtie_output_error_estimate_h
+#define meshtie_output_error_estimate_h
+
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/vector.h>
+
+#include <vector>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  class ElasticSystem;
+
+  /** The energy norm of u_{p+1} - u_p, by cell, body and assembly. */
+  struct EnergyDifference
+  {
+    /** sqrt(int sigma(d) : eps(d)) over the assembly, and per body. */
+    double              energy = 0;
+    std::vector<double> body_energy;
+    /** sqrt(int sigma(u_{p+1}) : eps(u_{p+1})): the norm the estimate is relative to. */
+    double energy_norm = 0;
+    /** Per body, per active cell of this rank's part (0 elsewhere): the cell's share of @p energy. */
+    std::vector<Vector<float>> cell_energy;
+  };
+
+  /**
+   * The energy norm of the difference of @p u_fine on @p fine (the same
+   * meshes, every order raised) and @p u on @p system. Throws a
+   * ComputationError if the two systems' meshes do not match cell by cell
+   * (they are built alike, so this is a defect). Collective.
+   */
+  EnergyDifference
+  energy_difference(const ElasticSystem &                                           system,
+                    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                    const ElasticSystem &                                           fine,
+                    const std::vector<LinearAlgebra::distributed::Vector<double>> &u_fine);
+} // namespace meshtie
+
+#endif

@@ -1,0 +1,32 @@
+/**
+ * Subsection `Error estimate`: how a static run estimates its own
+ * discretisation error (output/error_estimate.h); declared and parsed next
+ * to the estimate.
+ */
+#ifndef meshtie_output_error_estimate_parameters_h
+#define meshtie_output_error_estimate_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+
+namespace meshtie
+{
+  using namespace dealii;
+
+  /** Subsection `Error estimate`. */
+  struct ErrorEstimateParameters
+  {
+    enum class Method
+    {
+      /** p-hierarchical where every body has p < 8, else none (said why). */
+      automatic,
+      p_hierarchical,
+      none
+    };
+    Method method = Method::automatic;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+} // namespace meshtie
+
+#endif
