@@ -21,7 +21,7 @@ namespace meshtie
     EnergyDifference d;
     d.body_energy.assign(n, 0.);
     d.cell_energy.resize(n);
-    double norm = 0;
+    double norm = 0, displacement_norm = 0;
     bool   match = true;
     for (unsigned int b = 0; b < n; ++b)
       {
@@ -32,10 +32,11 @@ namespace meshtie
         const QGauss<3>    quadrature(p + 2);
         const UpdateFlags  flags = update_gradients | update_JxW_values | update_quadrature_points;
         FEValues<3>        fv(coarse_body.mapping(), coarse_body.fe, quadrature, flags);
-        FEValues<3>        fv_fine(fine_body.mapping(), fine_body.fe, quadrature, flags);
+        FEValues<3>        fv_fine(fine_body.mapping(), fine_body.fe, quadrature, flags | update_values);
         const FEValuesExtractors::Vector displacement(0);
         const unsigned int               nq = quadrature.size();
         std::vector<Tensor<2, 3>>        g(nq), g_fine(nq);
+        std::vector<Tensor<1, 3>>        v_fine(nq);
         Vector<double> local(coarse_body.fe.n_dofs_per_cell()), local_fine(fine_body.fe.n_dofs_per_cell());
         Vector<double> c, c_fine;
         const bool     mixed = system.mixed(b);
@@ -61,6 +62,7 @@ namespace meshtie
             fv_fine.reinit(cell_fine);
             fv[displacement].get_function_gradients(u[b], g);
             fv_fine[displacement].get_function_gradients(u_fine[b], g_fine);
+            fv_fine[displacement].get_function_values(u_fine[b], v_fine);
             if (mixed)
               {
                 cell->get_dof_values(u[b], local);
@@ -82,6 +84,7 @@ namespace meshtie
                 const double                w  = fv_fine.JxW(q);
                 cell_sum += (lambda * dt * dt + 2 * mu * (de * de)) * w;
                 norm += (lambda * theta_fine * theta_fine + 2 * mu * (eps_fine * eps_fine)) * w;
+                displacement_norm += (lambda + 2 * mu) * v_fine[q].norm_square() * w;
               }
             d.cell_energy[b][cell->active_cell_index()] = std::sqrt(cell_sum);
             d.body_energy[b] += cell_sum;
@@ -98,7 +101,8 @@ namespace meshtie
         d.body_energy[b] = std::sqrt(Utilities::MPI::sum(d.body_energy[b], comm));
       }
     d.energy      = std::sqrt(d.energy);
-    d.energy_norm = std::sqrt(Utilities::MPI::sum(norm, comm));
+    d.energy_norm       = std::sqrt(Utilities::MPI::sum(norm, comm));
+    d.displacement_norm = std::sqrt(Utilities::MPI::sum(displacement_norm, comm));
     return d;
   }
 } // namespace meshtie

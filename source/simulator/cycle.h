@@ -50,13 +50,6 @@ namespace meshtie
      * relative residual). Forces below it print as 0 (solver noise).
      */
     double force_accuracy = 1e-9;
-    /**
-     * How accurately the static solve determined the solution, relative:
-     * 'Tolerance', or for an iterative solve stopped at the round-off floor of
-     * f - K u the relative residual it reached (a direct solve there is as
-     * accurate as the matrix allows).
-     */
-    double solution_accuracy = 1e-10;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */
     Json tie_results = Json::array();
   };

@@ -10,6 +10,7 @@
 
 #include "cycle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -61,6 +62,7 @@ namespace meshtie
     std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(bodies.size());
     StaticResults                                           fres;
     std::string                                             failure;
+    double                                                  fine_residual = 0;
     const bool                                              talk   = pcout.is_active();
     const double                                            volume = volume_deviation;
     const unsigned int                                      digits = default_digits();
@@ -74,7 +76,7 @@ namespace meshtie
         check_supports(fine);
         assemble_system(fine);
         TrilinosWrappers::MPI::Vector solution;
-        solve_static(*fine.system, parameters.solver, solution);
+        fine_residual = solve_static(*fine.system, parameters.solver, solution).relative_residual;
         for (unsigned int b = 0; b < bodies.size(); ++b)
           fine.system->extract_body_vector(solution, b, u_fine[b]);
         fres = evaluate_static(*fine.system,
@@ -109,18 +111,41 @@ namespace meshtie
     wall.stop();
     const unsigned long long fine_dofs = fine.system->dof_map.n_dofs();
 
-    // ---- what it says. Relative figures below the solve's accuracy are
-    // its noise: printed as a bound
-    // (100 x the accuracy of the solve, at least 1e-8, rounded up to a power
-    // of ten so that the bound prints alike on every machine)
-    const double floor =
-      std::pow(10., std::ceil(std::log10(std::max(1e-8, 100 * cy.solution_accuracy)) - 1e-9));
-    const double relative = d.energy_norm > 0 ? d.energy / d.energy_norm : 0.;
+    // ---- what it says. Relative figures below 100 x the accuracy of the two
+    // solves (their tolerance, or the relative residual they reached where
+    // f - K u hits its round-off floor: thin parts, stiffness contrasts),
+    // at least 1e-8, are their noise: printed as a bound, rounded up to a
+    // power of ten. At the round-off floor the residual, and so the bound,
+    // changes with the machine: in test mode it prints without its digits
+    const double tolerance = parameters.solver.tolerance;
+    const double accuracy  = std::max({tolerance, cy.force_accuracy / 10, fine_residual});
+    auto         power_of_ten = [](const double x) {
+      return std::pow(10., std::ceil(std::log10(x) - 1e-9));
+    };
+    const double floor = power_of_ten(std::max(1e-8, 100 * accuracy));
+    auto         figure = [&](const double x, const double bound) {
+      if (std::abs(x) < bound && parameters.test_mode && accuracy > tolerance)
+        return std::string("below the solve's accuracy (round-off floor)");
+      return num_or_below(x, bound, 3);
+    };
+    // relative to the norms of the solution, or to 1e-3 of those of a strain
+    // |u| / L where the solution has (nearly) none (a rigid motion, a probe
+    // at rest): the ratio of two round-off figures is no figure (the floor
+    // of the errors against an exact field, output/postprocess)
+    const double length      = 2 * assembly_extent(system).second;
+    const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
+    const double u_max       = std::max(res.max_displacement, fres.max_displacement);
+    const double energy_ref  = std::max(d.energy_norm, 1e-3 * strain_unit);
+    double       e_max       = 0;
+    for (const auto &body : bodies)
+      e_max = std::max(e_max, body->material.youngs_modulus);
+    const double stiff_force = e_max * u_max * length;
+    const double relative    = energy_ref > 0 ? d.energy / energy_ref : 0.;
     pcout << "Error estimate (p-hierarchical, every order + 1 on the same meshes"
           << (parameters.test_mode ? std::string() :
                                      ", " + std::to_string(fine_dofs) + " DoFs, " +
                                        num(wall.wall_time(), 3) + " s")
-          << "): relative energy " << num_or_below(relative, floor, 3) << '\n';
+          << "): relative energy " << figure(relative, floor) << '\n';
     je["enriched_dofs"]   = fine_dofs;
     je["time_s"]          = wall.wall_time();
     je["relative_energy"] = relative;
@@ -131,17 +156,18 @@ namespace meshtie
         Json jb = Json::object();
         for (unsigned int b = 0; b < bodies.size(); ++b)
           {
-            const double r = d.energy_norm > 0 ? d.body_energy[b] / d.energy_norm : 0.;
+            const double r = energy_ref > 0 ? d.body_energy[b] / energy_ref : 0.;
             pcout << (b > 0 ? ";" : "") << ' ' << bodies[b]->parameters.name << ' '
-                  << num_or_below(r, floor, 3);
+                  << figure(r, floor);
             jb[bodies[b]->parameters.name] = r;
           }
         pcout << '\n';
         je["per_body"] = jb;
       }
     const double se_estimate = fres.strain_energy - res.strain_energy;
-    const double se_relative = fres.strain_energy > 0 ? std::abs(se_estimate) / fres.strain_energy : 0.;
-    pcout << "Error estimate of the strain energy: relative " << num_or_below(se_relative, floor, 3)
+    const double se_ref      = std::max(fres.strain_energy, 0.5e-6 * strain_unit * strain_unit);
+    const double se_relative = se_ref > 0 ? std::abs(se_estimate) / se_ref : 0.;
+    pcout << "Error estimate of the strain energy: relative " << figure(se_relative, floor)
           << '\n';
     je["strain_energy_relative"] = se_relative;
 
@@ -162,8 +188,9 @@ namespace meshtie
         if (!pv.found || !fv.found)
           continue;
         const double est = (fv.displacement - pv.displacement).norm();
-        const double r   = fv.displacement.norm() > 0 ? est / fv.displacement.norm() : 0.;
-        pcout << "Error estimate of probe " << vec(pv.point) << ": relative " << num_or_below(r, floor, 3)
+        const double ref = std::max(fv.displacement.norm(), 1e-3 * u_max);
+        const double r   = ref > 0 ? est / ref : 0.;
+        pcout << "Error estimate of probe " << vec(pv.point) << ": relative " << figure(r, floor)
               << '\n';
         Json j;
         j["point"]    = json_vec(pv.point);
@@ -197,10 +224,16 @@ namespace meshtie
         const ReactionForce &r = res.reactions[i], &f = fres.reactions[i];
         // relative to the reaction, or to 1 % of the loads where it nearly
         // vanishes (a symmetric support), whose relative change is noise
-        const double         scale = std::max(f.force.norm(), 1e-2 * fres.force_scale);
+        // (and to 1e-6 of the stiffness scale E max|u| L where the loads and
+        // reactions are themselves round-off: a prescribed rigid motion)
+        const double         scale = std::max({f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
         const double         rel   = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
+        // (a reaction is known to about 10 x the relative residual of the
+        // solve: at the round-off floor of f - K u that is far above the
+        // solution's own accuracy)
+        const double reaction_floor = std::max(floor, power_of_ten(100 * accuracy));
         pcout << "Error estimate of reaction " << bodies[r.body]->parameters.name << '/'
-              << r.condition << ": relative " << num_or_below(rel, floor, 3) << '\n';
+              << r.condition << ": relative " << figure(rel, reaction_floor) << '\n';
         Json j;
         j["body"]      = bodies[r.body]->parameters.name;
         j["condition"] = r.condition;
@@ -217,7 +250,7 @@ namespace meshtie
     std::string  line;
     for (const auto &e : effectivity)
       {
-        const double ref = e.name == "energy" ? std::max(d.energy_norm, 1e-300) : scale_u;
+        const double ref = e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
         if (!(e.error / ref > floor && e.estimate / ref > floor))
           continue;
         const double       index = e.estimate / e.error;
@@ -230,7 +263,7 @@ namespace meshtie
     std::string outside;
     for (const auto &e : effectivity)
       {
-        const double ref = e.name == "energy" ? std::max(d.energy_norm, 1e-300) : scale_u;
+        const double ref = e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
         if (!range.empty() && e.error / ref > floor && e.estimate / ref > floor &&
             !(e.estimate / e.error >= range[0] && e.estimate / e.error <= range[1]))
           outside += "\n  " + e.name + ": " + num(e.estimate / e.error, 3);

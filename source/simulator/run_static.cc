@@ -162,9 +162,6 @@ namespace meshtie
     // a reaction is known to about the relative residual times the loads:
     // below that it prints as 0 (vec() zeroes entries below 1e-10 of its scale)
     cy.force_accuracy = 10 * std::max(parameters.solver.tolerance, stats.relative_residual);
-    cy.solution_accuracy =
-      stats.iterative ? std::max(parameters.solver.tolerance, stats.relative_residual) :
-                        parameters.solver.tolerance;
     const double reaction_scale =
       std::max(force_scale, cy.force_accuracy * res.force_scale / 1e-10);
     Json jr;

@@ -35,6 +35,12 @@ namespace meshtie
     std::vector<double> body_energy;
     /** sqrt(int sigma(u_{p+1}) : eps(u_{p+1})): the norm the estimate is relative to. */
     double energy_norm = 0;
+    /**
+     * sqrt(int (lambda + 2 mu) |u_{p+1}|^2): divided by a length L, the energy
+     * norm of a strain |u| / L, the scale below which energy figures are
+     * round-off (a rigid motion).
+     */
+    double displacement_norm = 0;
     /** Per body, per active cell of this rank's part (0 elsewhere): the cell's share of @p energy. */
     std::vector<Vector<float>> cell_energy;
   };
