@@ -189,6 +189,12 @@ namespace meshtie
             line_of[l.row]       = &l.entries;
             res.tie_forces[l.row] = residual(l.row);
           }
+      // a hanging node passes its force to its masters with the weights of
+      // its line as made, on every master (closed, the line has lost those
+      // on a support, and their share of the reaction with them)
+      for (const auto &h : system.hanging_lines)
+        if (line_of.count(h.first) == 0)
+          line_of[h.first] = &h.second;
       for (const auto &line : system.dirichlet.get_lines())
         if (!line.entries.empty() && system.dof_map.locally_owned.is_element(line.index) &&
             line_of.count(line.index) == 0)

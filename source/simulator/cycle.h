@@ -21,16 +21,46 @@
 
 namespace meshtie
 {
+  /**
+   * What the p-hierarchical error estimate of a static solve found
+   * (relative figures; see Simulator::estimate_static_error).
+   */
+  struct StaticEstimate
+  {
+    bool                     available = false;
+    double                   energy = 0, strain_energy = 0;
+    /** Per probe (NaN where the probe is in no body); per reaction, "body/condition". */
+    std::vector<double>      probes;
+    std::vector<std::string> reaction_names;
+    std::vector<double>      reactions;
+    unsigned long long       enriched_dofs = 0;
+    double                   time = 0;
+    /** The values themselves, at p and at p + 1: strain energy, probes, reactions. */
+    double                    strain_energy_value = 0, strain_energy_fine = 0;
+    std::vector<Tensor<1, 3>> probe_value, probe_fine, reaction_value, reaction_fine;
+  };
+
   struct Simulator::Cycle
   {
     Cycle(const unsigned int index, const MPI_Comm comm)
       : index(index)
+      , global_refinements(index)
       , timer(comm, true)
     {}
 
+    /** The number of this cycle (of 'Refinement cycles', or a step of the target mode). */
     const unsigned int                 index;
+    /** Global refinements of every body on top of its own (a cycle's index; 0 in the target mode). */
+    unsigned int                       global_refinements;
     /** Added to every body's order: 1 for the enriched scene of the p-hierarchical error estimate. */
     unsigned int                       degree_increment = 0;
+    /** Per body (or empty): its order raised by the target-accuracy mode, and its adaptive steps. */
+    std::vector<unsigned int>              degree_increase;
+    std::vector<std::vector<AdaptiveStep>> adaptive;
+    /** The static error estimate (filled by estimate_static_error). */
+    StaticEstimate                     estimate;
+    /** Per body, per active cell of this rank: the estimate's indicator (energy norm). */
+    std::vector<Vector<float>>         error_indicator;
     /** This cycle's entry in summary.json, and its phases (time, memory). */
     Json                               json;
     Json                               phases = Json::array();

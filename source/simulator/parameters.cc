@@ -216,6 +216,7 @@ namespace meshtie
     OutputParameters::declare_parameters(prm);
     VerificationParameters::declare_parameters(prm);
     ErrorEstimateParameters::declare_parameters(prm);
+    TargetAccuracyParameters::declare_parameters(prm);
   }
 
   namespace
@@ -410,6 +411,7 @@ namespace meshtie
         output.parse_parameters(prm);
         verification.parse_parameters(prm);
         error_estimate.parse_parameters(prm);
+        target.parse_parameters(prm);
         resolve_names();
         check();
         map_verification_to_scene();
@@ -458,6 +460,26 @@ namespace meshtie
     // a name given for a body that does not exist: check() names it
     for (const auto &named : contact.surface_names)
       contact.surfaces[named.first];
+    // 'Quantity = reaction' of the scene's only support
+    if (target.quantity == TargetAccuracyParameters::Quantity::reaction && target.reaction.empty())
+      {
+        const auto supports = support_names();
+        if (supports.size() == 1)
+          target.reaction = supports[0];
+      }
+  }
+
+  std::vector<std::string>
+  Parameters::support_names() const
+  {
+    std::vector<std::string> supports;
+    for (const auto &b : bodies)
+      for (const auto &bc : b.boundary_conditions)
+        if (bc.type == BoundaryConditionParameters::Type::fixed ||
+            bc.type == BoundaryConditionParameters::Type::displacement ||
+            bc.type == BoundaryConditionParameters::Type::normal_displacement)
+          supports.push_back(b.name + "/" + bc.name);
+    return supports;
   }
 
   void
@@ -527,6 +549,51 @@ namespace meshtie
                     "Subsection Verification: 'Effectivity range' checks the static analysis' "
                     "error estimate, and this run makes none ('Analysis' without 'static', or "
                     "'Method = none' in subsection Error estimate). Remove the entry.");
+    if (target.enabled())
+      {
+        const std::string where =
+          "Subsection Target accuracy, 'Quantity = " + target.quantity_name() + "': ";
+        MESHTIE_REQUIRE(statics,
+                        where + "the target mode refines a static analysis, and this run has "
+                                "none ('Analysis'). Add 'static' to 'Analysis', or set "
+                                "'Quantity = none'.");
+        MESHTIE_REQUIRE(error_estimate.method != ErrorEstimateParameters::Method::none,
+                        where + "the target mode needs the error estimate, and 'Method = none' "
+                                "in subsection Error estimate turns it off. Remove that entry.");
+        MESHTIE_REQUIRE(verification.refinement_cycles == 1,
+                        where + "the target mode chooses its own refinement, and 'Refinement "
+                                "cycles' in subsection Verification asks for " +
+                          std::to_string(verification.refinement_cycles) +
+                          " uniform ones. Remove one of the two.");
+        for (const auto &b : bodies)
+          MESHTIE_REQUIRE(b.fe_degree < 8,
+                          where + "body '" + b.name + "' has 'Polynomial degree' = 8, and the "
+                                  "estimate the target mode refines by needs p + 1. Start from a "
+                                  "lower degree (the mode raises it where it pays).");
+        if (target.quantity == TargetAccuracyParameters::Quantity::probe)
+          MESHTIE_REQUIRE(target.probe < output.probe_points.size(),
+                          where + "subsection Output has " +
+                            std::to_string(output.probe_points.size()) +
+                            " 'Probe points'. Name one of them (probe 1 is the first), or add "
+                            "the point.");
+        if (target.quantity == TargetAccuracyParameters::Quantity::reaction)
+          {
+            const std::vector<std::string> supports = support_names();
+            std::string list;
+            for (const auto &n : supports)
+              list += (list.empty() ? "" : ", ") + n;
+            MESHTIE_REQUIRE(!target.reaction.empty(),
+                            where + "name the support, as 'reaction body/condition' (the "
+                                    "scene's supports: " +
+                              (list.empty() ? std::string("none") : list) + ").");
+            MESHTIE_REQUIRE(std::find(supports.begin(), supports.end(), target.reaction) !=
+                              supports.end(),
+                            where + "there is no support '" + target.reaction +
+                              "'; the scene's supports (body/condition of type fixed, "
+                              "displacement or normal displacement): " +
+                              (list.empty() ? std::string("none") : list) + ".");
+          }
+      }
     if (error_estimate.method == ErrorEstimateParameters::Method::p_hierarchical)
       {
         MESHTIE_REQUIRE(statics,

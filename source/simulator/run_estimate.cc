@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 // The static analysis' estimate of its own discretisation error: the scene
@@ -67,6 +68,9 @@ namespace meshtie
     const double                                            volume = volume_deviation;
     const unsigned int                                      digits = default_digits();
     fine.degree_increment                                           = 1;
+    fine.global_refinements                                         = cy.global_refinements;
+    fine.degree_increase                                            = cy.degree_increase;
+    fine.adaptive                                                   = cy.adaptive;
     pcout.set_condition(false);
     try
       {
@@ -146,6 +150,16 @@ namespace meshtie
                                      ", " + std::to_string(fine_dofs) + " DoFs, " +
                                        num(wall.wall_time(), 3) + " s")
           << "): relative energy " << figure(relative, floor) << '\n';
+    StaticEstimate &est = cy.estimate;
+    est.available       = true;
+    est.energy          = relative;
+    est.enriched_dofs   = fine_dofs;
+    est.time            = wall.wall_time();
+    est.probes.assign(res.probes.size(), std::numeric_limits<double>::quiet_NaN());
+    est.probe_value.assign(res.probes.size(), Tensor<1, 3>());
+    est.probe_fine.assign(res.probes.size(), Tensor<1, 3>());
+    est.strain_energy_value = res.strain_energy;
+    est.strain_energy_fine  = fres.strain_energy;
     je["enriched_dofs"]   = fine_dofs;
     je["time_s"]          = wall.wall_time();
     je["relative_energy"] = relative;
@@ -170,6 +184,7 @@ namespace meshtie
     pcout << "Error estimate of the strain energy: relative " << figure(se_relative, floor)
           << '\n';
     je["strain_energy_relative"] = se_relative;
+    est.strain_energy            = se_relative;
 
     // probes: the estimate and, where a reference or an exact field is
     // known, the true error
@@ -192,6 +207,9 @@ namespace meshtie
         const double r   = ref > 0 ? est / ref : 0.;
         pcout << "Error estimate of probe " << vec(pv.point) << ": relative " << figure(r, floor)
               << '\n';
+        cy.estimate.probes[i]      = r;
+        cy.estimate.probe_value[i] = pv.displacement;
+        cy.estimate.probe_fine[i]  = fv.displacement;
         Json j;
         j["point"]    = json_vec(pv.point);
         j["relative"] = r;
@@ -234,6 +252,10 @@ namespace meshtie
         const double reaction_floor = std::max(floor, power_of_ten(100 * accuracy));
         pcout << "Error estimate of reaction " << bodies[r.body]->parameters.name << '/'
               << r.condition << ": relative " << figure(rel, reaction_floor) << '\n';
+        est.reaction_names.push_back(bodies[r.body]->parameters.name + "/" + r.condition);
+        est.reactions.push_back(rel);
+        est.reaction_value.push_back(r.force);
+        est.reaction_fine.push_back(f.force);
         Json j;
         j["body"]      = bodies[r.body]->parameters.name;
         j["condition"] = r.condition;

@@ -27,7 +27,6 @@ namespace meshtie
     auto &             bodies = cy.bodies;
     Json &             phases = cy.phases;
     Timer &            timer  = cy.timer;
-    const unsigned int cycle  = cy.index;
     try
       {
         TimerOutput::Scope scope(timer_output, "Build meshes");
@@ -63,9 +62,16 @@ namespace meshtie
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             BodyParameters bp = parameters.bodies[b];
-            bp.fe_degree += cy.degree_increment;
+            bp.fe_degree += cy.degree_increment +
+                            (cy.degree_increase.empty() ? 0 : cy.degree_increase[b]);
             bodies.push_back(std::make_unique<Body>(
-              bp, parameters.material_of(bp), b, cycle, budget, comm));
+              bp,
+              parameters.material_of(bp),
+              b,
+              cy.global_refinements,
+              budget,
+              comm,
+              cy.adaptive.empty() ? std::vector<AdaptiveStep>() : cy.adaptive[b]));
             // every boundary id named in a condition must exist in the mesh
             const auto ids = bodies.back()->boundary_ids();
             for (const auto &bc : bp.boundary_conditions)

@@ -446,7 +446,8 @@ namespace meshtie
     const StaticResults res = static_results(cy, solution, stats, u);
     const InterfaceTraction traction = tie_results(cy, solution, u, res);
     const CycleRecord rec = static_record(cy, res);
-    const std::vector<Vector<float>> error_indicator = estimate_static_error(cy, res, u);
+    cy.error_indicator = estimate_static_error(cy, res, u);
+    const std::vector<Vector<float>> &error_indicator = cy.error_indicator;
     // ---- graphics
     if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
       {

@@ -94,40 +94,46 @@ namespace meshtie
 
 
     std::vector<CycleRecord> records;
-    for (unsigned int cycle = 0; cycle < parameters.verification.refinement_cycles; ++cycle)
-      {
-        if (parameters.verification.refinement_cycles > 1)
-          pcout << "Cycle " << cycle << '\n';
-        Cycle cy(cycle, comm);
-        in_phase("building the meshes", [&] { build_bodies(cy); });
-        in_phase("distributing the DoFs", [&] { build_system(cy); });
-        in_phase("building the ties", [&] { build_ties(cy); });
-        in_phase("checking the supports", [&] { check_supports(cy); });
-        in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
-        if (parameters.statics)
-          in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
-        if (parameters.modal)
-          {
-            // the supports of the modes are the static ones at zero value
-            if (parameters.statics)
-              cy.system->make_constraints_homogeneous();
-            // the static solve had the mixed formulation's saddle point: the
-            // modes take Kbar, the pressure eliminated cell by cell
-            if (cy.system->pressure)
-              in_phase("assembling the stiffness matrix", [&] {
-                cy.system->assemble();
-                end_phase(cy.phases, "Assemble stiffness (pressure eliminated)", cy.timer);
-              });
-            in_phase("the modal analysis", [&] {
-              run_modal(cy);
-            });
-          }
-        cy.json["phases"] = cy.phases;
-        cycles.push_back(cy.json);
-      }
+    if (parameters.target.enabled())
+      run_target(cycles, records);
+    else
+      for (unsigned int cycle = 0; cycle < parameters.verification.refinement_cycles; ++cycle)
+        {
+          if (parameters.verification.refinement_cycles > 1)
+            pcout << "Cycle " << cycle << '\n';
+          Cycle cy(cycle, comm);
+          in_phase("building the meshes", [&] { build_bodies(cy); });
+          in_phase("distributing the DoFs", [&] { build_system(cy); });
+          in_phase("building the ties", [&] { build_ties(cy); });
+          in_phase("checking the supports", [&] { check_supports(cy); });
+          in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
+          if (parameters.statics)
+            in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
+          if (parameters.modal)
+            run_modal_analysis(cy);
+          cy.json["phases"] = cy.phases;
+          cycles.push_back(cy.json);
+        }
     summary["cycles"] = cycles;
-    report_convergence(records);
+    if (!parameters.target.enabled())
+      report_convergence(records);
     finish(records);
+  }
+
+  void
+  Simulator::run_modal_analysis(Cycle &cy)
+  {
+    // the supports of the modes are the static ones at zero value
+    if (parameters.statics)
+      cy.system->make_constraints_homogeneous();
+    // the static solve had the mixed formulation's saddle point: the
+    // modes take Kbar, the pressure eliminated cell by cell
+    if (cy.system->pressure)
+      in_phase("assembling the stiffness matrix", [&] {
+        cy.system->assemble();
+        end_phase(cy.phases, "Assemble stiffness (pressure eliminated)", cy.timer);
+      });
+    in_phase("the modal analysis", [&] { run_modal(cy); });
   }
 
   void
@@ -244,7 +250,10 @@ namespace meshtie
     folder->write_summary(summary);
     folder.reset();
     if (!verification_failure.empty())
-      throw ComputationError(verification_failure);
+      throw ComputationError(verification_failure +
+                             (target_failure.empty() ? std::string() : "; and " + target_failure));
+    if (!target_failure.empty())
+      throw ComputationError(target_failure);
   }
 
   void

@@ -59,9 +59,14 @@ namespace meshtie
     // the smoother's preconditioner: cell blocks on stretched cells (on cubic
     // cells they save iterations, not time: p = 4, 985527 DoFs, 10 against 15
     // iterations, 7.6 against 8.7 s on 1 rank, 5.0 against 4.7 s on 2)
+    // Not where a body has hanging nodes: the blocks do not see their
+    // constraints (split cantilever, p = 4, three clamp cells refined, 10125
+    // DoFs: 143 iterations against 40 with point Jacobi)
     using Smoother = SolverParameters::Smoother;
+    const bool hanging = Utilities::MPI::logical_or(!system.hanging_dofs.empty(), system.comm);
     if (prm.multigrid_smoother == Smoother::cell_blocks ||
-        (prm.multigrid_smoother == Smoother::automatic && max_cell_aspect_ratio(system) > 2))
+        (prm.multigrid_smoother == Smoother::automatic && !hanging &&
+         max_cell_aspect_ratio(system) > 2))
       {
         blocks = std::make_unique<CellBlockSmoother>(system, fine_);
         preconditioned.reinit(diag);

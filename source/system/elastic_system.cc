@@ -238,6 +238,7 @@ namespace meshtie
     dirichlet.reinit(dof_map.locally_relevant);
     n_dirichlet_constraints = 0;
     hanging_dofs.clear();
+    hanging_lines.clear();
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
         const Body &              body = *bodies[b];
@@ -246,8 +247,15 @@ namespace meshtie
         std::set<types::global_dof_index> hanging;
         for (const auto &line : local.get_lines())
           {
+            const auto row = dof_map.to_global(b, line.index);
             hanging.insert(line.index);
-            hanging_dofs.insert(dof_map.to_global(b, line.index));
+            hanging_dofs.insert(row);
+            if (body.locally_owned_dofs.is_element(line.index))
+              {
+                auto &entries = hanging_lines[row];
+                for (const auto &e : line.entries)
+                  entries.emplace_back(dof_map.to_global(b, e.first), e.second);
+              }
           }
         for (const auto &d : loads[b].dirichlet)
           VectorTools::interpolate_boundary_values(body.mapping(),

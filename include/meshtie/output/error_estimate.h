@@ -8,7 +8,7 @@
  * theta = |u - u_{p+1}| / |u - u_p| (about 0.9 to 1 on smooth solutions,
  * less where a singularity makes p-enrichment slow: measured, see the
  * README). The difference is measured cell by cell at the reference points
- * of a Gauss rule of degree p + 3 on both meshes (which are the same
+ * of a Gauss rule of p + 3 points per direction on both meshes (the same
  * cells, built the same way), in the energy norm of each body's material:
  * per cell (the indicator of the graphics and of refinement), per body and
  * for the assembly.

@@ -14,6 +14,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/cell_id.h>
 #include <deal.II/lac/la_parallel_vector.h>
 
 #include <meshtie/scene/gmsh_high_order.h>
@@ -28,20 +29,34 @@ namespace meshtie
 {
   using namespace dealii;
 
+  /**
+   * One step of adaptive refinement (the target-accuracy mode), replayed on
+   * every rebuild of the body: the cells to split, by CellId (valid on the
+   * mesh the earlier steps left), and the tied layer (the cells with a DoF
+   * on a tied surface): its descendants are kept at one level, refined
+   * together, so that no hanging node lands on a tied face.
+   */
+  struct AdaptiveStep
+  {
+    std::vector<CellId> refine;
+    std::vector<CellId> tied_layer;
+  };
+
   class Body
   {
   public:
     /**
      * Build the mesh (with @p extra_refinements global refinements on top of
-     * the body's own), the finite element and the mapping. DoFs are not yet
-     * distributed.
+     * the body's own, then the steps of @p adaptive), the finite element and
+     * the mapping. DoFs are not yet distributed.
      */
     Body(const BodyParameters &    parameters,
          const MaterialParameters &material,
          const unsigned int        index,
          const unsigned int        extra_refinements,
          const MemoryBudget &      budget,
-         const MPI_Comm            comm);
+         const MPI_Comm            comm,
+         const std::vector<AdaptiveStep> &adaptive = {});
 
     /** Distribute DoFs, numbered so that the three components of a node are consecutive. */
     void distribute_dofs();
@@ -126,6 +141,8 @@ namespace meshtie
     void attach_manifolds();
     /** 'Local refinement': the cells at the named boundaries, level by level. */
     void refine_toward_boundaries();
+    /** The steps of adaptive refinement, in order (see AdaptiveStep). */
+    void refine_adaptively(const std::vector<AdaptiveStep> &steps);
     void distort(const double fraction);
 
     const MPI_Comm comm;

@@ -23,6 +23,7 @@
 #include <meshtie/scene/body_parameters.h>
 #include <meshtie/scene/material_parameters.h>
 #include <meshtie/scene/transform.h>
+#include <meshtie/simulator/target_parameters.h>
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/ties/contact_parameters.h>
 
@@ -53,6 +54,7 @@ namespace meshtie
     OutputParameters                output;
     VerificationParameters          verification;
     ErrorEstimateParameters         error_estimate;
+    TargetAccuracyParameters        target;
     /** `Test mode`: no banner, no timings, no graphics, fixed-format output. */
     bool test_mode = false;
 
@@ -72,6 +74,8 @@ namespace meshtie
 
     /** Boundary names of 'Contact surfaces' into ids (each body's mesh knows its names). */
     void resolve_names();
+    /** The supports of the scene (conditions with reactions), as "body/condition". */
+    std::vector<std::string> support_names() const;
     /** Cross-object checks (materials exist, boundary ids unique, ...). */
     void check() const;
 

@@ -82,6 +82,16 @@ namespace meshtie
     estimate_static_error(Cycle &                                                        cycle,
                           const StaticResults &                                          res,
                           const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    /**
+     * The target-accuracy mode (run_target.cc): steps of solve, estimate and
+     * refinement until the estimate meets 'Relative accuracy' or a budget
+     * ends it; the history in the log, target-history.csv and .svg.
+     */
+    void run_target(Json &cycles, std::vector<CycleRecord> &records);
+    /** The target mode's verdict when the target was not met (thrown by finish()). */
+    std::string target_failure;
+    /** A modal analysis of the cycle's scene (after its static one, if any). */
+    void run_modal_analysis(Cycle &cy);
     void report_convergence(const std::vector<CycleRecord> &records);
     /** Verification verdict, then summary.json (last). */
     void finish(const std::vector<CycleRecord> &records);

@@ -163,6 +163,13 @@ namespace meshtie
     std::vector<BodyLoads>              loads;
     /** The hanging-node DoFs ('Local refinement'), global, locally relevant ones. */
     std::set<types::global_dof_index> hanging_dofs;
+    /**
+     * The hanging-node lines of the DoFs this rank owns, before the
+     * constraints were closed: on every master (a master on a support too),
+     * so that the force a hanging DoF receives goes to its masters whole.
+     */
+    std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
+      hanging_lines;
     /** Dirichlet conditions only (for the tie search and the support check). */
     AffineConstraints<double>           dirichlet;
     /** Dirichlet conditions and ties: the constraints of the system. */
