@@ -75,7 +75,7 @@ namespace meshtie
         {
           x0 = std::min(x0, double(r.dofs));
           x1 = std::max(x1, double(r.dofs));
-          for (const double v : {r.estimate, r.true_error})
+          for (const double v : {r.estimate, r.true_error, r.raw})
             if (v > 0)
               {
                 y0 = std::min(y0, v);
@@ -108,11 +108,12 @@ namespace meshtie
         << "<line x1=\"" << L << "\" y1=\"" << py(target) << "\" x2=\"" << W - R << "\" y2=\"" << py(target)
         << "\" stroke=\"green\" stroke-dasharray=\"6,4\"/>\n<text x=\"" << W - R - 4 << "\" y=\""
         << py(target) - 4 << "\" text-anchor=\"end\" fill=\"green\">target " << target << "</text>\n";
-      auto series = [&](const bool truth, const char *colour, const char *label, const double ly) {
+      // 0: the estimate, 1: the true error, 2: the p-hierarchical estimate alone
+      auto series = [&](const int which, const char *colour, const char *label, const double ly) {
         std::string pts;
         for (const auto &r : rows)
           {
-            const double v = truth ? r.true_error : r.estimate;
+            const double v = which == 1 ? r.true_error : which == 2 ? r.raw : r.estimate;
             if (v > 0)
               {
                 pts += std::to_string(px(std::max(double(r.dofs), 1.))) + "," + std::to_string(py(v)) + " ";
@@ -122,12 +123,15 @@ namespace meshtie
           }
         if (pts.empty())
           return;
-        o << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\"" << colour << "\"/>\n"
+        o << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\"" << colour << "\""
+          << (which == 2 ? " stroke-dasharray=\"3,3\"" : "") << "/>\n"
           << "<text x=\"" << L + 10 << "\" y=\"" << ly << "\" fill=\"" << colour << "\">" << label
           << "</text>\n";
       };
-      series(false, "#1f77b4", "estimate (p-hierarchical)", T + 16);
-      series(true, "#d62728", "true error (exact answer or reference)", T + 32);
+      // (the legend at the lower left: errors fall toward the lower right)
+      series(0, "#1f77b4", "estimate (p-hierarchical, calibrated)", H - B - 40);
+      series(2, "#7f7f7f", "p-hierarchical estimate alone", H - B - 24);
+      series(1, "#d62728", "true error (exact answer or reference)", H - B - 8);
       o << "</svg>\n";
       return o.str();
     }
