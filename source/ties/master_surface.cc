@@ -184,9 +184,6 @@ namespace meshtie
     const FE_Q<3> &       q  = fe(f.degree);
     const ShapeEvaluator &ev = evaluator(f.degree);
     const unsigned int    ns = q.n_dofs_per_cell();
-    std::vector<double>       phi_values;
-    std::vector<Tensor<1, 3>> phi_grads;
-    std::vector<Tensor<2, 3>> phi_hessians;
     const unsigned int d  = f.face_no / 2;
     const double       v  = f.face_no % 2;
     unsigned int       a[2], n_free = 0;
@@ -217,29 +214,37 @@ namespace meshtie
     Projection      proj;
     Tensor<2, 3>    jac;
     Tensor<1, 3>    xp;
+    // Newton on the face: only its (p + 1)^2 shape functions and their
+    // tangential derivatives are needed (the others vanish there)
+    const auto &face_nodes = ev.face_nodes(f.face_no);
+    xi[d]                  = v;
     for (unsigned int it = 0; it < 40; ++it)
       {
         xp  = Tensor<1, 3>();
         jac = Tensor<2, 3>();
         Tensor<3, 3> hess;
-        ev.evaluate(xi, phi_values, &phi_grads, &phi_hessians);
-        for (unsigned int k = 0; k < ns; ++k)
+        double       va[3][16], vb[3][16];
+        ev.evaluate_1d(xi[a[0]], va);
+        ev.evaluate_1d(xi[a[1]], vb);
+        for (const auto &n : face_nodes)
           {
-            const double        phi = phi_values[k];
-            const Tensor<1, 3> &g   = phi_grads[k];
-            const Tensor<2, 3> &h   = phi_hessians[k];
-            const Tensor<1, 3>  y   = f.points[k] - o;
-            for (unsigned int i = 0; i < 3; ++i)
+            const double a0 = va[0][n.i], a1 = va[1][n.i], a2 = va[2][n.i];
+            const double b0 = vb[0][n.j], b1 = vb[1][n.j], b2 = vb[2][n.j];
+            const double phi = a0 * b0, g0 = a1 * b0, g1 = a0 * b1;
+            const double h00 = a2 * b0, h01 = a1 * b1, h11 = a0 * b2;
+            const Tensor<1, 3> y = f.points[n.index] - o;
+            for (unsigned int c = 0; c < 3; ++c)
               {
-                xp[i] += phi * y[i];
-                for (unsigned int j = 0; j < 3; ++j)
-                  {
-                    jac[i][j] += y[i] * g[j];
-                    for (unsigned int l = 0; l < 3; ++l)
-                      hess[i][j][l] += y[i] * h[j][l];
-                  }
+                xp[c] += phi * y[c];
+                jac[c][a[0]] += y[c] * g0;
+                jac[c][a[1]] += y[c] * g1;
+                hess[c][a[0]][a[0]] += y[c] * h00;
+                hess[c][a[0]][a[1]] += y[c] * h01;
+                hess[c][a[1]][a[1]] += y[c] * h11;
               }
           }
+        for (unsigned int c = 0; c < 3; ++c)
+          hess[c][a[1]][a[0]] = hess[c][a[0]][a[1]];
         const Tensor<1, 3> r = (x - o) - xp;
         double             g[2], H[2][2];
         for (unsigned int i = 0; i < 2; ++i)

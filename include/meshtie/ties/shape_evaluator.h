@@ -16,6 +16,7 @@
 #include <deal.II/base/tensor.h>
 #include <deal.II/fe/fe_tools.h>
 
+#include <array>
 #include <vector>
 
 namespace meshtie
@@ -30,7 +31,52 @@ namespace meshtie
       , basis(Polynomials::generate_complete_Lagrange_basis(
           QGaussLobatto<1>(degree + 1).get_points()))
       , lexicographic(FETools::hierarchic_to_lexicographic_numbering<3>(degree))
-    {}
+    {
+      for (unsigned int face_no = 0; face_no < 6; ++face_no)
+        {
+          const unsigned int d = face_no / 2, end = face_no % 2 ? n1 - 1 : 0;
+          unsigned int       a[2], n_free = 0;
+          for (unsigned int e = 0; e < 3; ++e)
+            if (e != d)
+              a[n_free++] = e;
+          for (unsigned int h = 0; h < lexicographic.size(); ++h)
+            {
+              const unsigned int l      = lexicographic[h];
+              const unsigned int idx[3] = {l % n1, (l / n1) % n1, l / (n1 * n1)};
+              if (idx[d] == end)
+                faces[face_no].push_back({h, idx[a[0]], idx[a[1]]});
+            }
+        }
+    }
+
+    /**
+     * A shape function that lives on a face: its number, and the indices of its
+     * one-dimensional factors along the face's two free directions (in
+     * ascending order). The others vanish on the face with their tangential
+     * derivatives (Gauss-Lobatto nodes include the ends).
+     */
+    struct FaceNode
+    {
+      unsigned int index, i, j;
+    };
+    const std::vector<FaceNode> &
+    face_nodes(const unsigned int face_no) const
+    {
+      return faces[face_no];
+    }
+
+    /** The one-dimensional functions at @p x: out[k][i] is the k-th derivative of the i-th (k <= 2). */
+    void
+    evaluate_1d(const double x, double (&out)[3][16]) const
+    {
+      double tmp[3];
+      for (unsigned int i = 0; i < n1; ++i)
+        {
+          basis[i].value(x, 2, tmp);
+          for (unsigned int k = 0; k < 3; ++k)
+            out[k][i] = tmp[k];
+        }
+    }
 
     unsigned int
     n_shape_functions() const
@@ -95,6 +141,7 @@ namespace meshtie
     const unsigned int                      n1;
     const std::vector<Polynomials::Polynomial<double>> basis;
     const std::vector<unsigned int>         lexicographic;
+    std::array<std::vector<FaceNode>, 6>    faces;
   };
 } // namespace meshtie
 
