@@ -20,6 +20,18 @@ namespace meshtie
       "effectivity (estimate / true error) is printed too. 'automatic': "
       "p-hierarchical unless a body has p = 8 (the highest order) or the second "
       "solve does not fit in memory, which the run then says. 'none': no estimate.");
+    prm.declare_entry(
+      "Modes",
+      "true",
+      Patterns::Bool(),
+      "Whether a modal analysis estimates the error of its frequencies and mode "
+      "shapes too (with 'Method' not 'none'): the eigen-problem solved again with "
+      "every order raised by one on the same meshes; the estimate of the i-th "
+      "frequency is its difference from the enriched i-th frequency, that of the "
+      "i-th mode shape in the energy norm sqrt(|lambda_i - lambda_i+|/lambda_i+) "
+      "(the eigenvalue error of a Galerkin approximation is the energy error of its "
+      "mode squared, up to a higher-order term). It costs that second eigen-solve, "
+      "typically 2-4 x the first.");
     prm.leave_subsection();
   }
 
@@ -29,6 +41,7 @@ namespace meshtie
     prm.enter_subsection("Error estimate");
     const std::string m = prm.get("Method");
     method = m == "none" ? Method::none : m == "p-hierarchical" ? Method::p_hierarchical : Method::automatic;
+    modes  = prm.get_bool("Modes");
     prm.leave_subsection();
   }
 } // namespace meshtie

@@ -94,12 +94,12 @@ namespace meshtie
     prm.declare_entry("Reference accuracy",
                       "0",
                       Patterns::Double(0),
-                      "How accurate the probe references are as answers of the "
-                      "elasticity problem itself (relative): 0 if they are not (beam "
-                      "theory, a coarser model, a conformal mesh of its own error). "
-                      "Where it is given, the probe error estimates are compared with "
-                      "the references (their effectivity is printed) when the deviation "
-                      "is above 10 times it.");
+                      "How accurate the probe and frequency references are as answers "
+                      "of the elasticity problem itself (relative): 0 if they are not "
+                      "(beam theory, a coarser model, a conformal mesh of its own error). "
+                      "Where it is given, the error estimates of the probes and of the "
+                      "frequencies are compared with the references (their effectivity "
+                      "is printed) where the deviation is above 10 times it.");
     prm.declare_entry("Reference frequencies",
                       "",
                       Patterns::List(Patterns::Double(0)),
@@ -191,10 +191,12 @@ namespace meshtie
   VerificationParameters::check() const
   {
     MESHTIE_REQUIRE(effectivity_range.empty() || !exact_displacement.empty() ||
-                      (!probe_references.empty() && reference_accuracy > 0),
+                      ((!probe_references.empty() || !reference_frequencies.empty()) &&
+                       reference_accuracy > 0),
                     "Subsection Verification: 'Effectivity range' checks the error estimate "
                     "against an exact answer, and there is none: give 'Exact displacement', "
-                    "or 'Probe references' with their 'Reference accuracy', or remove the entry.");
+                    "or 'Probe references' or 'Reference frequencies' with their 'Reference "
+                    "accuracy', or remove the entry.");
     if (!exact_displacement.empty())
       check_expressions(exact_displacement,
                         3,

@@ -40,6 +40,27 @@ namespace meshtie
     std::vector<Tensor<1, 3>> probe_value, probe_fine, reaction_value, reaction_fine;
   };
 
+  /**
+   * What the p-hierarchical error estimate of a modal analysis found, per
+   * mode (NaN for rigid-body modes and where there is no estimate; see
+   * Simulator::estimate_modal_error).
+   */
+  struct ModalEstimate
+  {
+    bool                available = false;
+    /** Relative error of the frequency, |f - f+| / f+; and of the mode shape in energy. */
+    std::vector<double> frequency, shape;
+    /** The enriched frequencies f+ (Hz). */
+    std::vector<double> enriched;
+    unsigned long long  enriched_dofs = 0;
+    double              time = 0;
+    /**
+     * Relative eigenvalue differences below this are the eigen-solves' noise
+     * (frequencies: half of it, mode shapes: its square root).
+     */
+    double              floor = 0;
+  };
+
   struct Simulator::Cycle
   {
     Cycle(const unsigned int index, const MPI_Comm comm)

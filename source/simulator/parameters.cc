@@ -545,10 +545,11 @@ namespace meshtie
         }
     verification.check();
     MESHTIE_REQUIRE(verification.effectivity_range.empty() ||
-                      (statics && error_estimate.method != ErrorEstimateParameters::Method::none),
-                    "Subsection Verification: 'Effectivity range' checks the static analysis' "
-                    "error estimate, and this run makes none ('Analysis' without 'static', or "
-                    "'Method = none' in subsection Error estimate). Remove the entry.");
+                      ((statics || (modal && error_estimate.modes)) &&
+                       error_estimate.method != ErrorEstimateParameters::Method::none),
+                    "Subsection Verification: 'Effectivity range' checks the error estimate, "
+                    "and this run makes none ('Method = none' in subsection Error estimate, "
+                    "or a modal analysis alone with 'Modes = false'). Remove the entry.");
     if (target.enabled())
       {
         const std::string where =
@@ -596,10 +597,11 @@ namespace meshtie
       }
     if (error_estimate.method == ErrorEstimateParameters::Method::p_hierarchical)
       {
-        MESHTIE_REQUIRE(statics,
+        MESHTIE_REQUIRE(statics || (modal && error_estimate.modes),
                         "Subsection Error estimate: 'Method = p-hierarchical' estimates the "
-                        "error of a static analysis, and this run has none ('Analysis'). "
-                        "Remove the entry, or add 'static' to 'Analysis'.");
+                        "error of a static analysis or of the modes, and this run has "
+                        "neither (a modal analysis alone with 'Modes = false'). Remove the "
+                        "entry, or set 'Modes = true'.");
         for (const auto &b : bodies)
           MESHTIE_REQUIRE(b.fe_degree < 8,
                           "Subsection Error estimate: 'Method = p-hierarchical' solves the "

@@ -32,6 +32,37 @@ namespace meshtie
     };
   } // namespace
 
+  std::string
+  Simulator::quietly(const std::function<void()> &work)
+  {
+    const bool         talk   = pcout.is_active();
+    const double       volume = volume_deviation;
+    const unsigned int digits = default_digits();
+    std::string        failure;
+    pcout.set_condition(false);
+    try
+      {
+        work();
+      }
+    catch (const std::exception &e)
+      {
+        failure = e.what();
+      }
+    pcout.set_condition(talk);
+    volume_deviation = volume;
+    default_digits() = digits;
+    return failure;
+  }
+
+  void
+  Simulator::enrich(const Cycle &cy, Cycle &fine) const
+  {
+    fine.degree_increment   = cy.degree_increment + 1;
+    fine.global_refinements = cy.global_refinements;
+    fine.degree_increase    = cy.degree_increase;
+    fine.adaptive           = cy.adaptive;
+  }
+
   std::vector<Vector<float>>
   Simulator::estimate_static_error(Cycle &                                                        cy,
                                    const StaticResults &                                          res,
@@ -56,47 +87,30 @@ namespace meshtie
           return {};
         }
 
-    // ---- the scene at p + 1, quietly (its lines, warnings and figures are
-    // the enriched scene's, not the user's)
+    // ---- the scene at p + 1, quietly
     Timer                                                   wall(comm, true);
     Cycle                                                   fine(cy.index, comm);
     std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(bodies.size());
     StaticResults                                           fres;
-    std::string                                             failure;
     double                                                  fine_residual = 0;
-    const bool                                              talk   = pcout.is_active();
-    const double                                            volume = volume_deviation;
-    const unsigned int                                      digits = default_digits();
-    fine.degree_increment                                           = 1;
-    fine.global_refinements                                         = cy.global_refinements;
-    fine.degree_increase                                            = cy.degree_increase;
-    fine.adaptive                                                   = cy.adaptive;
-    pcout.set_condition(false);
-    try
-      {
-        build_bodies(fine);
-        build_system(fine);
-        build_ties(fine);
-        check_supports(fine);
-        assemble_system(fine);
-        TrilinosWrappers::MPI::Vector solution;
-        fine_residual = solve_static(*fine.system, parameters.solver, solution).relative_residual;
-        for (unsigned int b = 0; b < bodies.size(); ++b)
-          fine.system->extract_body_vector(solution, b, u_fine[b]);
-        fres = evaluate_static(*fine.system,
-                               u_fine,
-                               fine.ties->lines,
-                               parameters.verification,
-                               parameters.verification_frame(),
-                               parameters.output.probe_points);
-      }
-    catch (const std::exception &e)
-      {
-        failure = e.what();
-      }
-    pcout.set_condition(talk);
-    volume_deviation = volume;
-    default_digits() = digits;
+    enrich(cy, fine);
+    const std::string failure = quietly([&] {
+      build_bodies(fine);
+      build_system(fine);
+      build_ties(fine);
+      check_supports(fine);
+      assemble_system(fine);
+      TrilinosWrappers::MPI::Vector solution;
+      fine_residual = solve_static(*fine.system, parameters.solver, solution).relative_residual;
+      for (unsigned int b = 0; b < bodies.size(); ++b)
+        fine.system->extract_body_vector(solution, b, u_fine[b]);
+      fres = evaluate_static(*fine.system,
+                             u_fine,
+                             fine.ties->lines,
+                             parameters.verification,
+                             parameters.verification_frame(),
+                             parameters.output.probe_points);
+    });
     if (!failure.empty())
       {
         if (parameters.error_estimate.method == Method::p_hierarchical)

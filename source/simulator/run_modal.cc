@@ -15,6 +15,7 @@
 
 #include "cycle.h"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -23,6 +24,59 @@
 // per-mode results, mode shapes and reference-frequency checks.
 namespace meshtie
 {
+  ModalResults
+  Simulator::solve_modal_system(Cycle &cy, const bool talk)
+  {
+    ElasticSystem &        system = *cy.system;
+    Json &                 phases = cy.phases;
+    Timer &                timer  = cy.timer;
+    const ModalParameters &mp     = parameters.modes;
+    std::string            why;
+    const bool             matrix_free = modal_matrix_free(system, mp, why);
+    // what the static phase left may not be what the modes need
+    // (the user's scene's phases in the timing table; the estimate's scene
+    // counts as its own)
+    auto scope = [&](const std::string &name) {
+      return talk ? std::make_unique<TimerOutput::Scope>(timer_output, name) : nullptr;
+    };
+    if (matrix_free && !system.matrix_free)
+      {
+        const auto s = scope("Matrix-free operator");
+        system.matrix.clear();
+        system.matrix_free = std::make_unique<MatrixFreeElasticOperator>(system);
+        end_phase(phases, "Matrix-free operator", timer);
+      }
+    else if (!matrix_free && system.matrix.m() == 0)
+      {
+        const auto s = scope("Assemble stiffness");
+        system.setup_matrix();
+        system.assemble();
+        end_phase(phases, "Assemble stiffness", timer);
+      }
+    TrilinosWrappers::SparseMatrix mass;
+    if (!matrix_free)
+      {
+        const auto s = scope("Assemble mass");
+        system.assemble_mass(mp.lumped_mass, mass);
+        end_phase(phases, "Assemble mass", timer);
+      }
+    MESHTIE_REQUIRE(!(cy.expected_rigid_modes > 0 && mp.shift == 0),
+                    "subsection 'Modal analysis': 'Shift' is 0, but the supports leave " +
+                      std::to_string(cy.expected_rigid_modes) +
+                      " rigid-body motions free, so K - 0 M is singular and cannot be "
+                      "factorized. Use a negative shift (or 'auto', which is below zero).");
+    if (talk && !parameters.test_mode)
+      pcout << "Solving for " << mp.n_modes << " modes ..." << std::endl;
+    const auto   s   = scope("Eigen solve");
+    ModalResults res = solve_modes(system,
+                                   matrix_free ? nullptr : &mass,
+                                   mp,
+                                   parameters.solver,
+                                   free_rigid_motions(system, cy.free_groups));
+    end_phase(phases, "Eigen solve", timer);
+    return res;
+  }
+
   void
   Simulator::run_modal(Cycle &cy)
   {
@@ -33,47 +87,7 @@ namespace meshtie
     Json &                 phases               = cy.phases;
     Timer &                timer                = cy.timer;
     const ModalParameters &mp                   = parameters.modes;
-    std::string            why;
-    const bool             matrix_free = modal_matrix_free(system, mp, why);
-    // what the static phase left may not be what the modes need
-    if (matrix_free && !system.matrix_free)
-      {
-        TimerOutput::Scope scope(timer_output, "Matrix-free operator");
-        system.matrix.clear();
-        system.matrix_free = std::make_unique<MatrixFreeElasticOperator>(system);
-        end_phase(phases, "Matrix-free operator", timer);
-      }
-    else if (!matrix_free && system.matrix.m() == 0)
-      {
-        TimerOutput::Scope scope(timer_output, "Assemble stiffness");
-        system.setup_matrix();
-        system.assemble();
-        end_phase(phases, "Assemble stiffness", timer);
-      }
-    TrilinosWrappers::SparseMatrix mass;
-    if (!matrix_free)
-      {
-        TimerOutput::Scope scope(timer_output, "Assemble mass");
-        system.assemble_mass(mp.lumped_mass, mass);
-        end_phase(phases, "Assemble mass", timer);
-      }
-    MESHTIE_REQUIRE(!(expected_rigid_modes > 0 && mp.shift == 0),
-                    "subsection 'Modal analysis': 'Shift' is 0, but the supports leave " +
-                      std::to_string(expected_rigid_modes) +
-                      " rigid-body motions free, so K - 0 M is singular and cannot be "
-                      "factorized. Use a negative shift (or 'auto', which is below zero).");
-    ModalResults res;
-    if (!parameters.test_mode)
-      pcout << "Solving for " << mp.n_modes << " modes ..." << std::endl;
-    {
-      TimerOutput::Scope scope(timer_output, "Eigen solve");
-      res = solve_modes(system,
-                        matrix_free ? nullptr : &mass,
-                        mp,
-                        parameters.solver,
-                        free_rigid_motions(system, cy.free_groups));
-    }
-    end_phase(phases, "Eigen solve", timer);
+    const ModalResults     res                  = solve_modal_system(cy, true);
 
     const unsigned int n = res.eigenvalues.size();
     auto frequency = [](const double lambda) {
@@ -139,12 +153,63 @@ namespace meshtie
             << " Hz) were found: check the ties (gaps without the offset correction give "
                "spurious rigid frequencies) and the supports.";
     pcout << '\n';
+    // the estimate of the discretisation error: a column of the table
+    const ModalEstimate est = estimate_modal_error(cy, res);
+    if (est.available)
+      {
+        double worst_f = 0, worst_s = 0;
+        for (unsigned int i = 0; i < n; ++i)
+          if (!std::isnan(est.frequency[i]))
+            {
+              worst_f = std::max(worst_f, est.frequency[i]);
+              worst_s = std::max(worst_s, std::isnan(est.shape[i]) ? 0. : est.shape[i]);
+            }
+        pcout << "Error estimate of the modes (p-hierarchical, every order + 1 on the same meshes"
+              << (parameters.test_mode ? std::string() :
+                                         ", " + std::to_string(est.enriched_dofs) + " DoFs, " +
+                                           num(est.time, 3) + " s")
+              << "): frequencies relative " << num_or_below(worst_f, est.floor / 2, 3)
+              << " at most";
+        if (!mp.lumped_mass)
+          pcout << ", mode shapes (energy) " << num_or_below(worst_s, std::sqrt(est.floor), 3);
+        else
+          pcout << " (no mode-shape estimate with the lumped mass)";
+        pcout << '\n';
+        // (an engineer reads the frequencies as answers: say when they are not)
+        if (worst_f > 0.1)
+          {
+            std::string modes;
+            for (unsigned int i = 0; i < n; ++i)
+              if (est.frequency[i] > 0.1)
+                modes += (modes.empty() ? "" : ", ") + std::to_string(i + 1);
+            pcout << "Warning: the estimated error of the frequencies of mode" 
+                  << (modes.find(',') != std::string::npos ? "s " : " ") << modes
+                  << " is above 10 % (up to " << num(100 * worst_f, 3)
+                  << " %): the meshes and orders are too coarse for them. Raise 'Polynomial "
+                     "degree' or refine the meshes.\n";
+          }
+      }
+    auto est_column = [&](const unsigned int i) {
+      std::ostringstream o;
+      o << "   " << std::setw(10)
+        << (std::isnan(est.frequency[i]) ? std::string("-") :
+                                            num_or_below(est.frequency[i], est.floor / 2, 2));
+      if (!mp.lumped_mass)
+        o << "   " << std::setw(10)
+          << (std::isnan(est.shape[i]) ? std::string("-") :
+                                         num_or_below(est.shape[i], std::sqrt(est.floor), 2));
+      return o.str();
+    };
     // test mode: only basis-independent figures (degenerate modes may rotate)
     const bool full_table = !parameters.test_mode;
+    const std::string est_head =
+      est.available ? std::string("   est. error") + (mp.lumped_mass ? "" : "   shape err.") :
+                      std::string();
     if (full_table)
-      pcout << "  mode   frequency [Hz]   residual   gen. mass     eff. mass x/y/z (fraction of total)\n";
+      pcout << "  mode   frequency [Hz]" << est_head
+            << "   residual   gen. mass     eff. mass x/y/z (fraction of total)\n";
     else
-      pcout << "  mode   frequency [Hz]\n";
+      pcout << "  mode   frequency [Hz]" << est_head << "\n";
     Tensor<1, 3> effective_sum;
     double       max_residual = 0;
     Json jmodes = Json::array();
@@ -167,6 +232,8 @@ namespace meshtie
                                       num(std::abs(f) / f_elastic, 1) :
                                     std::string("~0 (rigid)")) :
                       num(f));
+        if (est.available)
+          o << est_column(i);
         if (full_table)
           {
             o << "   " << std::setw(8)
@@ -181,6 +248,13 @@ namespace meshtie
         j["eigenvalue"]        = res.eigenvalues[i];
         j["frequency_hz"]      = frequency(res.eigenvalues[i]);
         j["rigid_body"]        = rigid;
+        if (est.available && !std::isnan(est.frequency[i]))
+          {
+            j["estimated_relative_error"] = est.frequency[i];
+            if (!std::isnan(est.shape[i]))
+              j["estimated_shape_error"] = est.shape[i];
+            j["enriched_frequency_hz"] = est.enriched[i];
+          }
         j["residual"]          = res.residuals[i];
         j["generalized_mass"]  = mm.generalized_mass;
         j["participation"]     = Json::array();
@@ -274,6 +348,47 @@ namespace meshtie
         // (below 1e-9: the references' own digits and the solver's tolerance)
         pcout << "Reference frequencies: largest relative deviation " << num_or_below(worst, 1e-9, 3)
               << " (limit " << parameters.verification.frequency_tolerance << "): passed\n";
+
+        // honesty of the estimate where the references are accurate answers
+        // (their 'Reference accuracy') and the deviation is well above it
+        const double accuracy = parameters.verification.reference_accuracy;
+        if (est.available && accuracy > 0)
+          {
+            const auto & range = parameters.verification.effectivity_range;
+            std::string  line, outside;
+            Json         jeff = Json::object();
+            for (unsigned int i = 0; i < refs.size() && i < n; ++i)
+              {
+                if (refs[i] == 0 || std::isnan(est.frequency[i]))
+                  continue;
+                const double error = std::abs(frequency(res.eigenvalues[i]) - refs[i]) / refs[i];
+                if (!(error > 10 * accuracy && est.frequency[i] > est.floor / 2))
+                  continue;
+                const double index = est.frequency[i] / error;
+                std::ostringstream o;
+                o << std::fixed << std::setprecision(2) << index;
+                line += (line.empty() ? "" : ", ") + std::to_string(i + 1) + ": " + o.str();
+                jeff["mode " + std::to_string(i + 1)] = index;
+                if (!range.empty() && !(index >= range[0] && index <= range[1]))
+                  outside += "\n  mode " + std::to_string(i + 1) + ": " + num(index, 3);
+              }
+            if (!line.empty())
+              {
+                pcout << "Effectivity of the frequency estimates (estimate / deviation from the "
+                         "reference), mode: "
+                      << line
+                      << (range.empty() ? std::string() :
+                                          " (checked: within [" + num(range[0]) + ", " +
+                                            num(range[1]) + "])")
+                      << '\n';
+                c["modal_error_estimate"]["effectivity"] = jeff;
+              }
+            if (!outside.empty())
+              throw ComputationError("verification failed (subsection Verification): the "
+                                     "effectivity of the frequency error estimate is outside "
+                                     "'Effectivity range' = [" + num(range[0]) + ", " +
+                                     num(range[1]) + "]:" + outside);
+          }
       }
 
     Json js;

@@ -23,6 +23,8 @@ namespace meshtie
       none
     };
     Method method = Method::automatic;
+    /** Whether a modal analysis is estimated too (a second eigen-solve at p + 1). */
+    bool modes = true;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

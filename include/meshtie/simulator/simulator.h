@@ -28,6 +28,8 @@ namespace meshtie
   struct StaticResults;
   struct SolveStatistics;
   struct InterfaceTraction;
+  struct ModalResults;
+  struct ModalEstimate;
 
   class Simulator
   {
@@ -90,6 +92,15 @@ namespace meshtie
     void run_target(Json &cycles, std::vector<CycleRecord> &records);
     /** The target mode's verdict when the target was not met (thrown by finish()). */
     std::string target_failure;
+    /**
+     * Run @p work with the console silent, keeping the run's figures that
+     * the work may set (the enriched scene of an error estimate: its lines,
+     * warnings and figures are its own, not the user's). Returns the error
+     * message if it threw, else an empty string.
+     */
+    std::string quietly(const std::function<void()> &work);
+    /** The scene of @p cycle with every order raised by one (an estimate's enriched scene). */
+    void enrich(const Cycle &cycle, Cycle &fine) const;
     /** A modal analysis of the cycle's scene (after its static one, if any). */
     void run_modal_analysis(Cycle &cy);
     void report_convergence(const std::vector<CycleRecord> &records);
@@ -104,6 +115,19 @@ namespace meshtie
     void write_input_copies();
     /** The modal phase of a cycle: mass (or its operator), eigen-solve, results. */
     void run_modal(Cycle &cycle);
+    /**
+     * The eigen-solve of the cycle's system (after its static phases): the
+     * operators it needs (matrix-free or assembled, the mass) and the modes.
+     * @p talk: the user's scene (its progress line and timing sections).
+     */
+    ModalResults solve_modal_system(Cycle &cycle, bool talk);
+    /**
+     * The estimated errors of the modes @p res (run_modal_estimate.cc): the
+     * eigen-problem solved again, quietly, with every order raised by one;
+     * the i-th frequency against the enriched i-th. Prints only where it
+     * fails; run_modal() prints the figures in its table.
+     */
+    ModalEstimate estimate_modal_error(Cycle &cycle, const ModalResults &res);
     void check_verification(const std::vector<CycleRecord> &records) const;
     /** Relative deviation of the assembly's volume from 'Exact volume' (last cycle). */
     double volume_deviation = 0;

@@ -1,0 +1,123 @@
+#include <deal.II/base/timer.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/solvers/modal_solver.h>
+
+#include "cycle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+// The modal analysis' estimate of its own discretisation error: the
+// eigen-problem again with every order raised by one (p-hierarchical).
+//
+// The i-th eigenvalue of a Galerkin discretisation converges to the i-th
+// eigenvalue of the continuum (from above where the spaces are conforming
+// and the mass consistent), so the estimate of the i-th frequency is its
+// difference from the enriched i-th frequency: no matching of mode shapes,
+// which is ill-defined for repeated frequencies. For the mode shape, with
+// ||u||_M = 1, lambda_h - lambda = ||u - u_h||_E^2 - lambda ||u - u_h||_M^2:
+// the relative energy error of the shape is sqrt((lambda_h - lambda) /
+// lambda) up to the higher-order M term, for a repeated eigenvalue that of
+// its eigenspace. With a lumped mass that identity does not hold (the
+// variational crime moves eigenvalues either way), and no shape estimate is
+// given. (Measured on the free split cube, mortar, p = 2 | 3: on the modes
+// that are not repeated, the identity and the direct energy difference of
+// the p and p + 1 shapes, unit in M and of one sign, agree within 0.3-1.2 %;
+// on repeated ones the direct difference compares two bases of the
+// eigenspace and means nothing.)
+namespace meshtie
+{
+  ModalEstimate
+  Simulator::estimate_modal_error(Cycle &cy, const ModalResults &res)
+  {
+    using Method = ErrorEstimateParameters::Method;
+    ModalEstimate est;
+    if (parameters.error_estimate.method == Method::none || !parameters.error_estimate.modes)
+      return est;
+    Json je;
+    je["method"] = "p-hierarchical";
+    for (const auto &body : cy.bodies)
+      if (body->parameters.fe_degree + cy.degree_increment >= 8)
+        {
+          pcout << "Error estimate of the modes: none (body " << body->parameters.name
+                << " has p = 8, the highest order; the p-hierarchical estimate needs p + 1)\n";
+          je["method"]              = "none";
+          je["reason"]              = "a body has p = 8, the highest order";
+          cy.json["modal_error_estimate"] = je;
+          return est;
+        }
+
+    Timer        wall(comm, true);
+    Cycle        fine(cy.index, comm);
+    ModalResults fres;
+    enrich(cy, fine);
+    const std::string failure = quietly([&] {
+      build_bodies(fine);
+      build_system(fine);
+      build_ties(fine);
+      check_supports(fine);
+      assemble_system(fine);
+      // as run_modal_analysis(): the supports at zero value, and the mixed
+      // formulation's pressure eliminated
+      if (parameters.statics)
+        fine.system->make_constraints_homogeneous();
+      if (fine.system->pressure)
+        fine.system->assemble();
+      fres = solve_modal_system(fine, false);
+    });
+    wall.stop();
+    if (!failure.empty())
+      {
+        if (parameters.error_estimate.method == Method::p_hierarchical)
+          throw ComputationError("the p-hierarchical error estimate of the modes ('Method = "
+                                 "p-hierarchical' in subsection Error estimate) could not solve "
+                                 "the eigen-problem at p + 1: " + failure);
+        pcout << "Warning: no error estimate of the modes: the eigen-problem at p + 1 failed: "
+              << failure << '\n';
+        je["method"]                    = "none";
+        je["reason"]                    = failure;
+        cy.json["modal_error_estimate"] = je;
+        return est;
+      }
+
+    // Relative figures below the eigen-solves' accuracy are noise: the
+    // Rayleigh quotients are accurate to about the square of the relative
+    // residual, but the inner solves of the iterative eigen-solvers only to
+    // their tolerance; and 1e-8 whatever the tolerance
+    const double largest_residual =
+      std::max(res.residuals.empty() ? 0. : *std::max_element(res.residuals.begin(), res.residuals.end()),
+               fres.residuals.empty() ? 0. : *std::max_element(fres.residuals.begin(), fres.residuals.end()));
+    // (rounded up to a power of ten, of the eigenvalue: the frequency's is half of it,
+    // the mode shape's its square root)
+    est.floor = std::pow(10., std::ceil(std::log10(std::max({1e-8, parameters.modes.tolerance,
+                                                             largest_residual})) - 1e-9));
+    const unsigned int n = res.eigenvalues.size();
+    const double       nan = std::numeric_limits<double>::quiet_NaN();
+    est.frequency.assign(n, nan);
+    est.shape.assign(n, nan);
+    est.enriched.assign(n, nan);
+    const double rigid_threshold = 1e-12 * std::max(res.lambda_max, fres.lambda_max);
+    for (unsigned int i = 0; i < n && i < fres.eigenvalues.size(); ++i)
+      {
+        const double lambda = res.eigenvalues[i], lambda_fine = fres.eigenvalues[i];
+        est.enriched[i] = (lambda_fine < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda_fine)) /
+                          (2 * numbers::PI);
+        if (std::abs(lambda) <= rigid_threshold || std::abs(lambda_fine) <= rigid_threshold)
+          continue;
+        const double f = std::sqrt(std::abs(lambda)), f_fine = std::sqrt(std::abs(lambda_fine));
+        est.frequency[i] = std::abs(f - f_fine) / f_fine;
+        if (!parameters.modes.lumped_mass)
+          est.shape[i] = std::sqrt(std::abs(lambda - lambda_fine) / std::abs(lambda_fine));
+      }
+    est.available     = true;
+    est.enriched_dofs = fine.system->dof_map.n_dofs();
+    est.time          = wall.wall_time();
+    je["enriched_dofs"]             = est.enriched_dofs;
+    je["time_s"]                    = est.time;
+    je["noise_floor"]               = est.floor;
+    cy.json["modal_error_estimate"] = je;
+    return est;
+  }
+} // namespace meshtie
