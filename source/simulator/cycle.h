@@ -50,8 +50,8 @@ namespace meshtie
     bool                available = false;
     /** Relative error of the frequency, |f - f+| / f+; and of the mode shape in energy. */
     std::vector<double> frequency, shape;
-    /** The enriched frequencies f+ (Hz). */
-    std::vector<double> enriched;
+    /** The frequencies f and the enriched ones f+ (Hz). */
+    std::vector<double> value, enriched;
     unsigned long long  enriched_dofs = 0;
     double              time = 0;
     /**
@@ -80,6 +80,15 @@ namespace meshtie
     std::vector<std::vector<AdaptiveStep>> adaptive;
     /** The static error estimate (filled by estimate_static_error). */
     StaticEstimate                     estimate;
+    /** The modal error estimate (filled by run_modal). */
+    ModalEstimate                      modal_estimate;
+    /** The modal analysis' frequencies (Hz, signed) and which modes are rigid. */
+    std::vector<double> frequencies;
+    std::vector<bool>   rigid;
+    /** Whether run_modal leaves the reference-frequency checks to the caller (a target step). */
+    bool defer_modal_checks = false;
+    /** The mode (0-based) whose shape error makes error_indicator in a modal run, or -1. */
+    int                                indicator_mode = -1;
     /** Per body, per active cell of this rank: the estimate's indicator (energy norm). */
     std::vector<Vector<float>>         error_indicator;
     /** This cycle's entry in summary.json, and its phases (time, memory). */

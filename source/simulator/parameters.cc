@@ -554,10 +554,26 @@ namespace meshtie
       {
         const std::string where =
           "Subsection Target accuracy, 'Quantity = " + target.quantity_name() + "': ";
-        MESHTIE_REQUIRE(statics,
-                        where + "the target mode refines a static analysis, and this run has "
-                                "none ('Analysis'). Add 'static' to 'Analysis', or set "
-                                "'Quantity = none'.");
+        const bool of_modes = target.quantity == TargetAccuracyParameters::Quantity::frequency;
+        MESHTIE_REQUIRE(statics || of_modes,
+                        where + "the target mode refines a static analysis for this quantity, "
+                                "and this run has none ('Analysis'). Add 'static' to 'Analysis', "
+                                "or set 'Quantity = none'.");
+        if (of_modes)
+          {
+            MESHTIE_REQUIRE(modal,
+                            where + "a frequency comes from the modal analysis, and this run "
+                                    "has none ('Analysis'). Add 'modal' to 'Analysis'.");
+            MESHTIE_REQUIRE(error_estimate.modes,
+                            where + "the target mode needs the error estimate of the modes, "
+                                    "and 'Modes = false' in subsection Error estimate turns it "
+                                    "off. Remove that entry.");
+            MESHTIE_REQUIRE(target.mode < modes.n_modes,
+                            where + "the modal analysis computes " +
+                              std::to_string(modes.n_modes) +
+                              " modes ('Number of modes' in subsection Modal analysis). Ask "
+                              "for at least " + std::to_string(target.mode + 1) + ".");
+          }
         MESHTIE_REQUIRE(error_estimate.method != ErrorEstimateParameters::Method::none,
                         where + "the target mode needs the error estimate, and 'Method = none' "
                                 "in subsection Error estimate turns it off. Remove that entry.");

@@ -154,7 +154,13 @@ namespace meshtie
                "spurious rigid frequencies) and the supports.";
     pcout << '\n';
     // the estimate of the discretisation error: a column of the table
-    const ModalEstimate est = estimate_modal_error(cy, res);
+    {
+      TimerOutput::Scope scope(timer_output, "Error estimate (modes)");
+      cy.modal_estimate = estimate_modal_error(cy, res);
+    }
+    if (cy.modal_estimate.available)
+      end_phase(phases, "Error estimate (modes)", timer);
+    const ModalEstimate &est = cy.modal_estimate;
     if (est.available)
       {
         double worst_f = 0, worst_s = 0;
@@ -312,6 +318,41 @@ namespace meshtie
                              num(max_residual, 3) + "; tighten 'Tolerance' in subsection "
                              "'Modal analysis'.");
 
+    cy.frequencies.clear();
+    cy.rigid.clear();
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        cy.frequencies.push_back(frequency(res.eigenvalues[i]));
+        cy.rigid.push_back(is_rigid(res.eigenvalues[i]));
+      }
+    // (a target step's modes are checked when the target mode ends)
+    if (!cy.defer_modal_checks)
+      check_reference_frequencies(cy);
+
+    Json js;
+    js["shift"]                 = res.shift;
+    js["inner_solver"]          = res.inner_solver;
+    js["method"]                = res.method;
+    js["restarts"]              = res.restarts;
+    js["operator_applications"] = res.operator_applications;
+    js["inner_cg_iterations"]   = res.inner_iterations;
+    js["deflated_rigid_modes"]  = res.n_deflated;
+    js["multigrid_coarse_dofs"] = res.coarse_dofs;
+    js["factorization_time_s"]  = res.factorization_time;
+    js["eigen_time_s"]          = res.eigen_time;
+    js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";
+    js["rigid_body_modes"]      = n_zero;
+    js["expected_rigid_body_modes"] = expected_rigid_modes;
+    js["total_mass"]            = m_total;
+    c["eigen_solver"]           = js;
+    c["modes"]                  = jmodes;
+  }
+
+  void
+  Simulator::check_reference_frequencies(Cycle &cy)
+  {
+    const unsigned int   n   = cy.frequencies.size();
+    const ModalEstimate &est = cy.modal_estimate;
     // reference frequencies
     const auto &refs = parameters.verification.reference_frequencies;
     if (!refs.empty())
@@ -326,10 +367,10 @@ namespace meshtie
                          << n << ")";
                 continue;
               }
-            const double f = frequency(res.eigenvalues[i]);
+            const double f = cy.frequencies[i];
             if (refs[i] == 0)
               {
-                if (!is_rigid(res.eigenvalues[i]))
+                if (!cy.rigid[i])
                   failures << "\n  mode " << i + 1 << " should be a rigid-body mode but has "
                            << num(f, 4) << " Hz";
                 continue;
@@ -361,7 +402,7 @@ namespace meshtie
               {
                 if (refs[i] == 0 || std::isnan(est.frequency[i]))
                   continue;
-                const double error = std::abs(frequency(res.eigenvalues[i]) - refs[i]) / refs[i];
+                const double error = std::abs(cy.frequencies[i] - refs[i]) / refs[i];
                 if (!(error > 10 * accuracy && est.frequency[i] > est.floor / 2))
                   continue;
                 const double index = est.frequency[i] / error;
@@ -381,7 +422,7 @@ namespace meshtie
                                           " (checked: within [" + num(range[0]) + ", " +
                                             num(range[1]) + "])")
                       << '\n';
-                c["modal_error_estimate"]["effectivity"] = jeff;
+                cy.json["modal_error_estimate"]["effectivity"] = jeff;
               }
             if (!outside.empty())
               throw ComputationError("verification failed (subsection Verification): the "
@@ -391,23 +432,6 @@ namespace meshtie
           }
       }
 
-    Json js;
-    js["shift"]                 = res.shift;
-    js["inner_solver"]          = res.inner_solver;
-    js["method"]                = res.method;
-    js["restarts"]              = res.restarts;
-    js["operator_applications"] = res.operator_applications;
-    js["inner_cg_iterations"]   = res.inner_iterations;
-    js["deflated_rigid_modes"]  = res.n_deflated;
-    js["multigrid_coarse_dofs"] = res.coarse_dofs;
-    js["factorization_time_s"]  = res.factorization_time;
-    js["eigen_time_s"]          = res.eigen_time;
-    js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";
-    js["rigid_body_modes"]      = n_zero;
-    js["expected_rigid_body_modes"] = expected_rigid_modes;
-    js["total_mass"]            = m_total;
-    c["eigen_solver"]           = js;
-    c["modes"]                  = jmodes;
   }
 
 } // namespace meshtie

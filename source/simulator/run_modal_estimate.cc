@@ -1,6 +1,8 @@
 #include <deal.II/base/timer.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/output/error_estimate.h>
+#include <meshtie/output/modal_postprocess.h>
 #include <meshtie/solvers/modal_solver.h>
 
 #include "cycle.h"
@@ -98,10 +100,12 @@ namespace meshtie
     est.frequency.assign(n, nan);
     est.shape.assign(n, nan);
     est.enriched.assign(n, nan);
+    est.value.assign(n, nan);
     const double rigid_threshold = 1e-12 * std::max(res.lambda_max, fres.lambda_max);
     for (unsigned int i = 0; i < n && i < fres.eigenvalues.size(); ++i)
       {
         const double lambda = res.eigenvalues[i], lambda_fine = fres.eigenvalues[i];
+        est.value[i] = (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) / (2 * numbers::PI);
         est.enriched[i] = (lambda_fine < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda_fine)) /
                           (2 * numbers::PI);
         if (std::abs(lambda) <= rigid_threshold || std::abs(lambda_fine) <= rigid_threshold)
@@ -110,6 +114,55 @@ namespace meshtie
         est.frequency[i] = std::abs(f - f_fine) / f_fine;
         if (!parameters.modes.lumped_mass)
           est.shape[i] = std::sqrt(std::abs(lambda - lambda_fine) / std::abs(lambda_fine));
+      }
+    // ---- the cell indicator of one mode (the target mode's marking): the
+    // energy of the difference of its p and p + 1 shapes, each unit in M and
+    // of the sign that makes them closest; for a repeated frequency (the
+    // modes within 1e-6 of its eigenvalue at both orders) the root sum of
+    // squares over its eigenspace's modes, whose bases differ by a rotation
+    // but whose error sits in the same cells
+    const int m = cy.indicator_mode;
+    if (m >= 0 && m < int(n) && m < int(fres.eigenvalues.size()) && !std::isnan(est.frequency[m]))
+      {
+        auto unit = [&](const ElasticSystem &sys, const TrilinosWrappers::MPI::Vector &v,
+                        const double sign) {
+          std::vector<LinearAlgebra::distributed::Vector<double>> phi(sys.bodies.size());
+          for (unsigned int b = 0; b < sys.bodies.size(); ++b)
+            sys.extract_body_vector(v, b, phi[b]);
+          const double mass = mode_masses(sys, phi, parameters.modes.lumped_mass).generalized_mass;
+          for (auto &x : phi)
+            x *= sign / std::sqrt(mass);
+          return phi;
+        };
+        auto close = [](const std::vector<double> &l, const unsigned int i, const unsigned int j) {
+          return std::abs(l[i] - l[j]) <= 1e-6 * std::abs(l[i]);
+        };
+        std::vector<Vector<float>> sum;
+        for (unsigned int j = 0; j < n && j < fres.eigenvalues.size(); ++j)
+          {
+            if (!(close(res.eigenvalues, m, j) && close(fres.eigenvalues, m, j)))
+              continue;
+            const auto coarse = unit(*cy.system, res.modes[j], 1.);
+            const auto plus   = energy_difference(*cy.system, coarse, *fine.system,
+                                                unit(*fine.system, fres.modes[j], 1.));
+            const auto minus  = energy_difference(*cy.system, coarse, *fine.system,
+                                                unit(*fine.system, fres.modes[j], -1.));
+            const auto &d = plus.energy <= minus.energy ? plus : minus;
+            if (sum.empty())
+              {
+                sum = d.cell_energy;
+                for (auto &v : sum)
+                  v.scale(v);
+              }
+            else
+              for (unsigned int b = 0; b < sum.size(); ++b)
+                for (unsigned int c = 0; c < sum[b].size(); ++c)
+                  sum[b][c] += d.cell_energy[b][c] * d.cell_energy[b][c];
+          }
+        for (auto &v : sum)
+          for (auto &x : v)
+            x = std::sqrt(x);
+        cy.error_indicator = std::move(sum);
       }
     est.available     = true;
     est.enriched_dofs = fine.system->dof_map.n_dofs();

@@ -446,7 +446,12 @@ namespace meshtie
     const StaticResults res = static_results(cy, solution, stats, u);
     const InterfaceTraction traction = tie_results(cy, solution, u, res);
     const CycleRecord rec = static_record(cy, res);
-    cy.error_indicator = estimate_static_error(cy, res, u);
+    {
+      TimerOutput::Scope scope(timer_output, "Error estimate");
+      cy.error_indicator = estimate_static_error(cy, res, u);
+    }
+    if (cy.estimate.available)
+      end_phase(phases, "Error estimate", timer);
     const std::vector<Vector<float>> &error_indicator = cy.error_indicator;
     // ---- graphics
     if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))

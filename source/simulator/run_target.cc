@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -156,6 +157,10 @@ namespace meshtie
     const TargetAccuracyParameters &tp = parameters.target;
     const unsigned int              nb = parameters.bodies.size();
     const std::string               quantity = tp.quantity_name();
+    using Q                                  = TargetAccuracyParameters::Quantity;
+    // a frequency: every step is a modal analysis (after the static one, if
+    // any), its estimate and cell indicators those of the mode
+    const bool of_modes = tp.quantity == Q::frequency;
     std::vector<unsigned int>              degree_increase(nb, 0);
     std::vector<std::vector<AdaptiveStep>> adaptive(nb);
     std::vector<Action>                    last_action(nb, Action::none);
@@ -191,15 +196,36 @@ namespace meshtie
         in_phase("building the ties", [&] { build_ties(*cy); });
         in_phase("checking the supports", [&] { check_supports(*cy); });
         in_phase("assembling the stiffness matrix", [&] { assemble_system(*cy); });
-        in_phase("the static analysis", [&] { records.push_back(run_static(*cy)); });
+        if (parameters.statics)
+          in_phase("the static analysis", [&] { records.push_back(run_static(*cy)); });
+        if (of_modes)
+          {
+            cy->indicator_mode     = tp.mode;
+            cy->defer_modal_checks = true;
+            run_modal_analysis(*cy);
+          }
         step_time.stop();
-        const StaticEstimate &est = cy->estimate;
-        require_computation(est.available,
+        const StaticEstimate &est  = cy->estimate;
+        const ModalEstimate & mest = cy->modal_estimate;
+        require_computation(of_modes ? mest.available : est.available,
                                     "the target mode (subsection Target accuracy) needs the "
                                     "error estimate of every step, and step " +
                                       std::to_string(step) + " has none (see above)");
         double q = est.energy;
-        if (tp.quantity == TargetAccuracyParameters::Quantity::strain_energy)
+        if (of_modes)
+          {
+            require_computation(tp.mode < mest.frequency.size(),
+                                "subsection Target accuracy: the modal analysis returned " +
+                                  std::to_string(mest.frequency.size()) + " modes, not mode " +
+                                  std::to_string(tp.mode + 1));
+            q = mest.frequency[tp.mode];
+            require_computation(std::isfinite(q),
+                                "subsection Target accuracy: mode " + std::to_string(tp.mode + 1) +
+                                  " is a rigid-body mode (zero frequency), which has no error "
+                                  "to refine for; name an elastic mode (after the " +
+                                  std::to_string(cy->expected_rigid_modes) + " rigid ones)");
+          }
+        else if (tp.quantity == TargetAccuracyParameters::Quantity::strain_energy)
           q = est.strain_energy;
         else if (tp.quantity == TargetAccuracyParameters::Quantity::probe)
           {
@@ -227,8 +253,12 @@ namespace meshtie
         // way it pointed, and is kept within [1, 10] (never below the
         // p-hierarchical estimate itself)
         Tensor<1, 3> value, fine;
-        using Q = TargetAccuracyParameters::Quantity;
-        if (tp.quantity == Q::energy || tp.quantity == Q::strain_energy)
+        if (of_modes)
+          {
+            value[0] = mest.value[tp.mode];
+            fine[0]  = mest.enriched[tp.mode];
+          }
+        else if (tp.quantity == Q::energy || tp.quantity == Q::strain_energy)
           {
             value[0] = est.strain_energy_value;
             fine[0]  = est.strain_energy_fine;
@@ -276,20 +306,23 @@ namespace meshtie
         HistoryRow row;
         row.step          = step;
         row.dofs          = cy->system->dof_map.n_dofs();
-        row.enriched_dofs = est.enriched_dofs;
+        row.enriched_dofs = of_modes ? mest.enriched_dofs : est.enriched_dofs;
         row.wall          = run_time.wall_time();
         row.step_time     = step_time.wall_time();
         row.estimate      = q;
         row.raw           = raw;
         row.calibration   = calibration;
-        row.energy        = est.energy;
+        row.energy        = of_modes ? std::numeric_limits<double>::quiet_NaN() : est.energy;
         for (unsigned int b = 0; b < nb; ++b)
           {
             row.cells += cy->bodies[b]->n_cells();
             row.degrees += (b > 0 ? " " : "") + cy->bodies[b]->parameters.name + ":" +
                            std::to_string(cy->bodies[b]->fe.degree);
           }
-        const CycleRecord &rec = records.back();
+        const auto &refs = parameters.verification.reference_frequencies;
+        if (of_modes && tp.mode < refs.size() && refs[tp.mode] > 0)
+          row.true_error = std::abs(mest.value[tp.mode] - refs[tp.mode]) / refs[tp.mode];
+        const CycleRecord &rec = records.empty() ? CycleRecord() : records.back();
         if (tp.quantity == TargetAccuracyParameters::Quantity::energy && !parameters.verification.exact_displacement.empty())
           row.true_error = rec.energy;
         if (tp.quantity == TargetAccuracyParameters::Quantity::probe &&
@@ -578,7 +611,7 @@ namespace meshtie
         pcout << o.str() << '\n';
         csv << r.step << ',' << r.dofs << ',' << r.enriched_dofs << ',' << r.cells << ",\"" << r.degrees
             << "\"," << (parameters.test_mode ? 0. : r.wall) << ',' << (parameters.test_mode ? 0. : r.step_time)
-            << ',' << r.raw << ',' << r.calibration << ',' << r.estimate << ',' << r.energy << ',' << (r.true_error >= 0 ? std::to_string(r.true_error) : "")
+            << ',' << r.raw << ',' << r.calibration << ',' << r.estimate << ',' << (std::isfinite(r.energy) ? num(r.energy, 6) : std::string()) << ',' << (r.true_error >= 0 ? std::to_string(r.true_error) : "")
             << ",\"" << r.action << "\"\n";
         Json j;
         j["step"]          = r.step;
@@ -590,7 +623,8 @@ namespace meshtie
         j["estimate"]      = r.estimate;
         j["p_hierarchical"] = r.raw;
         j["calibration"]   = r.calibration;
-        j["energy_estimate"] = r.energy;
+        if (std::isfinite(r.energy))
+          j["energy_estimate"] = r.energy;
         if (r.true_error >= 0)
           j["true_error"] = r.true_error;
         j["refinement"] = r.action;
@@ -623,9 +657,12 @@ namespace meshtie
         else
           pcout << "Warning: " << message << '\n';
       }
-    // the modes of the final discretisation
-    if (parameters.modal)
+    // the modes of the final discretisation (a frequency's steps made them:
+    // the last one's are checked against the references now)
+    if (parameters.modal && !of_modes)
       run_modal_analysis(*last);
+    if (of_modes)
+      check_reference_frequencies(*last);
     last->json["phases"] = last->phases;
     cycles.push_back(last->json);
   }

@@ -18,6 +18,8 @@ namespace meshtie
           return "probe " + std::to_string(probe + 1);
         case Quantity::reaction:
           return "reaction " + reaction;
+        case Quantity::frequency:
+          return "frequency of mode " + std::to_string(mode + 1);
         default:
           return "none";
       }
@@ -34,7 +36,9 @@ namespace meshtie
       "What the run refines for: 'energy' (the energy norm of the whole "
       "assembly), 'strain energy', 'probe N' (the displacement at the N-th of "
       "'Probe points' in subsection Output; 'probe' is the first) or 'reaction "
-      "body/condition' (the total reaction of a support). The run starts from "
+      "body/condition' (the total reaction of a support), or 'frequency N' (the "
+      "frequency of mode N of the modal analysis, numbered as in its table, the "
+      "rigid-body modes of a free assembly first). The run starts from "
       "the meshes and orders of the bodies, estimates the error (p-hierarchical, "
       "subsection Error estimate), and refines until the estimated relative "
       "error of the quantity is at most 'Relative accuracy' or a budget ends "
@@ -89,7 +93,8 @@ namespace meshtie
     prm.enter_subsection("Target accuracy");
     const std::string q = Utilities::trim(prm.get("Quantity"));
     const std::string usage =
-      "give 'none', 'energy', 'strain energy', 'probe N' or 'reaction body/condition'.";
+      "give 'none', 'energy', 'strain energy', 'probe N', 'reaction body/condition' or "
+      "'frequency N'.";
     if (q == "none" || q.empty())
       quantity = Quantity::none;
     else if (q == "energy" || q == "energy norm")
@@ -120,6 +125,28 @@ namespace meshtie
                         "Subsection Target accuracy, entry 'Quantity' = '" + q +
                           "': probes are numbered from 1; " + usage);
         probe = idx - 1;
+      }
+    else if (q.compare(0, 9, "frequency") == 0)
+      {
+        quantity            = Quantity::frequency;
+        const std::string n = Utilities::trim(q.substr(9));
+        int               idx = 0;
+        try
+          {
+            std::size_t used = 0;
+            idx              = std::stoi(n, &used);
+            MESHTIE_REQUIRE(used == n.size(), "");
+          }
+        catch (...)
+          {
+            throw InputError("Subsection Target accuracy, entry 'Quantity' = '" + q + "': '" + n +
+                             "' is not a mode number (as in the mode table: 7 for the first "
+                             "elastic mode of a free assembly); " + usage);
+          }
+        MESHTIE_REQUIRE(idx >= 1,
+                        "Subsection Target accuracy, entry 'Quantity' = '" + q +
+                          "': modes are numbered from 1; " + usage);
+        mode = idx - 1;
       }
     else if (q.compare(0, 8, "reaction") == 0)
       {

@@ -649,7 +649,9 @@ namespace meshtie
                       " free DoFs (one mode each). Ask for at most " + std::to_string(n_free) +
                       " modes, or refine the mesh.");
     // the Krylov basis below must be smaller than the free DoFs; small models
-    // (automatic choice) or models too small for the basis go dense
+    // (automatic choice) or models too small for the basis go dense (every
+    // eigenpair: 8.1 s at 1404 free DoFs, where Krylov-Schur with MUMPS takes
+    // a fraction of a second, so only up to 400)
     const unsigned int krylov_basis =
       prm.n_blocks > 0 ?
         prm.n_blocks * prm.block_size :
@@ -658,7 +660,7 @@ namespace meshtie
                            prm.block_size +
                          1);
     const bool matrix_free = mass == nullptr;
-    if ((prm.inner_solver == "auto" && n_free <= 1500) ||
+    if ((prm.inner_solver == "auto" && n_free <= 400) ||
         (prm.n_blocks == 0 && krylov_basis >= n_free))
       {
         MESHTIE_REQUIRE(!matrix_free,

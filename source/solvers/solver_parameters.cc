@@ -188,7 +188,7 @@ namespace meshtie
                       "CG with p-multigrid on K - sigma M (its shift below zero, or below "
                       "the lowest eigenvalue) to 1e-3 of 'Tolerance'; not with the mixed "
                       "u-p formulation. 'auto': direct up to 3e5 DoFs, matrix-free above "
-                      "(AMG-CG if a body is mixed); a model of at most 1500 free DoFs gets "
+                      "(AMG-CG if a body is mixed); a model of at most 400 free DoFs gets "
                       "every mode from a dense LAPACK solve instead (also with 'direct' or "
                       "'AMG-CG' when the Krylov basis would not be smaller than its free "
                       "DoFs). Rigid-body motions that the supports leave free and the ties "

@@ -128,6 +128,12 @@ namespace meshtie
      * fails; run_modal() prints the figures in its table.
      */
     ModalEstimate estimate_modal_error(Cycle &cycle, const ModalResults &res);
+    /**
+     * The modes of @p cycle against 'Reference frequencies' (subsection
+     * Verification), and the effectivity of their estimates: printed, and
+     * thrown as a ComputationError where a check fails.
+     */
+    void check_reference_frequencies(Cycle &cycle);
     void check_verification(const std::vector<CycleRecord> &records) const;
     /** Relative deviation of the assembly's volume from 'Exact volume' (last cycle). */
     double volume_deviation = 0;

@@ -28,10 +28,13 @@ namespace meshtie
       /** The displacement of probe `probe` (subsection Output, 'Probe points'). */
       probe,
       /** The total reaction of condition `reaction` ("body/condition"). */
-      reaction
+      reaction,
+      /** The frequency of mode `mode` (0-based) of the modal analysis. */
+      frequency
     };
     Quantity     quantity = Quantity::none;
     unsigned int probe    = 0;
+    unsigned int mode     = 0;
     std::string  reaction;
     /** The relative accuracy asked for. */
     double relative_accuracy = 1e-3;
