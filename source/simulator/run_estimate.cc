@@ -55,12 +55,17 @@ namespace meshtie
   }
 
   void
-  Simulator::enrich(const Cycle &cy, Cycle &fine) const
+  Simulator::build_enriched(const Cycle &cy, Cycle &fine)
   {
     fine.degree_increment   = cy.degree_increment + 1;
     fine.global_refinements = cy.global_refinements;
     fine.degree_increase    = cy.degree_increase;
     fine.adaptive           = cy.adaptive;
+    build_bodies(fine);
+    build_system(fine);
+    build_ties(fine);
+    check_supports(fine);
+    assemble_system(fine);
   }
 
   std::vector<Vector<float>>
@@ -93,13 +98,8 @@ namespace meshtie
     std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(bodies.size());
     StaticResults                                           fres;
     double                                                  fine_residual = 0;
-    enrich(cy, fine);
     const std::string failure = quietly([&] {
-      build_bodies(fine);
-      build_system(fine);
-      build_ties(fine);
-      check_supports(fine);
-      assemble_system(fine);
+      build_enriched(cy, fine);
       TrilinosWrappers::MPI::Vector solution;
       fine_residual = solve_static(*fine.system, parameters.solver, solution).relative_residual;
       for (unsigned int b = 0; b < bodies.size(); ++b)

@@ -54,13 +54,8 @@ namespace meshtie
     Timer        wall(comm, true);
     Cycle        fine(cy.index, comm);
     ModalResults fres;
-    enrich(cy, fine);
     const std::string failure = quietly([&] {
-      build_bodies(fine);
-      build_system(fine);
-      build_ties(fine);
-      check_supports(fine);
-      assemble_system(fine);
+      build_enriched(cy, fine);
       // as run_modal_analysis(): the supports at zero value, and the mixed
       // formulation's pressure eliminated
       if (parameters.statics)

@@ -99,8 +99,11 @@ namespace meshtie
      * message if it threw, else an empty string.
      */
     std::string quietly(const std::function<void()> &work);
-    /** The scene of @p cycle with every order raised by one (an estimate's enriched scene). */
-    void enrich(const Cycle &cycle, Cycle &fine) const;
+    /**
+     * The scene of @p cycle built again in @p fine with every order raised by
+     * one (an estimate's enriched scene), up to its assembled system.
+     */
+    void build_enriched(const Cycle &cycle, Cycle &fine);
     /** A modal analysis of the cycle's scene (after its static one, if any). */
     void run_modal_analysis(Cycle &cy);
     void report_convergence(const std::vector<CycleRecord> &records);
