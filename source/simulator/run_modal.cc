@@ -15,6 +15,7 @@
 
 #include "cycle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -153,11 +154,15 @@ namespace meshtie
             << " Hz) were found: check the ties (gaps without the offset correction give "
                "spurious rigid frequencies) and the supports.";
     pcout << '\n';
-    // the estimate of the discretisation error: a column of the table
-    {
-      TimerOutput::Scope scope(timer_output, "Error estimate (modes)");
-      cy.modal_estimate = estimate_modal_error(cy, res);
-    }
+    // the estimate of the discretisation error: a column of the table (not
+    // of modes the eigen-solver did not converge, which fail the run below)
+    const bool converged =
+      std::all_of(res.residuals.begin(), res.residuals.end(), [](const double r) { return r < 1e-4; });
+    if (converged)
+      {
+        TimerOutput::Scope scope(timer_output, "Error estimate (modes)");
+        cy.modal_estimate = estimate_modal_error(cy, res);
+      }
     if (cy.modal_estimate.available)
       end_phase(phases, "Error estimate (modes)", timer);
     const ModalEstimate &est = cy.modal_estimate;
