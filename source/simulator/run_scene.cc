@@ -490,16 +490,17 @@ namespace meshtie
                 << ", but these two bodies are not tied to each other; the entry has no "
                    "effect.\n";
       }
-    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_singular > 0)
+    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_unstable > 0)
       pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
             << " slave DoFs of tied nodes left free (their faces are covered by less than "
                "1 % of their shape function's integral, or not at all), "
             << ties.mortar_dropped_segments
             << " overlap segments dropped (a point farther from its master face than "
                "three gap tolerances, or a projection that did not converge), "
-            << ties.mortar_singular
-            << " face systems left out (slivers of coverage). The ties stay consistent; "
-               "check the contact region if these are many.\n";
+            << ties.mortar_unstable
+            << " tied nodes left out of a face's equations (a sliver of coverage made "
+               "their dual function ill-conditioned; they keep their other faces' ties). "
+               "The ties stay consistent; check the contact region if these are many.\n";
 
     if (ties.mortar_curved_faces > 0)
       {

@@ -130,6 +130,97 @@ namespace meshtie
     return true;
   }
 
+  namespace
+  {
+    /**
+     * The amplification of each tied node's dual function on the covered
+     * part of the face, int |psi_i| / int_face phi_i: the row of node i sums
+     * to its weight D_i, and this ratio is how much larger the sum of its
+     * coefficients' magnitudes is (a sliver of coverage gives large dual
+     * functions of opposite signs whose round-off breaks the exact
+     * reproduction of rigid motions). Returns the worst node's position in
+     * `act` and its ratio.
+     */
+    std::pair<unsigned int, double>
+    worst_amplification(const ArrayView<const MortarPoint> &points,
+                        const FaceDualBasis &               basis,
+                        const std::vector<double> &         d_full)
+    {
+      const std::vector<unsigned int> &act = basis.act, &rem = basis.rem;
+      const unsigned int               na  = act.size();
+      std::vector<double>              l1(na, 0.);
+      for (const auto &qp : points)
+        {
+          double removed = 0;
+          for (const auto b : rem)
+            removed += qp.phi[b];
+          for (unsigned int i = 0; i < na; ++i)
+            {
+              double psi = 0;
+              for (unsigned int l = 0; l < na; ++l)
+                psi += basis.a(i, l) * (qp.phi[act[l]] + basis.gamma[l] * removed);
+              l1[i] += std::abs(psi) * qp.w;
+            }
+        }
+      std::pair<unsigned int, double> worst(0, 0.);
+      for (unsigned int i = 0; i < na; ++i)
+        {
+          const double r = l1[i] / d_full[act[i]];
+          if (!(r <= worst.second))
+            worst = {i, r};
+        }
+      return worst;
+    }
+  } // namespace
+
+  void
+  MortarIntegrator::stable_dual_basis(const ArrayView<const MortarPoint> &points,
+                                      const FullMatrix<double> &          mc,
+                                      const std::vector<double> &         dc,
+                                      const std::vector<double> &         d_full,
+                                      std::vector<bool> &                 tied_nodes,
+                                      FaceDualBasis &                     basis,
+                                      MortarFaceResult &                  result) const
+  {
+    // A tied node whose dual function on this face is ill-conditioned (its
+    // shape function barely covered) is left out of this face's equations:
+    // its shape function is given to the tied ones like an untied node's,
+    // which keeps the face's equations exact for rigid and linear fields;
+    // the node keeps the rows of its other faces (or stays free, reported).
+    // The limit: a fully or partly covered Gauss-Lobatto face of degree
+    // p <= 8 amplifies by at most 18 (4.24^2 at p = 8, partial coverage
+    // cut at a node; 14 is the largest of the test suite), a sliver of
+    // coverage by 1e5 (the CubeSat at mixed orders), whose round-off lost
+    // the rigid modes.
+    constexpr double limit = 100;
+    while (true)
+      {
+        unsigned int drop = numbers::invalid_unsigned_int;
+        if (make_dual_basis(mc, dc, d_full, tied_nodes, basis))
+          {
+            if (basis.act.empty())
+              return;
+            const auto worst = worst_amplification(points, basis, d_full);
+            if (worst.second <= limit)
+              return;
+            drop = basis.act[worst.first];
+          }
+        else
+          {
+            // singular N: the least covered node goes first
+            double least = std::numeric_limits<double>::max();
+            for (const auto j : basis.act)
+              if (dc[j] / d_full[j] < least)
+                {
+                  least = dc[j] / d_full[j];
+                  drop  = j;
+                }
+          }
+        tied_nodes[drop] = false;
+        ++result.unstable_nodes;
+      }
+  }
+
   MortarFaceResult
   MortarIntegrator::integrate(const MasterFace &                            slave,
                               const std::vector<unsigned int> &             candidates,
@@ -427,19 +518,14 @@ namespace meshtie
                 done[c] = true;
               }
           }
-        const std::vector<bool> tied_nodes(tied.begin() + c0 * nf, tied.begin() + (c0 + 1) * nf);
-        if (!make_dual_basis(mc, dc, d_full, tied_nodes, basis))
-          {
-            ++result.singular;
-            continue;
-          }
+        std::vector<bool> tied_nodes(tied.begin() + c0 * nf, tied.begin() + (c0 + 1) * nf);
+        stable_dual_basis(points, mc, dc, d_full, tied_nodes, basis, result);
         const std::vector<unsigned int> &act = basis.act, &rem = basis.rem;
         const unsigned int               na  = act.size();
         if (na == 0)
           continue;
         const FullMatrix<double> & a     = basis.a;
         const std::vector<double> &gamma = basis.gamma;
-
         // dense sums per master face, put into the rows once per face
         const unsigned int                          nc = comps.size();
         std::map<unsigned int, std::vector<double>> master_sums;

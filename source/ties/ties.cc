@@ -622,7 +622,7 @@ namespace meshtie
                       }
                   }
                 mortar_dropped_segments += r.dropped_segments;
-                mortar_singular += r.singular;
+                mortar_unstable += r.unstable_nodes;
               }
         }
   }
@@ -762,7 +762,7 @@ namespace meshtie
       }
     mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
     mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
-    mortar_singular         = Utilities::MPI::sum(mortar_singular, comm);
+    mortar_unstable         = Utilities::MPI::sum(mortar_unstable, comm);
     mortar_curved_faces       = Utilities::MPI::sum(mortar_curved_faces, comm);
     mortar_integration_change = Utilities::MPI::max(mortar_integration_change, comm);
     for (unsigned int pi = 0; pi < pairs.size(); ++pi)

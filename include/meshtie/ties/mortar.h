@@ -92,8 +92,10 @@ namespace meshtie
     double                         face_area = 0;
     /** Overlap segments dropped (projection failed or too far). */
     unsigned int dropped_segments = 0;
-    /** Dual-basis systems that were singular (face left out for those DoFs). */
-    unsigned int singular = 0;
+    /** Tied nodes (per set of components) left out of this face's dual
+     * basis: their dual function on the covered part was ill-conditioned
+     * or singular (a sliver of coverage). */
+    unsigned int unstable_nodes = 0;
     /** Every overlap was integrated exactly (both faces parallelograms, or the
      * element-based rule, which is not refined by subdivision). */
     bool exact = true;
@@ -203,6 +205,20 @@ namespace meshtie
                         MortarFaceResult &                result,
                         PointPool &                       pool) const;
     /** The face mass, the dual basis of each set of tied components, and the rows. */
+    /**
+     * make_dual_basis() for the tied nodes @p tied_nodes of a face, leaving
+     * out (untying on this face, counted in @p result) the nodes whose dual
+     * function on the covered part @p points is ill-conditioned: int |psi_i|
+     * above 100 times the node's full-face integral, or N singular.
+     */
+    void stable_dual_basis(const ArrayView<const MortarPoint> &points,
+                           const FullMatrix<double> &          mc,
+                           const std::vector<double> &         dc,
+                           const std::vector<double> &         d_full,
+                           std::vector<bool> &                 tied_nodes,
+                           FaceDualBasis &                     basis,
+                           MortarFaceResult &                  result) const;
+
     void add_rows(const MasterFace &                            slave,
                   const ArrayView<const MortarPoint> &          points,
                   const std::vector<double> &                   d_full,

@@ -75,8 +75,9 @@ namespace meshtie
     std::vector<std::array<unsigned int, 4>> piece_links() const;
 
     std::vector<TieLine>           lines;
-    /** Mortar ties: nodes left free (barely covered), segments dropped, singular dual bases. */
-    unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_singular = 0;
+    /** Mortar ties: nodes left free (barely covered), segments dropped, tied
+     * nodes left out of a face's ill-conditioned dual basis. */
+    unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_unstable = 0;
     /**
      * Mortar ties on curved or distorted faces (not integrated exactly): how
      * many slave faces, the pieces per master edge, and the largest change of
