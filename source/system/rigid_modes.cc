@@ -5,6 +5,8 @@
 
 #include <Epetra_MultiVector.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <numeric>
 #include <sstream>
@@ -171,6 +173,16 @@ namespace meshtie
                                          m, nd.components[k], nd.points[k], centre[g], size[g]);
                 }
             if (!known)
+              continue;
+            // a line every rigid motion satisfies (a hanging node's, whose
+            // residual is round-off) holds nothing: left out, so that the
+            // round-off of thousands of them (the target mode's local
+            // refinement of a free assembly) does not make the trace below
+            // look like a support
+            double largest = 0;
+            for (unsigned int m = 0; m < 6; ++m)
+              largest = std::max(largest, std::abs(r[m]));
+            if (largest <= 1e-9)
               continue;
             for (unsigned int m = 0; m < 6; ++m)
               for (unsigned int n = 0; n < 6; ++n)
