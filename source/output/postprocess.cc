@@ -6,6 +6,7 @@
 
 #include <meshtie/output/exact_solution.h>
 #include <meshtie/output/postprocess.h>
+#include <meshtie/output/stress_report.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <algorithm>
@@ -360,63 +361,19 @@ namespace meshtie
       res.max_point        = Point<3>(sum[1], sum[2], sum[3]);
     }
 
-    // --- probes
-    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
-    const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
-    for (const auto &p : probe_points)
+    // --- probes (located on the curved cells, with their stress)
+    for (const auto &pv : evaluate_points(system, u, probe_points))
       {
-        ProbeValue   pv;
-        pv.point = p;
-        unsigned int key = ~0u;
-        Tensor<1, 3> value;
-        for (unsigned int b = 0; b < system.bodies.size() && key == ~0u; ++b)
-          {
-            const Body &body = *system.bodies[b];
-            BoundingBox<3> body_box = body.bounding_box;
-            body_box.extend(1e-8 * body_box.side_length(0) + 1e-12);
-            if (!body_box.point_inside(p))
-              continue;
-            for (const auto &cell : body.dof_handler.active_cell_iterators())
-              if (cell->is_locally_owned())
-                {
-                  BoundingBox<3> bb = cell->bounding_box();
-                  bb.extend(0.1 * cell->diameter());
-                  if (!bb.point_inside(p))
-                    continue;
-                  Point<3> unit;
-                  try
-                    {
-                      unit = body.mapping().transform_real_to_unit_cell(cell, p);
-                    }
-                  catch (const Mapping<3>::ExcTransformationFailed &)
-                    {
-                      continue;
-                    }
-                  if (!GeometryInfo<3>::is_inside_unit_cell(unit, 1e-8))
-                    continue;
-                  FEValues<3> fv(body.mapping(),
-                                 body.fe,
-                                 Quadrature<3>(GeometryInfo<3>::project_to_unit_cell(unit)),
-                                 update_values);
-                  fv.reinit(cell);
-                  std::vector<Tensor<1, 3>> v(1);
-                  fv[FEValuesExtractors::Vector(0)].get_function_values(u[b], v);
-                  value = v[0];
-                  key   = b * n_ranks + my_rank;
-                  break;
-                }
-          }
-        const unsigned int owner_key = Utilities::MPI::min(key, comm);
-        pv.found                     = owner_key != ~0u;
-        if (pv.found)
-          {
-            pv.body = owner_key / n_ranks;
-            if (key != owner_key)
-              value = Tensor<1, 3>();
-            for (unsigned int d = 0; d < 3; ++d)
-              pv.displacement[d] = Utilities::MPI::sum(value[d], comm);
-          }
-        res.probes.push_back(pv);
+        ProbeValue p;
+        p.point        = probe_points[res.probes.size()];
+        p.found        = pv.found;
+        p.body         = pv.body;
+        p.displacement = pv.displacement;
+        p.stress       = pv.stress;
+        p.von_mises    = pv.von_mises;
+        p.distance     = pv.distance;
+        p.nearest_body = pv.nearest_body;
+        res.probes.push_back(p);
       }
     return res;
   }

@@ -80,6 +80,25 @@ namespace meshtie
                       "semicolons. The run fails when the computed "
                       "displacement of the last cycle differs from it by more "
                       "than 'Reference tolerance' times its length.");
+    prm.declare_entry("Reference probe stresses",
+                      "",
+                      Patterns::Anything(),
+                      "Known stresses at the 'Probe points' of subsection Output (for "
+                      "example from beam theory), one tensor of six comma-separated "
+                      "numbers 'xx, yy, zz, xy, xz, yz' per probe, separated by "
+                      "semicolons. The run fails when the computed stress of the last "
+                      "cycle differs from it by more than 'Stress reference tolerance' "
+                      "times its norm.");
+    prm.declare_entry("Stress reference tolerance",
+                      "0.02",
+                      Patterns::Double(0),
+                      "Relative tolerance of the probe stress check.");
+    prm.declare_entry("Maximum von Mises deviation",
+                      "0",
+                      Patterns::Double(0),
+                      "If positive (with 'Exact displacement'), the run fails when a "
+                      "body's largest von Mises stress differs from the exact one at "
+                      "its point by more than this, relative to the exact maximum.");
     prm.declare_entry("Reference tolerance",
                       "0.01",
                       Patterns::Double(0),
@@ -172,6 +191,25 @@ namespace meshtie
     compare_matrix_free   = prm.get_bool("Compare matrix-free operator");
     exact_volume          = prm.get_double("Exact volume");
     volume_tolerance      = prm.get_double("Volume tolerance");
+    stress_reference_tolerance = prm.get_double("Stress reference tolerance");
+    max_von_mises_deviation    = prm.get_double("Maximum von Mises deviation");
+    probe_stress_references.clear();
+    for (const auto &p : Utilities::split_string_list(prm.get("Reference probe stresses"), ';'))
+      {
+        const auto c = Utilities::split_string_list(p);
+        MESHTIE_REQUIRE(c.size() == 6,
+                        "Subsection Verification, entry 'Reference probe stresses': '" + p +
+                          "' is not six comma-separated numbers 'xx, yy, zz, xy, xz, yz'.");
+        const auto            v = Utilities::string_to_double(c);
+        SymmetricTensor<2, 3> s;
+        s[0][0] = v[0];
+        s[1][1] = v[1];
+        s[2][2] = v[2];
+        s[0][1] = v[3];
+        s[0][2] = v[4];
+        s[1][2] = v[5];
+        probe_stress_references.push_back(s);
+      }
     probe_references.clear();
     for (const auto &p :
          Utilities::split_string_list(prm.get("Reference probe displacements"), ';'))
@@ -202,6 +240,7 @@ namespace meshtie
                         3,
                         "Subsection Verification, entry 'Exact displacement'");
     MESHTIE_REQUIRE((max_l2_error == 0 && max_energy_error == 0 && max_stress_error == 0 &&
+                     max_von_mises_deviation == 0 &&
                      expected_l2_rate == 0 && expected_energy_rate == 0) ||
                       !exact_displacement.empty(),
                     "Subsection Verification: error limits or expected rates "

@@ -110,6 +110,8 @@ namespace meshtie
      * relative residual). Forces below it print as 0 (solver noise).
      */
     double force_accuracy = 1e-9;
+    /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
+    double von_mises_deviation = 0;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */
     Json tie_results = Json::array();
   };

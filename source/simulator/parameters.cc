@@ -752,6 +752,13 @@ namespace meshtie
     MESHTIE_REQUIRE(!contact.slave_as_listed || !contact.pairs.empty(),
                     "Subsection Contact: 'Slave side = first listed' needs the "
                     "pairs in 'Tie pairs'.");
+    MESHTIE_REQUIRE(verification.probe_stress_references.empty() ||
+                      verification.probe_stress_references.size() == output.probe_points.size(),
+                    "Subsection Verification: 'Reference probe stresses' has " +
+                      std::to_string(verification.probe_stress_references.size()) +
+                      " tensors but subsection Output has " +
+                      std::to_string(output.probe_points.size()) +
+                      " 'Probe points'; give one tensor per probe point.");
     MESHTIE_REQUIRE(verification.probe_references.empty() ||
                       verification.probe_references.size() == output.probe_points.size(),
                     "Subsection Verification: 'Reference probe displacements' has " +
@@ -793,5 +800,21 @@ namespace meshtie
       p = t.apply(p);
     for (auto &r : verification.probe_references)
       r = t.scale * t.rotate(r);
+    // stresses turn as tensors (a scaled scene with scaled displacements
+    // has the same strains)
+    Tensor<2, 3> rot;
+    for (unsigned int k = 0; k < 3; ++k)
+      {
+        Tensor<1, 3> e;
+        e[k]                 = 1;
+        const Tensor<1, 3> c = t.rotate(e);
+        for (unsigned int i = 0; i < 3; ++i)
+          rot[i][k] = c[i];
+      }
+    for (auto &s : verification.probe_stress_references)
+      {
+        const Tensor<2, 3> turned = rot * static_cast<Tensor<2, 3>>(s) * transpose(rot);
+        s                         = symmetrize(turned);
+      }
   }
 } // namespace meshtie

@@ -4,6 +4,7 @@
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/output_folder.h>
+#include <meshtie/output/exact_solution.h>
 #include <meshtie/output/postprocess.h>
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/solvers/static_solver.h>
@@ -142,6 +143,12 @@ namespace meshtie
                             parameters.verification,
                             parameters.verification_frame(),
                             parameters.output.probe_points);
+      std::unique_ptr<ExactSolution> exact;
+      if (!parameters.verification.exact_displacement.empty())
+        exact = std::make_unique<ExactSolution>(parameters.verification.exact_displacement,
+                                                parameters.verification_frame(),
+                                                2 * assembly_extent(system).second);
+      res.body_stress = stress_extremes(system, u, exact.get());
     }
     end_phase(phases, "Postprocess", timer);
 
@@ -157,6 +164,61 @@ namespace meshtie
       pcout << "Strain energy = 0 (below 1e-12 E max|u|^2 L: round-off)\n";
     else
       pcout << "Strain energy = " << num(res.strain_energy) << '\n';
+    // stresses below 1e-8 of the stiffness scale E max|u| / L are round-off
+    // (a rigid motion): printed as 0, without a position
+    const double stress_scale = e_max * res.max_displacement / std::max(length, 1e-300);
+    const double stress_zero  = 1e-8 * stress_scale;
+    Json         jstress      = Json::object();
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const BodyStress &bs  = res.body_stress[b];
+        // (a principal stress below 1e-2 of the von Mises maximum prints as 0:
+        // its last digits would be the solver's round-off)
+        const double principal_zero = std::max(stress_zero, 1e-2 * bs.von_mises.value);
+        const auto   fig = [&](const StressExtreme &e, const double zero) {
+          return std::abs(e.value) <= zero ? std::string("0") :
+                                             num(e.value) + " at " + vec(e.point, 100 * length);
+        };
+        pcout << "Stress in body " << bodies[b]->parameters.name << ": von Mises max "
+              << (bs.von_mises.value <= stress_zero ? std::string("0 (round-off)") :
+                                                      fig(bs.von_mises, stress_zero))
+              << "; principal max " << fig(bs.max_principal, principal_zero) << ", min "
+              << fig(bs.min_principal, principal_zero) << '\n';
+        Json j;
+        j["von_mises_max"]    = bs.von_mises.value;
+        j["von_mises_max_at"] = json_vec(bs.von_mises.point);
+        j["max_principal"]    = bs.max_principal.value;
+        j["max_principal_at"] = json_vec(bs.max_principal.point);
+        j["min_principal"]    = bs.min_principal.value;
+        j["min_principal_at"] = json_vec(bs.min_principal.point);
+        if (!std::isnan(bs.exact_von_mises_max))
+          {
+            // both at round-off level (a rigid motion): nothing to compare,
+            // and the point of the computed maximum is round-off too
+            // (an exact stress at round-off level but a computed one above
+            // it: the computed stress is all error, deviation 1)
+            const bool   exact_zero = bs.exact_von_mises_max <= stress_zero;
+            const bool   both_zero  = exact_zero && bs.von_mises.value <= stress_zero;
+            const double dev        = both_zero  ? 0. :
+                                      exact_zero ? 1. :
+                                                   std::abs(bs.von_mises.value - bs.von_mises.exact) /
+                                                     bs.exact_von_mises_max;
+            if (both_zero)
+              pcout << "  exact: 0 as well (round-off)\n";
+            else if (exact_zero)
+              pcout << "  exact: 0 (round-off): the computed stress is all error (relative deviation 1)\n";
+            else
+              pcout << "  exact at that point: von Mises " << num(bs.von_mises.exact)
+                    << " (relative deviation " << num_or_below(dev, 1e-8, 3)
+                    << "); exact maximum over the same points " << num(bs.exact_von_mises_max)
+                    << '\n';
+            j["exact_von_mises_at_max"]    = bs.von_mises.exact;
+            j["exact_von_mises_max"]       = bs.exact_von_mises_max;
+            j["von_mises_max_deviation"]   = dev;
+            cy.von_mises_deviation = std::max(cy.von_mises_deviation, dev);
+          }
+        jstress[bodies[b]->parameters.name] = j;
+      }
     const double force_scale = std::max(res.force_scale, stiff_force);
     pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
     // a reaction is known to about the relative residual times the loads:
@@ -182,6 +244,7 @@ namespace meshtie
         jreact.push_back(j);
       }
     jr["reactions"] = jreact;
+    jr["stress"]    = jstress;
     if (!res.reactions.empty())
       {
         // relative to the loads and reactions, or to 1e-6 of the
@@ -230,12 +293,44 @@ namespace meshtie
               100 * std::max(parameters.solver.tolerance, 1e-12) * res.max_displacement;
             pcout << "Probe " << vec(pv.point) << " in body "
                   << bodies[pv.body]->parameters.name
-                  << ": u = " << vec(pv.displacement, zero_below / 1e-10) << '\n';
+                  << ": u = " << vec(pv.displacement, zero_below / 1e-10);
+            // (a point typed with a few digits off a surface is taken on it)
+            if (pv.distance > 1e-9 * length)
+              pcout << " (taken on the body's surface, " << num(pv.distance, 2) << " outside)";
+            pcout << '\n';
+            // (components below 1e-2 of the stress there print as 0: their
+            // last digits would be the solver's round-off)
+            const double s_zero = 1e-2 * std::max(stress_zero, pv.von_mises);
+            pcout << "Probe " << vec(pv.point) << " stress: von Mises "
+                  << (pv.von_mises <= stress_zero ? std::string("0 (round-off)") : num(pv.von_mises))
+                  << "; xx yy zz = "
+                  << vec(Tensor<1, 3>({pv.stress[0][0], pv.stress[1][1], pv.stress[2][2]}),
+                         s_zero / 1e-10)
+                  << "; xy xz yz = "
+                  << vec(Tensor<1, 3>({pv.stress[0][1], pv.stress[0][2], pv.stress[1][2]}),
+                         s_zero / 1e-10)
+                  << '\n';
             j["body"]         = bodies[pv.body]->parameters.name;
             j["displacement"] = json_vec(pv.displacement);
+            j["stress_xx_yy_zz_xy_xz_yz"] = Json::array();
+            for (const double s : {pv.stress[0][0], pv.stress[1][1], pv.stress[2][2],
+                                   pv.stress[0][1], pv.stress[0][2], pv.stress[1][2]})
+              j["stress_xx_yy_zz_xy_xz_yz"].push_back(s);
+            j["von_mises"] = pv.von_mises;
+            if (pv.distance > 0)
+              j["outside_by"] = pv.distance;
           }
         else
-          pcout << "Probe " << vec(pv.point) << ": outside every body\n";
+          {
+            pcout << "Warning: probe " << vec(pv.point) << " lies outside every body: the "
+                  << "nearest is body " << bodies[pv.nearest_body]->parameters.name << ", about "
+                  << num(pv.distance, 2) << " away (a point within " << point_tolerance
+                  << " of a cell's size of a body is taken on it). No value for this probe; "
+                     "check its coordinates (scene coordinates, after any Transform).\n";
+            j["outside"]      = true;
+            j["nearest_body"] = bodies[pv.nearest_body]->parameters.name;
+            j["distance"]     = pv.distance;
+          }
         jprobes.push_back(j);
       }
     jr["probes"] = jprobes;
@@ -381,9 +476,11 @@ namespace meshtie
     CycleRecord rec;
     rec.h      = cy.h_max;
     rec.n_dofs = cy.system->dof_map.n_dofs();
+    rec.von_mises_deviation = cy.von_mises_deviation;
     for (const auto &pv : res.probes)
       {
         rec.probes.push_back(pv.displacement);
+        rec.probe_stress.push_back(pv.stress);
         rec.probe_found.push_back(pv.found);
       }
     if (res.has_exact)

@@ -245,6 +245,7 @@ namespace meshtie
     const bool asked = v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
                        v.expected_l2_rate > 0 || v.expected_energy_rate > 0 ||
                        !v.probe_references.empty() || !v.reference_frequencies.empty() ||
+                       !v.probe_stress_references.empty() || v.max_von_mises_deviation > 0 ||
                        v.exact_volume > 0;
     summary["verification"] = !verification_failure.empty() ? "failed" : asked ? "passed" : "none";
     folder->write_summary(summary);
@@ -314,11 +315,34 @@ namespace meshtie
                    << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
                    << " (relative), more than " << v.probe_tolerance;
       }
+    for (unsigned int i = 0; i < v.probe_stress_references.size(); ++i)
+      {
+        const SymmetricTensor<2, 3> &ref = v.probe_stress_references[i];
+        if (!last.probe_found[i])
+          {
+            if (v.probe_references.empty())
+              failures << "\n  probe " << i << " lies outside every body";
+            continue;
+          }
+        const double dev = (last.probe_stress[i] - ref).norm() / ref.norm();
+        pcout << "Probe " << i << " stress vs reference: relative deviation "
+              << num_or_below(dev, 1e-8, 3) << '\n';
+        if (!(dev <= v.stress_reference_tolerance))
+          failures << "\n  probe " << i << " stress deviates from 'Reference probe stresses' by "
+                   << num(dev, 3) << " (relative), more than 'Stress reference tolerance' = "
+                   << v.stress_reference_tolerance;
+      }
+    if (v.max_von_mises_deviation > 0 && !(last.von_mises_deviation <= v.max_von_mises_deviation))
+      failures << "\n  a body's largest von Mises stress deviates from the exact one at its "
+                  "point by "
+               << num(last.von_mises_deviation, 3) << " (relative), more than 'Maximum von "
+                  "Mises deviation' = " << v.max_von_mises_deviation;
     if (!failures.str().empty())
       throw ComputationError("verification failed (subsection Verification):" + failures.str());
     if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
         v.expected_l2_rate > 0 || v.exact_volume > 0 ||
-        v.expected_energy_rate > 0 || !v.probe_references.empty())
+        v.expected_energy_rate > 0 || !v.probe_references.empty() ||
+        !v.probe_stress_references.empty() || v.max_von_mises_deviation > 0)
       pcout << "Verification: passed\n";
   }
 } // namespace meshtie

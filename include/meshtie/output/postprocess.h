@@ -7,6 +7,9 @@
 #ifndef meshtie_output_postprocess_h
 #define meshtie_output_postprocess_h
 
+#include <deal.II/base/symmetric_tensor.h>
+
+#include <meshtie/output/stress_report.h>
 #include <meshtie/output/verification_parameters.h>
 #include <meshtie/scene/transform.h>
 #include <meshtie/system/elastic_system.h>
@@ -28,6 +31,14 @@ namespace meshtie
     bool         found = false;
     unsigned int body  = 0;
     Tensor<1, 3> displacement;
+    /** The stress there (of the cell with the lowest CellId, where cells meet) and its von Mises value. */
+    SymmetricTensor<2, 3> stress;
+    double                von_mises = 0;
+    /** How far outside the body's cells the point was taken (0 inside,
+     * at most point_tolerance of the cell size), or, when not found, from the
+     * nearest body @p nearest_body. */
+    double       distance     = 0;
+    unsigned int nearest_body = 0;
   };
 
   struct StaticResults
@@ -46,6 +57,9 @@ namespace meshtie
     /** |sum of reactions + applied force| / force_scale. */
     double                  force_balance = 0;
     std::vector<ProbeValue> probes;
+    /** Per body: the largest von Mises and the extreme principal stresses
+     * (filled by the driver: stress_extremes()). */
+    std::vector<BodyStress> body_stress;
     bool                    has_exact = false;
     double                  l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
     /** L2 norms of the stress error and of the exact stress. */

@@ -6,6 +6,7 @@
 #ifndef meshtie_output_verification_parameters_h
 #define meshtie_output_verification_parameters_h
 
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/tensor.h>
 
@@ -33,6 +34,12 @@ namespace meshtie
     /** Reference displacement at each probe point (beam theory, literature). */
     std::vector<Tensor<1, 3>> probe_references;
     double                    probe_tolerance = 0.01;
+    /** Reference stress at each probe point (empty: none), and the tolerance on it. */
+    std::vector<SymmetricTensor<2, 3>> probe_stress_references;
+    double                             stress_reference_tolerance = 0.02;
+    /** Bound on the relative deviation of each body's largest von Mises
+     * stress from the exact one at its point (0: not checked). */
+    double max_von_mises_deviation = 0;
     /** Relative accuracy of the probe references as elasticity answers (0: not exact answers). */
     double reference_accuracy = 0;
     /** 'Effectivity range': low and high bounds of every printed effectivity (empty: none). */

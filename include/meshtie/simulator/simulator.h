@@ -12,6 +12,7 @@
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/lac/vector.h>
@@ -47,6 +48,9 @@ namespace meshtie
       unsigned long long n_dofs = 0;
       std::vector<Tensor<1, 3>> probes;
       std::vector<bool>         probe_found;
+      std::vector<SymmetricTensor<2, 3>> probe_stress;
+      /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
+      double von_mises_deviation = 0;
     };
 
     /** What one cycle builds (source/simulator/cycle.h). */
