@@ -4,7 +4,7 @@
     python3 scripts/plot_vtu.py RESULTS FIELD OUT.png [--prefix mode --index 7]
         [--warp 0.1] [--view 30,-60] [--categorical] [--title TEXT]
 
-Reads every PREFIX-<body>_INDEX.pvtu of RESULTS (all their pieces; deal.II's
+Reads every PREFIX-<body>_INDEX.vtu (or .pvtu, all its pieces) of RESULTS (deal.II's
 zlib-compressed binary VTU), keeps the outer faces of the cells (faces that no
 other cell of the same body shares), colours them by FIELD (a point field; vector
 fields by their magnitude) and draws them with flat shading. --warp moves the
@@ -104,12 +104,18 @@ def main():
     a = ap.parse_args()
 
     polys, values = [], []
-    for pvtu in sorted(glob.glob(os.path.join(a.directory, "%s-*_%02d.pvtu" % (a.prefix, a.index)))):
-        body = os.path.basename(pvtu)[len(a.prefix) + 1:-len("_00.pvtu")]
+    # one .vtu per body and step (meshtie's default), or a .pvtu record of pieces
+    found = sorted(glob.glob(os.path.join(a.directory, "%s-*_%02d.vtu" % (a.prefix, a.index))) +
+                   glob.glob(os.path.join(a.directory, "%s-*_%02d.pvtu" % (a.prefix, a.index))))
+    for record in found:
+        body = re.sub(r"_\d+\.p?vtu$", "", os.path.basename(record))[len(a.prefix) + 1:]
         if a.hide and re.search(a.hide, body):
             continue
-        with open(pvtu) as f:
-            pieces = re.findall(r'Piece Source="([^"]+)"', f.read())
+        if record.endswith(".pvtu"):
+            with open(record) as f:
+                pieces = re.findall(r'Piece Source="([^"]+)"', f.read())
+        else:
+            pieces = [os.path.basename(record)]
         for piece in pieces:
             arr = read_vtu(os.path.join(a.directory, piece))
             if arr["connectivity"].size == 0:
@@ -130,7 +136,7 @@ def main():
             values.append(f[cells] if len(f) == n_cells and len(f) != len(arr["points"])
                           else f[faces].mean(axis=1))
     if not polys:
-        raise SystemExit("no %s-*_%02d.pvtu in %s" % (a.prefix, a.index, a.directory))
+        raise SystemExit("no %s-*_%02d.vtu or .pvtu in %s" % (a.prefix, a.index, a.directory))
     allpts = np.concatenate([p[0] for p in polys])
     if a.explode:
         centre = (allpts.max(axis=0) + allpts.min(axis=0)) / 2

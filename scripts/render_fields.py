@@ -3,7 +3,7 @@
     xvfb-run -a pvbatch scripts/render_fields.py OUTPUT_DIR FIELD OUT.png \
         [--view x|y|z|iso] [--warp SCALE] [--clip-normal nx,ny,nz] [--prefix mode --index 7]
 
-Loads every PREFIX-*_INDEX.pvtu of OUTPUT_DIR (one per body), colours them by FIELD
+Loads every PREFIX-*_INDEX.vtu (or .pvtu) of OUTPUT_DIR (one per body), colours them by FIELD
 on one shared colour scale, optionally warps by the displacement and clips, and
 writes OUT.png.
 """
@@ -39,8 +39,10 @@ except AttributeError:
     pass
 ranges = []
 shown = []
-for f in sorted(glob.glob(os.path.join(a.directory, f"{a.prefix}-*_{a.index:02d}.pvtu"))):
-    src = XMLPartitionedUnstructuredGridReader(FileName=[f])
+for f in sorted(glob.glob(os.path.join(a.directory, f"{a.prefix}-*_{a.index:02d}.vtu")) +
+               glob.glob(os.path.join(a.directory, f"{a.prefix}-*_{a.index:02d}.pvtu"))):
+    src = (XMLPartitionedUnstructuredGridReader(FileName=[f]) if f.endswith(".pvtu") else
+           XMLUnstructuredGridReader(FileName=[f]))
     src.UpdatePipeline()
     if a.warp > 0:
         src = WarpByVector(Input=src, Vectors=["POINTS", "displacement"], ScaleFactor=a.warp)

@@ -14,7 +14,7 @@ build=${MESHTIE_BUILD_DIR:-$top/build}
 jobs=$(nproc)
 
 packages=(libdeal.ii-dev openmpi-bin libopenmpi-dev gmsh numdiff
-          libopenblas0-pthread ccache cmake make g++ perl)
+          libopenblas0-pthread ccache cmake make g++ perl python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||

@@ -7,6 +7,8 @@
 
 #include <meshtie/output/field_output.h>
 
+#include <algorithm>
+#include <cctype>
 #include <iomanip>
 #include <sstream>
 
@@ -86,6 +88,75 @@ namespace meshtie
     }
   } // namespace
 
+  namespace
+  {
+    /** @p t as XML attribute text. */
+    std::string
+    xml_escaped(const std::string &t)
+    {
+      std::string e;
+      for (const char c : t)
+        e += c == '&' ? std::string("&amp;") :
+             c == '<' ? std::string("&lt;") :
+             c == '>' ? std::string("&gt;") :
+             c == '"' ? std::string("&quot;") :
+                        std::string(1, c);
+      return e;
+    }
+  } // namespace
+
+  std::vector<std::string>
+  body_file_names(const ElasticSystem &system)
+  {
+    std::vector<std::string> names;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        std::string n;
+        for (const char c : system.bodies[b]->parameters.name)
+          n += (std::isalnum(static_cast<unsigned char>(c)) != 0 && static_cast<unsigned char>(c) < 128) ||
+                   c == '.' || c == '-' || c == '_' ?
+                 c :
+                 '_';
+        if (n.empty() || n[0] == '.')
+          n = "body" + n;
+        // two names made equal (or equal to a name kept as it was): numbered
+        while (std::find(names.begin(), names.end(), n) != names.end())
+          n += "-" + std::to_string(b + 1);
+        names.push_back(n);
+      }
+    return names;
+  }
+
+  std::string
+  graphics_file_name(const std::string &     analysis,
+                     const std::string &     body_file_name,
+                     const unsigned int      cycle,
+                     const OutputParameters &prm,
+                     const MPI_Comm          comm)
+  {
+    const bool one_file = prm.n_groups == 1 || Utilities::MPI::n_mpi_processes(comm) == 1;
+    return analysis + "-" + body_file_name + "_" + Utilities::int_to_string(cycle, 2) +
+           (one_file ? ".vtu" : ".pvtu");
+  }
+
+  std::vector<std::string>
+  static_field_files(const ElasticSystem &   system,
+                     const OutputParameters &prm,
+                     const unsigned int      cycle,
+                     const std::string &     name)
+  {
+    std::vector<std::string> files;
+    for (const auto &file_name : body_file_names(system))
+      {
+        if (prm.write_vtu)
+          files.push_back(graphics_file_name(name, file_name, cycle, prm, system.comm));
+        if (prm.write_hdf5)
+          files.push_back(name + "-" + file_name + "-" + Utilities::int_to_string(cycle, 2) +
+                          ".xdmf");
+      }
+    return files;
+  }
+
   std::vector<std::string>
   write_static_fields(const ElasticSystem &                                           system,
                       const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
@@ -98,7 +169,11 @@ namespace meshtie
                       const std::vector<Vector<float>> &error_indicator)
   {
     std::vector<std::string> files;
-    const MPI_Comm           comm = system.comm;
+    const MPI_Comm           comm       = system.comm;
+    const auto               file_names = body_file_names(system);
+    // a mode has no interface traction: no empty fields for it
+    const bool has_traction =
+      Utilities::MPI::max(static_cast<unsigned int>(!traction.nodes.empty()), comm) > 0;
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
         const Body &  body = *system.bodies[b];
@@ -219,7 +294,7 @@ namespace meshtie
         // the interface traction (vector) and its normal and shear parts and
         // its misfit to the slave stresses (scalars), at the tied slave nodes
         LinearAlgebra::distributed::Vector<double> lambda, parts;
-        if (has_slaves)
+        if (has_slaves && has_traction)
           {
             lambda.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
             parts.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
@@ -260,7 +335,7 @@ namespace meshtie
         if (b < error_indicator.size())
           data_out.add_data_vector(error_indicator[b], "error_indicator");
 
-        const std::string base = name + "-" + body.parameters.name;
+        const std::string base = name + "-" + file_names[b];
         if (prm.write_vtu)
           {
             DataOutBase::VtkFlags flags;
@@ -274,8 +349,16 @@ namespace meshtie
             data_out.build_patches(body.mapping(),
                                    body.parameters.fe_degree,
                                    DataOut<3>::curved_inner_cells);
-            files.push_back(data_out.write_vtu_with_pvtu_record(
-              prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
+            const std::string file = graphics_file_name(name, file_names[b], cycle, prm, comm);
+            if (file.size() > 5 && file.compare(file.size() - 5, 5, ".pvtu") == 0)
+              files.push_back(data_out.write_vtu_with_pvtu_record(
+                prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
+            else
+              {
+                // one file of all ranks' cells (MPI-IO), no .pvtu record
+                data_out.write_vtu_in_parallel(prm.directory + "/" + file, comm);
+                files.push_back(file);
+              }
           }
         if (prm.write_hdf5)
           {
@@ -304,6 +387,7 @@ namespace meshtie
   assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps,
                const std::vector<std::string> &                                 labels)
   {
+
     std::ostringstream o;
     o.precision(17);
     o << "<?xml version=\"1.0\"?>\n"
@@ -316,9 +400,24 @@ namespace meshtie
           o << "    <!-- " << labels[s] << " -->\n";
         for (unsigned int part = 0; part < step.second.size(); ++part)
           o << "    <DataSet timestep=\"" << step.first << "\" group=\"\" part=\"" << part
-            << "\" file=\"" << step.second[part] << "\"/>\n";
+            << "\" file=\"" << xml_escaped(step.second[part]) << "\"/>\n";
       }
     o << "  </Collection>\n</VTKFile>\n";
+    return o.str();
+  }
+
+  std::string
+  assembly_vtm(const std::vector<std::string> &files, const std::vector<std::string> &block_names)
+  {
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+      << "  <vtkMultiBlockDataSet>\n";
+    for (unsigned int i = 0; i < files.size(); ++i)
+      o << "    <DataSet index=\"" << i << "\" name=\""
+        << xml_escaped(i < block_names.size() ? block_names[i] : files[i]) << "\" file=\""
+        << xml_escaped(files[i]) << "\"/>\n";
+    o << "  </vtkMultiBlockDataSet>\n</VTKFile>\n";
     return o.str();
   }
 

@@ -1,12 +1,14 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/output/output_folder.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -31,17 +33,64 @@ namespace meshtie
     bool
     written_by_meshtie(const std::string &name)
     {
-      for (const char *fixed : {"summary.json", "summary.json.tmp", "original.prm", "parameters.prm"})
+      for (const char *fixed : {"summary.json",
+                                "summary.json.tmp",
+                                "original.prm",
+                                "parameters.prm",
+                                "log.txt",
+                                "static.pvd",
+                                "modes.pvd",
+                                "target-history.csv"})
         if (name == fixed)
           return true;
       // the graphics of field_output.cc and run_modal.cc
-      for (const char *prefix : {"static-", "mode-"})
+      for (const char *prefix : {"static-", "mode-", "static_", "modes_"})
         if (name.rfind(prefix, 0) == 0)
-          for (const char *ext : {".vtu", ".pvtu", ".pvd", ".h5", ".xdmf", ".csv"})
+          for (const char *ext : {".vtu", ".pvtu", ".vtm", ".pvd", ".h5", ".xdmf", ".csv"})
             if (name.size() > std::strlen(ext) &&
                 name.compare(name.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
               return true;
       return false;
+    }
+
+    /** A name a manifest may list: a file of the folder itself. */
+    bool
+    plain_name(const std::string &name)
+    {
+      return !name.empty() && name.find('/') == std::string::npos && name != "." && name != ".." &&
+             name != OutputFolder::manifest_name && name != "meshtie.lock";
+    }
+
+    /** The lines of a manifest (comments and invalid names left out). */
+    std::vector<std::string>
+    read_manifest(const std::string &file)
+    {
+      std::vector<std::string> names;
+      std::ifstream            in(file);
+      std::string              line;
+      while (std::getline(in, line))
+        if (!line.empty() && line[0] != '#' && plain_name(line))
+          names.push_back(line);
+      return names;
+    }
+
+    /** The pieces a .pvtu record names (Source="..."), relative to its folder. */
+    std::vector<std::string>
+    pvtu_pieces(const std::string &file)
+    {
+      std::ifstream      in(file);
+      std::ostringstream text;
+      text << in.rdbuf();
+      const std::string        t = text.str();
+      std::vector<std::string> pieces;
+      for (std::size_t at = t.find("Source=\""); at != std::string::npos;
+           at             = t.find("Source=\"", at + 1))
+        {
+          const std::size_t begin = at + 8, end = t.find('"', begin);
+          if (end != std::string::npos)
+            pieces.push_back(t.substr(begin, end - begin));
+        }
+      return pieces;
     }
 
     /** FNV-1a 64 of the input file: identifies the input a summary belongs to. */
@@ -139,19 +188,79 @@ namespace meshtie
                     }
                 }
             }
+          std::error_code         ec;
+          const fs::path          manifest = fs::path(directory) / manifest_name;
+          const bool              has_manifest = problem.empty() && fs::exists(manifest, ec);
+          const std::vector<std::string> previous =
+            has_manifest ? read_manifest(manifest.string()) : std::vector<std::string>();
+          // the input itself in the folder under a name this run writes, or
+          // one the previous run wrote, would be overwritten or removed
           if (problem.empty())
             {
-              // files of an earlier run would be mistaken for this one's
-              unsigned int n = 0;
-              for (const auto &entry : fs::directory_iterator(directory))
-                if (entry.is_regular_file() && written_by_meshtie(entry.path().filename().string()))
-                  {
-                    fs::remove(entry.path());
+              const fs::path in  = fs::weakly_canonical(input_file, ec);
+              const fs::path dir = fs::weakly_canonical(directory, ec);
+              const std::string name = in.filename().string();
+              if (!ec && in.parent_path() == dir &&
+                  (written_by_meshtie(name) || name == "log.txt" || name == manifest_name ||
+                   name == "meshtie.lock" ||
+                   std::find(previous.begin(), previous.end(), name) != previous.end()))
+                problem = "the input file '" + input_file + "' lies in the output folder '" +
+                          directory + "' under the name of a file meshtie writes or removes "
+                          "there ('" + name + "'): the run would destroy its own input. Copy the "
+                          "input to another name or folder (for example '" +
+                          (dir / ("deck-" + name)).string() + "'), or set another 'Directory' "
+                          "in subsection Output.";
+            }
+          if (problem.empty())
+            {
+              // exactly the files the previous run wrote; its summary stays
+              // until this run's is complete (renamed over it)
+              unsigned int n = 0, kept = 0;
+              for (const auto &name : previous)
+                {
+                  const fs::path f = fs::path(directory) / name;
+                  if (name == "summary.json")
+                    {
+                      kept += fs::exists(f, ec) ? 1 : 0;
+                      continue;
+                    }
+                  if (fs::is_regular_file(f, ec) && fs::remove(f, ec))
                     ++n;
-                  }
-              if (n > 0)
-                note = "Output folder " + directory + ": removed " + std::to_string(n) +
-                       " files of an earlier run";
+                }
+              if (n > 0 || kept > 0)
+                note = "Output folder " + directory + ": removed the " + std::to_string(n) +
+                       " files of the previous run (" + manifest_name + ")" +
+                       (kept > 0 ? ", its summary.json stays until this run's is complete" : "");
+              else if (!has_manifest)
+                {
+                  // a folder of a meshtie before the manifest, or a user's:
+                  // nothing is removed on a guess
+                  unsigned int looks = 0;
+                  for (const auto &entry : fs::directory_iterator(directory))
+                    if (entry.is_regular_file() && written_by_meshtie(entry.path().filename().string()))
+                      ++looks;
+                  if (looks > 0)
+                    note = "Output folder " + directory + ": " + std::to_string(looks) +
+                           " files look like an earlier run's but no " + manifest_name +
+                           " says so; they are left in place (files of this run's names are "
+                           "overwritten; remove the others by hand if they are stale)";
+                }
+              // this run's manifest: summary.json first (if this run is
+              // killed, the next removes the summary it left)
+              std::ofstream out(manifest);
+              out << "# meshtie " << MESHTIE_VERSION << ": the files written by the run of '"
+                  << input_file << "' started " << now()
+                  << ". The next run into this folder removes exactly these.\n"
+                  << "summary.json\n";
+              out.close();
+              if (!out)
+                problem = "cannot write '" + manifest.string() + "' (disk full?).";
+              recorded.insert("summary.json");
+            }
+          if (!problem.empty() && locked)
+            {
+              fs::remove(directory + "/meshtie.lock", ec);
+              locked = false;
             }
         }
       catch (const std::exception &e)
@@ -174,8 +283,32 @@ namespace meshtie
   }
 
   void
+  OutputFolder::record(const std::string &name) const
+  {
+    std::string problem;
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      {
+        std::vector<std::string> names{name};
+        if (name.size() > 5 && name.compare(name.size() - 5, 5, ".pvtu") == 0)
+          for (const auto &piece : pvtu_pieces(directory + "/" + name))
+            names.push_back(piece);
+        if (name.size() > 5 && name.compare(name.size() - 5, 5, ".xdmf") == 0)
+          names.push_back(name.substr(0, name.size() - 5) + ".h5");
+        std::ofstream out(directory + "/" + manifest_name, std::ios::app);
+        for (const auto &n : names)
+          if (plain_name(n) && recorded.insert(n).second)
+            out << n << '\n';
+        out.close();
+        if (!out)
+          problem = "cannot write '" + directory + "/" + manifest_name + "' (disk full?).";
+      }
+    share(problem, comm);
+  }
+
+  void
   OutputFolder::write(const std::string &name, const std::string &text) const
   {
+    record(name);
     std::string problem;
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       {
@@ -196,6 +329,7 @@ namespace meshtie
     summary["finished_at"] = now();
     summary["input"]       = input_file;
     summary["input_hash"]  = input_hash(input_file);
+    record("summary.json.tmp");
     std::string problem;
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       {

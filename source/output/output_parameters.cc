@@ -37,9 +37,12 @@ namespace meshtie
                       "comma-separated coordinates, e.g. '10, 0.5, 0.5; 5, "
                       "0.5, 0.5'.");
     prm.declare_entry("Number of grouped files",
-                      "0",
+                      "1",
                       Patterns::Integer(0),
-                      "VTU files written per body: 0 means one per rank.");
+                      "VTU files written per body and step: 1 (default) means one "
+                      ".vtu file written by all ranks together (MPI-IO), N > 1 "
+                      "means N grouped pieces and a .pvtu record, 0 means one "
+                      "piece per rank and a .pvtu record.");
     prm.leave_subsection();
   }
 

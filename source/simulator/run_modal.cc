@@ -1,4 +1,3 @@
-#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
@@ -17,7 +16,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -223,6 +221,10 @@ namespace meshtie
       pcout << "  mode   frequency [Hz]" << est_head << "\n";
     Tensor<1, 3> effective_sum;
     double       max_residual = 0;
+    // (the mode table, masses and files: the phase "Output (modes)")
+    auto output_scope = parameters.test_mode ?
+                          nullptr :
+                          std::make_unique<TimerOutput::Scope>(timer_output, "Output (modes)");
     Json jmodes = Json::array();
     std::vector<std::string> mode_labels;
     std::vector<LinearAlgebra::distributed::Vector<double>> phi(system.bodies.size());
@@ -234,7 +236,7 @@ namespace meshtie
         const double     f  = frequency(res.eigenvalues[i]);
         const bool       rigid = is_rigid(res.eigenvalues[i]);
         mode_labels.push_back("mode " + std::to_string(i + 1) + ": " +
-                              (rigid ? "rigid, " : "") + num(f, 7) + " Hz");
+                              (rigid ? "rigid, " : "") + num(f, 12) + " Hz");
         effective_sum += mm.effective_mass;
         max_residual = std::max(max_residual, res.residuals[i]);
         std::ostringstream o;
@@ -278,35 +280,39 @@ namespace meshtie
         jmodes.push_back(j);
         if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
           // the frequency as the files' TIME, the mode number as CYCLE
-          write_static_fields(
-            system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode", f);
+          {
+            // listed before they are written (a killed run's files are
+            // known), again after (a .pvtu's pieces)
+            for (const auto &file : static_field_files(system, parameters.output, i + 1, "mode"))
+              folder->record(file);
+            for (const auto &file : write_static_fields(
+                   system, phi, ties, InterfaceTraction(), parameters.output, i + 1, "mode", f))
+              folder->record(file);
+          }
       }
-    // the whole assembly, one mode per "time" (the mode number)
+    // every mode as one multiblock of named blocks (the bodies), all modes
+    // as one collection, one mode per "time" (the mode number), the
+    // frequency in the comment before each step (and as each file's TIME
+    // field data)
     if (!parameters.test_mode && parameters.output.write_vtu)
       {
+        const auto               file_names = body_file_names(system);
+        std::vector<std::string> block_names;
+        for (const auto &body : system.bodies)
+          block_names.push_back(body->parameters.name);
         std::vector<std::pair<double, std::vector<std::string>>> steps;
         for (unsigned int i = 0; i < n; ++i)
           {
-            steps.emplace_back(i + 1, std::vector<std::string>());
-            for (const auto &body : system.bodies)
-              steps.back().second.push_back("mode-" + body->parameters.name + "_" +
-                                            Utilities::int_to_string(i + 1, 2) + ".pvtu");
+            std::vector<std::string> files;
+            for (const auto &file_name : file_names)
+              files.push_back(graphics_file_name("mode", file_name, i + 1, parameters.output, comm));
+            const std::string vtm = "modes_" + Utilities::int_to_string(i + 1, 2) + ".vtm";
+            folder->write(vtm, assembly_vtm(files, block_names));
+            steps.emplace_back(i + 1, std::vector<std::string>{vtm});
           }
         folder->write("modes.pvd", assembly_pvd(steps, mode_labels));
       }
-    // one series per body: mode number as "time"
-    if (!parameters.test_mode && parameters.output.write_vtu &&
-        Utilities::MPI::this_mpi_process(comm) == 0)
-      for (const auto &body : system.bodies)
-        {
-          std::vector<std::pair<double, std::string>> series;
-          for (unsigned int i = 0; i < n; ++i)
-            series.emplace_back(i + 1,
-                                "mode-" + body->parameters.name + "_" +
-                                  Utilities::int_to_string(i + 1, 2) + ".pvtu");
-          std::ofstream pvd(parameters.output.directory + "/mode-" + body->parameters.name + ".pvd");
-          DataOutBase::write_pvd_record(pvd, series);
-        }
+    output_scope.reset();
     end_phase(phases, "Output", timer);
     pcout << "Effective mass of the computed modes (fraction of total): "
           << num(std::abs(effective_sum[0] / m_total) < 1e-8 ? 0. : effective_sum[0] / m_total, 4)
@@ -318,6 +324,13 @@ namespace meshtie
     pcout << "Eigen-residuals ||K x - lambda M x|| / ||K x||: "
           << (max_residual < 1e-6 ? std::string("all below 1e-6") :
                                     "largest " + num(max_residual, 3)) << '\n';
+    if (!parameters.test_mode)
+      pcout << "Cost: " << system.dof_map.n_dofs() << " DoFs, " << n << " modes, "
+            << (system.matrix_free ? std::string("matrix-free operator") :
+                                     std::to_string(system.matrix.n_nonzero_elements()) +
+                                       " nonzeros of K")
+            << ", peak memory " << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
+            << " MB/rank\n";
     if (!(max_residual < 1e-4))
       throw ComputationError("the eigen-solver returned modes with residual up to " +
                              num(max_residual, 3) + "; tighten 'Tolerance' in subsection "

@@ -537,7 +537,12 @@ namespace meshtie
     c["ties"]                        = jties;
     cy.tie_results = Json::array();
     for (unsigned int i = 0; i < ties.pairs.size(); ++i)
-      cy.tie_results.push_back(Json::object());
+      {
+        Json j                = Json::object();
+        j["slave_body"]       = cy.bodies[ties.pairs[i].slave]->parameters.name;
+        j["master_body"]      = cy.bodies[ties.pairs[i].master]->parameters.name;
+        cy.tie_results.push_back(j);
+      }
   }
 
   void

@@ -554,6 +554,10 @@ namespace meshtie
     if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))
       {
         TimerOutput::Scope scope(timer_output, "Output");
+        // listed before they are written (a killed run's files are known),
+        // again after (a .pvtu's pieces)
+        for (const auto &f : static_field_files(system, parameters.output, cycle, "static"))
+          folder->record(f);
         const auto         files = write_static_fields(system,
                                                        u,
                                                        *cy.ties,
@@ -565,7 +569,10 @@ namespace meshtie
                                                        error_indicator);
         Json               jf    = Json::array();
         for (const auto &f : files)
-          jf.push_back(f);
+          {
+            folder->record(f);
+            jf.push_back(f);
+          }
         // the interface traction at the tied slave nodes as a table
         const std::string csv = interface_traction_csv(system, *cy.ties, traction);
         const std::string csv_name =
@@ -575,18 +582,26 @@ namespace meshtie
             folder->write(csv_name, csv);
             jf.push_back(csv_name);
           }
-        // every body of every cycle so far, one collection for ParaView
+        // this cycle's bodies as one multiblock of named blocks, every
+        // cycle so far as one collection for ParaView
         if (parameters.output.write_vtu)
           {
+            const auto               file_names = body_file_names(system);
+            std::vector<std::string> block_names, files;
+            for (unsigned int b = 0; b < system.bodies.size(); ++b)
+              {
+                block_names.push_back(system.bodies[b]->parameters.name);
+                files.push_back(graphics_file_name("static", file_names[b], cycle, parameters.output, comm));
+              }
+            const auto vtm = [](const unsigned int k) {
+              return "static_" + Utilities::int_to_string(k, 2) + ".vtm";
+            };
+            folder->write(vtm(cycle), assembly_vtm(files, block_names));
             std::vector<std::pair<double, std::vector<std::string>>> steps;
             for (unsigned int k = 0; k <= cycle; ++k)
-              {
-                steps.emplace_back(k, std::vector<std::string>());
-                for (const auto &body : system.bodies)
-                  steps.back().second.push_back("static-" + body->parameters.name + "_" +
-                                                Utilities::int_to_string(k, 2) + ".pvtu");
-              }
+              steps.emplace_back(k, std::vector<std::string>{vtm(k)});
             folder->write("static.pvd", assembly_pvd(steps));
+            jf.push_back(vtm(cycle));
             jf.push_back("static.pvd");
           }
         c["graphics"] = jf;

@@ -38,6 +38,7 @@ namespace meshtie
   Simulator::write_input_copies()
   {
     folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
+    folder->record("log.txt");
     if (Utilities::MPI::this_mpi_process(comm) == 0 &&
         !log_to_file(parameters.output.directory + "/log.txt"))
       pcout << "Warning: cannot write " << parameters.output.directory

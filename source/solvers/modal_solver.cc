@@ -23,8 +23,11 @@
 #include <Epetra_MultiVector.h>
 #include <Epetra_Operator.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iomanip>
+#include <iostream>
 #include <sstream>
 
 namespace meshtie
@@ -358,10 +361,36 @@ namespace meshtie
         , what(what_)
       {}
 
+      /**
+       * A line on rank 0 every @p interval seconds (0: none) while the
+       * eigen-solver applies this operator: @p label, the applications so
+       * far, the elapsed time (a batch user sees a long eigen-solve progress).
+       */
+      void
+      report_progress(const double interval, const std::string &label)
+      {
+        progress_interval = interval;
+        progress_label    = label;
+        progress_start    = std::chrono::steady_clock::now();
+      }
+
       int
       Apply(const MV &x, MV &y) const override
       {
         ++applications;
+        if (progress_interval > 0 && x.Comm().MyPID() == 0)
+          {
+            const double t =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_start)
+                .count();
+            if (t - progress_last >= progress_interval)
+              {
+                progress_last = t;
+                std::cout << "  eigen-solve: " << applications << " " << progress_label << " ("
+                          << std::fixed << std::setprecision(0) << t << " s)" << std::defaultfloat
+                          << std::setprecision(6) << std::endl;
+              }
+          }
         switch (what)
           {
             case What::mass: pencil.mass(x, y); break;
@@ -391,6 +420,10 @@ namespace meshtie
       mutable unsigned int applications = 0;
 
     private:
+      double                                progress_interval = 0;
+      std::string                           progress_label;
+      std::chrono::steady_clock::time_point progress_start;
+      mutable double                        progress_last = 0;
       const Pencil &     pencil;
       const Epetra_Map & map;
       const What         what;
@@ -763,6 +796,12 @@ namespace meshtie
     auto op_p  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::preconditioner));
     res.factorization_time = timer.wall_time();
     timer.restart();
+    if (lobpcg)
+      op_k->report_progress(amg_prm.progress_interval,
+                            "LOBPCG applications of K (block of vectors)");
+    else
+      op_si->report_progress(amg_prm.progress_interval,
+                             "Krylov-Schur applications of (K - sigma M)^-1 M (block of vectors)");
 
     // the rigid motions that are exact modes: deflated, reported first
     const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);

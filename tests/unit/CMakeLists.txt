@@ -11,3 +11,12 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME unit/include_graph
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/include_graph.py)
 endif()
+
+# A run owns only the files it wrote: manifest, a user's files kept, a killed
+# run's predecessor summary intact, the input in the folder refused.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/output_folder
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_output_folder.py
+            $<TARGET_FILE:meshtie>)
+  set_tests_properties(unit/output_folder PROPERTIES TIMEOUT 600)
+endif()

@@ -1,12 +1,16 @@
 /**
  * The output folder of a run (Output/Directory). A run owns it: a lock file
  * keeps a second run out while this one is alive (a lock left by a run that
- * died is taken over), the files an earlier meshtie run left there are removed
- * first (one line says how many), and summary.json is written last and
+ * died is taken over). A run owns only the files it wrote: each is recorded,
+ * as it is written, in the folder's manifest meshtie-files.txt, and the next
+ * run removes exactly the files of that list and nothing else (a user's own
+ * files stay, whatever their names). summary.json is written last and
  * atomically (a temporary file renamed), with the time, a hash of the input
- * and "complete": true, so a summary beside the other files always belongs to
- * them. Every write is checked; a failure is an InputError naming the file.
- * Collective: rank 0 does the file work, every rank learns the outcome.
+ * and "complete": true; the previous run's summary stays until then, so a
+ * killed run leaves it in place. An input file inside the folder under a name
+ * meshtie writes there is refused before anything is written. Every write is
+ * checked; a failure is an InputError naming the file. Collective: rank 0
+ * does the file work, every rank learns the outcome.
  */
 #ifndef meshtie_output_output_folder_h
 #define meshtie_output_output_folder_h
@@ -15,6 +19,7 @@
 
 #include <meshtie/base/json.h>
 
+#include <set>
 #include <string>
 
 namespace meshtie
@@ -31,7 +36,18 @@ namespace meshtie
     /** One line for the log: what the folder held from an earlier run (empty if nothing). */
     const std::string &cleanup_note() const { return note; }
 
-    /** Write @p text to the file @p name in the folder, checked (rank 0). Collective. */
+    /** The name of the manifest in the folder. */
+    static constexpr const char *manifest_name = "meshtie-files.txt";
+
+    /**
+     * Record the file @p name (relative to the folder) in the manifest: this
+     * run wrote it, the next run removes it. A ".pvtu" record brings its
+     * pieces (the files it names) along, an ".xdmf" file its ".h5" data.
+     * Collective.
+     */
+    void record(const std::string &name) const;
+
+    /** Write @p text to the file @p name in the folder, checked and recorded (rank 0). Collective. */
     void write(const std::string &name, const std::string &text) const;
 
     /** Write summary.json atomically with "complete", the time and the input hash. Collective. */
@@ -41,6 +57,8 @@ namespace meshtie
     std::string directory, input_file, note;
     MPI_Comm    comm;
     bool        locked = false;
+    /** The names recorded so far (rank 0). */
+    mutable std::set<std::string> recorded;
   };
 } // namespace meshtie
 

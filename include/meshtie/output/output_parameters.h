@@ -24,7 +24,7 @@ namespace meshtie
     bool                  write_hdf5 = false;
     bool                  stress     = true;
     std::vector<Point<3>> probe_points;
-    unsigned int          n_groups = 0;
+    unsigned int          n_groups = 1;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

@@ -1,0 +1,220 @@
+#!/usr/bin/env python3
+"""A run owns only the files it wrote (ctest unit/output_folder).
+
+Runs meshtie (the executable given as the first argument) on a two-body tied
+scene whose body names are not file-name safe ('Base Plate:1', 'arm/2', and
+'arm_2', which the first two would collide with), into one output folder:
+
+1. static + modal: every file in the folder is in its manifest
+   meshtie-files.txt and every listed file but the temporary one exists; the
+   graphics are named from safe body names, the multiblock of each step
+   (static_00.vtm, modes_NN.vtm) names its blocks after the bodies, and a mode
+   file holds no empty interface-traction field;
+2. a user's own files (static-my-own.csv, notes.txt) are put in the folder,
+   then a static-only rerun: the user's files are kept, no file of the modal
+   run is left (modes.pvd, mode-*.vtu);
+3. a run killed (SIGKILL) while it solves: the previous run's summary.json is
+   still there, unchanged; the next run removes the killed run's files and
+   writes its own summary;
+4. the input inside the folder under a name meshtie writes (parameters.prm):
+   refused with a message, non-zero exit, the input unchanged.
+
+Prints what it checked; exits non-zero on the first failed check.
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+SCENE = """
+set Analysis  = {analysis}
+set Bodies    = Base Plate:1, arm/2, arm_2
+set Materials = m
+subsection Material m
+  set Young's modulus = 1000
+  set Poisson's ratio = 0.3
+  set Density         = 1
+end
+subsection Body Base Plate:1
+  set Material            = m
+  set Polynomial degree   = {p}
+  set Boundary conditions = clamp
+  subsection Mesh
+    set Source       = box
+    set Lower corner = 0, 0, 0
+    set Upper corner = 1, 1, 1
+    set Subdivisions = {n}, {n}, {n}
+  end
+  subsection Boundary condition clamp
+    set Type         = fixed
+    set Boundary ids = 0
+  end
+end
+subsection Body arm/2
+  set Material            = m
+  set Polynomial degree   = 2
+  set Boundary conditions = load
+  subsection Mesh
+    set Source       = box
+    set Lower corner = 1, 0, 0
+    set Upper corner = 2, 1, 1
+    set Subdivisions = 2, 2, 2
+  end
+  subsection Boundary condition load
+    set Type         = traction
+    set Boundary ids = 1
+    set Traction     = 0; 0; -1
+  end
+end
+subsection Body arm_2
+  set Material            = m
+  set Polynomial degree   = 2
+  subsection Mesh
+    set Source       = box
+    set Lower corner = 0, 1, 0
+    set Upper corner = 1, 2, 1
+    set Subdivisions = 2, 2, 2
+  end
+end
+subsection Modal analysis
+  set Number of modes = 3
+end
+subsection Solver
+  set Type = direct
+end
+subsection Output
+  set Directory = {directory}
+  set Graphics  = vtu
+end
+"""
+
+failures = 0
+
+
+def check(ok, what):
+    global failures
+    print(("ok:     " if ok else "FAILED: ") + what)
+    if not ok:
+        failures += 1
+        sys.exit(1)
+
+
+def run(meshtie, deck, wait=True):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    p = subprocess.Popen([meshtie, deck], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         env=env, text=True)
+    if not wait:
+        return p
+    out, _ = p.communicate(timeout=600)
+    return p.returncode, out
+
+
+def manifest(folder):
+    with open(os.path.join(folder, "meshtie-files.txt")) as f:
+        return [l.strip() for l in f if l.strip() and not l.startswith("#")]
+
+
+def check_manifest(folder, user_files=()):
+    listed = manifest(folder)
+    present = sorted(os.listdir(folder))
+    unlisted = [f for f in present
+                if f not in listed and f not in user_files and f != "meshtie-files.txt"]
+    missing = [f for f in listed if f not in present and f != "summary.json.tmp"]
+    check(not unlisted, "every file of the folder is the run's (listed) or the user's: "
+          + (", ".join(unlisted) if unlisted else "none other"))
+    check(not missing, "every listed file exists: " + (", ".join(missing) if missing else "yes"))
+    return listed
+
+
+def main():
+    meshtie = os.path.abspath(sys.argv[1])
+    top = tempfile.mkdtemp(prefix="meshtie_output_folder_")
+    folder = os.path.join(top, "out")
+    deck = os.path.join(top, "deck.prm")
+
+    def write_deck(analysis, p=2, n=2, path=deck):
+        with open(path, "w") as f:
+            f.write(SCENE.format(analysis=analysis, p=p, n=n, directory=folder))
+
+    # 1. static + modal
+    write_deck("static, modal")
+    rc, out = run(meshtie, deck)
+    check(rc == 0, "static + modal run exits 0")
+    listed = check_manifest(folder)
+    for f in ["summary.json", "original.prm", "parameters.prm", "log.txt", "static.pvd",
+              "modes.pvd", "static-Base_Plate_1_00.vtu", "static-arm_2_00.vtu",
+              "static-arm_2-3_00.vtu", "mode-arm_2-3_03.vtu"]:
+        check(f in listed, "listed and written: " + f)
+    with open(os.path.join(folder, "modes.pvd")) as f:
+        pvd = f.read()
+    check('file="modes_03.vtm"' in pvd, "modes.pvd: one multiblock per mode")
+    for vtm in ["static_00.vtm", "modes_03.vtm"]:
+        check(vtm in listed, "listed and written: " + vtm)
+        with open(os.path.join(folder, vtm)) as f:
+            blocks = f.read()
+        check('name="Base Plate:1"' in blocks and 'name="arm/2"' in blocks and
+              'name="arm_2"' in blocks, vtm + " names its blocks after the bodies")
+    with open(os.path.join(folder, "mode-arm_2_01.vtu"), errors="replace") as f:
+        mode_vtu = f.read()
+    check("interface_traction" not in mode_vtu, "a mode file has no (empty) interface-traction field")
+    with open(os.path.join(folder, "summary.json")) as f:
+        first_summary = f.read()
+
+    # 2. the user's files and a static-only rerun
+    for name in ["static-my-own.csv", "notes.txt"]:
+        with open(os.path.join(folder, name), "w") as f:
+            f.write("mine\n")
+    write_deck("static")
+    rc, out = run(meshtie, deck)
+    check(rc == 0, "static rerun exits 0")
+    present = os.listdir(folder)
+    check("static-my-own.csv" in present and "notes.txt" in present, "the user's files are kept")
+    stale = [f for f in present if f.startswith("mode")]
+    check(not stale, "no file of the modal run is left: " + (", ".join(stale) if stale else "none"))
+    check_manifest(folder, user_files=("static-my-own.csv", "notes.txt"))
+    with open(os.path.join(folder, "summary.json")) as f:
+        second_summary = f.read()
+    check(second_summary != first_summary, "the rerun wrote its own summary")
+
+    # 3. a run killed while it solves keeps the previous summary
+    write_deck("static, modal", p=6, n=6)
+    p = run(meshtie, deck, wait=False)
+    log = os.path.join(folder, "log.txt")
+    started = time.time()
+    while time.time() - started < 120 and p.poll() is None:
+        if os.path.exists(log) and "Total DoFs" in open(log, errors="replace").read():
+            break
+        time.sleep(0.05)
+    check(p.poll() is None, "the long run is still running when killed")
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    with open(os.path.join(folder, "summary.json")) as f:
+        check(f.read() == second_summary, "after the kill the previous summary.json is intact")
+    write_deck("static")
+    rc, out = run(meshtie, deck)
+    check(rc == 0, "the run after the kill exits 0")
+    check_manifest(folder, user_files=("static-my-own.csv", "notes.txt"))
+    with open(os.path.join(folder, "summary.json")) as f:
+        check(json.load(f).get("complete") is True, "and writes a complete summary")
+
+    # 4. the input in the folder under a name meshtie writes
+    inside = os.path.join(folder, "parameters.prm")
+    write_deck("static", path=inside)
+    with open(inside) as f:
+        before = f.read()
+    rc, out = run(meshtie, inside)
+    check(rc != 0, "an input named like meshtie's parameters.prm inside the folder is refused")
+    check("would destroy its own input" in out, "with the reason")
+    with open(inside) as f:
+        check(f.read() == before, "and the input is unchanged")
+
+    shutil.rmtree(top)
+    print("all checks passed")
+
+
+if __name__ == "__main__":
+    main()
