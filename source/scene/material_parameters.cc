@@ -2,6 +2,8 @@
 #include <meshtie/scene/material_parameters.h>
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace meshtie
 {
@@ -73,6 +75,18 @@ namespace meshtie
                       std::to_string(poissons_ratio) +
                       ", expected -1 < nu < 0.5 (0.5 is incompressible, "
                       "which a displacement formulation cannot represent).");
+    // lambda / mu = 2 nu / (1 - 2 nu): beyond 1e10 the stiffness (and in the
+    // mixed formulation the pressure's 1 / lambda against the shear) keeps
+    // fewer than 6 digits in double precision (epsilon lambda / mu > 2e-6)
+    std::ostringstream nu;
+    nu << std::setprecision(15) << poissons_ratio;
+    MESHTIE_REQUIRE(0.5 - poissons_ratio >= 1e-10,
+                    "Material '" + name + "': 'Poisson's ratio' is " + nu.str() +
+                      ", within 1e-10 of 0.5: lambda / mu is then above 1e10, and in double "
+                      "precision the solution keeps fewer than 6 digits (the reactions would "
+                      "not balance the loads). Use nu <= 0.4999999999: with the mixed u-p "
+                      "formulation (automatic above 0.49) the answer then differs from the "
+                      "incompressible one by about 1e-9.");
   }
 
   double

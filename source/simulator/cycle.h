@@ -110,6 +110,12 @@ namespace meshtie
      * relative residual). Forces below it print as 0 (solver noise).
      */
     double force_accuracy = 1e-9;
+    /**
+     * Above that, how accurately the reactions balance the loads where a
+     * nearly incompressible body amplifies the residual into them (the
+     * measured imbalance; 0 otherwise): the floor of their error estimates.
+     */
+    double reaction_accuracy = 0;
     /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
     double von_mises_deviation = 0;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */

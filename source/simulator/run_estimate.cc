@@ -263,9 +263,18 @@ namespace meshtie
         // (a reaction is known to about 10 x the relative residual of the
         // solve: at the round-off floor of f - K u that is far above the
         // solution's own accuracy)
-        const double reaction_floor = std::max(floor, power_of_ten(100 * accuracy));
+        const double reaction_floor =
+          std::max({floor,
+                    power_of_ten(100 * accuracy),
+                    cy.reaction_accuracy > 0 ? power_of_ten(100 * cy.reaction_accuracy) : 0.});
+        // (that floor is the measured imbalance: its digits change with the
+        // ranks, so in test mode a bound without them)
         pcout << "Error estimate of reaction " << bodies[r.body]->parameters.name << '/'
-              << r.condition << ": relative " << figure(rel, reaction_floor) << '\n';
+              << r.condition << ": relative "
+              << (cy.reaction_accuracy > 0 && rel < reaction_floor && parameters.test_mode ?
+                    std::string("below the reactions' accuracy (nearly incompressible body)") :
+                    figure(rel, reaction_floor))
+              << '\n';
         est.reaction_names.push_back(bodies[r.body]->parameters.name + "/" + r.condition);
         est.reactions.push_back(rel);
         est.reaction_value.push_back(r.force);

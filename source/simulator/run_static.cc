@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 // The static phases of a cycle: solve, results (reactions and their
@@ -256,17 +257,47 @@ namespace meshtie
         // the reactions are the residual of the unconstrained system with
         // the ties' share passed on, so they balance up to the solver's
         // accuracy: anything worse is a wrong answer, not a figure
-        const double limit =
-          std::max(1e-8, 100 * std::max(parameters.solver.tolerance, stats.relative_residual));
+        // (a nearly incompressible material carries epsilon lambda / (2 mu)
+        // of round-off into the reactions: 3e-8 at nu = 0.49999999)
+        double      ratio = 1;
+        std::string stiffest;
+        for (const auto &body : bodies)
+          if (body->material.lambda() / (2 * body->material.mu()) > ratio)
+            {
+              ratio    = body->material.lambda() / (2 * body->material.mu());
+              stiffest = body->parameters.name;
+            }
+        const double residual = std::max(parameters.solver.tolerance, stats.relative_residual);
+        const double limit    = std::max(
+          {1e-8, 100 * residual, 1000 * std::numeric_limits<double>::epsilon() * ratio});
+        // and it passes the solver's residual on to the reactions amplified
+        // by up to lambda / (2 mu) (measured: AMG-GMRES to 4e-12 at nu =
+        // 0.49999999 balances to 1e-5): explained, not failed
+        const bool incompressible_share =
+          !(balance <= limit) && ratio > 1e3 && balance <= 100 * residual * ratio;
         // at the round-off floor the imbalance is round-off too: a bound
         // (at the round-off floor in test mode the figure is round-off:
         // say that it was checked against the floor, not its digits)
         if (stats.at_roundoff_floor && parameters.test_mode && balance <= limit)
           pcout << "Force balance (relative) = within 100 x the relative residual\n";
+        else if (incompressible_share && parameters.test_mode)
+          pcout << "Force balance (relative) = within 100 x the relative residual x lambda / (2 mu)\n";
         else
           pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
         jr["force_balance_relative"] = balance;
-        if (!(balance <= limit))
+        // (and the reactions, and estimates of them, are known only to that)
+        if (incompressible_share)
+          cy.reaction_accuracy = balance;
+        if (incompressible_share)
+          pcout << "Warning: the reactions balance the applied loads only to "
+                << (parameters.test_mode ? std::string("more than 1e-8") : num(balance, 2))
+                << " (relative): body " << stiffest << " is nearly incompressible (lambda / "
+                << "(2 mu) = " << num(ratio, 2) << "), which passes the solver's relative "
+                << "residual on to the reactions amplified by up to that much. The "
+                   "displacements are as accurate as the residual says; for reactions "
+                   "to 1e-8 lower 'Tolerance' in subsection Solver by that factor, or use "
+                   "'Type = direct'.\n";
+        else if (!(balance <= limit))
           {
             std::ostringstream o;
             o << "the reactions do not balance the applied loads: relative imbalance "
