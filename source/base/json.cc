@@ -77,32 +77,73 @@ namespace meshtie
 
   namespace
   {
+    /**
+     * The length of the valid UTF-8 sequence at @p i of @p s (1 to 4), or
+     * 0 if the bytes there are not one (a Latin-1 name, a cut sequence, an
+     * overlong form, a surrogate).
+     */
+    unsigned int
+    utf8_length(const std::string &s, const std::size_t i)
+    {
+      const auto         byte = [&](const std::size_t k) { return static_cast<unsigned char>(s[k]); };
+      const unsigned int b0   = byte(i);
+      const unsigned int n    = b0 < 0x80 ? 1 : (b0 >> 5) == 0x6 ? 2 : (b0 >> 4) == 0xe ? 3 : (b0 >> 3) == 0x1e ? 4 : 0;
+      if (n <= 1 || i + n > s.size())
+        return n == 1 ? 1 : 0;
+      unsigned long cp = b0 & (0xff >> (n + 1));
+      for (unsigned int k = 1; k < n; ++k)
+        {
+          if ((byte(i + k) >> 6) != 0x2)
+            return 0;
+          cp = (cp << 6) | (byte(i + k) & 0x3f);
+        }
+      const unsigned long smallest[5] = {0, 0, 0x80, 0x800, 0x10000};
+      if (cp < smallest[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff))
+        return 0;
+      return n;
+    }
+
     void
     write_string(std::ostream &out, const std::string &s)
     {
       out << '"';
-      for (const char c : s)
-        switch (c)
-          {
-            case '"':
-              out << "\\\"";
-              break;
-            case '\\':
-              out << "\\\\";
-              break;
-            case '\n':
-              out << "\\n";
-              break;
-            case '\t':
-              out << "\\t";
-              break;
-            default:
-              if (static_cast<unsigned char>(c) < 0x20)
-                out << "\\u" << std::hex << std::setw(4) << std::setfill('0')
-                    << static_cast<int>(c) << std::dec;
-              else
-                out << c;
-          }
+      for (std::size_t i = 0; i < s.size();)
+        {
+          const char c = s[i];
+          switch (c)
+            {
+              case '"':
+                out << "\\\"";
+                break;
+              case '\\':
+                out << "\\\\";
+                break;
+              case '\n':
+                out << "\\n";
+                break;
+              case '\t':
+                out << "\\t";
+                break;
+              default:
+                if (static_cast<unsigned char>(c) < 0x20)
+                  out << "\\u" << std::hex << std::setw(4) << std::setfill('0')
+                      << static_cast<int>(c) << std::dec;
+                else if (const unsigned int n = utf8_length(s, i); n > 1)
+                  {
+                    out << s.substr(i, n);
+                    i += n;
+                    continue;
+                  }
+                else if (n == 0)
+                  // not UTF-8: the byte read as Latin-1, so that the file
+                  // stays valid JSON (and valid UTF-8)
+                  out << "\\u" << std::hex << std::setw(4) << std::setfill('0')
+                      << static_cast<int>(static_cast<unsigned char>(c)) << std::dec;
+                else
+                  out << c;
+            }
+          ++i;
+        }
       out << '"';
     }
   } // namespace

@@ -1,5 +1,6 @@
 // The JSON writer of summary.json (base/json.h): insertion order, escapes,
-// integers and doubles (round trip), non-finite numbers as null, nesting.
+// integers and doubles (round trip), non-finite numbers as null, nesting,
+// bytes that are not UTF-8 (a Latin-1 body name) escaped as \u00XX.
 
 #include <meshtie/base/json.h>
 
@@ -17,6 +18,7 @@ main()
   Json doc;
   doc["name"]     = "a \"quoted\" back\\slash\nnew line\ttab \x01 end";
   doc["utf8"]     = "\xce\xbc m, \xc2\xb0";
+  doc["latin1"]   = "\xe9t\xe9 \xce"; // not UTF-8: read as Latin-1, escaped
   doc["integer"]  = 42;
   doc["big"]      = 123456789012345ull;
   doc["negative"] = -3.;
@@ -43,6 +45,7 @@ main()
   const std::string expected = "{\n"
                                "  \"name\": \"replaced\",\n"
                                "  \"utf8\": \"\xce\xbc m, \xc2\xb0\",\n"
+                               "  \"latin1\": \"\\u00e9t\\u00e9 \\u00ce\",\n"
                                "  \"integer\": 42,\n"
                                "  \"big\": 123456789012345,\n"
                                "  \"negative\": -3,\n"
