@@ -71,7 +71,8 @@ namespace meshtie
                                    matrix_free ? nullptr : &mass,
                                    mp,
                                    parameters.solver,
-                                   free_rigid_motions(system, cy.free_groups));
+                                   free_rigid_motions(system, cy.free_groups),
+                                   talk ? "" : "the error estimate at p + 1");
     end_phase(phases, "Eigen solve", timer);
     return res;
   }

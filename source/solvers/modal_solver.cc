@@ -364,13 +364,15 @@ namespace meshtie
       /**
        * A line on rank 0 every @p interval seconds (0: none) while the
        * eigen-solver applies this operator: @p label, the applications so
-       * far, the elapsed time (a batch user sees a long eigen-solve progress).
+       * far of @p what, the elapsed time (a batch user sees a long
+       * eigen-solve progress).
        */
       void
-      report_progress(const double interval, const std::string &label)
+      report_progress(const double interval, const std::string &label, const std::string &what)
       {
         progress_interval = interval;
         progress_label    = label;
+        progress_what     = what;
         progress_start    = std::chrono::steady_clock::now();
       }
 
@@ -386,8 +388,9 @@ namespace meshtie
             if (t - progress_last >= progress_interval)
               {
                 progress_last = t;
-                std::cout << "  eigen-solve: " << applications << " " << progress_label << " ("
-                          << std::fixed << std::setprecision(0) << t << " s)" << std::defaultfloat
+                std::cout << "  eigen-solve " << progress_label << " " << applications << " "
+                          << progress_what << " (blocks of vectors), " << std::fixed
+                          << std::setprecision(0) << t << " s" << std::defaultfloat
                           << std::setprecision(6) << std::endl;
               }
           }
@@ -421,7 +424,7 @@ namespace meshtie
 
     private:
       double                                progress_interval = 0;
-      std::string                           progress_label;
+      std::string                           progress_label, progress_what;
       std::chrono::steady_clock::time_point progress_start;
       mutable double                        progress_last = 0;
       const Pencil &     pencil;
@@ -661,7 +664,8 @@ namespace meshtie
               const TrilinosWrappers::SparseMatrix *mass,
               const ModalParameters &               prm,
               const SolverParameters &              amg_prm,
-              const std::vector<Vec> &           rigid_motions)
+              const std::vector<Vec> &           rigid_motions,
+              const std::string &                   purpose)
   {
     ModalResults res;
     res.shift = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
@@ -796,12 +800,13 @@ namespace meshtie
     auto op_p  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::preconditioner));
     res.factorization_time = timer.wall_time();
     timer.restart();
+    const std::string of = purpose.empty() ? std::string() : " (" + purpose + ")";
     if (lobpcg)
-      op_k->report_progress(amg_prm.progress_interval,
-                            "LOBPCG applications of K (block of vectors)");
+      op_k->report_progress(amg_prm.progress_interval, "LOBPCG" + of + ":", "applications of K");
     else
       op_si->report_progress(amg_prm.progress_interval,
-                             "Krylov-Schur applications of (K - sigma M)^-1 M (block of vectors)");
+                             "Krylov-Schur" + of + ":",
+                             "applications of (K - sigma M)^-1 M");
 
     // the rigid motions that are exact modes: deflated, reported first
     const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);

@@ -60,13 +60,16 @@ namespace meshtie
    * The lowest modes. @p mass is the assembled mass matrix, or nullptr for
    * the matrix-free analysis (system.matrix_free set up). @p rigid_motions:
    * the supports' free rigid motions (free_rigid_motions()), deflated where
-   * the ties reproduce them.
+   * the ties reproduce them. A long eigen-solve prints a line on rank 0
+   * every 'Progress interval' of @p amg_parameters (the operator
+   * applications so far, the time), @p purpose after "eigen-solve".
    */
   ModalResults solve_modes(const ElasticSystem &                             system,
                            const TrilinosWrappers::SparseMatrix *            mass,
                            const ModalParameters &                           parameters,
                            const SolverParameters &                          amg_parameters,
-                           const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions);
+                           const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
+                           const std::string &                               purpose = "");
 } // namespace meshtie
 
 #endif
