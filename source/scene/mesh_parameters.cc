@@ -103,7 +103,8 @@ namespace meshtie
                       "",
                       Patterns::Anything(),
                       "Gmsh only: path of the .msh file (format 2 or 4), "
-                      "relative to the working directory. All cells must be "
+                      "relative to the working directory or, if not found there, to "
+                      "the parameter file's folder. All cells must be "
                       "hexahedra.");
     prm.declare_entry("Physical volume",
                       "",
@@ -452,8 +453,9 @@ namespace meshtie
                             where + ": cannot open the mesh file '" +
                               file_name +
                               "' given as 'File name'. Check the path "
-                              "(relative paths start at the working "
-                              "directory) and the permissions.");
+                              "(a relative one starts at the working "
+                              "directory, then at the parameter file's "
+                              "folder) and the permissions.");
             physical_volume_tag(body);
             break;
           }
@@ -541,7 +543,22 @@ namespace meshtie
               std::getline(in, line);
               const auto a = line.find('"'), b = line.rfind('"');
               if (dim == wanted_dim && a != std::string::npos && b > a)
-                n[line.substr(a + 1, b - a - 1)] = tag;
+                {
+                  // one name, one group: a second group of the same name
+                  // would be dropped (its cells, or its load) without a word
+                  const std::string name = line.substr(a + 1, b - a - 1);
+                  const auto        seen = n.find(name);
+                  if (seen != n.end() && seen->second != tag)
+                    throw InputError(
+                      "the gmsh file '" + file_name + "' names two physical " +
+                      (dim == 3 ? "volumes" : dim == 2 ? "surfaces" : "groups") + " '" + name +
+                      "' (tags " + std::to_string(seen->second) + " and " + std::to_string(tag) +
+                      "); meshtie takes a name as one " + (dim == 3 ? "body" : "boundary") +
+                      " and would use only one of them. Give each group its own name in gmsh, "
+                      "or make them one group: Physical " + (dim == 3 ? "Volume" : "Surface") +
+                      "(\"" + name + "\") = {...all their entities...};");
+                  n[name] = tag;
+                }
             }
           break;
         }
