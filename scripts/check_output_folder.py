@@ -17,7 +17,9 @@ scene whose body names are not file-name safe ('Base Plate:1', 'arm/2', and
    still there, unchanged; the next run removes the killed run's files and
    writes its own summary;
 4. the input inside the folder under a name meshtie writes (parameters.prm):
-   refused with a message, non-zero exit, the input unchanged.
+   refused with a message, non-zero exit, the input unchanged;
+5. a job folder holding a deck and its mesh, run from another working
+   directory: the mesh's relative path is found beside the deck.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -89,6 +91,37 @@ end
 subsection Output
   set Directory = {directory}
   set Graphics  = vtu
+end
+"""
+
+BESIDE = """
+set Bodies    = cube
+set Materials = m
+subsection Material m
+  set Young's modulus = 200
+  set Poisson's ratio = 0.25
+end
+subsection Body cube
+  set Material            = m
+  set Polynomial degree   = 2
+  set Boundary conditions = base, top
+  subsection Mesh
+    set Source    = gmsh
+    set File name = hex_cube.msh
+  end
+  subsection Boundary condition base
+    set Type         = fixed
+    set Boundary ids = 1
+  end
+  subsection Boundary condition top
+    set Type         = traction
+    set Boundary ids = 2
+    set Traction     = 0.1; 0; -0.2
+  end
+end
+subsection Output
+  set Directory = {directory}
+  set Graphics  = none
 end
 """
 
@@ -211,6 +244,23 @@ def main():
     check("would destroy its own input" in out, "with the reason")
     with open(inside) as f:
         check(f.read() == before, "and the input is unchanged")
+
+    # 5. a job folder (deck + mesh) run from elsewhere: the mesh's relative
+    # path is found beside the deck
+    job = os.path.join(top, "job")
+    os.makedirs(job)
+    shutil.copy(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "meshes",
+                             "hex_cube.msh"), job)
+    with open(os.path.join(job, "deck.prm"), "w") as f:
+        f.write(BESIDE.format(directory=os.path.join(job, "results")))
+    cwd = os.getcwd()
+    os.chdir(top)
+    try:
+        rc, out = run(meshtie, os.path.join("job", "deck.prm"))
+    finally:
+        os.chdir(cwd)
+    check(rc == 0 and "Body cube" in out,
+          "a mesh path relative to the deck's folder is found from another working directory")
 
     shutil.rmtree(top)
     print("all checks passed")

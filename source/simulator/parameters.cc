@@ -249,6 +249,23 @@ namespace meshtie
         s.erase(s.begin());
       return s;
     }
+    /**
+     * A relative input path (a mesh file) as the working directory has it,
+     * else beside the parameter file @p input_file (a job folder holding
+     * its deck and meshes runs from anywhere); unchanged if neither exists
+     * (the check that follows names it).
+     */
+    std::string
+    resolve_input_path(const std::string &path, const std::string &input_file)
+    {
+      namespace fs = std::filesystem;
+      if (path.empty() || fs::path(path).is_absolute() || std::ifstream(path).good())
+        return path;
+      const fs::path beside = fs::path(input_file).parent_path() / path;
+      if (std::ifstream(beside).good())
+        return beside.string();
+      return path;
+    }
   } // namespace
 
   void
@@ -281,7 +298,7 @@ namespace meshtie
           scan.parse_input(filename, "", true);
           body_names     = names_of(scan.get("Bodies"), "Bodies");
           material_names = names_of(scan.get("Materials"), "Materials");
-          assembly_file  = Utilities::trim(scan.get("Bodies from file"));
+          assembly_file  = resolve_input_path(Utilities::trim(scan.get("Bodies from file")), filename);
           scan.enter_subsection("Body defaults");
           default_material = Utilities::trim(scan.get("Material"));
           default_degree   = Utilities::trim(scan.get("Polynomial degree"));
@@ -296,7 +313,8 @@ namespace meshtie
             MESHTIE_REQUIRE(std::ifstream(assembly_file).good(),
                             "cannot open the gmsh file '" + assembly_file +
                               "' of the top-level entry 'Bodies from file'. Check the path "
-                              "(relative to the directory meshtie runs in).");
+                              "(a relative one starts at the directory meshtie runs in, then "
+                              "at the parameter file's folder).");
             MeshParameters m;
             m.file_name = assembly_file;
             std::vector<std::pair<int, std::string>> by_tag;
@@ -390,6 +408,8 @@ namespace meshtie
             prm.enter_subsection("Body " + b);
             bp.parse_parameters(prm);
             prm.leave_subsection();
+            if (bp.mesh.source == MeshParameters::Source::gmsh)
+              bp.mesh.file_name = resolve_input_path(bp.mesh.file_name, filename);
             bodies.push_back(bp);
           }
         prm.enter_subsection("Loads");
