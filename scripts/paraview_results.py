@@ -53,7 +53,7 @@ def main():
     static.UpdatePipeline()
     names = block_names(static)
     print("static.pvd blocks:", names)
-    if bodies and sorted(names) != sorted(bodies):
+    if bodies and sorted(n or "" for n in names) != sorted(bodies):
         fail("static.pvd blocks %s are not the bodies %s" % (names, bodies))
     point, cell = arrays(static)
     print("static point data:", point, "cell data:", cell)
@@ -72,7 +72,7 @@ def main():
             fail("modes.pvd has %d steps for %d modes" % (len(steps), n_modes))
         names = block_names(modes)
         print("modes.pvd blocks:", names)
-        if bodies and sorted(names) != sorted(bodies):
+        if bodies and sorted(n or "" for n in names) != sorted(bodies):
             fail("modes.pvd blocks are not the bodies")
         point, cell = arrays(modes)
         if any(a.startswith("interface_traction") for a in point + cell):

@@ -103,6 +103,13 @@ namespace meshtie
                         std::string(1, c);
       return e;
     }
+
+    /** "<analysis>-<body>-<cycle>": the HDF5 data and XDMF file of a body's step. */
+    std::string
+    hdf5_stem(const std::string &analysis, const std::string &body_file_name, const unsigned int cycle)
+    {
+      return analysis + "-" + body_file_name + "-" + Utilities::int_to_string(cycle, 2);
+    }
   } // namespace
 
   std::vector<std::string>
@@ -151,8 +158,7 @@ namespace meshtie
         if (prm.write_vtu)
           files.push_back(graphics_file_name(name, file_name, cycle, prm, system.comm));
         if (prm.write_hdf5)
-          files.push_back(name + "-" + file_name + "-" + Utilities::int_to_string(cycle, 2) +
-                          ".xdmf");
+          files.push_back(hdf5_stem(name, file_name, cycle) + ".xdmf");
       }
     return files;
   }
@@ -371,11 +377,12 @@ namespace meshtie
             DataOutBase::DataOutFilter filter(
               DataOutBase::DataOutFilterFlags(true, true));
             data_out.write_filtered_data(filter);
-            const std::string h5 = base + "-" + Utilities::int_to_string(cycle, 2) + ".h5";
+            const std::string stem = hdf5_stem(name, file_names[b], cycle);
+            const std::string h5   = stem + ".h5";
             data_out.write_hdf5_parallel(filter, prm.directory + "/" + h5, comm);
             const std::vector<XDMFEntry> entries = {
               data_out.create_xdmf_entry(filter, h5, cycle, comm)};
-            const std::string xdmf = base + "-" + Utilities::int_to_string(cycle, 2) + ".xdmf";
+            const std::string xdmf = stem + ".xdmf";
             data_out.write_xdmf_file(entries, prm.directory + "/" + xdmf, comm);
             files.push_back(xdmf);
           }

@@ -20,10 +20,27 @@ namespace meshtie
   namespace
   {
     /**
+     * A relative input path (a mesh file, an include) as the working directory has it,
+     * else beside the parameter file @p input_file (a job folder holding
+     * its deck and meshes runs from anywhere); unchanged if neither exists
+     * (the check that follows names it).
+     */
+    std::string
+    resolve_input_path(const std::string &path, const std::string &input_file)
+    {
+      namespace fs = std::filesystem;
+      if (path.empty() || fs::path(path).is_absolute() || std::ifstream(path).good())
+        return path;
+      const fs::path beside = fs::path(input_file).parent_path() / path;
+      if (std::ifstream(beside).good())
+        return beside.string();
+      return path;
+    }
+    /**
      * What ParameterHandler lets pass silently: an entry set twice in the same
      * subsection (the last one wins), a subsection opened twice at the same
      * place, an include that includes itself, a byte-order mark. Follows
-     * 'include' lines (relative to the working directory, then to the
+     * 'include' lines (resolve_input_path(): the working directory, then the
      * including file's folder).
      */
     void
@@ -107,13 +124,7 @@ namespace meshtie
             }
           else if (word_is("include"))
             {
-              std::string target = Utilities::trim(t.substr(7));
-              if (!std::ifstream(target).good())
-                {
-                  const auto slash = filename.find_last_of('/');
-                  if (slash != std::string::npos)
-                    target = filename.substr(0, slash + 1) + target;
-                }
+              const std::string target = resolve_input_path(Utilities::trim(t.substr(7)), filename);
               for (const auto &f : stack)
                 if (f == target)
                   {
@@ -248,23 +259,6 @@ namespace meshtie
       while (!s.empty() && (s.front() == '\n' || s.front() == ' '))
         s.erase(s.begin());
       return s;
-    }
-    /**
-     * A relative input path (a mesh file) as the working directory has it,
-     * else beside the parameter file @p input_file (a job folder holding
-     * its deck and meshes runs from anywhere); unchanged if neither exists
-     * (the check that follows names it).
-     */
-    std::string
-    resolve_input_path(const std::string &path, const std::string &input_file)
-    {
-      namespace fs = std::filesystem;
-      if (path.empty() || fs::path(path).is_absolute() || std::ifstream(path).good())
-        return path;
-      const fs::path beside = fs::path(input_file).parent_path() / path;
-      if (std::ifstream(beside).good())
-        return beside.string();
-      return path;
     }
   } // namespace
 

@@ -287,9 +287,9 @@ namespace meshtie
         jr["force_balance_relative"] = balance;
         // (and the reactions, and estimates of them, are known only to that)
         if (incompressible_share)
-          cy.reaction_accuracy = balance;
-        if (incompressible_share)
-          pcout << "Warning: the reactions balance the applied loads only to "
+          {
+            cy.reaction_accuracy = balance;
+            pcout << "Warning: the reactions balance the applied loads only to "
                 << (parameters.test_mode ? std::string("more than 1e-8") : num(balance, 2))
                 << " (relative): body " << stiffest << " is nearly incompressible (lambda / "
                 << "(2 mu) = " << num(ratio, 2) << "), which passes the solver's relative "
@@ -297,6 +297,7 @@ namespace meshtie
                    "displacements are as accurate as the residual says; for reactions "
                    "to 1e-8 lower 'Tolerance' in subsection Solver by that factor, or use "
                    "'Type = direct'.\n";
+          }
         else if (!(balance <= limit))
           {
             std::ostringstream o;

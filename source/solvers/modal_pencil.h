@@ -1,0 +1,438 @@
+/**
+ * The pencil (K, M) for the eigen-solvers of modal_solver.cc: the assembled
+ * and matrix-free pencils with their inner solves of K - sigma M, and the
+ * Epetra operators Anasazi applies (M, K, the shift-inverted operator, the
+ * preconditioner; with a progress line for long solves). A private header
+ * of modal_solver.cc, kept apart so that the eigen-solver driver reads on
+ * its own.
+ */
+#ifndef meshtie_solvers_modal_pencil_h
+#define meshtie_solvers_modal_pencil_h
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/lac/solver_cg.h>
+
+#include <meshtie/solvers/polynomial_multigrid.h>
+#include <meshtie/solvers/solver_parameters.h>
+#include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/elastic_system.h>
+#include <meshtie/system/low_order_refined.h>
+#include <meshtie/system/matrix_free_operator.h>
+
+#include <Amesos.h>
+#include <Epetra_LinearProblem.h>
+#include <Epetra_MultiVector.h>
+#include <Epetra_Operator.h>
+
+#include <chrono>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace meshtie
+{
+  namespace modal
+  {
+    using Vec    = TrilinosWrappers::MPI::Vector;
+    using MV     = Epetra_MultiVector;
+    using OP     = Epetra_Operator;
+
+    void
+    copy_column(Vec &v, const MV &x, const int j)
+    {
+      if (x.MyLength() > 0)
+        std::memcpy(v.trilinos_vector()[0], x[j], x.MyLength() * sizeof(double));
+    }
+
+    void
+    copy_column(MV &y, const int j, const Vec &v)
+    {
+      if (y.MyLength() > 0)
+        std::memcpy(y[j], v.trilinos_vector()[0], y.MyLength() * sizeof(double));
+    }
+
+    /**
+     * The pencil (K, M) of the constrained system and the inner solves of
+     * K - sigma M: assembled matrices (direct or AMG-CG) or matrix-free
+     * operators (p-multigrid CG). Vectors have their constrained entries 0.
+     */
+    class Pencil
+    {
+    public:
+      virtual ~Pencil() = default;
+      virtual void stiffness(Vec &y, const Vec &x) const = 0;
+      virtual void mass(Vec &y, const Vec &x) const = 0;
+      /** The columns of @p y = (K - sigma M)^-1 the columns of @p b. */
+      virtual void solve(const MV &b, MV &y) const = 0;
+      /** The columns of @p y = M the columns of @p x. */
+      virtual void
+      mass(const MV &x, MV &y) const
+      {
+        by_columns([this](Vec &v, const Vec &u) { mass(v, u); }, x, y);
+      }
+      /** The columns of @p y = K the columns of @p x. */
+      void
+      stiffness(const MV &x, MV &y) const
+      {
+        by_columns([this](Vec &v, const Vec &u) { stiffness(v, u); }, x, y);
+      }
+      /** A preconditioner of K - sigma M (iterative pencils). */
+      virtual void
+      precondition(const MV &, MV &) const
+      {
+        AssertThrow(false, ExcMessage("this pencil has no preconditioner"));
+      }
+      /** max K_ii / M_ii over the free DoFs. */
+      virtual double lambda_max() const = 0;
+
+      mutable unsigned long long inner_iterations = 0;
+
+    protected:
+      Pencil(const ElasticSystem &system)
+        : in(system.dof_map.locally_owned, system.comm)
+        , out(in)
+      {}
+      mutable Vec in, out;
+
+      /** The columns of @p y = f(the columns of @p x), through Trilinos vectors. */
+      template <typename F>
+      void
+      by_columns(const F &f, const MV &x, MV &y) const
+      {
+        for (int j = 0; j < x.NumVectors(); ++j)
+          {
+            copy_column(in, x, j);
+            f(out, in);
+            copy_column(y, j, out);
+          }
+      }
+
+      /** CG on @p a with @p preconditioner, column by column, to @p tolerance relative. */
+      template <typename Matrix, typename Preconditioner>
+      void
+      cg_solve(const Matrix &        a,
+               const Preconditioner &preconditioner,
+               const double          tolerance,
+               const MV &            b,
+               MV &                  y) const
+      {
+        for (int j = 0; j < b.NumVectors(); ++j)
+          {
+            copy_column(in, b, j);
+            const double norm = in.l2_norm();
+            out               = 0;
+            if (norm > 0)
+              {
+                SolverControl control(5000, tolerance * norm, false, false);
+                SolverCG<Vec> cg(control);
+                try
+                  {
+                    cg.solve(a, out, in, preconditioner);
+                  }
+                catch (const SolverControl::NoConvergence &e)
+                  {
+                    throw ComputationError(
+                      "an inner solve of (K - sigma M) y = M x did not converge (CG, " +
+                      std::to_string(e.last_step) + " iterations, relative residual " +
+                      std::to_string(e.last_residual / norm) +
+                      "). K - sigma M must be positive definite for CG: with a positive "
+                      "'Shift' in subsection 'Modal analysis', keep it below the lowest "
+                      "eigenvalue, or use 'auto' (below zero) or 'Inner solver = direct'.");
+                  }
+                inner_iterations += control.last_step();
+              }
+            copy_column(y, j, out);
+          }
+      }
+    };
+
+    class AssembledPencil : public Pencil
+    {
+    public:
+      enum class Inner
+      {
+        none,
+        direct,
+        amg_cg
+      };
+
+      AssembledPencil(const ElasticSystem &                 system_,
+                      const TrilinosWrappers::SparseMatrix &mass_,
+                      const double                          shift,
+                      const Inner                           inner,
+                      const SolverParameters &              amg_prm,
+                      const double                          tolerance_,
+                      std::string &                         description)
+        : Pencil(system_)
+        , system(system_)
+        , mass_matrix(mass_)
+        , tolerance(tolerance_)
+      {
+        if (inner == Inner::none)
+          return;
+        shifted.reinit(system.matrix);
+        shifted.copy_from(system.matrix);
+        shifted.add(-shift, mass_matrix);
+        if (inner == Inner::direct)
+          {
+            problem = std::make_unique<Epetra_LinearProblem>(
+              const_cast<Epetra_CrsMatrix *>(&shifted.trilinos_matrix()), nullptr, nullptr);
+            Amesos factory;
+            solver.reset(factory.Create("Amesos_Mumps", *problem));
+            AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
+            AssertThrow(solver->SymbolicFactorization() == 0 &&
+                          solver->NumericFactorization() == 0,
+                        ExcMessage("the factorization of K - sigma M failed"));
+          }
+        else if (use_low_order_refined(system, amg_prm))
+          {
+            // AMG on the low-order refined K minus sigma times the row sums of
+            // M (positive: the integrals of the shape functions times the
+            // density), which a negative shift makes definite for free assemblies
+            assemble_low_order_refined(system, lor);
+            Vec ones(system.dof_map.locally_owned, system.comm), row_sums(ones);
+            ones = 1.;
+            mass_matrix.vmult(row_sums, ones);
+            for (const auto i : system.dof_map.locally_owned)
+              lor.add(i, i, -shift * row_sums(i));
+            lor.compress(VectorOperation::add);
+            setup_amg(system, lor, amg_prm, amg, true);
+            const std::string what = "on K - sigma M";
+            const auto        at   = description.find(what);
+            if (at != std::string::npos)
+              description.replace(at, what.size(), "on the low-order refined K - sigma diag(M 1)");
+          }
+        else
+          setup_amg(system, shifted, amg_prm, amg);
+      }
+
+      void
+      stiffness(Vec &y, const Vec &x) const override
+      {
+        system.matrix.vmult(y, x);
+      }
+      using Pencil::mass;
+      void
+      mass(Vec &y, const Vec &x) const override
+      {
+        mass_matrix.vmult(y, x);
+      }
+      void
+      mass(const MV &x, MV &y) const override
+      {
+        mass_matrix.trilinos_matrix().Apply(x, y);
+      }
+      void
+      solve(const MV &b, MV &y) const override
+      {
+        if (solver)
+          {
+            problem->SetLHS(&y);
+            problem->SetRHS(const_cast<MV *>(&b));
+            AssertThrow(solver->Solve() == 0, ExcMessage("the MUMPS solve failed"));
+          }
+        else
+          cg_solve(shifted, amg, tolerance, b, y);
+      }
+      void
+      precondition(const MV &r, MV &z) const override
+      {
+        by_columns([this](Vec &v, const Vec &u) { amg.vmult(v, u); }, r, z);
+      }
+      double
+      lambda_max() const override
+      {
+        double l = 0;
+        for (const auto i : system.dof_map.locally_owned)
+          if (!system.constraints.is_constrained(i) && mass_matrix.diag_element(i) > 0)
+            l = std::max(l, system.matrix.diag_element(i) / mass_matrix.diag_element(i));
+        return Utilities::MPI::max(l, system.comm);
+      }
+
+    private:
+      const ElasticSystem &                 system;
+      const TrilinosWrappers::SparseMatrix &mass_matrix;
+      const double                          tolerance;
+      TrilinosWrappers::SparseMatrix        shifted, lor;
+      std::unique_ptr<Epetra_LinearProblem> problem;
+      std::unique_ptr<Amesos_BaseSolver>    solver;
+      TrilinosWrappers::PreconditionAMG     amg;
+    };
+
+    /**
+     * K - sigma M as the matrix-free operator with a mass term (no matrix
+     * of the system's size), CG preconditioned by p-multigrid on it (the
+     * coarse level: the Galerkin product of K - sigma M on the trilinear
+     * field, with ML).
+     */
+    class MatrixFreePencil : public Pencil
+    {
+    public:
+      MatrixFreePencil(const ElasticSystem &   system_,
+                       const bool              lumped,
+                       const double            shift_,
+                       const SolverParameters &prm,
+                       const double            tolerance_)
+        : Pencil(system_)
+        , system(system_)
+        , op(*system_.matrix_free)
+        , shift(shift_)
+        , tolerance(tolerance_)
+        , work(in)
+      {
+        op.set_mass(lumped, -shift);
+        multigrid = std::make_unique<PolynomialMultigrid>(system, op, prm);
+      }
+
+      void
+      stiffness(Vec &y, const Vec &x) const override
+      {
+        // (K - sigma M) x + sigma M x (constrained entries of x are 0)
+        op.vmult(y, x);
+        op.vmult_mass(work, x);
+        y.add(shift, work);
+      }
+      using Pencil::mass;
+      void
+      mass(Vec &y, const Vec &x) const override
+      {
+        op.vmult_mass(y, x);
+      }
+      void
+      solve(const MV &b, MV &y) const override
+      {
+        cg_solve(op, *multigrid, tolerance, b, y);
+      }
+      void
+      precondition(const MV &r, MV &z) const override
+      {
+        by_columns([this](Vec &v, const Vec &u) { multigrid->vmult(v, u); }, r, z);
+      }
+      double
+      lambda_max() const override
+      {
+        // the diagonal of the condensed K - sigma M over M's
+        double l = 0;
+        for (const auto i : system.dof_map.locally_owned)
+          if (!system.constraints.is_constrained(i) && op.mass_diagonal()(i) > 0)
+            l = std::max(l,
+                         (multigrid->diagonal()(i) + shift * op.mass_diagonal()(i)) /
+                           op.mass_diagonal()(i));
+        return Utilities::MPI::max(l, system.comm);
+      }
+      types::global_dof_index
+      coarse_dofs() const
+      {
+        return multigrid->n_coarse_dofs();
+      }
+      std::string
+      smoother_description() const
+      {
+        return multigrid->smoother_description();
+      }
+
+    private:
+      const ElasticSystem &                system;
+      MatrixFreeElasticOperator &          op;
+      const double                         shift;
+      const double                         tolerance;
+      std::unique_ptr<PolynomialMultigrid> multigrid;
+      mutable Vec                       work;
+    };
+
+    /**
+     * An Epetra operator for Anasazi: M, K, the shift-inverted
+     * (K - sigma M)^-1 M, or the preconditioner of K - sigma M.
+     */
+    class PencilOperator : public Epetra_Operator
+    {
+    public:
+      enum class What
+      {
+        mass,
+        stiffness,
+        shift_invert,
+        preconditioner
+      };
+      PencilOperator(const Pencil &pencil_, const Epetra_Map &map_, const What what_)
+        : pencil(pencil_)
+        , map(map_)
+        , what(what_)
+      {}
+
+      /**
+       * A line on rank 0 every @p interval seconds (0: none) while the
+       * eigen-solver applies this operator: @p label, the applications so
+       * far of @p what, the elapsed time (a batch user sees a long
+       * eigen-solve progress).
+       */
+      void
+      report_progress(const double interval, const std::string &label, const std::string &what)
+      {
+        progress_interval = interval;
+        progress_label    = label;
+        progress_what     = what;
+        progress_start    = std::chrono::steady_clock::now();
+      }
+
+      int
+      Apply(const MV &x, MV &y) const override
+      {
+        ++applications;
+        if (progress_interval > 0 && x.Comm().MyPID() == 0)
+          {
+            const double t =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_start)
+                .count();
+            if (t - progress_last >= progress_interval)
+              {
+                progress_last = t;
+                std::cout << "  eigen-solve " << progress_label << " " << applications << " "
+                          << progress_what << " (blocks of vectors), " << std::fixed
+                          << std::setprecision(0) << t << " s" << std::defaultfloat
+                          << std::setprecision(6) << std::endl;
+              }
+          }
+        switch (what)
+          {
+            case What::mass: pencil.mass(x, y); break;
+            case What::stiffness: pencil.stiffness(x, y); break;
+            case What::preconditioner: pencil.precondition(x, y); break;
+            case What::shift_invert:
+              {
+                MV mx(x);
+                pencil.mass(x, mx);
+                pencil.solve(mx, y);
+                break;
+              }
+          }
+        return 0;
+      }
+
+      int SetUseTranspose(bool) override { return -1; }
+      int ApplyInverse(const MV &, MV &) const override { return -1; }
+      double NormInf() const override { return 0; }
+      const char *Label() const override { return "pencil operator"; }
+      bool UseTranspose() const override { return false; }
+      bool HasNormInf() const override { return false; }
+      const Epetra_Comm &Comm() const override { return map.Comm(); }
+      const Epetra_Map &OperatorDomainMap() const override { return map; }
+      const Epetra_Map &OperatorRangeMap() const override { return map; }
+
+      mutable unsigned int applications = 0;
+
+    private:
+      double                                progress_interval = 0;
+      std::string                           progress_label, progress_what;
+      std::chrono::steady_clock::time_point progress_start;
+      mutable double                        progress_last = 0;
+      const Pencil &     pencil;
+      const Epetra_Map & map;
+      const What         what;
+    };
+  } // namespace modal
+} // namespace meshtie
+
+#endif
