@@ -1,4 +1,5 @@
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_tools.h>
 #include <deal.II/fe/fe_values.h>
 
 #include <meshtie/base/exceptions.h>
@@ -104,5 +105,61 @@ namespace meshtie
     d.energy_norm       = std::sqrt(Utilities::MPI::sum(norm, comm));
     d.displacement_norm = std::sqrt(Utilities::MPI::sum(displacement_norm, comm));
     return d;
+  }
+
+  TrilinosWrappers::MPI::Vector
+  interpolate_to_enriched(const ElasticSystem &                system,
+                          const TrilinosWrappers::MPI::Vector &x,
+                          const ElasticSystem &                fine)
+  {
+    const unsigned int n = system.bodies.size();
+    AssertThrow(fine.bodies.size() == n, ExcInternalError());
+    TrilinosWrappers::MPI::Vector y(fine.dof_map.locally_owned, fine.comm);
+    bool match = true;
+    for (unsigned int b = 0; b < n; ++b)
+      {
+        const Body &coarse_body = *system.bodies[b];
+        const Body &fine_body   = *fine.bodies[b];
+        LinearAlgebra::distributed::Vector<double> xb;
+        system.extract_body_vector(x, b, xb);
+        if (!match)
+          continue;
+        FullMatrix<double> interpolation(fine_body.fe.n_dofs_per_cell(),
+                                         coarse_body.fe.n_dofs_per_cell());
+        FETools::get_interpolation_matrix(coarse_body.fe, fine_body.fe, interpolation);
+        Vector<double> local(coarse_body.fe.n_dofs_per_cell()),
+          local_fine(fine_body.fe.n_dofs_per_cell());
+        std::vector<types::global_dof_index> indices(fine_body.fe.n_dofs_per_cell());
+        auto cell      = coarse_body.dof_handler.begin_active();
+        auto cell_fine = fine_body.dof_handler.begin_active();
+        for (; cell != coarse_body.dof_handler.end() && cell_fine != fine_body.dof_handler.end();
+             ++cell, ++cell_fine)
+          {
+            if (cell->is_locally_owned() != cell_fine->is_locally_owned() ||
+                (cell->is_locally_owned() &&
+                 cell->center().distance(cell_fine->center()) > 1e-8 * cell->diameter()))
+              {
+                match = false;
+                break;
+              }
+            if (!cell->is_locally_owned())
+              continue;
+            cell->get_dof_values(xb, local);
+            interpolation.vmult(local_fine, local);
+            cell_fine->get_dof_indices(indices);
+            for (unsigned int k = 0; k < indices.size(); ++k)
+              if (fine_body.locally_owned_dofs.is_element(indices[k]))
+                y(fine.dof_map.to_global(b, indices[k])) = local_fine[k];
+          }
+      }
+    if (Utilities::MPI::min(match ? 1 : 0, fine.comm) == 0)
+      throw ComputationError("the meshes of the scene and of its enrichment at p + 1 do not "
+                             "match cell by cell; please report this scene");
+    y.compress(VectorOperation::insert);
+    for (const auto i : fine.dof_map.locally_owned)
+      if (fine.constraints.is_constrained(i))
+        y(i) = 0.;
+    y.compress(VectorOperation::insert);
+    return y;
   }
 } // namespace meshtie

@@ -53,6 +53,9 @@ namespace meshtie
     /** The frequencies f and the enriched ones f+ (Hz). */
     std::vector<double> value, enriched;
     unsigned long long  enriched_dofs = 0;
+    /** The enriched eigen-problem: "subspace iteration" (and its steps) or the eigen-solver's name. */
+    std::string         solve;
+    unsigned int        subspace_steps = 0;
     double              time = 0;
     /**
      * Relative eigenvalue differences below this are the eigen-solves' noise

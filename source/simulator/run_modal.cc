@@ -24,7 +24,9 @@
 namespace meshtie
 {
   ModalResults
-  Simulator::solve_modal_system(Cycle &cy, const bool talk)
+  Simulator::solve_modal_system(Cycle &                                           cy,
+                                const bool                                        talk,
+                                const std::vector<TrilinosWrappers::MPI::Vector> *start)
   {
     ElasticSystem &        system = *cy.system;
     Json &                 phases = cy.phases;
@@ -67,12 +69,20 @@ namespace meshtie
     if (talk && !parameters.test_mode)
       pcout << "Solving for " << mp.n_modes << " modes ..." << std::endl;
     const auto   s   = scope("Eigen solve");
-    ModalResults res = solve_modes(system,
-                                   matrix_free ? nullptr : &mass,
-                                   mp,
-                                   parameters.solver,
-                                   free_rigid_motions(system, cy.free_groups),
-                                   talk ? "" : "the error estimate at p + 1");
+    ModalResults res =
+      start ? improve_modes(system,
+                            matrix_free ? nullptr : &mass,
+                            mp,
+                            parameters.solver,
+                            free_rigid_motions(system, cy.free_groups),
+                            *start,
+                            talk ? "" : "the error estimate at p + 1") :
+              solve_modes(system,
+                          matrix_free ? nullptr : &mass,
+                          mp,
+                          parameters.solver,
+                          free_rigid_motions(system, cy.free_groups),
+                          talk ? "" : "the error estimate at p + 1");
     end_phase(phases, "Eigen solve", timer);
     return res;
   }
@@ -177,6 +187,10 @@ namespace meshtie
         pcout << "Error estimate of the modes (p-hierarchical, every order + 1 on the same meshes"
               << (parameters.test_mode ? std::string() :
                                          ", " + std::to_string(est.enriched_dofs) + " DoFs, " +
+                                           (est.subspace_steps > 0 ?
+                                              std::to_string(est.subspace_steps) +
+                                                " subspace-iteration steps from the modes at p, " :
+                                              std::string()) +
                                            num(est.time, 3) + " s")
               << "): frequencies relative " << num_or_below(worst_f, est.floor / 2, 3)
               << " at most";

@@ -62,7 +62,17 @@ namespace meshtie
         fine.system->make_constraints_homogeneous();
       if (fine.system->pressure)
         fine.system->assemble();
-      fres = solve_modal_system(fine, false);
+      if (parameters.error_estimate.modes_by_subspace_iteration)
+        {
+          // from the modes at p and the guards the eigen-solver converged
+          std::vector<TrilinosWrappers::MPI::Vector> start;
+          for (const auto *list : {&res.modes, &res.extra_modes})
+            for (const auto &x : *list)
+              start.push_back(interpolate_to_enriched(*cy.system, x, *fine.system));
+          fres = solve_modal_system(fine, false, &start);
+        }
+      else
+        fres = solve_modal_system(fine, false);
     });
     wall.stop();
     if (!failure.empty())
@@ -79,13 +89,29 @@ namespace meshtie
         return est;
       }
 
+    est.solve          = fres.method;
+    est.subspace_steps = fres.subspace_steps;
+    if (!fres.subspace_converged)
+      pcout << "Warning: the subspace iteration of the modal error estimate (at p + 1, from the "
+               "modes at p) did not settle in "
+            << fres.subspace_steps
+            << " steps: the estimates may be low by more than 1 %. 'Modal solve at p + 1 = "
+               "eigen-solver' in subsection 'Error estimate' solves the enriched problem "
+               "whole.\n";
     // Relative figures below the eigen-solves' accuracy are noise: the
     // Rayleigh quotients are accurate to about the square of the relative
     // residual, but the inner solves of the iterative eigen-solvers only to
     // their tolerance; and 1e-8 whatever the tolerance
+    // -- except those of the subspace iteration, exact products of K and M
+    // on its Ritz vectors, whose values err by the square of the residual
+    // (their convergence is the iteration's own test, on the values)
+    const double largest_fine_residual =
+      fres.residuals.empty() ? 0. : *std::max_element(fres.residuals.begin(), fres.residuals.end());
     const double largest_residual =
       std::max(res.residuals.empty() ? 0. : *std::max_element(res.residuals.begin(), res.residuals.end()),
-               fres.residuals.empty() ? 0. : *std::max_element(fres.residuals.begin(), fres.residuals.end()));
+               parameters.error_estimate.modes_by_subspace_iteration ?
+                 largest_fine_residual * largest_fine_residual :
+                 largest_fine_residual);
     // (rounded up to a power of ten, of the eigenvalue: the frequency's is half of it,
     // the mode shape's its square root)
     est.floor = std::pow(10., std::ceil(std::log10(std::max({1e-8, parameters.modes.tolerance,
@@ -162,6 +188,18 @@ namespace meshtie
     est.available     = true;
     est.enriched_dofs = fine.system->dof_map.n_dofs();
     est.time          = wall.wall_time();
+    const bool subspace = fres.method == "subspace iteration";
+    je["solve"] = subspace ? "subspace iteration from the modes at p" :
+                             "eigen-solver (" + (fres.dense ? std::string("dense LAPACK") : fres.method) + ")";
+    if (subspace)
+      {
+        je["subspace_steps"]     = fres.subspace_steps;
+        je["subspace_converged"] = fres.subspace_converged;
+        je["inner_solver"]       = fres.inner_solver;
+        je["inner_iterations"]   = fres.inner_iterations;
+        je["setup_s"]            = fres.factorization_time;
+        je["iteration_s"]        = fres.eigen_time;
+      }
     je["enriched_dofs"]             = est.enriched_dofs;
     je["time_s"]                    = est.time;
     je["noise_floor"]               = est.floor;

@@ -17,6 +17,7 @@
 #define meshtie_output_error_estimate_h
 
 #include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
 
 #include <vector>
@@ -56,6 +57,18 @@ namespace meshtie
                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
                     const ElasticSystem &                                           fine,
                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u_fine);
+
+  /**
+   * The field @p x of @p system (a global vector, constraints distributed)
+   * interpolated cell by cell into the spaces of @p fine (the same meshes,
+   * orders raised): a global vector of @p fine with its constrained entries
+   * 0 (the form the eigen-solvers iterate on). The start of the enriched
+   * eigen-problem of the modal estimate. Collective.
+   */
+  TrilinosWrappers::MPI::Vector
+  interpolate_to_enriched(const ElasticSystem &                system,
+                          const TrilinosWrappers::MPI::Vector &x,
+                          const ElasticSystem &                fine);
 } // namespace meshtie
 
 #endif

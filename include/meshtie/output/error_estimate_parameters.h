@@ -25,6 +25,12 @@ namespace meshtie
     Method method = Method::automatic;
     /** Whether a modal analysis is estimated too (a second eigen-solve at p + 1). */
     bool modes = true;
+    /**
+     * How the modal estimate solves the eigen-problem at p + 1: a subspace
+     * iteration from the modes at p (a few block solves), or a whole
+     * eigen-solve from a random start.
+     */
+    bool modes_by_subspace_iteration = true;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);

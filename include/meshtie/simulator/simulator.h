@@ -126,8 +126,12 @@ namespace meshtie
      * The eigen-solve of the cycle's system (after its static phases): the
      * operators it needs (matrix-free or assembled, the mass) and the modes.
      * @p talk: the user's scene (its progress line and timing sections).
+     * With @p start (approximate modes of this system), the modes are those
+     * of a subspace iteration from them (improve_modes()), no eigen-solve.
      */
-    ModalResults solve_modal_system(Cycle &cycle, bool talk);
+    ModalResults solve_modal_system(Cycle &                                           cycle,
+                                    bool                                              talk,
+                                    const std::vector<TrilinosWrappers::MPI::Vector> *start = nullptr);
     /**
      * The estimated errors of the modes @p res (run_modal_estimate.cc): the
      * eigen-problem solved again, quietly, with every order raised by one;

@@ -46,6 +46,15 @@ namespace meshtie
     double              lambda_max = 0;
     /** Matrix-free inner solves: DoFs of the coarse level of the p-multigrid. */
     unsigned long long  coarse_dofs = 0;
+    /**
+     * The modes the eigen-solver converged beyond those asked for (the next
+     * few, ascending, normalized as the modes): guards of the subspace
+     * iteration that starts from these modes (improve_modes()).
+     */
+    std::vector<TrilinosWrappers::MPI::Vector> extra_modes;
+    /** improve_modes(): its steps, and whether every asked mode settled. */
+    unsigned int subspace_steps     = 0;
+    bool         subspace_converged = true;
   };
 
   /**
@@ -70,6 +79,29 @@ namespace meshtie
                            const SolverParameters &                          amg_parameters,
                            const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
                            const std::string &                               purpose = "");
+
+  /**
+   * The lowest modes of the pencil from approximate ones, @p start (owned
+   * entries; the modes of the same scene at a lower order, interpolated):
+   * subspace iteration with Rayleigh-Ritz. Each step corrects every vector
+   * x by one solve, x - (K - sigma M)^-1 (K x - theta M x) (inverse
+   * iteration in correction form: the inner solve need only be accurate
+   * relative to the correction), then Rayleigh-Ritz on the block; the
+   * rigid motions the ties reproduce are deflated as in solve_modes(). The
+   * Ritz values bound the pencil's eigenvalues from above at every step;
+   * the iteration stops when no asked mode's value moved by more than 1 %
+   * of its total descent from the start (the estimate of the start's
+   * error is then good to about 1 %), after at most 10 steps
+   * (ModalResults::subspace_converged says whether it settled). Costs one
+   * block solve per step, no eigen-solve.
+   */
+  ModalResults improve_modes(const ElasticSystem &                             system,
+                             const TrilinosWrappers::SparseMatrix *            mass,
+                             const ModalParameters &                           parameters,
+                             const SolverParameters &                          amg_parameters,
+                             const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
+                             const std::vector<TrilinosWrappers::MPI::Vector> &start,
+                             const std::string &                               purpose);
 } // namespace meshtie
 
 #endif
