@@ -392,20 +392,22 @@ namespace meshtie
                                  "' ('File name' in subsection Mesh): " +
                                  Utilities::trim(o.str()));
               }
-            if (volume >= 0)
-              select_volume(whole, static_cast<types::material_id>(volume), coarse);
-            high_order.initialize(coarse, file, "Body '" + parameters.name + "'");
-            MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
-                            "Body '" + parameters.name + "': the gmsh file '" +
-                              m.file_name + "' contains no volume cells.");
+            // (checked before a volume is cut out: deal.II's vertex
+            // clean-up crashed on a tetrahedral volume)
             MESHTIE_REQUIRE(
-              coarse.all_reference_cells_are_hyper_cube(),
+              (volume < 0 ? coarse : whole).all_reference_cells_are_hyper_cube(),
               "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
                 "' contains non-hexahedral cells (tetrahedra, prisms or "
                 "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
                 "part with hexahedra (in gmsh for example with "
                 "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
                 "transfinite, recombined extrusion).");
+            if (volume >= 0)
+              select_volume(whole, static_cast<types::material_id>(volume), coarse);
+            high_order.initialize(coarse, file, "Body '" + parameters.name + "'");
+            MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
+                            "Body '" + parameters.name + "': the gmsh file '" +
+                              m.file_name + "' contains no volume cells.");
             break;
           }
       }

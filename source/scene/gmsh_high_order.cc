@@ -4,6 +4,7 @@
 #include <meshtie/scene/gmsh_high_order.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -131,8 +132,20 @@ namespace meshtie
   GmshFile
   read_gmsh_file(const std::string &file_name, const std::string &what)
   {
-    std::ifstream in(file_name);
+    std::ifstream in(file_name, std::ios::binary);
     MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
+    {
+      // gzip (gmsh writes .msh.gz when asked): its magic bytes 1f 8b
+      char magic[2] = {0, 0};
+      in.read(magic, 2);
+      MESHTIE_REQUIRE(!(in.gcount() == 2 && static_cast<unsigned char>(magic[0]) == 0x1f &&
+                        static_cast<unsigned char>(magic[1]) == 0x8b),
+                      what + ": cannot read the gmsh file '" + file_name +
+                        "' ('File name' in subsection Mesh): it is gzip-compressed; "
+                        "uncompress it first ('gunzip -k " + file_name + "').");
+      in.clear();
+      in.seekg(0);
+    }
     std::vector<std::string> lines;
     for (std::string line; std::getline(in, line);)
       {
@@ -159,7 +172,31 @@ namespace meshtie
       return v;
     };
 
+    // a node, once: a tag defined twice is a broken file (which position?)
+    const auto add_node = [&](const double tag, const Point<3> &x) {
+      if (!nodes.emplace(static_cast<long>(tag), x).second)
+        fail("node " + std::to_string(static_cast<long>(tag)) +
+             " is defined twice in $Nodes; each node tag must be given once.");
+    };
     std::size_t i = 0;
+    // a count of the file (nodes, elements, blocks, tags): a whole number
+    // that the lines left can hold (a negative or huge count is a broken
+    // file, not a request for memory)
+    const auto count = [&](const double x, const std::string &name, const std::size_t at_most) {
+      if (!(x >= 0 && x == std::floor(x) && x <= static_cast<double>(at_most)))
+        {
+          std::ostringstream o;
+          o << "the " << name << " is " << x << " (line " << i << "), ";
+          if (x >= 0 && x == std::floor(x))
+            o << "but the rest of the file can hold at most " << at_most
+              << " (is the file cut short?).";
+          else
+            o << "not a count (a whole number, 0 or more).";
+          fail(o.str());
+        }
+      return static_cast<long>(x);
+    };
+    const auto lines_left = [&]() { return lines.size() - std::min(i, lines.size()); };
     const auto next = [&]() -> const std::string & {
       if (i >= lines.size())
         fail("the file ends inside a section.");
@@ -180,7 +217,7 @@ namespace meshtie
             if (v[1] != 0)
               fail("it is a binary file; meshtie reads ASCII gmsh files (save with "
                    "'Mesh.Binary = 0', or 'gmsh -save -bin 0').");
-            if (!(version == 2.2 || (version >= 4 && version < 5)))
+            if (!(std::abs(version - 2.2) < 1e-9 || std::abs(version - 4.1) < 1e-9))
               fail("format version " + f + " is not 2.2 or 4.1 (save with "
                    "'Mesh.MshFileVersion = 4.1').");
           }
@@ -194,7 +231,7 @@ namespace meshtie
               {
                 if (hv.empty())
                   fail("the $Nodes section has no node count.");
-                const long n = static_cast<long>(hv[0]);
+                const long n = count(hv[0], "node count of $Nodes", lines_left());
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -202,14 +239,16 @@ namespace meshtie
                     const auto v = numbers(l);
                     if (v.size() < 4)
                       fail("node line '" + l + "' is not 'tag x y z'.");
-                    nodes[static_cast<long>(v[0])] = Point<3>(v[1], v[2], v[3]);
+                    add_node(v[0], Point<3>(v[1], v[2], v[3]));
                   }
               }
             else
               {
-                if (hv.size() < 2)
+                if (hv.size() < 4)
                   fail("the $Nodes header '" + h + "' is not 'blocks nodes min max'.");
-                const long n_blocks = static_cast<long>(hv[0]);
+                const long n_blocks = count(hv[0], "block count of $Nodes", lines_left());
+                const long n_total  = count(hv[1], "node count of $Nodes", lines_left());
+                long       n_read   = 0;
                 for (long b = 0; b < n_blocks; ++b)
                   {
                     const std::string &bh = next();
@@ -217,7 +256,15 @@ namespace meshtie
                     const auto bv = numbers(bh);
                     if (bv.size() < 4)
                       fail("node block header '" + bh + "' is not 'dim tag parametric n'.");
-                    const long        n = static_cast<long>(bv[3]);
+                    if (bv[2] != 0)
+                      fail("its nodes carry parametric coordinates (node block '" + bh +
+                           "'), which meshtie does not read; save without them "
+                           "('Mesh.SaveParametric = 0', no '-save_parametric').");
+                    const long        n = count(bv[3], "node count of block '" + bh + "'", lines_left() / 2);
+                    n_read += n;
+                    if (n_read > n_total)
+                      fail("its node blocks hold more nodes than the $Nodes header '" + h +
+                           "' says (" + std::to_string(n_total) + ").");
                     std::vector<long> tags(n);
                     for (long k = 0; k < n; ++k)
                       {
@@ -226,6 +273,11 @@ namespace meshtie
                         const auto t = numbers(l);
                         if (t.empty())
                           fail("node tag line '" + l + "' is not a number.");
+                        if (!(t[0] >= hv[2] && t[0] <= hv[3]))
+                          fail("node tag " + l + " is outside the range " +
+                               std::to_string(static_cast<long>(hv[2])) + " .. " +
+                               std::to_string(static_cast<long>(hv[3])) +
+                               " that the $Nodes header '" + h + "' gives.");
                         tags[k] = static_cast<long>(t[0]);
                       }
                     for (long k = 0; k < n; ++k)
@@ -235,9 +287,13 @@ namespace meshtie
                         const auto v = numbers(l);
                         if (v.size() < 3)
                           fail("node coordinates '" + l + "' are not 'x y z'.");
-                        nodes[tags[k]] = Point<3>(v[0], v[1], v[2]);
+                        add_node(tags[k], Point<3>(v[0], v[1], v[2]));
                       }
                   }
+                if (n_read != n_total)
+                  fail("its node blocks hold " + std::to_string(n_read) +
+                       " nodes, but the $Nodes header '" + h + "' says " +
+                       std::to_string(n_total) + ".");
               }
           }
         else if (line == "$Elements")
@@ -276,7 +332,7 @@ namespace meshtie
               {
                 if (hv.empty())
                   fail("the $Elements section has no element count.");
-                const long n = static_cast<long>(hv[0]);
+                const long n = count(hv[0], "element count of $Elements", lines_left());
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -285,7 +341,8 @@ namespace meshtie
                       fail("element line '" + l + "' is not 'tag type n-tags ...'.");
                     const int      type   = static_cast<int>(v[1]);
                     const Lowering low    = lower(type);
-                    const auto     n_tags = static_cast<std::size_t>(v[2]);
+                    const auto     n_tags = static_cast<std::size_t>(
+                      count(v[2], "tag count of element line '" + l + "'", v.size()));
                     if (v.size() < 3 + n_tags + low.nodes)
                       fail("element line '" + l + "' has fewer nodes than its type.");
                     record(type, v, 3 + n_tags);
@@ -300,9 +357,11 @@ namespace meshtie
               }
             else
               {
-                if (hv.size() < 2)
+                if (hv.size() < 4)
                   fail("the $Elements header '" + h + "' is not 'blocks elements min max'.");
-                const long n_blocks = static_cast<long>(hv[0]);
+                const long n_blocks = count(hv[0], "block count of $Elements", lines_left());
+                const long n_total  = count(hv[1], "element count of $Elements", lines_left());
+                long       n_read   = 0;
                 for (long b = 0; b < n_blocks; ++b)
                   {
                     const std::string &bh = next();
@@ -311,9 +370,15 @@ namespace meshtie
                       fail("element block header '" + bh + "' is not 'dim tag type n'.");
                     const int      type = static_cast<int>(bv[2]);
                     const Lowering low  = lower(type);
+                    const long     n_elements =
+                      count(bv[3], "element count of block '" + bh + "'", lines_left());
+                    n_read += n_elements;
+                    if (n_read > n_total)
+                      fail("its element blocks hold more elements than the $Elements header '" +
+                           h + "' says (" + std::to_string(n_total) + ").");
                     out << static_cast<long>(bv[0]) << ' ' << static_cast<long>(bv[1]) << ' '
-                        << low.type << ' ' << static_cast<long>(bv[3]) << '\n';
-                    for (long k = 0; k < static_cast<long>(bv[3]); ++k)
+                        << low.type << ' ' << n_elements << '\n';
+                    for (long k = 0; k < n_elements; ++k)
                       {
                         const std::string &l = next();
                         const auto         v = numbers(l);
@@ -323,6 +388,10 @@ namespace meshtie
                         out << keep(l, 1 + low.corners) << '\n';
                       }
                   }
+                if (n_read != n_total)
+                  fail("its element blocks hold " + std::to_string(n_read) +
+                       " elements, but the $Elements header '" + h + "' says " +
+                       std::to_string(n_total) + ".");
               }
           }
         else

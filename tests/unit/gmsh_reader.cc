@@ -1,7 +1,8 @@
 // meshtie's gmsh reader (scene/gmsh_high_order.h) on tiny files written
 // here: a hex27 in format 2.2 and 4.1 is lowered to a hex8 with its 27
 // nodes kept in gmsh's order; third-order elements, binary files and
-// elements with unknown nodes are refused with meshtie's words.
+// elements with unknown nodes are refused with meshtie's words, and so are
+// broken counts, duplicate node tags, parametric nodes, format 4.0 and gzip.
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/gmsh_high_order.h>
@@ -102,6 +103,36 @@ main()
           "a third-order hexahedron");
   refused("binary.msh", "$MeshFormat\n2.2 1 8\n$EndMeshFormat\n", "binary", "a binary file");
   refused("missing.msh", header + nodes_22(26) + element_22(12, 27), "node 27", "an element with an unknown node");
-  refused("short.msh", header + "$Nodes\n5\n1 0 0 0\n", "ends inside a section", "a file cut short");
+  refused("short.msh", header + "$Nodes\n5\n1 0 0 0\n", "cut short", "a file cut short");
+
+  // broken counts (issue #28: they were reported as out of memory, or took
+  // minutes): refused by meshtie with the line, before any allocation
+  refused("negative.msh", header + "$Nodes\n-27\n$EndNodes\n", "node count of $Nodes is -27",
+          "a negative node count");
+  refused("huge.msh", header + "$Nodes\n1e12\n1 0 0 0\n$EndNodes\n", "node count of $Nodes is 1e+12",
+          "a node count of 1e12 in a short file");
+  refused("tags.msh", header + nodes_22(8) + "$Elements\n1\n1 5 -1 1 2 3 4 5 6 7 8\n$EndElements\n",
+          "tag count of element line", "an element line with -1 tags");
+  refused("twice.msh", header + "$Nodes\n2\n1 0 0 0\n1 1 0 0\n$EndNodes\n", "node 1 is defined twice",
+          "a node tag defined twice");
+  {
+    // format 4.1: a header that undercounts its block (deal.II wrote past
+    // its array), parametric coordinates (-save_parametric), version 4.0
+    const std::string h41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+    std::string       block = "3 1 0 2\n1\n2\n0 0 0\n1 0 0\n$EndNodes\n";
+    refused("under.msh", h41 + "$Nodes\n1 1 1 2\n" + block, "more nodes than the $Nodes header",
+            "a $Nodes header that undercounts its block");
+    refused("over.msh", h41 + "$Nodes\n1 3 1 3\n" + block, "hold 2 nodes, but the $Nodes header",
+            "a $Nodes header that overcounts its block");
+    refused("range.msh", h41 + "$Nodes\n1 2 1 1\n" + block, "outside the range",
+            "a node tag outside the header's range");
+    refused("parametric.msh", h41 + "$Nodes\n1 2 1 2\n3 1 1 2\n1\n2\n0 0 0 0 0 0\n1 0 0 0 0 0\n$EndNodes\n",
+            "parametric coordinates", "a node block with parametric coordinates");
+    refused("v40.msh", "$MeshFormat\n4 0 8\n$EndMeshFormat\n", "format version", "format 4.0");
+    refused("elements.msh", h41 + "$Nodes\n1 2 1 2\n" + block + "$Elements\n1 2 1 2\n3 1 5 1\n1 1 2 1 2 1 2 1 2\n$EndElements\n",
+            "hold 1 elements, but the $Elements header", "an $Elements header that overcounts");
+  }
+  // a gzip-compressed file
+  refused("gzip.msh", std::string("\x1f\x8b\x08\x00", 4) + "rest", "gzip-compressed", "a gzip-compressed file");
   return unit::finish();
 }
