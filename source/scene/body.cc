@@ -205,6 +205,31 @@ namespace meshtie
               faces.boundary_quads.push_back(q);
             }
       }
+    if (parameters.mesh.every_volume_a_body)
+      {
+        // 'Bodies from file': cells of a physical volume without a name
+        // would belong to no body
+        std::set<types::material_id> named;
+        for (const auto &n : parameters.mesh.gmsh_physical_names(3))
+          named.insert(static_cast<types::material_id>(n.second));
+        for (const auto t : present)
+          if (named.count(t) == 0)
+            {
+              unsigned int n = 0;
+              Point<3>     where;
+              for (const auto &cell : whole.active_cell_iterators())
+                if (cell->material_id() == t && n++ == 0)
+                  where = cell->center();
+              std::ostringstream o;
+              o << "the gmsh file '" << parameters.mesh.file_name << "' of 'Bodies from file' has "
+                << n << " cells in physical volume " << t << " (the first centred at (" << where[0]
+                << ", " << where[1] << ", " << where[2] << ")), which has no name in $PhysicalNames; 'Bodies from file' makes a body of "
+                   "each named physical volume, so those cells would be left out. Name the "
+                   "volume in gmsh (Physical Volume(\"part\", "
+                << t << ") = {...};) or remove it from the file.";
+              throw InputError(o.str());
+            }
+      }
     if (cells.empty())
       {
         std::string have;

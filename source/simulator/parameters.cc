@@ -401,6 +401,8 @@ namespace meshtie
             bp.name = b;
             prm.enter_subsection("Body " + b);
             bp.parse_parameters(prm);
+            bp.mesh.every_volume_a_body =
+              std::find(file_bodies.begin(), file_bodies.end(), bp.name) != file_bodies.end();
             prm.leave_subsection();
             if (bp.mesh.source == MeshParameters::Source::gmsh)
               bp.mesh.file_name = resolve_input_path(bp.mesh.file_name, filename);

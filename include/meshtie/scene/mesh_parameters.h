@@ -44,6 +44,12 @@ namespace meshtie
      * whose cells make the body (empty: every cell of the file).
      */
     std::string  physical_volume;
+    /**
+     * Set by 'Bodies from file' (not an entry): every named physical volume
+     * of the file is a body, so cells of an unnamed one are an error, not
+     * left out.
+     */
+    bool every_volume_a_body = false;
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;
