@@ -19,7 +19,9 @@ scene whose body names are not file-name safe ('Base Plate:1', 'arm/2', and
 4. the input inside the folder under a name meshtie writes (parameters.prm):
    refused with a message, non-zero exit, the input unchanged;
 5. a job folder holding a deck and its mesh, run from another working
-   directory: the mesh's relative path is found beside the deck.
+   directory: the mesh's relative path is found beside the deck;
+6. a folder in the way of a graphics file: the run fails after the solve with
+   meshtie's message naming the file, no stack trace.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -261,6 +263,19 @@ def main():
         os.chdir(cwd)
     check(rc == 0 and "Body cube" in out,
           "a mesh path relative to the deck's folder is found from another working directory")
+
+    # 6. a graphics file that cannot be written (a folder of its name in the
+    # way): a clear error naming the file, after the solve, no stack trace
+    write_deck("static")
+    blocked = os.path.join(folder, "static-arm_2_00.vtu")
+    if os.path.exists(blocked):
+        os.remove(blocked)
+    os.makedirs(blocked)
+    rc, out = run(meshtie, deck)
+    check(rc == 1, "a graphics file blocked by a folder fails the run (exit 1)")
+    check("cannot write the graphics file '" + blocked + "'" in out and "Stacktrace" not in out,
+          "naming the file and its cause, in meshtie's words")
+    os.rmdir(blocked)
 
     shutil.rmtree(top)
     print("all checks passed")

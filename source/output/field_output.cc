@@ -5,10 +5,14 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <meshtie/base/exceptions.h>
 #include <meshtie/output/field_output.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -16,6 +20,51 @@ namespace meshtie
 {
   namespace
   {
+    /**
+     * A graphics file written by @p write (collective): rank 0 first opens
+     * @p path for appending, so that a folder in the way, a read-only file or
+     * a full disk is named with its cause before deal.II tries; an error
+     * deal.II raises while writing (the disk filling up) is given in
+     * meshtie's words with the file, on every rank.
+     */
+    template <typename Write>
+    void
+    checked_write(const std::string &path, const MPI_Comm comm, const Write &write)
+    {
+      std::string problem;
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        {
+          errno = 0;
+          std::ofstream probe(path, std::ios::app);
+          if (!probe)
+            problem = "cannot write the graphics file '" + path + "': " +
+                      std::strerror(errno != 0 ? errno : EIO) +
+                      ". Check that the output folder is writable, that the disk has room, "
+                      "and that no folder or read-only file of that name is in the way.";
+        }
+      problem = Utilities::MPI::broadcast(comm, problem, 0);
+      if (!problem.empty())
+        throw InputError(problem);
+      try
+        {
+          write();
+        }
+      catch (const ExceptionBase &e)
+        {
+          std::ostringstream o;
+          e.print_info(o);
+          std::string info = Utilities::trim(o.str());
+          info             = info.substr(0, info.find('\n'));
+          problem = "cannot write the graphics file '" + path + "' (" + info +
+                    "). Check that the disk has room and the output folder is writable.";
+        }
+      // the first rank's reason, on every rank
+      const auto reasons = Utilities::MPI::all_gather(comm, problem);
+      for (const auto &r : reasons)
+        if (!r.empty())
+          throw InputError(r);
+    }
+
     /** Nodal averages of the six stress components and von Mises, on the scalar FE. */
     void
     recover_stress(const ElasticSystem &                               system,
@@ -357,12 +406,16 @@ namespace meshtie
                                    DataOut<3>::curved_inner_cells);
             const std::string file = graphics_file_name(name, file_names[b], cycle, prm, comm);
             if (file.size() > 5 && file.compare(file.size() - 5, 5, ".pvtu") == 0)
-              files.push_back(data_out.write_vtu_with_pvtu_record(
-                prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
+              checked_write(prm.directory + "/" + file, comm, [&]() {
+                files.push_back(data_out.write_vtu_with_pvtu_record(
+                  prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
+              });
             else
               {
                 // one file of all ranks' cells (MPI-IO), no .pvtu record
-                data_out.write_vtu_in_parallel(prm.directory + "/" + file, comm);
+                checked_write(prm.directory + "/" + file, comm, [&]() {
+                  data_out.write_vtu_in_parallel(prm.directory + "/" + file, comm);
+                });
                 files.push_back(file);
               }
           }
@@ -379,11 +432,15 @@ namespace meshtie
             data_out.write_filtered_data(filter);
             const std::string stem = hdf5_stem(name, file_names[b], cycle);
             const std::string h5   = stem + ".h5";
-            data_out.write_hdf5_parallel(filter, prm.directory + "/" + h5, comm);
+            checked_write(prm.directory + "/" + h5, comm, [&]() {
+              data_out.write_hdf5_parallel(filter, prm.directory + "/" + h5, comm);
+            });
             const std::vector<XDMFEntry> entries = {
               data_out.create_xdmf_entry(filter, h5, cycle, comm)};
             const std::string xdmf = stem + ".xdmf";
-            data_out.write_xdmf_file(entries, prm.directory + "/" + xdmf, comm);
+            checked_write(prm.directory + "/" + xdmf, comm, [&]() {
+              data_out.write_xdmf_file(entries, prm.directory + "/" + xdmf, comm);
+            });
             files.push_back(xdmf);
           }
       }
