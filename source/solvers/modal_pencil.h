@@ -12,6 +12,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/solver_cg.h>
 
+#include <meshtie/base/exceptions.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
@@ -39,14 +40,14 @@ namespace meshtie
     using MV     = Epetra_MultiVector;
     using OP     = Epetra_Operator;
 
-    void
+    inline void
     copy_column(Vec &v, const MV &x, const int j)
     {
       if (x.MyLength() > 0)
         std::memcpy(v.trilinos_vector()[0], x[j], x.MyLength() * sizeof(double));
     }
 
-    void
+    inline void
     copy_column(MV &y, const int j, const Vec &v)
     {
       if (y.MyLength() > 0)
@@ -432,6 +433,21 @@ namespace meshtie
       const Epetra_Map & map;
       const What         what;
     };
+
+    /**
+     * Rayleigh quotient lambda of @p x and its residual ||K x - lambda M x||
+     * relative to max(||K x||, scale ||M x||) (modal_solver.cc).
+     */
+    std::pair<double, double>
+    rayleigh_quotient(const Pencil &pencil, const Vec &x, double scale);
+
+    /** The rigid motions that are exact modes of the pencil (modal_solver.cc). */
+    std::vector<std::pair<double, Vec>>
+    exact_rigid_modes(const Pencil &pencil, const std::vector<Vec> &motions, double lambda_max);
+
+    /** The shift of 'Shift = automatic' (modal_solver.cc). */
+    double
+    automatic_shift(const ElasticSystem &system);
   } // namespace modal
 } // namespace meshtie
 

@@ -1,0 +1,288 @@
+// The modes of an enriched pencil from approximate ones: subspace iteration
+// with Rayleigh-Ritz (improve_modes(), modal_solver.h), the solve of the
+// modal error estimate at p + 1.
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/lapack_full_matrix.h>
+
+#include <meshtie/scene/memory_estimate.h>
+#include <meshtie/solvers/modal_solver.h>
+#include <meshtie/solvers/solver_parameters.h>
+
+#include "modal_pencil.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+namespace meshtie
+{
+  namespace
+  {
+    using namespace modal;
+
+    /**
+     * Rayleigh-Ritz of the pencil on the span of @p v: the Ritz pairs,
+     * ascending, the vectors M-orthonormal. Directions whose M-norm is below
+     * 1e-10 of the largest (dependent combinations) are dropped. K and M are
+     * applied once per vector, one product at a time (no stored products).
+     */
+    std::vector<std::pair<double, Vec>>
+    rayleigh_ritz(const Pencil &pencil, const std::vector<Vec> &v)
+    {
+      const unsigned int n = v.size();
+      std::vector<std::pair<double, Vec>> result;
+      if (n == 0)
+        return result;
+      LAPACKFullMatrix<double> mr(n, n), kr(n, n);
+      Vec product(v[0]);
+      for (unsigned int j = 0; j < n; ++j)
+        {
+          pencil.mass(product, v[j]);
+          for (unsigned int i = 0; i < n; ++i)
+            mr(i, j) = v[i] * product;
+          pencil.stiffness(product, v[j]);
+          for (unsigned int i = 0; i < n; ++i)
+            kr(i, j) = v[i] * product;
+        }
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int j = 0; j < i; ++j)
+          {
+            mr(i, j) = mr(j, i) = 0.5 * (mr(i, j) + mr(j, i));
+            kr(i, j) = kr(j, i) = 0.5 * (kr(i, j) + kr(j, i));
+          }
+      dealii::Vector<double> mu;
+      FullMatrix<double>     q;
+      LAPACKFullMatrix<double> mcopy(mr);
+      mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
+      double mu_max = 0;
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        mu_max = std::max(mu_max, mu[i]);
+      std::vector<std::vector<double>> basis;
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        if (mu[i] > 1e-10 * mu_max)
+          {
+            std::vector<double> c(n);
+            for (unsigned int k = 0; k < n; ++k)
+              c[k] = q(k, i) / std::sqrt(mu[i]);
+            basis.push_back(c);
+          }
+      const unsigned int nb = basis.size();
+      if (nb == 0)
+        return result;
+      LAPACKFullMatrix<double> kb(nb, nb);
+      for (unsigned int a = 0; a < nb; ++a)
+        for (unsigned int b = 0; b < nb; ++b)
+          {
+            double x = 0;
+            for (unsigned int i = 0; i < n; ++i)
+              for (unsigned int j = 0; j < n; ++j)
+                x += basis[a][i] * kr(i, j) * basis[b][j];
+            kb(a, b) = x;
+          }
+      dealii::Vector<double> theta;
+      FullMatrix<double>     w;
+      kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
+      std::vector<std::pair<double, unsigned int>> order;
+      for (unsigned int t = 0; t < theta.size(); ++t)
+        order.emplace_back(theta[t], t);
+      std::sort(order.begin(), order.end());
+      for (const auto &o : order)
+        {
+          std::vector<double> c(n, 0.);
+          for (unsigned int a = 0; a < nb; ++a)
+            for (unsigned int i = 0; i < n; ++i)
+              c[i] += basis[a][i] * w(a, o.second);
+          Vec y(v[0]);
+          y = 0;
+          for (unsigned int i = 0; i < n; ++i)
+            y.add(c[i], v[i]);
+          result.emplace_back(o.first, std::move(y));
+        }
+      return result;
+    }
+
+  } // namespace
+
+  ModalResults
+  improve_modes(const ElasticSystem &                 system,
+                const TrilinosWrappers::SparseMatrix *mass,
+                const ModalParameters &               prm,
+                const SolverParameters &              amg_prm,
+                const std::vector<Vec> &              rigid_motions,
+                const std::vector<Vec> &              start,
+                const std::string &                   purpose)
+  {
+    // models the dense path solves whole (exactly, in a moment) go there
+    types::global_dof_index n_free = 0;
+    for (const auto i : system.dof_map.locally_owned)
+      if (!system.constraints.is_constrained(i))
+        ++n_free;
+    n_free = Utilities::MPI::sum(n_free, system.comm);
+    if (mass != nullptr && prm.inner_solver == "auto" && n_free <= 400)
+      return solve_modes(system, mass, prm, amg_prm, rigid_motions, purpose);
+
+    ModalResults res;
+    res.method = "subspace iteration";
+    res.shift  = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
+    const bool matrix_free = mass == nullptr;
+    const bool direct =
+      !matrix_free && (prm.inner_solver == "direct" ||
+                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= modal_direct_dof_limit));
+    // the corrections are solved to 1e-2 of the residual: the Ritz values
+    // bound the eigenvalues from above whatever the span, and their error is
+    // the square of the span's (shipped CubeSat, matrix-free at p + 1: the
+    // estimates agree to 4 digits with 1e-2, 1e-3 and 1e-5; 1430, 2532 and
+    // 4363 CG iterations)
+    const double inner_tolerance = 1e-2;
+    Timer        timer(system.comm, true);
+    std::unique_ptr<Pencil> pencil;
+    if (matrix_free)
+      {
+        auto mf = std::make_unique<MatrixFreePencil>(
+          system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+        res.coarse_dofs  = mf->coarse_dofs();
+        res.inner_solver = "matrix-free (CG with p-multigrid (" + mf->smoother_description() +
+                           ") on the matrix-free K - sigma M)";
+        pencil = std::move(mf);
+      }
+    else
+      {
+        res.inner_solver = direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
+                                    "AMG-CG (ML with the rigid-body modes on K - sigma M)";
+        pencil = std::make_unique<AssembledPencil>(
+          system, *mass, res.shift,
+          direct ? AssembledPencil::Inner::direct : AssembledPencil::Inner::amg_cg, amg_prm,
+          inner_tolerance, res.inner_solver);
+      }
+    res.lambda_max         = pencil->lambda_max();
+    res.factorization_time = timer.wall_time();
+    timer.restart();
+
+    const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
+    res.n_deflated   = rigid.size();
+    Vec mr(system.dof_map.locally_owned, system.comm);
+    // constrained entries 0, M-orthogonal to the deflated rigid modes
+    auto clean = [&](Vec &x) {
+      for (const auto i : system.dof_map.locally_owned)
+        if (system.constraints.is_constrained(i))
+          x(i) = 0.;
+      x.compress(VectorOperation::insert);
+      for (const auto &r : rigid)
+        {
+          pencil->mass(mr, r.second);
+          x.add(-(x * mr), r.second);
+        }
+    };
+    std::vector<Vec> block;
+    for (const auto &x : start)
+      {
+        block.push_back(x);
+        clean(block.back());
+      }
+    auto ritz = rayleigh_ritz(*pencil, block);
+    // the asked modes of the block (the rest are guards)
+    const unsigned int asked =
+      prm.n_modes > rigid.size() ? std::min<unsigned int>(prm.n_modes - rigid.size(), ritz.size()) : 0;
+    std::vector<double> initial, previous;
+    for (const auto &r : ritz)
+      initial.push_back(r.first);
+    previous = initial;
+    const Epetra_Map map = system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
+    const auto       t0  = std::chrono::steady_clock::now();
+    double           last_report = 0;
+    const std::string of = purpose.empty() ? std::string() : " (" + purpose + ")";
+    constexpr unsigned int max_steps = 10;
+    res.subspace_converged = false;
+    Vec kx(mr), mx(mr);
+    for (unsigned int step = 1; step <= max_steps && !ritz.empty(); ++step)
+      {
+        const unsigned int n = ritz.size();
+        MV residual(map, n), correction(map, n);
+        for (unsigned int j = 0; j < n; ++j)
+          {
+            pencil->stiffness(kx, ritz[j].second);
+            pencil->mass(mx, ritz[j].second);
+            kx.add(-ritz[j].first, mx);
+            copy_column(residual, j, kx);
+          }
+        pencil->solve(residual, correction);
+        block.clear();
+        for (unsigned int j = 0; j < n; ++j)
+          {
+            copy_column(kx, correction, j);
+            block.push_back(ritz[j].second);
+            block.back().add(-1., kx);
+            clean(block.back());
+          }
+        ritz            = rayleigh_ritz(*pencil, block);
+        res.restarts    = step;
+        res.operator_applications += n;
+        // settled: no asked value moved by more than 1 % of its descent
+        // (or by the eigen-solver's tolerance squared, relative)
+        bool settled = ritz.size() >= asked;
+        for (unsigned int j = 0; j < asked && j < ritz.size(); ++j)
+          {
+            const double change  = std::abs(previous[j] - ritz[j].first);
+            const double descent = std::abs(initial[j] - ritz[j].first);
+            if (change > std::max(1e-2 * descent, 1e-3 * prm.tolerance * std::abs(ritz[j].first)))
+              settled = false;
+          }
+        previous.clear();
+        for (const auto &r : ritz)
+          previous.push_back(r.first);
+        const double t =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (amg_prm.progress_interval > 0 && t - last_report >= amg_prm.progress_interval &&
+            Utilities::MPI::this_mpi_process(system.comm) == 0)
+          {
+            last_report = t;
+            std::cout << "  eigen-solve subspace iteration" << of << ": step " << step << ", "
+                      << n << " vectors, " << std::fixed << std::setprecision(0) << t << " s"
+                      << std::defaultfloat << std::setprecision(6) << std::endl;
+          }
+        if (settled)
+          {
+            res.subspace_converged = true;
+            break;
+          }
+      }
+    res.subspace_steps   = res.restarts;
+    res.inner_iterations = pencil->inner_iterations;
+    res.eigen_time       = timer.wall_time();
+
+    // Rayleigh quotients, residuals, normalization as solve_modes()
+    std::vector<std::pair<double, unsigned int>> order;
+    std::vector<Vec>                             vectors;
+    std::vector<double>                          residuals;
+    const auto add = [&](const Vec &x, const double scale) {
+      const auto [lambda, r] = rayleigh_quotient(*pencil, x, scale);
+      residuals.push_back(r);
+      order.emplace_back(lambda, vectors.size());
+      vectors.push_back(x);
+    };
+    for (const auto &r : rigid)
+      add(r.second, res.lambda_max);
+    for (const auto &r : ritz)
+      add(r.second, std::abs(res.shift));
+    std::sort(order.begin(), order.end());
+    for (unsigned int k = 0; k < order.size(); ++k)
+      {
+        Vec x = vectors[order[k].second];
+        system.constraints.distribute(x);
+        x /= std::max(x.linfty_norm(), 1e-300);
+        if (k >= prm.n_modes)
+          {
+            res.extra_modes.push_back(x);
+            continue;
+          }
+        res.eigenvalues.push_back(order[k].first);
+        res.modes.push_back(x);
+        res.residuals.push_back(residuals[order[k].second]);
+      }
+    return res;
+  }
+} // namespace meshtie
