@@ -202,9 +202,35 @@ namespace meshtie
         fail("the file ends inside a section.");
       return lines[i++];
     };
+    // every $Section closed by its $EndSection before the next one opens
+    // (deal.II's reader hung on a section that was not)
+    std::string open_section;
+    std::size_t opened_at = 0;
     while (i < lines.size())
       {
         const std::string line = lines[i++];
+        if (!line.empty() && line[0] == '$')
+          {
+            const std::string here = " (line " + std::to_string(i) + ")";
+            if (line.compare(0, 4, "$End") == 0)
+              {
+                if (line.substr(4) != open_section)
+                  fail("'" + line + "'" + here + " closes no open section" +
+                       (open_section.empty() ? std::string(".") :
+                                               "; $" + open_section + " (line " +
+                                                 std::to_string(opened_at) + ") is open."));
+                open_section.clear();
+              }
+            else
+              {
+                if (!open_section.empty())
+                  fail("section $" + open_section + " (line " + std::to_string(opened_at) +
+                       ") is not closed by $End" + open_section + " before '" + line + "'" +
+                       here + ".");
+                open_section = line.substr(1);
+                opened_at    = i;
+              }
+          }
         if (line == "$MeshFormat")
           {
             out << line << '\n';
@@ -318,6 +344,16 @@ namespace meshtie
                      "supported; mesh with 'Mesh.ElementOrder = 1' or '= 2'.");
               return l;
             };
+            // every node an element names must be in $Nodes (deal.II's
+            // reader crashed on a corner that was not)
+            const auto known = [&](const std::vector<double> &v, const std::size_t first,
+                                   const unsigned int n, const std::string &l) {
+              for (unsigned int k = 0; k < n; ++k)
+                if (nodes.find(static_cast<long>(v[first + k])) == nodes.end())
+                  fail("element line '" + l + "' refers to node " +
+                       std::to_string(static_cast<long>(v[first + k])) +
+                       ", which is not in $Nodes (line " + std::to_string(i) + ").");
+            };
             const auto record = [&](const int type, const std::vector<double> &v, const std::size_t first) {
               if (type != 12 && type != 17)
                 return;
@@ -345,6 +381,7 @@ namespace meshtie
                       count(v[2], "tag count of element line '" + l + "'", v.size()));
                     if (v.size() < 3 + n_tags + low.nodes)
                       fail("element line '" + l + "' has fewer nodes than its type.");
+                    known(v, 3 + n_tags, low.nodes, l);
                     record(type, v, 3 + n_tags);
                     std::string r = keep(l, 3 + n_tags + low.corners);
                     // the type is the second number
@@ -384,6 +421,7 @@ namespace meshtie
                         const auto         v = numbers(l);
                         if (v.size() < 1 + static_cast<std::size_t>(low.nodes))
                           fail("element line '" + l + "' has fewer nodes than its type.");
+                        known(v, 1, low.nodes, l);
                         record(type, v, 1);
                         out << keep(l, 1 + low.corners) << '\n';
                       }
@@ -398,6 +436,9 @@ namespace meshtie
           out << line << '\n';
       }
 
+    if (!open_section.empty())
+      fail("section $" + open_section + " (line " + std::to_string(opened_at) +
+           ") is not closed: the file ends before $End" + open_section + ".");
     file.first_order_text = out.str();
     file.high_order_hexes.reserve(hex_node_tags.size());
     for (const auto &t : hex_node_tags)

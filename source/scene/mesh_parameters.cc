@@ -541,6 +541,8 @@ namespace meshtie
               int dim = 0, tag = 0;
               in >> dim >> tag;
               std::getline(in, line);
+              if (!in)
+                break;
               const auto a = line.find('"'), b = line.rfind('"');
               if (dim == wanted_dim && a != std::string::npos && b > a)
                 {

@@ -132,6 +132,14 @@ main()
     refused("elements.msh", h41 + "$Nodes\n1 2 1 2\n" + block + "$Elements\n1 2 1 2\n3 1 5 1\n1 1 2 1 2 1 2 1 2\n$EndElements\n",
             "hold 1 elements, but the $Elements header", "an $Elements header that overcounts");
   }
+  // a first-order element with a corner that is not a node (deal.II's reader
+  // crashed), and a section left open (deal.II's reader hung)
+  refused("corner.msh", header + nodes_22(8) + "$Elements\n1\n1 5 2 1 1 1 2 3 4 5 6 7 0\n$EndElements\n",
+          "refers to node 0", "a hexahedron with an unknown corner");
+  refused("open.msh", header + "$PhysicalNames\n1\n3 1 \"a\"\n$EndMeshFormat\n" + nodes_22(8),
+          "closes no open section; $PhysicalNames", "a section closed by the wrong $End");
+  refused("unclosed.msh", header + "$PhysicalNames\n1\n3 1 \"a\"\n" + nodes_22(8),
+          "is not closed by $EndPhysicalNames", "a section that is never closed");
   // a gzip-compressed file
   refused("gzip.msh", std::string("\x1f\x8b\x08\x00", 4) + "rest", "gzip-compressed", "a gzip-compressed file");
   return unit::finish();
