@@ -10,6 +10,7 @@
 #define meshtie_solvers_modal_pencil_h
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/lac/lapack_full_matrix.h>
 #include <deal.II/lac/solver_cg.h>
 
 #include <meshtie/base/exceptions.h>
@@ -444,6 +445,15 @@ namespace meshtie
     /** The rigid motions that are exact modes of the pencil (modal_solver.cc). */
     std::vector<std::pair<double, Vec>>
     exact_rigid_modes(const Pencil &pencil, const std::vector<Vec> &motions, double lambda_max);
+
+    /**
+     * Rayleigh-Ritz on a small pencil (the Gram matrices @p mr, @p kr of a few
+     * vectors): the Ritz values and each one's coefficients on the vectors,
+     * combinations whose M-norm is below @p drop of the largest dropped
+     * (modal_solver.cc).
+     */
+    std::vector<std::pair<double, std::vector<double>>>
+    small_ritz(const LAPACKFullMatrix<double> &mr, const LAPACKFullMatrix<double> &kr, double drop);
 
     /** The shift of 'Shift = automatic' (modal_solver.cc). */
     double

@@ -43,6 +43,56 @@ namespace meshtie
       return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
     }
 
+    std::vector<std::pair<double, std::vector<double>>>
+    small_ritz(const LAPACKFullMatrix<double> &mr, const LAPACKFullMatrix<double> &kr, const double drop)
+    {
+      std::vector<std::pair<double, std::vector<double>>> result;
+      const unsigned int n = mr.m();
+      // an M-orthonormal basis B = R Q L^-1/2 of the span (drop null combinations)
+      dealii::Vector<double> mu;
+      FullMatrix<double> q;
+      LAPACKFullMatrix<double> mcopy(mr);
+      mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
+      double mu_max = 0;
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        mu_max = std::max(mu_max, mu[i]);
+      std::vector<std::vector<double>> basis; // coefficients on the vectors
+      for (unsigned int i = 0; i < mu.size(); ++i)
+        if (mu[i] > drop * mu_max)
+          {
+            std::vector<double> c(n);
+            for (unsigned int k = 0; k < n; ++k)
+              c[k] = q(k, i) / std::sqrt(mu[i]);
+            basis.push_back(c);
+          }
+      const unsigned int nb = basis.size();
+      if (nb == 0)
+        return result;
+      LAPACKFullMatrix<double> kb(nb, nb);
+      for (unsigned int a = 0; a < nb; ++a)
+        for (unsigned int b = 0; b < nb; ++b)
+          {
+            double v = 0;
+            for (unsigned int i = 0; i < n; ++i)
+              for (unsigned int j = 0; j < n; ++j)
+                v += basis[a][i] * kr(i, j) * basis[b][j];
+            kb(a, b) = v;
+          }
+      dealii::Vector<double> theta;
+      FullMatrix<double> w;
+      kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
+      for (unsigned int t = 0; t < theta.size(); ++t)
+        {
+          // the Ritz vector's coefficients on the vectors, c = B w_t
+          std::vector<double> c(n, 0.);
+          for (unsigned int a = 0; a < nb; ++a)
+            for (unsigned int i = 0; i < n; ++i)
+              c[i] += basis[a][i] * w(a, t);
+          result.emplace_back(theta[t], std::move(c));
+        }
+      return result;
+    }
+
     /**
      * The rigid motions that are modes of the pencil: Rayleigh-Ritz on the
      * span of @p motions (M-orthonormalized), keeping the Ritz vectors with
@@ -73,46 +123,8 @@ namespace meshtie
             mr(i, j) = 0.5 * (motions[i] * mm[j] + motions[j] * mm[i]);
             kr(i, j) = 0.5 * (motions[i] * km[j] + motions[j] * km[i]);
           }
-      // an M-orthonormal basis B = R Q L^-1/2 of the span (drop null combinations)
-      dealii::Vector<double> mu;
-      FullMatrix<double> q;
-      LAPACKFullMatrix<double> mcopy(mr);
-      mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
-      double mu_max = 0;
-      for (unsigned int i = 0; i < mu.size(); ++i)
-        mu_max = std::max(mu_max, mu[i]);
-      std::vector<std::vector<double>> basis; // coefficients on the motions
-      for (unsigned int i = 0; i < mu.size(); ++i)
-        if (mu[i] > 1e-12 * mu_max)
-          {
-            std::vector<double> c(n);
-            for (unsigned int k = 0; k < n; ++k)
-              c[k] = q(k, i) / std::sqrt(mu[i]);
-            basis.push_back(c);
-          }
-      const unsigned int nb = basis.size();
-      if (nb == 0)
-        return result;
-      LAPACKFullMatrix<double> kb(nb, nb);
-      for (unsigned int a = 0; a < nb; ++a)
-        for (unsigned int b = 0; b < nb; ++b)
-          {
-            double v = 0;
-            for (unsigned int i = 0; i < n; ++i)
-              for (unsigned int j = 0; j < n; ++j)
-                v += basis[a][i] * kr(i, j) * basis[b][j];
-            kb(a, b) = v;
-          }
-      dealii::Vector<double> theta;
-      FullMatrix<double> w;
-      kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
-      for (unsigned int t = 0; t < theta.size(); ++t)
+      for (const auto &[theta, c] : small_ritz(mr, kr, 1e-12))
         {
-          // y = sum_i c_i r_i with c = B w_t
-          std::vector<double> c(n, 0.);
-          for (unsigned int a = 0; a < nb; ++a)
-            for (unsigned int i = 0; i < n; ++i)
-              c[i] += basis[a][i] * w(a, t);
           Vec y(motions[0]), ky(km[0]), my(mm[0]);
           y = 0;
           ky = 0;
@@ -123,10 +135,10 @@ namespace meshtie
               ky.add(c[i], km[i]);
               my.add(c[i], mm[i]);
             }
-          ky.add(-theta[t], my);
-          if (std::abs(theta[t]) <= 1e-12 * lambda_max &&
+          ky.add(-theta, my);
+          if (std::abs(theta) <= 1e-12 * lambda_max &&
               ky.l2_norm() <= 1e-10 * lambda_max * my.l2_norm())
-            result.emplace_back(theta[t], y);
+            result.emplace_back(theta, y);
         }
       return result;
     }

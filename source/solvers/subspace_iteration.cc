@@ -54,53 +54,16 @@ namespace meshtie
             mr(i, j) = mr(j, i) = 0.5 * (mr(i, j) + mr(j, i));
             kr(i, j) = kr(j, i) = 0.5 * (kr(i, j) + kr(j, i));
           }
-      dealii::Vector<double> mu;
-      FullMatrix<double>     q;
-      LAPACKFullMatrix<double> mcopy(mr);
-      mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
-      double mu_max = 0;
-      for (unsigned int i = 0; i < mu.size(); ++i)
-        mu_max = std::max(mu_max, mu[i]);
-      std::vector<std::vector<double>> basis;
-      for (unsigned int i = 0; i < mu.size(); ++i)
-        if (mu[i] > 1e-10 * mu_max)
-          {
-            std::vector<double> c(n);
-            for (unsigned int k = 0; k < n; ++k)
-              c[k] = q(k, i) / std::sqrt(mu[i]);
-            basis.push_back(c);
-          }
-      const unsigned int nb = basis.size();
-      if (nb == 0)
-        return result;
-      LAPACKFullMatrix<double> kb(nb, nb);
-      for (unsigned int a = 0; a < nb; ++a)
-        for (unsigned int b = 0; b < nb; ++b)
-          {
-            double x = 0;
-            for (unsigned int i = 0; i < n; ++i)
-              for (unsigned int j = 0; j < n; ++j)
-                x += basis[a][i] * kr(i, j) * basis[b][j];
-            kb(a, b) = x;
-          }
-      dealii::Vector<double> theta;
-      FullMatrix<double>     w;
-      kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
-      std::vector<std::pair<double, unsigned int>> order;
-      for (unsigned int t = 0; t < theta.size(); ++t)
-        order.emplace_back(theta[t], t);
-      std::sort(order.begin(), order.end());
-      for (const auto &o : order)
+      auto pairs = small_ritz(mr, kr, 1e-10);
+      std::stable_sort(pairs.begin(), pairs.end(),
+                [](const auto &x, const auto &y) { return x.first < y.first; });
+      for (const auto &[theta, c] : pairs)
         {
-          std::vector<double> c(n, 0.);
-          for (unsigned int a = 0; a < nb; ++a)
-            for (unsigned int i = 0; i < n; ++i)
-              c[i] += basis[a][i] * w(a, o.second);
           Vec y(v[0]);
           y = 0;
           for (unsigned int i = 0; i < n; ++i)
             y.add(c[i], v[i]);
-          result.emplace_back(o.first, std::move(y));
+          result.emplace_back(theta, std::move(y));
         }
       return result;
     }
