@@ -9,7 +9,7 @@ cycles and prints the relative L2 and energy errors and rates; --csv and --plot
 write the table and a log-log plot of the errors against the DoFs.
 
     python3 scripts/tied_convergence.py [--meshtie build/meshtie] [--degrees 1,2,3]
-        [--cycles 3] [--cycles-high 2] [--methods node-to-face,mortar]
+        [--cycles 3] [--cycles-high 2] [--methods node-to-face,mortar] [--local 'z1: 1|y0: 1']
         [--csv doc/tied-convergence.csv] [--plot doc/tied-convergence.png]
 """
 import argparse, os, re
@@ -19,12 +19,12 @@ from meshtie_run import DEFAULT_MESHTIE, run
 here = os.path.dirname(os.path.abspath(__file__))
 
 
-def scene(p, cycles, single, method="node-to-face", right=6, left=4):
+def scene(p, cycles, single, method="node-to-face", right=6, left=4, local=("", "")):
     src = open(os.path.join(here, "..", "tests", "static", "manufactured_p1.prm")).read()
     get = lambda key: re.search(r"set " + key + r" = (.*)", src).group(1)
     u, f = get("Exact displacement"), get("Body force")
     t = re.findall(r"set Traction = (.*)", src)
-    def body(name, lo, hi, sub, bcs):
+    def body(name, lo, hi, sub, bcs, refine=""):
         s = f"""subsection Body {name}
   set Material = unit
   set Polynomial degree = {p}
@@ -35,7 +35,7 @@ def scene(p, cycles, single, method="node-to-face", right=6, left=4):
     set Lower corner = {lo}
     set Upper corner = {hi}
     set Subdivisions = {sub}
-  end
+""" + (f"    set Local refinement = {refine}\n" if refine else "") + """  end
 """
         for name_, typ, ids, val in bcs:
             key = "Displacement" if typ == "displacement" else "Traction"
@@ -48,9 +48,11 @@ def scene(p, cycles, single, method="node-to-face", right=6, left=4):
                                                [sup, ("tx", "traction", "1", t[0])] + common)
     else:
         bodies = ("set Bodies = left, right\n" +
-                  body("left", "0, 0, 0", "0.5, 1, 1", f"{left // 2}, {left}, {left}", [sup] + common) +
+                  body("left", "0, 0, 0", "0.5, 1, 1", f"{left // 2}, {left}, {left}", [sup] + common,
+                       local[0]) +
                   body("right", "0.5, 0, 0", "1, 1, 1", f"{right // 2}, {right}, {right}",
-                       [("support", "displacement", "2, 4", u), ("tx", "traction", "1", t[0])] + common))
+                       [("support", "displacement", "2, 4", u), ("tx", "traction", "1", t[0])] + common,
+                       local[1]))
     return (bodies + "set Materials = unit\nsubsection Material unit\n  set Young's modulus = 1\n"
             "  set Poisson's ratio = 0.3\nend\nsubsection Solver\n  set Tolerance = 1e-12\nend\n"
             "subsection Output\n  set Graphics = none\n  set Directory = {out}\nend\n"
@@ -87,11 +89,17 @@ def main():
                     help="also solve the conformal scenes 1/4 | 1/4 and 1/N | 1/N (ties of matching "
                          "meshes are exact) and compare the tied error with the error the same two "
                          "meshes give without a joint: sqrt(e_left(1/4)^2 + e_right(1/N)^2)")
+    ap.add_argument("--local", default="",
+                    help="'Local refinement' of the left and the right body, ';'-separated pairs "
+                         "joined by '|', e.g. 'z1: 1|y0: 1': refinement that ends on the tied face "
+                         "(hanging nodes on both sides of the joint)")
     ap.add_argument("--csv", default="")
     ap.add_argument("--plot", default="")
     a = ap.parse_args()
     rc = a.right_cells
-    print(f"# tied (x = 0.5, cells 1/4 | 1/{rc}) vs one body (cells 1/4), manufactured solution")
+    local = tuple((a.local.split("|") + ["", ""])[:2]) if a.local else ("", "")
+    print(f"# tied (x = 0.5, cells 1/4 | 1/{rc}) vs one body (cells 1/4), manufactured solution"
+          + (f"; local refinement left '{local[0]}', right '{local[1]}'" if a.local else ""))
     print("# p  mesh          cycle     DoFs        h   L2 error  rate  energy error  rate"
           "  L2 / one body  energy / one body (at equal DoFs)")
     rows = []
@@ -108,7 +116,8 @@ def main():
                 ref[key] = [c["errors"]["per_body"][key] for c in sr["cycles"]]
         for method in ["one body"] + a.methods.split(","):
             single = method == "one body"
-            s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method, rc))
+            s, out, err = run(a.meshtie, scene(p, cycles, single, "node-to-face" if single else method, rc,
+                                               local=("", "") if single else local))
             if s is None:
                 print(out, err)
                 continue

@@ -178,6 +178,37 @@ namespace meshtie
     // Lines of the prescribed displacements that have entries (u . n = 0:
     // u_x = a u_y + b u_z) pass on their multiplier the same way, and their
     // support then receives lambda (e_x - a e_y - b e_z), normal to the face.
+    // a hanging node on a tied slave face (local refinement ending on it)
+    // first passes its force to the DoFs of its coarse face, which carry the
+    // ties: the interface force and traction are theirs
+    if (Utilities::MPI::logical_or(!system.hanging_lines.empty(), comm) &&
+        Utilities::MPI::logical_or(!tie_lines.empty(), comm))
+      {
+        LinearAlgebra::distributed::Vector<double> tie_row(system.dof_map.locally_owned,
+                                                           system.relevant_dofs,
+                                                           comm);
+        for (const auto &l : tie_lines)
+          if (system.dof_map.locally_owned.is_element(l.row))
+            tie_row(l.row) = 1;
+        tie_row.update_ghost_values();
+        LinearAlgebra::distributed::Vector<double> transfer(system.dof_map.locally_owned,
+                                                            system.relevant_dofs,
+                                                            comm);
+        for (const auto &h : system.hanging_lines)
+          {
+            bool onto_tie = false;
+            for (const auto &e : h.second)
+              onto_tie = onto_tie || tie_row(e.first) > 0;
+            if (!onto_tie)
+              continue;
+            for (const auto &e : h.second)
+              transfer(e.first) += e.second * residual(h.first);
+            residual(h.first) = 0;
+          }
+        transfer.compress(VectorOperation::add);
+        for (const auto i : system.dof_map.locally_owned)
+          residual(i) += transfer(i);
+      }
     std::map<types::global_dof_index, double>                                         lambda_of;
     std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
       support_lines;

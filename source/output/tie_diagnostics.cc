@@ -415,6 +415,16 @@ namespace meshtie
     for (Vec *v : {&area, &count, &normal_stress, &shear_stress})
       v->compress(VectorOperation::add);
 
+    // a hanging node on the tied face passes its lumped area to the DoFs of
+    // its coarse face with the weights of its line, as it passes its force
+    Vec hanging_area(area);
+    hanging_area = 0;
+    for (const auto &h : system.hanging_lines)
+      if (tied_dof0.count(h.first) > 0)
+        for (const auto &e : h.second)
+          hanging_area(e.first) += e.second * area(h.first);
+    hanging_area.compress(VectorOperation::add);
+
     std::map<types::global_dof_index, double> line_area;
     for (const auto &l : ties.lines)
       line_area[l.row] = l.area;
@@ -435,7 +445,8 @@ namespace meshtie
           }
         // a mortar D_i where the rule computed it, else the lumped area
         const auto la = line_area.find(node.dofs[0]);
-        tn.area       = la != line_area.end() && la->second > 0 ? la->second : area(node.dofs[0]);
+        tn.area = (la != line_area.end() && la->second > 0 ? la->second : area(node.dofs[0])) +
+                  hanging_area(node.dofs[0]);
         if (!complete || !(tn.area > 0) || !(count(node.dofs[0]) > 0))
           continue;
         tn.index  = n;

@@ -547,43 +547,10 @@ namespace meshtie
     for (const auto &step : steps)
       {
         const std::set<CellId> refine(step.refine.begin(), step.refine.end());
-        const std::set<CellId> layer(step.tied_layer.begin(), step.tied_layer.end());
-        // whether an active cell descends from (or is) a cell of the tied layer
-        auto in_layer = [&](const Triangulation<3>::cell_iterator &cell) {
-          for (auto c = cell;; c = c->parent())
-            {
-              if (layer.count(c->id()) > 0)
-                return true;
-              if (c->level() == 0)
-                return false;
-            }
-        };
         for (const auto &cell : triangulation->active_cell_iterators())
           if ((shared || cell->is_locally_owned()) && refine.count(cell->id()) > 0)
             cell->set_refine_flag();
         triangulation->execute_coarsening_and_refinement();
-        // the tied layer at one level: the balance of the mesh (neighbours
-        // differ by one level at most) may have split some of its cells
-        if (layer.empty())
-          continue;
-        for (unsigned int pass = 0; pass < 16; ++pass)
-          {
-            int top = 0;
-            for (const auto &cell : triangulation->active_cell_iterators())
-              if (!cell->is_artificial() && in_layer(cell))
-                top = std::max(top, cell->level());
-            top = Utilities::MPI::max(top, comm);
-            bool flagged = false;
-            for (const auto &cell : triangulation->active_cell_iterators())
-              if ((shared || cell->is_locally_owned()) && cell->level() < top && in_layer(cell))
-                {
-                  cell->set_refine_flag();
-                  flagged = true;
-                }
-            if (!Utilities::MPI::logical_or(flagged, comm))
-              break;
-            triangulation->execute_coarsening_and_refinement();
-          }
       }
   }
 

@@ -129,7 +129,7 @@ namespace meshtie
                       "'x0: 2' refines the cells at x0 twice, after 'Global "
                       "refinements'; neighbours differ by at most one level, with "
                       "the hanging nodes constrained in the one AffineConstraints "
-                      "object. Levels 1 to 8.");
+                      "object (also on a tied face: the ties take them). Levels 1 to 8.");
     prm.declare_entry("Distortion",
                       "0",
                       Patterns::Double(0, 0.4),

@@ -248,27 +248,16 @@ namespace meshtie
         try
           {
             // a hanging node on a tied face (local refinement that ends on
-            // it) would be a slave or master DoF that is itself an
-            // interpolation of its neighbours: not supported, refused
-            bool hanging_slave = false;
-            ties.build([&system, &hanging_slave](const types::global_dof_index i) {
-              hanging_slave = hanging_slave || system.hanging_dofs.count(i) > 0;
-              return system.dirichlet.is_constrained(i);
-            });
-            bool hanging_master = false;
-            for (const auto &line : ties.lines)
-              for (const auto &e : line.entries)
-                hanging_master = hanging_master || system.hanging_dofs.count(e.first) > 0;
-            hanging_slave  = Utilities::MPI::logical_or(hanging_slave, comm);
-            hanging_master = Utilities::MPI::logical_or(hanging_master, comm);
-            MESHTIE_REQUIRE(!hanging_slave && !hanging_master,
-                            std::string("'Local refinement' leaves hanging nodes on a tied ") +
-                              (hanging_slave ? "slave" : "master") +
-                              " face: cells of different refinement levels meet on the "
-                              "contact surface, and ties between hanging nodes are not "
-                              "supported. Refine every cell at the tied face alike (name "
-                              "the tied face itself in 'Local refinement', or refine "
-                              "toward faces that do not reach it), or use 'Grading'.");
+            // it) keeps its hanging-node line; master DoFs that hang are
+            // chains the one AffineConstraints resolves
+            ties.build(
+              [&system](const types::global_dof_index i) {
+                return system.dirichlet.is_constrained(i);
+              },
+              [&system](const types::global_dof_index i) -> const Ties::HangingLine * {
+                const auto it = system.hanging_dofs.find(i);
+                return it == system.hanging_dofs.end() ? nullptr : &it->second;
+              });
 
           }
         catch (const InputError &e)
@@ -364,6 +353,9 @@ namespace meshtie
                    "close a cycle of ties)";
         if (tp.dropped_constrained > 0)
           pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
+        if (tp.dropped_hanging > 0)
+          pcout << ", " << tp.dropped_hanging
+                << " slave DoFs are hanging nodes (interpolated from their coarse face)";
         pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
               << ", max overlap "
               << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
@@ -460,6 +452,7 @@ namespace meshtie
         j["edge_contact_nodes"]          = tp.edge_only;
         j["unconverged_projections"]     = tp.unconverged;
         j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
+        j["hanging_slave_dofs"]          = tp.dropped_hanging;
         j["max_gap"]                     = tp.max_gap;
         j["max_overlap"]                 = tp.max_overlap;
         j["reversed_to_avoid_cycle"]     = tp.reversed;
@@ -501,6 +494,13 @@ namespace meshtie
             << " tied nodes left out of a face's equations (a sliver of coverage made "
                "their dual function ill-conditioned; they keep their other faces' ties). "
                "The ties stay consistent; check the contact region if these are many.\n";
+    if (ties.mortar_hanging_unshared > 0)
+      pcout << "Warning: mortar ties: " << ties.mortar_hanging_unshared
+            << " hanging slave DoFs on faces with no other free tied DoF to take their "
+               "share of the interface traction (a face at the border of the contact "
+               "area, or clamped around): the ties there are not exact for a constant "
+               "traction. Refine the slave's cells at the tied face alike, or make the "
+               "refined body the master ('Tie pairs', 'Slave side').\n";
 
     if (ties.mortar_curved_faces > 0)
       {

@@ -448,43 +448,6 @@ namespace meshtie
           if (c.first >= (1 - 1e-4) * cut && c.first > 0)
             marked[c.second.first].push_back(c.second.second);
 
-        // ---- the tied layer of each body: its cells with a DoF on a tied surface
-        std::vector<types::global_dof_index> tied;
-        for (const auto &line : cy->ties->lines)
-          {
-            tied.push_back(line.row);
-            for (const auto &e : line.entries)
-              tied.push_back(e.first);
-          }
-        {
-          const auto all_tied = Utilities::MPI::all_gather(comm, tied);
-          tied.clear();
-          for (const auto &t : all_tied)
-            tied.insert(tied.end(), t.begin(), t.end());
-          std::sort(tied.begin(), tied.end());
-          tied.erase(std::unique(tied.begin(), tied.end()), tied.end());
-        }
-        std::vector<std::vector<std::string>> layer(nb);
-        for (unsigned int b = 0; b < nb; ++b)
-          {
-            const Body &                         body = *cy->bodies[b];
-            std::vector<types::global_dof_index> dofs(body.fe.n_dofs_per_cell());
-            std::vector<std::string>             mine;
-            for (const auto &cell : body.dof_handler.active_cell_iterators())
-              if (cell->is_locally_owned())
-                {
-                  cell->get_dof_indices(dofs);
-                  cy->system->dof_map.to_global(b, dofs);
-                  if (std::any_of(dofs.begin(), dofs.end(), [&](const types::global_dof_index i) {
-                        return std::binary_search(tied.begin(), tied.end(), i);
-                      }))
-                    mine.push_back(cell->id().to_string());
-                }
-            for (const auto &l : Utilities::MPI::all_gather(comm, mine))
-              layer[b].insert(layer[b].end(), l.begin(), l.end());
-            std::sort(layer[b].begin(), layer[b].end());
-          }
-
         // ---- per body: its order, or its cells
         std::string        action;
         double             predicted = 0;
@@ -540,25 +503,15 @@ namespace meshtie
                                       can_raise) ?
                                        singular_cells :
                                        all_cells;
+                // (refinement that ends on a tied face leaves hanging nodes
+                // there, which the ties take)
                 AdaptiveStep s;
                 s.refine.reserve(chosen.size());
-                bool touches_layer = false;
                 for (const auto &id : chosen)
-                  {
-                    s.refine.emplace_back(id);
-                    touches_layer = touches_layer || std::binary_search(layer[b].begin(), layer[b].end(), id);
-                  }
-                // a tied face splits whole: every cell of the layer with it
-                if (touches_layer)
-                  for (const auto &id : layer[b])
-                    if (std::find(chosen.begin(), chosen.end(), id) == chosen.end())
-                      s.refine.emplace_back(id);
-                for (const auto &id : layer[b])
-                  s.tied_layer.emplace_back(id);
+                  s.refine.emplace_back(id);
                 predicted += 7. * s.refine.size() * 3 * p * p * p;
                 what = body.parameters.name + ": h, " + std::to_string(s.refine.size()) + " of " +
-                       std::to_string(cells[b].ids.size()) + " cells" +
-                       (touches_layer ? " (with its tied layer)" : "");
+                       std::to_string(cells[b].ids.size()) + " cells";
                 adaptive[b].push_back(std::move(s));
               }
             now[b] = choice;

@@ -249,7 +249,9 @@ namespace meshtie
           {
             const auto row = dof_map.to_global(b, line.index);
             hanging.insert(line.index);
-            hanging_dofs.insert(row);
+            auto &relevant_line = hanging_dofs[row];
+            for (const auto &e : line.entries)
+              relevant_line.emplace_back(dof_map.to_global(b, e.first), e.second);
             if (body.locally_owned_dofs.is_element(line.index))
               {
                 auto &entries = hanging_lines[row];

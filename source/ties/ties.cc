@@ -199,8 +199,12 @@ namespace meshtie
   }
 
   void
-  Ties::build(const std::function<bool(types::global_dof_index)> &is_constrained)
+  Ties::build(const std::function<bool(types::global_dof_index)> &              is_constrained,
+              const std::function<const HangingLine *(types::global_dof_index)> &hanging)
   {
+    hanging_line = hanging ? hanging : [](const types::global_dof_index) -> const HangingLine * {
+      return nullptr;
+    };
     lines.clear();
     nodes.clear();
     surface = MasterSurface();
@@ -399,7 +403,9 @@ namespace meshtie
             const auto three =
               rule.lines(node.dofs, x, surface.faces[node.face], node.projection);
             for (const auto &line : three)
-              if (is_constrained(line.row))
+              if (this->hanging(line.row))
+                st.dropped_hanging += 1;
+              else if (is_constrained(line.row))
                 st.dropped_constrained += 1;
               else if (!st.mortar)
                 lines.push_back(line);
@@ -423,6 +429,7 @@ namespace meshtie
         st.edge_only           = Utilities::MPI::sum(st.edge_only, comm);
         st.unconverged         = Utilities::MPI::sum(st.unconverged, comm);
         st.dropped_constrained = Utilities::MPI::sum(st.dropped_constrained, comm);
+        st.dropped_hanging     = Utilities::MPI::sum(st.dropped_hanging, comm);
         st.max_gap             = Utilities::MPI::max(st.max_gap, comm);
         st.max_overlap         = Utilities::MPI::max(st.max_overlap, comm);
         st.max_untied_distance = Utilities::MPI::max(st.max_untied_distance, comm);
@@ -481,6 +488,64 @@ namespace meshtie
         }
     }
   } // namespace
+
+  void
+  Ties::give_hanging_rows(const std::vector<types::global_dof_index> &  cell_dofs,
+                          const std::vector<unsigned int> &             fn,
+                          const unsigned int                            ns,
+                          std::map<types::global_dof_index, MortarRow> &face_rows) const
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+      {
+        // the face's hanging DoFs of component c, and the DoFs their lines name
+        std::vector<types::global_dof_index> hanging_dofs;
+        std::set<types::global_dof_index>    coarse;
+        for (const auto k : fn)
+          if (const HangingLine *line = hanging_line(cell_dofs[c * ns + k]))
+            {
+              hanging_dofs.push_back(cell_dofs[c * ns + k]);
+              for (const auto &e : *line)
+                coarse.insert(e.first);
+            }
+        if (hanging_dofs.empty())
+          continue;
+        // the sinks: the face's other tied DoFs, neither hanging nor on the
+        // coarse edge (their equations may refer to the coarse edge's DoFs,
+        // whose equations refer to the master only: no cycle)
+        std::vector<std::pair<MortarRow *, double>> sinks;
+        double                                      sum = 0;
+        for (const auto k : fn)
+          {
+            const auto g  = cell_dofs[c * ns + k];
+            const auto it = face_rows.find(g);
+            if (it == face_rows.end() || hanging(g) || coarse.count(g) > 0)
+              continue;
+            sinks.emplace_back(&it->second, it->second.d_full);
+            sum += it->second.d_full;
+          }
+        for (const auto h : hanging_dofs)
+          {
+            const auto it = face_rows.find(h);
+            if (it == face_rows.end())
+              continue;
+            const MortarRow &row = it->second;
+            if (sinks.empty() || !(sum > 0))
+              ++mortar_hanging_unshared;
+            else
+              for (auto &sink : sinks)
+                {
+                  const double g = sink.second / sum;
+                  for (const auto &e : row.entries)
+                    sink.first->entries.emplace_back(e.first, g * e.second);
+                  // its own share of the slave side: gamma_s D_h u_h
+                  sink.first->entries.emplace_back(h, -g * row.d);
+                  sink.first->moment += g * row.moment;
+                  sink.first->change += g * row.change;
+                }
+            face_rows.erase(it);
+          }
+      }
+  }
 
   void
   Ties::build_mortar_rows(const unsigned int                                   s,
@@ -560,6 +625,13 @@ namespace meshtie
                         all_constrained &&
                         is_constrained(dof_map.to_global(
                           s, local[body.fe.component_to_system_index(c, fn[j])]));
+                    // a hanging node keeps its dual function: the face's dual
+                    // basis stays biorthogonal to all its shape functions, and
+                    // the node's equation goes to its coarse edge's DoFs
+                    // (distribute_hanging_rows)
+                    if (hanging(dof_map.to_global(
+                          s, local[body.fe.component_to_system_index(0, fn[j])])))
+                      all_constrained = false;
                     for (unsigned int c = 0; c < 3; ++c)
                       {
                         tied[c * fn.size() + j] = !all_constrained;
@@ -594,10 +666,12 @@ namespace meshtie
                   }
                 face_rows.clear();
                 const MortarFaceResult r = integrator.integrate(sf, candidates, tied, face_rows);
+                give_hanging_rows(sf.dofs, fn, ns, face_rows);
                 if (!r.exact && half)
                   {
                     half_rows.clear();
                     half->integrate(sf, candidates, tied, half_rows);
+                    give_hanging_rows(sf.dofs, fn, ns, half_rows);
                     coefficient_change(face_rows, half_rows);
                     ++mortar_curved_faces;
                   }
@@ -761,6 +835,7 @@ namespace meshtie
         lines.push_back(std::move(line));
       }
     mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
+    mortar_hanging_unshared = Utilities::MPI::sum(mortar_hanging_unshared, comm);
     mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
     mortar_unstable         = Utilities::MPI::sum(mortar_unstable, comm);
     mortar_curved_faces       = Utilities::MPI::sum(mortar_curved_faces, comm);

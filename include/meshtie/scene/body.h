@@ -32,14 +32,11 @@ namespace meshtie
   /**
    * One step of adaptive refinement (the target-accuracy mode), replayed on
    * every rebuild of the body: the cells to split, by CellId (valid on the
-   * mesh the earlier steps left), and the tied layer (the cells with a DoF
-   * on a tied surface): its descendants are kept at one level, refined
-   * together, so that no hanging node lands on a tied face.
+   * mesh the earlier steps left).
    */
   struct AdaptiveStep
   {
     std::vector<CellId> refine;
-    std::vector<CellId> tied_layer;
   };
 
   class Body

@@ -161,8 +161,14 @@ namespace meshtie
     GlobalDoFMap                        dof_map;
     std::vector<NodalData>              nodal_data;
     std::vector<BodyLoads>              loads;
-    /** The hanging-node DoFs ('Local refinement'), global, locally relevant ones. */
-    std::set<types::global_dof_index> hanging_dofs;
+    /**
+     * The hanging-node DoFs ('Local refinement'), global, the locally
+     * relevant ones, each with its line as made (global masters, which may
+     * hang themselves): the ties build the constrained trace space of a
+     * slave face from them.
+     */
+    std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
+      hanging_dofs;
     /**
      * The hanging-node lines of the DoFs this rank owns, before the
      * constraints were closed: on every master (a master on a support too),

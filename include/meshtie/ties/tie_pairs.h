@@ -30,6 +30,9 @@ namespace meshtie
     /** Untied contact nodes whose projection on a nearby master face did not converge. */
     unsigned long long unconverged = 0;
     unsigned long long dropped_constrained = 0;
+    /** Slave DoFs that are hanging nodes (local refinement on the tied face):
+     * their value is the interpolation of the coarse face's DoFs, tied themselves. */
+    unsigned long long dropped_hanging = 0;
     /** Largest gap (slave outside master) and overlap among tied nodes. */
     double max_gap = 0, max_overlap = 0;
     /** Largest distance of an untied contact node to its nearest master face. */

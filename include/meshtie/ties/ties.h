@@ -56,9 +56,16 @@ namespace meshtie
 
     /**
      * Detect, project and build the constraint lines. @p is_constrained tells
-     * which (locally relevant) DoFs already carry a condition. Collective.
+     * which (locally relevant) DoFs already carry a condition, @p hanging
+     * the hanging-node line of a (locally relevant) DoF, nullptr if it does
+     * not hang (local refinement that ends on a tied face). A hanging slave
+     * DoF keeps its hanging-node line; its dual function goes to the face's
+     * other DoFs (give_hanging_rows()).
+     * Collective.
      */
-    void build(const std::function<bool(types::global_dof_index)> &is_constrained);
+    using HangingLine = std::vector<std::pair<types::global_dof_index, double>>;
+    void build(const std::function<bool(types::global_dof_index)> &              is_constrained,
+               const std::function<const HangingLine *(types::global_dof_index)> &hanging = {});
 
     /** Whether body @p body is the slave of some pair. */
     bool is_slave(const unsigned int body) const;
@@ -78,6 +85,9 @@ namespace meshtie
     /** Mortar ties: nodes left free (barely covered), segments dropped, tied
      * nodes left out of a face's ill-conditioned dual basis. */
     unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_unstable = 0;
+    /** Mortar ties: hanging slave DoFs on a face with no other tied DoF to
+     * take their dual function (their part of the multiplier is lost). */
+    mutable unsigned long long mortar_hanging_unshared = 0;
     /**
      * Mortar ties on curved or distorted faces (not integrated exactly): how
      * many slave faces, the pieces per master edge, and the largest change of
@@ -99,6 +109,27 @@ namespace meshtie
                            const std::vector<unsigned int> &                    pair_ids,
                            const std::function<bool(types::global_dof_index)> &is_constrained,
                            std::map<types::global_dof_index, MortarRow> &       rows);
+    /**
+     * Mortar ties on a slave face with hanging nodes (@p face_rows, the
+     * face's equations; @p cell_dofs of its cell, face nodes @p fn, @p ns
+     * nodes per cell and component). The face is integrated with its own dual
+     * basis, the hanging nodes' included, which is biorthogonal to every
+     * shape function of the face, so the equations of the face's other DoFs
+     * do not refer to the hanging ones. A hanging DoF h has no equation (its
+     * hanging-node line holds it); its dual function goes to the face's
+     * sinks s (tied, not hanging, not on the coarse edge), psi_s + g_s psi_h
+     * with g_s = D_s / sum D (full face): the multipliers still sum to one
+     * (the patch test stays exact), and the sinks' equations take the
+     * hanging side's term g_s D_h u_h, a chain to the coarse edge's DoFs
+     * that the one AffineConstraints resolves. (The dual basis of the face's
+     * constrained trace space instead holds coarse functions restricted to a
+     * fine face, nearly dependent: coefficients up to 6e4 at p = 8, a
+     * stagnating CG.)
+     */
+    void give_hanging_rows(const std::vector<types::global_dof_index> &  cell_dofs,
+                           const std::vector<unsigned int> &             fn,
+                           const unsigned int                            ns,
+                           std::map<types::global_dof_index, MortarRow> &face_rows) const;
     /** Sum the rows on their owners and turn them into constraint lines. */
     void finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &       rows,
                              const std::function<bool(types::global_dof_index)> &is_constrained);
@@ -111,6 +142,13 @@ namespace meshtie
     const ContactParameters &                 parameters;
     const MPI_Comm                            comm;
     std::vector<double>                       max_face_diameter;
+    std::function<const HangingLine *(types::global_dof_index)> hanging_line;
+    /** Whether @p g hangs. */
+    bool
+    hanging(const types::global_dof_index g) const
+    {
+      return hanging_line(g) != nullptr;
+    }
   };
 } // namespace meshtie
 
