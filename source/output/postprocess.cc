@@ -196,6 +196,8 @@ namespace meshtie
                                                             comm);
         for (const auto &h : system.hanging_lines)
           {
+            if (!system.dof_map.locally_owned.is_element(h.first))
+              continue;
             bool onto_tie = false;
             for (const auto &e : h.second)
               onto_tie = onto_tie || tie_row(e.first) > 0;
@@ -225,7 +227,7 @@ namespace meshtie
       // its line as made, on every master (closed, the line has lost those
       // on a support, and their share of the reaction with them)
       for (const auto &h : system.hanging_lines)
-        if (line_of.count(h.first) == 0)
+        if (system.dof_map.locally_owned.is_element(h.first) && line_of.count(h.first) == 0)
           line_of[h.first] = &h.second;
       for (const auto &line : system.dirichlet.get_lines())
         if (!line.entries.empty() && system.dof_map.locally_owned.is_element(line.index) &&

@@ -420,7 +420,7 @@ namespace meshtie
     Vec hanging_area(area);
     hanging_area = 0;
     for (const auto &h : system.hanging_lines)
-      if (tied_dof0.count(h.first) > 0)
+      if (system.dof_map.locally_owned.is_element(h.first) && tied_dof0.count(h.first) > 0)
         for (const auto &e : h.second)
           hanging_area(e.first) += e.second * area(h.first);
     hanging_area.compress(VectorOperation::add);

@@ -255,8 +255,8 @@ namespace meshtie
                 return system.dirichlet.is_constrained(i);
               },
               [&system](const types::global_dof_index i) -> const Ties::HangingLine * {
-                const auto it = system.hanging_dofs.find(i);
-                return it == system.hanging_dofs.end() ? nullptr : &it->second;
+                const auto it = system.hanging_lines.find(i);
+                return it == system.hanging_lines.end() ? nullptr : &it->second;
               });
 
           }

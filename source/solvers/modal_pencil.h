@@ -14,6 +14,7 @@
 #include <deal.II/lac/solver_cg.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
@@ -441,6 +442,21 @@ namespace meshtie
      */
     std::pair<double, double>
     rayleigh_quotient(const Pencil &pencil, const Vec &x, double scale);
+
+    /**
+     * The modes of a finished eigen-solve into @p res: Rayleigh quotients
+     * and residuals of the deflated rigid modes @p rigid (relative to
+     * lambda_max) and of @p vectors (relative to |shift|), in order of the
+     * eigenvalue, constraints distributed, normalised to max 1; the first
+     * @p wanted are the modes, the others extra_modes (modal_solver.cc).
+     */
+    void
+    finish_modes(const Pencil &                             pencil,
+                 const ElasticSystem &                      system,
+                 const std::vector<std::pair<double, Vec>> &rigid,
+                 const std::vector<Vec> &                   vectors,
+                 unsigned int                               wanted,
+                 ModalResults &                             res);
 
     /** The rigid motions that are exact modes of the pencil (modal_solver.cc). */
     std::vector<std::pair<double, Vec>>

@@ -43,6 +43,46 @@ namespace meshtie
       return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
     }
 
+    void
+    finish_modes(const Pencil &                             pencil,
+                 const ElasticSystem &                      system,
+                 const std::vector<std::pair<double, Vec>> &rigid,
+                 const std::vector<Vec> &                   ritz,
+                 const unsigned int                         wanted,
+                 ModalResults &                             res)
+    {
+      std::vector<std::pair<double, unsigned int>> order;
+      std::vector<Vec>                             vectors;
+      std::vector<double>                          residuals;
+      const auto add = [&](const Vec &x, const double scale) {
+        const auto [lambda, residual] = rayleigh_quotient(pencil, x, scale);
+        residuals.push_back(residual);
+        order.emplace_back(lambda, vectors.size());
+        vectors.push_back(x);
+      };
+      // (the deflated modes' K x is the round-off of K: relative to lambda_max)
+      for (const auto &r : rigid)
+        add(r.second, res.lambda_max);
+      for (const auto &x : ritz)
+        add(x, std::abs(res.shift));
+      std::sort(order.begin(), order.end());
+      for (unsigned int k = 0; k < order.size(); ++k)
+        {
+          Vec x = vectors[order[k].second];
+          system.constraints.distribute(x);
+          const double scale = std::max(x.linfty_norm(), 1e-300);
+          x /= scale;
+          if (k >= wanted)
+            {
+              res.extra_modes.push_back(x);
+              continue;
+            }
+          res.eigenvalues.push_back(order[k].first);
+          res.modes.push_back(x);
+          res.residuals.push_back(residuals[order[k].second]);
+        }
+    }
+
     std::vector<std::pair<double, std::vector<double>>>
     small_ritz(const LAPACKFullMatrix<double> &mr, const LAPACKFullMatrix<double> &kr, const double drop)
     {
@@ -537,42 +577,13 @@ namespace meshtie
       }
     res.eigen_time = timer.wall_time();
 
-    // Rayleigh quotients, residuals, normalization, constraints; the
-    // deflated rigid modes first
-    std::vector<std::pair<double, unsigned int>> order;
-    std::vector<Vec>                          vectors;
-    std::vector<double>                          residuals;
-    const auto add = [&](const Vec &x, const double scale) {
-      const auto [lambda, residual] = rayleigh_quotient(*pencil, x, scale);
-      residuals.push_back(residual);
-      order.emplace_back(lambda, vectors.size());
-      vectors.push_back(x);
-    };
-    // (the deflated modes' K x is the round-off of K: relative to lambda_max)
-    for (const auto &r : rigid)
-      add(r.second, res.lambda_max);
+    std::vector<Vec> vectors;
     for (int j = 0; j < solution.numVecs; ++j)
       {
-        Vec x(system.dof_map.locally_owned, system.comm);
-        copy_column(x, *solution.Evecs, j);
-        add(x, std::abs(res.shift));
+        vectors.emplace_back(system.dof_map.locally_owned, system.comm);
+        copy_column(vectors.back(), *solution.Evecs, j);
       }
-    std::sort(order.begin(), order.end());
-    for (unsigned int k = 0; k < order.size(); ++k)
-      {
-        Vec x = vectors[order[k].second];
-        system.constraints.distribute(x);
-        const double scale = std::max(x.linfty_norm(), 1e-300);
-        x /= scale;
-        if (k >= wanted)
-          {
-            res.extra_modes.push_back(x);
-            continue;
-          }
-        res.eigenvalues.push_back(order[k].first);
-        res.modes.push_back(x);
-        res.residuals.push_back(residuals[order[k].second]);
-      }
+    finish_modes(*pencil, system, rigid, vectors, wanted, res);
     return res;
   }
 } // namespace meshtie

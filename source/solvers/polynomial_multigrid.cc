@@ -63,7 +63,7 @@ namespace meshtie
     // constraints (split cantilever, p = 4, three clamp cells refined, 10125
     // DoFs: 143 iterations against 40 with point Jacobi)
     using Smoother = SolverParameters::Smoother;
-    const bool hanging = Utilities::MPI::logical_or(!system.hanging_dofs.empty(), system.comm);
+    const bool hanging = Utilities::MPI::logical_or(!system.hanging_lines.empty(), system.comm);
     if (prm.multigrid_smoother == Smoother::cell_blocks ||
         (prm.multigrid_smoother == Smoother::automatic && !hanging &&
          max_cell_aspect_ratio(system) > 2))

@@ -217,35 +217,10 @@ namespace meshtie
     res.inner_iterations = pencil->inner_iterations;
     res.eigen_time       = timer.wall_time();
 
-    // Rayleigh quotients, residuals, normalization as solve_modes()
-    std::vector<std::pair<double, unsigned int>> order;
-    std::vector<Vec>                             vectors;
-    std::vector<double>                          residuals;
-    const auto add = [&](const Vec &x, const double scale) {
-      const auto [lambda, r] = rayleigh_quotient(*pencil, x, scale);
-      residuals.push_back(r);
-      order.emplace_back(lambda, vectors.size());
-      vectors.push_back(x);
-    };
-    for (const auto &r : rigid)
-      add(r.second, res.lambda_max);
+    std::vector<Vec> vectors;
     for (const auto &r : ritz)
-      add(r.second, std::abs(res.shift));
-    std::sort(order.begin(), order.end());
-    for (unsigned int k = 0; k < order.size(); ++k)
-      {
-        Vec x = vectors[order[k].second];
-        system.constraints.distribute(x);
-        x /= std::max(x.linfty_norm(), 1e-300);
-        if (k >= prm.n_modes)
-          {
-            res.extra_modes.push_back(x);
-            continue;
-          }
-        res.eigenvalues.push_back(order[k].first);
-        res.modes.push_back(x);
-        res.residuals.push_back(residuals[order[k].second]);
-      }
+      vectors.push_back(r.second);
+    finish_modes(*pencil, system, rigid, vectors, prm.n_modes, res);
     return res;
   }
 } // namespace meshtie

@@ -163,16 +163,10 @@ namespace meshtie
     std::vector<BodyLoads>              loads;
     /**
      * The hanging-node DoFs ('Local refinement'), global, the locally
-     * relevant ones, each with its line as made (global masters, which may
-     * hang themselves): the ties build the constrained trace space of a
-     * slave face from them.
-     */
-    std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
-      hanging_dofs;
-    /**
-     * The hanging-node lines of the DoFs this rank owns, before the
-     * constraints were closed: on every master (a master on a support too),
-     * so that the force a hanging DoF receives goes to its masters whole.
+     * relevant ones, each with its line as made, before the constraints were
+     * closed (global masters, a master on a support too): the force a hanging
+     * DoF receives goes to its masters whole, and the ties look up which slave
+     * DoFs hang.
      */
     std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
       hanging_lines;

@@ -1,0 +1,228 @@
+/**
+ * The one AffineConstraints of the system: the Dirichlet conditions and the
+ * hanging-node lines of every body (setup_dirichlet), then the tie lines
+ * with them, exchanged until every chain is known and closed
+ * (setup_constraints), a cycle refused.
+ */
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/system/elastic_system.h>
+
+#include <algorithm>
+#include <string>
+
+namespace meshtie
+{
+  void
+  ElasticSystem::setup_dirichlet(const bool homogeneous)
+  {
+    dirichlet.clear();
+    dirichlet.reinit(dof_map.locally_relevant);
+    n_dirichlet_constraints = 0;
+    hanging_lines.clear();
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const Body &              body = *bodies[b];
+        AffineConstraints<double> local(body.locally_relevant_dofs);
+        DoFTools::make_hanging_node_constraints(body.dof_handler, local);
+        std::set<types::global_dof_index> hanging;
+        for (const auto &line : local.get_lines())
+          {
+            const auto row = dof_map.to_global(b, line.index);
+            hanging.insert(line.index);
+            auto &entries = hanging_lines[row];
+            for (const auto &e : line.entries)
+              entries.emplace_back(dof_map.to_global(b, e.first), e.second);
+          }
+        for (const auto &d : loads[b].dirichlet)
+          VectorTools::interpolate_boundary_values(body.mapping(),
+                                                   body.dof_handler,
+                                                   d.first,
+                                                   *d.second.first,
+                                                   local,
+                                                   d.second.second);
+        // u . n = 0: one component of each node eliminated in favour of the
+        // others (all of them where several such faces meet); components a
+        // prescribed displacement already holds are left to it
+        if (!loads[b].normal_displacement.empty())
+          VectorTools::compute_no_normal_flux_constraints(
+            body.dof_handler, 0, loads[b].normal_displacement, local, body.mapping());
+        for (const auto &line : local.get_lines())
+          {
+            const auto row = dof_map.to_global(b, line.index);
+            dirichlet.add_line(row);
+            for (const auto &e : line.entries)
+              dirichlet.add_entry(row, dof_map.to_global(b, e.first), e.second);
+            dirichlet.set_inhomogeneity(row, homogeneous ? 0. : line.inhomogeneity);
+            if (hanging.count(line.index) == 0 && body.locally_owned_dofs.is_element(line.index))
+              ++n_dirichlet_constraints;
+          }
+      }
+    dirichlet.close();
+    n_dirichlet_constraints = Utilities::MPI::sum(n_dirichlet_constraints, comm);
+  }
+
+  namespace
+  {
+    struct Line
+    {
+      std::vector<std::pair<types::global_dof_index, double>> entries;
+      double                                                  inhomogeneity = 0;
+    };
+
+    IndexSet
+    rows_and_columns(const std::map<types::global_dof_index, Line> &lines, const IndexSet &base)
+    {
+      IndexSet                             set = base;
+      std::vector<types::global_dof_index> idx;
+      for (const auto &l : lines)
+        {
+          idx.push_back(l.first);
+          for (const auto &e : l.second.entries)
+            idx.push_back(e.first);
+        }
+      std::sort(idx.begin(), idx.end());
+      idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
+      set.add_indices(idx.begin(), idx.end());
+      set.compress();
+      return set;
+    }
+
+    void
+    fill(AffineConstraints<double> &c, const std::map<types::global_dof_index, Line> &lines)
+    {
+      for (const auto &l : lines)
+        {
+          c.add_line(l.first);
+          c.add_entries(l.first, l.second.entries);
+          c.set_inhomogeneity(l.first, l.second.inhomogeneity);
+        }
+    }
+
+    /**
+     * A DoF whose constraint refers, through a chain of constraints, back to
+     * itself (AffineConstraints::close() does not end on such a chain in a
+     * release build: it grows until memory runs out); numbers::invalid_dof_index
+     * if there is none. @p chain gets the DoFs of the cycle.
+     */
+    types::global_dof_index
+    find_constraint_cycle(const std::map<types::global_dof_index, Line> &lines,
+                          std::vector<types::global_dof_index> &         chain)
+    {
+      // iterative depth-first search: 0 unvisited, 1 on the path, 2 done
+      std::map<types::global_dof_index, char> state;
+      for (const auto &start : lines)
+        {
+          if (state[start.first] != 0)
+            continue;
+          std::vector<std::pair<types::global_dof_index, unsigned int>> path = {{start.first, 0}};
+          state[start.first] = 1;
+          while (!path.empty())
+            {
+              auto &      top     = path.back();
+              const auto &entries = lines.at(top.first).entries;
+              if (top.second == entries.size())
+                {
+                  state[top.first] = 2;
+                  path.pop_back();
+                  continue;
+                }
+              const types::global_dof_index next = entries[top.second++].first;
+              if (lines.find(next) == lines.end())
+                continue;
+              char &st = state[next];
+              if (st == 1)
+                {
+                  chain.clear();
+                  bool on = false;
+                  for (const auto &p : path)
+                    if (on || p.first == next)
+                      {
+                        on = true;
+                        chain.push_back(p.first);
+                      }
+                  return next;
+                }
+              if (st == 0)
+                {
+                  st = 1;
+                  path.emplace_back(next, 0);
+                }
+            }
+        }
+      return numbers::invalid_dof_index;
+    }
+  } // namespace
+
+  void
+  ElasticSystem::make_constraints_homogeneous()
+  {
+    // closing is linear: the lines of homogeneous conditions close to the
+    // same entries with zero inhomogeneity
+    for (const auto &line : constraints.get_lines())
+      if (line.inhomogeneity != 0)
+        constraints.set_inhomogeneity(line.index, 0.);
+  }
+
+  void
+  ElasticSystem::setup_constraints(const std::vector<TieLine> &tie_lines)
+  {
+    std::map<types::global_dof_index, Line> known;
+    for (const auto &line : dirichlet.get_lines())
+      known[line.index] = Line{line.entries, line.inhomogeneity};
+    for (const auto &t : tie_lines)
+      known[t.row] = Line{t.entries, 0.};
+    n_tie_constraints = Utilities::MPI::sum(static_cast<types::global_dof_index>(tie_lines.size()), comm);
+
+    // exchange lines until every rank knows the lines of all DoFs its lines
+    // reference (chains across bodies and ranks)
+    IndexSet relevant = rows_and_columns(known, dof_map.locally_relevant);
+    for (unsigned int round = 0; round < 20; ++round)
+      {
+        AffineConstraints<double> c(relevant);
+        fill(c, known);
+        c.make_consistent_in_parallel(dof_map.locally_owned, relevant, comm);
+        known.clear();
+        for (const auto &line : c.get_lines())
+          known[line.index] = Line{line.entries, line.inhomogeneity};
+        const IndexSet grown = rows_and_columns(known, relevant);
+        const bool     more  = Utilities::MPI::max(
+                            static_cast<unsigned int>(grown.n_elements() != relevant.n_elements()),
+                            comm) > 0;
+        relevant = grown;
+        if (!more)
+          break;
+      }
+    relevant_dofs = relevant;
+    {
+      std::vector<types::global_dof_index> chain;
+      std::string                          found;
+      if (find_constraint_cycle(known, chain) != numbers::invalid_dof_index)
+        {
+          found = "DoFs";
+          for (unsigned int i = 0; i < chain.size() && i < 8; ++i)
+            found += " " + std::to_string(chain[i]) + " ->";
+          found += " " + std::to_string(chain[0]);
+        }
+      std::string first;
+      for (const auto &f : Utilities::MPI::all_gather(comm, found))
+        if (first.empty())
+          first = f;
+      if (!first.empty())
+        throw ComputationError(
+          "the constraints form a cycle (" + first +
+          "): a DoF's tie or boundary condition refers back to itself through other "
+          "constrained DoFs, which cannot be eliminated. This is a defect of meshtie "
+          "for this combination of ties and boundary conditions; as a workaround, set "
+          "'Tie method = node-to-face' in subsection Contact, or move the boundary "
+          "condition off the tied surface.");
+    }
+    constraints.clear();
+    constraints.reinit(relevant_dofs);
+    fill(constraints, known);
+    constraints.close();
+  }
+} // namespace meshtie
