@@ -160,7 +160,18 @@ def main():
                 "# decks are written by scripts/make_cubesat.py --tests tests.\nset Test mode = true\n")
         mesh = "@SOURCE_DIR@/../../prm/cubesat.msh"
         write_prm(os.path.join(args.tests, "modes", "cubesat_free.prm.in"), parts, "modal", 1, mesh, note)
-        write_prm(os.path.join(args.tests, "static", "cubesat_gravity.prm.in"), parts, "static", 1, mesh, note)
+        # (the static test pins the 84 interface forces to 7 digits, components
+        # of 1e-7 of the loads included: a relative residual of 1e-10 resolves
+        # them, the automatic tolerance's energy target 1e-9 does not)
+        solver = ("subsection Solver\n"
+                  "  # the interface forces to 7 digits, their components of 1e-7 of the\n"
+                  "  # loads included (the automatic tolerance: 7e-5 of such a component)\n"
+                  "  set Tolerance = 1e-10\n"
+                  "end\n")
+        write_prm(os.path.join(args.tests, "static", "cubesat_gravity.prm.in"), parts, "static", 1,
+                  mesh, note)
+        with open(os.path.join(args.tests, "static", "cubesat_gravity.prm.in"), "a") as f:
+            f.write(solver)
     print("%d parts; wrote cubesat.geo, cubesat-modes.prm, cubesat-static.prm in %s" % (len(parts), args.out))
 
 

@@ -10,6 +10,7 @@
 #include <meshtie/system/rigid_modes.h>
 
 #include <algorithm>
+#include <array>
 #include <set>
 
 namespace meshtie
@@ -128,12 +129,22 @@ namespace meshtie
                   Tensor<1, 3> un;
                   for (unsigned int c = 0; c < 3; ++c)
                     un[c] = local[body.fe.component_to_system_index(c, k)];
-                  if (un.norm() > max_u)
+                  // (maxima equal but for round-off, 1e-7: the first body,
+                  // then the lexicographically first point, so that the
+                  // place does not depend on the solve's last digits)
+                  const double n = un.norm();
+                  if (n > max_u * (1 + 1e-7) || (n >= max_u * (1 - 1e-7) && b <= res.max_body))
                     {
-                      max_u         = un.norm();
-                      res.max_body  = b;
-                      res.max_point = body.mapping().transform_unit_to_real_cell(
-                        cell, unit_points[k]);
+                      const Point<3> x =
+                        body.mapping().transform_unit_to_real_cell(cell, unit_points[k]);
+                      if (n > max_u * (1 + 1e-7) || b < res.max_body ||
+                          std::lexicographical_compare(&x[0], &x[0] + 3, &res.max_point[0],
+                                                       &res.max_point[0] + 3))
+                        {
+                          res.max_body  = b;
+                          res.max_point = x;
+                        }
+                      max_u = std::max(max_u, n);
                     }
                 }
             }
@@ -375,23 +386,24 @@ namespace meshtie
         res.stress_scale    = std::sqrt(Utilities::MPI::sum(res.stress_scale, comm)) / length;
       }
     {
-      // the rank with the largest value reports where it is
+      // of the ranks' maxima within 1e-7 of the largest, the first body and
+      // point (as on one rank above)
       const auto global_max = Utilities::MPI::max(max_u, comm);
-      const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
-      const unsigned int owner =
-        Utilities::MPI::min(max_u == global_max ? my_rank : ~0u, comm);
-      double buffer[4] = {0, 0, 0, 0};
-      if (my_rank == owner)
-        {
-          buffer[0] = res.max_body;
-          for (unsigned int d = 0; d < 3; ++d)
-            buffer[1 + d] = res.max_point[d];
-        }
-      double sum[4];
-      Utilities::MPI::sum(ArrayView<const double>(buffer, 4), comm, ArrayView<double>(sum, 4));
+      const std::array<double, 5> mine = {
+        {max_u, double(res.max_body), res.max_point[0], res.max_point[1], res.max_point[2]}};
+      const auto all  = Utilities::MPI::all_gather(comm, mine);
+      bool       have = false;
+      std::array<double, 5> best{};
+      for (const auto &c : all)
+        if (c[0] >= global_max * (1 - 1e-7) &&
+            (!have || std::lexicographical_compare(c.begin() + 1, c.end(), best.begin() + 1, best.end())))
+          {
+            best = c;
+            have = true;
+          }
       res.max_displacement = global_max;
-      res.max_body         = static_cast<unsigned int>(sum[0] + 0.5);
-      res.max_point        = Point<3>(sum[1], sum[2], sum[3]);
+      res.max_body         = static_cast<unsigned int>(best[1] + 0.5);
+      res.max_point        = Point<3>(best[2], best[3], best[4]);
     }
 
     // --- probes (located on the curved cells, with their stress)

@@ -10,6 +10,7 @@
 #include <deal.II/base/utilities.h>
 
 #include <meshtie/base/json.h>
+#include <meshtie/solvers/static_solver.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator/simulator.h>
 #include <meshtie/system/elastic_system.h>
@@ -123,6 +124,39 @@ namespace meshtie
     double von_mises_deviation = 0;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */
     Json tie_results = Json::array();
+    /**
+     * The relative accuracy the static solution may claim: 'Tolerance' (a
+     * relative residual), or with 'Tolerance = automatic' the energy target
+     * CG stopped on (solve_to_estimate()). Figures below about 100 x it of
+     * their scale are the solve's noise.
+     */
+    double solve_accuracy = 1e-10;
+    /** CG stopped on an energy target (not a residual): the automatic tolerance acted. */
+    bool energy_stopped = false;
+    /** The estimated relative algebraic error of the static solve in energy (-1: none). */
+    double algebraic_error = -1;
+    /** What set the automatic tolerance's last energy target (for the log). */
+    std::string algebraic_target_reason;
+
+    /**
+     * The p-hierarchical estimate's enriched scene and its solution, kept
+     * where the automatic tolerance solved it beside the scene
+     * (solve_to_estimate()); estimate_static_error() then uses it instead of
+     * building and solving it again.
+     */
+    struct Enriched
+    {
+      std::unique_ptr<Cycle>        cycle;
+      TrilinosWrappers::MPI::Vector solution, condensed;
+      SolveStatistics               stats;
+      /** Its accuracy (as solve_accuracy above). */
+      double                        accuracy = 1e-10;
+      /** Why building or solving it failed (empty: it did not). */
+      std::string                   failure;
+      /** Wall time of its build and solves. */
+      double                        time = 0;
+    };
+    std::unique_ptr<Enriched> enriched;
   };
 
   inline Json

@@ -68,6 +68,175 @@ namespace meshtie
     assemble_system(fine);
   }
 
+  namespace
+  {
+    /**
+     * With the automatic tolerance, the estimates that an energy target
+     * resolves: from 20 x the target, rounded down to a power of ten (at
+     * least 1e-8). Below it an estimate is the solves' noise.
+     */
+    double
+    automatic_estimate_floor(const double target)
+    {
+      return std::max(1e-8, std::pow(10., std::floor(std::log10(20 * target) + 1e-9)));
+    }
+
+    /** x rounded up to a power of ten. */
+    double
+    power_of_ten(const double x)
+    {
+      return std::pow(10., std::ceil(std::log10(x) - 1e-9));
+    }
+  } // namespace
+
+  bool
+  Simulator::automatic_algebraic_error(const Cycle &cy) const
+  {
+    if (!parameters.solver.automatic_tolerance ||
+        parameters.solver.type == SolverParameters::Type::direct || cy.system->pressure ||
+        parameters.error_estimate.method == ErrorEstimateParameters::Method::none)
+      return false;
+    for (const auto &body : cy.bodies)
+      if (body->parameters.fe_degree >= 8)
+        return false;
+    return true;
+  }
+
+  double
+  Simulator::needed_algebraic_error(Cycle &                              cy,
+                                    const TrilinosWrappers::MPI::Vector &solution,
+                                    const double                         target)
+  {
+    // the estimates as estimate_static_error() computes them (the same
+    // scales and floors), without a word
+    const ElasticSystem &system = *cy.system;
+    const ElasticSystem &fine   = *cy.enriched->cycle->system;
+    const unsigned int   n      = cy.bodies.size();
+    std::vector<LinearAlgebra::distributed::Vector<double>> u(n), u_fine(n);
+    for (unsigned int b = 0; b < n; ++b)
+      {
+        system.extract_body_vector(solution, b, u[b]);
+        fine.extract_body_vector(cy.enriched->solution, b, u_fine[b]);
+      }
+    const auto evaluate = [&](const ElasticSystem &s, const std::vector<LinearAlgebra::distributed::Vector<double>> &v,
+                              const Ties &ties) {
+      return evaluate_static(s,
+                             v,
+                             ties.lines,
+                             parameters.verification,
+                             parameters.verification_frame(),
+                             parameters.output.probe_points);
+    };
+    const StaticResults    res  = evaluate(system, u, *cy.ties);
+    const StaticResults    fres = evaluate(fine, u_fine, *cy.enriched->cycle->ties);
+    const EnergyDifference d    = energy_difference(system, u, fine, u_fine);
+    const double length      = 2 * assembly_extent(system).second;
+    const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
+    const double energy_ref  = std::max(d.energy_norm, 1e-3 * strain_unit);
+    const double u_max       = std::max(res.max_displacement, fres.max_displacement);
+    double       e_max       = 0;
+    for (const auto &body : cy.bodies)
+      e_max = std::max(e_max, body->material.youngs_modulus);
+    const double stiff_force = e_max * u_max * length;
+
+    // a quantity whose estimate is at least the floor (20 x the target,
+    // rounded down to a power of ten) is resolved and asks for 1/20 of its
+    // estimate; below it is the solves' noise (a reaction fixed by
+    // equilibrium, a patch test), printed as a bound. An energy estimate
+    // below it: the mesh gives more than the solves did
+    const double resolved = automatic_estimate_floor(target);
+    const double energy   = energy_ref > 0 ? d.energy / energy_ref : 0.;
+    double       needed   = energy >= resolved ? energy / 20 : target / 100;
+    cy.algebraic_target_reason =
+      energy >= resolved ? "energy " + num(energy, 2) :
+                           "the energy estimate below 20 x the target: the mesh resolves more";
+    for (unsigned int i = 0; i < res.probes.size(); ++i)
+      if (res.probes[i].found && fres.probes[i].found)
+        {
+          const double ref = std::max(fres.probes[i].displacement.norm(), 1e-3 * u_max);
+          const double r =
+            ref > 0 ? (fres.probes[i].displacement - res.probes[i].displacement).norm() / ref : 0.;
+          if (r >= resolved && r / 20 < needed)
+            {
+              needed                     = r / 20;
+              cy.algebraic_target_reason = "probe " + vec(res.probes[i].point) + " " + num(r, 2);
+            }
+        }
+    for (unsigned int i = 0; i < res.reactions.size() && i < fres.reactions.size(); ++i)
+      {
+        const ReactionForce &r = res.reactions[i], &f = fres.reactions[i];
+        const double scale = std::max({f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
+        const double rel   = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
+        // (a reaction's noise is up to 50 x the energy target, measured:
+        // resolved from 100 x it, as estimate_static_error() prints it)
+        if (rel >= std::max(resolved, power_of_ten(100 * target)) && rel / 20 < needed)
+          {
+            needed                     = rel / 20;
+            cy.algebraic_target_reason = "reaction " + cy.bodies[r.body]->parameters.name + '/' +
+                                         r.condition + " " + num(rel, 2);
+          }
+      }
+    return needed;
+  }
+
+  void
+  Simulator::solve_to_estimate(Cycle &cy, TrilinosWrappers::MPI::Vector &solution, SolveStatistics &stats)
+  {
+    // First, and at most, 1e-9 of the solution's energy norm: every estimate
+    // from 1e-8 up is resolved without a second solve, and every figure the
+    // run prints with 7 digits stays the same on any number of ranks and any
+    // processor (measured at 5e-8 on the tied cubes: stress components at a
+    // probe differ by 3e-6 between 1 and 3 ranks, a clamp reaction of a
+    // slender beam by 4e-8; at 1e-9 by less than 1e-7)
+    SolverParameters prm = parameters.solver;
+    prm.energy_target    = 1e-9;
+    TrilinosWrappers::MPI::Vector condensed;
+    stats = solve_static(*cy.system, prm, solution, &condensed);
+    cy.enriched        = std::make_unique<Cycle::Enriched>();
+    Cycle::Enriched &e = *cy.enriched;
+    Timer            wall(comm, true);
+    e.cycle   = std::make_unique<Cycle>(cy.index, comm);
+    e.failure = quietly([&] {
+      build_enriched(cy, *e.cycle);
+      e.stats = solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
+    });
+    e.time = wall.wall_time();
+    // solved further, warm, while the estimate asks for more than a solve
+    // met (at most 4 times; a solve that stopped on its residual went as far
+    // as CG goes: 'Tolerance' 1e-10 or the round-off floor)
+    for (unsigned int round = 0; round < 4 && e.failure.empty(); ++round)
+      {
+        const double needed = needed_algebraic_error(cy, solution, prm.energy_target);
+        if (!(needed < prm.energy_target) ||
+            (!stats.met_energy_target && !e.stats.met_energy_target))
+          break;
+        prm.energy_target = needed;
+        if (stats.met_energy_target)
+          {
+            const SolveStatistics first = stats;
+            stats = solve_static(*cy.system, prm, solution, &condensed);
+            stats.iterations += first.iterations;
+            stats.refinement_steps += first.refinement_steps + 1;
+            stats.setup_time += first.setup_time;
+            stats.solve_time += first.solve_time;
+          }
+        if (e.stats.met_energy_target)
+          {
+            wall.restart();
+            const SolveStatistics first = e.stats;
+            e.failure                   = quietly([&] {
+              e.stats = solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
+            });
+            e.stats.iterations += first.iterations;
+            e.time += wall.wall_time();
+          }
+      }
+    cy.energy_stopped  = stats.met_energy_target;
+    cy.solve_accuracy  = stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
+    e.accuracy         = e.stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
+    cy.algebraic_error = stats.algebraic_error;
+  }
+
   std::vector<Vector<float>>
   Simulator::estimate_static_error(Cycle &                                                        cy,
                                    const StaticResults &                                          res,
@@ -92,25 +261,45 @@ namespace meshtie
           return {};
         }
 
-    // ---- the scene at p + 1, quietly
+    // ---- the scene at p + 1, quietly (built and solved already by
+    // solve_to_estimate() with the automatic tolerance)
     Timer                                                   wall(comm, true);
-    Cycle                                                   fine(cy.index, comm);
+    std::unique_ptr<Cycle::Enriched>                        enriched = std::move(cy.enriched);
     std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(bodies.size());
     StaticResults                                           fres;
     double                                                  fine_residual = 0;
-    const std::string failure = quietly([&] {
-      build_enriched(cy, fine);
-      TrilinosWrappers::MPI::Vector solution;
-      fine_residual = solve_static(*fine.system, parameters.solver, solution).relative_residual;
-      for (unsigned int b = 0; b < bodies.size(); ++b)
-        fine.system->extract_body_vector(solution, b, u_fine[b]);
-      fres = evaluate_static(*fine.system,
-                             u_fine,
-                             fine.ties->lines,
-                             parameters.verification,
-                             parameters.verification_frame(),
-                             parameters.output.probe_points);
-    });
+    double                                                  fine_accuracy = parameters.solver.tolerance;
+    double                                                  earlier_time  = 0;
+    std::string                                             failure;
+    if (enriched)
+      {
+        failure      = enriched->failure;
+        earlier_time = enriched->time;
+      }
+    else
+      {
+        enriched        = std::make_unique<Cycle::Enriched>();
+        enriched->cycle = std::make_unique<Cycle>(cy.index, comm);
+        failure         = quietly([&] {
+          build_enriched(cy, *enriched->cycle);
+          enriched->stats = solve_static(*enriched->cycle->system, parameters.solver, enriched->solution);
+        });
+        enriched->accuracy = parameters.solver.tolerance;
+      }
+    Cycle &fine = *enriched->cycle;
+    if (failure.empty())
+      failure = quietly([&] {
+        fine_residual = enriched->stats.relative_residual;
+        fine_accuracy = enriched->accuracy;
+        for (unsigned int b = 0; b < bodies.size(); ++b)
+          fine.system->extract_body_vector(enriched->solution, b, u_fine[b]);
+        fres = evaluate_static(*fine.system,
+                               u_fine,
+                               fine.ties->lines,
+                               parameters.verification,
+                               parameters.verification_frame(),
+                               parameters.output.probe_points);
+      });
     if (!failure.empty())
       {
         if (parameters.error_estimate.method == Method::p_hierarchical)
@@ -127,6 +316,7 @@ namespace meshtie
       }
     const EnergyDifference d = energy_difference(system, u, *fine.system, u_fine);
     wall.stop();
+    const double estimate_time = earlier_time + wall.wall_time();
     const unsigned long long fine_dofs = fine.system->dof_map.n_dofs();
 
     // ---- what it says. Relative figures below 100 x the accuracy of the two
@@ -135,14 +325,21 @@ namespace meshtie
     // at least 1e-8, are their noise: printed as a bound, rounded up to a
     // power of ten. At the round-off floor the residual, and so the bound,
     // changes with the machine: in test mode it prints without its digits
+    // (with the automatic tolerance, CG stopped on an energy target: the
+    // estimates above 20 x it were resolved, the floor is the power of ten
+    // below that)
     const double tolerance = parameters.solver.tolerance;
-    const double accuracy  = std::max({tolerance, cy.force_accuracy / 10, fine_residual});
-    auto         power_of_ten = [](const double x) {
-      return std::pow(10., std::ceil(std::log10(x) - 1e-9));
-    };
-    const double floor = power_of_ten(std::max(1e-8, 100 * accuracy));
+    const bool   energy_stopped = cy.energy_stopped || enriched->stats.met_energy_target;
+    const double accuracy =
+      energy_stopped ?
+        std::max({cy.solve_accuracy, fine_accuracy,
+                  cy.energy_stopped ? 0. : cy.force_accuracy / 10,
+                  enriched->stats.met_energy_target ? 0. : fine_residual}) :
+        std::max({tolerance, cy.force_accuracy / 10, fine_residual});
+    const double floor = energy_stopped ? automatic_estimate_floor(accuracy) :
+                                          power_of_ten(std::max(1e-8, 100 * accuracy));
     auto         figure = [&](const double x, const double bound) {
-      if (std::abs(x) < bound && parameters.test_mode && accuracy > tolerance)
+      if (std::abs(x) < bound && parameters.test_mode && accuracy > tolerance && !energy_stopped)
         return std::string("below the solve's accuracy (round-off floor)");
       return num_or_below(x, bound, 3);
     };
@@ -162,20 +359,20 @@ namespace meshtie
     pcout << "Error estimate (p-hierarchical, every order + 1 on the same meshes"
           << (parameters.test_mode ? std::string() :
                                      ", " + std::to_string(fine_dofs) + " DoFs, " +
-                                       num(wall.wall_time(), 3) + " s")
+                                       num(estimate_time, 3) + " s")
           << "): relative energy " << figure(relative, floor) << '\n';
     StaticEstimate &est = cy.estimate;
     est.available       = true;
     est.energy          = relative;
     est.enriched_dofs   = fine_dofs;
-    est.time            = wall.wall_time();
+    est.time            = estimate_time;
     est.probes.assign(res.probes.size(), std::numeric_limits<double>::quiet_NaN());
     est.probe_value.assign(res.probes.size(), Tensor<1, 3>());
     est.probe_fine.assign(res.probes.size(), Tensor<1, 3>());
     est.strain_energy_value = res.strain_energy;
     est.strain_energy_fine  = fres.strain_energy;
     je["enriched_dofs"]   = fine_dofs;
-    je["time_s"]          = wall.wall_time();
+    je["time_s"]          = estimate_time;
     je["relative_energy"] = relative;
     je["energy"]          = d.energy;
     if (bodies.size() > 1)

@@ -36,11 +36,27 @@ namespace meshtie
                 cy.system->matrix_free                                 ? "matrix-free CG" :
                                                                          "AMG-CG")
             << ") ..." << std::endl;
+    const bool automatic = automatic_algebraic_error(cy);
     {
       TimerOutput::Scope scope(timer_output, "Solve static");
-      stats = solve_static(system, parameters.solver, solution);
+      if (automatic)
+        solve_to_estimate(cy, solution, stats);
+      else
+        {
+          stats              = solve_static(system, parameters.solver, solution);
+          cy.solve_accuracy  = parameters.solver.tolerance;
+          cy.algebraic_error = stats.algebraic_error;
+        }
     }
+    // (with the automatic tolerance this includes the solves of the
+    // estimate's enriched scene: its line in the log gives their time)
     end_phase(phases, "Solve static", timer);
+    // (with the automatic tolerance, CG stopped on its energy target)
+    const std::string held =
+      cy.energy_stopped ?
+        " (held below 1/20 of the smallest estimated discretisation error: " +
+          cy.algebraic_target_reason + ")" :
+        std::string();
     {
       const unsigned int bound = parameters.verification.max_solver_iterations;
       pcout << "Solver: " << stats.method;
@@ -50,7 +66,10 @@ namespace meshtie
           // the run checked, not the digits
           if (stats.iterations > 0 && bound > 0)
             pcout << ", iterations within " << bound;
-          if (stats.at_roundoff_floor)
+          if (cy.energy_stopped)
+            pcout << ", algebraic error (energy, estimated) below " << num(cy.solve_accuracy, 2)
+                  << held << '\n';
+          else if (stats.at_roundoff_floor)
             pcout << ", relative residual at the round-off floor of f - K u\n";
           else
             pcout << ", relative residual below " << num(parameters.solver.tolerance) << '\n';
@@ -66,8 +85,11 @@ namespace meshtie
             pcout << ", " << stats.refinement_steps
                   << (stats.iterative ? " restarts on the true residual" :
                                         " steps of iterative refinement");
-          pcout << ", relative residual " << num_or_below(stats.relative_residual, 1e-12, 2)
-                << '\n';
+          pcout << ", relative residual " << num_or_below(stats.relative_residual, 1e-12, 2);
+          if (stats.algebraic_error >= 0)
+            pcout << ", algebraic error (energy, estimated) "
+                  << num_or_below(stats.algebraic_error, 1e-12, 2) << held;
+          pcout << '\n';
         }
       default_digits() = 7;
       if (stats.at_roundoff_floor && parameters.test_mode)
@@ -78,7 +100,8 @@ namespace meshtie
           pcout << "Figures below print with " << default_digits()
                 << " significant digits (the accuracy the solve reached)\n";
         }
-      if (stats.at_roundoff_floor)
+      // (the automatic tolerance asks for no residual: the floor is no fault)
+      if (stats.at_roundoff_floor && !parameters.solver.automatic_tolerance)
         pcout << "Warning: the relative residual "
               << (parameters.test_mode ? std::string("") :
                                          num(stats.relative_residual, 2) + " ")
@@ -101,7 +124,19 @@ namespace meshtie
       js["iterations"]        = stats.iterations;
       js["relative_residual"] = stats.relative_residual;
       js["refinement_steps"]  = stats.refinement_steps;
-      js["tolerance"]         = parameters.solver.tolerance;
+      if (stats.algebraic_error >= 0)
+        js["algebraic_error_energy"] = stats.algebraic_error;
+      if (parameters.solver.automatic_tolerance)
+        {
+          js["tolerance"] = "automatic";
+          if (cy.energy_stopped)
+            {
+              js["energy_target"]        = cy.solve_accuracy;
+              js["energy_target_reason"] = cy.algebraic_target_reason;
+            }
+        }
+      else
+        js["tolerance"] = parameters.solver.tolerance;
       js["setup_time_s"]      = stats.setup_time;
       if (stats.low_order_refined_time > 0)
         js["low_order_refined_assembly_s"] = stats.low_order_refined_time;
@@ -224,7 +259,12 @@ namespace meshtie
     pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
     // a reaction is known to about the relative residual times the loads:
     // below that it prints as 0 (vec() zeroes entries below 1e-10 of its scale)
-    cy.force_accuracy = 10 * std::max(parameters.solver.tolerance, stats.relative_residual);
+    // (CG stopped on an energy target: forces are known to about that, far
+    // better than its residual says: measured 1e-7 of the loads at a
+    // relative residual of 7e-5 and an energy target of 1e-7)
+    cy.force_accuracy = cy.energy_stopped ?
+                          10 * cy.solve_accuracy :
+                          10 * std::max(parameters.solver.tolerance, stats.relative_residual);
     const double reaction_scale =
       std::max(force_scale, cy.force_accuracy * res.force_scale / 1e-10);
     Json jr;
@@ -267,9 +307,16 @@ namespace meshtie
               ratio    = body->material.lambda() / (2 * body->material.mu());
               stiffest = body->parameters.name;
             }
+        // (a CG stopped on its energy target leaves a smooth error whose
+        // residual entries add up instead of cancelling: the imbalance, a sum
+        // of them, is then up to sqrt(DoFs) x the relative residual;
+        // measured 370 x on a slender beam of 8967 DoFs)
         const double residual = std::max(parameters.solver.tolerance, stats.relative_residual);
         const double limit    = std::max(
-          {1e-8, 100 * residual, 1000 * std::numeric_limits<double>::epsilon() * ratio});
+          {1e-8,
+           100 * residual,
+           cy.energy_stopped ? 10 * std::sqrt(double(system.dof_map.n_dofs())) * residual : 0.,
+           1000 * std::numeric_limits<double>::epsilon() * ratio});
         // and it passes the solver's residual on to the reactions amplified
         // by up to lambda / (2 mu) (measured: AMG-GMRES to 4e-12 at nu =
         // 0.49999999 balances to 1e-5): explained, not failed
@@ -280,6 +327,9 @@ namespace meshtie
         // say that it was checked against the floor, not its digits)
         if (stats.at_roundoff_floor && parameters.test_mode && balance <= limit)
           pcout << "Force balance (relative) = within 100 x the relative residual\n";
+        else if (cy.energy_stopped && parameters.test_mode && balance > 1e-8 && balance <= limit)
+          pcout << "Force balance (relative) = within the accuracy of the solve (its energy "
+                   "target)\n";
         else if (incompressible_share && parameters.test_mode)
           pcout << "Force balance (relative) = within 100 x the relative residual x lambda / (2 mu)\n";
         else
@@ -322,7 +372,7 @@ namespace meshtie
             // components below 100 x the solver's tolerance of the largest
             // displacement are the solve's round-off: printed as 0
             const double zero_below =
-              100 * std::max(parameters.solver.tolerance, 1e-12) * res.max_displacement;
+              100 * std::max(cy.solve_accuracy, 1e-12) * res.max_displacement;
             pcout << "Probe " << vec(pv.point) << " in body "
                   << bodies[pv.body]->parameters.name
                   << ": u = " << vec(pv.displacement, zero_below / 1e-10);
@@ -509,6 +559,7 @@ namespace meshtie
     rec.h      = cy.h_max;
     rec.n_dofs = cy.system->dof_map.n_dofs();
     rec.von_mises_deviation = cy.von_mises_deviation;
+    rec.solve_accuracy      = cy.solve_accuracy;
     for (const auto &pv : res.probes)
       {
         rec.probes.push_back(pv.displacement);

@@ -297,6 +297,8 @@ namespace meshtie
           failures << "\n  energy rate " << num(re, 3) << " is not within "
                    << v.rate_tolerance << " of the expected " << v.expected_energy_rate;
       }
+    // deviations below 100 x the solve's accuracy (at least 1e-8) are its noise
+    const double noise = std::max(1e-8, 100 * last.solve_accuracy);
     for (unsigned int i = 0; i < v.probe_references.size(); ++i)
       {
         const Tensor<1, 3> &ref = v.probe_references[i];
@@ -309,7 +311,7 @@ namespace meshtie
         pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm()) << ": relative deviation "
               << (default_digits() < 7 && dev <= v.probe_tolerance ?
                     "within " + num(v.probe_tolerance) :
-                    num_or_below(dev, 1e-8, 3))
+                    num_or_below(dev, noise, 3))
               << '\n';
         if (!(dev <= v.probe_tolerance))
           failures << "\n  probe " << i << " displacement " << vec(last.probes[i])
@@ -327,7 +329,7 @@ namespace meshtie
           }
         const double dev = (last.probe_stress[i] - ref).norm() / ref.norm();
         pcout << "Probe " << i << " stress vs reference: relative deviation "
-              << num_or_below(dev, 1e-8, 3) << '\n';
+              << num_or_below(dev, noise, 3) << '\n';
         if (!(dev <= v.stress_reference_tolerance))
           failures << "\n  probe " << i << " stress deviates from 'Reference probe stresses' by "
                    << num(dev, 3) << " (relative), more than 'Stress reference tolerance' = "

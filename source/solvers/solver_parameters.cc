@@ -67,14 +67,24 @@ namespace meshtie
                       "46 / 161 / 298; on cubic cells the cell blocks save iterations "
                       "but not time).");
     prm.declare_entry("Tolerance",
-                      "1e-10",
-                      Patterns::Double(1e-16, 1),
-                      "The solve must bring the true residual |f - K u| of the "
-                      "condensed system below this fraction of |f|: AMG-CG stops "
-                      "there and is restarted from its solution while the true "
-                      "residual is above it; the direct solver refines its solution "
-                      "with the same factorization. A solve that cannot reach it "
-                      "fails and says what it reached.");
+                      "automatic",
+                      Patterns::Anything(),
+                      "'automatic': the solve's algebraic error is held below 1/20 "
+                      "of the estimated discretisation error (subsection Error "
+                      "estimate): CG stops on its own estimate of its error in the "
+                      "energy norm, first at 1e-7 of the solution's energy norm, "
+                      "then, once the error estimate is known, at 1/20 of the "
+                      "smallest estimated relative error of the energy, the probes "
+                      "and the reactions (the scene at p + 1 solved the same way); "
+                      "never beyond a relative residual of 1e-10. Without an error "
+                      "estimate, and for the direct solver, a relative residual of "
+                      "1e-10 or the round-off floor of f - K u. A number: the solve "
+                      "must bring the true residual |f - K u| of the condensed "
+                      "system below this fraction of |f|: CG stops there and is "
+                      "restarted from its solution while the true residual is above "
+                      "it; the direct solver refines its solution with the same "
+                      "factorization. A solve that cannot reach it fails and says "
+                      "what it reached.");
     prm.declare_entry("Maximum iterations",
                       "2000",
                       Patterns::Integer(1, 1000000),
@@ -123,7 +133,30 @@ namespace meshtie
     multigrid_smoother   = sm == "point Jacobi" ? Smoother::point_jacobi :
                            sm == "cell blocks"  ? Smoother::cell_blocks :
                                                   Smoother::automatic;
-    tolerance             = prm.get_double("Tolerance");
+    {
+      const std::string t = Utilities::trim(prm.get("Tolerance"));
+      automatic_tolerance = t == "automatic";
+      tolerance           = 1e-10;
+      if (!automatic_tolerance)
+        {
+          std::size_t end = 0;
+          bool        ok  = !t.empty();
+          try
+            {
+              tolerance = std::stod(t, &end);
+            }
+          catch (const std::exception &)
+            {
+              ok = false;
+            }
+          if (!ok || end != t.size() || !(tolerance >= 1e-16 && tolerance <= 1))
+            throw InputError("subsection Solver: 'Tolerance = " + t +
+                             "' is neither 'automatic' nor a number in [1e-16, 1]. Give "
+                             "'automatic' (the algebraic error held below 1/20 of the "
+                             "estimated discretisation error) or a relative residual such "
+                             "as 1e-10.");
+        }
+    }
     max_iterations        = prm.get_integer("Maximum iterations");
     aggregation_threshold = prm.get_double("Aggregation threshold");
     smoother_sweeps       = prm.get_integer("Smoother sweeps");

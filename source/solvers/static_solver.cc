@@ -26,6 +26,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace meshtie
@@ -314,6 +315,89 @@ namespace meshtie
         }
     }
 
+    /**
+     * CG's own estimate of its error in the energy norm, and a stop on it.
+     * For CG, |x* - x_k|_K^2 = sum_{j >= k} alpha_j (r_j, z_j) (Hestenes and
+     * Stiefel; z = P^-1 r): the last `delay` terms estimate the error of the
+     * iterate `delay` steps back (Strakos and Tichy 2002), which is above the
+     * current iterate's (the energy error of CG decreases monotonically). The
+     * coefficients come from SolverCG: at iteration k >= 2, alpha_{k-2} and
+     * beta_{k-1} = (r_{k-1}, z_{k-1}) / (r_{k-2}, z_{k-2}), so (r_0, z_0) is
+     * computed once before. Relative to |u|_K, with u the solution before
+     * this run (0 at the start, the solution being corrected on a restart)
+     * plus what this run added.
+     */
+    class EnergyErrorControl : public SolverControl
+    {
+    public:
+      static constexpr unsigned int delay = 10;
+
+      EnergyErrorControl(const unsigned int max_steps,
+                         const double       residual_tolerance,
+                         const double       r0_dot_z0,
+                         const double       base_energy,
+                         const double       target)
+        : SolverControl(max_steps, residual_tolerance, false, false)
+        , g(r0_dot_z0)
+        , base_energy(base_energy)
+        , target(target)
+      {}
+
+      /** alpha_{k-2} and beta_{k-1} of SolverCG's iteration k. */
+      void
+      coefficients(const double alpha, const double beta)
+      {
+        terms.push_back(alpha * g);
+        total += alpha * g;
+        g *= beta;
+      }
+
+      /**
+       * The estimated relative energy error of the last iterate (1 before
+       * `delay` terms): the terms fall geometrically, by rho per
+       * iteration over the last `delay` of them, so the tail after the last
+       * known term t is t rho / (1 - rho); never above the window's sum (the
+       * error `delay` iterations back), which it is where rho nears 1.
+       */
+      double
+      relative_error() const
+      {
+        if (terms.size() < delay)
+          return 1.;
+        double window = 0;
+        for (std::size_t j = terms.size() - delay; j < terms.size(); ++j)
+          window += terms[j];
+        const double last  = terms.back();
+        const double first = terms[terms.size() - delay];
+        double       tail  = window;
+        if (last > 0 && first > 0 && last < first)
+          {
+            const double rho = std::pow(last / first, 1. / (delay - 1));
+            tail             = std::min(window, last * rho / (1 - rho));
+          }
+        const double reference = base_energy + total;
+        return reference > 0 ? std::sqrt(std::max(0., tail) / reference) : 0.;
+      }
+
+
+      State
+      check(const unsigned int step, const double value) override
+      {
+        const State state = SolverControl::check(step, value);
+        if (state != iterate || !(target > 0) || relative_error() > target)
+          return state;
+        lcheck   = success;
+        met_target = true;
+        return success;
+      }
+
+      bool met_target = false;
+
+    private:
+      std::vector<double> terms;
+      double              g, total = 0, base_energy, target;
+    };
+
     /** A matrix for SolverCG: y = A x by a function (assembled or matrix-free). */
     struct OperatorReference
     {
@@ -359,10 +443,16 @@ namespace meshtie
   SolveStatistics
   solve_static(const ElasticSystem &          system,
                const SolverParameters &       prm,
-               TrilinosWrappers::MPI::Vector &solution)
+               TrilinosWrappers::MPI::Vector &solution,
+               TrilinosWrappers::MPI::Vector *condensed)
   {
     SolveStatistics stats;
-    solution.reinit(system.dof_map.locally_owned, system.comm);
+    // a warm start: the condensed solution of an earlier solve of this system
+    const bool warm = condensed && condensed->size() == system.dof_map.n_dofs();
+    if (warm)
+      solution = *condensed;
+    else
+      solution.reinit(system.dof_map.locally_owned, system.comm);
     MatrixFreeElasticOperator *const matrix_free = system.matrix_free.get();
     // the matrix-free system's right-hand side gets the diagonal of its
     // constrained rows once the low-order refined matrix is known
@@ -374,6 +464,10 @@ namespace meshtie
     if (rhs_norm == 0)
       {
         stats.method = "none (zero load and zero prescribed displacements)";
+        stats.algebraic_error = 0;
+        solution = 0;
+        if (condensed)
+          *condensed = solution;
         system.constraints.distribute(solution);
         return stats;
       }
@@ -411,7 +505,7 @@ namespace meshtie
     // the true residual r = f - K u of the condensed system; the recursive
     // residual of CG and the accuracy of a factorization both drift from it
     // when K is badly conditioned (thin parts, stiffness contrasts)
-    TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs);
+    TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs), correction_z(system.rhs);
     const auto true_residual = [&]() {
       timer.restart();
       apply(r, solution);
@@ -446,6 +540,7 @@ namespace meshtie
         solver.initialize(system.matrix);
         stats.setup_time = timer.wall_time();
         Timer solve_timer(system.comm, true);
+        solution = 0;
         solver.solve(solution, system.rhs);
         stats.relative_residual = true_residual();
         while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
@@ -459,6 +554,13 @@ namespace meshtie
             if (!(stats.relative_residual < 0.5 * previous))
               break; // refinement stagnates: the factorization is too inaccurate
           }
+        // the error left, in the energy norm: |K^-1 r|_K^2 = r . K^-1 r, one
+        // more back-substitution (relative to |u|_K^2 = u . (f - r))
+        correction = 0;
+        solver.solve(correction, r);
+        stats.algebraic_error = std::sqrt(std::abs(correction * r) /
+                                          std::max(std::abs(solution * system.rhs - solution * r),
+                                                   std::numeric_limits<double>::min()));
         stats.solve_time = solve_timer.wall_time();
       }
     else
@@ -514,13 +616,37 @@ namespace meshtie
         stats.setup_time = timer.wall_time();
 
         Timer solve_timer(system.comm, true);
+        const auto precondition = [&](TrilinosWrappers::MPI::Vector &      z,
+                                      const TrilinosWrappers::MPI::Vector &b) {
+          if (multigrid)
+            multigrid->vmult(z, b);
+          else
+            amg.vmult(z, b);
+        };
+        // |u|_K^2 of the current solution, u . (f - r) (r: its true residual)
+        const auto solution_energy = [&]() {
+          return std::max(0., solution * *f - solution * r);
+        };
+        // one CG run from x = 0 on K x = b; true if it stopped on the energy
+        // target (prm.energy_target), false on the residual; estimates its
+        // relative algebraic error in energy (base_energy: |u|_K^2 of the
+        // solution that x corrects)
         const auto run_cg = [&](TrilinosWrappers::MPI::Vector &      x,
-                                const TrilinosWrappers::MPI::Vector &b) {
+                                const TrilinosWrappers::MPI::Vector &b,
+                                const double                         base_energy) {
           const unsigned int left = prm.max_iterations > stats.iterations ?
                                       prm.max_iterations - stats.iterations :
                                       0;
-          SolverControl control(std::max(left, 1u), prm.tolerance * rhs_norm, false, false);
+          correction_z.reinit(b, true);
+          precondition(correction_z, b);
+          EnergyErrorControl control(std::max(left, 1u),
+                                     prm.tolerance * rhs_norm,
+                                     correction_z * b,
+                                     base_energy,
+                                     prm.energy_target);
           SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+          cg.connect_coefficients_slot(
+            [&](const double alpha, const double beta) { control.coefficients(alpha, beta); });
           // a line now and then: a batch user sees a long solve progress
           const auto start     = std::chrono::steady_clock::now();
           double     last_line = 0;
@@ -563,32 +689,51 @@ namespace meshtie
               throw ComputationError(o.str());
             }
           stats.iterations += control.last_step();
+          stats.algebraic_error = control.relative_error();
+          return control.met_target;
         };
         if (pressure)
           solve_saddle_point(system, prm, amg, *f, solution, r, stats, good_enough);
         else
           {
-            run_cg(solution, *f);
-            stats.relative_residual = true_residual();
+            bool met_target = false;
+            if (warm)
+              stats.relative_residual = true_residual(); // (its constrained rows hold already)
+            else
+              {
+                met_target              = run_cg(solution, *f, 0.);
+                stats.relative_residual = true_residual();
+              }
             // CG's own residual is updated by recursion and can sit below the
             // tolerance while the true one does not: restart from the solution
-            while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
+            // (with an energy target: until CG says it met it)
+            while (!met_target && !good_enough(0.1) &&
+                   stats.refinement_steps < max_corrections)
               {
                 correction = 0;
-                run_cg(correction, r);
+                met_target = run_cg(correction, r, solution_energy());
                 solution += correction;
                 const double previous = stats.relative_residual;
                 stats.relative_residual = true_residual();
                 ++stats.refinement_steps;
-                if (!(stats.relative_residual < 0.5 * previous))
+                if (!met_target && !(stats.relative_residual < 0.5 * previous))
                   break;
+              }
+            stats.met_energy_target = met_target;
+            // stopped on the residual in fewer iterations than CG's estimate
+            // needs: the residual in the preconditioner's norm, sqrt(r . P^-1 r)
+            if (!met_target && stats.algebraic_error >= 1.)
+              {
+                precondition(correction, r);
+                stats.algebraic_error =
+                  std::sqrt(std::abs(correction * r) / std::max(solution_energy(), 1e-300));
               }
           }
         stats.solve_time = solve_timer.wall_time();
       }
 
-    stats.at_roundoff_floor = stats.relative_residual > prm.tolerance;
-    if (!good_enough(1.))
+    stats.at_roundoff_floor = stats.relative_residual > prm.tolerance && !stats.met_energy_target;
+    if (!stats.met_energy_target && !good_enough(1.))
       {
         // the normwise backward error says whether the matrix is to blame
         // (round-off of a badly conditioned K) rather than the solver
@@ -614,6 +759,8 @@ namespace meshtie
         throw ComputationError(o.str());
       }
 
+    if (condensed)
+      *condensed = solution;
     system.constraints.distribute(solution);
     return stats;
   }

@@ -8,7 +8,6 @@
 
 #include <deal.II/base/tensor.h>
 
-#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <string>

@@ -51,6 +51,8 @@ namespace meshtie
       std::vector<SymmetricTensor<2, 3>> probe_stress;
       /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
       double von_mises_deviation = 0;
+      /** The relative accuracy of the static solve (Cycle::solve_accuracy). */
+      double solve_accuracy = 1e-10;
     };
 
     /** What one cycle builds (source/simulator/cycle.h). */
@@ -88,6 +90,29 @@ namespace meshtie
     estimate_static_error(Cycle &                                                        cycle,
                           const StaticResults &                                          res,
                           const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    /**
+     * Whether the static solve of @p cycle holds its algebraic error below
+     * the estimated discretisation error ('Tolerance = automatic' with CG
+     * and a p-hierarchical estimate).
+     */
+    bool automatic_algebraic_error(const Cycle &cycle) const;
+    /**
+     * 'Tolerance = automatic' (run_estimate.cc): the scene and the
+     * estimate's enriched scene solved by CG to an energy target, 1e-7
+     * first, then 1/20 of the smallest estimated relative error of the
+     * energy, the probes and the reactions, warm-started, until both solves
+     * meet it; the enriched solve is kept in cycle.enriched.
+     */
+    void solve_to_estimate(Cycle &                        cycle,
+                           TrilinosWrappers::MPI::Vector &solution,
+                           SolveStatistics &              stats);
+    /**
+     * The energy target the solves need for the estimate of their
+     * solutions (see solve_to_estimate()); @p target: the one they met.
+     */
+    double needed_algebraic_error(Cycle &                              cycle,
+                                  const TrilinosWrappers::MPI::Vector &solution,
+                                  const double                         target);
     /**
      * The target-accuracy mode (run_target.cc): steps of solve, estimate and
      * refinement until the estimate meets 'Relative accuracy' or a budget

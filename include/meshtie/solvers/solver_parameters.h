@@ -36,7 +36,15 @@ namespace meshtie
       p_multigrid
     };
     Preconditioner preconditioner = Preconditioner::automatic;
+    /** 'Tolerance': the relative residual CG stops at (1e-10 where 'automatic'). */
     double       tolerance = 1e-10;
+    /**
+     * 'Tolerance = automatic': the solve's algebraic error is held below 1/20
+     * of the estimated discretisation error (the run sets energy_target).
+     */
+    bool         automatic_tolerance = true;
+    /** CG stops once its estimated relative algebraic error in energy is below this (0: never). */
+    double       energy_target = 0;
     unsigned int max_iterations = 2000;
     /** Negative means automatic: 1e-3 for p = 1, 0.02 for p >= 2. */
     double       aggregation_threshold = -1;

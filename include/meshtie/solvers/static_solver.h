@@ -34,6 +34,16 @@ namespace meshtie
     unsigned int refinement_steps = 0;
     /** The residual is above 'Tolerance' but at the round-off floor of f - K u. */
     bool at_roundoff_floor = false;
+    /**
+     * The estimated algebraic error |u* - u|_K / |u|_K of the solve in the
+     * energy norm (u*: the exact solution of the discrete system): CG's
+     * Hestenes-Stiefel estimate over its last iterations, or sqrt(r . P^-1 r)
+     * after a short CG; one back-substitution of the factorization for the
+     * direct solve. Negative: not estimated (the mixed formulation).
+     */
+    double algebraic_error = -1;
+    /** CG stopped on its energy target (parameters.energy_target), not on the residual. */
+    bool met_energy_target = false;
     /** That floor, ~1e-14 || |K||u| + |f| || / ||f|| (0 if not computed). */
     double roundoff_floor = 0;
     double setup_time = 0, solve_time = 0;
@@ -73,11 +83,17 @@ namespace meshtie
   bool use_low_order_refined(const ElasticSystem &system, const SolverParameters &parameters);
 
   /**
-   * Solve for @p solution (owned entries, constraints distributed).
+   * Solve for @p solution (owned entries, constraints distributed). CG stops
+   * at the residual 'Tolerance' or, where parameters.energy_target > 0, once
+   * its estimated relative algebraic error in energy is below that. With
+   * @p condensed, the solution before the constraints are distributed is
+   * kept there, and a @p condensed of this system's size is the start (a
+   * warm start: the same system solved further).
    */
   SolveStatistics solve_static(const ElasticSystem &          system,
                                const SolverParameters &       parameters,
-                               TrilinosWrappers::MPI::Vector &solution);
+                               TrilinosWrappers::MPI::Vector &solution,
+                               TrilinosWrappers::MPI::Vector *condensed = nullptr);
 } // namespace meshtie
 
 #endif
