@@ -21,7 +21,13 @@ scene whose body names are not file-name safe ('Base Plate:1', 'arm/2', and
 5. a job folder holding a deck and its mesh, run from another working
    directory: the mesh's relative path is found beside the deck;
 6. a folder in the way of a graphics file: the run fails after the solve with
-   meshtie's message naming the file, no stack trace.
+   meshtie's message naming the file, no stack trace;
+7. a meshtie.lock left behind that names a live process (PID 1 on this host)
+   but that no process holds: the next run takes the folder;
+8. a folder held (another process holds meshtie.lock with flock): a run is
+   refused with the reason, non-zero exit, and runs once the holder is gone;
+9. ten pairs of runs started at the same instant into one folder: in every
+   pair one runs and the other is refused, never both.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -29,6 +35,7 @@ import json
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -276,6 +283,50 @@ def main():
     check("cannot write the graphics file '" + blocked + "'" in out and "Stacktrace" not in out,
           "naming the file and its cause, in meshtie's words")
     os.rmdir(blocked)
+
+    # 7. a stale lock file naming a live process that holds no lock
+    write_deck("static", p=1, n=2)
+    with open(os.path.join(folder, "meshtie.lock"), "w") as f:
+        f.write("1 %s 2026-01-01T00:00:00\n" % socket.gethostname())
+    rc, out = run(meshtie, deck)
+    check(rc == 0, "a lock file that no process holds does not block the folder (it names PID 1)")
+
+    # 8. a folder held by another process
+    holder = subprocess.Popen([sys.executable, "-c",
+                               "import fcntl, sys, time\n"
+                               "f = open(sys.argv[1], 'a')\n"
+                               "fcntl.flock(f, fcntl.LOCK_EX)\n"
+                               "print('held', flush=True)\n"
+                               "time.sleep(60)\n",
+                               os.path.join(folder, "meshtie.lock")],
+                              stdout=subprocess.PIPE, text=True)
+    check(holder.stdout.readline().strip() == "held", "a helper process holds meshtie.lock")
+    rc, out = run(meshtie, deck)
+    check(rc != 0 and "another meshtie run holds the output folder" in out,
+          "a run into a held folder is refused with the reason")
+    holder.kill()
+    holder.wait()
+    rc, out = run(meshtie, deck)
+    check(rc == 0, "once the holder is gone the next run takes the folder")
+
+    # 9. pairs of runs started at the same instant
+    both = 0
+    for _ in range(10):
+        a = run(meshtie, deck, wait=False)
+        b = run(meshtie, deck, wait=False)
+        outs = [a.communicate(timeout=600)[0], b.communicate(timeout=600)[0]]
+        codes = [a.returncode, b.returncode]
+        if codes.count(0) == 2:
+            both += 1
+        elif codes.count(0) == 1:
+            refused = outs[codes.index(0) ^ 1]
+            check("another meshtie run holds the output folder" in refused,
+                  "the other run of a pair is refused because the folder is held")
+        else:
+            check(False, "one run of a simultaneous pair runs (exit codes %s)" % codes)
+    check(both == 0, "no pair of simultaneous runs both ran into one folder (%d of 10 did)" % both)
+    with open(os.path.join(folder, "summary.json")) as f:
+        check(json.load(f).get("complete") is True, "the folder ends with a complete summary")
 
     shutil.rmtree(top)
     print("all checks passed")

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -144,49 +146,78 @@ namespace meshtie
             }
           if (problem.empty())
             {
-              // the lock: created exclusively; one left by a dead process is taken over
+              // the lock: meshtie.lock held with flock() for the whole run.
+              // The kernel releases it when the process ends, however it ends
+              // (killed, or a dead rank 0 left as a zombie), so a lock file
+              // that no process holds is free whatever it says, and two runs
+              // started at the same instant cannot both take it. (Creating
+              // the file exclusively and then writing a PID into it left a
+              // window in which a second run read the empty file, took it for
+              // a dead run's and removed it: 2 of 52 simultaneous pairs both
+              // ran into one folder.)
               const std::string lock = directory + "/meshtie.lock";
-              for (unsigned int attempt = 0; attempt < 2 && !locked && problem.empty(); ++attempt)
+              for (unsigned int attempt = 0; attempt < 5 && !locked && problem.empty(); ++attempt)
                 {
-                  const int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-                  if (fd >= 0)
-                    {
-                      char host[256] = "";
-                      gethostname(host, sizeof(host) - 1);
-                      const std::string text = std::to_string(getpid()) + " " + host + " " + now() + "\n";
-                      const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
-                      ::close(fd);
-                      if (!ok)
-                        problem = "cannot write '" + lock + "' (disk full?)." + fix;
-                      locked = ok;
-                      break;
-                    }
-                  if (errno != EEXIST)
+                  const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+                  if (fd < 0)
                     {
                       problem = "cannot write into the output folder '" + directory + "': " +
                                 std::strerror(errno) + "." + fix;
                       break;
                     }
-                  long        pid = 0;
-                  std::string holder, started;
-                  {
-                    std::ifstream in(lock);
-                    in >> pid >> holder >> started;
-                  }
+                  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+                    {
+                      const int err = errno;
+                      if (err != EWOULDBLOCK)
+                        {
+                          ::close(fd);
+                          problem = "cannot lock '" + lock + "' (" + std::strerror(err) +
+                                    "): the output folder must be on a file system that "
+                                    "supports file locks (flock)." + fix;
+                          break;
+                        }
+                      long        pid = 0;
+                      std::string holder, started;
+                      {
+                        std::ifstream in(lock);
+                        in >> pid >> holder >> started;
+                      }
+                      ::close(fd);
+                      problem = "another meshtie run holds the output folder '" + directory + "'" +
+                                (pid > 0 ? " (process " + std::to_string(pid) + " on " + holder +
+                                             ", started " + started + ")" :
+                                           std::string()) +
+                                ". Wait for it, or give this run another 'Directory' in "
+                                "subsection Output.";
+                      break;
+                    }
+                  // the file may have been removed by the run that held it
+                  // between this run's open and its lock: then it is no lock
+                  struct stat held, named;
+                  if (::fstat(fd, &held) != 0 || ::stat(lock.c_str(), &named) != 0 ||
+                      held.st_ino != named.st_ino || held.st_dev != named.st_dev)
+                    {
+                      ::close(fd);
+                      continue;
+                    }
                   char host[256] = "";
                   gethostname(host, sizeof(host) - 1);
-                  const bool alive = pid > 0 && (holder != host || ::kill(pid, 0) == 0 || errno == EPERM);
-                  if (alive)
-                    problem = "another meshtie run holds the output folder '" + directory +
-                              "' (process " + std::to_string(pid) + " on " + holder + ", started " +
-                              started + "). Wait for it, give this run another 'Directory', or "
-                              "remove '" + lock + "' if that run is gone.";
-                  else
+                  const std::string text = std::to_string(getpid()) + " " + host + " " + now() + "\n";
+                  const bool        ok   = ::ftruncate(fd, 0) == 0 &&
+                                    ::pwrite(fd, text.data(), text.size(), 0) ==
+                                      static_cast<ssize_t>(text.size());
+                  if (!ok)
                     {
-                      std::error_code rm;
-                      fs::remove(lock, rm); // a run that died: take the folder over
+                      ::close(fd);
+                      problem = "cannot write '" + lock + "' (disk full?)." + fix;
+                      break;
                     }
+                  lock_fd = fd;
+                  locked  = true;
                 }
+              if (!locked && problem.empty())
+                problem = "cannot take the lock '" + lock + "' of the output folder (it was "
+                          "replaced 5 times while this run took it)." + fix;
             }
           std::error_code         ec;
           const fs::path          manifest = fs::path(directory) / manifest_name;
@@ -258,10 +289,7 @@ namespace meshtie
               recorded.insert("summary.json");
             }
           if (!problem.empty() && locked)
-            {
-              fs::remove(directory + "/meshtie.lock", ec);
-              locked = false;
-            }
+            release_lock();
         }
       catch (const std::exception &e)
         {
@@ -273,13 +301,25 @@ namespace meshtie
     share(problem, comm);
   }
 
-  OutputFolder::~OutputFolder()
+  void
+  OutputFolder::release_lock()
   {
-    if (locked && Utilities::MPI::this_mpi_process(comm) == 0)
+    // removed while still held, then let go: a run that opened the old file
+    // meanwhile finds it gone once it holds it, and takes a new one
+    if (lock_fd >= 0)
       {
         std::error_code ec;
         fs::remove(directory + "/meshtie.lock", ec);
+        ::close(lock_fd);
+        lock_fd = -1;
       }
+    locked = false;
+  }
+
+  OutputFolder::~OutputFolder()
+  {
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      release_lock();
   }
 
   void

@@ -57,6 +57,10 @@ namespace meshtie
     std::string directory, input_file, note;
     MPI_Comm    comm;
     bool        locked = false;
+    /** Rank 0: the open meshtie.lock this run holds with flock() (-1: none). */
+    int         lock_fd = -1;
+    /** Remove meshtie.lock and let it go (rank 0). */
+    void        release_lock();
     /** The names recorded so far (rank 0). */
     mutable std::set<std::string> recorded;
   };
