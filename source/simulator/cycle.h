@@ -131,6 +131,8 @@ namespace meshtie
      * their scale are the solve's noise.
      */
     double solve_accuracy = 1e-10;
+    /** The static solve was iterative (CG or GMRES), not a factorization. */
+    bool iterative_solve = false;
     /** CG stopped on an energy target (not a residual): the automatic tolerance acted. */
     bool energy_stopped = false;
     /** The estimated relative algebraic error of the static solve in energy (-1: none). */

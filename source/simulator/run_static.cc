@@ -47,6 +47,7 @@ namespace meshtie
           cy.solve_accuracy  = parameters.solver.tolerance;
           cy.algebraic_error = stats.algebraic_error;
         }
+      cy.iterative_solve = stats.iterative;
     }
     // (with the automatic tolerance this includes the solves of the
     // estimate's enriched scene: its line in the log gives their time)
@@ -452,12 +453,16 @@ namespace meshtie
         // below this, a relative stress difference is round-off: stresses
         // from displacements carry lambda / (2 mu) times their relative error
         // (5000 at nu = 0.4999), so the floor grows with it
+        // (and after CG with its accuracy: a CG to a relative residual of
+        // 1e-10 leaves up to 6e-8 of the tractions, measured on the mortar
+        // patch test, where a factorization leaves 1e-14)
+        const double solve_noise = cy.iterative_solve ? 1000 * cy.solve_accuracy : 1e-10;
         const auto stress_floor = [&](const TiePairStatistics &tp) {
           double ratio = 1;
           for (const unsigned int b : {tp.slave, tp.master})
             ratio = std::max(ratio,
                              bodies[b]->material.lambda() / (2 * bodies[b]->material.mu()));
-          return std::pow(10., std::ceil(std::log10(1e-10 * ratio) - 1e-9));
+          return std::pow(10., std::ceil(std::log10(solve_noise * ratio) - 1e-9));
         };
         for (unsigned int i = 0; i < jumps.size(); ++i)
           {
