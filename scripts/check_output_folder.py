@@ -26,8 +26,9 @@ scene whose body names are not file-name safe ('Base Plate:1', 'arm/2', and
    but that no process holds: the next run takes the folder;
 8. a folder held (another process holds meshtie.lock with flock): a run is
    refused with the reason, non-zero exit, and runs once the holder is gone;
-9. ten pairs of runs started at the same instant into one folder: in every
-   pair one runs and the other is refused, never both.
+9. ten pairs of runs started at the same instant into one folder: never do
+   both share it (one is refused, or on a loaded machine one runs after the
+   other; the folder's input and summary always belong to one run).
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -153,6 +154,15 @@ def run(meshtie, deck, wait=True):
         return p
     out, _ = p.communicate(timeout=600)
     return p.returncode, out
+
+
+def fnv1a64(path):
+    """The input hash summary.json records (output_folder.cc)."""
+    h = 1469598103934665603
+    with open(path, "rb") as f:
+        for c in f.read():
+            h = ((h ^ c) * 1099511628211) % (1 << 64)
+    return "fnv1a64:%x" % h
 
 
 def manifest(folder):
@@ -309,22 +319,37 @@ def main():
     rc, out = run(meshtie, deck)
     check(rc == 0, "once the holder is gone the next run takes the folder")
 
-    # 9. pairs of runs started at the same instant
-    both = 0
+    # 9. pairs of runs started at the same instant, of two decks that differ
+    # by a comment. On a loaded machine one may start only after the other
+    # has finished, and both run, one after the other: then the folder is the
+    # second's alone (its original.prm is the input its summary.json names).
+    # Two runs sharing the folder leave the input of one and the summary of
+    # the other (the fault of the create-then-write lock)
+    decks = [os.path.join(top, "pair_a.prm"), os.path.join(top, "pair_b.prm")]
+    for k, path in enumerate(decks):
+        write_deck("static", p=1, n=2, path=path)
+        with open(path, "a") as f:
+            f.write("# run %s of a pair\n" % "ab"[k])
+    refused_pairs = mixed = 0
     for _ in range(10):
-        a = run(meshtie, deck, wait=False)
-        b = run(meshtie, deck, wait=False)
+        a = run(meshtie, decks[0], wait=False)
+        b = run(meshtie, decks[1], wait=False)
         outs = [a.communicate(timeout=600)[0], b.communicate(timeout=600)[0]]
         codes = [a.returncode, b.returncode]
-        if codes.count(0) == 2:
-            both += 1
-        elif codes.count(0) == 1:
+        if codes.count(0) == 1:
+            refused_pairs += 1
             refused = outs[codes.index(0) ^ 1]
             check("another meshtie run holds the output folder" in refused,
                   "the other run of a pair is refused because the folder is held")
+        elif codes.count(0) == 2:
+            with open(os.path.join(folder, "summary.json")) as f:
+                named = json.load(f).get("input_hash")
+            if named != fnv1a64(os.path.join(folder, "original.prm")):
+                mixed += 1
         else:
             check(False, "one run of a simultaneous pair runs (exit codes %s)" % codes)
-    check(both == 0, "no pair of simultaneous runs both ran into one folder (%d of 10 did)" % both)
+    check(mixed == 0, "no pair of simultaneous runs shared the folder (%d of 10 did; in %d one "
+          "was refused, in the others one ran after the other)" % (mixed, refused_pairs))
     with open(os.path.join(folder, "summary.json")) as f:
         check(json.load(f).get("complete") is True, "the folder ends with a complete summary")
 
