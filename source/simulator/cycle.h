@@ -10,6 +10,8 @@
 #include <deal.II/base/utilities.h>
 
 #include <meshtie/base/json.h>
+#include <meshtie/output/error_estimate.h>
+#include <meshtie/output/postprocess.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator/simulator.h>
@@ -157,6 +159,15 @@ namespace meshtie
       std::string                   failure;
       /** Wall time of its build and solves. */
       double                        time = 0;
+      /**
+       * The results of both solutions as the automatic tolerance last
+       * evaluated them (valid: of the final solutions), for the results and
+       * the estimate to use instead of evaluating them again.
+       */
+      bool                                                    evaluated = false;
+      StaticResults                                           res, fres;
+      EnergyDifference                                        difference;
+      std::vector<LinearAlgebra::distributed::Vector<double>> u_fine;
     };
     std::unique_ptr<Enriched> enriched;
   };

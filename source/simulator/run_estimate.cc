@@ -127,9 +127,15 @@ namespace meshtie
                              parameters.verification_frame(),
                              parameters.output.probe_points);
     };
-    const StaticResults    res  = evaluate(system, u, *cy.ties);
-    const StaticResults    fres = evaluate(fine, u_fine, *cy.enriched->cycle->ties);
-    const EnergyDifference d    = energy_difference(system, u, fine, u_fine);
+    Cycle::Enriched &e = *cy.enriched;
+    e.res              = evaluate(system, u, *cy.ties);
+    e.fres             = evaluate(fine, u_fine, *e.cycle->ties);
+    e.difference       = energy_difference(system, u, fine, u_fine);
+    e.u_fine           = u_fine;
+    e.evaluated        = true;
+    const StaticResults &   res  = e.res;
+    const StaticResults &   fres = e.fres;
+    const EnergyDifference &d    = e.difference;
     const double length      = 2 * assembly_extent(system).second;
     const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
     const double energy_ref  = std::max(d.energy_norm, 1e-3 * strain_unit);
@@ -211,6 +217,7 @@ namespace meshtie
             (!stats.met_energy_target && !e.stats.met_energy_target))
           break;
         prm.energy_target = needed;
+        e.evaluated       = false;
         if (stats.met_energy_target)
           {
             const SolveStatistics first = stats;
@@ -287,10 +294,16 @@ namespace meshtie
         enriched->accuracy = parameters.solver.tolerance;
       }
     Cycle &fine = *enriched->cycle;
-    if (failure.empty())
+    fine_residual = enriched->stats.relative_residual;
+    fine_accuracy = enriched->accuracy;
+    if (failure.empty() && enriched->evaluated)
+      {
+        // (evaluated by the automatic tolerance for the final solutions)
+        u_fine = enriched->u_fine;
+        fres   = enriched->fres;
+      }
+    else if (failure.empty())
       failure = quietly([&] {
-        fine_residual = enriched->stats.relative_residual;
-        fine_accuracy = enriched->accuracy;
         for (unsigned int b = 0; b < bodies.size(); ++b)
           fine.system->extract_body_vector(enriched->solution, b, u_fine[b]);
         fres = evaluate_static(*fine.system,
@@ -314,7 +327,9 @@ namespace meshtie
         cy.json["error_estimate"] = je;
         return {};
       }
-    const EnergyDifference d = energy_difference(system, u, *fine.system, u_fine);
+    const EnergyDifference d = enriched->evaluated ?
+                                 enriched->difference :
+                                 energy_difference(system, u, *fine.system, u_fine);
     wall.stop();
     const double estimate_time = earlier_time + wall.wall_time();
     const unsigned long long fine_dofs = fine.system->dof_map.n_dofs();

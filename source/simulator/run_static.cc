@@ -174,12 +174,15 @@ namespace meshtie
       TimerOutput::Scope scope(timer_output, "Postprocess");
       for (unsigned int b = 0; b < bodies.size(); ++b)
         system.extract_body_vector(solution, b, u[b]);
-      res = evaluate_static(system,
-                            u,
-                            ties.lines,
-                            parameters.verification,
-                            parameters.verification_frame(),
-                            parameters.output.probe_points);
+      // (evaluated already by the automatic tolerance for this solution)
+      res = cy.enriched && cy.enriched->evaluated ?
+              cy.enriched->res :
+              evaluate_static(system,
+                              u,
+                              ties.lines,
+                              parameters.verification,
+                              parameters.verification_frame(),
+                              parameters.output.probe_points);
       std::unique_ptr<ExactSolution> exact;
       if (!parameters.verification.exact_displacement.empty())
         exact = std::make_unique<ExactSolution>(parameters.verification.exact_displacement,

@@ -72,7 +72,7 @@ namespace meshtie
                       "'automatic': the solve's algebraic error is held below 1/20 "
                       "of the estimated discretisation error (subsection Error "
                       "estimate): CG stops on its own estimate of its error in the "
-                      "energy norm, first at 1e-7 of the solution's energy norm, "
+                      "energy norm, first at 1e-9 of the solution's energy norm, "
                       "then, once the error estimate is known, at 1/20 of the "
                       "smallest estimated relative error of the energy, the probes "
                       "and the reactions (the scene at p + 1 solved the same way); "
