@@ -416,6 +416,11 @@ namespace meshtie
           const auto a = Utilities::split_string_list(prm.get("Analysis"));
           statics      = std::count(a.begin(), a.end(), "static") > 0;
           modal        = std::count(a.begin(), a.end(), "modal") > 0;
+          for (const std::string kind : {"static", "modal"})
+            MESHTIE_REQUIRE(std::count(a.begin(), a.end(), kind) <= 1,
+                            "Entry 'Analysis = " + prm.get("Analysis") + "' names '" + kind +
+                              "' more than once; a run does each analysis once. Give "
+                              "'static', 'modal' or 'static, modal'.");
           MESHTIE_REQUIRE(statics || modal,
                           "Entry 'Analysis' is empty; give 'static', 'modal' or "
                           "'static, modal'.");
@@ -692,6 +697,21 @@ namespace meshtie
                       std::string(solver.type == SolverParameters::Type::direct ? "direct" :
                                                                                   "AMG-CG") +
                       "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
+    // the static solver's choice and tolerance act on the static solve only
+    // (the eigen-solver's inner solve and tolerance are in 'Modal analysis')
+    MESHTIE_REQUIRE(statics || solver.type == SolverParameters::Type::automatic,
+                    std::string("Subsection Solver: 'Type = ") +
+                      (solver.type == SolverParameters::Type::direct      ? "direct" :
+                       solver.type == SolverParameters::Type::amg_cg      ? "AMG-CG" :
+                                                                            "matrix-free") +
+                      "' chooses the solver of the static analysis, and this run has none "
+                      "('Analysis = modal'). Remove the entry; the eigen-solver's inner "
+                      "solve is 'Inner solver' in subsection Modal analysis.");
+    MESHTIE_REQUIRE(statics || solver.automatic_tolerance,
+                    "Subsection Solver: 'Tolerance = " + num(solver.tolerance) +
+                      "' is the tolerance of the static solve, and this run has none "
+                      "('Analysis = modal'). Remove the entry; the eigen-solver's is "
+                      "'Tolerance' in subsection Modal analysis.");
     {
       // the smoother's entries act on the p-multigrid of a matrix-free solve
       const bool static_pmg =
