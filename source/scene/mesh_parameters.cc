@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -324,10 +325,27 @@ namespace meshtie
     return x;
   }
 
+  std::array<double, 6>
+  MeshParameters::box_grading() const
+  {
+    return parse_box_grading(grading, subdivisions, "subsection Mesh");
+  }
+
+  std::string
+  MeshParameters::box_grading_text(const std::array<double, 6> &ratio)
+  {
+    std::ostringstream text;
+    text << std::setprecision(17);
+    for (unsigned int f = 0; f < 6; ++f)
+      if (ratio[f] > 0)
+        text << (text.tellp() > 0 ? "; " : "") << box_faces[f] << ": " << ratio[f];
+    return text.str();
+  }
+
   std::vector<std::vector<double>>
   MeshParameters::box_step_sizes() const
   {
-    const std::array<double, 6> ratio = parse_box_grading(grading, subdivisions, "subsection Mesh");
+    const std::array<double, 6> ratio = box_grading();
     std::vector<std::vector<double>> steps(3);
     for (unsigned int d = 0; d < 3; ++d)
       steps[d] = graded_sizes(subdivisions[d],

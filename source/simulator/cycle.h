@@ -84,6 +84,8 @@ namespace meshtie
     /** Per body (or empty): its order raised by the target-accuracy mode, and its adaptive steps. */
     std::vector<unsigned int>              degree_increase;
     std::vector<std::vector<AdaptiveStep>> adaptive;
+    /** Per body (or empty): a box's 'Grading' as the target-accuracy mode set it ("" = its own). */
+    std::vector<std::string> grading;
     /** The static error estimate (filled by estimate_static_error). */
     StaticEstimate                     estimate;
     /** The modal error estimate (filled by run_modal). */

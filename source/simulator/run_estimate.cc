@@ -61,6 +61,7 @@ namespace meshtie
     fine.global_refinements = cy.global_refinements;
     fine.degree_increase    = cy.degree_increase;
     fine.adaptive           = cy.adaptive;
+    fine.grading            = cy.grading;
     build_bodies(fine);
     build_system(fine);
     build_ties(fine);

@@ -64,6 +64,8 @@ namespace meshtie
             BodyParameters bp = parameters.bodies[b];
             bp.fe_degree += cy.degree_increment +
                             (cy.degree_increase.empty() ? 0 : cy.degree_increase[b]);
+            if (b < cy.grading.size() && !cy.grading[b].empty())
+              bp.mesh.grading = cy.grading[b];
             bodies.push_back(std::make_unique<Body>(
               bp,
               parameters.material_of(bp),

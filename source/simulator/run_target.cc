@@ -53,7 +53,8 @@ namespace meshtie
     {
       none,
       p,
-      h
+      h,
+      grade
     };
 
     struct HistoryRow
@@ -143,6 +144,77 @@ namespace meshtie
       return std::to_string(int(std::lround(100 * x))) + " %";
     }
 
+    /**
+     * Where a box body's singular marked error lies at its faces (a face
+     * whose cells hold three quarters of it, or both faces of an axis a
+     * quarter each and three quarters together), the 'Grading' that makes
+     * the box a geometric mesh toward them: its cells' sizes halving from
+     * cell to cell toward the faces (as hp-FEM grades toward singular edges
+     * and corners; the hand-tuned meshes of doc/split-cantilever.txt have
+     * factors 0.46-0.55), if that grades the box more than it is. It adds no
+     * DoFs. Returns the new 'Grading' and the history's words, or empty
+     * words where no face qualifies. The same on every rank (the shares are
+     * summed over all).
+     */
+    std::pair<std::string, std::string>
+    grade_toward_singular_faces(const Body &                         body,
+                                const std::map<std::string, double> &singular_e2,
+                                const MPI_Comm                       comm)
+    {
+      const MeshParameters &m = body.parameters.mesh;
+      std::vector<double>   share(7, 0.);
+      for (const auto &cell : body.triangulation->active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            const auto it = singular_e2.find(cell->id().to_string());
+            if (it == singular_e2.end())
+              continue;
+            share[6] += it->second;
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() < 6)
+                share[cell->face(f)->boundary_id()] += it->second;
+          }
+      for (auto &x : share)
+        x = Utilities::MPI::sum(x, comm);
+      if (!(share[6] > 0))
+        return {};
+      static const std::array<const char *, 6> names = {{"x0", "x1", "y0", "y1", "z0", "z1"}};
+      std::array<bool, 6>                      at{{false, false, false, false, false, false}};
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const double s0 = share[2 * d] / share[6], s1 = share[2 * d + 1] / share[6];
+          at[2 * d]     = s0 >= 0.75 || (s0 >= 0.25 && s0 + s1 >= 0.75);
+          at[2 * d + 1] = s1 >= 0.75 || (s1 >= 0.25 && s0 + s1 >= 0.75);
+        }
+      std::array<double, 6> ratio = m.box_grading();
+      std::string           toward;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const unsigned int n    = m.subdivisions[d];
+          const bool         both = (at[2 * d] || ratio[2 * d] > 0) && (at[2 * d + 1] || ratio[2 * d + 1] > 0);
+          if (n < (both ? 4u : 2u))
+            continue;
+          for (unsigned int side = 0; side < 2; ++side)
+            if (at[2 * d + side])
+              {
+                // the cells along the axis toward this face: all, or its half
+                const unsigned int k   = both ? (side == 0 ? (n + 1) / 2 : n / 2) : n;
+                const double       to  = std::pow(0.5, double(k) - 1);
+                const double       now = ratio[2 * d + side] > 0 ? ratio[2 * d + side] : 1.;
+                if (k >= 2 && to < now * (1 - 1e-9))
+                  {
+                    ratio[2 * d + side] = to;
+                    toward += (toward.empty() ? "" : ", ") + std::string(names[2 * d + side]) + " (its cells there hold " +
+                              percent(share[2 * d + side] / share[6]) + " of the singular marked error)";
+                  }
+              }
+        }
+      if (toward.empty())
+        return {};
+      return {MeshParameters::box_grading_text(ratio),
+              body.parameters.name + ": graded toward " + toward + ", cell sizes halving toward the face"};
+    }
+
     void
     require_computation(const bool condition, const std::string &message)
     {
@@ -164,6 +236,8 @@ namespace meshtie
     std::vector<unsigned int>              degree_increase(nb, 0);
     std::vector<std::vector<AdaptiveStep>> adaptive(nb);
     std::vector<Action>                    last_action(nb, Action::none);
+    // a box's 'Grading' as this mode set it ("" = the body's own)
+    std::vector<std::string> grading(nb);
     // the last step's indicators ("body:cell id" -> eta) and the cells found singular
     std::map<std::string, float> eta_before;
     std::map<std::string, bool>  singular;
@@ -171,7 +245,7 @@ namespace meshtie
     // the quantity at p and at p + 1 of the last step, and the calibration
     // of the estimate (the last value measured)
     Tensor<1, 3> last_value, last_fine;
-    double       calibration = 1;
+    double       calibration = 1, measured_calibration = 0, spread = 0;
     Timer                        run_time(comm, true);
     std::unique_ptr<Cycle>       last;
     std::string                  stopped;
@@ -189,6 +263,7 @@ namespace meshtie
         cy->global_refinements = 0;
         cy->degree_increase    = degree_increase;
         cy->adaptive           = adaptive;
+        cy->grading            = grading;
         Timer step_time(comm, true);
         pcout << "Target step " << step << '\n';
         in_phase("building the meshes", [&] { build_bodies(*cy); });
@@ -290,9 +365,17 @@ namespace meshtie
                     // the energy norm goes like the square root of the strain energy's error
                     if (tp.quantity == Q::energy)
                       c = std::sqrt(c);
-                    // (the largest so far: a step that changes where the
-                    // error sits can make c look smaller than it is)
-                    calibration = std::min(10., std::max(calibration, c));
+                    // c drifts as the refinement moves the error toward
+                    // the singularities (on the split cantilever 1.5 at the
+                    // start, 2.6 once the clamp dominates, 1.9 later): the
+                    // larger of the last two measured (a step that changes
+                    // where the error sits can make c look smaller than it
+                    // is), and their difference is the calibration's spread,
+                    // which the stop allows for
+                    const double before = measured_calibration;
+                    measured_calibration = c;
+                    calibration = std::min(10., std::max({1., before, c}));
+                    spread      = before > 0 ? std::min(0.5, std::abs(c - before) / std::max(c, before)) : 0.;
                     calibrated_by = num(c, 3);
                   }
               }
@@ -336,14 +419,18 @@ namespace meshtie
               << (calibration > 1 ? " (p-hierarchical " + num(raw, 3) + " x " + num(calibration, 3) +
                                       (calibrated_by.empty() ? ", the calibration of an earlier step" :
                                                                ", calibrated by the last two steps") +
-                                      ")" :
+                                      (spread > 0 ? ", spread " + percent(spread) : std::string()) + ")" :
                                     std::string())
               << (row.true_error >= 0 ? " (true error " + num(row.true_error, 3) + ")" : std::string())
               << (parameters.test_mode ? std::string() : ", " + num(row.wall, 3) + " s so far") << '\n';
         cy->json["target_estimate"] = q;
+        if (q <= tp.relative_accuracy && q * (1 + spread) > tp.relative_accuracy)
+          pcout << "Target step " << step << ": the estimate meets the target, but not with the spread of "
+                << "its calibration (" << percent(spread) << "): one more step\n";
 
         const bool last_step_allowed = step + 1 < tp.max_steps;
-        if (q <= tp.relative_accuracy)
+        // (the estimate with the spread of its calibration)
+        if (q * (1 + spread) <= tp.relative_accuracy)
           {
             met = true;
             row.action = "target met";
@@ -462,6 +549,7 @@ namespace meshtie
               continue;
             double e_singular = 0, e_smooth = 0;
             std::vector<std::string> singular_cells, all_cells;
+            std::map<std::string, double> singular_e2;
             for (const unsigned int i : marked[b])
               {
                 const double e2 = double(cells[b].eta[i]) * cells[b].eta[i];
@@ -470,6 +558,7 @@ namespace meshtie
                   {
                     e_singular += e2;
                     singular_cells.push_back(cells[b].ids[i]);
+                    singular_e2[cells[b].ids[i]] = e2;
                   }
                 else
                   e_smooth += e2;
@@ -491,7 +580,22 @@ namespace meshtie
             else
               why = percent(e_smooth / (e_singular + e_smooth)) + " of its marked error smooth";
             std::string what;
-            if (choice == Action::p)
+            // ---- singular error at a box's faces: first the box graded
+            // toward them (no new DoFs), then its cells split
+            if (choice == Action::h && tp.refinement == TargetAccuracyParameters::Refinement::automatic &&
+                e_singular > 0 && body.parameters.mesh.source == MeshParameters::Source::box)
+              {
+                const auto graded = grade_toward_singular_faces(body, singular_e2, comm);
+                if (!graded.second.empty())
+                  {
+                    choice     = Action::grade;
+                    grading[b] = graded.first;
+                    what       = graded.second;
+                  }
+              }
+            if (choice == Action::grade)
+              ;
+            else if (choice == Action::p)
               {
                 degree_increase[b] += 1;
                 predicted += dofs_b * (std::pow((p + 2.) / (p + 1.), 3) - 1);

@@ -55,7 +55,10 @@ namespace meshtie
       "How a step refines. 'p': the order of the bodies that hold the marked "
       "error; 'h': the marked cells split into 8; 'automatic' (hp): per body, "
       "the order where the error is smooth (it fell fast when the order was "
-      "raised), the marked cells where it is singular (it did not).");
+      "raised), the mesh where it is singular (it did not): a generated box "
+      "whose singular error sits at its faces first graded toward them (cell "
+      "sizes halving toward the face, no new DoFs), else the singular marked "
+      "cells split into 8.");
     prm.declare_entry("Marking fraction",
                       "0.5",
                       Patterns::Double(0.05, 1),

@@ -72,6 +72,13 @@ namespace meshtie
      */
     std::vector<std::vector<double>> box_step_sizes() const;
     /**
+     * Box only: the parsed 'Grading', the ratio per face x0, x1, y0, y1, z0, z1
+     * (0 where a face is not graded), checked against 'Subdivisions'.
+     */
+    std::array<double, 6> box_grading() const;
+    /** The 'Grading' text of @p ratio (faces with ratio 0 left out). */
+    static std::string box_grading_text(const std::array<double, 6> &ratio);
+    /**
      * Cylinder and tube: the @p n + 1 positions along the axis of the cell
      * layers from @p first to @p last, graded toward the ends 'Grading' names.
      */
