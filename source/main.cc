@@ -29,7 +29,11 @@ namespace
            "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
            "                                    and default (for the names in FILE, if given)\n"
            "  meshtie --help                    this text\n"
-           "  meshtie --version                 version of meshtie and deal.II\n";
+           "  meshtie --version                 version of meshtie and deal.II\n"
+           "A run, --validate and --print-parameters FILE take overrides after FILE,\n"
+           "applied after the file (several allowed):\n"
+           "  --set \"Subsection/Entry=value\"   e.g. --set \"Body beam/Polynomial degree=4\",\n"
+           "                                    --set \"Analysis=modal\" (top level)\n";
   }
 
   /**
@@ -85,6 +89,35 @@ namespace
 #endif
   }
 
+  /**
+   * The command line split into its words and the '--set' overrides
+   * (`--set "A/B=v"` or `--set=A/B=v`, anywhere after the command).
+   */
+  struct CommandLine
+  {
+    std::vector<std::string> words, overrides;
+    std::string              error;
+  };
+
+  CommandLine
+  split_command_line(const std::vector<std::string> &args)
+  {
+    CommandLine c;
+    for (unsigned int i = 0; i < args.size(); ++i)
+      if (args[i] == "--set")
+        {
+          if (i + 1 >= args.size())
+            c.error = "'--set' needs an override after it (--set \"Subsection/Entry=value\")";
+          else
+            c.overrides.push_back(args[++i]);
+        }
+      else if (args[i].rfind("--set=", 0) == 0)
+        c.overrides.push_back(args[i].substr(6));
+      else
+        c.words.push_back(args[i]);
+    return c;
+  }
+
   /** What went wrong in the input, once (rank 0), as 'meshtie: error ...'. */
   void
   report_input_error(const meshtie::InputError &e, const bool is_root)
@@ -102,12 +135,27 @@ namespace
    * most of what a small run spends before its work. Returns -1 for a run.
    */
   int
-  answer_without_mpi(const std::vector<std::string> &args)
+  answer_without_mpi(const std::vector<std::string> &command_line)
   {
     using namespace meshtie;
-    const bool is_root = launcher_rank() == 0;
+    const bool        is_root = launcher_rank() == 0;
+    const CommandLine cl      = split_command_line(command_line);
+    const auto &      args    = cl.words;
     try
       {
+        if (!cl.error.empty() || (!cl.overrides.empty() && args.empty()))
+          {
+            if (is_root)
+              {
+                std::cerr << "meshtie: error: "
+                          << (cl.error.empty() ? "'--set' overrides a parameter file's entries; give "
+                                                 "the file first (meshtie FILE.prm --set ...)" :
+                                                 cl.error)
+                          << "\n\n";
+                print_help(std::cerr);
+              }
+            return 2;
+          }
         if (args.empty() || args[0] == "--help" || args[0] == "-h")
           {
             if (is_root)
@@ -129,11 +177,14 @@ namespace
           }
         if (args[0] == "--print-parameters")
           {
+            MESHTIE_REQUIRE(args.size() > 1 || cl.overrides.empty(),
+                            "'--print-parameters --set ...' needs the parameter file the overrides "
+                            "apply to: meshtie --print-parameters FILE.prm --set ...");
             ParameterHandler prm;
             if (args.size() > 1)
               {
                 Parameters p;
-                p.read(args[1], prm);
+                p.read(args[1], prm, cl.overrides);
               }
             else
               Parameters::declare_parameters(prm, {"<name>"}, {"<name>"}, {{"<name>"}});
@@ -160,9 +211,10 @@ namespace
 
         ParameterHandler prm;
         Parameters       parameters;
-        parameters.read(file, prm);
+        parameters.read(file, prm, cl.overrides);
         if (is_root)
-          std::cout << "meshtie: '" << file << "' is valid (" << parameters.bodies.size()
+          std::cout << "meshtie: '" << file << "'" << (cl.overrides.empty() ? "" : " with its overrides")
+                    << " is valid (" << parameters.bodies.size()
                     << " bod" << (parameters.bodies.size() == 1 ? "y" : "ies") << ")\n";
         return 0;
       }
@@ -203,7 +255,8 @@ main(int argc, char **argv)
     {
       ParameterHandler prm;
       Parameters       parameters;
-      parameters.read(args[0], prm);
+      const CommandLine cl = split_command_line(args);
+      parameters.read(cl.words[0], prm, cl.overrides);
       Simulator simulator(parameters, prm, comm);
       simulator.run();
     }

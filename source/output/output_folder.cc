@@ -95,18 +95,26 @@ namespace meshtie
       return pieces;
     }
 
-    /** FNV-1a 64 of the input file: identifies the input a summary belongs to. */
+    /**
+     * FNV-1a 64 of the input file, then of "\n--set " and each override:
+     * identifies the input a summary belongs to (without overrides, the
+     * hash of the file alone).
+     */
     std::string
-    input_hash(const std::string &file)
+    input_hash(const std::string &file, const std::vector<std::string> &overrides)
     {
       std::ifstream      in(file, std::ios::binary);
       unsigned long long h = 1469598103934665603ull;
-      char               c;
+      auto               add = [&h](const char c) {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull;
+      };
+      char c;
       while (in.get(c))
-        {
-          h ^= static_cast<unsigned char>(c);
-          h *= 1099511628211ull;
-        }
+        add(c);
+      for (const auto &o : overrides)
+        for (const char x : "\n--set " + o)
+          add(x);
       std::ostringstream o;
       o << "fnv1a64:" << std::hex << h;
       return o.str();
@@ -368,7 +376,14 @@ namespace meshtie
     summary["complete"]    = true;
     summary["finished_at"] = now();
     summary["input"]       = input_file;
-    summary["input_hash"]  = input_hash(input_file);
+    summary["input_hash"]  = input_hash(input_file, overrides);
+    if (!overrides.empty())
+      {
+        Json o = Json::array();
+        for (const auto &x : overrides)
+          o.push_back(x);
+        summary["overrides"] = o;
+      }
     record("summary.json.tmp");
     std::string problem;
     if (Utilities::MPI::this_mpi_process(comm) == 0)

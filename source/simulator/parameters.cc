@@ -142,6 +142,111 @@ namespace meshtie
         }
       stack.pop_back();
     }
+
+    /** One command-line override: the subsections, the entry, the value. */
+    struct Override
+    {
+      std::vector<std::string> path;
+      std::string              entry, value, text;
+    };
+
+    /**
+     * `--set "Subsection/Subsection/Entry=value"` (the entry's name and its
+     * subsections as in the file, separated by '/'; the value after the first
+     * '=').
+     */
+    std::vector<Override>
+    parse_overrides(const std::vector<std::string> &raw)
+    {
+      std::vector<Override> result;
+      for (const auto &r : raw)
+        {
+          const std::string example =
+            " Give it as --set \"Subsection/Entry=value\" (for example --set \"Body beam/Polynomial "
+            "degree=4\", or --set \"Analysis=modal\" at the top level).";
+          const auto eq = r.find('=');
+          MESHTIE_REQUIRE(eq != std::string::npos,
+                          "--set '" + r + "': no '=' between the entry and its value." + example);
+          Override o;
+          o.value            = Utilities::trim(r.substr(eq + 1));
+          const auto parts   = Utilities::split_string_list(r.substr(0, eq), '/');
+          MESHTIE_REQUIRE(!parts.empty() && std::none_of(parts.begin(), parts.end(),
+                                                         [](const std::string &x) { return x.empty(); }),
+                          "--set '" + r + "': the entry's name or one of its subsections is empty." + example);
+          o.path.assign(parts.begin(), parts.end() - 1);
+          o.entry = parts.back();
+          for (const auto &p : o.path)
+            o.text += p + "/";
+          o.text += o.entry + " = " + o.value;
+          for (const auto &before : result)
+            MESHTIE_REQUIRE(before.path != o.path || before.entry != o.entry,
+                            "--set gives '" + before.text + "' and '" + o.text +
+                              "'; only the last would count. Give each entry once.");
+          result.push_back(o);
+        }
+      return result;
+    }
+
+    /**
+     * The overrides into @p prm, after its file was parsed. A pre-scan
+     * (@p complete false) takes those it declares; the full set must declare
+     * every one, or the run is refused naming what is there.
+     */
+    void
+    apply_overrides(ParameterHandler &prm, const std::vector<Override> &overrides, const bool complete)
+    {
+      for (const auto &o : overrides)
+        {
+          if (!prm.subsection_path_exists(o.path))
+            {
+              if (!complete)
+                continue;
+              std::string known, at;
+              for (unsigned int i = 0; i < o.path.size(); ++i)
+                {
+                  const std::vector<std::string> head(o.path.begin(), o.path.begin() + i + 1);
+                  if (!prm.subsection_path_exists(head))
+                    {
+                      at = o.path[i];
+                      break;
+                    }
+                }
+              throw InputError("--set '" + o.text + "': there is no subsection '" + at +
+                               "' (a body, material or boundary condition's subsection needs its "
+                               "name in 'Bodies', 'Materials' or 'Boundary conditions'). "
+                               "'meshtie --print-parameters FILE.prm' lists every subsection and entry.");
+            }
+          for (const auto &p : o.path)
+            prm.enter_subsection(p);
+          std::string problem;
+          bool        undeclared = false;
+          try
+            {
+              prm.set(o.entry, o.value);
+            }
+          catch (const ParameterHandler::ExcEntryUndeclared &)
+            {
+              undeclared = true;
+            }
+          catch (const ExceptionBase &e)
+            {
+              std::ostringstream m;
+              e.print_info(m);
+              problem = Utilities::trim(m.str());
+            }
+          for (unsigned int i = 0; i < o.path.size(); ++i)
+            prm.leave_subsection();
+          if (undeclared && complete)
+            throw InputError("--set '" + o.text + "': " +
+                             (o.path.empty() ? std::string("the top level") :
+                                               "subsection '" + o.path.back() + "'") +
+                             " has no entry '" + o.entry +
+                             "'. 'meshtie --print-parameters FILE.prm' lists every entry.");
+          // (a pre-scan declares its entries without a pattern: the full set checks the value)
+          if (!problem.empty() && complete)
+            throw InputError("--set '" + o.text + "': the value does not fit the entry. " + problem);
+        }
+    }
   } // namespace
 
   void
@@ -263,9 +368,11 @@ namespace meshtie
   } // namespace
 
   void
-  Parameters::read(const std::string &filename, ParameterHandler &prm)
+  Parameters::read(const std::string &filename, ParameterHandler &prm,
+                   const std::vector<std::string> &raw_overrides)
   {
     input_file = filename;
+    overrides.clear();
     try
       {
         {
@@ -277,6 +384,9 @@ namespace meshtie
           std::map<std::string, std::string> entries, subsections;
           check_file_structure(filename, stack, path, entries, subsections);
         }
+        const std::vector<Override> over = parse_overrides(raw_overrides);
+        for (const auto &o : over)
+          overrides.push_back(o.text);
         // Pre-scan 1: the names of materials and bodies.
         std::vector<std::string> material_names, body_names;
         std::string              assembly_file, default_material, default_degree;
@@ -290,6 +400,7 @@ namespace meshtie
           scan.declare_entry("Polynomial degree", "", Patterns::Anything());
           scan.leave_subsection();
           scan.parse_input(filename, "", true);
+          apply_overrides(scan, over, false);
           body_names     = names_of(scan.get("Bodies"), "Bodies");
           material_names = names_of(scan.get("Materials"), "Materials");
           assembly_file  = resolve_input_path(Utilities::trim(scan.get("Bodies from file")), filename);
@@ -347,6 +458,7 @@ namespace meshtie
               scan.leave_subsection();
             }
           scan.parse_input(filename, "", true);
+          apply_overrides(scan, over, false);
           for (unsigned int i = 0; i < body_names.size(); ++i)
             {
               scan.enter_subsection("Body " + body_names[i]);
@@ -382,6 +494,7 @@ namespace meshtie
             prm.leave_subsection();
           }
         prm.parse_input(filename, "", false, true);
+        apply_overrides(prm, over, true);
 
         test_mode = prm.get_bool("Test mode");
         materials.clear();

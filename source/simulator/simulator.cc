@@ -38,6 +38,7 @@ namespace meshtie
   Simulator::write_input_copies()
   {
     folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
+    folder->overrides = parameters.overrides;
     folder->record("log.txt");
     if (Utilities::MPI::this_mpi_process(comm) == 0 &&
         !log_to_file(parameters.output.directory + "/log.txt"))
@@ -85,6 +86,13 @@ namespace meshtie
 #endif
               << " | " << n_ranks << " MPI rank" << (n_ranks > 1 ? "s" : "") << '\n'
               << "# input: " << parameters.input_file << '\n';
+      }
+    if (!parameters.overrides.empty())
+      {
+        pcout << "Command-line overrides (after the file):";
+        for (const auto &o : parameters.overrides)
+          pcout << (&o == &parameters.overrides.front() ? " " : "; ") << o;
+        pcout << '\n';
       }
     write_input_copies();
     summary["meshtie_version"] = MESHTIE_VERSION;

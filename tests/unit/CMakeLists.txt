@@ -20,3 +20,12 @@ if(Python3_Interpreter_FOUND)
             $<TARGET_FILE:meshtie>)
   set_tests_properties(unit/output_folder PROPERTIES TIMEOUT 600)
 endif()
+
+# Command-line overrides (--set): the answer of the edited file, listed in the
+# summary and its hash, refusals once on 2 ranks.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/command_line
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_command_line.py
+            $<TARGET_FILE:meshtie>)
+  set_tests_properties(unit/command_line PROPERTIES TIMEOUT 600)
+endif()

@@ -20,6 +20,7 @@
 #include <meshtie/base/json.h>
 
 #include <set>
+#include <vector>
 #include <string>
 
 namespace meshtie
@@ -50,8 +51,14 @@ namespace meshtie
     /** Write @p text to the file @p name in the folder, checked and recorded (rank 0). Collective. */
     void write(const std::string &name, const std::string &text) const;
 
-    /** Write summary.json atomically with "complete", the time and the input hash. Collective. */
+    /**
+     * Write summary.json atomically with "complete", the time and the input
+     * hash (of the file, and of the command line's overrides, if any). Collective.
+     */
     void write_summary(Json summary) const;
+
+    /** The command line's overrides ('--set'), which the summary lists and the hash covers. */
+    std::vector<std::string> overrides;
 
   private:
     std::string directory, input_file, note;

@@ -63,7 +63,14 @@ namespace meshtie
      * parse, checks). Errors are thrown as InputError naming the file.
      * The ParameterHandler is left holding every entry (for printing).
      */
-    void read(const std::string &filename, ParameterHandler &prm);
+    void read(const std::string &filename, ParameterHandler &prm,
+              const std::vector<std::string> &overrides = {});
+
+    /**
+     * The command line's overrides (`--set "Body beam/Polynomial degree=4"`),
+     * as applied after the file: "Body beam/Polynomial degree = 4".
+     */
+    std::vector<std::string> overrides;
 
     /** Declare the full parameter set for the given names. */
     static void
