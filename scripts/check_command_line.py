@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Command-line overrides, --set (ctest unit/command_line).
+"""Command-line overrides, --set, and the parameters from standard input
+(ctest unit/command_line).
 
 Runs meshtie (the executable given as the first argument) on a small
 cantilever deck:
@@ -17,7 +18,11 @@ cantilever deck:
    mpirun, with a message naming the override and what is wrong, non-zero
    exit: no '=', no such subsection, no such entry, a value outside the
    entry's pattern, the same entry twice, '--set' with nothing after it,
-   '--set' without a parameter file.
+   '--set' without a parameter file;
+5. `meshtie - < deck.prm` (1 and 2 ranks, with an override too) and
+   `meshtie --validate -`: the answer of the file; original.prm holds the text
+   read, summary.json names the input 'standard input' and hashes the same
+   text as the file's run.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -70,9 +75,9 @@ def fail(message):
     sys.exit(1)
 
 
-def run(command, cwd):
+def run(command, cwd, stdin=None):
     return subprocess.run(command, cwd=cwd, env=ENV, stdout=subprocess.PIPE,
-                          stderr=subprocess.PIPE, text=True, timeout=300)
+                          stderr=subprocess.PIPE, text=True, timeout=300, input=stdin)
 
 
 def answer(summary_file):
@@ -180,6 +185,41 @@ def main():
             if "Stacktrace" in text or "deal.II" in text.split("error")[0]:
                 fail("deal.II's wording for %s:\n%s" % (" ".join(args), text))
         print("4. refused on 1 and 2 ranks, once, exit %d: %s" % (r.returncode, " ".join(args[1:] or args)))
+    # ---- 5. standard input
+    with open(os.path.join(work, "edited.prm")) as f:
+        text = f.read()
+    for ranks in (1, 2):
+        command = ([meshtie] if ranks == 1 else ["mpirun", "-np", "2", "--oversubscribe", meshtie]) + ["-"]
+        r = run(command, work, stdin=text.replace("results-edited", "results-stdin"))
+        if r.returncode != 0:
+            fail("meshtie - on %d rank(s) failed:\n%s" % (ranks, r.stdout + r.stderr))
+        if probe_line(r.stdout) != probe_line(edited.stdout):
+            fail("meshtie - on %d rank(s): '%s' against '%s'" % (ranks, probe_line(r.stdout), probe_line(edited.stdout)))
+    with open(os.path.join(work, "results-stdin", "summary.json")) as f:
+        s_in = json.load(f)
+    with open(os.path.join(work, "results-stdin", "original.prm")) as f:
+        if f.read() != text.replace("results-edited", "results-stdin"):
+            fail("original.prm is not the text read from standard input")
+    if s_in["input"] != "standard input":
+        fail("summary.json names the input '%s'" % s_in["input"])
+    # the same text from a file: the same hash
+    with open(os.path.join(work, "stdin.prm"), "w") as f:
+        f.write(text.replace("results-edited", "results-stdin"))
+    r = run([meshtie, "stdin.prm"], work)
+    if r.returncode != 0:
+        fail("stdin.prm:\n" + r.stdout + r.stderr)
+    with open(os.path.join(work, "results-stdin", "summary.json")) as f:
+        if json.load(f)["input_hash"] != s_in["input_hash"]:
+            fail("the same text from a file and from standard input hash differently")
+    v = run([meshtie, "--validate", "-"], work, stdin=text)
+    if v.returncode != 0 or "'standard input' is valid" not in v.stdout:
+        fail("--validate -:\n" + v.stdout + v.stderr)
+    bad = run([meshtie, "-"], work, stdin=text.replace("set Polynomial degree   = 2", "set Polynomial degree   = 12"))
+    if bad.returncode == 0 or "standard input" not in bad.stderr:
+        fail("a bad value on standard input:\n" + bad.stdout + bad.stderr)
+    print("5. meshtie - < deck.prm on 1 and 2 ranks: the answer of the file; original.prm the text "
+          "read; --validate -; errors name 'standard input'")
+
     shutil.rmtree(work, ignore_errors=True)
     print("command-line overrides: all checks passed")
 

@@ -12,6 +12,7 @@
 #include <cstdlib>
 
 #include <iostream>
+#include <sstream>
 #include <string>
 
 namespace
@@ -24,6 +25,7 @@ namespace
            "bodies\n\n"
            "Usage:\n"
            "  meshtie FILE.prm                  run the scene described in FILE.prm\n"
+           "  meshtie - < FILE.prm              the same, the parameters from standard input\n"
            "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
            "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
            "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
@@ -118,6 +120,32 @@ namespace
     return c;
   }
 
+  /** The name under which a parameter text read from standard input ('-') is reported. */
+  const std::string standard_input = "standard input";
+
+  /** All of standard input (a parameter file given as '-'). */
+  std::string
+  read_standard_input()
+  {
+    std::ostringstream text;
+    text << std::cin.rdbuf();
+    return text.str();
+  }
+
+  /** Read the parameters of @p file, which may be '-' (standard input, read on this process). */
+  void
+  read_parameters(meshtie::Parameters &p, const std::string &file, dealii::ParameterHandler &prm,
+                  const std::vector<std::string> &overrides)
+  {
+    if (file == "-")
+      {
+        const std::string text = read_standard_input();
+        p.read(standard_input, prm, overrides, &text);
+      }
+    else
+      p.read(file, prm, overrides);
+  }
+
   /** What went wrong in the input, once (rank 0), as 'meshtie: error ...'. */
   void
   report_input_error(const meshtie::InputError &e, const bool is_root)
@@ -184,7 +212,7 @@ namespace
             if (args.size() > 1)
               {
                 Parameters p;
-                p.read(args[1], prm, cl.overrides);
+                read_parameters(p, args[1], prm, cl.overrides);
               }
             else
               Parameters::declare_parameters(prm, {"<name>"}, {"<name>"}, {{"<name>"}});
@@ -193,10 +221,10 @@ namespace
             return 0;
           }
         const bool validate = args[0] == "--validate";
-        if (!validate && args.size() == 1 && args[0][0] != '-')
+        if (!validate && args.size() == 1 && (args[0][0] != '-' || args[0] == "-"))
           return -1; // a run
         const std::string file = validate ? (args.size() > 1 ? args[1] : "") : args[0];
-        if (file.empty() || file[0] == '-' || args.size() > (validate ? 2u : 1u))
+        if (file.empty() || (file[0] == '-' && file != "-") || args.size() > (validate ? 2u : 1u))
           {
             if (is_root)
               {
@@ -211,9 +239,9 @@ namespace
 
         ParameterHandler prm;
         Parameters       parameters;
-        parameters.read(file, prm, cl.overrides);
+        read_parameters(parameters, file, prm, cl.overrides);
         if (is_root)
-          std::cout << "meshtie: '" << file << "'" << (cl.overrides.empty() ? "" : " with its overrides")
+          std::cout << "meshtie: '" << (file == "-" ? standard_input : file) << "'" << (cl.overrides.empty() ? "" : " with its overrides")
                     << " is valid (" << parameters.bodies.size()
                     << " bod" << (parameters.bodies.size() == 1 ? "y" : "ies") << ")\n";
         return 0;
@@ -256,7 +284,19 @@ main(int argc, char **argv)
       ParameterHandler prm;
       Parameters       parameters;
       const CommandLine cl = split_command_line(args);
-      parameters.read(cl.words[0], prm, cl.overrides);
+      if (cl.words[0] == "-")
+        {
+          // standard input reaches rank 0 only (mpirun forwards it there)
+          std::string text = is_root ? read_standard_input() : std::string();
+          unsigned long long size = text.size();
+          MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
+          text.resize(size);
+          if (size > 0)
+            MPI_Bcast(&text[0], static_cast<int>(size), MPI_CHAR, 0, comm);
+          parameters.read(standard_input, prm, cl.overrides, &text);
+        }
+      else
+        parameters.read(cl.words[0], prm, cl.overrides);
       Simulator simulator(parameters, prm, comm);
       simulator.run();
     }

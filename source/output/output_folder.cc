@@ -101,17 +101,23 @@ namespace meshtie
      * hash of the file alone).
      */
     std::string
-    input_hash(const std::string &file, const std::vector<std::string> &overrides)
+    input_hash(const std::string &file, const std::string &text, const std::vector<std::string> &overrides)
     {
-      std::ifstream      in(file, std::ios::binary);
       unsigned long long h = 1469598103934665603ull;
       auto               add = [&h](const char c) {
         h ^= static_cast<unsigned char>(c);
         h *= 1099511628211ull;
       };
-      char c;
-      while (in.get(c))
-        add(c);
+      if (!text.empty())
+        for (const char c : text)
+          add(c);
+      else
+        {
+          std::ifstream in(file, std::ios::binary);
+          char          c;
+          while (in.get(c))
+            add(c);
+        }
       for (const auto &o : overrides)
         for (const char x : "\n--set " + o)
           add(x);
@@ -376,7 +382,7 @@ namespace meshtie
     summary["complete"]    = true;
     summary["finished_at"] = now();
     summary["input"]       = input_file;
-    summary["input_hash"]  = input_hash(input_file, overrides);
+    summary["input_hash"]  = input_hash(input_file, input_text, overrides);
     if (!overrides.empty())
       {
         Json o = Json::array();

@@ -48,9 +48,16 @@ namespace meshtie
                          std::vector<std::string> &                             stack,
                          std::vector<std::string> &                             path,
                          std::map<std::string, std::string> &                   entries,
-                         std::map<std::string, std::string> &                   subsections)
+                         std::map<std::string, std::string> &                   subsections,
+                         const std::string *                                    text = nullptr)
     {
-      std::ifstream in(filename);
+      std::ifstream      file;
+      std::istringstream given;
+      if (text != nullptr)
+        given.str(*text);
+      else
+        file.open(filename);
+      std::istream &in = text != nullptr ? static_cast<std::istream &>(given) : file;
       MESHTIE_REQUIRE(in.good(), "cannot open the parameter file '" + filename +
                                    "'. Check its path and permissions.");
       stack.push_back(filename);
@@ -369,20 +376,29 @@ namespace meshtie
 
   void
   Parameters::read(const std::string &filename, ParameterHandler &prm,
-                   const std::vector<std::string> &raw_overrides)
+                   const std::vector<std::string> &raw_overrides, const std::string *text)
   {
     input_file = filename;
     overrides.clear();
     try
       {
+        // the text, read once: every pass parses it, the output folder copies it
+        if (text != nullptr)
+          input_text = *text;
+        else
+          {
+            std::ifstream in(filename, std::ios::binary);
+            MESHTIE_REQUIRE(in.good(),
+                            "cannot open the parameter file '" + filename +
+                              "'. Check its path and permissions.");
+            std::ostringstream all;
+            all << in.rdbuf();
+            input_text = all.str();
+          }
         {
-          std::ifstream in(filename);
-          MESHTIE_REQUIRE(in.good(),
-                          "cannot open the parameter file '" + filename +
-                            "'. Check its path and permissions.");
           std::vector<std::string>           stack, path;
           std::map<std::string, std::string> entries, subsections;
-          check_file_structure(filename, stack, path, entries, subsections);
+          check_file_structure(filename, stack, path, entries, subsections, &input_text);
         }
         const std::vector<Override> over = parse_overrides(raw_overrides);
         for (const auto &o : over)
@@ -399,7 +415,10 @@ namespace meshtie
           scan.declare_entry("Material", "", Patterns::Anything());
           scan.declare_entry("Polynomial degree", "", Patterns::Anything());
           scan.leave_subsection();
-          scan.parse_input(filename, "", true);
+          {
+            std::istringstream in(input_text);
+            scan.parse_input(in, filename, "", true);
+          }
           apply_overrides(scan, over, false);
           body_names     = names_of(scan.get("Bodies"), "Bodies");
           material_names = names_of(scan.get("Materials"), "Materials");
@@ -457,7 +476,10 @@ namespace meshtie
               scan.declare_entry("Boundary conditions", "", Patterns::Anything());
               scan.leave_subsection();
             }
-          scan.parse_input(filename, "", true);
+          {
+            std::istringstream in(input_text);
+            scan.parse_input(in, filename, "", true);
+          }
           apply_overrides(scan, over, false);
           for (unsigned int i = 0; i < body_names.size(); ++i)
             {
@@ -493,7 +515,11 @@ namespace meshtie
               }
             prm.leave_subsection();
           }
-        prm.parse_input(filename, "", false, true);
+        {
+          std::istringstream in(input_text);
+          prm.parse_input(in, filename, "", false);
+          prm.assert_that_entries_have_been_set();
+        }
         apply_overrides(prm, over, true);
 
         test_mode = prm.get_bool("Test mode");

@@ -143,6 +143,16 @@ namespace meshtie
           pcout << ", " << res.coarse_dofs << " coarse DoFs";
       }
     pcout << '\n';
+    if (!res.unused_entries.empty())
+      {
+        std::string list;
+        for (const auto &e : res.unused_entries)
+          list += (list.empty() ? "" : ", ") + e;
+        pcout << "Warning: subsection 'Modal analysis' gives " << list << ", which the dense solve of this "
+              << "small model (" << res.n_free << " free DoFs: every eigenpair from LAPACK) does not use; "
+              << "they are for Krylov-Schur and LOBPCG, which models above 400 free DoFs get (or smaller "
+              << "ones with 'Inner solver' = direct or AMG-CG, if their Krylov basis fits).\n";
+      }
     const double m_total = total_mass(system);
     pcout << "Total mass = " << num(m_total) << '\n';
     pcout << "Rigid-body modes: " << n_zero
@@ -160,8 +170,10 @@ namespace meshtie
             << " rigid-body motions free, but " << n_zero << " zero-frequency modes and "
             << n_near << " spurious low modes (above the round-off of the operator, below the "
             << "first elastic frequency " << num(f_elastic, 4)
-            << " Hz) were found: check the ties (gaps without the offset correction give "
-               "spurious rigid frequencies) and the supports.";
+            << " Hz) were found: "
+            << (ties.lines.empty() ? std::string("check the supports.") :
+                                     std::string("check the ties (gaps without the offset correction give "
+                                                 "spurious rigid frequencies) and the supports."));
     pcout << '\n';
     // the estimate of the discretisation error: a column of the table (not
     // of modes the eigen-solver did not converge, which fail the run below)

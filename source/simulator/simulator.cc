@@ -38,7 +38,8 @@ namespace meshtie
   Simulator::write_input_copies()
   {
     folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
-    folder->overrides = parameters.overrides;
+    folder->overrides  = parameters.overrides;
+    folder->input_text = parameters.input_text;
     folder->record("log.txt");
     if (Utilities::MPI::this_mpi_process(comm) == 0 &&
         !log_to_file(parameters.output.directory + "/log.txt"))
@@ -47,13 +48,9 @@ namespace meshtie
     // (not in test mode: it depends on what the folder held, not on the scene)
     if (!folder->cleanup_note().empty() && !parameters.test_mode)
       pcout << folder->cleanup_note() << '\n';
-    std::ostringstream original, all;
-    {
-      std::ifstream in(parameters.input_file);
-      original << in.rdbuf();
-    }
+    std::ostringstream all;
     prm.print_parameters(all, ParameterHandler::PRM);
-    folder->write("original.prm", original.str());
+    folder->write("original.prm", parameters.input_text);
     folder->write("parameters.prm", all.str());
   }
 

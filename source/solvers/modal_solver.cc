@@ -3,6 +3,7 @@
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/lapack_full_matrix.h>
 
+#include <meshtie/base/format.h>
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
@@ -366,6 +367,13 @@ namespace meshtie
         res.shift  = 0;
         res.dense  = true;
         res.n_free = n_free;
+        // what a dense solve has no use for, where the input chose it
+        if (prm.n_blocks > 0)
+          res.unused_entries.push_back("'Number of blocks' = " + std::to_string(prm.n_blocks));
+        if (prm.method != "auto")
+          res.unused_entries.push_back("'Eigen-solver' = " + prm.method);
+        if (std::isfinite(prm.shift))
+          res.unused_entries.push_back("'Shift' = " + num(prm.shift));
         AssembledPencil pencil(
           system, *mass, 0., AssembledPencil::Inner::none, amg_prm, 0., res.inner_solver);
         res.lambda_max = pencil.lambda_max();

@@ -59,6 +59,8 @@ namespace meshtie
 
     /** The command line's overrides ('--set'), which the summary lists and the hash covers. */
     std::vector<std::string> overrides;
+    /** The input's text as the run read it (the hash's; the file is read again if empty). */
+    std::string input_text;
 
   private:
     std::string directory, input_file, note;

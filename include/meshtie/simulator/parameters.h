@@ -64,7 +64,14 @@ namespace meshtie
      * The ParameterHandler is left holding every entry (for printing).
      */
     void read(const std::string &filename, ParameterHandler &prm,
-              const std::vector<std::string> &overrides = {});
+              const std::vector<std::string> &overrides = {}, const std::string *text = nullptr);
+
+    /**
+     * The parameter file's text as read (once: every pass parses it, the
+     * output folder copies it to original.prm and hashes it). With @p text
+     * given to read(), that text (standard input), named @p filename.
+     */
+    std::string input_text;
 
     /**
      * The command line's overrides (`--set "Body beam/Polynomial degree=4"`),

@@ -32,6 +32,8 @@ namespace meshtie
     double              shift = 0;
     /** Small model: every mode by a dense LAPACK solve on the free DoFs. */
     bool                dense = false;
+    /** Entries of 'Modal analysis' the solve did not use (a dense solve has no Krylov basis). */
+    std::vector<std::string> unused_entries;
     unsigned long long  n_free = 0;
     std::string         inner_solver;
     /** "Krylov-Schur" or "LOBPCG". */
