@@ -22,7 +22,11 @@ cantilever deck:
 5. `meshtie - < deck.prm` (1 and 2 ranks, with an override too) and
    `meshtie --validate -`: the answer of the file; original.prm holds the text
    read, summary.json names the input 'standard input' and hashes the same
-   text as the file's run.
+   text as the file's run;
+6. a deck in a job folder that includes a file beside it ('include
+   common.prm'), run from another working directory: the include is found
+   beside the deck (as meshes are), the answer is the whole deck's; a bad
+   value in the included file names that file and its line.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -219,6 +223,29 @@ def main():
         fail("a bad value on standard input:\n" + bad.stdout + bad.stderr)
     print("5. meshtie - < deck.prm on 1 and 2 ranks: the answer of the file; original.prm the text "
           "read; --validate -; errors name 'standard input'")
+
+    # ---- 6. an include beside the deck, run from elsewhere
+    job = os.path.join(work, "job")
+    os.makedirs(job, exist_ok=True)
+    deck = DECK.format(p=2, directory="results-include")
+    cut = deck.index("subsection Output")
+    with open(os.path.join(job, "common.prm"), "w") as f:
+        f.write(deck[cut:])
+    with open(os.path.join(job, "deck.prm"), "w") as f:
+        f.write(deck[:cut] + "include common.prm\n")
+    r = run([meshtie, "job/deck.prm"], work)
+    if r.returncode != 0:
+        fail("a deck including a file beside it, run from its parent folder:\n" + r.stdout + r.stderr)
+    if probe_line(r.stdout) != probe_line(edited.stdout):
+        fail("the deck with its include: '%s' against '%s'" % (probe_line(r.stdout), probe_line(edited.stdout)))
+    with open(os.path.join(job, "common.prm"), "w") as f:
+        f.write(deck[cut:].replace("set Probe points = 4, 0.5, 0.5", "set Probe points = 4, 0.5, 0.5\n  set Graphics = jpeg"))
+    r = run([meshtie, "job/deck.prm"], work)
+    line = deck[cut:].count("\n", 0, deck[cut:].index("set Probe points")) + 2
+    if r.returncode == 0 or ("Line <%d> of file <job/common.prm>" % line) not in r.stderr:
+        fail("a bad value in the included file: expected its file and line %d:\n%s" % (line, r.stdout + r.stderr))
+    print("6. 'include common.prm' beside a deck run from another folder: found, the answer of the whole "
+          "deck; a bad value there named as 'Line <%d> of file <job/common.prm>'" % line)
 
     shutil.rmtree(work, ignore_errors=True)
     print("command-line overrides: all checks passed")

@@ -151,6 +151,84 @@ namespace meshtie
       stack.pop_back();
     }
 
+
+    /** Where a line of the expanded parameter text came from. */
+    struct LineOrigin
+    {
+      std::string  file;
+      unsigned int line;
+    };
+
+    /**
+     * @p text (of the file @p filename) with every 'include' line replaced by
+     * the included file's text, recursively, each path resolved as
+     * check_file_structure() resolves it (resolve_input_path(): the working
+     * directory, then the including file's folder: deal.II's reader looks in
+     * the working directory only); @p origin gets every line's file and line,
+     * so that the reader's "Line <n>" can be told as the user's file and line.
+     * (check_file_structure() has refused cycles and missing files before.)
+     */
+    std::string
+    expand_includes(const std::string &text, const std::string &filename, std::vector<LineOrigin> &origin,
+                    const unsigned int depth = 0)
+    {
+      MESHTIE_REQUIRE(depth < 32, "'" + filename + "': includes nested more than 32 deep.");
+      std::istringstream in(text);
+      std::string        line, result;
+      unsigned int       number = 0;
+      while (std::getline(in, line))
+        {
+          ++number;
+          std::string t = line;
+          const auto  hash = t.find('#');
+          if (hash != std::string::npos)
+            t.erase(hash);
+          t = Utilities::trim(t);
+          if ((t.compare(0, 7, "include") == 0 || t.compare(0, 7, "INCLUDE") == 0) && t.size() > 7 &&
+              std::isspace(static_cast<unsigned char>(t[7])))
+            {
+              const std::string target = resolve_input_path(Utilities::trim(t.substr(7)), filename);
+              std::ifstream     file(target, std::ios::binary);
+              MESHTIE_REQUIRE(file.good(),
+                              "'" + filename + "' line " + std::to_string(number) + ": cannot open the "
+                              "included file '" + target + "'.");
+              std::ostringstream included;
+              included << file.rdbuf();
+              result += expand_includes(included.str(), target, origin, depth + 1);
+              continue;
+            }
+          result += line + '\n';
+          origin.push_back({filename, number});
+        }
+      return result;
+    }
+
+    /** deal.II's "Line <n> of file <name>" of the expanded text told as the user's file and line. */
+    std::string
+    with_origin(std::string message, const std::string &name, const std::vector<LineOrigin> &origin)
+    {
+      const std::string head = "Line <";
+      const std::size_t at   = message.find(head);
+      if (at == std::string::npos)
+        return message;
+      const std::size_t close = message.find('>', at);
+      const std::string tail  = "> of file <" + name + ">";
+      if (close == std::string::npos || message.compare(close, tail.size(), tail) != 0)
+        return message;
+      unsigned int n = 0;
+      try
+        {
+          n = std::stoul(message.substr(at + head.size(), close - at - head.size()));
+        }
+      catch (const std::exception &)
+        {
+          return message;
+        }
+      if (n == 0 || n > origin.size() || (origin[n - 1].file == name && origin[n - 1].line == n))
+        return message;
+      return message.substr(0, at) + "Line <" + std::to_string(origin[n - 1].line) + "> of file <" +
+             origin[n - 1].file + ">" + message.substr(close + tail.size());
+    }
   } // namespace
 
   void
@@ -277,6 +355,8 @@ namespace meshtie
   {
     input_file = filename;
     overrides.clear();
+    std::string             parse_text;
+    std::vector<LineOrigin> origin;
     try
       {
         // the text, read once: every pass parses it, the output folder copies it
@@ -297,6 +377,8 @@ namespace meshtie
           std::map<std::string, std::string> entries, subsections;
           check_file_structure(filename, stack, path, entries, subsections, &input_text);
         }
+        // what the reader parses: the text with its includes in place
+        parse_text = expand_includes(input_text, filename, origin);
         const std::vector<ParameterOverride> over = parse_overrides(raw_overrides);
         for (const auto &o : over)
           overrides.push_back(o.text);
@@ -313,7 +395,7 @@ namespace meshtie
           scan.declare_entry("Polynomial degree", "", Patterns::Anything());
           scan.leave_subsection();
           {
-            std::istringstream in(input_text);
+            std::istringstream in(parse_text);
             scan.parse_input(in, filename, "", true);
           }
           apply_overrides(scan, over, false);
@@ -374,7 +456,7 @@ namespace meshtie
               scan.leave_subsection();
             }
           {
-            std::istringstream in(input_text);
+            std::istringstream in(parse_text);
             scan.parse_input(in, filename, "", true);
           }
           apply_overrides(scan, over, false);
@@ -413,7 +495,7 @@ namespace meshtie
             prm.leave_subsection();
           }
         {
-          std::istringstream in(input_text);
+          std::istringstream in(parse_text);
           prm.parse_input(in, filename, "", false);
           prm.assert_that_entries_have_been_set();
         }
@@ -480,7 +562,7 @@ namespace meshtie
     catch (const ExceptionBase &e)
       {
         throw InputError("in parameter file '" + filename + "': " +
-                         message_of(e));
+                         with_origin(message_of(e), filename, origin));
       }
   }
 
