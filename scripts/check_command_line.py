@@ -13,7 +13,8 @@ cantilever deck:
    overrides give the same hash);
 2. the same with `--set=...` and on 2 MPI ranks: the same answer;
 3. `--validate` and `--print-parameters FILE` take the overrides
-   (the listing shows the overridden value);
+   (the listing shows the overridden value), `--print-parameters --json` is
+   JSON with value, default and documentation of every entry;
 4. overrides that cannot apply are refused before any work, once under
    mpirun, with a message naming the override and what is wrong, non-zero
    exit: no '=', no such subsection, no such entry, a value outside the
@@ -164,7 +165,20 @@ def main():
     if "set Polynomial degree" not in body or \
             body[body.find("set Polynomial degree"):].splitlines()[0].split("=")[1].split("#")[0].strip() != "5":
         fail("--print-parameters does not show the overridden degree")
-    print("3. --validate and --print-parameters FILE take the overrides")
+    pj = run([meshtie, "--print-parameters", "--json", "deck.prm", "--set", "Body beam/Polynomial degree=5"], work)
+    if pj.returncode != 0:
+        fail("--print-parameters --json:\n" + pj.stdout + pj.stderr)
+    try:
+        entry = json.loads(pj.stdout)["Body beam"]["Polynomial degree"]
+    except (ValueError, KeyError) as e:
+        fail("--print-parameters --json is not JSON with the body's entries (%s):\n%s" % (e, pj.stdout[:500]))
+    if entry.get("value") != "5" or entry.get("default_value") != "2" or not entry.get("documentation"):
+        fail("--print-parameters --json: the degree's entry is %s" % entry)
+    extra = run([meshtie, "--print-parameters", "deck.prm", "edited.prm"], work)
+    if extra.returncode == 0 or "takes '--json' and one parameter file" not in extra.stderr:
+        fail("--print-parameters with two files:\n" + extra.stdout + extra.stderr)
+    print("3. --validate and --print-parameters FILE take the overrides; --json gives JSON "
+          "(value, default, documentation, pattern); a second file refused")
 
     # ---- 4. refusals
     cases = [

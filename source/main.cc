@@ -29,7 +29,8 @@ namespace
            "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
            "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
            "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
-           "                                    and default (for the names in FILE, if given)\n"
+           "                                    and default (for the names in FILE, if given);\n"
+           "                                    with --json as JSON (value, default, pattern, text)\n"
            "  meshtie --help                    this text\n"
            "  meshtie --version                 version of meshtie and deal.II\n"
            "A run, --validate and --print-parameters FILE take overrides after FILE,\n"
@@ -205,19 +206,36 @@ namespace
           }
         if (args[0] == "--print-parameters")
           {
-            MESHTIE_REQUIRE(args.size() > 1 || cl.overrides.empty(),
+            // [--json] [FILE]
+            bool        json = false;
+            std::string file;
+            for (unsigned int i = 1; i < args.size(); ++i)
+              if (args[i] == "--json" && !json)
+                json = true;
+              else
+                {
+                  MESHTIE_REQUIRE(file.empty() && (args[i][0] != '-' || args[i] == "-"),
+                                  "'--print-parameters' takes '--json' and one parameter file; '" + args[i] +
+                                    "' is neither (meshtie --print-parameters [--json] [FILE.prm] [--set ...]).");
+                  file = args[i];
+                }
+            MESHTIE_REQUIRE(!file.empty() || cl.overrides.empty(),
                             "'--print-parameters --set ...' needs the parameter file the overrides "
                             "apply to: meshtie --print-parameters FILE.prm --set ...");
             ParameterHandler prm;
-            if (args.size() > 1)
+            if (!file.empty())
               {
                 Parameters p;
-                read_parameters(p, args[1], prm, cl.overrides);
+                read_parameters(p, file, prm, cl.overrides);
               }
             else
               Parameters::declare_parameters(prm, {"<name>"}, {"<name>"}, {{"<name>"}});
             if (is_root)
-              prm.print_parameters(std::cout, ParameterHandler::PRM);
+              {
+                prm.print_parameters(std::cout, json ? ParameterHandler::JSON : ParameterHandler::PRM);
+                if (json)
+                  std::cout << '\n';
+              }
             return 0;
           }
         const bool validate = args[0] == "--validate";
