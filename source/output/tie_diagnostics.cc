@@ -436,12 +436,21 @@ namespace meshtie
         InterfaceTraction::Node tn;
         bool                    complete = true;
         Tensor<1, 3>            r;
+        // the interface force sums every tied component; a component held by
+        // a support (a slave node on a clamped or roller edge) has no tie
+        // line, its residual is the support's reaction: the node's traction
+        // is then not measured, its tied components' forces still count
+        const unsigned int pair = ties.pair_index(node.body, node.master);
         for (unsigned int c = 0; c < 3; ++c)
           {
             const auto it = tie_forces.find(node.dofs[c]);
-            complete      = complete && it != tie_forces.end();
-            if (complete)
-              r[c] = it->second;
+            if (it == tie_forces.end())
+              complete = false;
+            else
+              {
+                r[c] = it->second;
+                result.pairs[pair].force[c] += it->second;
+              }
           }
         // a mortar D_i where the rule computed it, else the lumped area
         const auto la = line_area.find(node.dofs[0]);
@@ -450,7 +459,7 @@ namespace meshtie
         if (!complete || !(tn.area > 0) || !(count(node.dofs[0]) > 0))
           continue;
         tn.index  = n;
-        tn.pair   = ties.pair_index(node.body, node.master);
+        tn.pair   = pair;
         tn.lambda = r / tn.area;
         tn.normal = -node.projection.normal;
         const double          nc = count(node.dofs[0]);
@@ -479,7 +488,6 @@ namespace meshtie
       {
         auto &       p  = result.pairs[tn.pair];
         const double ln = tn.lambda * tn.normal;
-        p.force += tn.lambda * tn.area;
         p.max_lambda = std::max(p.max_lambda, tn.lambda.norm());
         p.min_normal = std::min(p.min_normal, ln);
         p.max_normal = std::max(p.max_normal, ln);

@@ -399,8 +399,13 @@ namespace meshtie
             grid_in.attach_triangulation(volume < 0 ? coarse : whole);
             // second-order elements are lowered to their corners for
             // deal.II's reader; their other nodes define the geometry
+            GmshGroups groups;
+            groups.volumes  = m.run_volume_tags;
+            groups.surfaces = m.used_surface_tags;
+            if (volume >= 0)
+              groups.volumes.insert(volume);
             const GmshFile file =
-              read_gmsh_file(m.file_name, "Body '" + parameters.name + "'");
+              read_gmsh_file(m.file_name, "Body '" + parameters.name + "'", groups);
             try
               {
                 // deal.II's own reader (formats 2.2 and 4.1): physical tags

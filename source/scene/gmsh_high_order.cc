@@ -130,7 +130,7 @@ namespace meshtie
   } // namespace
 
   GmshFile
-  read_gmsh_file(const std::string &file_name, const std::string &what)
+  read_gmsh_file(const std::string &file_name, const std::string &what, const GmshGroups &groups)
   {
     std::ifstream in(file_name, std::ios::binary);
     MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
@@ -202,6 +202,38 @@ namespace meshtie
         fail("the file ends inside a section.");
       return lines[i++];
     };
+    // $PhysicalNames, for the messages: (dim, tag) -> name
+    std::map<std::pair<int, int>, std::string> physical_names;
+    const auto group = [&](const int dim, const int tag) {
+      const auto        it = physical_names.find({dim, tag});
+      const std::string t  = std::to_string(tag);
+      return it != physical_names.end() ? "'" + it->second + "' (" + t + ")" : "tag " + t;
+    };
+    // the one physical group an entity in several is read with: the one of
+    // them the run uses (its first where it uses none: no name finds it)
+    const auto choose = [&](const int dim, const std::string &entity, const std::vector<int> &tags) {
+      const std::set<int> *used = dim == 3 ? &groups.volumes : dim == 2 ? &groups.surfaces : nullptr;
+      std::vector<int> hits;
+      for (const int t : tags)
+        if (used != nullptr && used->count(t) > 0 &&
+            std::find(hits.begin(), hits.end(), t) == hits.end())
+          hits.push_back(t);
+      if (hits.size() >= 2)
+        {
+          const std::string both = group(dim, hits[0]) + " and " + group(dim, hits[1]);
+          if (dim == 3)
+            fail(entity + " is in the physical volumes " + both +
+                 ", which are both bodies of this run ('Bodies from file' makes a body of "
+                 "every named physical volume, 'Physical volume' of a body names one); a "
+                 "cell belongs to one body. Keep the entity in one of them, or read the "
+                 "bodies with 'Physical volume' set to groups that do not share entities.");
+          fail(entity + " is in the physical surfaces " + both +
+               ", which both carry a condition, a contact surface or a local refinement "
+               "of this body; a face takes one of them. Give the shared surface a "
+               "physical group of its own and name that group where it is meant.");
+        }
+      return hits.size() == 1 ? hits[0] : tags[0];
+    };
     // every $Section closed by its $EndSection before the next one opens
     // (deal.II's reader hung on a section that was not)
     std::string open_section;
@@ -246,6 +278,76 @@ namespace meshtie
             if (!(std::abs(version - 2.2) < 1e-9 || std::abs(version - 4.1) < 1e-9))
               fail("format version " + f + " is not 2.2 or 4.1 (save with "
                    "'Mesh.MshFileVersion = 4.1').");
+          }
+        else if (line == "$PhysicalNames")
+          {
+            // copied as it is; read for the messages (deal.II checks it)
+            out << line << '\n';
+            while (i < lines.size() && (lines[i].empty() || lines[i][0] != '$'))
+              {
+                const std::string &l = lines[i++];
+                out << l << '\n';
+                std::istringstream ls(l);
+                int                dim = 0, tag = 0;
+                const auto         a = l.find('"'), b = l.rfind('"');
+                if ((ls >> dim >> tag) && a != std::string::npos && b > a)
+                  physical_names[{dim, tag}] = l.substr(a + 1, b - a - 1);
+              }
+          }
+        else if (line == "$Entities" && version > 4)
+          {
+            // an entity in several physical groups (gmsh allows it, deal.II
+            // refuses it) keeps the one this body uses
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv = numbers(h);
+            if (hv.size() < 4)
+              fail("the $Entities header '" + h + "' is not 'points curves surfaces volumes'.");
+            std::array<long, 4> n_entities;
+            for (unsigned int d = 0; d < 4; ++d)
+              n_entities[d] = count(hv[d], "entity count of $Entities", lines_left());
+            const char *kind[4] = {"point", "curve", "surface", "volume"};
+            for (int dim = 0; dim < 4; ++dim)
+              for (long k = 0; k < n_entities[dim]; ++k)
+                {
+                  const std::string &l  = next();
+                  const auto         v  = numbers(l);
+                  const std::size_t  at = dim == 0 ? 4 : 7; // where numPhysicalTags is
+                  if (v.size() < at + 1)
+                    fail(std::string(kind[dim]) + " entity line '" + l + "' (line " +
+                         std::to_string(i) + ") is not 'tag " +
+                         (dim == 0 ? "x y z" : "min-x min-y min-z max-x max-y max-z") +
+                         " physical-tag-count physical-tags ...'.");
+                  const std::size_t np = static_cast<std::size_t>(
+                    count(v[at], "physical tag count of entity line '" + l + "'", v.size() - at - 1));
+                  if (np < 2)
+                    {
+                      out << l << '\n';
+                      continue;
+                    }
+                  std::vector<int> tags;
+                  for (std::size_t j = 0; j < np; ++j)
+                    tags.push_back(static_cast<int>(v[at + 1 + j]));
+                  const int keep =
+                    choose(dim,
+                           std::string(kind[dim]) + " entity " +
+                             std::to_string(static_cast<long>(v[0])) + " (line " +
+                             std::to_string(i) + ")",
+                           tags);
+                  // the line as written, its physical tags replaced by the one kept
+                  std::istringstream       ls(l);
+                  std::vector<std::string> w;
+                  for (std::string x; ls >> x;)
+                    w.push_back(x);
+                  std::string r;
+                  for (std::size_t j = 0; j < at; ++j)
+                    r += w[j] + ' ';
+                  r += "1 " + std::to_string(keep);
+                  for (std::size_t j = at + 1 + np; j < w.size(); ++j)
+                    r += ' ' + w[j];
+                  out << r << '\n';
+                }
           }
         else if (line == "$Nodes")
           {
@@ -369,6 +471,20 @@ namespace meshtie
                 if (hv.empty())
                   fail("the $Elements section has no element count.");
                 const long n = count(hv[0], "element count of $Elements", lines_left());
+                // format 2.2 writes an element once per physical group it is
+                // in: the copies (same type, same nodes) are one element, read
+                // with the group the run uses
+                struct Element
+                {
+                  std::vector<double> v;
+                  std::size_t         first_node;
+                  int                 type, physical;
+                  std::string         lowered;
+                  std::size_t         line;
+                  bool                kept = true;
+                };
+                std::vector<Element>                                      elements;
+                std::map<std::pair<int, std::vector<long>>, std::vector<std::size_t>> copies;
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -382,15 +498,65 @@ namespace meshtie
                     if (v.size() < 3 + n_tags + low.nodes)
                       fail("element line '" + l + "' has fewer nodes than its type.");
                     known(v, 3 + n_tags, low.nodes, l);
-                    record(type, v, 3 + n_tags);
                     std::string r = keep(l, 3 + n_tags + low.corners);
                     // the type is the second number
                     std::istringstream s(r);
                     std::string        tag, t, rest;
                     s >> tag >> t;
                     std::getline(s, rest);
-                    out << tag << ' ' << low.type << rest << '\n';
+                    Element e;
+                    e.v          = v;
+                    e.first_node = 3 + n_tags;
+                    e.type       = type;
+                    e.physical   = n_tags > 0 ? static_cast<int>(v[3]) : 0;
+                    e.lowered    = tag + ' ' + std::to_string(low.type) + rest;
+                    e.line       = i;
+                    std::vector<long> key;
+                    for (int j = 0; j < low.nodes; ++j)
+                      key.push_back(static_cast<long>(v[3 + n_tags + j]));
+                    std::sort(key.begin(), key.end());
+                    copies[{type, key}].push_back(elements.size());
+                    elements.push_back(std::move(e));
                   }
+                for (const auto &c : copies)
+                  if (c.second.size() > 1)
+                    {
+                      const Lowering low = lower(c.first.first);
+                      const int      dim = low.type == 15 ? 0 : low.type == 1 ? 1 :
+                                           low.type <= 3   ? 2 : 3;
+                      std::vector<int> tags;
+                      for (const auto e : c.second)
+                        tags.push_back(elements[e].physical);
+                      const Element &first = elements[c.second[0]];
+                      const int      chosen =
+                        choose(dim,
+                               "element " + std::to_string(static_cast<long>(first.v[0])) +
+                                 " (line " + std::to_string(first.line) + ", written once per "
+                                 "physical group it is in)",
+                               tags);
+                      bool found = false;
+                      for (const auto e : c.second)
+                        {
+                          elements[e].kept = !found && elements[e].physical == chosen;
+                          found            = found || elements[e].kept;
+                        }
+                    }
+                std::size_t n_kept = 0;
+                for (const auto &e : elements)
+                  n_kept += e.kept ? 1 : 0;
+                // the count line was written as read: it is the first line of
+                // the section, rewritten here with the copies left out
+                std::string text = out.str();
+                text.erase(text.size() - h.size() - 1);
+                out.str("");
+                out.clear();
+                out << text << n_kept << '\n';
+                for (const auto &e : elements)
+                  if (e.kept)
+                    {
+                      record(e.type, e.v, e.first_node);
+                      out << e.lowered << '\n';
+                    }
               }
             else
               {
@@ -546,6 +712,75 @@ namespace meshtie
     type = types.count(12) ? 12 : 17;
     if (types.size() > 1)
       type = 0;
+
+    // two cells that share a face by its corners must describe it alike:
+    // second-order nodes of the face that differ (a crack written with the
+    // corners shared, a file edited by hand) would leave a gap or an overlap
+    // inside the body while its displacement stays continuous
+    for (const auto &cell : coarse.cell_iterators_on_level(0))
+      for (const auto f : cell->face_indices())
+        {
+          if (cell->at_boundary(f) || cell->neighbor(f)->index() < cell->index())
+            continue;
+          const auto other = cell->neighbor(f);
+          if (!cells[cell->index()].curved && !cells[other->index()].curved)
+            continue;
+          const unsigned int nf = cell->neighbor_of_neighbor(f);
+          // 3 x 3 points of the face in each cell's unit coordinates, matched
+          // by their trilinear (corner) positions, which the cells share
+          const auto face_points = [](const unsigned int face) {
+            std::vector<Point<3>> xi;
+            const unsigned int    axis = face / 2;
+            for (unsigned int a = 0; a < 3; ++a)
+              for (unsigned int b = 0; b < 3; ++b)
+                {
+                  Point<3> p;
+                  p[axis]           = face % 2;
+                  p[(axis + 1) % 3] = 0.5 * a;
+                  p[(axis + 2) % 3] = 0.5 * b;
+                  xi.push_back(p);
+                }
+            return xi;
+          };
+          const auto corners = [](const Cell &c, const Point<3> &xi) {
+            Point<3> x;
+            for (unsigned int v = 0; v < 8; ++v)
+              x += GeometryInfo<3>::d_linear_shape_function(xi, v) * c.vertices[v];
+            return x;
+          };
+          const Cell &a = cells[cell->index()], &b = cells[other->index()];
+          const auto  xa = face_points(f), xb = face_points(nf);
+          const double size = cell->minimum_vertex_distance();
+          for (const auto &pa : xa)
+            {
+              const Point<3> ca = corners(a, pa);
+              for (const auto &pb : xb)
+                if (corners(b, pb).distance(ca) <= 1e-9 * size)
+                  {
+                    const Point<3> ya = position(cell->index(), pa),
+                                   yb = position(other->index(), pb);
+                    const double gap = ya.distance(yb);
+                    if (gap > 1e-6 * size)
+                      {
+                        std::ostringstream o;
+                        o.precision(6);
+                        o << what << ": the second-order cells centred at ("
+                          << cell->center()[0] << ", " << cell->center()[1] << ", "
+                          << cell->center()[2] << ") and (" << other->center()[0] << ", "
+                          << other->center()[1] << ", " << other->center()[2]
+                          << ") share the corners of a face but not its other nodes: at ("
+                          << ya[0] << ", " << ya[1] << ", " << ya[2] << ") their faces are "
+                          << gap << " apart (" << gap / size
+                          << " of the cell size). The body would have a gap or an overlap "
+                             "there while its displacement stays continuous. If the cells "
+                             "are meant to be joined, give them the same face nodes (in "
+                             "gmsh: 'Coherence Mesh;'); if it is a crack, give its two sides "
+                             "their own corner nodes too.";
+                        throw InputError(o.str());
+                      }
+                  }
+            }
+        }
   }
 
   Point<3>

@@ -162,7 +162,13 @@ namespace meshtie
                                               QGaussLobatto<3>(mapping_degree + 1)};
     unsigned long long inverted = 0, degenerate = 0;
     double             worst    = std::numeric_limits<double>::max();
-    std::vector<std::pair<double, Point<3>>> values;
+    std::vector<std::pair<double, Point<3>>> values, sizes;
+    Point<3> lo, hi;
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        lo[d] = std::numeric_limits<double>::max();
+        hi[d] = -std::numeric_limits<double>::max();
+      }
     std::vector<std::unique_ptr<FEValues<3>>> fvs;
     for (const auto &rule : rules)
       fvs.push_back(std::make_unique<FEValues<3>>(mapping, fe, rule, update_jacobians));
@@ -200,6 +206,23 @@ namespace meshtie
             ++degenerate;
           worst = std::min(worst, cell_min);
           values.emplace_back(cell_min, cell->center());
+          // (max-norm edge lengths: squares of lengths near 1e-300 underflow)
+          double shortest = std::numeric_limits<double>::max();
+          for (unsigned int l = 0; l < cell->n_lines(); ++l)
+            {
+              const Point<3> a = cell->line(l)->vertex(0), b = cell->line(l)->vertex(1);
+              shortest         = std::min(shortest,
+                                  std::max({std::abs(a[0] - b[0]),
+                                            std::abs(a[1] - b[1]),
+                                            std::abs(a[2] - b[2])}));
+            }
+          sizes.emplace_back(shortest, cell->center());
+          for (const auto v : cell->vertex_indices())
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                lo[d] = std::min(lo[d], cell->vertex(v)[d]);
+                hi[d] = std::max(hi[d], cell->vertex(v)[d]);
+              }
         }
     report.inverted            = Utilities::MPI::sum(inverted, comm);
     report.degenerate          = Utilities::MPI::sum(degenerate, comm);
@@ -209,21 +232,41 @@ namespace meshtie
     const auto first = [](const Point<3> &a, const Point<3> &b) {
       return std::lexicographical_compare(&a[0], &a[0] + 3, &b[0], &b[0] + 3);
     };
-    bool     have = false;
-    Point<3> mine;
-    for (const auto &v : values)
-      if (v.first <= report.min_scaled_jacobian + 1e-12 && (!have || first(v.second, mine)))
-        {
-          mine = v.second;
-          have = true;
-        }
-    bool found = false;
-    for (const auto &candidate : Utilities::MPI::all_gather(comm, std::make_pair(have, mine)))
-      if (candidate.first && (!found || first(candidate.second, report.worst)))
-        {
-          report.worst = candidate.second;
-          found        = true;
-        }
+    const auto locate = [&](const std::vector<std::pair<double, Point<3>>> &v,
+                            const double                                     smallest,
+                            const double                                     within) {
+      bool     have = false;
+      Point<3> mine;
+      for (const auto &x : v)
+        if (x.first <= smallest + within && (!have || first(x.second, mine)))
+          {
+            mine = x.second;
+            have = true;
+          }
+      bool     found = false;
+      Point<3> where;
+      for (const auto &candidate : Utilities::MPI::all_gather(comm, std::make_pair(have, mine)))
+        if (candidate.first && (!found || first(candidate.second, where)))
+          {
+            where = candidate.second;
+            found = true;
+          }
+      return where;
+    };
+    report.worst = locate(values, report.min_scaled_jacobian, 1e-12);
+    // the thinnest cell against the body's extent
+    double extent = 0, h_min = std::numeric_limits<double>::max();
+    for (unsigned int d = 0; d < 3; ++d)
+      extent = std::max(extent,
+                        Utilities::MPI::max(hi[d], comm) - Utilities::MPI::min(lo[d], comm));
+    for (const auto &x : sizes)
+      h_min = std::min(h_min, x.first);
+    h_min = Utilities::MPI::min(h_min, comm);
+    if (extent > 0 && h_min < extent)
+      {
+        report.thinnest    = h_min / extent;
+        report.thinnest_at = locate(sizes, h_min, 1e-12 * h_min);
+      }
     if (report.inverted > 0 || report.degenerate > 0)
       {
         std::ostringstream o;

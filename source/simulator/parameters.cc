@@ -384,6 +384,28 @@ namespace meshtie
     // a name given for a body that does not exist: check() names it
     for (const auto &named : contact.surface_names)
       contact.surfaces[named.first];
+    // gmsh: the physical groups the run uses, for entities in several groups
+    std::map<std::string, std::set<int>> volumes_of_file;
+    for (const auto &b : bodies)
+      if (b.mesh.source == MeshParameters::Source::gmsh)
+        {
+          const int tag = b.mesh.physical_volume_tag(b.name);
+          if (tag >= 0)
+            volumes_of_file[b.mesh.file_name].insert(tag);
+        }
+    for (auto &b : bodies)
+      if (b.mesh.source == MeshParameters::Source::gmsh)
+        {
+          b.mesh.run_volume_tags = volumes_of_file[b.mesh.file_name];
+          b.mesh.used_surface_tags.clear();
+          for (const auto &bc : b.boundary_conditions)
+            b.mesh.used_surface_tags.insert(bc.boundary_ids.begin(), bc.boundary_ids.end());
+          const auto it = contact.surfaces.find(b.name);
+          if (it != contact.surfaces.end())
+            b.mesh.used_surface_tags.insert(it->second.begin(), it->second.end());
+          for (const auto &r : b.mesh.refinement_toward())
+            b.mesh.used_surface_tags.insert(r.first);
+        }
     // 'Quantity = reaction' of the scene's only support
     if (target.quantity == TargetAccuracyParameters::Quantity::reaction && target.reaction.empty())
       {

@@ -139,7 +139,7 @@ namespace meshtie
     const EnergyDifference &d    = e.difference;
     const double length      = 2 * assembly_extent(system).second;
     const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
-    const double energy_ref  = std::max(d.energy_norm, 1e-3 * strain_unit);
+    const double energy_ref  = relative_error_reference(d.energy_norm, strain_unit, 1e-6);
     const double u_max       = std::max(res.max_displacement, fres.max_displacement);
     double       e_max       = 0;
     for (const auto &body : cy.bodies)
@@ -361,12 +361,12 @@ namespace meshtie
     };
     // relative to the norms of the solution, or to 1e-3 of those of a strain
     // |u| / L where the solution has (nearly) none (a rigid motion, a probe
-    // at rest): the ratio of two round-off figures is no figure (the floor
-    // of the errors against an exact field, output/postprocess)
+    // at rest: below 1e-6 of it, the level of a solve's noise): the ratio of
+    // two round-off figures is no figure (output/postprocess.h)
     const double length      = 2 * assembly_extent(system).second;
     const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
     const double u_max       = std::max(res.max_displacement, fres.max_displacement);
-    const double energy_ref  = std::max(d.energy_norm, 1e-3 * strain_unit);
+    const double energy_ref  = relative_error_reference(d.energy_norm, strain_unit, 1e-6);
     double       e_max       = 0;
     for (const auto &body : bodies)
       e_max = std::max(e_max, body->material.youngs_modulus);
@@ -406,7 +406,12 @@ namespace meshtie
         je["per_body"] = jb;
       }
     const double se_estimate = fres.strain_energy - res.strain_energy;
-    const double se_ref      = std::max(fres.strain_energy, 0.5e-6 * strain_unit * strain_unit);
+    // (the floor only for a strain-free field: 1e-6 of the energy of a strain
+    // |u| / L, which a rigid motion inflates)
+    const double se_scale    = 0.5 * strain_unit * strain_unit;
+    const double se_ref      = fres.strain_energy > 1e-12 * se_scale ?
+                                 fres.strain_energy :
+                                 std::max(fres.strain_energy, 1e-6 * se_scale);
     const double se_relative = se_ref > 0 ? std::abs(se_estimate) / se_ref : 0.;
     pcout << "Error estimate of the strain energy: relative " << figure(se_relative, floor)
           << '\n';

@@ -185,6 +185,20 @@ namespace meshtie
                 << num(body->geometry.min_scaled_jacobian, 2) << ", at the cell around "
                 << vec(body->geometry.worst)
                 << "); expect lower accuracy there and slower convergence of the solver.\n";
+        // a cell many orders of magnitude thinner than its body (a steep
+        // 'Grading', a sliver in a mesh): its stiffness exceeds the body's
+        // by that factor, which the residual and the reactions carry, and
+        // its corners are close to round-off of the coordinates
+        if (cycle == 0 && body->geometry.thinnest < 1e-8)
+          pcout << "Warning: body " << body->parameters.name << " has cells "
+                << num(body->geometry.thinnest, 2)
+                << " of its extent thin (the thinnest around " << vec(body->geometry.thinnest_at)
+                << "): their stiffness exceeds that of the body's large cells by about the "
+                   "inverse of that, the solver's residual and the reactions lose as many "
+                   "digits, and the cell's corners are known only to the round-off of the "
+                   "coordinates (worse the farther the scene sits from the origin). Grade "
+                   "less steeply ('Grading' ratios of 1e-6 or more) or mesh that region "
+                   "with fewer, larger cells.\n";
         // pure displacement elements lock as nu -> 1/2: volumetric strain
         // is over-constrained (measured on the tied Lame tubes at nu =
         // 0.4999, p = 2 | 3: L2 error 8.4e-2 against 2.4e-4 with the mixed

@@ -352,6 +352,27 @@ namespace meshtie
                    "to 1e-8 lower 'Tolerance' in subsection Solver by that factor, or use "
                    "'Type = direct'.\n";
           }
+        else if (balance > 1e-6 && balance <= limit)
+          {
+            // passed only because the solve stopped with a large residual
+            // (on its energy target: cells far smaller than their
+            // neighbours keep a residual that costs no energy): the check
+            // passed is a bound this loose, so say so
+            cy.reaction_accuracy = balance;
+            // (test mode: bounds, not the digits of round-off and residuals)
+            pcout << "Warning: the reactions balance the applied loads only to "
+                  << (parameters.test_mode ? std::string("more than 1e-6") : num(balance, 2))
+                  << " (relative): the solve stopped with a relative residual "
+                  << (parameters.test_mode ? std::string("that large") :
+                                             "of " + num(residual, 2))
+                  << (cy.energy_stopped ? " on its energy target (the displacements are that "
+                                          "accurate)" :
+                                          "")
+                  << ", and the reactions are sums of residual entries. Cells much smaller "
+                     "than their neighbours (a steep 'Grading', tiny cells in a mesh) keep "
+                     "such residuals; for reactions to 1e-8 lower 'Tolerance' in "
+                     "subsection Solver, or use 'Type = direct'.\n";
+          }
         else if (!(balance <= limit))
           {
             std::ostringstream o;
@@ -577,11 +598,14 @@ namespace meshtie
     if (res.has_exact)
       {
         rec.l2     = res.l2_norm > 0 ? res.l2_error / res.l2_norm : res.l2_error;
-        // floor: 1e-3 of the energy of a strain max|u| / L, so that a
-        // (nearly) strain-free exact field does not amplify round-off
-        const double energy_ref = std::max(res.energy_norm, 1e-3 * res.energy_scale);
+        // relative to the exact field's norms; a strain-free exact field
+        // (evaluated analytically: its strain is exact zero or 1e-16 of
+        // |u| / L) against 1e-3 of those of a strain |u| / L
+        const double energy_ref =
+          relative_error_reference(res.energy_norm, res.energy_scale, 1e-10);
         rec.energy = energy_ref > 0 ? res.energy_error / energy_ref : res.energy_error;
-        const double stress_ref = std::max(res.stress_norm, 1e-3 * res.stress_scale);
+        const double stress_ref =
+          relative_error_reference(res.stress_norm, res.stress_scale, 1e-10);
         rec.stress = stress_ref > 0 ? res.stress_error / stress_ref : res.stress_error;
         pcout << "Error vs exact: relative L2 = " << num_or_below(rec.l2, 1e-8, 4)
               << ", relative energy = " << num_or_below(rec.energy, 1e-8, 4)

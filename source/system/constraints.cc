@@ -12,10 +12,78 @@
 #include <meshtie/system/elastic_system.h>
 
 #include <algorithm>
+#include <map>
+#include <sstream>
 #include <string>
 
 namespace meshtie
 {
+  void
+  ElasticSystem::check_contradictions(const unsigned int                b,
+                                      const std::vector<Contradiction> &clashes,
+                                      const double                      largest) const
+  {
+    // round-off of two expressions evaluated at one point: far below this
+    const double tolerance = 1e-9 * largest;
+    const Body & body      = *bodies[b];
+    std::vector<const Contradiction *> real;
+    double                             most = 0;
+    for (const auto &c : clashes)
+      if (std::abs(c.first_value - c.second_value) > tolerance)
+        {
+          real.push_back(&c);
+          most = std::max(most, std::abs(c.first_value - c.second_value));
+        }
+    const auto n_real = Utilities::MPI::sum(real.size(), comm);
+    if (n_real == 0)
+      return;
+    most = Utilities::MPI::max(most, comm);
+    // the first one this rank has, where it is
+    std::string here;
+    if (!real.empty())
+      {
+        const Contradiction &c = *real.front();
+        const auto name_of = [&](const types::boundary_id id) {
+          for (const auto &bc : body.parameters.boundary_conditions)
+            if (std::find(bc.boundary_ids.begin(), bc.boundary_ids.end(), id) !=
+                bc.boundary_ids.end())
+              return "'" + bc.name + "' (boundary id " + std::to_string(id) + ")";
+          return "boundary id " + std::to_string(id);
+        };
+        std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        std::ostringstream                   o;
+        o.precision(6);
+        for (const auto &cell : body.dof_handler.active_cell_iterators())
+          if (here.empty() && cell->is_locally_owned())
+            {
+              cell->get_dof_indices(indices);
+              for (unsigned int i = 0; i < indices.size() && here.empty(); ++i)
+                if (indices[i] == c.dof)
+                  {
+                    const Point<3> x = body.mapping().transform_unit_to_real_cell(
+                      cell, body.fe.unit_support_point(i));
+                    const unsigned int comp = body.fe.system_to_component_index(i).first;
+                    o << "Body '" << body.parameters.name << "': the supports "
+                      << name_of(c.first_id) << " and " << name_of(c.second_id)
+                      << " prescribe different displacements where they meet: at (" << x[0]
+                      << ", " << x[1] << ", " << x[2] << ") u_" << "xyz"[comp] << " is "
+                      << c.first_value << " under the first and " << c.second_value
+                      << " under the second (" << n_real << " DoFs differ, by up to " << most
+                      << "). A DoF follows one support only, so the run would silently "
+                         "drop one of them. Make them agree where they meet (e.g. a "
+                         "displacement that vanishes on the shared edge), or leave that "
+                         "component free in one of them ('Components').";
+                    here = o.str();
+                  }
+            }
+      }
+    for (const auto &m : Utilities::MPI::all_gather(comm, here))
+      if (!m.empty())
+        throw InputError(m);
+    throw InputError("Body '" + body.parameters.name +
+                     "': two supports prescribe different displacements where they meet.");
+  }
+
   void
   ElasticSystem::setup_dirichlet(const bool homogeneous)
   {
@@ -37,13 +105,41 @@ namespace meshtie
             for (const auto &e : line.entries)
               entries.emplace_back(dof_map.to_global(b, e.first), e.second);
           }
+        // the prescribed displacements in the order of their boundary ids,
+        // the first support of a DoF holding it (as deal.II's
+        // interpolate_boundary_values into constraints does); a later one
+        // that prescribes another value there contradicts it
+        std::map<types::global_dof_index, std::pair<double, types::boundary_id>> held;
+        std::vector<Contradiction>                                               clashes;
+        double                                                                   largest = 0;
         for (const auto &d : loads[b].dirichlet)
-          VectorTools::interpolate_boundary_values(body.mapping(),
-                                                   body.dof_handler,
-                                                   d.first,
-                                                   *d.second.first,
-                                                   local,
-                                                   d.second.second);
+          {
+            std::map<types::global_dof_index, double> values;
+            VectorTools::interpolate_boundary_values(body.mapping(),
+                                                     body.dof_handler,
+                                                     d.first,
+                                                     *d.second.first,
+                                                     values,
+                                                     d.second.second);
+            for (const auto &v : values)
+              {
+                largest = std::max(largest, std::abs(v.second));
+                if (!local.can_store_line(v.first))
+                  continue;
+                if (local.is_constrained(v.first))
+                  {
+                    const auto h = held.find(v.first);
+                    if (h != held.end() && body.locally_owned_dofs.is_element(v.first))
+                      clashes.push_back(
+                        {v.first, h->second.second, h->second.first, d.first, v.second});
+                    continue;
+                  }
+                local.add_line(v.first);
+                local.set_inhomogeneity(v.first, v.second);
+                held[v.first] = {v.second, d.first};
+              }
+          }
+        check_contradictions(b, clashes, Utilities::MPI::max(largest, comm));
         // u . n = 0: one component of each node eliminated in favour of the
         // others (all of them where several such faces meet); components a
         // prescribed displacement already holds are left to it

@@ -80,6 +80,21 @@ namespace meshtie
   };
 
   /**
+   * The norm a relative error is taken against: the field's own @p norm,
+   * unless it is round-off next to @p scale, the norm of a strain |u| / L
+   * (at most @p noise x @p scale: a strain-free field, a rigid motion), then
+   * 1e-3 x @p scale, so that the ratio of two round-off figures is not
+   * printed as a figure. Never a floor that grows with a rigid motion over a
+   * field that has strain: a stiff body moving rigidly beside a loaded one
+   * does not shrink the loaded one's relative error.
+   */
+  inline double
+  relative_error_reference(const double norm, const double scale, const double noise)
+  {
+    return norm > noise * scale ? norm : std::max(norm, 1e-3 * scale);
+  }
+
+  /**
    * Evaluate @p u (one ghosted vector per body) on the system. The reaction
    * of a support is the residual K u - f of the unconstrained system at its
    * constrained components, with the residual of every tied slave DoF passed

@@ -61,7 +61,9 @@ namespace meshtie
     };
     struct Pair
     {
-      /** Sum of r_i over the tied slave nodes: the force the master exerts on the slave. */
+      /** Sum of r_i over every tied component of the slave nodes (a component
+       * held by a support is left out, the node's other components counted):
+       * the force the master exerts on the slave. */
       Tensor<1, 3> force;
       double       max_lambda = 0;
       /** |lambda - sigma_s n| and |lambda - sigma_m n| over the nodes: max and rms. */

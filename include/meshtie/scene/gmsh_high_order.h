@@ -14,6 +14,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <array>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -33,11 +34,30 @@ namespace meshtie
   };
 
   /**
+   * The physical groups a body reads a gmsh file with. gmsh lets an entity be
+   * in several physical groups (format 4.1: several physical tags on its
+   * $Entities line; format 2.2: the element written once per group), deal.II
+   * gives a cell one material id and a face one boundary id: the entity is
+   * read with the one of its groups the run uses, so that every name finds
+   * it, and two groups the run uses on one entity are an error.
+   */
+  struct GmshGroups
+  {
+    /** Physical volumes that are bodies of the run. */
+    std::set<int> volumes;
+    /** Physical surfaces this body's conditions, contact surfaces and local refinement name. */
+    std::set<int> surfaces;
+  };
+
+  /**
    * Read an ASCII gmsh file (format 2.2 or 4.1). Elements of order above two
-   * and binary files are refused with an InputError naming @p what.
+   * and binary files are refused with an InputError naming @p what; an entity
+   * in several physical groups is read with the one of @p groups.
    */
   GmshFile
-  read_gmsh_file(const std::string &file_name, const std::string &what);
+  read_gmsh_file(const std::string &file_name,
+                 const std::string &what,
+                 const GmshGroups & groups = GmshGroups());
 
   /**
    * The curved geometry of the coarse cells of a mesh read from a

@@ -37,6 +37,10 @@ namespace meshtie
     double min_scaled_jacobian = 1;
     /** Centre of the worst cell (rank 0 knows it). */
     Point<3> worst;
+    /** The shortest cell edge (distance of two vertices) over the extent of
+     * the body (its bounding box's longest side), and the centre of that cell. */
+    double   thinnest = 1;
+    Point<3> thinnest_at;
   };
 
   /**

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,6 +51,14 @@ namespace meshtie
      * left out.
      */
     bool every_volume_a_body = false;
+    /**
+     * Set by the run (not entries), gmsh only: the physical volumes of this
+     * file that are bodies of the run, and the physical surfaces this body's
+     * conditions, contact surfaces and local refinement name. An entity of
+     * the file in several physical groups is read with the one of these it is
+     * in (read_gmsh_file, GmshGroups).
+     */
+    std::set<int> run_volume_tags, used_surface_tags;
     unsigned int global_refinements = 0;
     /** `Distortion`: random interior vertex shift, fraction of the cell size. */
     double distortion = 0;

@@ -80,7 +80,11 @@ namespace meshtie
     void setup_dofs();
     /** Support points and components of the owned DoFs (again after moving nodes). */
     void compute_nodal_data();
-    /** Dirichlet (and hanging-node) conditions of all bodies, closed, in `dirichlet`. */
+    /**
+     * Dirichlet (and hanging-node) conditions of all bodies, closed, in
+     * `dirichlet`. Two prescribed displacements that give one DoF different
+     * values (supports meeting on an edge) are an InputError with the place.
+     */
     void setup_dirichlet(const bool homogeneous = false);
     /**
      * The one AffineConstraints object: the Dirichlet conditions and the tie
@@ -187,6 +191,20 @@ namespace meshtie
     TrilinosWrappers::MPI::Vector       rhs;
 
   private:
+    /** A DoF two prescribed displacements give different values. */
+    struct Contradiction
+    {
+      types::global_dof_index dof;
+      types::boundary_id      first_id;
+      double                  first_value;
+      types::boundary_id      second_id;
+      double                  second_value;
+    };
+    /** Throw (collectively) an InputError naming the first of @p clashes of body @p b
+     * that differ by more than round-off of @p largest, the largest prescribed value. */
+    void check_contradictions(const unsigned int                b,
+                              const std::vector<Contradiction> &clashes,
+                              const double                      largest) const;
     /** FEValues of every body for cell_matrix_and_rhs(), on the final geometry. */
     void reset_scratch();
     /** Per body, FEValues reused by cell_matrix_and_rhs(). */
