@@ -1,0 +1,400 @@
+#include <deal.II/base/mpi.h>
+
+#include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
+#include <meshtie/output/postprocess.h>
+#include <meshtie/output/tie_diagnostics.h>
+#include <meshtie/system/rigid_modes.h>
+
+#include "cycle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+// What the ties are and how well they held: the tie report of a cycle
+// (pairs, counts, untied slave nodes, rigid modes across gaps, mortar
+// warnings) and the static run's tie diagnostics (jumps across the joint,
+// interface force and traction against the stresses of both sides).
+namespace meshtie
+{
+  void
+  Simulator::report_ties(Cycle &cy)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               c      = cy.json;
+    // per pair, the count, first and second moments of the tied slave nodes
+    // (n, sum x, sum x_i x_j for i <= j), about the slave body's centre so
+    // that they lose nothing to where the scene sits: one pass, one reduction
+    std::vector<double> moments(10 * ties.pairs.size(), 0.);
+    for (const auto &node : ties.nodes)
+      if (node.tied && !node.edge_only)
+        {
+          const unsigned int pi = ties.pair_index(node.body, node.master);
+          const Tensor<1, 3> x  = node.position - bodies[node.body]->bounding_box.center();
+          double *           m  = &moments[10 * pi];
+          m[0] += 1;
+          for (unsigned int i = 0, k = 4; i < 3; ++i)
+            {
+              m[1 + i] += x[i];
+              for (unsigned int j = i; j < 3; ++j, ++k)
+                m[k] += x[i] * x[j];
+            }
+        }
+    Utilities::MPI::sum(moments, comm, moments);
+    // gaps below 1e-12 of the assembly size are round-off
+    const double lscale = 2 * assembly_extent(system).second;
+    Json         jties = Json::array();
+    unsigned int no_contact = 0;
+    for (const auto &tp : ties.pairs)
+      {
+        const std::string pair_name =
+          bodies[tp.slave]->parameters.name + ":" + bodies[tp.master]->parameters.name;
+        // bodies whose boxes are near but whose faces never meet: one line
+        // for all of them (listed pairs are always reported)
+        if (!tp.requested && tp.contact_nodes == 0)
+          {
+            ++no_contact;
+            continue;
+          }
+        pcout << "Tie " << pair_name << " (slave:master): " << tp.tied << " of "
+              << tp.contact_nodes << " contact nodes tied";
+        if (tp.untied > 0)
+          pcout << ", " << tp.untied << " untied";
+        if (tp.edge_only > 0)
+          pcout << ", " << tp.edge_only
+                << " meet the master along an edge or at a point only (no area to tie)";
+        if (tp.reversed)
+          pcout << " (the denser side is master here: the other orientation would "
+                   "close a cycle of ties)";
+        if (tp.dropped_constrained > 0)
+          pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
+        if (tp.dropped_hanging > 0)
+          pcout << ", " << tp.dropped_hanging
+                << " slave DoFs are hanging nodes (interpolated from their coarse face)";
+        pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
+              << ", max overlap "
+              << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
+        if (tp.master_density > 2 * tp.slave_density)
+          pcout << "Warning: tie " << pair_name << ": the slave is coarser than its master ("
+                << num(tp.master_density / tp.slave_density, 3)
+                << " times fewer face DoFs per length)"
+                << (tp.mortar ?
+                      "; mortar ties stay consistent, but the finer side as slave is more "
+                      "accurate.\n" :
+                      "; node-to-face ties with a coarser slave do not converge. Let the "
+                      "denser body be the slave, or use 'Tie method = mortar'.\n");
+        {
+          // the spread of the tied nodes: on one line (or at one point) the
+          // joint holds no rotation about that line, and if nothing else
+          // holds the body the system is singular
+          const double *m    = &moments[10 * (&tp - ties.pairs.data())];
+          const double  n    = m[0];
+          const Point<3> origin = bodies[tp.slave]->bounding_box.center();
+          // other joints or supports of the slave body hold what this one
+          // does not: then a line of tied nodes is no mechanism
+          bool held_otherwise = false;
+          for (const auto &other : ties.pairs)
+            if (&other != &tp && other.tied > 0 &&
+                (other.slave == tp.slave || other.master == tp.slave))
+              held_otherwise = true;
+          for (const auto &bc : bodies[tp.slave]->parameters.boundary_conditions)
+            if (bc.type != BoundaryConditionParameters::Type::traction &&
+                bc.type != BoundaryConditionParameters::Type::force &&
+                bc.type != BoundaryConditionParameters::Type::pressure)
+              held_otherwise = true;
+          if (n > 0 && !held_otherwise)
+            {
+              const Tensor<1, 3>    mean({m[1] / n, m[2] / n, m[3] / n});
+              SymmetricTensor<2, 3> cov;
+              for (unsigned int i = 0, k = 4; i < 3; ++i)
+                for (unsigned int j = i; j < 3; ++j, ++k)
+                  cov[i][j] = m[k] / n - mean[i] * mean[j];
+              const auto ev = eigenvalues(cov); // descending
+              if (!(ev[1] > 1e-10 * std::max(ev[0], 1e-300)) || n < 3)
+                {
+                  std::ostringstream o;
+                  o << "tie " << pair_name << ": its " << n
+                    << " tied slave nodes lie on one line (around " << vec(origin + mean)
+                    << "): the joint holds no rotation about it, and nothing else holds body "
+                    << bodies[tp.slave]->parameters.name
+                    << ", so the stiffness matrix is singular. Refine the slave mesh across "
+                       "the contact region (it is narrower than its cells), or support the "
+                       "body.";
+                  // a static solve would return one of infinitely many answers
+                  if (parameters.statics)
+                    throw ComputationError(o.str());
+                  pcout << "Warning: " << o.str() << " Expect an extra zero-frequency mode.\n";
+                }
+            }
+        }
+        if (tp.mortar && tp.mortar_faces > 0)
+          pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
+                << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
+        if (tp.untied > 0)
+          {
+            // up to five of them, from all ranks
+            std::vector<Point<3>> mine;
+            for (const auto &node : ties.nodes)
+              if (!node.tied && !node.edge_only && node.body == tp.slave && mine.size() < 5)
+                mine.push_back(node.position);
+            std::vector<Point<3>> some;
+            for (const auto &list : Utilities::MPI::all_gather(comm, mine))
+              for (const auto &x : list)
+                if (some.size() < 5)
+                  some.push_back(x);
+            pcout << "Warning: " << tp.untied << " slave nodes of body "
+                  << bodies[tp.slave]->parameters.name << " lie near body "
+                  << bodies[tp.master]->parameters.name
+                  << " but found no master face within the tolerances (nearest inside projection "
+                  << num(tp.max_untied_distance, 3) << " away); they are not tied";
+            if (tp.unconverged > 0)
+              pcout << " (" << tp.unconverged
+                    << " of them because the closest-point projection on a nearby master "
+                       "face did not converge: please report this scene)";
+            pcout << ". At:";
+            for (const auto &x : some)
+              pcout << " (" << vec(x) << ")";
+            pcout << (tp.untied > some.size() ? " ...\n" : "\n");
+          }
+        Json j;
+        j["slave"]                       = bodies[tp.slave]->parameters.name;
+        j["master"]                      = bodies[tp.master]->parameters.name;
+        j["slave_face_density"]          = tp.slave_density;
+        j["master_face_density"]         = tp.master_density;
+        j["contact_nodes"]               = tp.contact_nodes;
+        j["tied_nodes"]                  = tp.tied;
+        j["untied_nodes"]                = tp.untied;
+        j["edge_contact_nodes"]          = tp.edge_only;
+        j["unconverged_projections"]     = tp.unconverged;
+        j["dropped_dofs_with_dirichlet"] = tp.dropped_constrained;
+        j["hanging_slave_dofs"]          = tp.dropped_hanging;
+        j["max_gap"]                     = tp.max_gap;
+        j["max_overlap"]                 = tp.max_overlap;
+        j["reversed_to_avoid_cycle"]     = tp.reversed;
+        j["method"] = tp.mortar ?
+                        "mortar" :
+                        "node-to-face";
+        if (tp.mortar)
+          {
+            j["mortar_slave_faces"]  = tp.mortar_faces;
+            j["mortar_covered_area"] = tp.mortar_area;
+          }
+        jties.push_back(j);
+      }
+    if (no_contact > 0)
+      pcout << "Tie search: " << no_contact << " more pair" << (no_contact > 1 ? "s" : "")
+            << " of nearby bodies with no contact nodes (bounding boxes close, no faces "
+               "within the tolerances)\n";
+    for (const auto &pm : parameters.contact.pair_methods)
+      {
+        bool tied = false;
+        for (const auto &tp : ties.pairs)
+          tied = tied || (tp.tied > 0 && std::minmax(bodies[tp.slave]->parameters.name,
+                                                      bodies[tp.master]->parameters.name) ==
+                                           std::minmax(pm.first.first, pm.first.second));
+        if (!tied)
+          pcout << "Warning: subsection Contact, entry 'Pair tie methods' sets the method of "
+                << pm.first.first << ":" << pm.first.second
+                << ", but these two bodies are not tied to each other; the entry has no "
+                   "effect.\n";
+      }
+    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_unstable > 0)
+      pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
+            << " slave DoFs of tied nodes left free (their faces are covered by less than "
+               "1 % of their shape function's integral, or not at all), "
+            << ties.mortar_dropped_segments
+            << " overlap segments dropped (a point farther from its master face than "
+               "three gap tolerances, or a projection that did not converge), "
+            << ties.mortar_unstable
+            << " tied nodes left out of a face's equations (a sliver of coverage made "
+               "their dual function ill-conditioned; they keep their other faces' ties). "
+               "The ties stay consistent; check the contact region if these are many.\n";
+    if (ties.mortar_hanging_unshared > 0)
+      pcout << "Warning: mortar ties: " << ties.mortar_hanging_unshared
+            << " hanging slave DoFs on faces with no other free tied DoF to take their "
+               "share of the interface traction (a face at the border of the contact "
+               "area, or clamped around): the ties there are not exact for a constant "
+               "traction. Refine the slave's cells at the tied face alike, or make the "
+               "refined body the master ('Tie pairs', 'Slave side').\n";
+
+    if (ties.mortar_curved_faces > 0)
+      {
+        // the error of the segment integration falls like n^-4 in the pieces
+        // per master edge (measured): the change from n / 2 to n is about
+        // 15 times the error at n
+        const double estimate = ties.mortar_integration_change / 15;
+        pcout << "Mortar integration: " << ties.mortar_curved_faces
+              << " slave faces curved or distorted, " << ties.mortar_pieces
+              << " pieces per master edge; tie coefficients change by at most "
+              << num_or_below(ties.mortar_integration_change, 1e-10, 2) << " from " << ties.mortar_pieces / 2
+              << " pieces (integration error about " << num_or_below(estimate, 1e-10, 2) << ")\n";
+        if (estimate > parameters.contact.mortar_integration_tolerance)
+          pcout << "Warning: the estimated error of the mortar integration on curved faces, "
+                << num(estimate, 2) << ", is above 'Mortar integration tolerance' ("
+                << num(parameters.contact.mortar_integration_tolerance, 2)
+                << "); raise 'Mortar edge subdivisions' in subsection Contact (the error "
+                   "falls like n^-4) or refine the contact faces.\n";
+        Json m;
+        m["curved_slave_faces"]    = ties.mortar_curved_faces;
+        m["pieces_per_edge"]       = ties.mortar_pieces;
+        m["coefficient_change"]    = ties.mortar_integration_change;
+        m["estimated_error"]       = estimate;
+        c["mortar_integration"]    = m;
+      }
+
+    const unsigned long long n_dofs = system.dof_map.n_dofs();
+    pcout << "Total DoFs: " << n_dofs
+          << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "
+          << system.n_tie_constraints << " tie\n";
+    c["dofs"]                        = n_dofs;
+    c["constrained_dofs_dirichlet"]  = static_cast<unsigned long long>(system.n_dirichlet_constraints);
+    c["constrained_dofs_tie"]        = static_cast<unsigned long long>(system.n_tie_constraints);
+    c["ties"]                        = jties;
+    cy.tie_results = Json::array();
+    for (unsigned int i = 0; i < ties.pairs.size(); ++i)
+      {
+        Json j                = Json::object();
+        j["slave_body"]       = cy.bodies[ties.pairs[i].slave]->parameters.name;
+        j["master_body"]      = cy.bodies[ties.pairs[i].master]->parameters.name;
+        cy.tie_results.push_back(j);
+      }
+  }
+
+  InterfaceTraction
+  Simulator::tie_results(Cycle &cy, const TrilinosWrappers::MPI::Vector &solution,
+                         const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+                         const StaticResults &res)
+  {
+    const auto &         bodies = cy.bodies;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    Json &               c      = cy.json;
+    Json &               phases = cy.phases;
+    Timer &              timer  = cy.timer;
+    InterfaceTraction    traction;
+    // ---- how well the ties hold
+    if (!ties.pairs.empty())
+      {
+        // tractions at round-off level (a strain-free state) are noise
+        double e_max = 0;
+        for (const auto &body : bodies)
+          e_max = std::max(e_max, body->material.youngs_modulus);
+        const double stress_scale =
+          e_max * res.max_displacement / (2 * assembly_extent(system).second);
+        TimerOutput::Scope            scope(timer_output, "Tie diagnostics");
+        TrilinosWrappers::MPI::Vector ghosted(system.dof_map.locally_owned,
+                                              tie_evaluation_dofs(system, ties),
+                                              comm);
+        ghosted          = solution;
+        const auto jumps = evaluate_tie_jumps(
+          system, ties, ghosted, u, parameters.contact.rigid_correction);
+        const double umax = std::max(res.max_displacement, 1e-300);
+        // below this, a relative stress difference is round-off: stresses
+        // from displacements carry lambda / (2 mu) times their relative error
+        // (5000 at nu = 0.4999), so the floor grows with it
+        // (and after CG with its accuracy: a CG to a relative residual of
+        // 1e-10 leaves up to 6e-8 of the tractions, measured on the mortar
+        // patch test, where a factorization leaves 1e-14)
+        const double solve_noise = cy.iterative_solve ? 1000 * cy.solve_accuracy : 1e-10;
+        const auto stress_floor = [&](const TiePairStatistics &tp) {
+          double ratio = 1;
+          for (const unsigned int b : {tp.slave, tp.master})
+            ratio = std::max(ratio,
+                             bodies[b]->material.lambda() / (2 * bodies[b]->material.mu()));
+          return std::pow(10., std::ceil(std::log10(solve_noise * ratio) - 1e-9));
+        };
+        for (unsigned int i = 0; i < jumps.size(); ++i)
+          {
+            const auto &j = jumps[i];
+            const auto &tp = ties.pairs[i];
+            pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                  << bodies[tp.master]->parameters.name
+                  << " jumps / max |u|: at slave nodes "
+                  << num_or_below(j.max_node_jump / umax, 1e-10, 2)
+                  << " (without the offset rotation "
+                  << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
+                  << "), between nodes " << num_or_below(j.max_between_jump / umax, 1e-10, 2)
+                  << '\n';
+            if (j.max_traction <= 1e-8 * stress_scale)
+              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                    << bodies[tp.master]->parameters.name
+                    << " traction jump: not measured (slave tractions at round-off level)\n";
+            else if (j.max_traction > 0)
+              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                    << bodies[tp.master]->parameters.name
+                    << " traction jump / max slave traction: max "
+                    << num_or_below(j.max_traction_jump / j.max_traction, stress_floor(tp), 3)
+                    << ", rms "
+                    << num_or_below(j.rms_traction_jump / j.max_traction, stress_floor(tp), 3)
+                    << " ("
+                    << j.n_points << " points)\n";
+            Json &jt = cy.tie_results[i];
+            jt["max_node_jump"]            = j.max_node_jump;
+            jt["max_node_jump_no_offset"]  = j.max_node_jump_plain;
+            jt["max_jump_between_nodes"]   = j.max_between_jump;
+            jt["max_traction_jump"]        = j.max_traction_jump;
+            jt["rms_traction_jump"]        = j.rms_traction_jump;
+            jt["max_slave_traction"]       = j.max_traction;
+            jt["traction_points"]          = j.n_points;
+          }
+
+        // the interface traction: the slave residual per unit of tied area
+        traction = evaluate_interface_traction(system, ties, ghosted, u, res.tie_forces);
+        for (unsigned int i = 0; i < traction.pairs.size(); ++i)
+          {
+            const auto &      p    = traction.pairs[i];
+            const auto &      tp   = ties.pairs[i];
+            const std::string name = bodies[tp.slave]->parameters.name + ":" +
+                                     bodies[tp.master]->parameters.name;
+            if (p.n_nodes == 0)
+              continue;
+            Json &jt = cy.tie_results[i];
+            // the loads, or the force of the scene's strain scale over its
+            // extent squared (a rigid motion prescribed, no loads: every
+            // force is round-off)
+            const double extent      = 2 * assembly_extent(system).second;
+            const double force_scale =
+              std::max({res.force_scale, stress_scale * extent * extent, 1e-300,
+                        cy.force_accuracy * res.force_scale / 1e-10});
+            pcout << "Tie " << name << " interface force on the slave = "
+                  << vec(p.force, force_scale) << '\n';
+            jt["interface_force"] = json_vec(p.force);
+            if (p.max_lambda <= 1e-8 * stress_scale)
+              {
+                pcout << "Tie " << name
+                      << " interface traction: not measured (at round-off level)\n";
+                continue;
+              }
+            const double t = p.max_lambda;
+            pcout << "Tie " << name << " interface traction ("
+                  << (tp.mortar ? "mortar multiplier D^-1 r" : "nodal force / tributary area")
+                  << ", " << p.n_nodes << " slave nodes): normal "
+                  << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal, 4) << " .. "
+                  << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal, 4)
+                  << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4) << '\n';
+            pcout << "Tie " << name
+                  << " interface traction vs sigma n / max |traction|: slave side max "
+                  << num_or_below(p.max_slave_misfit / t, stress_floor(tp), 3) << ", rms "
+                  << num_or_below(p.rms_slave_misfit / t, stress_floor(tp), 3)
+                  << "; master side max "
+                  << num_or_below(p.max_master_misfit / t, stress_floor(tp), 3) << ", rms "
+                  << num_or_below(p.rms_master_misfit / t, stress_floor(tp), 3) << '\n';
+            jt["interface_traction_nodes"]            = p.n_nodes;
+            jt["interface_traction_max"]              = p.max_lambda;
+            jt["interface_normal_traction_min"]       = p.min_normal;
+            jt["interface_normal_traction_max"]       = p.max_normal;
+            jt["interface_shear_traction_max"]        = p.max_shear;
+            jt["interface_traction_vs_slave_stress_max"]  = p.max_slave_misfit / t;
+            jt["interface_traction_vs_slave_stress_rms"]  = p.rms_slave_misfit / t;
+            jt["interface_traction_vs_master_stress_max"] = p.max_master_misfit / t;
+            jt["interface_traction_vs_master_stress_rms"] = p.rms_master_misfit / t;
+          }
+      }
+    end_phase(phases, "Tie diagnostics", timer);
+    c["tie_results"] = cy.tie_results;
+    return traction;
+  }
+} // namespace meshtie
