@@ -146,8 +146,10 @@ def check(ok, what):
         sys.exit(1)
 
 
-def run(meshtie, deck, wait=True):
+def run(meshtie, deck, wait=True, pause=None):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    if pause:
+        env["MESHTIE_TEST_LOCK_PAUSE"] = pause  # the test hook of output_folder.cc
     p = subprocess.Popen([meshtie, deck], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                          env=env, text=True)
     if not wait:
@@ -352,6 +354,52 @@ def main():
           "was refused, in the others one ran after the other)" % (mixed, refused_pairs))
     with open(os.path.join(folder, "summary.json")) as f:
         check(json.load(f).get("complete") is True, "the folder ends with a complete summary")
+
+    # 10. the race forced by the test hook (MESHTIE_TEST_LOCK_PAUSE): run a
+    # opens meshtie.lock and waits 10 s before locking it; run b starts once
+    # a has opened it, locks and holds the folder 12 s. When a wakes the
+    # folder is b's: a is refused naming b's process, b runs, and the folder
+    # is b's alone.
+    lock = os.path.join(folder, "meshtie.lock")
+    if os.path.exists(lock):
+        os.remove(lock)
+    a = run(meshtie, decks[0], wait=False, pause="open:10")
+    t0 = time.time()
+    while not os.path.exists(lock) and time.time() - t0 < 60:
+        time.sleep(0.05)
+    b = run(meshtie, decks[1], wait=False, pause="locked:12")
+    held_by_b = False
+    while a.poll() is None and not held_by_b and time.time() - t0 < 60:
+        with open(lock) as f:
+            held_by_b = f.read().split(" ")[0] == str(b.pid)
+        time.sleep(0.05)
+    check(held_by_b and a.poll() is None, "forced race: b locked the folder while a waited "
+          "between opening the lock and locking it")
+    out_a, out_b = a.communicate(timeout=600)[0], b.communicate(timeout=600)[0]
+    check(a.returncode != 0 and "another meshtie run holds the output folder" in out_a and
+          "process %d" % b.pid in out_a,
+          "forced race: the run that opened the lock first but locked it second is refused, "
+          "naming the holder's process")
+    check(b.returncode == 0, "forced race: the run holding the lock runs")
+    with open(os.path.join(folder, "summary.json")) as f:
+        named = json.load(f).get("input_hash")
+    check(named == fnv1a64(os.path.join(folder, "original.prm")) and
+          named == fnv1a64(decks[1]), "forced race: the folder holds the holder's input and summary")
+    # and the lock file removed under a waiting run: a opens it and waits
+    # 8 s, b takes it, runs and removes it on its exit; a's lock is then on a
+    # file that is gone (the inode check), so a takes a new one and runs after b
+    a = run(meshtie, decks[0], wait=False, pause="open:8")
+    t0 = time.time()
+    while not os.path.exists(lock) and time.time() - t0 < 60:
+        time.sleep(0.05)
+    rc_b, out_b = run(meshtie, decks[1])
+    out_a = a.communicate(timeout=600)[0]
+    check(rc_b == 0 and a.returncode == 0,
+          "forced race: a run whose lock file was removed while it waited runs after the other "
+          "(exit codes %s, %s)" % (a.returncode, rc_b))
+    with open(os.path.join(folder, "summary.json")) as f:
+        named = json.load(f).get("input_hash")
+    check(named == fnv1a64(decks[0]), "forced race: the folder is then the later run's")
 
     shutil.rmtree(top)
     print("all checks passed")

@@ -3,11 +3,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include <fcntl.h>
@@ -18,6 +21,28 @@
 
 namespace meshtie
 {
+  namespace
+  {
+    /**
+     * Test hook (unit/output_folder forces two runs into the lock race with
+     * it): MESHTIE_TEST_LOCK_PAUSE = "open:S" sleeps S seconds between opening
+     * meshtie.lock and locking it, "locked:S" after the lock is taken and
+     * written. Unset in every normal run.
+     */
+    void
+    lock_test_pause(const std::string &where)
+    {
+      const char *v = std::getenv("MESHTIE_TEST_LOCK_PAUSE");
+      if (v == nullptr)
+        return;
+      const std::string s(v);
+      const auto        colon = s.find(':');
+      if (colon == std::string::npos || s.substr(0, colon) != where)
+        return;
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::atof(s.c_str() + colon + 1)));
+    }
+  } // namespace
+
   namespace
   {
     namespace fs = std::filesystem;
@@ -179,6 +204,7 @@ namespace meshtie
                                 std::strerror(errno) + "." + fix;
                       break;
                     }
+                  lock_test_pause("open");
                   if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
                     {
                       const int err = errno;
@@ -228,6 +254,7 @@ namespace meshtie
                     }
                   lock_fd = fd;
                   locked  = true;
+                  lock_test_pause("locked");
                 }
               if (!locked && problem.empty())
                 problem = "cannot take the lock '" + lock + "' of the output folder (it was "

@@ -6,11 +6,13 @@
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/ties/shape_evaluator.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <memory>
 #include <set>
+#include <tuple>
 
 namespace meshtie
 {
@@ -326,7 +328,7 @@ namespace meshtie
     // node k goes to its DoF c (areas and counts: DoF 0 of two vectors)
     using Vec = LinearAlgebra::distributed::Vector<double>;
     Vec area(system.dof_map.locally_owned, system.relevant_dofs, comm);
-    Vec count(area), normal_stress(area), shear_stress(area);
+    Vec count(area), normal_stress(area), shear_stress(area), rim(area);
     std::set<types::global_dof_index> tied_dof0;
     for (const auto &node : ties.nodes)
       if (node.tied)
@@ -370,7 +372,15 @@ namespace meshtie
                                              system.constraints.is_constrained(g);
                         }
                     if (!all_tied || !any_tied)
-                      continue;
+                      {
+                        // a boundary face beside the joint: its nodes on
+                        // the joint are its rim
+                        for (unsigned int k = 0; k < ns; ++k)
+                          if (body.scalar_fe.has_support_on_face(k, f))
+                            rim(system.dof_map.to_global(
+                              s, indices[body.fe.component_to_system_index(0, k)])) += 1;
+                        continue;
+                      }
                     fface.reinit(cell, f);
                     if (!gradients_done)
                       {
@@ -412,7 +422,7 @@ namespace meshtie
                   }
             }
       }
-    for (Vec *v : {&area, &count, &normal_stress, &shear_stress})
+    for (Vec *v : {&area, &count, &normal_stress, &shear_stress, &rim})
       v->compress(VectorOperation::add);
 
     // a hanging node on the tied face passes its lumped area to the DoFs of
@@ -460,6 +470,7 @@ namespace meshtie
           continue;
         tn.index  = n;
         tn.pair   = pair;
+        tn.rim    = rim(node.dofs[0]) > 0;
         tn.lambda = r / tn.area;
         tn.normal = -node.projection.normal;
         const double          nc = count(node.dofs[0]);
@@ -516,6 +527,45 @@ namespace meshtie
             p.rms_slave_misfit  = std::sqrt(p.rms_slave_misfit / p.n_nodes);
             p.rms_master_misfit = std::sqrt(p.rms_master_misfit / p.n_nodes);
           }
+      }
+    // where the largest misfits are, the same on any number of ranks and
+    // processors: among the nodes within 1e-3 of the largest value (equal
+    // up to round-off in a symmetric scene), the one first in x, y, z
+    const auto first = [](const Point<3> &a, const Point<3> &b) {
+      return std::lexicographical_compare(&a[0], &a[0] + 3, &b[0], &b[0] + 3);
+    };
+    const auto locate = [&](const unsigned int pair, const bool master, Point<3> &at, bool &on_rim) {
+      const double largest = master ? result.pairs[pair].max_master_misfit :
+                                      result.pairs[pair].max_slave_misfit;
+      bool         have    = false;
+      Point<3>     mine;
+      bool         mine_rim = false;
+      for (const auto &tn : result.nodes)
+        if (tn.pair == pair)
+          {
+            const double m = (tn.lambda - (master ? tn.master : tn.slave)).norm();
+            const Point<3> &x = ties.nodes[tn.index].position;
+            if (m >= (1 - 1e-3) * largest && (!have || first(x, mine)))
+              {
+                mine     = x;
+                mine_rim = tn.rim;
+                have     = true;
+              }
+          }
+      bool found = false;
+      for (const auto &c : Utilities::MPI::all_gather(comm, std::make_tuple(have, mine, mine_rim)))
+        if (std::get<0>(c) && (!found || first(std::get<1>(c), at)))
+          {
+            at     = std::get<1>(c);
+            on_rim = std::get<2>(c);
+            found  = true;
+          }
+    };
+    for (unsigned int i = 0; i < result.pairs.size(); ++i)
+      {
+        auto &p = result.pairs[i];
+        locate(i, false, p.max_slave_misfit_at, p.max_slave_misfit_on_rim);
+        locate(i, true, p.max_master_misfit_at, p.max_master_misfit_on_rim);
       }
     return result;
   }

@@ -197,6 +197,19 @@ namespace meshtie
       return static_cast<long>(x);
     };
     const auto lines_left = [&]() { return lines.size() - std::min(i, lines.size()); };
+    // tags, types and node references: whole numbers deal.II's reader can
+    // hold in an int (1e20 made it write past its arrays)
+    const auto whole = [&](const std::vector<double> &v, const std::size_t from,
+                           const std::size_t to, const std::string &l, const std::string &what_) {
+      for (std::size_t k = from; k < std::min(to, v.size()); ++k)
+        if (!(std::isfinite(v[k]) && v[k] >= 0 && v[k] <= 2147483647. && v[k] == std::floor(v[k])))
+          {
+            std::ostringstream o;
+            o << "the " << what_ << " of '" << l << "' (line " << i << ") include " << v[k]
+              << "; tags, types and node numbers are whole numbers from 0 to 2147483647.";
+            fail(o.str());
+          }
+    };
     const auto next = [&]() -> const std::string & {
       if (i >= lines.size())
         fail("the file ends inside a section.");
@@ -290,6 +303,10 @@ namespace meshtie
                 std::istringstream ls(l);
                 int                dim = 0, tag = 0;
                 const auto         a = l.find('"'), b = l.rfind('"');
+                const auto v = numbers(l.substr(0, a == std::string::npos ? l.size() : a));
+                if (v.size() == 1)
+                  continue; // the count
+                whole(v, 0, 2, l, "dimension and tag");
                 if ((ls >> dim >> tag) && a != std::string::npos && b > a)
                   physical_names[{dim, tag}] = l.substr(a + 1, b - a - 1);
               }
@@ -319,8 +336,10 @@ namespace meshtie
                          std::to_string(i) + ") is not 'tag " +
                          (dim == 0 ? "x y z" : "min-x min-y min-z max-x max-y max-z") +
                          " physical-tag-count physical-tags ...'.");
+                  whole(v, 0, 1, l, "entity tag");
                   const std::size_t np = static_cast<std::size_t>(
                     count(v[at], "physical tag count of entity line '" + l + "'", v.size() - at - 1));
+                  whole(v, at + 1, at + 1 + np, l, "physical tags");
                   if (np < 2)
                     {
                       out << l << '\n';
@@ -367,6 +386,7 @@ namespace meshtie
                     const auto v = numbers(l);
                     if (v.size() < 4)
                       fail("node line '" + l + "' is not 'tag x y z'.");
+                    whole(v, 0, 1, l, "node tag");
                     add_node(v[0], Point<3>(v[1], v[2], v[3]));
                   }
               }
@@ -384,6 +404,7 @@ namespace meshtie
                     const auto bv = numbers(bh);
                     if (bv.size() < 4)
                       fail("node block header '" + bh + "' is not 'dim tag parametric n'.");
+                    whole(bv, 0, 2, bh, "dimension and entity tag");
                     if (bv[2] != 0)
                       fail("its nodes carry parametric coordinates (node block '" + bh +
                            "'), which meshtie does not read; save without them "
@@ -401,6 +422,7 @@ namespace meshtie
                         const auto t = numbers(l);
                         if (t.empty())
                           fail("node tag line '" + l + "' is not a number.");
+                        whole(t, 0, 1, l, "node tag");
                         if (!(t[0] >= hv[2] && t[0] <= hv[3]))
                           fail("node tag " + l + " is outside the range " +
                                std::to_string(static_cast<long>(hv[2])) + " .. " +
@@ -491,12 +513,14 @@ namespace meshtie
                     const auto         v = numbers(l);
                     if (v.size() < 3)
                       fail("element line '" + l + "' is not 'tag type n-tags ...'.");
+                    whole(v, 0, 2, l, "element tag and type");
                     const int      type   = static_cast<int>(v[1]);
                     const Lowering low    = lower(type);
                     const auto     n_tags = static_cast<std::size_t>(
                       count(v[2], "tag count of element line '" + l + "'", v.size()));
                     if (v.size() < 3 + n_tags + low.nodes)
                       fail("element line '" + l + "' has fewer nodes than its type.");
+                    whole(v, 3, 3 + n_tags + low.nodes, l, "tags and nodes");
                     known(v, 3 + n_tags, low.nodes, l);
                     std::string r = keep(l, 3 + n_tags + low.corners);
                     // the type is the second number
@@ -571,6 +595,7 @@ namespace meshtie
                     const auto         bv = numbers(bh);
                     if (bv.size() < 4)
                       fail("element block header '" + bh + "' is not 'dim tag type n'.");
+                    whole(bv, 0, 3, bh, "dimension, entity tag and type");
                     const int      type = static_cast<int>(bv[2]);
                     const Lowering low  = lower(type);
                     const long     n_elements =
@@ -587,6 +612,7 @@ namespace meshtie
                         const auto         v = numbers(l);
                         if (v.size() < 1 + static_cast<std::size_t>(low.nodes))
                           fail("element line '" + l + "' has fewer nodes than its type.");
+                        whole(v, 0, 1 + low.nodes, l, "element tag and nodes");
                         known(v, 1, low.nodes, l);
                         record(type, v, 1);
                         out << keep(l, 1 + low.corners) << '\n';

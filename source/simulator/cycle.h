@@ -32,6 +32,8 @@ namespace meshtie
   {
     bool                     available = false;
     double                   energy = 0, strain_energy = 0;
+    /** Below this the relative energy estimate is the solve's noise (printed as a bound). */
+    double                   energy_floor = 0;
     /** Per probe (NaN where the probe is in no body); per reaction, "body/condition". */
     std::vector<double>      probes;
     std::vector<std::string> reaction_names;
@@ -128,6 +130,8 @@ namespace meshtie
     double von_mises_deviation = 0;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */
     Json tie_results = Json::array();
+    /** Per tie pair: below this a relative stress difference is round-off (tie_results). */
+    std::vector<double> tie_stress_floor;
     /**
      * The relative accuracy the static solution may claim: 'Tolerance' (a
      * relative residual), or with 'Tolerance = automatic' the energy target

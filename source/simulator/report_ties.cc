@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 // What the ties are and how well they held: the tie report of a cycle
@@ -306,10 +307,12 @@ namespace meshtie
                              bodies[b]->material.lambda() / (2 * bodies[b]->material.mu()));
           return std::pow(10., std::ceil(std::log10(solve_noise * ratio) - 1e-9));
         };
+        cy.tie_stress_floor.assign(jumps.size(), 0.);
         for (unsigned int i = 0; i < jumps.size(); ++i)
           {
             const auto &j = jumps[i];
             const auto &tp = ties.pairs[i];
+            cy.tie_stress_floor[i] = stress_floor(tp);
             pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                   << bodies[tp.master]->parameters.name
                   << " jumps / max |u|: at slave nodes "
@@ -396,5 +399,152 @@ namespace meshtie
     end_phase(phases, "Tie diagnostics", timer);
     c["tie_results"] = cy.tie_results;
     return traction;
+  }
+
+  void
+  Simulator::tie_verdicts(Cycle &cy, const InterfaceTraction &traction)
+  {
+    const auto &bodies = cy.bodies;
+    const auto &ind    = cy.error_indicator;
+    if (!cy.ties || cy.ties->pairs.empty() || !cy.estimate.available || ind.size() != bodies.size())
+      return;
+    const ElasticSystem &system = *cy.system;
+    const Ties &         ties   = *cy.ties;
+    // the estimated error (squared) and the volume of the whole scene
+    double e2_total = 0, v_total = 0;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      for (const auto &cell : bodies[b]->dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            const double e = ind[b][cell->active_cell_index()];
+            e2_total += e * e;
+            v_total += cell->measure();
+          }
+    e2_total = Utilities::MPI::sum(e2_total, comm);
+    v_total  = Utilities::MPI::sum(v_total, comm);
+    if (!(e2_total > 0) || !(v_total > 0))
+      return;
+    std::map<types::global_dof_index, unsigned int> pair_of_row;
+    for (const auto &node : ties.nodes)
+      if (node.tied)
+        for (const auto d : node.dofs)
+          pair_of_row[d] = ties.pair_index(node.body, node.master);
+    const IndexSet ghosts = tie_evaluation_dofs(system, ties);
+    Json &         jc     = cy.json;
+    for (unsigned int i = 0; i < ties.pairs.size(); ++i)
+      {
+        const auto &tp = ties.pairs[i];
+        if (i >= traction.pairs.size() || traction.pairs[i].n_nodes == 0)
+          continue;
+        // the joint's cells: the slave cells of its tied nodes and the
+        // master cells of the DoFs its lines name
+        LinearAlgebra::distributed::Vector<double> mark(system.dof_map.locally_owned, ghosts, comm);
+        for (const auto &l : ties.lines)
+          {
+            const auto it = pair_of_row.find(l.row);
+            if (it == pair_of_row.end() || it->second != i)
+              continue;
+            mark(l.row) += 1;
+            for (const auto &e : l.entries)
+              if (ghosts.is_element(e.first))
+                mark(e.first) += 1;
+          }
+        mark.compress(VectorOperation::add);
+        mark.update_ghost_values();
+        double e2 = 0, v = 0;
+        for (const unsigned int b : {tp.slave, tp.master})
+          {
+            const Body &                         body = *bodies[b];
+            std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+            for (const auto &cell : body.dof_handler.active_cell_iterators())
+              if (cell->is_locally_owned())
+                {
+                  cell->get_dof_indices(indices);
+                  bool at_joint = false;
+                  for (const auto k : indices)
+                    {
+                      const auto g = system.dof_map.to_global(b, k);
+                      at_joint     = at_joint || (ghosts.is_element(g) && mark(g) > 0);
+                      if (at_joint)
+                        break;
+                    }
+                  if (!at_joint)
+                    continue;
+                  const double e = ind[b][cell->active_cell_index()];
+                  e2 += e * e;
+                  v += cell->measure();
+                }
+          }
+        e2 = Utilities::MPI::sum(e2, comm);
+        v  = Utilities::MPI::sum(v, comm);
+        const double share = e2 / e2_total, volume = v / v_total;
+        const double density = volume > 0 ? share / volume : 0.;
+        const std::string name = bodies[tp.slave]->parameters.name + ":" +
+                                 bodies[tp.master]->parameters.name;
+        const auto &p = traction.pairs[i];
+        // per cent: whole numbers from 10 %, two digits below
+        const auto percent = [](const double x) {
+          return 100 * x >= 9.5 ? std::to_string(static_cast<long>(std::lround(100 * x))) :
+                                  num(100 * x, 2);
+        };
+        // (the joint's cells of a coarse scene are much of its volume: the
+        // density cannot exceed 1 / volume share, so a majority share
+        // counts too)
+        // (an estimate at the solve's noise has no distribution: a patch test)
+        const bool noise        = cy.estimate.energy < cy.estimate.energy_floor;
+        const bool concentrated = !noise && (density > 3 || (share > 0.5 && density > 1.5));
+        pcout << "Tie " << name << " verdict: ";
+        if (noise)
+          pcout << "the estimated error is at the solve's noise, the joint does not limit the "
+                   "accuracy";
+        else
+          {
+            pcout << "the cells at the joint hold " << percent(share)
+                  << " % of the estimated error (squared) in " << percent(volume)
+                  << " % of the volume (" << num(density, 2) << " x the average density): ";
+            if (concentrated)
+              pcout << "the error concentrates at the joint; refine its cells ('Local "
+                       "refinement' toward the tied surfaces) or raise the order of its sides"
+                    << (tp.mortar ? "" :
+                                    ", or tie with 'Tie method = mortar' (node-to-face ties do not "
+                                    "pass the patch test on non-matching meshes)");
+            else
+              pcout << "the joint does not limit the accuracy (within a factor 3 of its "
+                       "volume's share)";
+          }
+        // where the largest traction misfit is: only where it is no
+        // round-off and stands out of the rms (a uniform misfit, or one of
+        // round-off, has no place: its largest node is any of many)
+        const double extent = 2 * assembly_extent(system).second;
+        const double t      = std::max(p.max_lambda, 1e-300);
+        const double floor  = i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
+        const double mm = p.max_master_misfit / t, rms = p.rms_master_misfit / t;
+        if (mm < floor)
+          pcout << ". The traction misfit is at round-off level.\n";
+        else if (mm < 1.5 * rms)
+          pcout << ". The traction misfit (master side) is about uniform over the joint (max "
+                << num(mm / rms, 2) << " x its rms): a difference of the two sides' "
+                   "stresses, not a place.\n";
+        else
+          pcout << ". The largest traction misfit (master side) is at "
+                << vec(p.max_master_misfit_at, extent)
+                << (p.max_master_misfit_on_rim ?
+                      ", on the rim of the joint, where the stresses are singular or least "
+                      "resolved: the rms misfit is the figure of the tie" :
+                      ", inside the joint")
+                << ".\n";
+        Json &jt                       = cy.tie_results[i];
+        jt["verdict"] = noise        ? "the estimated error is at the solve's noise" :
+                        concentrated ? "the error concentrates at the joint" :
+                                       "the joint does not limit the accuracy";
+        jt["joint_error_share"]        = share;
+        jt["joint_volume_share"]       = volume;
+        jt["joint_error_density"]      = density;
+        jt["max_slave_misfit_at"]      = json_vec(p.max_slave_misfit_at);
+        jt["max_slave_misfit_on_rim"]  = p.max_slave_misfit_on_rim;
+        jt["max_master_misfit_at"]     = json_vec(p.max_master_misfit_at);
+        jt["max_master_misfit_on_rim"] = p.max_master_misfit_on_rim;
+      }
+    jc["tie_results"] = cy.tie_results;
   }
 } // namespace meshtie

@@ -380,6 +380,7 @@ namespace meshtie
     StaticEstimate &est = cy.estimate;
     est.available       = true;
     est.energy          = relative;
+    est.energy_floor    = floor;
     est.enriched_dofs   = fine_dofs;
     est.time            = estimate_time;
     est.probes.assign(res.probes.size(), std::numeric_limits<double>::quiet_NaN());

@@ -529,6 +529,7 @@ namespace meshtie
     }
     if (cy.estimate.available)
       end_phase(phases, "Error estimate", timer);
+    tie_verdicts(cy, traction);
     const std::vector<Vector<float>> &error_indicator = cy.error_indicator;
     // ---- graphics
     if (!parameters.test_mode && (parameters.output.write_vtu || parameters.output.write_hdf5))

@@ -140,6 +140,14 @@ main()
           "closes no open section; $PhysicalNames", "a section closed by the wrong $End");
   refused("unclosed.msh", header + "$PhysicalNames\n1\n3 1 \"a\"\n" + nodes_22(8),
           "is not closed by $EndPhysicalNames", "a section that is never closed");
+  // tags and node references deal.II's reader cannot hold in an int (an
+  // element tag of 1e20 made it write past its arrays: a crash the fuzz found)
+  refused("bigtag.msh", header + nodes_22(8) + "$Elements\n1\n99999999999999999999 5 2 1 1 1 2 3 4 5 6 7 8\n$EndElements\n",
+          "are whole numbers from 0 to 2147483647", "an element tag of 1e20");
+  refused("bignode.msh", header + "$Nodes\n1\n1e20 0 0 0\n$EndNodes\n",
+          "are whole numbers from 0 to 2147483647", "a node tag of 1e20");
+  refused("bigref.msh", header + nodes_22(8) + "$Elements\n1\n1 5 2 1 1 1 2 3 4 5 6 7 3000000000\n$EndElements\n",
+          "are whole numbers from 0 to 2147483647", "a node reference of 3e9");
   // a gzip-compressed file
   refused("gzip.msh", std::string("\x1f\x8b\x08\x00", 4) + "rest", "gzip-compressed", "a gzip-compressed file");
   return unit::finish();

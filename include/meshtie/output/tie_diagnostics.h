@@ -58,6 +58,8 @@ namespace meshtie
       unsigned int pair  = 0;
       double       area  = 0;
       Tensor<1, 3> lambda, slave, master, normal;
+      /** On the rim of the joint: a slave boundary face around it is not tied. */
+      bool rim = false;
     };
     struct Pair
     {
@@ -74,6 +76,10 @@ namespace meshtie
       double max_normal = -std::numeric_limits<double>::max();
       double max_shear  = 0;
       unsigned long long n_nodes = 0;
+      /** Where the largest misfits are (the slave node; all ranks), and
+       * whether that node is on the rim of the joint. */
+      Point<3> max_slave_misfit_at, max_master_misfit_at;
+      bool     max_slave_misfit_on_rim = false, max_master_misfit_on_rim = false;
     };
     /** The owned tied slave nodes whose three DoFs are tie lines. */
     std::vector<Node> nodes;

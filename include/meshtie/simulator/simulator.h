@@ -80,6 +80,13 @@ namespace meshtie
                      const StaticResults &                                          res);
     CycleRecord static_record(Cycle &cycle, const StaticResults &res);
     /**
+     * Per tie pair, after the error estimate (report_ties.cc): the share of
+     * the estimated error that the cells at the joint hold against their
+     * share of the volume, and where the largest traction misfits are (on the
+     * rim of the joint or inside it): a verdict with what to do.
+     */
+    void tie_verdicts(Cycle &cycle, const InterfaceTraction &traction);
+    /**
      * The estimated discretisation error of the static solution @p u
      * (run_estimate.cc): the scene built and solved again with every order
      * raised by one, quietly; the estimates printed and recorded, with their
