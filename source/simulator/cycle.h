@@ -132,6 +132,8 @@ namespace meshtie
     Json tie_results = Json::array();
     /** Per tie pair: below this a relative stress difference is round-off (tie_results). */
     std::vector<double> tie_stress_floor;
+    /** Per tie pair: the interface traction was above round-off (measured). */
+    std::vector<bool> tie_traction_measured;
     /**
      * The relative accuracy the static solution may claim: 'Tolerance' (a
      * relative residual), or with 'Tolerance = automatic' the energy target

@@ -308,6 +308,7 @@ namespace meshtie
           return std::pow(10., std::ceil(std::log10(solve_noise * ratio) - 1e-9));
         };
         cy.tie_stress_floor.assign(jumps.size(), 0.);
+        cy.tie_traction_measured.assign(jumps.size(), false);
         for (unsigned int i = 0; i < jumps.size(); ++i)
           {
             const auto &j = jumps[i];
@@ -365,6 +366,7 @@ namespace meshtie
             pcout << "Tie " << name << " interface force on the slave = "
                   << vec(p.force, force_scale) << '\n';
             jt["interface_force"] = json_vec(p.force);
+            cy.tie_traction_measured[i] = !(p.max_lambda <= 1e-8 * stress_scale);
             if (p.max_lambda <= 1e-8 * stress_scale)
               {
                 pcout << "Tie " << name
@@ -519,7 +521,11 @@ namespace meshtie
         const double t      = std::max(p.max_lambda, 1e-300);
         const double floor  = i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
         const double mm = p.max_master_misfit / t, rms = p.rms_master_misfit / t;
-        if (mm < floor)
+        // (with the estimate at the solve's noise, or tractions at round-off,
+        // the misfit is round-off too: its place differs between processors)
+        const bool measured =
+          i < cy.tie_traction_measured.size() && cy.tie_traction_measured[i] && !noise;
+        if (!measured || mm < floor)
           pcout << ". The traction misfit is at round-off level.\n";
         else if (mm < 1.5 * rms)
           pcout << ". The traction misfit (master side) is about uniform over the joint (max "
