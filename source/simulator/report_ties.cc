@@ -432,6 +432,7 @@ namespace meshtie
         for (const auto d : node.dofs)
           pair_of_row[d] = ties.pair_index(node.body, node.master);
     const IndexSet ghosts = tie_evaluation_dofs(system, ties);
+    const double   extent = 2 * assembly_extent(system).second;
     Json &         jc     = cy.json;
     for (unsigned int i = 0; i < ties.pairs.size(); ++i)
       {
@@ -517,7 +518,6 @@ namespace meshtie
         // where the largest traction misfit is: only where it is no
         // round-off and stands out of the rms (a uniform misfit, or one of
         // round-off, has no place: its largest node is any of many)
-        const double extent = 2 * assembly_extent(system).second;
         const double t      = std::max(p.max_lambda, 1e-300);
         const double floor  = i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
         const double mm = p.max_master_misfit / t, rms = p.rms_master_misfit / t;

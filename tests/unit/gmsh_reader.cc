@@ -5,7 +5,7 @@
 // broken counts, duplicate node tags, parametric nodes, format 4.0 and gzip.
 
 #include <meshtie/base/exceptions.h>
-#include <meshtie/scene/gmsh_high_order.h>
+#include <meshtie/scene/gmsh_reader.h>
 
 #include "check.h"
 

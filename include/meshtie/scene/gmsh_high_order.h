@@ -1,8 +1,8 @@
 /**
  * Second-order gmsh meshes (hex27 and hex20, with quad9/quad8 and line3
  * boundary elements): deal.II 9.4's reader takes first-order elements only,
- * so the file is read here, handed to GridIn as the first-order mesh of its
- * corner nodes, and the positions of the other nodes are kept to define the
+ * so the file is read by read_gmsh_file (gmsh_reader.h), handed to GridIn as
+ * the first-order mesh of its corner nodes, and the positions of the other nodes are kept to define the
  * cell geometry: the curved position of a point of a coarse cell is the
  * gmsh element's own interpolation (triquadratic for hex27, serendipity for
  * hex20) of its nodes, evaluated by the body's MappingQCache.
@@ -13,6 +13,8 @@
 #include <deal.II/base/point.h>
 #include <deal.II/grid/tria.h>
 
+#include <meshtie/scene/gmsh_reader.h>
+
 #include <array>
 #include <set>
 #include <string>
@@ -21,43 +23,6 @@
 namespace meshtie
 {
   using namespace dealii;
-
-  /** A gmsh file, with its second-order elements lowered to first order. */
-  struct GmshFile
-  {
-    /** The file's text with every element reduced to its corner nodes. */
-    std::string first_order_text;
-    /** Nodes of the second-order hexahedra, in gmsh's order (27 or 20 each). */
-    std::vector<std::vector<Point<3>>> high_order_hexes;
-    /** gmsh element type of each of those hexahedra: 12 (hex27) or 17 (hex20). */
-    std::vector<int> hex_types;
-  };
-
-  /**
-   * The physical groups a body reads a gmsh file with. gmsh lets an entity be
-   * in several physical groups (format 4.1: several physical tags on its
-   * $Entities line; format 2.2: the element written once per group), deal.II
-   * gives a cell one material id and a face one boundary id: the entity is
-   * read with the one of its groups the run uses, so that every name finds
-   * it, and two groups the run uses on one entity are an error.
-   */
-  struct GmshGroups
-  {
-    /** Physical volumes that are bodies of the run. */
-    std::set<int> volumes;
-    /** Physical surfaces this body's conditions, contact surfaces and local refinement name. */
-    std::set<int> surfaces;
-  };
-
-  /**
-   * Read an ASCII gmsh file (format 2.2 or 4.1). Elements of order above two
-   * and binary files are refused with an InputError naming @p what; an entity
-   * in several physical groups is read with the one of @p groups.
-   */
-  GmshFile
-  read_gmsh_file(const std::string &file_name,
-                 const std::string &what,
-                 const GmshGroups & groups = GmshGroups());
 
   /**
    * The curved geometry of the coarse cells of a mesh read from a

@@ -1,0 +1,583 @@
+/**
+ * The gmsh reader: validates an ASCII file (formats 2.2 and 4.1) line by line
+ * and writes the first-order text deal.II's GridIn reads (see gmsh_reader.h).
+ */
+#include <meshtie/base/exceptions.h>
+#include <meshtie/scene/gmsh_reader.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+namespace meshtie
+{
+  namespace
+  {
+    /** What a gmsh element type becomes at first order. */
+    struct Lowering
+    {
+      int type;     // the first-order type
+      int corners;  // nodes kept
+      int nodes;    // nodes of the element
+    };
+
+    bool
+    lowering(const int type, Lowering &l)
+    {
+      switch (type)
+        {
+            // clang-format off
+          case 1:  l = {1, 2, 2};   return true; // line2
+          case 8:  l = {1, 2, 3};   return true; // line3
+          case 2:  l = {2, 3, 3};   return true; // tri3
+          case 9:  l = {2, 3, 6};   return true; // tri6
+          case 3:  l = {3, 4, 4};   return true; // quad4
+          case 10: l = {3, 4, 9};   return true; // quad9
+          case 16: l = {3, 4, 8};   return true; // quad8
+          case 4:  l = {4, 4, 4};   return true; // tet4
+          case 11: l = {4, 4, 10};  return true; // tet10
+          case 5:  l = {5, 8, 8};   return true; // hex8
+          case 12: l = {5, 8, 27};  return true; // hex27
+          case 17: l = {5, 8, 20};  return true; // hex20
+          case 6:  l = {6, 6, 6};   return true; // prism6
+          case 13: l = {6, 6, 18};  return true; // prism18
+          case 18: l = {6, 6, 15};  return true; // prism15
+          case 7:  l = {7, 5, 5};   return true; // pyramid5
+          case 14: l = {7, 5, 14};  return true; // pyramid14
+          case 19: l = {7, 5, 13};  return true; // pyramid13
+          case 15: l = {15, 1, 1};  return true; // point
+          default: return false;
+            // clang-format on
+        }
+    }
+
+  } // namespace
+
+  GmshFile
+  read_gmsh_file(const std::string &file_name, const std::string &what, const GmshGroups &groups)
+  {
+    std::ifstream in(file_name, std::ios::binary);
+    MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
+    {
+      // gzip (gmsh writes .msh.gz when asked): its magic bytes 1f 8b
+      char magic[2] = {0, 0};
+      in.read(magic, 2);
+      MESHTIE_REQUIRE(!(in.gcount() == 2 && static_cast<unsigned char>(magic[0]) == 0x1f &&
+                        static_cast<unsigned char>(magic[1]) == 0x8b),
+                      what + ": cannot read the gmsh file '" + file_name +
+                        "' ('File name' in subsection Mesh): it is gzip-compressed; "
+                        "uncompress it first ('gunzip -k " + file_name + "').");
+      in.clear();
+      in.seekg(0);
+    }
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+      {
+        if (!line.empty() && line.back() == '\r')
+          line.pop_back();
+        lines.push_back(line);
+      }
+
+    GmshFile                              file;
+    std::ostringstream                    out;
+    std::unordered_map<long, Point<3>>    nodes;
+    std::vector<std::vector<long>>        hex_node_tags;
+    std::vector<int>                      hex_types;
+    double                                version = 0;
+    const auto fail = [&](const std::string &why) {
+      throw InputError(what + ": cannot read the gmsh file '" + file_name +
+                       "' ('File name' in subsection Mesh): " + why);
+    };
+    const auto numbers = [&](const std::string &line) {
+      std::istringstream s(line);
+      std::vector<double> v;
+      for (double x; s >> x;)
+        v.push_back(x);
+      return v;
+    };
+
+    // a node, once: a tag defined twice is a broken file (which position?)
+    const auto add_node = [&](const double tag, const Point<3> &x) {
+      if (!nodes.emplace(static_cast<long>(tag), x).second)
+        fail("node " + std::to_string(static_cast<long>(tag)) +
+             " is defined twice in $Nodes; each node tag must be given once.");
+    };
+    std::size_t i = 0;
+    // a count of the file (nodes, elements, blocks, tags): a whole number
+    // that the lines left can hold (a negative or huge count is a broken
+    // file, not a request for memory)
+    const auto count = [&](const double x, const std::string &name, const std::size_t at_most) {
+      if (!(x >= 0 && x == std::floor(x) && x <= static_cast<double>(at_most)))
+        {
+          std::ostringstream o;
+          o << "the " << name << " is " << x << " (line " << i << "), ";
+          if (x >= 0 && x == std::floor(x))
+            o << "but the rest of the file can hold at most " << at_most
+              << " (is the file cut short?).";
+          else
+            o << "not a count (a whole number, 0 or more).";
+          fail(o.str());
+        }
+      return static_cast<long>(x);
+    };
+    const auto lines_left = [&]() { return lines.size() - std::min(i, lines.size()); };
+    // tags, types and node references: whole numbers deal.II's reader can
+    // hold in an int (1e20 made it write past its arrays)
+    const auto whole = [&](const std::vector<double> &v, const std::size_t from,
+                           const std::size_t to, const std::string &l, const std::string &what_) {
+      for (std::size_t k = from; k < std::min(to, v.size()); ++k)
+        if (!(std::isfinite(v[k]) && v[k] >= 0 && v[k] <= 2147483647. && v[k] == std::floor(v[k])))
+          {
+            std::ostringstream o;
+            o << "the " << what_ << " of '" << l << "' (line " << i << ") include " << v[k]
+              << "; tags, types and node numbers are whole numbers from 0 to 2147483647.";
+            fail(o.str());
+          }
+    };
+    const auto next = [&]() -> const std::string & {
+      if (i >= lines.size())
+        fail("the file ends inside a section.");
+      return lines[i++];
+    };
+    // $PhysicalNames, for the messages: (dim, tag) -> name
+    std::map<std::pair<int, int>, std::string> physical_names;
+    const auto group = [&](const int dim, const int tag) {
+      const auto        it = physical_names.find({dim, tag});
+      const std::string t  = std::to_string(tag);
+      return it != physical_names.end() ? "'" + it->second + "' (" + t + ")" : "tag " + t;
+    };
+    // the one physical group an entity in several is read with: the one of
+    // them the run uses (its first where it uses none: no name finds it)
+    const auto choose = [&](const int dim, const std::string &entity, const std::vector<int> &tags) {
+      const std::set<int> *used = dim == 3 ? &groups.volumes : dim == 2 ? &groups.surfaces : nullptr;
+      std::vector<int> hits;
+      for (const int t : tags)
+        if (used != nullptr && used->count(t) > 0 &&
+            std::find(hits.begin(), hits.end(), t) == hits.end())
+          hits.push_back(t);
+      if (hits.size() >= 2)
+        {
+          const std::string both = group(dim, hits[0]) + " and " + group(dim, hits[1]);
+          if (dim == 3)
+            fail(entity + " is in the physical volumes " + both +
+                 ", which are both bodies of this run ('Bodies from file' makes a body of "
+                 "every named physical volume, 'Physical volume' of a body names one); a "
+                 "cell belongs to one body. Keep the entity in one of them, or read the "
+                 "bodies with 'Physical volume' set to groups that do not share entities.");
+          fail(entity + " is in the physical surfaces " + both +
+               ", which both carry a condition, a contact surface or a local refinement "
+               "of this body; a face takes one of them. Give the shared surface a "
+               "physical group of its own and name that group where it is meant.");
+        }
+      return hits.size() == 1 ? hits[0] : tags[0];
+    };
+    // every $Section closed by its $EndSection before the next one opens
+    // (deal.II's reader hung on a section that was not)
+    std::string open_section;
+    std::size_t opened_at = 0;
+    while (i < lines.size())
+      {
+        const std::string line = lines[i++];
+        if (!line.empty() && line[0] == '$')
+          {
+            const std::string here = " (line " + std::to_string(i) + ")";
+            if (line.compare(0, 4, "$End") == 0)
+              {
+                if (line.substr(4) != open_section)
+                  fail("'" + line + "'" + here + " closes no open section" +
+                       (open_section.empty() ? std::string(".") :
+                                               "; $" + open_section + " (line " +
+                                                 std::to_string(opened_at) + ") is open."));
+                open_section.clear();
+              }
+            else
+              {
+                if (!open_section.empty())
+                  fail("section $" + open_section + " (line " + std::to_string(opened_at) +
+                       ") is not closed by $End" + open_section + " before '" + line + "'" +
+                       here + ".");
+                open_section = line.substr(1);
+                opened_at    = i;
+              }
+          }
+        if (line == "$MeshFormat")
+          {
+            out << line << '\n';
+            const std::string f = next();
+            out << f << '\n';
+            const auto v = numbers(f);
+            if (v.size() < 2)
+              fail("the $MeshFormat line '" + f + "' is not 'version file-type data-size'.");
+            version = v[0];
+            if (v[1] != 0)
+              fail("it is a binary file; meshtie reads ASCII gmsh files (save with "
+                   "'Mesh.Binary = 0', or 'gmsh -save -bin 0').");
+            if (!(std::abs(version - 2.2) < 1e-9 || std::abs(version - 4.1) < 1e-9))
+              fail("format version " + f + " is not 2.2 or 4.1 (save with "
+                   "'Mesh.MshFileVersion = 4.1').");
+          }
+        else if (line == "$PhysicalNames")
+          {
+            // copied as it is; read for the messages (deal.II checks it)
+            out << line << '\n';
+            while (i < lines.size() && (lines[i].empty() || lines[i][0] != '$'))
+              {
+                const std::string &l = lines[i++];
+                out << l << '\n';
+                std::istringstream ls(l);
+                int                dim = 0, tag = 0;
+                const auto         a = l.find('"'), b = l.rfind('"');
+                const auto v = numbers(l.substr(0, a == std::string::npos ? l.size() : a));
+                if (v.size() == 1)
+                  continue; // the count
+                whole(v, 0, 2, l, "dimension and tag");
+                if ((ls >> dim >> tag) && a != std::string::npos && b > a)
+                  physical_names[{dim, tag}] = l.substr(a + 1, b - a - 1);
+              }
+          }
+        else if (line == "$Entities" && version > 4)
+          {
+            // an entity in several physical groups (gmsh allows it, deal.II
+            // refuses it) keeps the one this body uses
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv = numbers(h);
+            if (hv.size() < 4)
+              fail("the $Entities header '" + h + "' is not 'points curves surfaces volumes'.");
+            std::array<long, 4> n_entities;
+            for (unsigned int d = 0; d < 4; ++d)
+              n_entities[d] = count(hv[d], "entity count of $Entities", lines_left());
+            const char *kind[4] = {"point", "curve", "surface", "volume"};
+            for (int dim = 0; dim < 4; ++dim)
+              for (long k = 0; k < n_entities[dim]; ++k)
+                {
+                  const std::string &l  = next();
+                  const auto         v  = numbers(l);
+                  const std::size_t  at = dim == 0 ? 4 : 7; // where numPhysicalTags is
+                  if (v.size() < at + 1)
+                    fail(std::string(kind[dim]) + " entity line '" + l + "' (line " +
+                         std::to_string(i) + ") is not 'tag " +
+                         (dim == 0 ? "x y z" : "min-x min-y min-z max-x max-y max-z") +
+                         " physical-tag-count physical-tags ...'.");
+                  whole(v, 0, 1, l, "entity tag");
+                  const std::size_t np = static_cast<std::size_t>(
+                    count(v[at], "physical tag count of entity line '" + l + "'", v.size() - at - 1));
+                  whole(v, at + 1, at + 1 + np, l, "physical tags");
+                  if (np < 2)
+                    {
+                      out << l << '\n';
+                      continue;
+                    }
+                  std::vector<int> tags;
+                  for (std::size_t j = 0; j < np; ++j)
+                    tags.push_back(static_cast<int>(v[at + 1 + j]));
+                  const int keep =
+                    choose(dim,
+                           std::string(kind[dim]) + " entity " +
+                             std::to_string(static_cast<long>(v[0])) + " (line " +
+                             std::to_string(i) + ")",
+                           tags);
+                  // the line as written, its physical tags replaced by the one kept
+                  std::istringstream       ls(l);
+                  std::vector<std::string> w;
+                  for (std::string x; ls >> x;)
+                    w.push_back(x);
+                  std::string r;
+                  for (std::size_t j = 0; j < at; ++j)
+                    r += w[j] + ' ';
+                  r += "1 " + std::to_string(keep);
+                  for (std::size_t j = at + 1 + np; j < w.size(); ++j)
+                    r += ' ' + w[j];
+                  out << r << '\n';
+                }
+          }
+        else if (line == "$Nodes")
+          {
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv = numbers(h);
+            if (version < 4)
+              {
+                if (hv.empty())
+                  fail("the $Nodes section has no node count.");
+                const long n = count(hv[0], "node count of $Nodes", lines_left());
+                for (long k = 0; k < n; ++k)
+                  {
+                    const std::string &l = next();
+                    out << l << '\n';
+                    const auto v = numbers(l);
+                    if (v.size() < 4)
+                      fail("node line '" + l + "' is not 'tag x y z'.");
+                    whole(v, 0, 1, l, "node tag");
+                    add_node(v[0], Point<3>(v[1], v[2], v[3]));
+                  }
+              }
+            else
+              {
+                if (hv.size() < 4)
+                  fail("the $Nodes header '" + h + "' is not 'blocks nodes min max'.");
+                const long n_blocks = count(hv[0], "block count of $Nodes", lines_left());
+                const long n_total  = count(hv[1], "node count of $Nodes", lines_left());
+                long       n_read   = 0;
+                for (long b = 0; b < n_blocks; ++b)
+                  {
+                    const std::string &bh = next();
+                    out << bh << '\n';
+                    const auto bv = numbers(bh);
+                    if (bv.size() < 4)
+                      fail("node block header '" + bh + "' is not 'dim tag parametric n'.");
+                    whole(bv, 0, 2, bh, "dimension and entity tag");
+                    if (bv[2] != 0)
+                      fail("its nodes carry parametric coordinates (node block '" + bh +
+                           "'), which meshtie does not read; save without them "
+                           "('Mesh.SaveParametric = 0', no '-save_parametric').");
+                    const long        n = count(bv[3], "node count of block '" + bh + "'", lines_left() / 2);
+                    n_read += n;
+                    if (n_read > n_total)
+                      fail("its node blocks hold more nodes than the $Nodes header '" + h +
+                           "' says (" + std::to_string(n_total) + ").");
+                    std::vector<long> tags(n);
+                    for (long k = 0; k < n; ++k)
+                      {
+                        const std::string &l = next();
+                        out << l << '\n';
+                        const auto t = numbers(l);
+                        if (t.empty())
+                          fail("node tag line '" + l + "' is not a number.");
+                        whole(t, 0, 1, l, "node tag");
+                        if (!(t[0] >= hv[2] && t[0] <= hv[3]))
+                          fail("node tag " + l + " is outside the range " +
+                               std::to_string(static_cast<long>(hv[2])) + " .. " +
+                               std::to_string(static_cast<long>(hv[3])) +
+                               " that the $Nodes header '" + h + "' gives.");
+                        tags[k] = static_cast<long>(t[0]);
+                      }
+                    for (long k = 0; k < n; ++k)
+                      {
+                        const std::string &l = next();
+                        out << l << '\n';
+                        const auto v = numbers(l);
+                        if (v.size() < 3)
+                          fail("node coordinates '" + l + "' are not 'x y z'.");
+                        add_node(tags[k], Point<3>(v[0], v[1], v[2]));
+                      }
+                  }
+                if (n_read != n_total)
+                  fail("its node blocks hold " + std::to_string(n_read) +
+                       " nodes, but the $Nodes header '" + h + "' says " +
+                       std::to_string(n_total) + ".");
+              }
+          }
+        else if (line == "$Elements")
+          {
+            out << line << '\n';
+            const std::string h = next();
+            out << h << '\n';
+            const auto hv   = numbers(h);
+            const auto keep = [&](const std::string &l, const std::size_t n_first) {
+              // the first n_first numbers of the line, as written
+              std::istringstream s(l);
+              std::string        w, r;
+              for (std::size_t k = 0; k < n_first && (s >> w); ++k)
+                r += (k ? " " : "") + w;
+              return r;
+            };
+            const auto lower = [&](const int type) {
+              Lowering l;
+              if (!lowering(type, l))
+                fail("gmsh element type " + std::to_string(type) +
+                     " (third or higher order, or not a standard element) is not "
+                     "supported; mesh with 'Mesh.ElementOrder = 1' or '= 2'.");
+              return l;
+            };
+            // every node an element names must be in $Nodes (deal.II's
+            // reader crashed on a corner that was not)
+            const auto known = [&](const std::vector<double> &v, const std::size_t first,
+                                   const unsigned int n, const std::string &l) {
+              for (unsigned int k = 0; k < n; ++k)
+                if (nodes.find(static_cast<long>(v[first + k])) == nodes.end())
+                  fail("element line '" + l + "' refers to node " +
+                       std::to_string(static_cast<long>(v[first + k])) +
+                       ", which is not in $Nodes (line " + std::to_string(i) + ").");
+            };
+            const auto record = [&](const int type, const std::vector<double> &v, const std::size_t first) {
+              if (type != 12 && type != 17)
+                return;
+              const unsigned int n = type == 12 ? 27 : 20;
+              std::vector<long>  t(n);
+              for (unsigned int k = 0; k < n; ++k)
+                t[k] = static_cast<long>(v.at(first + k));
+              hex_node_tags.push_back(t);
+              hex_types.push_back(type);
+            };
+            if (version < 4)
+              {
+                if (hv.empty())
+                  fail("the $Elements section has no element count.");
+                const long n = count(hv[0], "element count of $Elements", lines_left());
+                // format 2.2 writes an element once per physical group it is
+                // in: the copies (same type, same nodes) are one element, read
+                // with the group the run uses
+                struct Element
+                {
+                  std::vector<double> v;
+                  std::size_t         first_node;
+                  int                 type, physical;
+                  std::string         lowered;
+                  std::size_t         line;
+                  bool                kept = true;
+                };
+                std::vector<Element>                                      elements;
+                std::map<std::pair<int, std::vector<long>>, std::vector<std::size_t>> copies;
+                for (long k = 0; k < n; ++k)
+                  {
+                    const std::string &l = next();
+                    const auto         v = numbers(l);
+                    if (v.size() < 3)
+                      fail("element line '" + l + "' is not 'tag type n-tags ...'.");
+                    whole(v, 0, 2, l, "element tag and type");
+                    const int      type   = static_cast<int>(v[1]);
+                    const Lowering low    = lower(type);
+                    const auto     n_tags = static_cast<std::size_t>(
+                      count(v[2], "tag count of element line '" + l + "'", v.size()));
+                    if (v.size() < 3 + n_tags + low.nodes)
+                      fail("element line '" + l + "' has fewer nodes than its type.");
+                    whole(v, 3, 3 + n_tags + low.nodes, l, "tags and nodes");
+                    known(v, 3 + n_tags, low.nodes, l);
+                    std::string r = keep(l, 3 + n_tags + low.corners);
+                    // the type is the second number
+                    std::istringstream s(r);
+                    std::string        tag, t, rest;
+                    s >> tag >> t;
+                    std::getline(s, rest);
+                    Element e;
+                    e.v          = v;
+                    e.first_node = 3 + n_tags;
+                    e.type       = type;
+                    e.physical   = n_tags > 0 ? static_cast<int>(v[3]) : 0;
+                    e.lowered    = tag + ' ' + std::to_string(low.type) + rest;
+                    e.line       = i;
+                    std::vector<long> key;
+                    for (int j = 0; j < low.nodes; ++j)
+                      key.push_back(static_cast<long>(v[3 + n_tags + j]));
+                    std::sort(key.begin(), key.end());
+                    copies[{type, key}].push_back(elements.size());
+                    elements.push_back(std::move(e));
+                  }
+                for (const auto &c : copies)
+                  if (c.second.size() > 1)
+                    {
+                      const Lowering low = lower(c.first.first);
+                      const int      dim = low.type == 15 ? 0 : low.type == 1 ? 1 :
+                                           low.type <= 3   ? 2 : 3;
+                      std::vector<int> tags;
+                      for (const auto e : c.second)
+                        tags.push_back(elements[e].physical);
+                      const Element &first = elements[c.second[0]];
+                      const int      chosen =
+                        choose(dim,
+                               "element " + std::to_string(static_cast<long>(first.v[0])) +
+                                 " (line " + std::to_string(first.line) + ", written once per "
+                                 "physical group it is in)",
+                               tags);
+                      bool found = false;
+                      for (const auto e : c.second)
+                        {
+                          elements[e].kept = !found && elements[e].physical == chosen;
+                          found            = found || elements[e].kept;
+                        }
+                    }
+                std::size_t n_kept = 0;
+                for (const auto &e : elements)
+                  n_kept += e.kept ? 1 : 0;
+                // the count line was written as read: it is the first line of
+                // the section, rewritten here with the copies left out
+                std::string text = out.str();
+                text.erase(text.size() - h.size() - 1);
+                out.str("");
+                out.clear();
+                out << text << n_kept << '\n';
+                for (const auto &e : elements)
+                  if (e.kept)
+                    {
+                      record(e.type, e.v, e.first_node);
+                      out << e.lowered << '\n';
+                    }
+              }
+            else
+              {
+                if (hv.size() < 4)
+                  fail("the $Elements header '" + h + "' is not 'blocks elements min max'.");
+                const long n_blocks = count(hv[0], "block count of $Elements", lines_left());
+                const long n_total  = count(hv[1], "element count of $Elements", lines_left());
+                long       n_read   = 0;
+                for (long b = 0; b < n_blocks; ++b)
+                  {
+                    const std::string &bh = next();
+                    const auto         bv = numbers(bh);
+                    if (bv.size() < 4)
+                      fail("element block header '" + bh + "' is not 'dim tag type n'.");
+                    whole(bv, 0, 3, bh, "dimension, entity tag and type");
+                    const int      type = static_cast<int>(bv[2]);
+                    const Lowering low  = lower(type);
+                    const long     n_elements =
+                      count(bv[3], "element count of block '" + bh + "'", lines_left());
+                    n_read += n_elements;
+                    if (n_read > n_total)
+                      fail("its element blocks hold more elements than the $Elements header '" +
+                           h + "' says (" + std::to_string(n_total) + ").");
+                    out << static_cast<long>(bv[0]) << ' ' << static_cast<long>(bv[1]) << ' '
+                        << low.type << ' ' << n_elements << '\n';
+                    for (long k = 0; k < n_elements; ++k)
+                      {
+                        const std::string &l = next();
+                        const auto         v = numbers(l);
+                        if (v.size() < 1 + static_cast<std::size_t>(low.nodes))
+                          fail("element line '" + l + "' has fewer nodes than its type.");
+                        whole(v, 0, 1 + low.nodes, l, "element tag and nodes");
+                        known(v, 1, low.nodes, l);
+                        record(type, v, 1);
+                        out << keep(l, 1 + low.corners) << '\n';
+                      }
+                  }
+                if (n_read != n_total)
+                  fail("its element blocks hold " + std::to_string(n_read) +
+                       " elements, but the $Elements header '" + h + "' says " +
+                       std::to_string(n_total) + ".");
+              }
+          }
+        else
+          out << line << '\n';
+      }
+
+    if (!open_section.empty())
+      fail("section $" + open_section + " (line " + std::to_string(opened_at) +
+           ") is not closed: the file ends before $End" + open_section + ".");
+    file.first_order_text = out.str();
+    file.high_order_hexes.reserve(hex_node_tags.size());
+    for (const auto &t : hex_node_tags)
+      {
+        std::vector<Point<3>> x;
+        x.reserve(t.size());
+        for (const long tag : t)
+          {
+            const auto it = nodes.find(tag);
+            if (it == nodes.end())
+              fail("an element refers to node " + std::to_string(tag) +
+                   ", which is not in $Nodes.");
+            x.push_back(it->second);
+          }
+        file.high_order_hexes.push_back(std::move(x));
+      }
+    file.hex_types = std::move(hex_types);
+    return file;
+  }
+
+} // namespace meshtie
