@@ -6,6 +6,7 @@ crash, a hang, or deal.II's own wording (issue #28).
     python3 scripts/fuzz_inputs.py build/meshtie -n 2000            # 1 rank
     python3 scripts/fuzz_inputs.py build/meshtie -n 200 --ranks 2   # mpirun -np 2
     python3 scripts/fuzz_inputs.py build/meshtie -n 500 --kind msh  # meshes only
+    python3 scripts/fuzz_inputs.py build/meshtie -n 10000 -j 2      # 2 at a time
 
 Mutations (grammar-aware where it is cheap): a line deleted or duplicated, two
 numbers swapped, a number replaced by a huge, negative, zero, non-integer, nan
@@ -27,6 +28,7 @@ The inputs of every outcome other than 'result' and 'clear error' are kept under
 outcome occurred (the fuzz is a tool, not a ctest: it has no fixed answer).
 """
 import argparse
+import concurrent.futures
 import glob
 import os
 import random
@@ -35,6 +37,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 NUMBER = re.compile(r"(?<![\w.])[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(?![\w.])")
@@ -135,14 +138,20 @@ def main():
     ap.add_argument("--timeout", type=float, default=300,
                     help="seconds; a loaded machine makes the slower decks take minutes")
     ap.add_argument("--keep", default="fuzz-findings")
+    ap.add_argument("-j", "--jobs", type=int, default=1,
+                    help="mutants run at the same time (each with --ranks ranks)")
     args = ap.parse_args()
     meshtie = os.path.abspath(args.meshtie)
-    rng = random.Random(args.seed)
     pool = seeds(args.kind)
     counts = {k: 0 for k in ["result", "clear error", "unclear", "crash", "hang"]}
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1")
-    for n in range(args.n):
+    lock = threading.Lock()
+    done = [0]
+
+    def run_one(n):
+        # every mutant has its own generator: the same mutants whatever --jobs is
+        rng = random.Random("%d/%d" % (args.seed, n))
         path, text, meshes, folder = rng.choice(pool)
         work = tempfile.mkdtemp(prefix="meshtie-fuzz-")
         try:
@@ -185,7 +194,6 @@ def main():
                 so = (e.stdout or b"").decode(errors="replace")
                 se = (e.stderr or b"").decode(errors="replace")
             outcome = classify(rc, timed_out, so, se, args.ranks)
-            counts[outcome] += 1
             if outcome not in ("result", "clear error"):
                 keep = os.path.join(args.keep, "%s-%05d" % (outcome.replace(" ", "_"), n))
                 shutil.copytree(work, keep, ignore=shutil.ignore_patterns("out"))
@@ -196,9 +204,16 @@ def main():
                                                       target, rc, keep), flush=True)
         finally:
             shutil.rmtree(work, ignore_errors=True)
-        if (n + 1) % 100 == 0:
-            print("  %d so far: " % (n + 1) + ", ".join("%d %s" % (v, k) for k, v in counts.items()),
-                  flush=True)
+        with lock:
+            counts[outcome] += 1
+            done[0] += 1
+            if done[0] % 100 == 0:
+                print("  %d so far: " % done[0] +
+                      ", ".join("%d %s" % (v, k) for k, v in counts.items()), flush=True)
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool_:
+        for f in [pool_.submit(run_one, n) for n in range(args.n)]:
+            f.result()
     print("%d mutants on %d rank(s): " % (args.n, args.ranks) +
           ", ".join("%d %s" % (v, k) for k, v in counts.items()))
     return 1 if counts["unclear"] + counts["crash"] + counts["hang"] else 0

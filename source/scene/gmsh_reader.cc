@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -93,11 +94,24 @@ namespace meshtie
       throw InputError(what + ": cannot read the gmsh file '" + file_name +
                        "' ('File name' in subsection Mesh): " + why);
     };
+    // the numbers of a line, every word of it a whole finite number (a word
+    // that is not, '1e999', '0.5x', 'nan', is a broken file: deal.II's own
+    // reader would stop there and read garbage after it)
+    std::size_t i = 0;
     const auto numbers = [&](const std::string &line) {
-      std::istringstream s(line);
+      std::istringstream  s(line);
       std::vector<double> v;
-      for (double x; s >> x;)
-        v.push_back(x);
+      for (std::string word; s >> word;)
+        {
+          char *       end = nullptr;
+          const double x   = std::strtod(word.c_str(), &end);
+          if (end != word.c_str() + word.size() || !std::isfinite(x))
+            throw InputError(what + ": cannot read the gmsh file '" + file_name +
+                             "' ('File name' in subsection Mesh): line " + std::to_string(i) +
+                             " '" + line + "' has '" + word +
+                             "' where a finite number belongs.");
+          v.push_back(x);
+        }
       return v;
     };
 
@@ -107,7 +121,6 @@ namespace meshtie
         fail("node " + std::to_string(static_cast<long>(tag)) +
              " is defined twice in $Nodes; each node tag must be given once.");
     };
-    std::size_t i = 0;
     // a count of the file (nodes, elements, blocks, tags): a whole number
     // that the lines left can hold (a negative or huge count is a broken
     // file, not a request for memory)
@@ -210,7 +223,15 @@ namespace meshtie
             out << line << '\n';
             const std::string f = next();
             out << f << '\n';
-            const auto v = numbers(f);
+            std::vector<double> v;
+            try
+              {
+                v = numbers(f);
+              }
+            catch (const InputError &)
+              {
+                // (not a number at all: no gmsh file, a clearer message)
+              }
             if (v.size() < 2)
               fail("the $MeshFormat line '" + f + "' is not 'version file-type data-size'.");
             version = v[0];

@@ -149,6 +149,13 @@ namespace meshtie
     double algebraic_error = -1;
     /** What set the automatic tolerance's last energy target (for the log). */
     std::string algebraic_target_reason;
+    /**
+     * The factorization of a direct static solve, kept for the coarse level
+     * of the p-hierarchical estimate's solve (released after it).
+     */
+    std::shared_ptr<DirectFactorization> factorization;
+    /** Build the stiffness operator matrix-free whatever 'Type' says (that solve). */
+    bool force_matrix_free = false;
 
     /**
      * The p-hierarchical estimate's enriched scene and its solution, kept

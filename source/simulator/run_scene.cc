@@ -435,10 +435,10 @@ namespace meshtie
     const bool  static_mf =
       parameters.statics &&
       use_matrix_free(system, parameters.solver, parameters.modal && !modal_mf, why);
-    const bool matrix_free = static_mf || (!parameters.statics && modal_mf);
+    const bool matrix_free = cy.force_matrix_free || static_mf || (!parameters.statics && modal_mf);
     // (test mode: only when it changes the solver, the references stay short)
     if (parameters.solver.type == SolverParameters::Type::automatic && parameters.statics &&
-        (matrix_free || !parameters.test_mode))
+        !cy.force_matrix_free && (matrix_free || !parameters.test_mode))
       pcout << "Stiffness operator: " << (matrix_free ? "matrix-free" : "assembled matrix")
             << " (automatic: " << why << ")\n";
     if (!parameters.statics && parameters.modes.inner_solver == "auto" &&

@@ -43,7 +43,23 @@ namespace meshtie
         solve_to_estimate(cy, solution, stats);
       else
         {
-          stats              = solve_static(system, parameters.solver, solution);
+          // a direct solve keeps its factorization for the error estimate's
+          // solve at p + 1 (its coarse level: estimate_static_error())
+          unsigned int max_degree = 0;
+          for (const auto &body : cy.bodies)
+            max_degree = std::max(max_degree, body->parameters.fe_degree);
+          const bool keep =
+            parameters.solver.type == SolverParameters::Type::direct && !system.any_mixed() &&
+            parameters.error_estimate.method != ErrorEstimateParameters::Method::none &&
+            max_degree < 8;
+          stats = solve_static(system, parameters.solver, solution, nullptr, nullptr,
+                               keep ? &cy.factorization : nullptr);
+          // (a solve at the round-off floor of f - K u: the scene at p + 1
+          // factorized as well, the noise of both solves alike; the thin
+          // plate of aspect 100 at p = 3 gave an estimate of 0.0104 with the
+          // two levels, one just above its noise floor of 0.01)
+          if (stats.at_roundoff_floor)
+            cy.factorization.reset();
           cy.solve_accuracy  = parameters.solver.tolerance;
           cy.algebraic_error = stats.algebraic_error;
         }

@@ -39,9 +39,11 @@ namespace meshtie
 
   PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem &      system_,
                                            MatrixFreeElasticOperator &fine_,
-                                           const SolverParameters &   prm)
+                                           const SolverParameters &   prm,
+                                           const CoarseLevel *        coarse)
     : system(system_)
     , fine(fine_)
+    , given_coarse(coarse)
   {
     unsigned int max_degree = 1;
     for (const auto &b : system.bodies)
@@ -49,10 +51,17 @@ namespace meshtie
     degree = prm.smoother_degree > 0 ? prm.smoother_degree :
              max_degree <= 4         ? 4 :
                                        max_degree + 2;
-    build_coarse_space();
+    if (!given_coarse)
+      build_coarse_space();
     compute_diagonal();
     fine_.set_constrained_diagonal(diag);
-    build_transfer_and_coarse_matrix(prm);
+    if (given_coarse)
+      {
+        coarse_residual.reinit(given_coarse->owned, system.comm);
+        coarse_correction.reinit(coarse_residual);
+      }
+    else
+      build_transfer_and_coarse_matrix(prm);
     residual.reinit(diag);
     update.reinit(diag);
     work.reinit(diag);
@@ -625,9 +634,14 @@ namespace meshtie
     smooth(z, r, true);
     fine.vmult(work, z);
     work.sadd(-1., 1., r);
-    prolongation.Tvmult(coarse_residual, work);
-    coarse_amg.vmult(coarse_correction, coarse_residual);
-    prolongation.vmult(work, coarse_correction);
+    const TrilinosWrappers::SparseMatrix &p =
+      given_coarse ? given_coarse->prolongation : prolongation;
+    p.Tvmult(coarse_residual, work);
+    if (given_coarse)
+      given_coarse->solve(coarse_correction, coarse_residual);
+    else
+      coarse_amg.vmult(coarse_correction, coarse_residual);
+    p.vmult(work, coarse_correction);
     z += work;
     smooth(z, r, false);
   }

@@ -358,11 +358,36 @@ namespace meshtie
     }
   } // namespace
 
+  struct DirectFactorization::Data
+  {
+    SolverControl                  control{1, 0};
+    TrilinosWrappers::SolverDirect solver{control,
+                                          TrilinosWrappers::SolverDirect::AdditionalData(
+                                            false, "Amesos_Mumps")};
+  };
+
+  DirectFactorization::DirectFactorization(const TrilinosWrappers::SparseMatrix &matrix)
+    : data(std::make_unique<Data>())
+  {
+    data->solver.initialize(matrix);
+  }
+
+  DirectFactorization::~DirectFactorization() = default;
+
+  void
+  DirectFactorization::solve(TrilinosWrappers::MPI::Vector &      x,
+                             const TrilinosWrappers::MPI::Vector &b) const
+  {
+    data->solver.solve(x, b);
+  }
+
   SolveStatistics
-  solve_static(const ElasticSystem &          system,
-               const SolverParameters &       prm,
-               TrilinosWrappers::MPI::Vector &solution,
-               TrilinosWrappers::MPI::Vector *condensed)
+  solve_static(const ElasticSystem &                 system,
+               const SolverParameters &              prm,
+               TrilinosWrappers::MPI::Vector &       solution,
+               TrilinosWrappers::MPI::Vector *       condensed,
+               const CoarseLevel *                   coarse,
+               std::shared_ptr<DirectFactorization> *keep)
   {
     SolveStatistics stats;
     // a warm start: the condensed solution of an earlier solve of this system
@@ -451,20 +476,17 @@ namespace meshtie
         AssertThrow(!matrix_free && !pressure,
                     ExcMessage("a direct solve needs the assembled matrix"));
         stats.method = "direct (Amesos_Mumps)";
-        SolverControl                                control(1, 0);
-        TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Mumps");
-        TrilinosWrappers::SolverDirect                 solver(control, data);
         timer.restart();
-        solver.initialize(system.matrix);
-        stats.setup_time = timer.wall_time();
+        const auto solver = std::make_shared<DirectFactorization>(system.matrix);
+        stats.setup_time  = timer.wall_time();
         Timer solve_timer(system.comm, true);
         solution = 0;
-        solver.solve(solution, system.rhs);
+        solver->solve(solution, system.rhs);
         stats.relative_residual = true_residual();
         while (!good_enough(0.1) && stats.refinement_steps < max_corrections)
           {
             correction = 0;
-            solver.solve(correction, r);
+            solver->solve(correction, r);
             solution += correction;
             const double previous = stats.relative_residual;
             stats.relative_residual = true_residual();
@@ -475,31 +497,39 @@ namespace meshtie
         // the error left, in the energy norm: |K^-1 r|_K^2 = r . K^-1 r, one
         // more back-substitution (relative to |u|_K^2 = u . (f - r))
         correction = 0;
-        solver.solve(correction, r);
+        solver->solve(correction, r);
         stats.algebraic_error = std::sqrt(std::abs(correction * r) /
                                           std::max(std::abs(solution * system.rhs - solution * r),
                                                    std::numeric_limits<double>::min()));
         stats.solve_time = solve_timer.wall_time();
+        if (keep)
+          *keep = solver;
       }
     else
       {
         stats.iterative = true;
         // matrix-free: p-multigrid unless the low-order refined matrix is asked for
+        AssertThrow(!coarse || matrix_free,
+                    ExcMessage("a given coarse level needs the matrix-free operator"));
         const bool pmg = matrix_free &&
-                         (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
+                         (coarse ||
+                          prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
                           prm.preconditioner == SolverParameters::Preconditioner::automatic);
         const bool lor = !pmg && (matrix_free || use_low_order_refined(system, prm));
         timer.restart();
         if (pmg)
-          multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm);
+          multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm, coarse);
         stats.method = std::string(matrix_free ? "matrix-free CG (" :
                                    pressure    ? "AMG-GMRES (mixed u-p: " :
                                                  "AMG-CG (") +
-                       (pmg ? "p-multigrid: " + multigrid->smoother_description() +
+                       (coarse ? "two levels: " + multigrid->smoother_description() + ", " +
+                                   coarse->description :
+                        pmg    ? "p-multigrid: " + multigrid->smoother_description() +
                                 ", ML on the trilinear level" :
                               std::string("ML") + (lor ? " on the low-order refined matrix" : "")) +
                        (pressure ? " of the shear part, block triangular with the pressure mass" : "") +
-                       (prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
+                       (coarse                    ? ")" :
+                        prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
                                                     ", 3 translations)");
         if (pmg)
           {

@@ -148,6 +148,15 @@ main()
           "are whole numbers from 0 to 2147483647", "a node tag of 1e20");
   refused("bigref.msh", header + nodes_22(8) + "$Elements\n1\n1 5 2 1 1 1 2 3 4 5 6 7 3000000000\n$EndElements\n",
           "are whole numbers from 0 to 2147483647", "a node reference of 3e9");
+  // a word in a line of numbers that is not a whole finite number: the
+  // line's numbers up to it were read and deal.II's reader then took the
+  // word for the next line (a crash the fuzz found: '1\xc3\xb7' for '1')
+  refused("garbage.msh", header + "$Nodes\n1\n1 0 0 1\xc3\xb7\n$EndNodes\n",
+          "has '1\xc3\xb7' where a finite number belongs", "a coordinate followed by junk bytes");
+  refused("infinite.msh", header + "$Nodes\n1\n1 0 1e999 0\n$EndNodes\n",
+          "has '1e999' where a finite number belongs", "a coordinate beyond double precision");
+  refused("nan.msh", header + "$Nodes\n1\n1 nan 0 0\n$EndNodes\n",
+          "has 'nan' where a finite number belongs", "a NaN coordinate");
   // a gzip-compressed file
   refused("gzip.msh", std::string("\x1f\x8b\x08\x00", 4) + "rest", "gzip-compressed", "a gzip-compressed file");
   return unit::finish();

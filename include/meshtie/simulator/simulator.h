@@ -98,6 +98,15 @@ namespace meshtie
                           const StaticResults &                                          res,
                           const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
     /**
+     * The estimate's scene at p + 1 of a direct run (run_estimate.cc):
+     * matrix-free CG with two levels, the direct solve's factorization
+     * (cycle.factorization) as the coarse one, from the interpolated solution
+     * @p u; kept in cycle.enriched. Returns why it failed (empty: it did not).
+     */
+    std::string
+    solve_enriched_two_level(Cycle &                                                        cycle,
+                             const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    /**
      * Whether the static solve of @p cycle holds its algebraic error below
      * the estimated discretisation error ('Tolerance = automatic' with CG
      * and a p-hierarchical estimate).

@@ -18,6 +18,10 @@
  * K - sigma M, MatrixFreeElasticOperator::set_mass() before the
  * constructor), the smoother's diagonal and the coarse matrix have it too
  * (the coarse mass: the consistent one of the trilinear field).
+ *
+ * With a given coarse level (CoarseLevel: its prolongation and its solve,
+ * the p-hierarchical estimate's scene at p under its scene at p + 1), that
+ * replaces the trilinear one.
  */
 #ifndef meshtie_solvers_polynomial_multigrid_h
 #define meshtie_solvers_polynomial_multigrid_h
@@ -28,6 +32,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <meshtie/solvers/solver_parameters.h>
+#include <meshtie/solvers/static_solver.h>
 #include <meshtie/scene/dof_map.h>
 #include <meshtie/system/matrix_free_operator.h>
 
@@ -46,18 +51,23 @@ namespace meshtie
     /**
      * Build the coarse space, the transfer, the coarse matrix and its AMG,
      * and the fine-level smoother of @p fine (whose constrained rows get the
-     * diagonal of K). Collective.
+     * diagonal of K). With @p coarse, that coarse level instead of the
+     * trilinear one (kept by reference). Collective.
      */
     PolynomialMultigrid(const ElasticSystem &      system,
                         MatrixFreeElasticOperator &fine,
-                        const SolverParameters &   parameters);
+                        const SolverParameters &   parameters,
+                        const CoarseLevel *        coarse = nullptr);
     ~PolynomialMultigrid();
 
     /** z = M^-1 r: pre-smoothing, coarse correction, post-smoothing (symmetric). */
     void vmult(Vector &z, const Vector &r) const;
 
     /** DoFs of the coarse (trilinear) level over all ranks. */
-    types::global_dof_index n_coarse_dofs() const { return coarse_map.n_dofs(); }
+    types::global_dof_index n_coarse_dofs() const
+    {
+      return given_coarse ? given_coarse->n_dofs : coarse_map.n_dofs();
+    }
     /** Degree of the Chebyshev smoother and the largest eigenvalue estimate of D^-1 A. */
     unsigned int smoother_degree() const { return degree; }
     double       max_eigenvalue() const { return lambda_max; }
@@ -69,6 +79,8 @@ namespace meshtie
   private:
     const ElasticSystem &            system;
     const MatrixFreeElasticOperator &fine;
+    /** The coarse level given to the constructor (null: the trilinear one). */
+    const CoarseLevel *              given_coarse = nullptr;
     std::vector<std::unique_ptr<DoFHandler<3>>> coarse_dof_handlers;
     GlobalDoFMap                                coarse_map;
     /** Prolongation: rows the fine DoFs (constrained rows empty), columns the coarse ones. */

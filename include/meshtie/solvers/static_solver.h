@@ -13,6 +13,11 @@
 
 #include <deal.II/lac/trilinos_precondition.h>
 
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <functional>
+#include <memory>
 #include <string>
 
 class Epetra_MultiVector;
@@ -59,6 +64,44 @@ namespace meshtie
   };
 
   /**
+   * The factorization of a direct solve (Amesos MUMPS), kept for more solves
+   * with the same matrix: the coarse level of the p-hierarchical estimate's
+   * solve (solve_static(..., keep)).
+   */
+  class DirectFactorization
+  {
+  public:
+    /** Factorize @p matrix (collective). */
+    explicit DirectFactorization(const TrilinosWrappers::SparseMatrix &matrix);
+    ~DirectFactorization();
+    /** x = K^-1 b (collective). */
+    void solve(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b) const;
+
+  private:
+    struct Data;
+    std::unique_ptr<Data> data;
+  };
+
+  /**
+   * A coarse level given to the matrix-free solve instead of p-multigrid's
+   * trilinear one: its prolongation (rows: the owned DoFs of the system
+   * solved, constrained rows empty; columns: the coarse system's DoFs) and a
+   * solve of the coarse system. The p-hierarchical estimate solves the scene
+   * at p + 1 with the scene at p as its coarse level (the factorization of a
+   * direct run): two levels, Chebyshev smoothing at p + 1.
+   */
+  struct CoarseLevel
+  {
+    TrilinosWrappers::SparseMatrix prolongation;
+    IndexSet                       owned;
+    types::global_dof_index        n_dofs = 0;
+    std::function<void(TrilinosWrappers::MPI::Vector &, const TrilinosWrappers::MPI::Vector &)>
+                solve;
+    /** For the solver's description: "the factorization of the scene at p". */
+    std::string description;
+  };
+
+  /**
    * Set up ML AMG for @p matrix (K, or K - sigma M) with the rigid-body modes
    * of @p system as near-null space; returns the aggregation threshold used.
    */
@@ -88,12 +131,18 @@ namespace meshtie
    * its estimated relative algebraic error in energy is below that. With
    * @p condensed, the solution before the constraints are distributed is
    * kept there, and a @p condensed of this system's size is the start (a
-   * warm start: the same system solved further).
+   * warm start: the same system solved further, or an initial guess with
+   * the constrained rows at their prescribed values).
+   * With @p coarse (a matrix-free system): CG's preconditioner is two-level,
+   * Chebyshev smoothing on the operator and that coarse level. With @p keep
+   * (a direct solve): the factorization is kept there.
    */
-  SolveStatistics solve_static(const ElasticSystem &          system,
-                               const SolverParameters &       parameters,
-                               TrilinosWrappers::MPI::Vector &solution,
-                               TrilinosWrappers::MPI::Vector *condensed = nullptr);
+  SolveStatistics solve_static(const ElasticSystem &                 system,
+                               const SolverParameters &              parameters,
+                               TrilinosWrappers::MPI::Vector &       solution,
+                               TrilinosWrappers::MPI::Vector *       condensed = nullptr,
+                               const CoarseLevel *                   coarse    = nullptr,
+                               std::shared_ptr<DirectFactorization> *keep      = nullptr);
 } // namespace meshtie
 
 #endif
