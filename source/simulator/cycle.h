@@ -126,6 +126,8 @@ namespace meshtie
      * measured imbalance; 0 otherwise): the floor of their error estimates.
      */
     double reaction_accuracy = 0;
+    /** Why the reactions are known only to reaction_accuracy (for the estimate's line). */
+    std::string reaction_accuracy_reason;
     /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
     double von_mises_deviation = 0;
     /** Per tie pair: how well it held after the solve (filled by the static phase). */

@@ -554,7 +554,7 @@ namespace meshtie
         pcout << "Error estimate of reaction " << bodies[r.body]->parameters.name << '/'
               << r.condition << ": relative "
               << (cy.reaction_accuracy > 0 && rel < reaction_floor && parameters.test_mode ?
-                    std::string("below the reactions' accuracy (nearly incompressible body)") :
+                    "below the reactions' accuracy (" + cy.reaction_accuracy_reason + ")" :
                     figure(rel, reaction_floor))
               << '\n';
         est.reaction_names.push_back(bodies[r.body]->parameters.name + "/" + r.condition);

@@ -331,12 +331,28 @@ namespace meshtie
         // residual entries add up instead of cancelling: the imbalance, a sum
         // of them, is then up to sqrt(DoFs) x the relative residual;
         // measured 370 x on a slender beam of 8967 DoFs)
+        // (the imbalance is the sum of the residual's entries, f - K u a
+        // fraction 'residual' of |f|: where the prescribed displacements
+        // make |f| far larger than the balance's scale, a rigid motion
+        // prescribed to a 21606-DoF scene at p = 3 with CG, the limit scales
+        // with |f|: an imbalance of 9.6e-6 of 1e-6 E max|u| L from a
+        // relative residual of 4.9e-11)
         const double residual = std::max(parameters.solver.tolerance, stats.relative_residual);
-        const double limit    = std::max(
+        const double f_ratio =
+          balance_scale > 0 ? std::max(1., stats.rhs_norm / balance_scale) : 1.;
+        const double limit = std::max(
           {1e-8,
-           100 * residual,
-           cy.energy_stopped ? 10 * std::sqrt(double(system.dof_map.n_dofs())) * residual : 0.,
+           100 * residual * f_ratio,
+           cy.energy_stopped ?
+             10 * std::sqrt(double(system.dof_map.n_dofs())) * residual * f_ratio :
+             0.,
            1000 * std::numeric_limits<double>::epsilon() * ratio});
+        // a prescribed rigid motion: no strain energy (as the log says it,
+        // round-off below 1e-12 E max|u|^2 L), loads and reactions at
+        // round-off, the balance measured against 1e-6 of E max|u| L (a
+        // slender plate under a small load has a small force_scale too)
+        const bool rigid_motion = res.force_scale < 1e-6 * stiff_force &&
+                                  res.strain_energy < 1e-12 * stiff_force * res.max_displacement;
         // and it passes the solver's residual on to the reactions amplified
         // by up to lambda / (2 mu) (measured: AMG-GMRES to 4e-12 at nu =
         // 0.49999999 balances to 1e-5): explained, not failed
@@ -350,15 +366,36 @@ namespace meshtie
         else if (cy.energy_stopped && parameters.test_mode && balance > 1e-8 && balance <= limit)
           pcout << "Force balance (relative) = within the accuracy of the solve (its energy "
                    "target)\n";
+        else if (rigid_motion && balance > 1e-8 && balance <= limit)
+          {
+            // a prescribed rigid motion: no loads, no reactions, their
+            // round-off measured against E max|u| L / 1e6 (the check above
+            // with the limit from the residual of the prescribed
+            // displacements' right-hand side, f_ratio x that scale)
+            pcout << "Force balance (relative) = "
+                  << (parameters.test_mode ? std::string("within the solve's residual") :
+                                             num(balance, 2) + " of 1e-6 E max|u| L, the solve's "
+                                             "residual")
+                  << " (no loads and no reactions: a prescribed rigid motion, whose "
+                     "displacements make the right-hand side"
+                  << (parameters.test_mode ? std::string(" far") : " " + num(f_ratio, 2) + " x")
+                  << " larger than that scale)\n";
+          }
         else if (incompressible_share && parameters.test_mode)
           pcout << "Force balance (relative) = within 100 x the relative residual x lambda / (2 mu)\n";
         else
           pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
         jr["force_balance_relative"] = balance;
         // (and the reactions, and estimates of them, are known only to that)
-        if (incompressible_share)
+        if (rigid_motion && balance > 1e-8 && balance <= limit)
+          {
+            cy.reaction_accuracy        = balance;
+            cy.reaction_accuracy_reason = "a prescribed rigid motion";
+          }
+        else if (incompressible_share)
           {
             cy.reaction_accuracy = balance;
+            cy.reaction_accuracy_reason = "nearly incompressible body";
             pcout << "Warning: the reactions balance the applied loads only to "
                 << (parameters.test_mode ? std::string("more than 1e-8") : num(balance, 2))
                 << " (relative): body " << stiffest << " is nearly incompressible (lambda / "
@@ -368,13 +405,14 @@ namespace meshtie
                    "to 1e-8 lower 'Tolerance' in subsection Solver by that factor, or use "
                    "'Type = direct'.\n";
           }
-        else if (balance > 1e-6 && balance <= limit)
+        else if (balance > 1e-6 && balance <= limit && !rigid_motion)
           {
             // passed only because the solve stopped with a large residual
             // (on its energy target: cells far smaller than their
             // neighbours keep a residual that costs no energy): the check
             // passed is a bound this loose, so say so
             cy.reaction_accuracy = balance;
+            cy.reaction_accuracy_reason = "the solve's residual";
             // (test mode: bounds, not the digits of round-off and residuals)
             pcout << "Warning: the reactions balance the applied loads only to "
                   << (parameters.test_mode ? std::string("more than 1e-6") : num(balance, 2))
@@ -422,8 +460,11 @@ namespace meshtie
               pcout << " (taken on the body's surface, " << num(pv.distance, 2) << " outside)";
             pcout << '\n';
             // (components below 1e-2 of the stress there print as 0: their
-            // last digits would be the solver's round-off)
-            const double s_zero = 1e-2 * std::max(stress_zero, pv.von_mises);
+            // last digits would be the solver's round-off; and below the
+            // stress round-off of the scene, as the bodies' principal
+            // stresses: a prescribed rigid motion printed 3.2e-10 on one
+            // rank and 3.23e-10 on two)
+            const double s_zero = std::max(stress_zero, 1e-2 * pv.von_mises);
             pcout << "Probe " << vec(pv.point) << " stress: von Mises "
                   << (pv.von_mises <= stress_zero ? std::string("0 (round-off)") : num(pv.von_mises))
                   << "; xx yy zz = "

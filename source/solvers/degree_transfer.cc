@@ -217,7 +217,9 @@ namespace meshtie
           for (unsigned int j = 0; j < t.n(); ++j)
             if (t(c.second, j) != 0)
               v += t(c.second, j) * values[coarse_index[b][c.first][j]];
-          x(g) = fine.constraints.is_constrained(g) ? fine.constraints.get_inhomogeneity(g) : v;
+          // (the fine system solves for u - its translation: ElasticSystem::translation)
+          x(g) = fine.constraints.is_constrained(g) ? fine.constraints.get_inhomogeneity(g) :
+                                                      v - fine.translation[c.first];
         }
     });
     x.compress(VectorOperation::insert);

@@ -412,6 +412,7 @@ namespace meshtie
         if (condensed)
           *condensed = solution;
         system.constraints.distribute(solution);
+        system.add_translation(solution);
         return stats;
       }
 
@@ -680,6 +681,7 @@ namespace meshtie
         stats.solve_time = solve_timer.wall_time();
       }
 
+    stats.rhs_norm          = rhs_norm;
     stats.at_roundoff_floor = stats.relative_residual > prm.tolerance && !stats.met_energy_target;
     if (!stats.met_energy_target && !good_enough(1.))
       {
@@ -710,6 +712,7 @@ namespace meshtie
     if (condensed)
       *condensed = solution;
     system.constraints.distribute(solution);
+    system.add_translation(solution);
     return stats;
   }
 } // namespace meshtie

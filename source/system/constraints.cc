@@ -12,6 +12,8 @@
 #include <meshtie/system/elastic_system.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -261,6 +263,7 @@ namespace meshtie
     for (const auto &line : constraints.get_lines())
       if (line.inhomogeneity != 0)
         constraints.set_inhomogeneity(line.index, 0.);
+    translation = Tensor<1, 3>();
   }
 
   void
@@ -320,5 +323,73 @@ namespace meshtie
     constraints.reinit(relevant_dofs);
     fill(constraints, known);
     constraints.close();
+    remove_translation();
+  }
+
+  void
+  ElasticSystem::remove_translation()
+  {
+    translation = Tensor<1, 3>();
+    // the global numbering keeps the components of a node consecutive
+    // (dof_map.h): component = index % 3, checked on the owned DoFs
+    bool triples = true;
+    for (unsigned int b = 0; b < bodies.size(); ++b)
+      for (unsigned int k = 0; k < nodal_data[b].components.size(); ++k)
+        triples = triples && (dof_map.first_owned(b) + k) % 3 == nodal_data[b].components[k];
+    if (Utilities::MPI::logical_or(!triples, comm))
+      return;
+    // the prescribed values of single components (the owned plain lines)
+    std::array<double, 3> sum{}, count{}, low, high;
+    low.fill(std::numeric_limits<double>::max());
+    high.fill(-std::numeric_limits<double>::max());
+    for (const auto &line : dirichlet.get_lines())
+      if (line.entries.empty() && dof_map.locally_owned.is_element(line.index))
+        {
+          const unsigned int c = line.index % 3;
+          sum[c] += line.inhomogeneity;
+          count[c] += 1;
+          low[c]  = std::min(low[c], line.inhomogeneity);
+          high[c] = std::max(high[c], line.inhomogeneity);
+        }
+    double spread = 0;
+    for (unsigned int c = 0; c < 3; ++c)
+      {
+        sum[c]   = Utilities::MPI::sum(sum[c], comm);
+        count[c] = Utilities::MPI::sum(count[c], comm);
+        low[c]   = Utilities::MPI::min(low[c], comm);
+        high[c]  = Utilities::MPI::max(high[c], comm);
+        if (count[c] > 0)
+          {
+            translation[c] = sum[c] / count[c];
+            spread         = std::max(spread, high[c] - low[c]);
+          }
+      }
+    if (!(translation.norm() > 10 * spread))
+      {
+        translation = Tensor<1, 3>();
+        return;
+      }
+    // u_i = sum_j a_ij u_j + b_i becomes, with u = w + t,
+    // w_i = sum_j a_ij w_j + b_i + sum_j a_ij t_c(j) - t_c(i) (the ties'
+    // weights sum to one per component: their lines stay homogeneous, up to
+    // round-off, which is dropped)
+    for (const auto &line : constraints.get_lines())
+      {
+        double b = line.inhomogeneity - translation[line.index % 3];
+        for (const auto &e : line.entries)
+          b += e.second * translation[e.first % 3];
+        constraints.set_inhomogeneity(line.index,
+                                      std::abs(b) <= 1e-12 * translation.norm() ? 0. : b);
+      }
+  }
+
+  void
+  ElasticSystem::add_translation(TrilinosWrappers::MPI::Vector &u) const
+  {
+    if (translation.norm() == 0)
+      return;
+    for (const auto i : dof_map.locally_owned)
+      u(i) += translation[i % 3];
+    u.compress(VectorOperation::add);
   }
 } // namespace meshtie

@@ -35,6 +35,12 @@ namespace meshtie
     unsigned int iterations = 0;
     /** ||f - K u|| / ||f|| of the condensed system, computed after the solve. */
     double relative_residual = 0;
+    /**
+     * ||f|| of that (with a matrix-free operator its constrained rows hold
+     * d_i g_i): prescribed displacements can make it far larger than the
+     * loads and reactions (a prescribed rigid motion has neither).
+     */
+    double rhs_norm = 0;
     /** Corrections u += K^-1 (f - K u) after the first solve (restarts of CG). */
     unsigned int refinement_steps = 0;
     /** The residual is above 'Tolerance' but at the round-off floor of f - K u. */

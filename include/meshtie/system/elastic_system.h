@@ -80,6 +80,8 @@ namespace meshtie
     void setup_dofs();
     /** Support points and components of the owned DoFs (again after moving nodes). */
     void compute_nodal_data();
+    /** Take the prescribed displacements' common translation out of the constraints (translation). */
+    void remove_translation();
     /**
      * Dirichlet (and hanging-node) conditions of all bodies, closed, in
      * `dirichlet`. Two prescribed displacements that give one DoF different
@@ -92,6 +94,20 @@ namespace meshtie
      * constraint become locally relevant) and closed.
      */
     void setup_constraints(const std::vector<TieLine> &tie_lines);
+    /**
+     * The translation taken out of the prescribed displacements (0: none):
+     * where their values share a translation more than 10 x their spread (a
+     * linear field in absolute coordinates on a scene far from the origin),
+     * the closed constraints prescribe u - translation, the solve finds that
+     * (a translation strains nothing and every tie reproduces it) and
+     * add_translation() adds it back. Without it a residual relative to the
+     * loads that the translation makes is relative to the wrong scale: the
+     * patch test shifted by 1e4 came out with an energy error of 4e-5 from a
+     * relative residual of 5e-10.
+     */
+    Tensor<1, 3> translation;
+    /** u += translation at every owned DoF (a solution of the constraints above). */
+    void add_translation(TrilinosWrappers::MPI::Vector &u) const;
     /**
      * Set every inhomogeneity of the closed constraints to zero (prescribed
      * displacements become supports): a modal analysis after a static one on
