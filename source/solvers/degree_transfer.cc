@@ -43,6 +43,53 @@ namespace meshtie
       return table;
     }
 
+    /** Each owned DoF of the fine system handled once, on the first cell that has it. */
+    struct OwnedVisits
+    {
+      explicit OwnedVisits(const IndexSet &owned)
+        : owned(owned)
+        , first(owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0)
+        , done(owned.n_elements(), false)
+      {}
+      bool
+      pending(const types::global_dof_index g) const
+      {
+        return owned.is_element(g) && !done[g - first];
+      }
+      /** True on the first visit of an owned @p g (and marks it). */
+      bool
+      first_time(const types::global_dof_index g)
+      {
+        if (!pending(g))
+          return false;
+        done[g - first] = true;
+        return true;
+      }
+      const IndexSet &        owned;
+      types::global_dof_index first;
+      std::vector<bool>       done;
+    };
+
+    /** Per body: interpolation_table() of its coarse and fine scalar elements. */
+    std::vector<FullMatrix<double>>
+    interpolation_tables(const ElasticSystem &coarse, const ElasticSystem &fine)
+    {
+      std::vector<FullMatrix<double>> tables;
+      for (unsigned int b = 0; b < fine.bodies.size(); ++b)
+        tables.push_back(interpolation_table(coarse.bodies[b]->scalar_fe, fine.bodies[b]->scalar_fe));
+      return tables;
+    }
+
+    /** Per body: system_indices() of its vector element in @p coarse. */
+    std::vector<std::vector<std::vector<unsigned int>>>
+    coarse_system_indices(const ElasticSystem &coarse)
+    {
+      std::vector<std::vector<std::vector<unsigned int>>> indices;
+      for (const auto &body : coarse.bodies)
+        indices.push_back(system_indices(body->fe));
+      return indices;
+    }
+
     /**
      * f(b, fine cell, coarse cell) for every cell of @p fine this rank owns,
      * with the same cell of @p coarse (checked: owned here too, the same
@@ -85,14 +132,9 @@ namespace meshtie
     const auto &owned = fine.dof_map.locally_owned;
     const auto  first = owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0;
     std::vector<Row>  rows(owned.n_elements());
-    std::vector<bool> done(owned.n_elements(), false);
-    std::vector<FullMatrix<double>>                     tables;
-    std::vector<std::vector<std::vector<unsigned int>>> coarse_index;
-    for (unsigned int b = 0; b < fine.bodies.size(); ++b)
-      {
-        tables.push_back(interpolation_table(coarse.bodies[b]->scalar_fe, fine.bodies[b]->scalar_fe));
-        coarse_index.push_back(system_indices(coarse.bodies[b]->fe));
-      }
+    OwnedVisits       visits(owned);
+    const auto tables       = interpolation_tables(coarse, fine);
+    const auto coarse_index = coarse_system_indices(coarse);
 
     std::vector<types::global_dof_index> fi, ci;
     // per coarse DoF of the cell: itself, or its masters (none: Dirichlet)
@@ -106,7 +148,7 @@ namespace meshtie
       fine.dof_map.to_global(b, fi);
       bool any = false;
       for (unsigned int i = 0; i < fi.size(); ++i)
-        if (owned.is_element(fi[i]) && !done[fi[i] - first])
+        if (visits.pending(fi[i]))
           any = true;
       if (!any)
         return;
@@ -126,9 +168,8 @@ namespace meshtie
       for (unsigned int i = 0; i < fi.size(); ++i)
         {
           const auto g = fi[i];
-          if (!owned.is_element(g) || done[g - first])
+          if (!visits.first_time(g))
             continue;
-          done[g - first] = true;
           if (fine.constraints.is_constrained(g))
             continue;
           const auto c   = ffe.system_to_component_index(i);
@@ -187,15 +228,9 @@ namespace meshtie
   {
     const auto &owned = fine.dof_map.locally_owned;
     x.reinit(owned, fine.comm);
-    const auto        first = owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0;
-    std::vector<bool> done(owned.n_elements(), false);
-    std::vector<FullMatrix<double>>                     tables;
-    std::vector<std::vector<std::vector<unsigned int>>> coarse_index;
-    for (unsigned int b = 0; b < fine.bodies.size(); ++b)
-      {
-        tables.push_back(interpolation_table(coarse.bodies[b]->scalar_fe, fine.bodies[b]->scalar_fe));
-        coarse_index.push_back(system_indices(coarse.bodies[b]->fe));
-      }
+    OwnedVisits visits(owned);
+    const auto tables       = interpolation_tables(coarse, fine);
+    const auto coarse_index = coarse_system_indices(coarse);
     std::vector<types::global_dof_index> fi;
     Vector<double>                       values;
     for_each_cell_pair(coarse, fine, [&](const unsigned int b, const auto &cell, const auto &other) {
@@ -209,9 +244,8 @@ namespace meshtie
       for (unsigned int i = 0; i < fi.size(); ++i)
         {
           const auto g = fi[i];
-          if (!owned.is_element(g) || done[g - first])
+          if (!visits.first_time(g))
             continue;
-          done[g - first] = true;
           const auto c = ffe.system_to_component_index(i);
           double     v = 0;
           for (unsigned int j = 0; j < t.n(); ++j)
