@@ -17,7 +17,7 @@ suite that reads the original mesh, pointed at the mutant.
 
 Each run's outcome:
   result       exit 0
-  clear error  exit 1 with meshtie's 'meshtie: error' or 'Error:' line, printed once per
+  clear error  exit 1, 5 or 6 with meshtie's 'meshtie: error' or 'Error:' line, printed once per
                message (under MPI: rank 0 only), no deal.II wording
   unclear      a non-zero exit whose message is deal.II's ('An error occurred in
                line', 'Stacktrace'), a message printed by several ranks, or none
@@ -114,7 +114,13 @@ def classify(rc, timed_out, stdout, stderr, ranks):
         return "hang"
     if rc == 0:
         return "result"
-    if rc < 0 or rc not in (1,):
+    # meshtie's statuses (README, "Exit status"): 1 input error, 5 failed
+    # computation, 6 failed verification are its own clear errors; 4 (a rank
+    # out of memory) is no answer to a broken input; 3 (internal), signals and
+    # any other status are crashes
+    if rc == 4:
+        return "unclear"
+    if rc < 0 or rc not in (1, 5, 6):
         return "crash"
     if "An error occurred in line" in text or "Stacktrace" in text:
         return "unclear"

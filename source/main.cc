@@ -4,6 +4,7 @@
 #include <deal.II/base/revision.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/exit_status.h>
 #include <meshtie/base/log.h>
 #include <meshtie/simulator/parameters.h>
 #include <meshtie/simulator/simulator.h>
@@ -321,35 +322,43 @@ main(int argc, char **argv)
   catch (const InputError &e)
     {
       report_input_error(e, is_root);
-      return 1;
+      return exit_input_error;
+    }
+  catch (const VerificationError &e)
+    {
+      if (is_root)
+        std::cerr << "meshtie: error: " << e.what() << std::endl;
+      return exit_failed_verification;
     }
   catch (const ComputationError &e)
     {
       if (is_root)
         std::cerr << "meshtie: error: " << e.what() << std::endl;
-      return 1;
+      return exit_failed_computation;
     }
   catch (const PhaseError &e)
     {
       // met by one rank, which says so; the others may wait in a collective call
       std::cerr << "meshtie: error on MPI rank " << Utilities::MPI::this_mpi_process(comm) << " "
                 << e.what() << std::endl;
+      const int status = dynamic_cast<const OutOfMemoryError *>(&e) ? exit_out_of_memory :
+                                                                      exit_internal_error;
       if (Utilities::MPI::n_mpi_processes(comm) > 1)
-        MPI_Abort(comm, 4);
-      return 4;
+        MPI_Abort(comm, status);
+      return status;
     }
   catch (const std::exception &e)
     {
       std::cerr << "meshtie: internal error on MPI rank "
                 << Utilities::MPI::this_mpi_process(comm) << ":\n"
                 << e.what() << std::endl;
-      MPI_Abort(comm, 3);
+      MPI_Abort(comm, exit_internal_error);
     }
   catch (...)
     {
       std::cerr << "meshtie: unknown internal error on MPI rank "
                 << Utilities::MPI::this_mpi_process(comm) << std::endl;
-      MPI_Abort(comm, 3);
+      MPI_Abort(comm, exit_internal_error);
     }
   return 0;
 }

@@ -65,8 +65,28 @@ main(int argc, char **argv)
       std::fclose(err);
     }
   std::remove(err_name);
-  const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  std::cout << (failed ? "meshtie exited with a non-zero status, as expected\n" :
-                         "meshtie exited with status 0 but should have failed\n");
-  return failed ? 0 : 1;
+  // the status names the kind of failure (README, "Exit status")
+  if (!WIFEXITED(status))
+    {
+      std::cout << "meshtie did not exit (killed by a signal), but should have failed with "
+                   "its own message\n";
+      return 1;
+    }
+  const int   code    = WEXITSTATUS(status);
+  const char *kinds[] = {"success",
+                         "input error",
+                         "usage",
+                         "internal error",
+                         "out of memory",
+                         "failed computation",
+                         "failed verification"};
+  if (code == 0)
+    {
+      std::cout << "meshtie exited with status 0 but should have failed\n";
+      return 1;
+    }
+  std::cout << "meshtie exited with status " << code << " ("
+            << (code < 7 ? kinds[code] : "unknown") << "), as expected\n";
+  // an internal error is a defect, not the clear message a test expects
+  return code == 3 ? 1 : 0;
 }

@@ -1,6 +1,7 @@
 #include <deal.II/base/timer.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/exit_status.h>
 #include <meshtie/base/format.h>
 #include <meshtie/output/error_estimate.h>
 #include <meshtie/output/exact_solution.h>
@@ -605,7 +606,7 @@ namespace meshtie
       }
     cy.json["error_estimate"] = je;
     if (!outside.empty())
-      throw ComputationError("verification failed (subsection Verification): the effectivity "
+      throw VerificationError("verification failed (subsection Verification): the effectivity "
                              "of the error estimate is outside 'Effectivity range' = [" +
                              num(range[0]) + ", " + num(range[1]) + "]:" + outside);
     return d.cell_energy;

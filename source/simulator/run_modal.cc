@@ -1,6 +1,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/exit_status.h>
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/output_folder.h>
@@ -429,7 +430,7 @@ namespace meshtie
                        << parameters.verification.frequency_tolerance;
           }
         if (!failures.str().empty())
-          throw ComputationError("verification failed (subsection Verification):" +
+          throw VerificationError("verification failed (subsection Verification):" +
                                  failures.str());
         // (below 1e-9: the references' own digits and the solver's tolerance)
         pcout << "Reference frequencies: largest relative deviation " << num_or_below(worst, 1e-9, 3)
@@ -470,7 +471,7 @@ namespace meshtie
                 cy.json["modal_error_estimate"]["effectivity"] = jeff;
               }
             if (!outside.empty())
-              throw ComputationError("verification failed (subsection Verification): the "
+              throw VerificationError("verification failed (subsection Verification): the "
                                      "effectivity of the frequency error estimate is outside "
                                      "'Effectivity range' = [" + num(range[0]) + ", " +
                                      num(range[1]) + "]:" + outside);

@@ -1,6 +1,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/exit_status.h>
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/output_folder.h>
@@ -130,7 +131,7 @@ namespace meshtie
               << " larger than f (a badly conditioned stiffness matrix: thin parts, "
                  "stiffness contrasts). The solution is as accurate as the matrix allows.\n";
       if (bound > 0 && stats.iterations > bound)
-        throw ComputationError(
+        throw VerificationError(
           "verification failed (subsection Verification): the static solver needed " +
           std::to_string(stats.iterations) + " iterations, more than 'Maximum solver "
           "iterations' = " + std::to_string(bound) + ".");

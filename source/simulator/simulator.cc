@@ -4,6 +4,7 @@
 #include <deal.II/base/utilities.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/exit_status.h>
 #include <meshtie/base/format.h>
 #include <meshtie/base/log.h>
 #include <meshtie/output/output_folder.h>
@@ -162,7 +163,7 @@ namespace meshtie
       }
     catch (const std::bad_alloc &)
       {
-        throw PhaseError(phase,
+        throw OutOfMemoryError(phase,
                          "out of memory on this rank.",
                          "The scene needs more memory than the machine could give: use fewer "
                          "cells or lower degrees, or more nodes (each rank holds its share).");
@@ -257,7 +258,7 @@ namespace meshtie
     folder->write_summary(summary);
     folder.reset();
     if (!verification_failure.empty())
-      throw ComputationError(verification_failure +
+      throw VerificationError(verification_failure +
                              (target_failure.empty() ? std::string() : "; and " + target_failure));
     if (!target_failure.empty())
       throw ComputationError(target_failure);
@@ -274,7 +275,7 @@ namespace meshtie
     if (records.empty())
       {
         if (!failures.str().empty())
-          throw ComputationError("verification failed (subsection Verification):" +
+          throw VerificationError("verification failed (subsection Verification):" +
                                  failures.str());
         return;
       }
@@ -319,7 +320,9 @@ namespace meshtie
                     num_or_below(dev, noise, 3))
               << '\n';
         if (!(dev <= v.probe_tolerance))
-          failures << "\n  probe " << i << " displacement " << vec(last.probes[i])
+          // (components below 1e-10 of the larger of both print as 0: round-off)
+          failures << "\n  probe " << i << " displacement "
+                   << vec(last.probes[i], std::max(last.probes[i].norm(), ref.norm()))
                    << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
                    << " (relative), more than " << v.probe_tolerance;
       }
@@ -346,7 +349,7 @@ namespace meshtie
                << num(last.von_mises_deviation, 3) << " (relative), more than 'Maximum von "
                   "Mises deviation' = " << v.max_von_mises_deviation;
     if (!failures.str().empty())
-      throw ComputationError("verification failed (subsection Verification):" + failures.str());
+      throw VerificationError("verification failed (subsection Verification):" + failures.str());
     if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
         v.expected_l2_rate > 0 || v.exact_volume > 0 ||
         v.expected_energy_rate > 0 || !v.probe_references.empty() ||
