@@ -27,7 +27,9 @@ cantilever deck:
 6. a deck in a job folder that includes a file beside it ('include
    common.prm'), run from another working directory: the include is found
    beside the deck (as meshes are), the answer is the whole deck's; a bad
-   value in the included file names that file and its line.
+   value in the included file names that file and its line;
+7. `meshtie --dry-run deck.prm` on 1 and 2 ranks: exit 0, nothing solved,
+   the cells per rank in summary.json; without a file: usage, exit 2.
 
 Prints what it checked; exits non-zero on the first failed check.
 """
@@ -260,6 +262,28 @@ def main():
         fail("a bad value in the included file: expected its file and line %d:\n%s" % (line, r.stdout + r.stderr))
     print("6. 'include common.prm' beside a deck run from another folder: found, the answer of the whole "
           "deck; a bad value there named as 'Line <%d> of file <job/common.prm>'" % line)
+
+    # ---- 7. --dry-run: built and checked, nothing solved, the work per rank
+    deck = DECK.format(p=2, directory="results-dry")
+    with open(os.path.join(work, "dry.prm"), "w") as f:
+        f.write(deck)
+    for ranks in (1, 2):
+        command = ([meshtie] if ranks == 1 else ["mpirun", "-np", "2", "--oversubscribe", meshtie])
+        r = run(command + ["--dry-run", "dry.prm"], work)
+        if r.returncode != 0 or "Dry run: the scene is built and checked" not in r.stdout:
+            fail("--dry-run on %d rank(s):\n%s" % (ranks, r.stdout + r.stderr))
+        if "Solver:" in r.stdout or "Max |u|" in r.stdout:
+            fail("--dry-run solved:\n" + r.stdout)
+        with open(os.path.join(work, "results-dry", "summary.json")) as f:
+            summary = json.load(f)
+        cells = summary["cycles"][0]["dry_run"]["cells"]
+        if not summary.get("dry_run") or cells["mean"] * ranks != 4 or cells["max"] > 4:
+            fail("--dry-run's summary on %d rank(s): %s" % (ranks, summary.get("cycles")))
+    r = run([meshtie, "--dry-run"], work)
+    if r.returncode != 2:
+        fail("--dry-run without a file: exit %d, expected 2 (usage)" % r.returncode)
+    print("7. --dry-run on 1 and 2 ranks: built and checked, nothing solved, the cells, DoFs and tie "
+          "rows per rank in the log and summary.json; without a file: usage (exit 2)")
 
     shutil.rmtree(work, ignore_errors=True)
     print("command-line overrides: all checks passed")

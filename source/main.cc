@@ -29,6 +29,9 @@ namespace
            "  meshtie - < FILE.prm              the same, the parameters from standard input\n"
            "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
            "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
+           "  meshtie --dry-run FILE.prm        build and check the meshes, DoFs, ties and\n"
+           "                                    supports, print the cells, DoFs and tie rows\n"
+           "                                    per rank and the solver, solve nothing\n"
            "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
            "                                    and default (for the names in FILE, if given);\n"
            "                                    with --json as JSON (value, default, pattern, text)\n"
@@ -242,6 +245,8 @@ namespace
         const bool validate = args[0] == "--validate";
         if (!validate && args.size() == 1 && (args[0][0] != '-' || args[0] == "-"))
           return -1; // a run
+        if (args[0] == "--dry-run" && args.size() == 2 && (args[1][0] != '-' || args[1] == "-"))
+          return -1; // a run that stops before the assembly
         const std::string file = validate ? (args.size() > 1 ? args[1] : "") : args[0];
         if (file.empty() || (file[0] == '-' && file != "-") || args.size() > (validate ? 2u : 1u))
           {
@@ -302,7 +307,10 @@ main(int argc, char **argv)
     {
       ParameterHandler prm;
       Parameters       parameters;
-      const CommandLine cl = split_command_line(args);
+      CommandLine cl = split_command_line(args);
+      const bool  dry_run = cl.words[0] == "--dry-run";
+      if (dry_run)
+        cl.words.erase(cl.words.begin());
       if (cl.words[0] == "-")
         {
           // standard input reaches rank 0 only (mpirun forwards it there)
@@ -316,6 +324,7 @@ main(int argc, char **argv)
         }
       else
         parameters.read(cl.words[0], prm, cl.overrides);
+      parameters.dry_run = dry_run;
       Simulator simulator(parameters, prm, comm);
       simulator.run();
     }

@@ -11,6 +11,7 @@
 
 #include "cycle.h"
 
+#include <array>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -101,7 +102,8 @@ namespace meshtie
 
 
     std::vector<CycleRecord> records;
-    if (parameters.target.enabled())
+    // (a dry run builds the first scene: the target mode's first step too)
+    if (parameters.target.enabled() && !parameters.dry_run)
       run_target(cycles, records);
     else
       for (unsigned int cycle = 0; cycle < parameters.verification.refinement_cycles; ++cycle)
@@ -113,6 +115,11 @@ namespace meshtie
           in_phase("distributing the DoFs", [&] { build_system(cy); });
           in_phase("building the ties", [&] { build_ties(cy); });
           in_phase("checking the supports", [&] { check_supports(cy); });
+          if (parameters.dry_run)
+            {
+              report_dry_run(cy);
+              return;
+            }
           in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
           if (parameters.statics)
             in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
@@ -125,6 +132,67 @@ namespace meshtie
     if (!parameters.target.enabled())
       report_convergence(records);
     finish(records);
+  }
+
+  void
+  Simulator::report_dry_run(Cycle &cy)
+  {
+    const ElasticSystem &system = *cy.system;
+    const auto           spread = [&](const double x) {
+      const double n = Utilities::MPI::n_mpi_processes(comm);
+      return std::array<double, 3>{{Utilities::MPI::min(x, comm),
+                                   Utilities::MPI::sum(x, comm) / n,
+                                   Utilities::MPI::max(x, comm)}};
+    };
+    double cells = 0;
+    for (const auto &body : cy.bodies)
+      cells += body->triangulation->n_locally_owned_active_cells();
+    const auto c = spread(cells);
+    const auto d = spread(system.dof_map.locally_owned.n_elements());
+    const auto t = spread(cy.ties ? cy.ties->lines.size() : 0);
+    const auto m = spread(peak_memory_mb());
+    Json       j;
+    const auto line = [&](const std::string &name, const std::array<double, 3> &v) {
+      pcout << "  " << name << " per rank: min " << num(v[0], 6) << ", mean " << num(v[1], 6)
+            << ", max " << num(v[2], 6) << (v[1] > 0 ? " (max / mean " + num(v[2] / v[1], 3) + ")" : "")
+            << '\n';
+      Json e;
+      e["min"]  = v[0];
+      e["mean"] = v[1];
+      e["max"]  = v[2];
+      return e;
+    };
+    std::string why;
+    const bool  mf = parameters.statics &&
+                    use_matrix_free(system, parameters.solver, parameters.modal, why);
+    pcout << "Dry run: the scene is built and checked, nothing is assembled or solved ("
+          << Utilities::MPI::n_mpi_processes(comm) << " MPI rank"
+          << (Utilities::MPI::n_mpi_processes(comm) > 1 ? "s" : "") << ")\n";
+    j["cells"]         = line("cells", c);
+    j["dofs"]          = line("DoFs", d);
+    j["tie_rows"]      = line("tie rows", t);
+    // (not in test mode: the memory differs from machine to machine)
+    if (!parameters.test_mode)
+      j["peak_memory_mb"] = line("peak memory so far (MB)", m);
+    if (parameters.statics)
+      {
+        const std::string solver =
+          parameters.solver.type == SolverParameters::Type::direct ? "direct (Amesos_Mumps)" :
+          mf                                                        ? "matrix-free CG" :
+                                                                      "AMG-CG";
+        pcout << "  static solve: " << solver << (why.empty() ? std::string() : " (" + why + ")")
+              << '\n';
+        j["static_solver"] = solver;
+      }
+    cy.json["dry_run"] = j;
+    cy.json["phases"]  = cy.phases;
+    Json cycles        = Json::array();
+    cycles.push_back(cy.json);
+    summary["cycles"]       = cycles;
+    summary["dry_run"]      = true;
+    summary["verification"] = "not run (dry run)";
+    folder->write_summary(summary);
+    folder.reset();
   }
 
   void

@@ -57,6 +57,12 @@ namespace meshtie
     TargetAccuracyParameters        target;
     /** `Test mode`: no banner, no timings, no graphics, fixed-format output. */
     bool test_mode = false;
+    /**
+     * `meshtie --dry-run FILE`: the meshes, DoFs, ties and supports built and
+     * checked, the work and memory per rank and the solver reported, nothing
+     * assembled or solved (not a parameter of the file).
+     */
+    bool dry_run = false;
 
     /**
      * Read @p filename (pre-scan for the named lists, declaration, strict

@@ -151,6 +151,12 @@ namespace meshtie
     void build_enriched(const Cycle &cycle, Cycle &fine);
     /** A modal analysis of the cycle's scene (after its static one, if any). */
     void run_modal_analysis(Cycle &cy);
+    /**
+     * `--dry-run` (simulator.cc): what the scene of @p cy costs per rank
+     * (cells, DoFs, tie rows: min, mean, max), the memory estimate and the
+     * static solver the run would use; the summary written, no solve.
+     */
+    void report_dry_run(Cycle &cy);
     void report_convergence(const std::vector<CycleRecord> &records);
     /** Verification verdict, then summary.json (last). */
     void finish(const std::vector<CycleRecord> &records);
