@@ -14,6 +14,7 @@
 #include <deal.II/lac/solver_cg.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
@@ -91,6 +92,14 @@ namespace meshtie
       virtual double lambda_max() const = 0;
 
       mutable unsigned long long inner_iterations = 0;
+      /**
+       * CG iterations an inner solve may take (cg_solve); the subspace
+       * iteration of the modal error estimate sets fewer (its solves to 1e-2
+       * take 5-40 where the preconditioner suits the cells) and fails with
+       * slow_solve_message beyond them.
+       */
+      unsigned int max_inner_iterations = 5000;
+      std::string  slow_solve_message;
 
     protected:
       Pencil(const ElasticSystem &system)
@@ -128,7 +137,7 @@ namespace meshtie
             out               = 0;
             if (norm > 0)
               {
-                SolverControl control(5000, tolerance * norm, false, false);
+                SolverControl control(max_inner_iterations, tolerance * norm, false, false);
                 SolverCG<Vec> cg(control);
                 try
                   {
@@ -136,6 +145,11 @@ namespace meshtie
                   }
                 catch (const SolverControl::NoConvergence &e)
                   {
+                    if (!slow_solve_message.empty())
+                      throw ComputationError(slow_solve_message + " (CG stopped after " +
+                                             std::to_string(e.last_step) +
+                                             " iterations at a relative residual of " +
+                                             num(e.last_residual / norm, 2) + ")");
                     throw ComputationError(
                       "an inner solve of (K - sigma M) y = M x did not converge (CG, " +
                       std::to_string(e.last_step) + " iterations, relative residual " +

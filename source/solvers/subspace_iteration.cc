@@ -121,6 +121,21 @@ namespace meshtie
           direct ? AssembledPencil::Inner::direct : AssembledPencil::Inner::amg_cg, amg_prm,
           inner_tolerance, res.inner_solver);
       }
+    // an inner solve to 1e-2 that needs hundreds of iterations means a
+    // preconditioner that does not suit the cells (a box cut into 7800
+    // slices of aspect 7800, p = 1 -> 2, 421k DoFs: 277 iterations and still
+    // going, more than 15 minutes for an estimate): no estimate rather than
+    // hours (a fuzz mutant that ran past its 900 s)
+    // (the estimate's solve only, whose failure is a warning: purpose named)
+    if (!purpose.empty())
+      {
+        pencil->max_inner_iterations = 300;
+        pencil->slow_solve_message =
+          "the inner solves of " + purpose + " converge too slowly: more than 300 CG "
+          "iterations for a relative residual of 1e-2, where 5-40 are usual; the "
+          "preconditioner does not suit these cells (very stretched or thin cells: check "
+          "'Subdivisions' and the mesh)";
+      }
     res.lambda_max         = pencil->lambda_max();
     res.factorization_time = timer.wall_time();
     timer.restart();
