@@ -253,14 +253,15 @@ namespace meshtie
   {
     // The scene at p + 1 matrix-free, CG preconditioned by two levels:
     // Chebyshev smoothing at p + 1, the direct solve's factorization of the
-    // scene at p as the coarse solve, from the interpolated solution. To the
-    // direct solve's residual tolerance: the estimate is the same as with a
+    // scene at p as the coarse solve, from the interpolated solution (below:
+    // to 1e-3 of the residual tolerance). The estimate is the same as with a
     // factorization at p + 1, for a fraction of its time and memory
-    // (measured, whole runs: the clamped cube of 4^3 cells at p = 6, 73167
-    // DoFs at p + 1, 5 iterations, the estimate 5.0 s against 38.5 s, peak
-    // memory 3.5 GB against 8.3 GB; the CubeSat at p = 2, 97704 DoFs at
-    // p + 1, 80 iterations (thin walls), 8.3 s against 15.9 s, 0.8 GB
-    // against 3.2 GB; the same estimates to their printed digits)
+    // (measured on one core: the clamped cube of 4^3 cells at p = 6, 73167
+    // DoFs at p + 1, 5 iterations, the estimate 3.8 s against 38.5 s, the run
+    // 12.8 against 48.4 s, peak memory 3.6 against 8.3 GB; the CubeSat at
+    // p = 2, 97704 DoFs at p + 1, 106 iterations (thin walls), the run 8.7
+    // against 20.8 s, 0.8 against 3.2 GB; the same estimates to their
+    // printed digits)
     cy.enriched                = std::make_unique<Cycle::Enriched>();
     Cycle::Enriched &e         = *cy.enriched;
     e.cycle                    = std::make_unique<Cycle>(cy.index, comm);
