@@ -435,6 +435,18 @@ namespace meshtie
       parse_grading(grading, cylinder_faces, "a cylinder", where);
     if (source == Source::tube)
       parse_grading(grading, tube_faces, "a tube", where);
+    // a generated body whose smallest dimension is below 1e-8 of its largest
+    // cannot be represented (its coordinates' round-off is of the size of the
+    // small one): a cylinder of length 1e12 and radius 1 ended in deal.II's
+    // "Matrix of normal equations not positive definite" (a fuzz finding)
+    const auto proportionate = [&](const double small, const double large,
+                                   const std::string &what) {
+      MESHTIE_REQUIRE(!(small < 1e-8 * large) && std::isfinite(large),
+                      where + ": " + what + " is " + num(small / large, 3) +
+                        " of the body's largest dimension (" + num(large, 3) +
+                        "); a generated body needs its dimensions within a factor 1e8 of "
+                        "each other (double precision). Check the units of the entries.");
+    };
     switch (source)
       {
         case Source::box:
@@ -444,11 +456,19 @@ namespace meshtie
                               ": 'Upper corner' must exceed 'Lower corner' in "
                               "every coordinate; coordinate " +
                               std::to_string(d) + " does not.");
+          {
+            const Tensor<1, 3> e = upper_corner - lower_corner;
+            proportionate(std::min({e[0], e[1], e[2]}),
+                          std::max({e[0], e[1], e[2]}),
+                          "the box's smallest edge");
+          }
           parse_box_grading(grading, subdivisions, where);
           break;
         case Source::cylinder:
           MESHTIE_REQUIRE(radius > 0 && length > 0,
                           where + ": 'Radius' and 'Length' must be positive.");
+          proportionate(std::min(radius, length), std::max(radius, length),
+                        std::string(radius < length ? "'Radius'" : "'Length'"));
           break;
         case Source::tube:
           MESHTIE_REQUIRE(inner_radius > 0 && outer_radius > inner_radius &&
@@ -456,6 +476,9 @@ namespace meshtie
                           where +
                             ": a tube needs 0 < 'Inner radius' < 'Outer "
                             "radius' and a positive 'Length'.");
+          proportionate(std::min(outer_radius - inner_radius, length),
+                        std::max(outer_radius, length),
+                        "the tube's wall or length");
           MESHTIE_REQUIRE(sector_angle > 0 && sector_angle <= 360,
                           where + ": 'Sector angle' is " + std::to_string(sector_angle) +
                             ", expected a positive angle of at most 360 degrees.");
