@@ -217,7 +217,8 @@ namespace meshtie
       e_max = std::max(e_max, body->material.youngs_modulus);
     const double length = 2 * assembly_extent(system).second;
     const double stiff_force = e_max * res.max_displacement * length;
-    if (res.strain_energy < 1e-12 * stiff_force * res.max_displacement)
+    const bool   no_strain   = res.strain_energy < 1e-12 * stiff_force * res.max_displacement;
+    if (no_strain)
       pcout << "Strain energy = 0 (below 1e-12 E max|u|^2 L: round-off)\n";
     else
       pcout << "Strain energy = " << num(res.strain_energy) << '\n';
@@ -352,8 +353,9 @@ namespace meshtie
         // round-off below 1e-12 E max|u|^2 L), loads and reactions at
         // round-off, the balance measured against 1e-6 of E max|u| L (a
         // slender plate under a small load has a small force_scale too)
-        const bool rigid_motion = res.force_scale < 1e-6 * stiff_force &&
-                                  res.strain_energy < 1e-12 * stiff_force * res.max_displacement;
+        const bool rigid_motion = res.force_scale < 1e-6 * stiff_force && no_strain;
+        // (and then an imbalance above 1e-8 is the residual's, within the limit)
+        const bool rigid_noise = rigid_motion && balance > 1e-8 && balance <= limit;
         // and it passes the solver's residual on to the reactions amplified
         // by up to lambda / (2 mu) (measured: AMG-GMRES to 4e-12 at nu =
         // 0.49999999 balances to 1e-5): explained, not failed
@@ -367,7 +369,7 @@ namespace meshtie
         else if (cy.energy_stopped && parameters.test_mode && balance > 1e-8 && balance <= limit)
           pcout << "Force balance (relative) = within the accuracy of the solve (its energy "
                    "target)\n";
-        else if (rigid_motion && balance > 1e-8 && balance <= limit)
+        else if (rigid_noise)
           {
             // a prescribed rigid motion: no loads, no reactions, their
             // round-off measured against E max|u| L / 1e6 (the check above
@@ -388,7 +390,7 @@ namespace meshtie
           pcout << "Force balance (relative) = " << num_or_below(balance, 1e-8, 2) << '\n';
         jr["force_balance_relative"] = balance;
         // (and the reactions, and estimates of them, are known only to that)
-        if (rigid_motion && balance > 1e-8 && balance <= limit)
+        if (rigid_noise)
           {
             cy.reaction_accuracy        = balance;
             cy.reaction_accuracy_reason = "a prescribed rigid motion";
