@@ -29,3 +29,12 @@ if(Python3_Interpreter_FOUND)
             $<TARGET_FILE:meshtie>)
   set_tests_properties(unit/command_line PROPERTIES TIMEOUT 600)
 endif()
+
+# The error estimate after a direct solve: the scene at p + 1 by the two-level
+# CG (the factorization at p as its coarse level), estimates equal AMG-CG's.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/two_level_estimate
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_two_level_estimate.py
+            $<TARGET_FILE:meshtie>)
+  set_tests_properties(unit/two_level_estimate PROPERTIES TIMEOUT 600)
+endif()
