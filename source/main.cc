@@ -93,6 +93,12 @@ namespace
     setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
     setenv("OMPI_MCA_pml", "ob1", 0);
     setenv("OMPI_MCA_btl", "self,vader", 0);
+    // Isolated singletons share one session directory (/tmp/ompi.<host>.<uid>/jf.0):
+    // the first of several meshtie runs on one machine to end removes it, and the
+    // others' MPI-IO graphics writes fail in the shared-file-pointer component
+    // that keeps its files there (measured: 5 of 6 concurrent runs). meshtie
+    // writes no shared-pointer files; the other components need no session files.
+    setenv("OMPI_MCA_sharedfp", "^sm", 0);
 #endif
   }
 

@@ -2,6 +2,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
+#include <meshtie/scene/abaqus_deck.h>
 #include <meshtie/simulator/parameter_file.h>
 #include <meshtie/simulator/parameter_overrides.h>
 #include <meshtie/simulator/parameters.h>
@@ -16,8 +17,52 @@
 #include <set>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace meshtie
 {
+  namespace
+  {
+    /** Temporary files of this process, removed when it ends (std::exit too). */
+    std::vector<std::string> &
+    temporary_files()
+    {
+      static std::vector<std::string> files;
+      return files;
+    }
+
+    void
+    remove_temporary_files()
+    {
+      for (const auto &f : temporary_files())
+        std::remove(f.c_str());
+    }
+
+    /** A new temporary file of this process (rank) holding @p text. */
+    std::string
+    write_temporary_file(const std::string &text, const std::string &suffix)
+    {
+      if (temporary_files().empty())
+        std::atexit(remove_temporary_files);
+      std::error_code ec;
+      std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+      if (ec)
+        dir = ".";
+      const std::string name = (dir / ("meshtie-" + std::to_string(getpid()) + "-" +
+                                       std::to_string(temporary_files().size()) + suffix))
+                                 .string();
+      std::ofstream out(name, std::ios::binary);
+      out << text;
+      out.close();
+      MESHTIE_REQUIRE(out.good(),
+                      "cannot write the temporary file '" + name + "' (the mesh of the deck); "
+                      "set TMPDIR to a writable folder with space.");
+      temporary_files().push_back(name);
+      return name;
+    }
+  } // namespace
+
+
   // ------------------------------------------------------------ Parameters
 
   void
@@ -32,6 +77,15 @@ namespace meshtie
                       "Names of the bodies (parts) of the assembly; each gets "
                       "a subsection 'Body <name>' with its own mesh, order "
                       "and material. Required.");
+    prm.declare_entry("Input deck",
+                      "",
+                      Patterns::Anything(),
+                      "A CalculiX/Abaqus deck (.inp) that describes the scene: its "
+                      "nodes, hexahedra, sections, materials, *TIE, *BOUNDARY, *CLOAD, "
+                      "*DLOAD and steps are translated first, then this file's entries "
+                      "apply on top (e.g. 'Body defaults/Polynomial degree', Solver, "
+                      "Output). 'meshtie deck.inp' is this entry alone. The output folder "
+                      "keeps the translation as deck.prm and deck.msh.");
     prm.declare_entry("Bodies from file",
                       "",
                       Patterns::Anything(),
@@ -151,6 +205,8 @@ namespace meshtie
         // the text, read once: every pass parses it, the output folder copies it
         if (text != nullptr)
           input_text = *text;
+        else if (is_abaqus_deck(filename))
+          input_text = "# meshtie " + filename + "\nset Input deck = " + filename + "\n";
         else
           {
             std::ifstream in(filename, std::ios::binary);
@@ -167,6 +223,36 @@ namespace meshtie
         const std::vector<ParameterOverride> over = parse_overrides(raw_overrides);
         for (const auto &o : over)
           overrides.push_back(o.text);
+        // Pre-scan 0: a CalculiX/Abaqus deck, translated and read first
+        {
+          ParameterHandler scan;
+          scan.declare_entry("Input deck", "", Patterns::Anything());
+          {
+            std::istringstream in(parse_text);
+            scan.parse_input(in, filename, "", true);
+          }
+          apply_overrides(scan, over, false);
+          const std::string deck = Utilities::trim(scan.get("Input deck"));
+          deck_file              = deck.empty() ? "" : resolve_input_path(deck, filename);
+        }
+        if (!deck_file.empty())
+          {
+            const DeckTranslation t = translate_abaqus_deck(deck_file, "@DECK_MESH@");
+            const std::string     mesh_file = write_temporary_file(t.mesh, ".msh");
+            const std::string     marker    = "@DECK_MESH@";
+            const auto            at        = t.parameters.find(marker);
+            std::string           run_text  = t.parameters;
+            deck_parameters                 = t.parameters;
+            run_text.replace(at, marker.size(), mesh_file);
+            deck_parameters.replace(at, marker.size(), "deck.msh");
+            deck_mesh  = t.mesh;
+            deck_notes = t.notes;
+            std::vector<LineOrigin> deck_origin;
+            for (unsigned int l = 0, n = std::count(run_text.begin(), run_text.end(), '\n'); l < n; ++l)
+              deck_origin.push_back({"the translation of deck '" + deck_file + "'", l + 1});
+            origin.insert(origin.begin(), deck_origin.begin(), deck_origin.end());
+            parse_text = run_text + parse_text;
+          }
         // Pre-scan 1: the names of materials and bodies.
         std::vector<std::string> material_names, body_names;
         std::string              assembly_file, default_material, default_degree;
@@ -342,11 +428,16 @@ namespace meshtie
       }
     catch (const InputError &e)
       {
-        throw InputError("in parameter file '" + filename + "': " + e.what());
+        const std::string what = e.what();
+        if (what.rfind("deck '", 0) == 0)
+          throw InputError("in " + what);
+        throw InputError("in " + std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
+                         " '" + filename + "': " + what);
       }
     catch (const ExceptionBase &e)
       {
-        throw InputError("in parameter file '" + filename + "': " +
+        throw InputError("in " + std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
+                         " '" + filename + "': " +
                          with_origin(message_of(e), filename, origin));
       }
   }

@@ -12,6 +12,7 @@
 #include "cycle.h"
 
 #include <array>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -53,6 +54,11 @@ namespace meshtie
     std::ostringstream all;
     prm.print_parameters(all, ParameterHandler::PRM);
     folder->write("original.prm", parameters.input_text);
+    if (!parameters.deck_file.empty())
+      {
+        folder->write("deck.prm", parameters.deck_parameters);
+        folder->write("deck.msh", parameters.deck_mesh);
+      }
     folder->write("parameters.prm", all.str());
   }
 
@@ -92,6 +98,14 @@ namespace meshtie
         for (const auto &o : parameters.overrides)
           pcout << (&o == &parameters.overrides.front() ? " " : "; ") << o;
         pcout << '\n';
+      }
+    if (!parameters.deck_file.empty())
+      {
+        pcout << "Deck " << (parameters.test_mode ? std::filesystem::path(parameters.deck_file).filename().string() :
+                                                     parameters.deck_file)
+              << " translated (" << parameters.output.directory << "/deck.prm, deck.msh)\n";
+        for (const auto &n : parameters.deck_notes)
+          pcout << n << '\n';
       }
     write_input_copies();
     summary["meshtie_version"] = MESHTIE_VERSION;

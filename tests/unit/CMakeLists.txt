@@ -38,3 +38,12 @@ if(Python3_Interpreter_FOUND)
             $<TARGET_FILE:meshtie>)
   set_tests_properties(unit/two_level_estimate PROPERTIES TIMEOUT 600)
 endif()
+
+# CalculiX/Abaqus decks: 'meshtie deck.inp' from another folder, the kept
+# translation rerun, 2 ranks, --validate/--dry-run, a raised order, broken decks.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/abaqus_deck
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_deck.py
+            $<TARGET_FILE:meshtie>)
+  set_tests_properties(unit/abaqus_deck PROPERTIES TIMEOUT 600)
+endif()

@@ -85,6 +85,16 @@ namespace meshtie
      */
     std::vector<std::string> overrides;
 
+    /**
+     * `Input deck` (or `meshtie deck.inp`): a CalculiX/Abaqus deck read first,
+     * its translation (scene/abaqus_deck.h) parsed before the file's own
+     * entries, which override it. The output folder keeps the translation
+     * (deck.prm, deck.msh): `meshtie <folder>/deck.prm` runs the same scene.
+     */
+    std::string              deck_file;
+    std::string              deck_parameters, deck_mesh;
+    std::vector<std::string> deck_notes;
+
     /** Declare the full parameter set for the given names. */
     static void
     declare_parameters(ParameterHandler &                             prm,
