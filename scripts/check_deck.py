@@ -124,7 +124,7 @@ def main():
             "undefined node": (text.replace("*ELEMENT, TYPE=C3D20, ELSET=RIGHT\n1001, 1001,",
                                             "*ELEMENT, TYPE=C3D20, ELSET=RIGHT\n1001, 99999,"),
                                "node 99999"),
-            "undefined surface": (text.replace("SRIGHT, SLEFT", "SRIGHT, SNONE"), "SNONE"),
+            "undefined surface": (text.replace("SLEFT, SRIGHT", "SLEFT, SNONE"), "SNONE"),
             "short element": (open(os.path.join(MESHES, "split_cantilever_c3d8.inp")).read()
                               .replace("\n1, 1, 2, 7, 6, 16, 17, 22, 21\n", "\n1, 1, 2, 7, 6, 16, 17, 22\n"),
                               "has 7 nodes"),

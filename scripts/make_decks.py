@@ -15,6 +15,13 @@
   same lateral strain), symmetry supports (XSYMM, 2, ZSYMM) and a *DLOAD
   pressure -10 on x = 2: uniaxial stress 10, exact u = (0.0133333, -0.001,
   -0.001) at (2, 1, 1).
+- stiffened_plate.inp: a plate 10 x 6 x 0.5 (8 x 4 x 1 C3D20R) with a rib
+  10 x 0.5 x 2 on top (5 x 1 x 2 C3D20R, a mesh of its own) tied by *TIE with a
+  node surface as slave; both ends of both parts held (ENCASTRE on one node
+  set spanning the two bodies), pressure -0.01 on the plate's underside
+  (*DLOAD P1), gravity (*DLOAD GRAV on all elements), a *STATIC and a
+  *FREQUENCY step (4 modes); lower-case keywords, Fortran exponents,
+  *NSET GENERATE and a keyword line continued after a comma.
 - bad decks: an unknown keyword, a point support, tetrahedra.
 """
 import os
@@ -143,7 +150,7 @@ def split_cantilever(kind, name, frequency=True):
         f.write("*SURFACE, NAME=SRIGHT\nRIGHTFIRST, S6\n")
         f.write("*INCLUDE, INPUT=split_cantilever_material.inc\n")
         f.write("*SOLID SECTION, ELSET=LEFT, MATERIAL=STEEL\n*SOLID SECTION, ELSET=RIGHT, MATERIAL=STEEL\n")
-        f.write("*TIE, NAME=JOINT, POSITION TOLERANCE=0.01\nSRIGHT, SLEFT\n")
+        f.write("*TIE, NAME=JOINT, POSITION TOLERANCE=0.01\nSLEFT, SRIGHT\n")
         f.write("*BOUNDARY\nNFIX, 1, 3\n")
         f.write("*STEP\n*STATIC\n*CLOAD\n")
         for num, v in sorted(tip_loads(right, -1.0).items()):
@@ -183,6 +190,38 @@ def plate_pressure():
         f.write("*STEP\n*STATIC\n*DLOAD\nEND, P4, -10.\n*END STEP\n")
 
 
+def stiffened_plate():
+    plate = Block((0, 0, 0), (10, 6, 0.5), (8, 4, 1), 20, 1, 1)
+    rib = Block((0, 2.75, 0.5), (10, 3.25, 2.5), (5, 1, 2), 20, 1001, 1001)
+    with open(os.path.join(OUT, "stiffened_plate.inp"), "w") as f:
+        f.write("*Heading\nStiffened plate: a rib tied on a plate, non-matching meshes; written by "
+                "scripts/make_decks.py\n")
+        f.write("*Node, nset=Nall\n")
+        for b in (plate, rib):
+            for num, x in sorted(b.nodes.values()):
+                f.write(f"{num}, {x[0]:.12g}, {x[1]:.12g}, {x[2]:.12g}\n")
+        write_elements(f, plate, "C3D20R", "Plate")
+        write_elements(f, rib, "C3D20R", "Rib")
+        f.write("*Elset, elset=Eall\nPlate, Rib\n")
+        ends = sorted(plate.nodes_where(0, 0.0) + plate.nodes_where(0, 10.0) +
+                      rib.nodes_where(0, 0.0) + rib.nodes_where(0, 10.0))
+        write_set(f, "Nset", "Ends", ends)
+        # the rib's underside nodes as a node surface (slave), the plate's top
+        # faces under and beside the rib as an element surface (master)
+        write_set(f, "Nset", "RibFoot", sorted(rib.nodes_where(2, 0.5)))
+        f.write("*Surface, name=SlaveRib, type=NODE\nRibFoot\n")
+        f.write("*Elset, elset=PlateMid, generate\n9, 24, 1\n")  # rows j = 1, 2 of 8 x 4
+        f.write("*Surface, name=MasterPlate, type=ELEMENT\nPlateMid, S2\n")
+        f.write("*Elset, elset=PlateAll, generate\n1, 32\n")
+        f.write("*Material, name=Alu\n*Elastic\n7.0D4, 0.33\n*Density\n2.7D-9\n")
+        f.write("*Solid Section, elset=Plate,\n material=Alu\n*Solid Section, elset=Rib, material=Alu\n")
+        f.write("*Tie, name=Weld\nSlaveRib, MasterPlate\n")
+        f.write("*Boundary\nEnds, ENCASTRE\n")
+        f.write("*Step\n*Static\n*Dload\nPlateAll, P1, -0.01\nEall, GRAV, 9810., 0., 0., -1.\n"
+                "*Node print, nset=Nall\nU\n*End step\n")
+        f.write("*Step\n*Frequency\n4\n*End step\n")
+
+
 def bad_decks():
     base = open(os.path.join(OUT, "split_cantilever_c3d8.inp")).read()
     with open(os.path.join(OUT, "bad_unknown_keyword.inp"), "w") as f:
@@ -199,4 +238,5 @@ if __name__ == "__main__":
     split_cantilever(8, "split_cantilever_c3d8.inp", frequency=False)
     split_cantilever(27, "split_cantilever_c3d27.inp", frequency=False)
     plate_pressure()
+    stiffened_plate()
     bad_decks()

@@ -455,6 +455,7 @@ namespace meshtie
       std::vector<Gravity>     gravities;
       std::vector<Step>        steps;
       std::vector<std::string> notes;
+      std::set<std::string>    noted_types;
 
       // built by translate()
       std::vector<std::string>   body_names;
@@ -566,7 +567,7 @@ namespace meshtie
                         ": meshtie reads hexahedra (C3D8, C3D20, C3D20R, C3D27 and their H, I, R "
                         "variants). Tetrahedra, wedges, shells and beams are not read; gmsh turns a "
                         "volume into hexahedra (Mesh.SubdivisionAlgorithm = 2), see the README.");
-      if (type != "C3D8" && type != "C3D20" && type != "C3D27")
+      if (type != "C3D8" && type != "C3D20" && type != "C3D27" && noted_types.insert(type).second)
         notes.push_back("Note: element type " + type + " (" + c.where.text() +
                         ") is read as a full-integration spectral element of its order; the "
                         "reduced integration, hybrid or incompatible-mode formulation of the deck "
@@ -1259,7 +1260,14 @@ namespace meshtie
       };
 
       // ties
-      std::set<std::pair<int, int>>            pairs;
+      // (slave body, master body) in the deck's order: the slave side is the deck's
+      std::vector<std::pair<int, int>>         pairs;
+      const auto add_pair = [&](const int slave, const int master) {
+        for (const auto &p : pairs)
+          if ((p.first == slave && p.second == master) || (p.first == master && p.second == slave))
+            return;
+        pairs.emplace_back(slave, master);
+      };
       std::map<int, std::set<unsigned int>>    contact_groups;
       const auto surface_group = [&](const std::string &name, const Tie &t) {
         const auto it = surfaces.find(name);
@@ -1282,7 +1290,7 @@ namespace meshtie
             for (const int b : bodies_of(gm))
               if (a != b)
                 {
-                  pairs.insert({std::min(a, b), std::max(a, b)});
+                  add_pair(a, b);
                   contact_groups[a].insert(gs);
                   contact_groups[b].insert(gm);
                   any = true;
@@ -1306,7 +1314,7 @@ namespace meshtie
                                              "SHARED_" + body_names[s.first.first] + "_" +
                                                body_names[s.first.second],
                                              s.second, Where{file, 0});
-            pairs.insert(s.first);
+            add_pair(s.first.first, s.first.second);
             contact_groups[s.first.first].insert(g);
             contact_groups[s.first.second].insert(g);
             notes.push_back("Note: the bodies " + body_names[s.first.first] + " and " +
@@ -1713,6 +1721,9 @@ namespace meshtie
       if (gravity != Point3{{0, 0, 0}})
         prm << "subsection Loads\n  set Gravity = " << fmt3(gravity, ", ") << "\nend\n";
       prm << "subsection Contact\n  set Automatic detection = false\n";
+      if (!pairs.empty())
+        prm << "  # the slave side of each *TIE as the deck gives it (its slave surface first)\n"
+               "  set Slave side = first listed\n";
       if (!pairs.empty())
         {
           prm << "  set Tie pairs = ";
