@@ -17,7 +17,9 @@ a *FREQUENCY step, the material in an *INCLUDE) and checks:
 5. `--set "Body defaults/Polynomial degree=3"` raises every body above the
    deck's element order: the bodies report p = 3 and the energy rises toward
    the converged value;
-6. broken decks are refused with exit status 1 and one message naming the
+6. spellings that mean the same deck give the same answer: ENCASTRE for
+   dofs 1-3, the dofs in two lines, a keyword line continued after a comma;
+7. broken decks are refused with exit status 1 and one message naming the
    file and line: a missing *INCLUDE file, an element naming an undefined
    node, a *TIE naming an undefined surface, a C3D8 element with 7 nodes.
 
@@ -116,8 +118,23 @@ def main():
             fail(f"the energy at p = 3, {energy}, is not a little above the one at p = 2, {ENERGY}")
         print(f"ok   the deck at p = 3 (raised over its C3D20): strain energy {energy:.10g} > {ENERGY:.10g}")
 
-        # 6. broken decks
+        # 6. the same deck spelled otherwise
         text = open(deck).read()
+        variants = {
+            "ENCASTRE": text.replace("*BOUNDARY\nNFIX, 1, 3\n", "*BOUNDARY\nNFIX, ENCASTRE\n"),
+            "dofs in two lines": text.replace("*BOUNDARY\nNFIX, 1, 3\n", "*BOUNDARY\nNFIX, 1, 1\nNFIX, 2, 3, 0.\n"),
+            "a continued keyword line": text.replace("*SOLID SECTION, ELSET=LEFT, MATERIAL=STEEL",
+                                                     "*SOLID SECTION, ELSET=LEFT,\n   MATERIAL=STEEL"),
+        }
+        for name, deck_text in variants.items():
+            if deck_text == text:
+                fail(f"the '{name}' variant did not change the deck")
+            path = os.path.join(job, "variant.inp")
+            open(path, "w").write(deck_text)
+            run([meshtie, path, "--set", "Output/Directory=variant"], elsewhere)
+            same(os.path.join(elsewhere, "variant"), f"the deck with {name}")
+
+        # 7. broken decks
         broken = {
             "missing include": (text.replace("split_cantilever_material.inc", "no_such_file.inc"),
                                 "no_such_file.inc"),

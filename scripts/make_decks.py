@@ -17,11 +17,11 @@
   -0.001) at (2, 1, 1).
 - stiffened_plate.inp: a plate 10 x 6 x 0.5 (8 x 4 x 1 C3D20R) with a rib
   10 x 0.5 x 2 on top (5 x 1 x 2 C3D20R, a mesh of its own) tied by *TIE with a
-  node surface as slave; both ends of both parts held (ENCASTRE on one node
+  node surface as slave; both ends of both parts held (*BOUNDARY on one node
   set spanning the two bodies), pressure -0.01 on the plate's underside
   (*DLOAD P1), gravity (*DLOAD GRAV on all elements), a *STATIC and a
-  *FREQUENCY step (4 modes); lower-case keywords, Fortran exponents,
-  *NSET GENERATE and a keyword line continued after a comma.
+  *FREQUENCY step (4 modes); lower-case keywords, Fortran exponents and
+  *ELSET GENERATE. CalculiX reads it as it is (scripts/compare_calculix.py).
 - bad decks: an unknown keyword, a point support, tetrahedra.
 """
 import os
@@ -214,9 +214,9 @@ def stiffened_plate():
         f.write("*Surface, name=MasterPlate, type=ELEMENT\nPlateMid, S2\n")
         f.write("*Elset, elset=PlateAll, generate\n1, 32\n")
         f.write("*Material, name=Alu\n*Elastic\n7.0D4, 0.33\n*Density\n2.7D-9\n")
-        f.write("*Solid Section, elset=Plate,\n material=Alu\n*Solid Section, elset=Rib, material=Alu\n")
+        f.write("*Solid Section, elset=Plate, material=Alu\n*Solid Section, elset=Rib, material=Alu\n")
         f.write("*Tie, name=Weld\nSlaveRib, MasterPlate\n")
-        f.write("*Boundary\nEnds, ENCASTRE\n")
+        f.write("*Boundary\nEnds, 1, 3\n")
         f.write("*Step\n*Static\n*Dload\nPlateAll, P1, -0.01\nEall, GRAV, 9810., 0., 0., -1.\n"
                 "*Node print, nset=Nall\nU\n*End step\n")
         f.write("*Step\n*Frequency\n4\n*End step\n")

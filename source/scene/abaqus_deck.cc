@@ -471,7 +471,7 @@ namespace meshtie
       void assign_face_centres(Element &e, const Where &w) const;
       void make_bodies();
       std::vector<FaceKey> covered_faces(const std::set<long> &set, const std::string &what,
-                                         const Where &w) const;
+                                         const Where &w, const std::string &hint = "") const;
     };
 
     std::vector<long>
@@ -1160,7 +1160,8 @@ namespace meshtie
     }
 
     std::vector<FaceKey>
-    Deck::covered_faces(const std::set<long> &set, const std::string &what, const Where &w) const
+    Deck::covered_faces(const std::set<long> &set, const std::string &what, const Where &w,
+                        const std::string &hint) const
     {
       std::vector<FaceKey> faces;
       std::set<long>       on_faces;
@@ -1187,7 +1188,7 @@ namespace meshtie
                            std::to_string(alone[0]) + " at (" + fmt3(x, ", ") +
                            ")). meshtie prescribes displacements and applies nodal forces on "
                            "faces: point supports, edges, and nodes inside a body are not read. "
-                           "Give the nodes of whole element faces (or a *SURFACE).");
+                           "Give the nodes of whole element faces (or a *SURFACE)." + hint);
         }
       return faces;
     }
@@ -1375,7 +1376,12 @@ namespace meshtie
           std::set<long> set;
           for (const auto &f : l.forces)
             set.insert(f.first);
-          const auto faces = covered_faces(set, "the *CLOAD", l.where);
+          const auto faces = covered_faces(set, "the *CLOAD", l.where,
+                                           " A force on one node of a solid has no finite "
+                                           "displacement under it (the finer the mesh, the larger): "
+                                           "spread it over the faces it acts on (their nodes' forces "
+                                           "are summed and applied as a uniform traction) or use "
+                                           "*DLOAD pressure.");
           // connected sets of faces of one body
           Partition                   p(faces.size());
           std::map<std::pair<int, long>, unsigned int> first_with;
