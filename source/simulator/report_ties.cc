@@ -70,6 +70,12 @@ namespace meshtie
         if (tp.reversed)
           pcout << " (the denser side is master here: the other orientation would "
                    "close a cycle of ties)";
+        if (tp.by_coverage)
+          pcout << " (the slave although " << bodies[tp.master]->parameters.name
+                << " is as dense or denser: its faces are wider than the joint, "
+                << num(tp.master_area_on_slave, 3) << " of their area lies on "
+                << bodies[tp.slave]->parameters.name << ", " << num(tp.slave_area_on_master, 3)
+                << " of " << bodies[tp.slave]->parameters.name << "'s on it)";
         if (tp.dropped_constrained > 0)
           pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
         if (tp.dropped_hanging > 0)
@@ -175,6 +181,9 @@ namespace meshtie
         j["max_gap"]                     = tp.max_gap;
         j["max_overlap"]                 = tp.max_overlap;
         j["reversed_to_avoid_cycle"]     = tp.reversed;
+        j["slave_by_coverage"]           = tp.by_coverage;
+        j["slave_area_on_master"]        = tp.slave_area_on_master;
+        j["master_area_on_slave"]        = tp.master_area_on_slave;
         j["method"] = tp.mortar ?
                         "mortar" :
                         "node-to-face";

@@ -40,8 +40,10 @@ namespace meshtie
     std::vector<unsigned int> order(pairs.size());
     std::iota(order.begin(), order.end(), 0u);
     auto confidence = [&](const TiePairStatistics &p) {
-      return std::abs(std::log(std::max(p.slave_density, 1e-300) /
-                               std::max(p.master_density, 1e-300)));
+      // a side chosen by coverage goes first: the other way ties too few nodes
+      return p.by_coverage ? 1e300 :
+                             std::abs(std::log(std::max(p.slave_density, 1e-300) /
+                                               std::max(p.master_density, 1e-300)));
     };
     if (!as_listed)
       std::stable_sort(order.begin(), order.end(), [&](unsigned int a, unsigned int b) {
@@ -60,6 +62,7 @@ namespace meshtie
               }
             std::swap(p.slave, p.master);
             std::swap(p.slave_density, p.master_density);
+            std::swap(p.slave_area_on_master, p.master_area_on_slave);
             p.reversed = true;
           }
         oriented.push_back(p);

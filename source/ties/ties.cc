@@ -8,6 +8,8 @@
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
 
+#include <array>
+#include <functional>
 #include <set>
 
 #include <iomanip>
@@ -71,6 +73,153 @@ namespace meshtie
       sum   = Utilities::MPI::sum(sum, comm);
       count = Utilities::MPI::sum(count, comm);
       return count > 0 ? body.parameters.fe_degree / (sum / count) : 0.;
+    }
+
+    /** The corners of a boundary face, in deal.II's order (0, 1, 2, 3 = lexicographic). */
+    using FaceCorners = std::array<double, 12>;
+
+    /** The tie-surface boundary faces of @p body whose bounding boxes meet @p region (owned cells). */
+    std::vector<FaceCorners>
+    surface_faces(const Body &body, const BoundingBox<3> &region,
+                  const std::function<bool(types::boundary_id)> &on_surface)
+    {
+      std::vector<FaceCorners> faces;
+      for (const auto &cell : body.triangulation->active_cell_iterators())
+        if (cell->is_locally_owned() && cell->at_boundary())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary() && on_surface(cell->face(f)->boundary_id()) &&
+                boxes_overlap(cell->face(f)->bounding_box(), region))
+              {
+                FaceCorners c;
+                for (unsigned int v = 0; v < 4; ++v)
+                  for (unsigned int d = 0; d < 3; ++d)
+                    c[3 * v + d] = cell->face(f)->vertex(v)[d];
+                faces.push_back(c);
+              }
+      return faces;
+    }
+
+    Point<3>
+    corner(const FaceCorners &c, const unsigned int v)
+    {
+      return Point<3>(c[3 * v], c[3 * v + 1], c[3 * v + 2]);
+    }
+
+    /** Distance from @p p to the triangle (a, b, c) (the closest point by regions). */
+    double
+    triangle_distance(const Point<3> &p, const Point<3> &a, const Point<3> &b, const Point<3> &c)
+    {
+      const Tensor<1, 3> ab = b - a, ac = c - a, ap = p - a;
+      const double       d1 = ab * ap, d2 = ac * ap;
+      if (d1 <= 0 && d2 <= 0)
+        return p.distance(a);
+      const Tensor<1, 3> bp = p - b;
+      const double       d3 = ab * bp, d4 = ac * bp;
+      if (d3 >= 0 && d4 <= d3)
+        return p.distance(b);
+      const double vc = d1 * d4 - d3 * d2;
+      if (vc <= 0 && d1 >= 0 && d3 <= 0)
+        return p.distance(a + (d1 / (d1 - d3)) * ab);
+      const Tensor<1, 3> cp = p - c;
+      const double       d5 = ab * cp, d6 = ac * cp;
+      if (d6 >= 0 && d5 <= d6)
+        return p.distance(c);
+      const double vb = d5 * d2 - d1 * d6;
+      if (vb <= 0 && d2 >= 0 && d6 <= 0)
+        return p.distance(a + (d2 / (d2 - d6)) * ac);
+      const double va = d3 * d6 - d5 * d4;
+      if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+        return p.distance(b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b));
+      const double denom = 1. / (va + vb + vc);
+      return p.distance(a + (vb * denom) * ab + (vc * denom) * ac);
+    }
+
+    /**
+     * The area of the faces of @p mine that lie wholly (centre and corners)
+     * within @p tol of the faces @p other (each face as the two triangles of its corners) that
+     * faces it (normals opposed within the normal angle: |n_a . n_b| >=
+     * @p cos_angle; deal.II's face orientation gives the sign, so it is not
+     * used), summed over the ranks. Side faces next to the joint, coplanar with
+     * the other body's side faces, do not count.
+     */
+    /** The unit normal of a face from its diagonals (the sign as the corners give it). */
+    Tensor<1, 3>
+    face_normal(const FaceCorners &f)
+    {
+      const Tensor<1, 3> n = cross_product_3d(corner(f, 3) - corner(f, 0), corner(f, 2) - corner(f, 1));
+      return n / std::max(n.norm(), 1e-300);
+    }
+
+    double
+    area_on(const std::vector<FaceCorners> &mine, const std::vector<FaceCorners> &other,
+            const double tol, const double cos_angle, const MPI_Comm comm)
+    {
+      // the other faces in a grid of cells wider than a face and the tolerance
+      double h = 0;
+      for (const auto &f : other)
+        for (unsigned int v = 1; v < 4; ++v)
+          h = std::max(h, corner(f, 0).distance(corner(f, v)));
+      const double cell = h + 2 * tol + 1e-300;
+      std::map<std::array<long, 3>, std::vector<unsigned int>> grid;
+      const auto key = [&](const Point<3> &x) {
+        return std::array<long, 3>{{static_cast<long>(std::floor(x[0] / cell)),
+                                    static_cast<long>(std::floor(x[1] / cell)),
+                                    static_cast<long>(std::floor(x[2] / cell))}};
+      };
+      const auto centre = [](const FaceCorners &f) {
+        Point<3> c;
+        for (unsigned int v = 0; v < 4; ++v)
+          c += 0.25 * Tensor<1, 3>(corner(f, v));
+        return c;
+      };
+      for (unsigned int i = 0; i < other.size(); ++i)
+        grid[key(centre(other[i]))].push_back(i);
+      // whether @p x lies within tol of a face of other that faces normal n
+      const auto near = [&](const Point<3> &x, const Tensor<1, 3> &n) {
+        const auto k = key(x);
+        for (long i = -1; i <= 1; ++i)
+          for (long j = -1; j <= 1; ++j)
+            for (long l = -1; l <= 1; ++l)
+              {
+                const auto it = grid.find({{k[0] + i, k[1] + j, k[2] + l}});
+                if (it == grid.end())
+                  continue;
+                for (const unsigned int o : it->second)
+                  {
+                    const auto &g = other[o];
+                    if (std::abs(n * face_normal(g)) < cos_angle)
+                      continue;
+                    if (triangle_distance(x, corner(g, 0), corner(g, 1), corner(g, 3)) <= tol ||
+                        triangle_distance(x, corner(g, 0), corner(g, 3), corner(g, 2)) <= tol)
+                      return true;
+                  }
+              }
+        return false;
+      };
+      double area = 0;
+      for (const auto &f : mine)
+        {
+          // the whole face on the other side: its centre and its four corners
+          const Tensor<1, 3> n  = face_normal(f);
+          bool               on = near(centre(f), n);
+          for (unsigned int v = 0; v < 4 && on; ++v)
+            on = near(corner(f, v), n);
+          if (on)
+            area += 0.5 * cross_product_3d(corner(f, 3) - corner(f, 0), corner(f, 2) - corner(f, 1)).norm();
+        }
+      return Utilities::MPI::sum(area, comm);
+    }
+
+    /** Every rank's @p faces, on every rank. */
+    std::vector<FaceCorners>
+    gathered(const std::vector<FaceCorners> &faces, const MPI_Comm comm)
+    {
+      if (Utilities::MPI::n_mpi_processes(comm) == 1)
+        return faces;
+      std::vector<FaceCorners> all;
+      for (const auto &part : Utilities::MPI::all_gather(comm, faces))
+        all.insert(all.end(), part.begin(), part.end());
+      return all;
     }
   } // namespace
 
@@ -146,14 +295,37 @@ namespace meshtie
         s.requested        = requested[i];
         const double rho_a = face_density(*bodies[a], box_b, comm);
         const double rho_b = face_density(*bodies[b], box_a, comm);
-        const bool   a_is_slave =
+        bool a_is_slave =
           parameters.slave_as_listed ? true : (rho_a > rho_b * (1 + 1e-12) ? true :
                                                rho_b > rho_a * (1 + 1e-12) ? false :
                                                                              a > b);
-        s.slave          = a_is_slave ? a : b;
-        s.master         = a_is_slave ? b : a;
-        s.slave_density  = a_is_slave ? rho_a : rho_b;
-        s.master_density = a_is_slave ? rho_b : rho_a;
+        // how much of each side's face area lies on the other: the denser side
+        // stays the slave unless its faces are wider than the joint
+        const auto on_a = [this, a](const types::boundary_id id) { return on_surface(a, id); };
+        const auto on_b = [this, b](const types::boundary_id id) { return on_surface(b, id); };
+        const std::vector<FaceCorners> faces_a = surface_faces(*bodies[a], box_b, on_a);
+        const std::vector<FaceCorners> faces_b = surface_faces(*bodies[b], box_a, on_b);
+        const double tol       = g;
+        const double cos_angle = std::cos(parameters.normal_angle * M_PI / 180);
+        const double area_a    = area_on(faces_a, gathered(faces_b, comm), tol, cos_angle, comm);
+        const double area_b    = area_on(faces_b, gathered(faces_a, comm), tol, cos_angle, comm);
+        if (!parameters.slave_as_listed)
+          {
+            // a clear case only (a quarter): the measure counts whole faces
+            const double preferred = a_is_slave ? area_a : area_b;
+            const double other     = a_is_slave ? area_b : area_a;
+            if (preferred < 0.25 * other)
+              {
+                a_is_slave    = !a_is_slave;
+                s.by_coverage = true;
+              }
+          }
+        s.slave                = a_is_slave ? a : b;
+        s.master               = a_is_slave ? b : a;
+        s.slave_density        = a_is_slave ? rho_a : rho_b;
+        s.master_density       = a_is_slave ? rho_b : rho_a;
+        s.slave_area_on_master = a_is_slave ? area_a : area_b;
+        s.master_area_on_slave = a_is_slave ? area_b : area_a;
         pairs.push_back(s);
       }
 

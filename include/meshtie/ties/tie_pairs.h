@@ -23,6 +23,18 @@ namespace meshtie
     bool reversed = false;
     /** Face DoFs per length on the contact region (p / mean face diameter). */
     double             slave_density = 0, master_density = 0;
+    /**
+     * Area of each side's tie-surface faces that lie wholly (centre and
+     * corners) on the other side's surface (within three gap tolerances,
+     * facing it). The slave is the
+     * denser side unless its faces are wider than the joint: then less than a
+     * quarter as much of its face area lies on the other side as of the other's on it (a
+     * wide plate's cells under a narrow rib), and the other side is the slave
+     * (`by_coverage`): a slave whose faces straddle the joint's rim ties only
+     * the few nodes inside it.
+     */
+    double slave_area_on_master = 0, master_area_on_slave = 0;
+    bool   by_coverage = false;
     unsigned long long contact_nodes = 0, tied = 0, untied = 0;
     /** Mortar: contact nodes that meet the master along an edge or at a point only
      * (no face around them overlaps it): nothing to tie, so not tied. */
