@@ -6,6 +6,7 @@ crash, a hang, or deal.II's own wording (issue #28).
     python3 scripts/fuzz_inputs.py build/meshtie -n 2000            # 1 rank
     python3 scripts/fuzz_inputs.py build/meshtie -n 200 --ranks 2   # mpirun -np 2
     python3 scripts/fuzz_inputs.py build/meshtie -n 500 --kind msh  # meshes only
+    python3 scripts/fuzz_inputs.py build/meshtie -n 500 --kind inp  # CalculiX/Abaqus decks only
     python3 scripts/fuzz_inputs.py build/meshtie -n 10000 -j 2      # 2 at a time
 
 Mutations (grammar-aware where it is cheap): a line deleted or duplicated, two
@@ -100,10 +101,14 @@ def seeds(kind):
         # heavy decks (modal CubeSat, target runs) make slow mutants: skip
         if "cubesat" in path or "Target accuracy" in text:
             continue
-        meshes = re.findall(r"(?:File name|Bodies from file)\s*=\s*(\S+\.msh)", text)
+        meshes = re.findall(r"(?:File name|Bodies from file)\s*=\s*(\S+\.msh)", text) + \
+            re.findall(r"Input deck\s*=\s*(\S+\.inp)", text)
         out.append((path, text, meshes, folder))
     if kind == "prm":
         return out
+    if kind == "inp":
+        return [(p, t, [m for m in ms if m.endswith(".inp")], f) for p, t, ms, f in out
+                if any(m.endswith(".inp") for m in ms)]
     with_mesh = [s for s in out if s[2]]
     return with_mesh if kind == "msh" else out
 
@@ -139,7 +144,7 @@ def main():
     ap.add_argument("meshtie")
     ap.add_argument("-n", type=int, default=200, help="mutants to run")
     ap.add_argument("--ranks", type=int, default=1)
-    ap.add_argument("--kind", choices=["all", "prm", "msh"], default="all")
+    ap.add_argument("--kind", choices=["all", "prm", "msh", "inp"], default="all")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=300,
                     help="seconds; a loaded machine makes the slower decks take minutes")
@@ -163,15 +168,19 @@ def main():
         try:
             deck = text
             target = "deck"
-            if meshes and (args.kind == "msh" or (args.kind == "all" and rng.random() < 0.4)):
+            if meshes and (args.kind in ("msh", "inp") or (args.kind == "all" and rng.random() < 0.4)):
                 mesh = rng.choice(meshes)
                 source = mesh if os.path.isabs(mesh) else os.path.join(folder, mesh)
                 if os.path.exists(source):
                     body = open(source, encoding="utf-8", errors="replace").read()
-                    with open(os.path.join(work, "mutant.msh"), "w", encoding="utf-8",
+                    mutant = "mutant" + os.path.splitext(source)[1]
+                    with open(os.path.join(work, mutant), "w", encoding="utf-8",
                               errors="surrogateescape") as f:
                         f.write(mutate(body, rng))
-                    deck = deck.replace(mesh, os.path.join(work, "mutant.msh"))
+                    # a deck's *INCLUDE files beside it
+                    for inc in glob.glob(os.path.join(os.path.dirname(source), "*.inc")):
+                        shutil.copy(inc, work)
+                    deck = deck.replace(mesh, os.path.join(work, mutant))
                     target = "mesh " + os.path.basename(source)
             else:
                 deck = mutate(deck, rng)

@@ -10,7 +10,10 @@
 #include <meshtie/simulator/simulator.h>
 
 #include <dlfcn.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 
 #include <iostream>
 #include <sstream>
@@ -99,6 +102,25 @@ namespace
     // that keeps its files there (measured: 5 of 6 concurrent runs). meshtie
     // writes no shared-pointer files; the other components need no session files.
     setenv("OMPI_MCA_sharedfp", "^sm", 0);
+    // ... and its removal can also meet another run in MPI_Init, which then
+    // fails ("ompi_rte_init failed"; seen when several runs start and end at
+    // once). Each singleton gets a session directory of its own, removed at exit.
+    if (std::getenv("OMPI_MCA_orte_tmpdir_base") == nullptr)
+      {
+        std::error_code       ec;
+        std::filesystem::path base = std::filesystem::temp_directory_path(ec);
+        if (ec)
+          return;
+        static std::string own;
+        own = (base / ("meshtie-mpi-" + std::to_string(getpid()))).string();
+        if (!std::filesystem::create_directory(own, ec) || ec)
+          return;
+        setenv("OMPI_MCA_orte_tmpdir_base", own.c_str(), 1);
+        std::atexit([] {
+          std::error_code e;
+          std::filesystem::remove_all(own, e);
+        });
+      }
 #endif
   }
 
