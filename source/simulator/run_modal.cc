@@ -5,6 +5,7 @@
 #include <meshtie/base/format.h>
 #include <meshtie/output/field_output.h>
 #include <meshtie/output/output_folder.h>
+#include <meshtie/output/stress_report.h>
 #include <meshtie/output/modal_postprocess.h>
 #include <meshtie/simulator/simulator.h>
 #include <meshtie/solvers/modal_solver.h>
@@ -339,6 +340,53 @@ namespace meshtie
             steps.emplace_back(i + 1, std::vector<std::string>{vtm});
           }
         folder->write("modes.pvd", assembly_pvd(steps, mode_labels));
+      }
+    // the stresses of the mass-normalized shapes (collective)
+    if (mp.mode_stresses)
+      {
+        pcout << "Mode stresses (mass-normalized shapes, per unit modal coordinate):\n";
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            if (is_rigid(res.eigenvalues[i]))
+              continue;
+            for (unsigned int b = 0; b < system.bodies.size(); ++b)
+              system.extract_body_vector(res.modes[i], b, phi[b]);
+            const ModeMasses mm = mode_masses(system, phi, mp.lumped_mass);
+            const double     scale = 1. / std::sqrt(std::max(mm.generalized_mass, 1e-300));
+            for (auto &v : phi)
+              v *= scale;
+            const std::vector<BodyStress> bs = stress_extremes(system, phi, nullptr);
+            unsigned int top = 0;
+            for (unsigned int b = 1; b < bs.size(); ++b)
+              if (bs[b].von_mises.value > bs[top].von_mises.value)
+                top = b;
+            pcout << "  mode " << i + 1 << ": von Mises max " << num(bs[top].von_mises.value, 5)
+                  << " in body " << system.bodies[top]->parameters.name << " at "
+                  << vec(Tensor<1, 3>(bs[top].von_mises.point), 0, 5);
+            if (bs.size() > 1)
+              {
+                pcout << "; per body";
+                for (unsigned int b = 0; b < bs.size(); ++b)
+                  pcout << (b ? ", " : " ") << system.bodies[b]->parameters.name << ' '
+                        << num(bs[b].von_mises.value, 4);
+              }
+            pcout << '\n';
+            Json js = Json::array();
+            for (unsigned int b = 0; b < bs.size(); ++b)
+              {
+                Json jb;
+                jb["body"]                  = system.bodies[b]->parameters.name;
+                jb["von_mises_max"]         = bs[b].von_mises.value;
+                jb["von_mises_max_at"]      = json_vec(Tensor<1, 3>(bs[b].von_mises.point));
+                jb["max_principal"]         = bs[b].max_principal.value;
+                jb["max_principal_at"]      = json_vec(Tensor<1, 3>(bs[b].max_principal.point));
+                jb["min_principal"]         = bs[b].min_principal.value;
+                jb["min_principal_at"]      = json_vec(Tensor<1, 3>(bs[b].min_principal.point));
+                js.push_back(jb);
+              }
+            jmodes[i]["stress"] = js;
+            jmodes[i]["stress_normalization"] = "mass (phi^T M phi = 1)";
+          }
       }
     output_scope.reset();
     end_phase(phases, "Output", timer);

@@ -194,6 +194,16 @@ namespace meshtie
                       Patterns::Double(1e-14, 1e-2),
                       "Convergence tolerance of the Krylov-Schur iteration (relative "
                       "residual of the transformed eigenproblem).");
+    prm.declare_entry("Mode stresses",
+                      "false",
+                      Patterns::Bool(),
+                      "true: for every elastic mode, per body the largest von Mises "
+                      "stress and the extreme principal stresses, and where they are, "
+                      "of the mass-normalized mode shape (phi^T M phi = 1): the stress "
+                      "per unit modal coordinate (stress / sqrt(mass); times a mode's "
+                      "modal coordinate from a response analysis it is that mode's "
+                      "stress). In the log and summary.json ('stress' of each mode). "
+                      "The principal stresses' signs follow the shape's arbitrary sign.");
     prm.declare_entry("Block size",
                       "3",
                       Patterns::Integer(1, 64),
@@ -269,6 +279,7 @@ namespace meshtie
     lumped_mass  = prm.get("Mass matrix") == "spectral";
     tolerance    = prm.get_double("Tolerance");
     block_size   = prm.get_integer("Block size");
+    mode_stresses = prm.get_bool("Mode stresses");
     n_blocks     = prm.get_integer("Number of blocks");
     max_restarts = prm.get_integer("Maximum restarts");
     inner_solver = prm.get("Inner solver");

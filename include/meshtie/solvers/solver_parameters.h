@@ -82,6 +82,8 @@ namespace meshtie
     std::string inner_solver = "auto";
     /** "auto", "Krylov-Schur" or "LOBPCG". */
     std::string method = "auto";
+    /** `Mode stresses`: per elastic mode and body the stress extremes of the mass-normalized shape. */
+    bool mode_stresses = false;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
