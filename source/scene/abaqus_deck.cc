@@ -456,6 +456,8 @@ namespace meshtie
       std::vector<Step>        steps;
       std::vector<std::string> notes;
       std::set<std::string>    noted_types;
+      /** The nodes of the *NODE PRINT requests, in the deck's order. */
+      std::vector<long> print_nodes;
 
       // built by translate()
       std::vector<std::string>   body_names;
@@ -782,6 +784,12 @@ namespace meshtie
             material = nullptr;
           if (skipped.count(k))
             {
+              // the nodes a *NODE PRINT asks for become probes (their
+              // displacement and stress in the log and summary.json)
+              if (k == "NODE PRINT" && c.has("NSET"))
+                for (const long n : node_set(c.get("NSET"), c.where))
+                  if (std::find(print_nodes.begin(), print_nodes.end(), n) == print_nodes.end())
+                    print_nodes.push_back(n);
               skipped_seen.insert("*" + k);
               continue;
             }
@@ -1759,7 +1767,23 @@ namespace meshtie
       if (modal)
         prm << "subsection Modal analysis\n  set Number of modes = " << n_modes << "\nend\n";
       prm << "subsection Output\n  set Directory = "
-          << std::filesystem::path(file).stem().string() << "-results\nend\n";
+          << std::filesystem::path(file).stem().string() << "-results\n";
+      // the *NODE PRINT nodes as probes (up to 100; a whole-model set is no probe list)
+      if (!print_nodes.empty() && print_nodes.size() <= 100 && statics)
+        {
+          prm << "  # the nodes of *NODE PRINT\n  set Probe points = ";
+          for (unsigned int i = 0; i < print_nodes.size(); ++i)
+            prm << (i ? "; " : "") << fmt3(nodes.at(print_nodes[i]), ", ");
+          prm << '\n';
+          notes.push_back("Note: the " + std::to_string(print_nodes.size()) +
+                          " nodes of *NODE PRINT are probes: their displacement and stress "
+                          "are in the log and summary.json ('probes'; a parameter file's own 'Probe points' replace them).");
+        }
+      else if (print_nodes.size() > 100 && statics)
+        notes.push_back("Note: *NODE PRINT asks for " + std::to_string(print_nodes.size()) +
+                        " nodes; meshtie makes probes of up to 100 (the graphics hold every "
+                        "node's displacement).");
+      prm << "end\n";
       out.parameters = prm.str();
       out.notes      = notes;
       std::stable_sort(out.notes.begin(), out.notes.end(), [](const std::string &a, const std::string &b) {
