@@ -75,8 +75,9 @@ namespace meshtie
       return count > 0 ? body.parameters.fe_degree / (sum / count) : 0.;
     }
 
-    /** The corners of a boundary face, in deal.II's order (0, 1, 2, 3 = lexicographic). */
-    using FaceCorners = std::array<double, 12>;
+    /** The corners of a boundary face, in deal.II's order (0, 1, 2, 3 = lexicographic),
+     * then its centre on the body's geometry (the mapping's, curved faces too). */
+    using FaceCorners = std::array<double, 15>;
 
     /** The tie-surface boundary faces of @p body whose bounding boxes meet @p region (owned cells). */
     std::vector<FaceCorners>
@@ -94,6 +95,11 @@ namespace meshtie
                 for (unsigned int v = 0; v < 4; ++v)
                   for (unsigned int d = 0; d < 3; ++d)
                     c[3 * v + d] = cell->face(f)->vertex(v)[d];
+                Point<3> unit(0.5, 0.5, 0.5);
+                unit[f / 2]        = f % 2;
+                const Point<3> mid = body.mapping().transform_unit_to_real_cell(cell, unit);
+                for (unsigned int d = 0; d < 3; ++d)
+                  c[12 + d] = mid[d];
                 faces.push_back(c);
               }
       return faces;
@@ -136,7 +142,8 @@ namespace meshtie
 
     /**
      * The area of the faces of @p mine that lie wholly (centre and corners)
-     * within @p tol of the faces @p other (each face as the two triangles of its corners) that
+     * within @p tol of the faces @p other (each face as four triangles from
+     * its corners to its centre on the geometry) that
      * faces it (normals opposed within the normal angle: |n_a . n_b| >=
      * @p cos_angle; deal.II's face orientation gives the sign, so it is not
      * used), summed over the ranks. Side faces next to the joint, coplanar with
@@ -166,12 +173,7 @@ namespace meshtie
                                     static_cast<long>(std::floor(x[1] / cell)),
                                     static_cast<long>(std::floor(x[2] / cell))}};
       };
-      const auto centre = [](const FaceCorners &f) {
-        Point<3> c;
-        for (unsigned int v = 0; v < 4; ++v)
-          c += 0.25 * Tensor<1, 3>(corner(f, v));
-        return c;
-      };
+      const auto centre = [](const FaceCorners &f) { return corner(f, 4); };
       for (unsigned int i = 0; i < other.size(); ++i)
         grid[key(centre(other[i]))].push_back(i);
       // whether @p x lies within tol of a face of other that faces normal n
@@ -189,8 +191,13 @@ namespace meshtie
                     const auto &g = other[o];
                     if (std::abs(n * face_normal(g)) < cos_angle)
                       continue;
-                    if (triangle_distance(x, corner(g, 0), corner(g, 1), corner(g, 3)) <= tol ||
-                        triangle_distance(x, corner(g, 0), corner(g, 3), corner(g, 2)) <= tol)
+                    // the face as four triangles through its centre on the
+                    // geometry (a curved face's sag a quarter of its chords')
+                    const Point<3> m = corner(g, 4);
+                    if (triangle_distance(x, corner(g, 0), corner(g, 1), m) <= tol ||
+                        triangle_distance(x, corner(g, 1), corner(g, 3), m) <= tol ||
+                        triangle_distance(x, corner(g, 3), corner(g, 2), m) <= tol ||
+                        triangle_distance(x, corner(g, 2), corner(g, 0), m) <= tol)
                       return true;
                   }
               }
