@@ -30,6 +30,8 @@ namespace
            "Usage:\n"
            "  meshtie FILE.prm                  run the scene described in FILE.prm\n"
            "  meshtie - < FILE.prm              the same, the parameters from standard input\n"
+           "  meshtie DECK.inp                  run a CalculiX/Abaqus deck (translated; the\n"
+           "                                    translation kept as <deck>-results/deck.prm)\n"
            "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
            "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
            "  meshtie --dry-run FILE.prm        build and check the meshes, DoFs, ties and\n"
