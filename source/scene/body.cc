@@ -378,8 +378,16 @@ namespace meshtie
               for (const auto f : cell->face_indices())
                 if (cell->face(f)->at_boundary())
                   {
+                    // the radius of the face's vertices, which lie on the
+                    // cylinder (its straight centre lies inside: at
+                    // r cos(pi / n) for n cells around, below the middle
+                    // radius for a coarse tube, whose outer surface then
+                    // took the inner one's id)
                     const Point<3> c = cell->face(f)->center();
-                    const double   r = std::hypot(c[0], c[1]);
+                    double         r = 0;
+                    for (const auto v : cell->face(f)->vertex_indices())
+                      r += std::hypot(cell->face(f)->vertex(v)[0], cell->face(f)->vertex(v)[1]) /
+                           cell->face(f)->n_vertices();
                     types::boundary_id id;
                     if (std::abs(c[2]) < 1e-10 * m.length)
                       id = 2;
