@@ -39,6 +39,24 @@ add_library(meshtie_lib SHARED ${_lib_sources})
 target_include_directories(meshtie_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_definitions(meshtie_lib PUBLIC MESHTIE_VERSION="${MESHTIE_VERSION}")
 deal_ii_setup_target(meshtie_lib)
+# summary.json is written by nlohmann::json (Debian: nlohmann-json3-dev),
+# included by source/base/json.cc only
+find_package(nlohmann_json 3 QUIET)
+if(NOT nlohmann_json_FOUND)
+  message(FATAL_ERROR "\nmeshtie needs nlohmann::json 3 (Debian: apt-get install "
+    "nlohmann-json3-dev; see scripts/setup.sh).\n")
+endif()
+target_link_libraries(meshtie_lib nlohmann_json::nlohmann_json)
+# binary gmsh files and other format versions are converted by the gmsh
+# library (Debian: libgmsh-dev, which deal.II's gmsh support uses too)
+find_path(GMSH_INCLUDE_DIR gmsh.h)
+find_library(GMSH_LIBRARY gmsh)
+if(NOT GMSH_INCLUDE_DIR OR NOT GMSH_LIBRARY)
+  message(FATAL_ERROR "\nmeshtie needs the gmsh library and its header gmsh.h "
+    "(Debian: apt-get install libgmsh-dev; see scripts/setup.sh).\n")
+endif()
+target_include_directories(meshtie_lib PRIVATE ${GMSH_INCLUDE_DIR})
+target_link_libraries(meshtie_lib ${GMSH_LIBRARY})
 
 add_executable(meshtie ${CMAKE_SOURCE_DIR}/source/main.cc)
 target_link_libraries(meshtie meshtie_lib)

@@ -13,8 +13,8 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${MESHTIE_BUILD_DIR:-$top/build}
 jobs=$(nproc)
 
-packages=(libdeal.ii-dev openmpi-bin libopenmpi-dev gmsh numdiff
-          libopenblas0-pthread ccache cmake make g++ perl python3)
+packages=(libdeal.ii-dev libgmsh-dev nlohmann-json3-dev openmpi-bin libopenmpi-dev gmsh
+          numdiff libopenblas0-pthread ccache cmake make g++ perl python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||

@@ -1,9 +1,8 @@
 #include <meshtie/base/json.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
-#include <iomanip>
-#include <limits>
-#include <sstream>
 
 namespace meshtie
 {
@@ -103,111 +102,84 @@ namespace meshtie
       return n;
     }
 
-    void
-    write_string(std::ostream &out, const std::string &s)
+    /**
+     * @p s as valid UTF-8: a byte that is not part of a UTF-8 sequence is
+     * read as Latin-1 (a name from a Latin-1 file keeps its letters), so
+     * that the file stays valid JSON.
+     */
+    std::string
+    valid_utf8(const std::string &s)
     {
-      out << '"';
+      std::string out;
+      out.reserve(s.size());
       for (std::size_t i = 0; i < s.size();)
-        {
-          const char c = s[i];
-          switch (c)
-            {
-              case '"':
-                out << "\\\"";
-                break;
-              case '\\':
-                out << "\\\\";
-                break;
-              case '\n':
-                out << "\\n";
-                break;
-              case '\t':
-                out << "\\t";
-                break;
-              default:
-                if (static_cast<unsigned char>(c) < 0x20)
-                  out << "\\u" << std::hex << std::setw(4) << std::setfill('0')
-                      << static_cast<int>(c) << std::dec;
-                else if (const unsigned int n = utf8_length(s, i); n > 1)
-                  {
-                    out << s.substr(i, n);
-                    i += n;
-                    continue;
-                  }
-                else if (n == 0)
-                  // not UTF-8: the byte read as Latin-1, so that the file
-                  // stays valid JSON (and valid UTF-8)
-                  out << "\\u" << std::hex << std::setw(4) << std::setfill('0')
-                      << static_cast<int>(static_cast<unsigned char>(c)) << std::dec;
-                else
-                  out << c;
-            }
-          ++i;
-        }
-      out << '"';
+        if (const unsigned int n = utf8_length(s, i); n > 0)
+          {
+            out.append(s, i, n);
+            i += n;
+          }
+        else
+          {
+            const unsigned char c = static_cast<unsigned char>(s[i++]);
+            out += static_cast<char>(0xc0 | (c >> 6));
+            out += static_cast<char>(0x80 | (c & 0x3f));
+          }
+      return out;
     }
   } // namespace
+
+  /** The document as nlohmann::json's ordered value, which writes it. */
+  struct JsonAccess
+  {
+    static nlohmann::ordered_json
+    value(const Json &j)
+    {
+      switch (j.kind)
+        {
+          case Json::Kind::null:
+            return nullptr;
+          case Json::Kind::boolean:
+            return j.b;
+          case Json::Kind::number:
+            // JSON has no NaN or infinity: null, as nlohmann::json writes them;
+            // whole numbers as integers (counts read as counts)
+            if (!std::isfinite(j.x))
+              return nullptr;
+            if (j.x == std::floor(j.x) && std::abs(j.x) < 1e15)
+              return static_cast<long long>(j.x);
+            return j.x;
+          case Json::Kind::string:
+            return valid_utf8(j.s);
+          case Json::Kind::array:
+            {
+              nlohmann::ordered_json a = nlohmann::ordered_json::array();
+              for (const auto &item : j.items)
+                a.push_back(value(item));
+              return a;
+            }
+          case Json::Kind::object:
+            {
+              nlohmann::ordered_json o = nlohmann::ordered_json::object();
+              for (const auto &m : j.members)
+                o[valid_utf8(m.first)] = value(m.second);
+              return o;
+            }
+        }
+      return nullptr;
+    }
+  };
 
   void
   Json::write(std::ostream &out, const unsigned int indent) const
   {
-    const std::string pad(indent, ' '), pad2(indent + 2, ' ');
-    switch (kind)
+    // two spaces a level; a value nested at @p indent continues its line
+    std::string text = JsonAccess::value(*this).dump(2);
+    if (indent > 0)
       {
-        case Kind::null:
-          out << "null";
-          break;
-        case Kind::boolean:
-          out << (b ? "true" : "false");
-          break;
-        case Kind::number:
-          if (!std::isfinite(x))
-            out << "null";
-          else if (x == std::floor(x) && std::abs(x) < 1e15)
-            out << static_cast<long long>(x);
-          else
-            {
-              std::ostringstream o;
-              o << std::setprecision(std::numeric_limits<double>::max_digits10)
-                << x;
-              out << o.str();
-            }
-          break;
-        case Kind::string:
-          write_string(out, s);
-          break;
-        case Kind::array:
-          if (items.empty())
-            {
-              out << "[]";
-              break;
-            }
-          out << "[\n";
-          for (unsigned int i = 0; i < items.size(); ++i)
-            {
-              out << pad2;
-              items[i].write(out, indent + 2);
-              out << (i + 1 < items.size() ? ",\n" : "\n");
-            }
-          out << pad << ']';
-          break;
-        case Kind::object:
-          if (members.empty())
-            {
-              out << "{}";
-              break;
-            }
-          out << "{\n";
-          for (unsigned int i = 0; i < members.size(); ++i)
-            {
-              out << pad2;
-              write_string(out, members[i].first);
-              out << ": ";
-              members[i].second.write(out, indent + 2);
-              out << (i + 1 < members.size() ? ",\n" : "\n");
-            }
-          out << pad << '}';
-          break;
+        const std::string pad(indent, ' ');
+        for (std::size_t k = text.find('\n'); k != std::string::npos; k = text.find('\n', k + 1))
+          text.insert(k + 1, pad);
       }
+    out << text;
   }
 } // namespace meshtie

@@ -3,6 +3,8 @@
  * and writes the first-order text deal.II's GridIn reads (see gmsh_reader.h).
  */
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
+#include <meshtie/scene/gmsh_convert.h>
 #include <meshtie/scene/gmsh_reader.h>
 
 #include <algorithm>
@@ -77,11 +79,42 @@ namespace meshtie
       in.seekg(0);
     }
     std::vector<std::string> lines;
-    for (std::string line; std::getline(in, line);)
+    const auto split = [&lines](std::istream &text) {
+      lines.clear();
+      for (std::string line; std::getline(text, line);)
+        {
+          if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+          lines.push_back(line);
+        }
+    };
+    split(in);
+    // a binary file or another format version that gmsh writes (2.0, 2.1,
+    // 3.0, 4.0; 2.2 and 4.1 are read here): converted by the gmsh library
+    // into ASCII 4.1, then read and checked as any other
+    std::string converted;
+    if (lines.size() >= 2 && lines[0] == "$MeshFormat")
       {
-        if (!line.empty() && line.back() == '\r')
-          line.pop_back();
-        lines.push_back(line);
+        std::istringstream format(lines[1]);
+        double             version = 0, file_type = 0;
+        const auto written_by_gmsh = [](const double v) {
+          for (const double w : {2.0, 2.1, 2.2, 3.0, 4.0, 4.1})
+            if (v == w)
+              return true;
+          return false;
+        };
+        if (format >> version >> file_type && written_by_gmsh(version) &&
+            (file_type == 1 || (version != 2.2 && version != 4.1)))
+          {
+            const std::string original =
+              file_type == 1 ? std::string("a binary file") :
+                               "format " + lines[1].substr(0, lines[1].find(' '));
+            std::istringstream text(gmsh_ascii_text(file_name, what));
+            split(text);
+            converted = " (" + original +
+                        ", read through the gmsh library's ASCII 4.1 conversion: line "
+                        "numbers are that conversion's)";
+          }
       }
 
     GmshFile                              file;
@@ -91,8 +124,8 @@ namespace meshtie
     std::vector<int>                      hex_types;
     double                                version = 0;
     const auto fail = [&](const std::string &why) {
-      throw InputError(what + ": cannot read the gmsh file '" + file_name +
-                       "' ('File name' in subsection Mesh): " + why);
+      throw InputError(what + ": cannot read the gmsh file '" + file_name + "'" + converted +
+                       " ('File name' in subsection Mesh): " + why);
     };
     // the numbers of a line, every word of it a whole finite number (a word
     // that is not, '1e999', '0.5x', 'nan', is a broken file: deal.II's own
@@ -106,8 +139,8 @@ namespace meshtie
           char *       end = nullptr;
           const double x   = std::strtod(word.c_str(), &end);
           if (end != word.c_str() + word.size() || !std::isfinite(x))
-            throw InputError(what + ": cannot read the gmsh file '" + file_name +
-                             "' ('File name' in subsection Mesh): line " + std::to_string(i) +
+            throw InputError(what + ": cannot read the gmsh file '" + file_name + "'" +
+                             converted + " ('File name' in subsection Mesh): line " + std::to_string(i) +
                              " '" + line + "' has '" + word +
                              "' where a finite number belongs.");
           v.push_back(x);
@@ -235,12 +268,16 @@ namespace meshtie
             if (v.size() < 2)
               fail("the $MeshFormat line '" + f + "' is not 'version file-type data-size'.");
             version = v[0];
-            if (v[1] != 0)
-              fail("it is a binary file; meshtie reads ASCII gmsh files (save with "
-                   "'Mesh.Binary = 0', or 'gmsh -save -bin 0').");
+            // (binary files and the other versions gmsh writes came here
+            // converted: what is left is no gmsh file)
             if (!(std::abs(version - 2.2) < 1e-9 || std::abs(version - 4.1) < 1e-9))
-              fail("format version " + f + " is not 2.2 or 4.1 (save with "
-                   "'Mesh.MshFileVersion = 4.1').");
+              fail("the $MeshFormat line '" + f + "' names format version " + num(version) +
+                   ", which gmsh does not write (it writes 2.0, 2.1, 2.2, 3.0, 4.0 and 4.1; "
+                   "save the mesh again with 'Mesh.MshFileVersion = 4.1').");
+            if (v[1] != 0)
+              fail("the $MeshFormat line '" + f + "' names file type " + num(v[1]) +
+                   ", which is neither 0 (ASCII) nor 1 (binary); save the mesh again "
+                   "with gmsh.");
           }
         else if (line == "$PhysicalNames")
           {

@@ -1,8 +1,10 @@
 // meshtie's gmsh reader (scene/gmsh_high_order.h) on tiny files written
 // here: a hex27 in format 2.2 and 4.1 is lowered to a hex8 with its 27
-// nodes kept in gmsh's order; third-order elements, binary files and
-// elements with unknown nodes are refused with meshtie's words, and so are
-// broken counts, duplicate node tags, parametric nodes, format 4.0 and gzip.
+// nodes kept in gmsh's order, and so is a binary file (converted by the
+// gmsh library); third-order elements and elements with unknown nodes are
+// refused with meshtie's words, and so are broken counts, duplicate node
+// tags, parametric nodes, a format version gmsh does not write, a broken
+// binary file and gzip.
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/gmsh_reader.h>
@@ -101,7 +103,36 @@ main()
 
   refused("hex64.msh", header + nodes_22(64) + element_22(92, 64), "third or higher order",
           "a third-order hexahedron");
-  refused("binary.msh", "$MeshFormat\n2.2 1 8\n$EndMeshFormat\n", "binary", "a binary file");
+  // a binary file (format 2.2) is read through the gmsh library: the same
+  // element and nodes as the ASCII one
+  {
+    std::ostringstream o;
+    const auto         put = [&o](const auto x) { o.write(reinterpret_cast<const char *>(&x), sizeof(x)); };
+    o << "$MeshFormat\n2.2 1 8\n";
+    put(int(1));
+    o << "\n$EndMeshFormat\n$Nodes\n27\n";
+    for (int k = 1; k <= 27; ++k)
+      {
+        put(k);
+        put(0.5 * k);
+        put(-1. * k);
+        put(2.);
+      }
+    o << "\n$EndNodes\n$Elements\n1\n";
+    for (const int header : {12, 1, 2}) // hex27, one element, two tags
+      put(header);
+    for (const int value : {1, 7, 1}) // tag, physical, elementary
+      put(value);
+    for (int k = 1; k <= 27; ++k)
+      put(k);
+    o << "\n$EndElements\n";
+    write("hex27_binary.msh", o.str());
+    const GmshFile b = read_gmsh_file("hex27_binary.msh", "Body 'b'");
+    unit::check(b.high_order_hexes.size() == 1 && b.high_order_hexes[0] == f.high_order_hexes[0],
+                "a binary file (through the gmsh library): the same element and nodes");
+  }
+  refused("binary_cut.msh", "$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n27\n\x01\x02",
+          "the gmsh library", "a binary file cut short");
   refused("missing.msh", header + nodes_22(26) + element_22(12, 27), "node 27", "an element with an unknown node");
   refused("short.msh", header + "$Nodes\n5\n1 0 0 0\n", "cut short", "a file cut short");
 
@@ -128,7 +159,8 @@ main()
             "a node tag outside the header's range");
     refused("parametric.msh", h41 + "$Nodes\n1 2 1 2\n3 1 1 2\n1\n2\n0 0 0 0 0 0\n1 0 0 0 0 0\n$EndNodes\n",
             "parametric coordinates", "a node block with parametric coordinates");
-    refused("v40.msh", "$MeshFormat\n4 0 8\n$EndMeshFormat\n", "format version", "format 4.0");
+    refused("v45.msh", "$MeshFormat\n4.5 0 8\n$EndMeshFormat\n", "which gmsh does not write",
+            "format 4.5");
     refused("elements.msh", h41 + "$Nodes\n1 2 1 2\n" + block + "$Elements\n1 2 1 2\n3 1 5 1\n1 1 2 1 2 1 2 1 2\n$EndElements\n",
             "hold 1 elements, but the $Elements header", "an $Elements header that overcounts");
   }

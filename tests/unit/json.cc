@@ -1,6 +1,7 @@
-// The JSON writer of summary.json (base/json.h): insertion order, escapes,
-// integers and doubles (round trip), non-finite numbers as null, nesting,
-// bytes that are not UTF-8 (a Latin-1 body name) escaped as \u00XX.
+// The JSON document of summary.json (base/json.h, written by nlohmann::json):
+// insertion order, escapes, integers and doubles (shortest round trip),
+// non-finite numbers as null, nesting, bytes that are not UTF-8 (a Latin-1
+// body name) read as Latin-1 and written as UTF-8.
 
 #include <meshtie/base/json.h>
 
@@ -18,7 +19,7 @@ main()
   Json doc;
   doc["name"]     = "a \"quoted\" back\\slash\nnew line\ttab \x01 end";
   doc["utf8"]     = "\xce\xbc m, \xc2\xb0";
-  doc["latin1"]   = "\xe9t\xe9 \xce"; // not UTF-8: read as Latin-1, escaped
+  doc["latin1"]   = "\xe9t\xe9 \xce"; // not UTF-8: read as Latin-1
   doc["integer"]  = 42;
   doc["big"]      = 123456789012345ull;
   doc["negative"] = -3.;
@@ -45,11 +46,11 @@ main()
   const std::string expected = "{\n"
                                "  \"name\": \"replaced\",\n"
                                "  \"utf8\": \"\xce\xbc m, \xc2\xb0\",\n"
-                               "  \"latin1\": \"\\u00e9t\\u00e9 \\u00ce\",\n"
+                               "  \"latin1\": \"\xc3\xa9t\xc3\xa9 \xc3\x8e\",\n"
                                "  \"integer\": 42,\n"
                                "  \"big\": 123456789012345,\n"
                                "  \"negative\": -3,\n"
-                               "  \"tenth\": 0.10000000000000001,\n"
+                               "  \"tenth\": 0.1,\n"
                                "  \"tiny\": 1e-300,\n"
                                "  \"nan\": null,\n"
                                "  \"inf\": null,\n"
@@ -73,7 +74,7 @@ main()
   unit::check(e.str() == "{\n  \"s\": \"a \\\"q\\\" b\\\\c\\nd\\te \\u0001 f\"\n}",
               "quotes, backslashes, new lines, tabs and control characters are escaped");
 
-  // doubles are written with max_digits10: they read back exactly
+  // doubles are written with the fewest digits that read back exactly
   const double       x = 2. / 3.;
   Json               v(x);
   std::ostringstream o;

@@ -1,7 +1,9 @@
 /**
  * A small JSON document model used for the machine-readable run summary
  * (`summary.json` in the output directory). Objects keep insertion order so
- * that the file reads in the order of the run's phases.
+ * that the file reads in the order of the run's phases. The document is
+ * written by nlohmann::json (json.cc only: this header stays light for the
+ * many files that fill a summary).
  */
 #ifndef meshtie_base_json_h
 #define meshtie_base_json_h
@@ -59,6 +61,8 @@ namespace meshtie
     void write(std::ostream &out, const unsigned int indent = 0) const;
 
   private:
+    friend struct JsonAccess;
+
     Kind                                      kind = Kind::null;
     bool                                      b    = false;
     double                                    x    = 0;
