@@ -39,6 +39,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 NUMBER = re.compile(r"(?<![\w.])[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(?![\w.])")
@@ -159,6 +160,7 @@ def main():
                OMPI_MCA_rmaps_base_oversubscribe="1")
     lock = threading.Lock()
     done = [0]
+    start = time.time()
 
     def run_one(n):
         # every mutant has its own generator: the same mutants whatever --jobs is
@@ -223,13 +225,13 @@ def main():
             counts[outcome] += 1
             done[0] += 1
             if done[0] % 100 == 0:
-                print("  %d so far: " % done[0] +
+                print("  %d so far (%.0f s): " % (done[0], time.time() - start) +
                       ", ".join("%d %s" % (v, k) for k, v in counts.items()), flush=True)
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool_:
         for f in [pool_.submit(run_one, n) for n in range(args.n)]:
             f.result()
-    print("%d mutants on %d rank(s): " % (args.n, args.ranks) +
+    print("%d mutants on %d rank(s) in %.0f s: " % (args.n, args.ranks, time.time() - start) +
           ", ".join("%d %s" % (v, k) for k, v in counts.items()))
     return 1 if counts["unclear"] + counts["crash"] + counts["hang"] else 0
 
