@@ -401,10 +401,7 @@ namespace meshtie
           }
         case MeshParameters::Source::gmsh:
           {
-            const int        volume = m.physical_volume_tag(parameters.name);
-            Triangulation<3> whole;
-            GridIn<3>        grid_in;
-            grid_in.attach_triangulation(volume < 0 ? coarse : whole);
+            const int volume = m.physical_volume_tag(parameters.name);
             // second-order elements are lowered to their corners for
             // deal.II's reader; their other nodes define the geometry
             GmshGroups groups;
@@ -412,28 +409,55 @@ namespace meshtie
             groups.surfaces = m.used_surface_tags;
             if (volume >= 0)
               groups.volumes.insert(volume);
-            const GmshFile file =
-              read_gmsh_file(m.file_name, "Body '" + parameters.name + "'", groups);
-            try
+            const std::string what    = "Body '" + parameters.name + "'";
+            const auto        checked = check_gmsh_file_once(m.file_name, what);
+            const GmshFile    file    = lower_gmsh_file(*checked, what, groups);
+            const auto        read    = [&](Triangulation<3> &into) {
+              try
+                {
+                  // deal.II's own reader (formats 2.2 and 4.1): physical tags
+                  // become boundary and material ids
+                  GridIn<3> grid_in;
+                  grid_in.attach_triangulation(into);
+                  std::istringstream in(file.first_order_text);
+                  grid_in.read_msh(in);
+                }
+              catch (const ExceptionBase &e)
+                {
+                  std::ostringstream o;
+                  e.print_info(o);
+                  throw InputError(what + ": cannot read the gmsh file '" + m.file_name +
+                                   "' ('File name' in subsection Mesh): " +
+                                   Utilities::trim(o.str()));
+                }
+            };
+            // the bodies of one file cut their volumes out of one mesh of
+            // it, made once for each way the file's entities in several
+            // physical groups are read (one, unless bodies choose apart)
+            static std::vector<std::tuple<std::shared_ptr<const CheckedGmshFile>,
+                                          std::vector<int>,
+                                          std::unique_ptr<Triangulation<3>>>>
+                                    meshes;
+            const Triangulation<3> *whole_mesh = nullptr;
+            if (volume >= 0)
               {
-                // deal.II's own reader (formats 2.2 and 4.1): physical tags
-                // become boundary and material ids
-                std::istringstream in(file.first_order_text);
-                grid_in.read_msh(in);
+                for (const auto &w : meshes)
+                  if (std::get<0>(w) == checked && std::get<1>(w) == file.choices)
+                    whole_mesh = std::get<2>(w).get();
+                if (whole_mesh == nullptr)
+                  {
+                    auto whole = std::make_unique<Triangulation<3>>();
+                    read(*whole);
+                    whole_mesh = whole.get();
+                    meshes.emplace_back(checked, file.choices, std::move(whole));
+                  }
               }
-            catch (const ExceptionBase &e)
-              {
-                std::ostringstream o;
-                e.print_info(o);
-                throw InputError("Body '" + parameters.name +
-                                 "': cannot read the gmsh file '" + m.file_name +
-                                 "' ('File name' in subsection Mesh): " +
-                                 Utilities::trim(o.str()));
-              }
+            else
+              read(coarse);
             // (checked before a volume is cut out: deal.II's vertex
             // clean-up crashed on a tetrahedral volume)
             MESHTIE_REQUIRE(
-              (volume < 0 ? coarse : whole).all_reference_cells_are_hyper_cube(),
+              (volume < 0 ? coarse : *whole_mesh).all_reference_cells_are_hyper_cube(),
               "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
                 "' contains non-hexahedral cells (tetrahedra, prisms or "
                 "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
@@ -441,8 +465,8 @@ namespace meshtie
                 "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
                 "transfinite, recombined extrusion).");
             if (volume >= 0)
-              select_volume(whole, static_cast<types::material_id>(volume), coarse);
-            high_order.initialize(coarse, file, "Body '" + parameters.name + "'");
+              select_volume(*whole_mesh, static_cast<types::material_id>(volume), coarse);
+            high_order.initialize(coarse, file, what);
             MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
                             "Body '" + parameters.name + "': the gmsh file '" +
                               m.file_name + "' contains no volume cells.");

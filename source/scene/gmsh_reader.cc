@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sys/stat.h>
 #include <sstream>
 #include <unordered_map>
 
@@ -61,8 +62,47 @@ namespace meshtie
 
   } // namespace
 
-  GmshFile
-  read_gmsh_file(const std::string &file_name, const std::string &what, const GmshGroups &groups)
+  struct CheckedGmshFile
+  {
+    std::string file_name;
+    /** How the file came to be ASCII 4.1, for the messages ("" when it was). */
+    std::string converted;
+    /** $PhysicalNames: (dim, tag) -> name. */
+    std::map<std::pair<int, int>, std::string> physical_names;
+    /**
+     * An entity in several physical groups (format 4.1: an $Entities line;
+     * 2.2: an element written once per group): its dimension, what it is for
+     * the messages, its groups.
+     */
+    struct Choice
+    {
+      int              dim;
+      std::string      entity;
+      std::vector<int> tags;
+    };
+    std::vector<Choice> choices;
+    /** The first-order text in pieces: fixed text, or text a choice decides. */
+    struct Piece
+    {
+      enum class Kind
+      {
+        fixed,       // text, as it is
+        entity_line, // text, "1 <chosen tag>", suffix
+        copy         // text (one element line) if physical is the chosen tag
+      };
+      Kind        kind = Kind::fixed;
+      std::string text, suffix;
+      int         choice = -1, physical = -1;
+      /** The second-order hexahedra that come with this piece's text. */
+      std::size_t hex_begin = 0, hex_end = 0;
+    };
+    std::vector<Piece>                 pieces;
+    std::vector<std::vector<Point<3>>> hexes;
+    std::vector<int>                   hex_types;
+  };
+
+  std::shared_ptr<const CheckedGmshFile>
+  check_gmsh_file(const std::string &file_name, const std::string &what)
   {
     std::ifstream in(file_name, std::ios::binary);
     MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
@@ -117,7 +157,9 @@ namespace meshtie
           }
       }
 
-    GmshFile                              file;
+    const auto checked = std::make_shared<CheckedGmshFile>();
+    checked->file_name = file_name;
+    checked->converted = converted;
     std::ostringstream                    out;
     std::unordered_map<long, Point<3>>    nodes;
     std::vector<std::vector<long>>        hex_node_tags;
@@ -191,36 +233,19 @@ namespace meshtie
       return lines[i++];
     };
     // $PhysicalNames, for the messages: (dim, tag) -> name
-    std::map<std::pair<int, int>, std::string> physical_names;
-    const auto group = [&](const int dim, const int tag) {
-      const auto        it = physical_names.find({dim, tag});
-      const std::string t  = std::to_string(tag);
-      return it != physical_names.end() ? "'" + it->second + "' (" + t + ")" : "tag " + t;
-    };
-    // the one physical group an entity in several is read with: the one of
-    // them the run uses (its first where it uses none: no name finds it)
-    const auto choose = [&](const int dim, const std::string &entity, const std::vector<int> &tags) {
-      const std::set<int> *used = dim == 3 ? &groups.volumes : dim == 2 ? &groups.surfaces : nullptr;
-      std::vector<int> hits;
-      for (const int t : tags)
-        if (used != nullptr && used->count(t) > 0 &&
-            std::find(hits.begin(), hits.end(), t) == hits.end())
-          hits.push_back(t);
-      if (hits.size() >= 2)
-        {
-          const std::string both = group(dim, hits[0]) + " and " + group(dim, hits[1]);
-          if (dim == 3)
-            fail(entity + " is in the physical volumes " + both +
-                 ", which are both bodies of this run ('Bodies from file' makes a body of "
-                 "every named physical volume, 'Physical volume' of a body names one); a "
-                 "cell belongs to one body. Keep the entity in one of them, or read the "
-                 "bodies with 'Physical volume' set to groups that do not share entities.");
-          fail(entity + " is in the physical surfaces " + both +
-               ", which both carry a condition, a contact surface or a local refinement "
-               "of this body; a face takes one of them. Give the shared surface a "
-               "physical group of its own and name that group where it is meant.");
-        }
-      return hits.size() == 1 ? hits[0] : tags[0];
+    auto &physical_names = checked->physical_names;
+    // the text written so far becomes a fixed piece, with the hexahedra
+    // recorded since the last piece
+    std::size_t hexes_flushed = 0;
+    const auto  flush = [&]() {
+      CheckedGmshFile::Piece p;
+      p.text        = out.str();
+      p.hex_begin   = hexes_flushed;
+      p.hex_end     = hex_node_tags.size();
+      hexes_flushed = p.hex_end;
+      checked->pieces.push_back(std::move(p));
+      out.str("");
+      out.clear();
     };
     // every $Section closed by its $EndSection before the next one opens
     // (deal.II's reader hung on a section that was not)
@@ -335,24 +360,27 @@ namespace meshtie
                   std::vector<int> tags;
                   for (std::size_t j = 0; j < np; ++j)
                     tags.push_back(static_cast<int>(v[at + 1 + j]));
-                  const int keep =
-                    choose(dim,
-                           std::string(kind[dim]) + " entity " +
-                             std::to_string(static_cast<long>(v[0])) + " (line " +
-                             std::to_string(i) + ")",
-                           tags);
-                  // the line as written, its physical tags replaced by the one kept
+                  // the line as written, its physical tags to be replaced by
+                  // the one a body reads it with (lower_gmsh_file)
+                  flush();
+                  CheckedGmshFile::Piece p;
+                  p.kind   = CheckedGmshFile::Piece::Kind::entity_line;
+                  p.choice = static_cast<int>(checked->choices.size());
+                  checked->choices.push_back({dim,
+                                              std::string(kind[dim]) + " entity " +
+                                                std::to_string(static_cast<long>(v[0])) +
+                                                " (line " + std::to_string(i) + ")",
+                                              tags});
                   std::istringstream       ls(l);
                   std::vector<std::string> w;
                   for (std::string x; ls >> x;)
                     w.push_back(x);
-                  std::string r;
                   for (std::size_t j = 0; j < at; ++j)
-                    r += w[j] + ' ';
-                  r += "1 " + std::to_string(keep);
+                    p.text += w[j] + ' ';
                   for (std::size_t j = at + 1 + np; j < w.size(); ++j)
-                    r += ' ' + w[j];
-                  out << r << '\n';
+                    p.suffix += ' ' + w[j];
+                  p.hex_begin = p.hex_end = hexes_flushed;
+                  checked->pieces.push_back(std::move(p));
                 }
           }
         else if (line == "$Nodes")
@@ -490,7 +518,6 @@ namespace meshtie
                   int                 type, physical;
                   std::string         lowered;
                   std::size_t         line;
-                  bool                kept = true;
                 };
                 std::vector<Element>                                      elements;
                 std::map<std::pair<int, std::vector<long>>, std::vector<std::size_t>> copies;
@@ -529,6 +556,10 @@ namespace meshtie
                     copies[{type, key}].push_back(elements.size());
                     elements.push_back(std::move(e));
                   }
+                // the copies of an element: one choice, each copy a piece
+                // kept when its group is the one chosen (one of them is)
+                std::vector<int> choice_of(elements.size(), -1);
+                std::size_t      n_kept = elements.size();
                 for (const auto &c : copies)
                   if (c.second.size() > 1)
                     {
@@ -537,24 +568,19 @@ namespace meshtie
                                            low.type <= 3   ? 2 : 3;
                       std::vector<int> tags;
                       for (const auto e : c.second)
-                        tags.push_back(elements[e].physical);
-                      const Element &first = elements[c.second[0]];
-                      const int      chosen =
-                        choose(dim,
-                               "element " + std::to_string(static_cast<long>(first.v[0])) +
-                                 " (line " + std::to_string(first.line) + ", written once per "
-                                 "physical group it is in)",
-                               tags);
-                      bool found = false;
-                      for (const auto e : c.second)
                         {
-                          elements[e].kept = !found && elements[e].physical == chosen;
-                          found            = found || elements[e].kept;
+                          tags.push_back(elements[e].physical);
+                          choice_of[e] = static_cast<int>(checked->choices.size());
                         }
+                      const Element &first = elements[c.second[0]];
+                      checked->choices.push_back(
+                        {dim,
+                         "element " + std::to_string(static_cast<long>(first.v[0])) +
+                           " (line " + std::to_string(first.line) +
+                           ", written once per physical group it is in)",
+                         tags});
+                      n_kept -= c.second.size() - 1;
                     }
-                std::size_t n_kept = 0;
-                for (const auto &e : elements)
-                  n_kept += e.kept ? 1 : 0;
                 // the count line was written as read: it is the first line of
                 // the section, rewritten here with the copies left out
                 std::string text = out.str();
@@ -562,12 +588,26 @@ namespace meshtie
                 out.str("");
                 out.clear();
                 out << text << n_kept << '\n';
-                for (const auto &e : elements)
-                  if (e.kept)
-                    {
-                      record(e.type, e.v, e.first_node);
-                      out << e.lowered << '\n';
-                    }
+                for (std::size_t k = 0; k < elements.size(); ++k)
+                  {
+                    const Element &e = elements[k];
+                    if (choice_of[k] < 0)
+                      {
+                        record(e.type, e.v, e.first_node);
+                        out << e.lowered << '\n';
+                        continue;
+                      }
+                    flush();
+                    CheckedGmshFile::Piece p;
+                    p.kind      = CheckedGmshFile::Piece::Kind::copy;
+                    p.choice    = choice_of[k];
+                    p.physical  = e.physical;
+                    p.text      = e.lowered + '\n';
+                    p.hex_begin = hexes_flushed;
+                    record(e.type, e.v, e.first_node);
+                    p.hex_end = hexes_flushed = hex_node_tags.size();
+                    checked->pieces.push_back(std::move(p));
+                  }
               }
             else
               {
@@ -618,8 +658,8 @@ namespace meshtie
     if (!open_section.empty())
       fail("section $" + open_section + " (line " + std::to_string(opened_at) +
            ") is not closed: the file ends before $End" + open_section + ".");
-    file.first_order_text = out.str();
-    file.high_order_hexes.reserve(hex_node_tags.size());
+    flush();
+    checked->hexes.reserve(hex_node_tags.size());
     for (const auto &t : hex_node_tags)
       {
         std::vector<Point<3>> x;
@@ -632,10 +672,114 @@ namespace meshtie
                    ", which is not in $Nodes.");
             x.push_back(it->second);
           }
-        file.high_order_hexes.push_back(std::move(x));
+        checked->hexes.push_back(std::move(x));
       }
-    file.hex_types = std::move(hex_types);
+    checked->hex_types = std::move(hex_types);
+    return checked;
+  }
+
+
+  std::shared_ptr<const CheckedGmshFile>
+  check_gmsh_file_once(const std::string &file_name, const std::string &what)
+  {
+    // the file's identity: a file written again (a deck translated anew, a
+    // mesh saved again) is read again
+    struct stat s;
+    if (stat(file_name.c_str(), &s) != 0)
+      return check_gmsh_file(file_name, what); // (which says what is wrong)
+    const std::string key = file_name + '\n' + std::to_string(s.st_dev) + ' ' +
+                            std::to_string(s.st_ino) + ' ' + std::to_string(s.st_size) + ' ' +
+                            std::to_string(s.st_mtim.tv_sec) + '.' +
+                            std::to_string(s.st_mtim.tv_nsec);
+    static std::map<std::string, std::shared_ptr<const CheckedGmshFile>> read;
+    const auto it = read.find(key);
+    if (it != read.end())
+      return it->second;
+    const auto checked = check_gmsh_file(file_name, what);
+    read[key]          = checked;
+    return checked;
+  }
+
+
+  GmshFile
+  lower_gmsh_file(const CheckedGmshFile &checked, const std::string &what, const GmshGroups &groups)
+  {
+    const auto fail = [&](const std::string &why) {
+      throw InputError(what + ": cannot read the gmsh file '" + checked.file_name + "'" +
+                       checked.converted + " ('File name' in subsection Mesh): " + why);
+    };
+    const auto group = [&](const int dim, const int tag) {
+      const auto        it = checked.physical_names.find({dim, tag});
+      const std::string t  = std::to_string(tag);
+      return it != checked.physical_names.end() ? "'" + it->second + "' (" + t + ")" : "tag " + t;
+    };
+    // the one physical group an entity in several is read with: the one of
+    // them the run uses (its first where it uses none: no name finds it)
+    const auto choose = [&](const int dim, const std::string &entity, const std::vector<int> &tags) {
+      const std::set<int> *used = dim == 3 ? &groups.volumes : dim == 2 ? &groups.surfaces : nullptr;
+      std::vector<int> hits;
+      for (const int t : tags)
+        if (used != nullptr && used->count(t) > 0 &&
+            std::find(hits.begin(), hits.end(), t) == hits.end())
+          hits.push_back(t);
+      if (hits.size() >= 2)
+        {
+          const std::string both = group(dim, hits[0]) + " and " + group(dim, hits[1]);
+          if (dim == 3)
+            fail(entity + " is in the physical volumes " + both +
+                 ", which are both bodies of this run ('Bodies from file' makes a body of "
+                 "every named physical volume, 'Physical volume' of a body names one); a "
+                 "cell belongs to one body. Keep the entity in one of them, or read the "
+                 "bodies with 'Physical volume' set to groups that do not share entities.");
+          fail(entity + " is in the physical surfaces " + both +
+               ", which both carry a condition, a contact surface or a local refinement "
+               "of this body; a face takes one of them. Give the shared surface a "
+               "physical group of its own and name that group where it is meant.");
+        }
+      return hits.size() == 1 ? hits[0] : tags[0];
+    };
+    GmshFile file;
+    for (const auto &c : checked.choices)
+      file.choices.push_back(choose(c.dim, c.entity, c.tags));
+    std::size_t size = 0;
+    for (const auto &p : checked.pieces)
+      size += p.text.size() + p.suffix.size() + 16;
+    file.first_order_text.reserve(size);
+    std::vector<char> kept(checked.choices.size(), 0);
+    for (const auto &p : checked.pieces)
+      {
+        using Kind = CheckedGmshFile::Piece::Kind;
+        bool take  = true;
+        if (p.kind == Kind::fixed)
+          file.first_order_text += p.text;
+        else if (p.kind == Kind::entity_line)
+          file.first_order_text +=
+            p.text + "1 " + std::to_string(file.choices[p.choice]) + p.suffix + '\n';
+        else
+          {
+            // the first copy in the chosen group
+            take = kept[p.choice] == 0 && p.physical == file.choices[p.choice];
+            if (take)
+              {
+                kept[p.choice] = 1;
+                file.first_order_text += p.text;
+              }
+          }
+        if (take)
+          for (std::size_t h = p.hex_begin; h < p.hex_end; ++h)
+            {
+              file.high_order_hexes.push_back(checked.hexes[h]);
+              file.hex_types.push_back(checked.hex_types[h]);
+            }
+      }
     return file;
+  }
+
+
+  GmshFile
+  read_gmsh_file(const std::string &file_name, const std::string &what, const GmshGroups &groups)
+  {
+    return lower_gmsh_file(*check_gmsh_file(file_name, what), what, groups);
   }
 
 } // namespace meshtie

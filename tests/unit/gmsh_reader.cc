@@ -4,7 +4,9 @@
 // gmsh library); third-order elements and elements with unknown nodes are
 // refused with meshtie's words, and so are broken counts, duplicate node
 // tags, parametric nodes, a format version gmsh does not write, a broken
-// binary file and gzip.
+// binary file and gzip. A file is read once per run (check_gmsh_file_once)
+// and lowered per body: an entity in two physical groups takes the one the
+// body uses, in format 4.1 ($Entities) and 2.2 (an element written twice).
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/gmsh_reader.h>
@@ -191,5 +193,73 @@ main()
           "has 'nan' where a finite number belongs", "a NaN coordinate");
   // a gzip-compressed file
   refused("gzip.msh", std::string("\x1f\x8b\x08\x00", 4) + "rest", "gzip-compressed", "a gzip-compressed file");
+  // read once: the same file twice is one reading; written again, read again
+  {
+    const auto a = check_gmsh_file_once("hex27.msh", "Body 'b'");
+    const auto b = check_gmsh_file_once("hex27.msh", "Body 'c'");
+    unit::check(a == b, "a file read once: the second body shares the first one's reading");
+    write("hex27.msh", header + "$Comments\nwritten again\n$EndComments\n" + nodes_22(27) +
+                         element_22(12, 27));
+    const auto c = check_gmsh_file_once("hex27.msh", "Body 'b'");
+    unit::check(c != a && lower_gmsh_file(*c, "Body 'b'", GmshGroups()).first_order_text.find(
+                            "written again") != std::string::npos,
+                "a file written again is read again");
+  }
+  // an entity in two physical surfaces (5 and 6): each body reads it with
+  // the one it uses, from one reading; both used by one body are refused
+  {
+    std::ostringstream o;
+    o << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 1\n"
+      << "1 0 0 0 1 1 0 2 5 6 0\n1 0 0 0 1 1 1 1 7 0\n$EndEntities\n"
+      << "$Nodes\n1 8 1 8\n3 1 0 8\n";
+    for (unsigned int k = 1; k <= 8; ++k)
+      o << k << '\n';
+    for (unsigned int k = 1; k <= 8; ++k)
+      o << (k - 1) % 2 << ' ' << ((k - 1) / 2) % 2 << ' ' << (k - 1) / 4 << '\n';
+    o << "$EndNodes\n$Elements\n2 2 1 2\n2 1 3 1\n1 1 2 4 3\n3 1 5 1\n2 1 2 4 3 5 6 8 7\n"
+      << "$EndElements\n";
+    write("two_groups_41.msh", o.str());
+    const auto checked = check_gmsh_file_once("two_groups_41.msh", "Body 'b'");
+    GmshGroups five, six, both;
+    five.surfaces = {5};
+    six.surfaces  = {6};
+    both.surfaces = {5, 6};
+    const GmshFile f5 = lower_gmsh_file(*checked, "Body 'b'", five);
+    const GmshFile f6 = lower_gmsh_file(*checked, "Body 'c'", six);
+    unit::check(f5.first_order_text.find("1 0 0 0 1 1 0 1 5 0\n") != std::string::npos &&
+                  f6.first_order_text.find("1 0 0 0 1 1 0 1 6 0\n") != std::string::npos &&
+                  f5.choices == std::vector<int>{5} && f6.choices == std::vector<int>{6},
+                "format 4.1: a surface in two groups is read with each body's own");
+    try
+      {
+        lower_gmsh_file(*checked, "Body 'd'", both);
+        unit::check(false, "format 4.1: two groups of one body on one surface are refused");
+      }
+    catch (const InputError &e)
+      {
+        std::cout << "  message: " << e.what() << '\n';
+        unit::check(std::string(e.what()).find("physical surfaces tag 5 and tag 6") !=
+                      std::string::npos,
+                    "format 4.1: two groups of one body on one surface are refused");
+      }
+  }
+  {
+    // format 2.2 writes such an element once per group: one copy kept
+    write("two_groups_22.msh",
+          header + nodes_22(8) +
+            "$Elements\n3\n1 3 2 5 1 1 2 4 3\n2 3 2 6 1 1 2 4 3\n3 5 2 7 1 1 2 4 3 5 6 8 7\n"
+            "$EndElements\n");
+    const auto checked = check_gmsh_file_once("two_groups_22.msh", "Body 'b'");
+    GmshGroups six;
+    six.surfaces      = {6};
+    const GmshFile f6 = lower_gmsh_file(*checked, "Body 'b'", six);
+    const GmshFile f  = lower_gmsh_file(*checked, "Body 'c'", GmshGroups());
+    unit::check(f6.first_order_text.find("$Elements\n2\n2 3 2 6 1 1 2 4 3\n3 5") !=
+                    std::string::npos &&
+                  f.first_order_text.find("$Elements\n2\n1 3 2 5 1 1 2 4 3\n3 5") !=
+                    std::string::npos,
+                "format 2.2: of an element written twice the copy of the body's group is kept "
+                "(the first where the body uses neither)");
+  }
   return unit::finish();
 }
