@@ -4,78 +4,85 @@
     python3 scripts/plot_vtu.py RESULTS FIELD OUT.png [--prefix mode --index 7]
         [--warp 0.1] [--view 30,-60] [--categorical] [--title TEXT]
 
-Reads every PREFIX-<body>_INDEX.vtu (or .pvtu, all its pieces) of RESULTS (deal.II's
-zlib-compressed binary VTU), keeps the outer faces of the cells (faces that no
+Reads every PREFIX-<body>_INDEX.vtu (or .pvtu, all its pieces) of RESULTS with meshio
+(Debian: python3-meshio), keeps the outer faces of the cells (faces that no
 other cell of the same body shares), colours them by FIELD (a point field; vector
 fields by their magnitude) and draws them with flat shading. --warp moves the
 points by that fraction of the largest extent along the displacement (scaled to
 its largest magnitude).
 """
 import argparse
-import base64
 import glob
 import os
 import re
-import struct
-import zlib
+import tempfile
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import matplotlib
+
+try:
+    import meshio
+except ImportError:
+    raise SystemExit("plot_vtu.py reads VTU files with meshio: install it "
+                     "(Debian: apt-get install python3-meshio, then run /usr/bin/python3; "
+                     "or pip install meshio)")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-DTYPES = {"Float32": np.float32, "Float64": np.float64, "Int32": np.int32, "Int64": np.int64,
-          "UInt8": np.uint8, "UInt32": np.uint32}
 # the faces of a VTK hexahedron (type 12) by its local vertices
 HEX_FACES = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
 
 
-def decode(text, dtype):
-    """A binary DataArray of vtkZLibDataCompressor: a base64 header of UInt32
-    (blocks, block size, last block size, compressed sizes), then base64 data."""
-    text = "".join(text.split())
-    first = base64.b64decode(text[:8])
-    n_blocks = struct.unpack("<I", first[:4])[0]
-    header_bytes = 4 * (3 + n_blocks)
-    header_chars = 4 * ((header_bytes + 2) // 3)
-    header = struct.unpack("<%dI" % (3 + n_blocks), base64.b64decode(text[:header_chars])[:header_bytes])
-    data = base64.b64decode(text[header_chars:])
-    out, pos = [], 0
-    for size in header[3:]:
-        out.append(zlib.decompress(data[pos:pos + size]))
-        pos += size
-    return np.frombuffer(b"".join(out), dtype=dtype)
+def read_pieces(path):
+    """The pieces of one VTU file as meshio meshes: deal.II's parallel writer puts
+    one <Piece> per rank into one file, and meshio reads a file's first piece
+    only, so each piece is read from a copy of the file that holds it alone."""
+    tree = ET.parse(path)
+    grid = tree.getroot().find("UnstructuredGrid")
+    pieces = grid.findall("Piece")
+    if len(pieces) <= 1:
+        return [meshio.read(path)]
+    meshes = []
+    for other in pieces:
+        grid.remove(other)
+    for piece in pieces:
+        grid.append(piece)
+        with tempfile.NamedTemporaryFile(suffix=".vtu", delete=False) as f:
+            tree.write(f)
+        try:
+            meshes.append(meshio.read(f.name))
+        finally:
+            os.remove(f.name)
+        grid.remove(piece)
+    return meshes
 
 
 def read_vtu(path):
-    with open(path) as f:
-        xml = f.read()
-    arrays = {}
-    for m in re.finditer(r"<DataArray([^>]*)>(.*?)</DataArray>", xml, re.S):
-        attrs, body = m.group(1), m.group(2)
-        t = re.search(r'type="(\w+)"', attrs).group(1)
-        name = re.search(r'Name="(\w+)"', attrs)
-        nc = re.search(r'NumberOfComponents="(\d+)"', attrs)
-        if 'format="ascii"' in attrs:
-            a = np.array(body.split(), dtype=DTYPES[t])  # FieldData: TIME, CYCLE
-        else:
-            a = decode(body, DTYPES[t])
-        if nc and int(nc.group(1)) > 1:
-            a = a.reshape(-1, int(nc.group(1)))
-        arrays[name.group(1) if name else "points"] = a
-    return arrays
+    """Per piece of one VTU file: the points, the hexahedra (corners first:
+    linear, or deal.II's Lagrange cells of VTK type 72) and the point and cell
+    fields, read by meshio."""
+    out = []
+    for mesh in read_pieces(path):
+        arrays = {"points": mesh.points}
+        hexes = [(i, block) for i, block in enumerate(mesh.cells)
+                 if block.type in ("hexahedron", "VTK_LAGRANGE_HEXAHEDRON", "hexahedron27")]
+        arrays["hexes"] = (np.concatenate([block.data[:, :8] for _, block in hexes])
+                           if hexes else np.zeros((0, 8), dtype=int))
+        for name, values in mesh.point_data.items():
+            arrays[name] = values
+        for name, blocks in mesh.cell_data.items():
+            arrays.setdefault(name, np.concatenate([blocks[i] for i, _ in hexes]) if hexes else [])
+        out.append(arrays)
+    return out
 
 
 def outer_faces(arrays):
     """Quadrilaterals of the body's boundary: faces of its hexahedra whose points
     (by position: deal.II writes the points of every cell separately) appear once."""
-    pts, conn, offsets = arrays["points"], arrays["connectivity"], arrays["offsets"]
-    # linear hexahedra (8 points) or Lagrange hexahedra (VTK type 72, (p+1)^3
-    # points, the 8 corners first): the corners make the faces drawn
-    starts = np.concatenate([[0], offsets[:-1]])
-    hexes = conn[starts[:, None] + np.arange(8)[None, :]]
+    pts, hexes = arrays["points"], arrays["hexes"]
     key = np.round(pts / (np.abs(pts).max() + 1e-300) * 1e9).astype(np.int64)
     _, ids = np.unique(key, axis=0, return_inverse=True)
     faces = np.concatenate([hexes[:, list(f)] for f in HEX_FACES])
@@ -116,9 +123,8 @@ def main():
                 pieces = re.findall(r'Piece Source="([^"]+)"', f.read())
         else:
             pieces = [os.path.basename(record)]
-        for piece in pieces:
-            arr = read_vtu(os.path.join(a.directory, piece))
-            if arr["connectivity"].size == 0:
+        for arr in [arr for piece in pieces for arr in read_vtu(os.path.join(a.directory, piece))]:
+            if len(arr["hexes"]) == 0:
                 continue
             pts = arr["points"].astype(float)
             if a.warp and "displacement" in arr:
@@ -132,7 +138,7 @@ def main():
                 f = np.linalg.norm(f, axis=1)
             polys.append([arr["points"].astype(float), arr.get("_u"), faces, body])
             # cell data (one value per cell: contact_status) or point data
-            n_cells = len(arr["offsets"])
+            n_cells = len(arr["hexes"])
             values.append(f[cells] if len(f) == n_cells and len(f) != len(arr["points"])
                           else f[faces].mean(axis=1))
     if not polys:
