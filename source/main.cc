@@ -14,7 +14,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -24,28 +23,29 @@ namespace
   void
   print_help(std::ostream &out)
   {
-    out << "meshtie " << MESHTIE_VERSION
-        << ": linear elastic analysis of assemblies of independently meshed "
-           "bodies\n\n"
-           "Usage:\n"
-           "  meshtie FILE.prm                  run the scene described in FILE.prm\n"
-           "  meshtie - < FILE.prm              the same, the parameters from standard input\n"
-           "  meshtie DECK.inp                  run a CalculiX/Abaqus deck (translated; the\n"
-           "                                    translation kept as <deck>-results/deck.prm)\n"
-           "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
-           "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
-           "  meshtie --dry-run FILE.prm        build and check the meshes, DoFs, ties and\n"
-           "                                    supports, print the cells, DoFs and tie rows\n"
-           "                                    per rank and the solver, solve nothing\n"
-           "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
-           "                                    and default (for the names in FILE, if given);\n"
-           "                                    with --json as JSON (value, default, pattern, text)\n"
-           "  meshtie --help                    this text\n"
-           "  meshtie --version                 version of meshtie and deal.II\n"
-           "A run, --validate and --print-parameters FILE take overrides after FILE,\n"
-           "applied after the file (several allowed):\n"
-           "  --set \"Subsection/Entry=value\"   e.g. --set \"Body beam/Polynomial degree=4\",\n"
-           "                                    --set \"Analysis=modal\" (top level)\n";
+    out
+      << "meshtie " << MESHTIE_VERSION
+      << ": linear elastic analysis of assemblies of independently meshed "
+         "bodies\n\n"
+         "Usage:\n"
+         "  meshtie FILE.prm                  run the scene described in FILE.prm\n"
+         "  meshtie - < FILE.prm              the same, the parameters from standard input\n"
+         "  meshtie DECK.inp                  run a CalculiX/Abaqus deck (translated; the\n"
+         "                                    translation kept as <deck>-results/deck.prm)\n"
+         "  mpirun -np N meshtie FILE.prm     the same on N MPI ranks\n"
+         "  meshtie --validate FILE.prm       parse and cross-check FILE.prm, then exit\n"
+         "  meshtie --dry-run FILE.prm        build and check the meshes, DoFs, ties and\n"
+         "                                    supports, print the cells, DoFs and tie rows\n"
+         "                                    per rank and the solver, solve nothing\n"
+         "  meshtie --print-parameters [FILE] print every entry with its documentation\n"
+         "                                    and default (for the names in FILE, if given);\n"
+         "                                    with --json as JSON (value, default, pattern, text)\n"
+         "  meshtie --help                    this text\n"
+         "  meshtie --version                 version of meshtie and deal.II\n"
+         "A run, --validate and --print-parameters FILE take overrides after FILE,\n"
+         "applied after the file (several allowed):\n"
+         "  --set \"Subsection/Entry=value\"   e.g. --set \"Body beam/Polynomial degree=4\",\n"
+         "                                    --set \"Analysis=modal\" (top level)\n";
   }
 
   /**
@@ -59,7 +59,8 @@ namespace
     if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr)
       return;
     using setter = void (*)(int);
-    if (auto f = reinterpret_cast<setter>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    if (auto f = reinterpret_cast<setter>(
+          dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
       f(1);
   }
 
@@ -98,15 +99,17 @@ namespace
     setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
     setenv("OMPI_MCA_pml", "ob1", 0);
     setenv("OMPI_MCA_btl", "self,vader", 0);
-    // Isolated singletons share one session directory (/tmp/ompi.<host>.<uid>/jf.0):
-    // the first of several meshtie runs on one machine to end removes it, and the
-    // others' MPI-IO graphics writes fail in the shared-file-pointer component
-    // that keeps its files there (measured: 5 of 6 concurrent runs). meshtie
-    // writes no shared-pointer files; the other components need no session files.
+    // Isolated singletons share one session directory
+    // (/tmp/ompi.<host>.<uid>/jf.0): the first of several meshtie runs on one
+    // machine to end removes it, and the others' MPI-IO graphics writes fail in
+    // the shared-file-pointer component that keeps its files there (measured: 5
+    // of 6 concurrent runs). meshtie writes no shared-pointer files; the other
+    // components need no session files.
     setenv("OMPI_MCA_sharedfp", "^sm", 0);
     // ... and its removal can also meet another run in MPI_Init, which then
     // fails ("ompi_rte_init failed"; seen when several runs start and end at
-    // once). Each singleton gets a session directory of its own, removed at exit.
+    // once). Each singleton gets a session directory of its own, removed at
+    // exit.
     if (std::getenv("OMPI_MCA_orte_tmpdir_base") == nullptr)
       {
         std::error_code       ec;
@@ -144,7 +147,8 @@ namespace
       if (args[i] == "--set")
         {
           if (i + 1 >= args.size())
-            c.error = "'--set' needs an override after it (--set \"Subsection/Entry=value\")";
+            c.error =
+              "'--set' needs an override after it (--set \"Subsection/Entry=value\")";
           else
             c.overrides.push_back(args[++i]);
         }
@@ -155,7 +159,8 @@ namespace
     return c;
   }
 
-  /** The name under which a parameter text read from standard input ('-') is reported. */
+  /** The name under which a parameter text read from standard input ('-') is
+   * reported. */
   const std::string standard_input = "standard input";
 
   /** All of standard input (a parameter file given as '-'). */
@@ -167,9 +172,12 @@ namespace
     return text.str();
   }
 
-  /** Read the parameters of @p file, which may be '-' (standard input, read on this process). */
+  /** Read the parameters of @p file, which may be '-' (standard input, read on
+   * this process). */
   void
-  read_parameters(meshtie::Parameters &p, const std::string &file, dealii::ParameterHandler &prm,
+  read_parameters(meshtie::Parameters            &p,
+                  const std::string              &file,
+                  dealii::ParameterHandler       &prm,
                   const std::vector<std::string> &overrides)
   {
     if (file == "-")
@@ -188,8 +196,8 @@ namespace
     if (!is_root)
       return;
     const std::string what = e.what();
-    std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ") << what
-              << std::endl;
+    std::cerr << "meshtie: error" << (what.rfind("in ", 0) == 0 ? " " : ": ")
+              << what << std::endl;
   }
 
   /**
@@ -203,18 +211,20 @@ namespace
     using namespace meshtie;
     const bool        is_root = launcher_rank() == 0;
     const CommandLine cl      = split_command_line(command_line);
-    const auto &      args    = cl.words;
+    const auto       &args    = cl.words;
     try
       {
         if (!cl.error.empty() || (!cl.overrides.empty() && args.empty()))
           {
             if (is_root)
               {
-                std::cerr << "meshtie: error: "
-                          << (cl.error.empty() ? "'--set' overrides a parameter file's entries; give "
-                                                 "the file first (meshtie FILE.prm --set ...)" :
-                                                 cl.error)
-                          << "\n\n";
+                std::cerr
+                  << "meshtie: error: "
+                  << (cl.error.empty() ?
+                        "'--set' overrides a parameter file's entries; give "
+                        "the file first (meshtie FILE.prm --set ...)" :
+                        cl.error)
+                  << "\n\n";
                 print_help(std::cerr);
               }
             return 2;
@@ -248,14 +258,17 @@ namespace
                 json = true;
               else
                 {
-                  MESHTIE_REQUIRE(file.empty() && (args[i][0] != '-' || args[i] == "-"),
-                                  "'--print-parameters' takes '--json' and one parameter file; '" + args[i] +
-                                    "' is neither (meshtie --print-parameters [--json] [FILE.prm] [--set ...]).");
+                  MESHTIE_REQUIRE(
+                    file.empty() && (args[i][0] != '-' || args[i] == "-"),
+                    "'--print-parameters' takes '--json' and one parameter file; '" +
+                      args[i] +
+                      "' is neither (meshtie --print-parameters [--json] [FILE.prm] [--set ...]).");
                   file = args[i];
                 }
-            MESHTIE_REQUIRE(!file.empty() || cl.overrides.empty(),
-                            "'--print-parameters --set ...' needs the parameter file the overrides "
-                            "apply to: meshtie --print-parameters FILE.prm --set ...");
+            MESHTIE_REQUIRE(
+              !file.empty() || cl.overrides.empty(),
+              "'--print-parameters --set ...' needs the parameter file the overrides "
+              "apply to: meshtie --print-parameters FILE.prm --set ...");
             ParameterHandler prm;
             if (!file.empty())
               {
@@ -263,26 +276,36 @@ namespace
                 read_parameters(p, file, prm, cl.overrides);
               }
             else
-              Parameters::declare_parameters(prm, {"<name>"}, {"<name>"}, {{"<name>"}});
+              Parameters::declare_parameters(prm,
+                                             {"<name>"},
+                                             {"<name>"},
+                                             {{"<name>"}});
             if (is_root)
               {
-                prm.print_parameters(std::cout, json ? ParameterHandler::JSON : ParameterHandler::PRM);
+                prm.print_parameters(std::cout,
+                                     json ? ParameterHandler::JSON :
+                                            ParameterHandler::PRM);
                 if (json)
                   std::cout << '\n';
               }
             return 0;
           }
         const bool validate = args[0] == "--validate";
-        if (!validate && args.size() == 1 && (args[0][0] != '-' || args[0] == "-"))
+        if (!validate && args.size() == 1 &&
+            (args[0][0] != '-' || args[0] == "-"))
           return -1; // a run
-        if (args[0] == "--dry-run" && args.size() == 2 && (args[1][0] != '-' || args[1] == "-"))
+        if (args[0] == "--dry-run" && args.size() == 2 &&
+            (args[1][0] != '-' || args[1] == "-"))
           return -1; // a run that stops before the assembly
-        const std::string file = validate ? (args.size() > 1 ? args[1] : "") : args[0];
-        if (file.empty() || (file[0] == '-' && file != "-") || args.size() > (validate ? 2u : 1u))
+        const std::string file =
+          validate ? (args.size() > 1 ? args[1] : "") : args[0];
+        if (file.empty() || (file[0] == '-' && file != "-") ||
+            args.size() > (validate ? 2u : 1u))
           {
             if (is_root)
               {
-                std::cerr << "meshtie: error: cannot understand the command line";
+                std::cerr
+                  << "meshtie: error: cannot understand the command line";
                 for (const auto &a : args)
                   std::cerr << ' ' << a;
                 std::cerr << "\n\n";
@@ -295,9 +318,11 @@ namespace
         Parameters       parameters;
         read_parameters(parameters, file, prm, cl.overrides);
         if (is_root)
-          std::cout << "meshtie: '" << (file == "-" ? standard_input : file) << "'" << (cl.overrides.empty() ? "" : " with its overrides")
-                    << " is valid (" << parameters.bodies.size()
-                    << " bod" << (parameters.bodies.size() == 1 ? "y" : "ies") << ")\n";
+          std::cout << "meshtie: '" << (file == "-" ? standard_input : file)
+                    << "'"
+                    << (cl.overrides.empty() ? "" : " with its overrides")
+                    << " is valid (" << parameters.bodies.size() << " bod"
+                    << (parameters.bodies.size() == 1 ? "y" : "ies") << ")\n";
         return 0;
       }
     catch (const InputError &e)
@@ -318,14 +343,15 @@ main(int argc, char **argv)
 {
   using namespace meshtie;
   {
-    const int code = answer_without_mpi(std::vector<std::string>(argv + 1, argv + argc));
+    const int code =
+      answer_without_mpi(std::vector<std::string>(argv + 1, argv + argc));
     if (code >= 0)
       return code;
   }
   start_mpi_quickly();
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const MPI_Comm                   comm    = MPI_COMM_WORLD;
-  const bool                       is_root = Utilities::MPI::this_mpi_process(comm) == 0;
+  const MPI_Comm                   comm = MPI_COMM_WORLD;
+  const bool is_root = Utilities::MPI::this_mpi_process(comm) == 0;
   limit_blas_threads();
   // lines reach a redirected stdout as they are printed; the output folder's
   // log.txt gets them all (the root's: only it prints)
@@ -337,8 +363,8 @@ main(int argc, char **argv)
     {
       ParameterHandler prm;
       Parameters       parameters;
-      CommandLine cl = split_command_line(args);
-      const bool  dry_run = cl.words[0] == "--dry-run";
+      CommandLine      cl      = split_command_line(args);
+      const bool       dry_run = cl.words[0] == "--dry-run";
       if (dry_run)
         cl.words.erase(cl.words.begin());
       if (cl.words[0] == "-")
@@ -377,11 +403,14 @@ main(int argc, char **argv)
     }
   catch (const PhaseError &e)
     {
-      // met by one rank, which says so; the others may wait in a collective call
-      std::cerr << "meshtie: error on MPI rank " << Utilities::MPI::this_mpi_process(comm) << " "
-                << e.what() << std::endl;
-      const int status = dynamic_cast<const OutOfMemoryError *>(&e) ? exit_out_of_memory :
-                                                                      exit_internal_error;
+      // met by one rank, which says so; the others may wait in a collective
+      // call
+      std::cerr << "meshtie: error on MPI rank "
+                << Utilities::MPI::this_mpi_process(comm) << " " << e.what()
+                << std::endl;
+      const int status = dynamic_cast<const OutOfMemoryError *>(&e) ?
+                           exit_out_of_memory :
+                           exit_internal_error;
       if (Utilities::MPI::n_mpi_processes(comm) > 1)
         MPI_Abort(comm, status);
       return status;
@@ -401,4 +430,3 @@ main(int argc, char **argv)
     }
   return 0;
 }
-

@@ -3,14 +3,14 @@
 // mpirun the two streams arrive in no fixed order) and succeeds only if
 // meshtie exited with a non-zero status. A first line "# mpirun=N" in the
 // parameter file runs meshtie on N ranks.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 int
 main(int argc, char **argv)
@@ -30,8 +30,8 @@ main(int argc, char **argv)
   if (first_line.rfind("# mpirun=", 0) == 0)
     command = std::string(MPIEXEC_EXECUTABLE) + " -n " + first_line.substr(9) +
               " --oversubscribe --quiet " + command;
-  char err_name[] = "/tmp/meshtie_expect_failure_XXXXXX";
-  const int err_fd = mkstemp(err_name);
+  char      err_name[] = "/tmp/meshtie_expect_failure_XXXXXX";
+  const int err_fd     = mkstemp(err_name);
   if (err_fd < 0)
     return 2;
   close(err_fd);
@@ -43,16 +43,20 @@ main(int argc, char **argv)
   // folder of the parameter file and to the test sources.
   std::string       prm_dir = argv[1];
   const std::size_t slash   = prm_dir.rfind('/');
-  prm_dir = slash == std::string::npos ? std::string() : prm_dir.substr(0, slash + 1);
-  const std::string prefixes[] = {prm_dir, std::string(TESTS_SOURCE_DIR) + "/bad_input/"};
-  auto print = [&](FILE *from) {
+  prm_dir =
+    slash == std::string::npos ? std::string() : prm_dir.substr(0, slash + 1);
+  const std::string prefixes[] = {prm_dir,
+                                  std::string(TESTS_SOURCE_DIR) +
+                                    "/bad_input/"};
+  auto              print      = [&](FILE *from) {
     char buffer[4096];
     while (std::fgets(buffer, sizeof(buffer), from) != nullptr)
       {
         std::string line = buffer;
         for (const auto &prefix : prefixes)
           if (!prefix.empty())
-            for (std::size_t pos; (pos = line.find(prefix)) != std::string::npos;)
+            for (std::size_t pos;
+                 (pos = line.find(prefix)) != std::string::npos;)
               line.erase(pos, prefix.size());
         std::cout << line;
       }
@@ -68,8 +72,9 @@ main(int argc, char **argv)
   // the status names the kind of failure (README, "Exit status")
   if (!WIFEXITED(status))
     {
-      std::cout << "meshtie did not exit (killed by a signal), but should have failed with "
-                   "its own message\n";
+      std::cout
+        << "meshtie did not exit (killed by a signal), but should have failed with "
+           "its own message\n";
       return 1;
     }
   const int   code    = WEXITSTATUS(status);

@@ -1,5 +1,6 @@
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/utilities.h>
+
 #include <deal.II/lac/vector.h>
 
 #include <meshtie/base/exceptions.h>
@@ -38,8 +39,8 @@ namespace meshtie
                          "."));
     // the parser prints its own diagnostics; keep them out of the output
     std::ostringstream parser_output;
-    std::streambuf *   cerr_buffer = std::cerr.rdbuf(parser_output.rdbuf());
-    std::streambuf *   cout_buffer = std::cout.rdbuf(parser_output.rdbuf());
+    std::streambuf    *cerr_buffer = std::cerr.rdbuf(parser_output.rdbuf());
+    std::streambuf    *cout_buffer = std::cout.rdbuf(parser_output.rdbuf());
     try
       {
         FunctionParser<3> f(n_components);
@@ -63,7 +64,9 @@ namespace meshtie
   }
 
   std::unique_ptr<FunctionParser<3>>
-  make_function(const std::string &expression, const unsigned int n_components, const double h)
+  make_function(const std::string &expression,
+                const unsigned int n_components,
+                const double       h)
   {
     auto f = std::make_unique<FunctionParser<3>>(n_components, 0., h);
     f->initialize("x,y,z", expression, {{"pi", numbers::PI}});

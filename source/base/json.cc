@@ -84,9 +84,15 @@ namespace meshtie
     unsigned int
     utf8_length(const std::string &s, const std::size_t i)
     {
-      const auto         byte = [&](const std::size_t k) { return static_cast<unsigned char>(s[k]); };
-      const unsigned int b0   = byte(i);
-      const unsigned int n    = b0 < 0x80 ? 1 : (b0 >> 5) == 0x6 ? 2 : (b0 >> 4) == 0xe ? 3 : (b0 >> 3) == 0x1e ? 4 : 0;
+      const auto byte = [&](const std::size_t k) {
+        return static_cast<unsigned char>(s[k]);
+      };
+      const unsigned int b0 = byte(i);
+      const unsigned int n  = b0 < 0x80         ? 1 :
+                              (b0 >> 5) == 0x6  ? 2 :
+                              (b0 >> 4) == 0xe  ? 3 :
+                              (b0 >> 3) == 0x1e ? 4 :
+                                                  0;
       if (n <= 1 || i + n > s.size())
         return n == 1 ? 1 : 0;
       unsigned long cp = b0 & (0xff >> (n + 1));
@@ -177,7 +183,8 @@ namespace meshtie
     if (indent > 0)
       {
         const std::string pad(indent, ' ');
-        for (std::size_t k = text.find('\n'); k != std::string::npos; k = text.find('\n', k + 1))
+        for (std::size_t k = text.find('\n'); k != std::string::npos;
+             k             = text.find('\n', k + 1))
           text.insert(k + 1, pad);
       }
     out << text;

@@ -58,7 +58,7 @@ namespace meshtie
       std::stringbuf             memory;
       std::ofstream              file;
       std::unique_ptr<TeeBuffer> out, err;
-      std::streambuf *           cout_original = nullptr, *cerr_original = nullptr;
+      std::streambuf *cout_original = nullptr, *cerr_original = nullptr;
 
       ~Log()
       {

@@ -57,9 +57,12 @@ namespace meshtie
   {
     prm.enter_subsection("Error estimate");
     const std::string m = prm.get("Method");
-    method = m == "none" ? Method::none : m == "p-hierarchical" ? Method::p_hierarchical : Method::automatic;
-    modes  = prm.get_bool("Modes");
-    modes_by_subspace_iteration = prm.get("Modal solve at p + 1") == "subspace iteration";
+    method              = m == "none"           ? Method::none :
+                          m == "p-hierarchical" ? Method::p_hierarchical :
+                                                  Method::automatic;
+    modes               = prm.get_bool("Modes");
+    modes_by_subspace_iteration =
+      prm.get("Modal solve at p + 1") == "subspace iteration";
     prm.leave_subsection();
   }
 } // namespace meshtie

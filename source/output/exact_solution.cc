@@ -1,11 +1,11 @@
 #include <deal.II/lac/vector.h>
 
-#include <meshtie/output/exact_solution.h>
 #include <meshtie/base/expressions.h>
+#include <meshtie/output/exact_solution.h>
 
 namespace meshtie
 {
-  ExactSolution::ExactSolution(const std::string &        expression,
+  ExactSolution::ExactSolution(const std::string         &expression,
                                const TransformParameters &frame,
                                const double               length)
     : frame(frame)
@@ -16,8 +16,8 @@ namespace meshtie
 
   void
   ExactSolution::evaluate(const std::vector<Point<3>> &points,
-                          std::vector<Tensor<1, 3>> &  values,
-                          std::vector<Tensor<2, 3>> &  gradients) const
+                          std::vector<Tensor<1, 3>>   &values,
+                          std::vector<Tensor<2, 3>>   &gradients) const
   {
     const unsigned int    n = points.size();
     std::vector<Point<3>> local(n);

@@ -1,8 +1,11 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
+
 #include <deal.II/numerics/data_out.h>
 
 #include <meshtie/base/exceptions.h>
@@ -29,7 +32,9 @@ namespace meshtie
      */
     template <typename Write>
     void
-    checked_write(const std::string &path, const MPI_Comm comm, const Write &write)
+    checked_write(const std::string &path,
+                  const MPI_Comm     comm,
+                  const Write       &write)
     {
       std::string problem;
       if (Utilities::MPI::this_mpi_process(comm) == 0)
@@ -37,10 +42,11 @@ namespace meshtie
           errno = 0;
           std::ofstream probe(path, std::ios::app);
           if (!probe)
-            problem = "cannot write the graphics file '" + path + "': " +
-                      std::strerror(errno != 0 ? errno : EIO) +
-                      ". Check that the output folder is writable, that the disk has room, "
-                      "and that no folder or read-only file of that name is in the way.";
+            problem =
+              "cannot write the graphics file '" + path +
+              "': " + std::strerror(errno != 0 ? errno : EIO) +
+              ". Check that the output folder is writable, that the disk has room, "
+              "and that no folder or read-only file of that name is in the way.";
         }
       problem = Utilities::MPI::broadcast(comm, problem, 0);
       if (!problem.empty())
@@ -55,8 +61,9 @@ namespace meshtie
           e.print_info(o);
           std::string info = Utilities::trim(o.str());
           info             = info.substr(0, info.find('\n'));
-          problem = "cannot write the graphics file '" + path + "' (" + info +
-                    "). Check that the disk has room and the output folder is writable.";
+          problem =
+            "cannot write the graphics file '" + path + "' (" + info +
+            "). Check that the disk has room and the output folder is writable.";
         }
       // the first rank's reason, on every rank
       const auto reasons = Utilities::MPI::all_gather(comm, problem);
@@ -65,33 +72,38 @@ namespace meshtie
           throw InputError(r);
     }
 
-    /** Nodal averages of the six stress components and von Mises, on the scalar FE. */
+    /** Nodal averages of the six stress components and von Mises, on the scalar
+     * FE. */
     void
-    recover_stress(const ElasticSystem &                               system,
-                   const Body &                                        body,
-                   const LinearAlgebra::distributed::Vector<double> &  u,
-                   const DoFHandler<3> &                               sdh,
-                   std::vector<LinearAlgebra::distributed::Vector<double>> &fields,
-                   const MPI_Comm                                      comm)
+    recover_stress(
+      const ElasticSystem                                     &system,
+      const Body                                              &body,
+      const LinearAlgebra::distributed::Vector<double>        &u,
+      const DoFHandler<3>                                     &sdh,
+      std::vector<LinearAlgebra::distributed::Vector<double>> &fields,
+      const MPI_Comm                                           comm)
     {
       IndexSet relevant;
       DoFTools::extract_locally_relevant_dofs(sdh, relevant);
       fields.resize(7);
-      LinearAlgebra::distributed::Vector<double> count(sdh.locally_owned_dofs(), relevant, comm);
+      LinearAlgebra::distributed::Vector<double> count(sdh.locally_owned_dofs(),
+                                                       relevant,
+                                                       comm);
       for (auto &f : fields)
         f.reinit(sdh.locally_owned_dofs(), relevant, comm);
 
-      FEValues<3> fv(body.mapping(),
+      FEValues<3>               fv(body.mapping(),
                      body.fe,
                      Quadrature<3>(body.scalar_fe.get_unit_support_points()),
                      update_gradients);
-      const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
-      std::vector<Tensor<2, 3>>            grads(ns);
+      const unsigned int        ns = body.scalar_fe.n_dofs_per_cell();
+      std::vector<Tensor<2, 3>> grads(ns);
       std::vector<types::global_dof_index> sidx(ns);
-      const double lambda = body.material.lambda(), mu = body.material.mu();
-      const bool   mixed  = system.mixed(body.index);
+      const double   lambda = body.material.lambda(), mu = body.material.mu();
+      const bool     mixed = system.mixed(body.index);
       Vector<double> local(body.fe.n_dofs_per_cell()), dilatation;
-      static const unsigned int ij[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {0, 2}};
+      static const unsigned int ij[6][2] = {
+        {0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {0, 2}};
       for (const auto &cell : body.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
@@ -103,15 +115,21 @@ namespace meshtie
                 system.cell_dilatation(body, cell, local, dilatation);
               }
             const typename DoFHandler<3>::active_cell_iterator scell(
-              &body.dof_handler.get_triangulation(), cell->level(), cell->index(), &sdh);
+              &body.dof_handler.get_triangulation(),
+              cell->level(),
+              cell->index(),
+              &sdh);
             scell->get_dof_indices(sidx);
             for (unsigned int k = 0; k < ns; ++k)
               {
                 const SymmetricTensor<2, 3> eps = symmetrize(grads[k]);
                 // the projected dilatation with the mixed formulation
                 const double theta =
-                  mixed ? system.dilatation_value(body, dilatation, fv.get_quadrature().point(k)) :
-                          trace(eps);
+                  mixed ?
+                    system.dilatation_value(body,
+                                            dilatation,
+                                            fv.get_quadrature().point(k)) :
+                    trace(eps);
                 const SymmetricTensor<2, 3> sigma =
                   lambda * theta * unit_symmetric_tensor<3>() + 2 * mu * eps;
                 for (unsigned int c = 0; c < 6; ++c)
@@ -153,11 +171,15 @@ namespace meshtie
       return e;
     }
 
-    /** "<analysis>-<body>-<cycle>": the HDF5 data and XDMF file of a body's step. */
+    /** "<analysis>-<body>-<cycle>": the HDF5 data and XDMF file of a body's
+     * step. */
     std::string
-    hdf5_stem(const std::string &analysis, const std::string &body_file_name, const unsigned int cycle)
+    hdf5_stem(const std::string &analysis,
+              const std::string &body_file_name,
+              const unsigned int cycle)
     {
-      return analysis + "-" + body_file_name + "-" + Utilities::int_to_string(cycle, 2);
+      return analysis + "-" + body_file_name + "-" +
+             Utilities::int_to_string(cycle, 2);
     }
   } // namespace
 
@@ -169,7 +191,8 @@ namespace meshtie
       {
         std::string n;
         for (const char c : system.bodies[b]->parameters.name)
-          n += (std::isalnum(static_cast<unsigned char>(c)) != 0 && static_cast<unsigned char>(c) < 128) ||
+          n += (std::isalnum(static_cast<unsigned char>(c)) != 0 &&
+                static_cast<unsigned char>(c) < 128) ||
                    c == '.' || c == '-' || c == '_' ?
                  c :
                  '_';
@@ -184,28 +207,30 @@ namespace meshtie
   }
 
   std::string
-  graphics_file_name(const std::string &     analysis,
-                     const std::string &     body_file_name,
+  graphics_file_name(const std::string      &analysis,
+                     const std::string      &body_file_name,
                      const unsigned int      cycle,
                      const OutputParameters &prm,
                      const MPI_Comm          comm)
   {
-    const bool one_file = prm.n_groups == 1 || Utilities::MPI::n_mpi_processes(comm) == 1;
-    return analysis + "-" + body_file_name + "_" + Utilities::int_to_string(cycle, 2) +
-           (one_file ? ".vtu" : ".pvtu");
+    const bool one_file =
+      prm.n_groups == 1 || Utilities::MPI::n_mpi_processes(comm) == 1;
+    return analysis + "-" + body_file_name + "_" +
+           Utilities::int_to_string(cycle, 2) + (one_file ? ".vtu" : ".pvtu");
   }
 
   std::vector<std::string>
-  static_field_files(const ElasticSystem &   system,
+  static_field_files(const ElasticSystem    &system,
                      const OutputParameters &prm,
                      const unsigned int      cycle,
-                     const std::string &     name)
+                     const std::string      &name)
   {
     std::vector<std::string> files;
     for (const auto &file_name : body_file_names(system))
       {
         if (prm.write_vtu)
-          files.push_back(graphics_file_name(name, file_name, cycle, prm, system.comm));
+          files.push_back(
+            graphics_file_name(name, file_name, cycle, prm, system.comm));
         if (prm.write_hdf5)
           files.push_back(hdf5_stem(name, file_name, cycle) + ".xdmf");
       }
@@ -213,25 +238,27 @@ namespace meshtie
   }
 
   std::vector<std::string>
-  write_static_fields(const ElasticSystem &                                           system,
-                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                      const Ties &                                                    ties,
-                      const InterfaceTraction &                                       traction,
-                      const OutputParameters &                                        prm,
-                      const unsigned int                                              cycle,
-                      const std::string &                                             name,
-                      const double                                                    time,
-                      const std::vector<Vector<float>> &error_indicator)
+  write_static_fields(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const Ties                                                    &ties,
+    const InterfaceTraction                                       &traction,
+    const OutputParameters                                        &prm,
+    const unsigned int                                             cycle,
+    const std::string                                             &name,
+    const double                                                   time,
+    const std::vector<Vector<float>> &error_indicator)
   {
     std::vector<std::string> files;
     const MPI_Comm           comm       = system.comm;
     const auto               file_names = body_file_names(system);
     // a mode has no interface traction: no empty fields for it
     const bool has_traction =
-      Utilities::MPI::max(static_cast<unsigned int>(!traction.nodes.empty()), comm) > 0;
+      Utilities::MPI::max(static_cast<unsigned int>(!traction.nodes.empty()),
+                          comm) > 0;
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &  body = *system.bodies[b];
+        const Body   &body = *system.bodies[b];
         DoFHandler<3> sdh(*body.triangulation);
         std::vector<LinearAlgebra::distributed::Vector<double>> stress;
         if (prm.stress)
@@ -242,8 +269,10 @@ namespace meshtie
 
         DataOut<3> data_out;
         data_out.attach_dof_handler(body.dof_handler);
-        const std::vector<DataComponentInterpretation::DataComponentInterpretation>
-          vector_kind(3, DataComponentInterpretation::component_is_part_of_vector);
+        const std::vector<
+          DataComponentInterpretation::DataComponentInterpretation>
+          vector_kind(3,
+                      DataComponentInterpretation::component_is_part_of_vector);
         data_out.add_data_vector(u[b],
                                  std::vector<std::string>(3, "displacement"),
                                  DataOut<3>::type_dof_data,
@@ -268,39 +297,52 @@ namespace meshtie
                 {
                   cell->get_dof_indices(sidx);
                   const DoFHandler<3>::active_cell_iterator tcell(
-                    &sdh.get_triangulation(), cell->level(), cell->index(), &tdh);
+                    &sdh.get_triangulation(),
+                    cell->level(),
+                    cell->index(),
+                    &tdh);
                   tcell->get_dof_indices(tidx);
                   for (unsigned int c = 0; c < 9; ++c)
                     for (unsigned int k = 0; k < ns; ++k)
-                      stress_tensor(tidx[tensor_fe.component_to_system_index(c, k)]) =
+                      stress_tensor(
+                        tidx[tensor_fe.component_to_system_index(c, k)]) =
                         stress[field_of[c]](sidx[k]);
                 }
             stress_tensor.compress(VectorOperation::insert);
             stress_tensor.update_ghost_values();
-            data_out.add_data_vector(tdh,
-                                     stress_tensor,
-                                     std::vector<std::string>(9, "stress"),
-                                     std::vector<DataComponentInterpretation::DataComponentInterpretation>(
-                                       9, DataComponentInterpretation::component_is_part_of_tensor));
+            data_out.add_data_vector(
+              tdh,
+              stress_tensor,
+              std::vector<std::string>(9, "stress"),
+              std::vector<
+                DataComponentInterpretation::DataComponentInterpretation>(
+                9, DataComponentInterpretation::component_is_part_of_tensor));
             data_out.add_data_vector(sdh, stress[6], "von_mises");
           }
         // contact status of the slave nodes, as a three-component nodal field
         LinearAlgebra::distributed::Vector<double> contact;
-        bool has_slaves = false;
+        bool                                       has_slaves = false;
         for (const auto &node : ties.nodes)
           has_slaves = has_slaves || node.body == b;
-        has_slaves = Utilities::MPI::max(static_cast<unsigned int>(has_slaves), comm) > 0;
+        has_slaves =
+          Utilities::MPI::max(static_cast<unsigned int>(has_slaves), comm) > 0;
         if (has_slaves)
           {
-            contact.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+            contact.reinit(body.locally_owned_dofs,
+                           body.locally_relevant_dofs,
+                           comm);
             for (const auto &node : ties.nodes)
               if (node.body == b)
                 {
                   // an edge contact has no area to tie: not a failure
                   contact(system.dof_map.owned_to_local(b, node.dofs[0])) =
-                    node.tied ? 1. : node.edge_only ? 0. : -1.;
-                  contact(system.dof_map.owned_to_local(b, node.dofs[1])) = node.tied ? node.signed_gap : 0.;
-                  contact(system.dof_map.owned_to_local(b, node.dofs[2])) = node.tied ? node.master : -1.;
+                    node.tied      ? 1. :
+                    node.edge_only ? 0. :
+                                     -1.;
+                  contact(system.dof_map.owned_to_local(b, node.dofs[1])) =
+                    node.tied ? node.signed_gap : 0.;
+                  contact(system.dof_map.owned_to_local(b, node.dofs[2])) =
+                    node.tied ? node.master : -1.;
                 }
             contact.update_ghost_values();
           }
@@ -322,17 +364,21 @@ namespace meshtie
                   cell->get_dof_indices(idx);
                   bool   tied = false, untied = false;
                   double gap = 0, master = -1;
-                  for (unsigned int k = 0; k < body.scalar_fe.n_dofs_per_cell(); ++k)
+                  for (unsigned int k = 0; k < body.scalar_fe.n_dofs_per_cell();
+                       ++k)
                     {
-                      const auto   i0     = idx[body.fe.component_to_system_index(0, k)];
+                      const auto i0 =
+                        idx[body.fe.component_to_system_index(0, k)];
                       const double status = contact(i0);
                       if (status > 0.5)
                         {
-                          tied = true;
-                          const double g = contact(idx[body.fe.component_to_system_index(1, k)]);
+                          tied           = true;
+                          const double g = contact(
+                            idx[body.fe.component_to_system_index(1, k)]);
                           if (std::abs(g) > std::abs(gap))
                             gap = g;
-                          master = contact(idx[body.fe.component_to_system_index(2, k)]);
+                          master = contact(
+                            idx[body.fe.component_to_system_index(2, k)]);
                         }
                       else if (status < -0.5)
                         untied = true;
@@ -351,35 +397,42 @@ namespace meshtie
         LinearAlgebra::distributed::Vector<double> lambda, parts;
         if (has_slaves && has_traction)
           {
-            lambda.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
-            parts.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
+            lambda.reinit(body.locally_owned_dofs,
+                          body.locally_relevant_dofs,
+                          comm);
+            parts.reinit(body.locally_owned_dofs,
+                         body.locally_relevant_dofs,
+                         comm);
             for (const auto &tn : traction.nodes)
               {
                 const SlaveNode &node = ties.nodes[tn.index];
                 if (node.body != b)
                   continue;
-                const double ln = tn.lambda * tn.normal;
+                const double ln        = tn.lambda * tn.normal;
                 const double values[3] = {ln,
                                           (tn.lambda - ln * tn.normal).norm(),
                                           (tn.lambda - tn.slave).norm()};
                 for (unsigned int c = 0; c < 3; ++c)
                   {
-                    const auto i = system.dof_map.owned_to_local(b, node.dofs[c]);
-                    lambda(i)    = tn.lambda[c];
-                    parts(i)     = values[c];
+                    const auto i =
+                      system.dof_map.owned_to_local(b, node.dofs[c]);
+                    lambda(i) = tn.lambda[c];
+                    parts(i)  = values[c];
                   }
               }
             lambda.update_ghost_values();
             parts.update_ghost_values();
-            data_out.add_data_vector(lambda,
-                                     std::vector<std::string>(3, "interface_traction"),
-                                     DataOut<3>::type_dof_data,
-                                     vector_kind);
-            data_out.add_data_vector(parts,
-                                     std::vector<std::string>{"interface_normal_traction",
-                                                              "interface_shear_traction",
-                                                              "interface_traction_misfit"},
-                                     DataOut<3>::type_dof_data);
+            data_out.add_data_vector(
+              lambda,
+              std::vector<std::string>(3, "interface_traction"),
+              DataOut<3>::type_dof_data,
+              vector_kind);
+            data_out.add_data_vector(
+              parts,
+              std::vector<std::string>{"interface_normal_traction",
+                                       "interface_shear_traction",
+                                       "interface_traction_misfit"},
+              DataOut<3>::type_dof_data);
           }
         Vector<float> body_id(body.triangulation->n_active_cells());
         Vector<float> rank(body.triangulation->n_active_cells());
@@ -404,8 +457,10 @@ namespace meshtie
             data_out.build_patches(body.mapping(),
                                    body.parameters.fe_degree,
                                    DataOut<3>::curved_inner_cells);
-            const std::string file = graphics_file_name(name, file_names[b], cycle, prm, comm);
-            if (file.size() > 5 && file.compare(file.size() - 5, 5, ".pvtu") == 0)
+            const std::string file =
+              graphics_file_name(name, file_names[b], cycle, prm, comm);
+            if (file.size() > 5 &&
+                file.compare(file.size() - 5, 5, ".pvtu") == 0)
               checked_write(prm.directory + "/" + file, comm, [&]() {
                 files.push_back(data_out.write_vtu_with_pvtu_record(
                   prm.directory + "/", base, cycle, comm, 2, prm.n_groups));
@@ -414,7 +469,8 @@ namespace meshtie
               {
                 // one file of all ranks' cells (MPI-IO), no .pvtu record
                 checked_write(prm.directory + "/" + file, comm, [&]() {
-                  data_out.write_vtu_in_parallel(prm.directory + "/" + file, comm);
+                  data_out.write_vtu_in_parallel(prm.directory + "/" + file,
+                                                 comm);
                 });
                 files.push_back(file);
               }
@@ -433,13 +489,17 @@ namespace meshtie
             const std::string stem = hdf5_stem(name, file_names[b], cycle);
             const std::string h5   = stem + ".h5";
             checked_write(prm.directory + "/" + h5, comm, [&]() {
-              data_out.write_hdf5_parallel(filter, prm.directory + "/" + h5, comm);
+              data_out.write_hdf5_parallel(filter,
+                                           prm.directory + "/" + h5,
+                                           comm);
             });
             const std::vector<XDMFEntry> entries = {
               data_out.create_xdmf_entry(filter, h5, cycle, comm)};
             const std::string xdmf = stem + ".xdmf";
             checked_write(prm.directory + "/" + xdmf, comm, [&]() {
-              data_out.write_xdmf_file(entries, prm.directory + "/" + xdmf, comm);
+              data_out.write_xdmf_file(entries,
+                                       prm.directory + "/" + xdmf,
+                                       comm);
             });
             files.push_back(xdmf);
           }
@@ -448,10 +508,10 @@ namespace meshtie
   }
 
   std::string
-  assembly_pvd(const std::vector<std::pair<double, std::vector<std::string>>> &steps,
-               const std::vector<std::string> &                                 labels)
+  assembly_pvd(
+    const std::vector<std::pair<double, std::vector<std::string>>> &steps,
+    const std::vector<std::string>                                 &labels)
   {
-
     std::ostringstream o;
     o.precision(17);
     o << "<?xml version=\"1.0\"?>\n"
@@ -463,15 +523,17 @@ namespace meshtie
         if (s < labels.size())
           o << "    <!-- " << labels[s] << " -->\n";
         for (unsigned int part = 0; part < step.second.size(); ++part)
-          o << "    <DataSet timestep=\"" << step.first << "\" group=\"\" part=\"" << part
-            << "\" file=\"" << xml_escaped(step.second[part]) << "\"/>\n";
+          o << "    <DataSet timestep=\"" << step.first
+            << "\" group=\"\" part=\"" << part << "\" file=\""
+            << xml_escaped(step.second[part]) << "\"/>\n";
       }
     o << "  </Collection>\n</VTKFile>\n";
     return o.str();
   }
 
   std::string
-  assembly_vtm(const std::vector<std::string> &files, const std::vector<std::string> &block_names)
+  assembly_vtm(const std::vector<std::string> &files,
+               const std::vector<std::string> &block_names)
   {
     std::ostringstream o;
     o << "<?xml version=\"1.0\"?>\n"
@@ -479,14 +541,16 @@ namespace meshtie
       << "  <vtkMultiBlockDataSet>\n";
     for (unsigned int i = 0; i < files.size(); ++i)
       o << "    <DataSet index=\"" << i << "\" name=\""
-        << xml_escaped(i < block_names.size() ? block_names[i] : files[i]) << "\" file=\""
-        << xml_escaped(files[i]) << "\"/>\n";
+        << xml_escaped(i < block_names.size() ? block_names[i] : files[i])
+        << "\" file=\"" << xml_escaped(files[i]) << "\"/>\n";
     o << "  </vtkMultiBlockDataSet>\n</VTKFile>\n";
     return o.str();
   }
 
   std::string
-  interface_traction_csv(const ElasticSystem &system, const Ties &ties, const InterfaceTraction &traction)
+  interface_traction_csv(const ElasticSystem     &system,
+                         const Ties              &ties,
+                         const InterfaceTraction &traction)
   {
     std::ostringstream o;
     o << std::setprecision(10);
@@ -495,8 +559,12 @@ namespace meshtie
         const SlaveNode &node = ties.nodes[tn.index];
         o << system.bodies[node.body]->parameters.name << ','
           << system.bodies[node.master]->parameters.name;
-        for (const Tensor<1, 3> *v : {static_cast<const Tensor<1, 3> *>(&node.position),
-                                      &tn.normal, &tn.lambda, &tn.slave, &tn.master})
+        for (const Tensor<1, 3> *v :
+             {static_cast<const Tensor<1, 3> *>(&node.position),
+              &tn.normal,
+              &tn.lambda,
+              &tn.slave,
+              &tn.master})
           for (unsigned int d = 0; d < 3; ++d)
             o << ',' << (*v)[d];
         o << ',' << tn.area << '\n';

@@ -1,5 +1,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_values.h>
 
 #include <meshtie/output/modal_postprocess.h>
@@ -12,8 +13,10 @@ namespace meshtie
     double mass = 0;
     for (const auto &body : system.bodies)
       {
-        FEValues<3> fv(body->mapping(), body->scalar_fe,
-                       QGauss<3>(body->parameters.fe_degree + 1), update_JxW_values);
+        FEValues<3> fv(body->mapping(),
+                       body->scalar_fe,
+                       QGauss<3>(body->parameters.fe_degree + 1),
+                       update_JxW_values);
         for (const auto &cell : body->dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
@@ -26,18 +29,22 @@ namespace meshtie
   }
 
   ModeMasses
-  mode_masses(const ElasticSystem &                                           system,
-              const std::vector<LinearAlgebra::distributed::Vector<double>> &phi,
-              const bool                                                      lumped)
+  mode_masses(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &phi,
+    const bool                                                     lumped)
   {
     ModeMasses   r;
     Tensor<1, 3> l;
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &       body = *system.bodies[b];
-        const unsigned int p    = body.parameters.fe_degree;
-        const Quadrature<3> q    = mass_quadrature(p, lumped);
-        FEValues<3>               fv(body.mapping(), body.fe, q, update_values | update_JxW_values);
+        const Body               &body = *system.bodies[b];
+        const unsigned int        p    = body.parameters.fe_degree;
+        const Quadrature<3>       q    = mass_quadrature(p, lumped);
+        FEValues<3>               fv(body.mapping(),
+                       body.fe,
+                       q,
+                       update_values | update_JxW_values);
         std::vector<Tensor<1, 3>> v(fv.n_quadrature_points);
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())

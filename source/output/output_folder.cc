@@ -1,6 +1,12 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/output/output_folder.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -12,12 +18,6 @@
 #include <sstream>
 #include <thread>
 #include <vector>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <signal.h>
-#include <unistd.h>
 
 namespace meshtie
 {
@@ -39,7 +39,8 @@ namespace meshtie
       const auto        colon = s.find(':');
       if (colon == std::string::npos || s.substr(0, colon) != where)
         return;
-      std::this_thread::sleep_for(std::chrono::duration<double>(std::atof(s.c_str() + colon + 1)));
+      std::this_thread::sleep_for(
+        std::chrono::duration<double>(std::atof(s.c_str() + colon + 1)));
     }
   } // namespace
 
@@ -73,9 +74,12 @@ namespace meshtie
       // the graphics of field_output.cc and run_modal.cc
       for (const char *prefix : {"static-", "mode-", "static_", "modes_"})
         if (name.rfind(prefix, 0) == 0)
-          for (const char *ext : {".vtu", ".pvtu", ".vtm", ".pvd", ".h5", ".xdmf", ".csv"})
+          for (const char *ext :
+               {".vtu", ".pvtu", ".vtm", ".pvd", ".h5", ".xdmf", ".csv"})
             if (name.size() > std::strlen(ext) &&
-                name.compare(name.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
+                name.compare(name.size() - std::strlen(ext),
+                             std::strlen(ext),
+                             ext) == 0)
               return true;
       return false;
     }
@@ -84,7 +88,8 @@ namespace meshtie
     bool
     plain_name(const std::string &name)
     {
-      return !name.empty() && name.find('/') == std::string::npos && name != "." && name != ".." &&
+      return !name.empty() && name.find('/') == std::string::npos &&
+             name != "." && name != ".." &&
              name != OutputFolder::manifest_name && name != "meshtie.lock";
     }
 
@@ -101,7 +106,8 @@ namespace meshtie
       return names;
     }
 
-    /** The pieces a .pvtu record names (Source="..."), relative to its folder. */
+    /** The pieces a .pvtu record names (Source="..."), relative to its folder.
+     */
     std::vector<std::string>
     pvtu_pieces(const std::string &file)
     {
@@ -113,8 +119,8 @@ namespace meshtie
       for (std::size_t at = t.find("Source=\""); at != std::string::npos;
            at             = t.find("Source=\"", at + 1))
         {
-          const std::size_t begin = at + 8, end = t.find('"', begin);
-          if (end != std::string::npos)
+                      const std::size_t begin = at + 8, end = t.find('"', begin);
+                      if (end != std::string::npos)
             pieces.push_back(t.substr(begin, end - begin));
         }
       return pieces;
@@ -126,9 +132,11 @@ namespace meshtie
      * hash of the file alone).
      */
     std::string
-    input_hash(const std::string &file, const std::string &text, const std::vector<std::string> &overrides)
+    input_hash(const std::string              &file,
+               const std::string              &text,
+               const std::vector<std::string> &overrides)
     {
-      unsigned long long h = 1469598103934665603ull;
+      unsigned long long h   = 1469598103934665603ull;
       auto               add = [&h](const char c) {
         h ^= static_cast<unsigned char>(c);
         h *= 1099511628211ull;
@@ -156,7 +164,10 @@ namespace meshtie
     {
       const std::time_t t = std::time(nullptr);
       char              buffer[32];
-      std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+      std::strftime(buffer,
+                    sizeof(buffer),
+                    "%Y-%m-%dT%H:%M:%SZ",
+                    std::gmtime(&t));
       return buffer;
     }
   } // namespace
@@ -172,16 +183,19 @@ namespace meshtie
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       try
         {
-          const std::string fix = " Set 'Directory' in subsection Output to a folder meshtie may create and write.";
+          const std::string fix =
+            " Set 'Directory' in subsection Output to a folder meshtie may create and write.";
           if (directory.empty())
             problem = "subsection Output: 'Directory' is empty." + fix;
           else
             {
               std::error_code ec;
               if (fs::exists(directory, ec) && !fs::is_directory(directory, ec))
-                problem = "the output folder '" + directory + "' exists but is not a folder." + fix;
+                problem = "the output folder '" + directory +
+                          "' exists but is not a folder." + fix;
               else if (!fs::create_directories(directory, ec) && ec)
-                problem = "cannot create the output folder '" + directory + "': " + ec.message() + "." + fix;
+                problem = "cannot create the output folder '" + directory +
+                          "': " + ec.message() + "." + fix;
             }
           if (problem.empty())
             {
@@ -195,13 +209,17 @@ namespace meshtie
               // a dead run's and removed it: 2 of 52 simultaneous pairs both
               // ran into one folder.)
               const std::string lock = directory + "/meshtie.lock";
-              for (unsigned int attempt = 0; attempt < 5 && !locked && problem.empty(); ++attempt)
+              for (unsigned int attempt = 0;
+                   attempt < 5 && !locked && problem.empty();
+                   ++attempt)
                 {
-                  const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+                  const int fd =
+                    ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
                   if (fd < 0)
                     {
-                      problem = "cannot write into the output folder '" + directory + "': " +
-                                std::strerror(errno) + "." + fix;
+                      problem = "cannot write into the output folder '" +
+                                directory + "': " + std::strerror(errno) + "." +
+                                fix;
                       break;
                     }
                   lock_test_pause("open");
@@ -211,9 +229,12 @@ namespace meshtie
                       if (err != EWOULDBLOCK)
                         {
                           ::close(fd);
-                          problem = "cannot lock '" + lock + "' (" + std::strerror(err) +
-                                    "): the output folder must be on a file system that "
-                                    "supports file locks (flock)." + fix;
+                          problem =
+                            "cannot lock '" + lock + "' (" +
+                            std::strerror(err) +
+                            "): the output folder must be on a file system that "
+                            "supports file locks (flock)." +
+                            fix;
                           break;
                         }
                       long        pid = 0;
@@ -223,33 +244,39 @@ namespace meshtie
                         in >> pid >> holder >> started;
                       }
                       ::close(fd);
-                      problem = "another meshtie run holds the output folder '" + directory + "'" +
-                                (pid > 0 ? " (process " + std::to_string(pid) + " on " + holder +
-                                             ", started " + started + ")" :
-                                           std::string()) +
-                                ". Wait for it, or give this run another 'Directory' in "
-                                "subsection Output.";
+                      problem =
+                        "another meshtie run holds the output folder '" +
+                        directory + "'" +
+                        (pid > 0 ? " (process " + std::to_string(pid) + " on " +
+                                     holder + ", started " + started + ")" :
+                                   std::string()) +
+                        ". Wait for it, or give this run another 'Directory' in "
+                        "subsection Output.";
                       break;
                     }
                   // the file may have been removed by the run that held it
                   // between this run's open and its lock: then it is no lock
                   struct stat held, named;
-                  if (::fstat(fd, &held) != 0 || ::stat(lock.c_str(), &named) != 0 ||
-                      held.st_ino != named.st_ino || held.st_dev != named.st_dev)
+                  if (::fstat(fd, &held) != 0 ||
+                      ::stat(lock.c_str(), &named) != 0 ||
+                      held.st_ino != named.st_ino ||
+                      held.st_dev != named.st_dev)
                     {
                       ::close(fd);
                       continue;
                     }
                   char host[256] = "";
                   gethostname(host, sizeof(host) - 1);
-                  const std::string text = std::to_string(getpid()) + " " + host + " " + now() + "\n";
-                  const bool        ok   = ::ftruncate(fd, 0) == 0 &&
-                                    ::pwrite(fd, text.data(), text.size(), 0) ==
-                                      static_cast<ssize_t>(text.size());
+                  const std::string text =
+                    std::to_string(getpid()) + " " + host + " " + now() + "\n";
+                  const bool ok = ::ftruncate(fd, 0) == 0 &&
+                                  ::pwrite(fd, text.data(), text.size(), 0) ==
+                                    static_cast<ssize_t>(text.size());
                   if (!ok)
                     {
                       ::close(fd);
-                      problem = "cannot write '" + lock + "' (disk full?)." + fix;
+                      problem =
+                        "cannot write '" + lock + "' (disk full?)." + fix;
                       break;
                     }
                   lock_fd = fd;
@@ -257,31 +284,40 @@ namespace meshtie
                   lock_test_pause("locked");
                 }
               if (!locked && problem.empty())
-                problem = "cannot take the lock '" + lock + "' of the output folder (it was "
-                          "replaced 5 times while this run took it)." + fix;
+                problem = "cannot take the lock '" + lock +
+                          "' of the output folder (it was "
+                          "replaced 5 times while this run took it)." +
+                          fix;
             }
-          std::error_code         ec;
-          const fs::path          manifest = fs::path(directory) / manifest_name;
-          const bool              has_manifest = problem.empty() && fs::exists(manifest, ec);
+          std::error_code ec;
+          const fs::path  manifest = fs::path(directory) / manifest_name;
+          const bool has_manifest = problem.empty() && fs::exists(manifest, ec);
           const std::vector<std::string> previous =
-            has_manifest ? read_manifest(manifest.string()) : std::vector<std::string>();
+            has_manifest ? read_manifest(manifest.string()) :
+                           std::vector<std::string>();
           // the input itself in the folder under a name this run writes, or
           // one the previous run wrote, would be overwritten or removed
           if (problem.empty())
             {
-              const fs::path in  = fs::weakly_canonical(input_file, ec);
-              const fs::path dir = fs::weakly_canonical(directory, ec);
+              const fs::path    in   = fs::weakly_canonical(input_file, ec);
+              const fs::path    dir  = fs::weakly_canonical(directory, ec);
               const std::string name = in.filename().string();
               if (!ec && in.parent_path() == dir &&
-                  (written_by_meshtie(name) || name == "log.txt" || name == manifest_name ||
-                   name == "meshtie.lock" ||
-                   std::find(previous.begin(), previous.end(), name) != previous.end()))
-                problem = "the input file '" + input_file + "' lies in the output folder '" +
-                          directory + "' under the name of a file meshtie writes or removes "
-                          "there ('" + name + "'): the run would destroy its own input. Copy the "
-                          "input to another name or folder (for example '" +
-                          (dir / ("deck-" + name)).string() + "'), or set another 'Directory' "
-                          "in subsection Output.";
+                  (written_by_meshtie(name) || name == "log.txt" ||
+                   name == manifest_name || name == "meshtie.lock" ||
+                   std::find(previous.begin(), previous.end(), name) !=
+                     previous.end()))
+                problem =
+                  "the input file '" + input_file +
+                  "' lies in the output folder '" + directory +
+                  "' under the name of a file meshtie writes or removes "
+                  "there ('" +
+                  name +
+                  "'): the run would destroy its own input. Copy the "
+                  "input to another name or folder (for example '" +
+                  (dir / ("deck-" + name)).string() +
+                  "'), or set another 'Directory' "
+                  "in subsection Output.";
             }
           if (problem.empty())
             {
@@ -300,33 +336,43 @@ namespace meshtie
                     ++n;
                 }
               if (n > 0 || kept > 0)
-                note = "Output folder " + directory + ": removed the " + std::to_string(n) +
-                       " files of the previous run (" + manifest_name + ")" +
-                       (kept > 0 ? ", its summary.json stays until this run's is complete" : "");
+                note =
+                  "Output folder " + directory + ": removed the " +
+                  std::to_string(n) + " files of the previous run (" +
+                  manifest_name + ")" +
+                  (kept > 0 ?
+                     ", its summary.json stays until this run's is complete" :
+                     "");
               else if (!has_manifest)
                 {
                   // a folder of a meshtie before the manifest, or a user's:
                   // nothing is removed on a guess
                   unsigned int looks = 0;
                   for (const auto &entry : fs::directory_iterator(directory))
-                    if (entry.is_regular_file() && written_by_meshtie(entry.path().filename().string()))
+                    if (entry.is_regular_file() &&
+                        written_by_meshtie(entry.path().filename().string()))
                       ++looks;
                   if (looks > 0)
-                    note = "Output folder " + directory + ": " + std::to_string(looks) +
-                           " files look like an earlier run's but no " + manifest_name +
-                           " says so; they are left in place (files of this run's names are "
-                           "overwritten; remove the others by hand if they are stale)";
+                    note =
+                      "Output folder " + directory + ": " +
+                      std::to_string(looks) +
+                      " files look like an earlier run's but no " +
+                      manifest_name +
+                      " says so; they are left in place (files of this run's names are "
+                      "overwritten; remove the others by hand if they are stale)";
                 }
               // this run's manifest: summary.json first (if this run is
               // killed, the next removes the summary it left)
               std::ofstream out(manifest);
-              out << "# meshtie " << MESHTIE_VERSION << ": the files written by the run of '"
-                  << input_file << "' started " << now()
+              out << "# meshtie " << MESHTIE_VERSION
+                  << ": the files written by the run of '" << input_file
+                  << "' started " << now()
                   << ". The next run into this folder removes exactly these.\n"
                   << "summary.json\n";
               out.close();
               if (!out)
-                problem = "cannot write '" + manifest.string() + "' (disk full?).";
+                problem =
+                  "cannot write '" + manifest.string() + "' (disk full?).";
               recorded.insert("summary.json");
             }
           if (!problem.empty() && locked)
@@ -334,8 +380,10 @@ namespace meshtie
         }
       catch (const std::exception &e)
         {
-          problem = "cannot prepare the output folder '" + directory + "': " + e.what() +
-                    ". Set 'Directory' in subsection Output to a writable folder.";
+          problem =
+            "cannot prepare the output folder '" + directory +
+            "': " + e.what() +
+            ". Set 'Directory' in subsection Output to a writable folder.";
         }
     locked = Utilities::MPI::broadcast(comm, locked, 0);
     note   = Utilities::MPI::broadcast(comm, note, 0);
@@ -381,7 +429,8 @@ namespace meshtie
             out << n << '\n';
         out.close();
         if (!out)
-          problem = "cannot write '" + directory + "/" + manifest_name + "' (disk full?).";
+          problem = "cannot write '" + directory + "/" + manifest_name +
+                    "' (disk full?).";
       }
     share(problem, comm);
   }
@@ -398,7 +447,8 @@ namespace meshtie
         out << text;
         out.close();
         if (!out)
-          problem = "cannot write '" + file + "' (folder not writable, or disk full?).";
+          problem =
+            "cannot write '" + file + "' (folder not writable, or disk full?).";
       }
     share(problem, comm);
   }
@@ -428,13 +478,15 @@ namespace meshtie
           out << '\n';
           out.close();
           if (!out)
-            problem = "cannot write '" + file + ".tmp' (folder not writable, or disk full?).";
+            problem = "cannot write '" + file +
+                      ".tmp' (folder not writable, or disk full?).";
         }
         std::error_code ec;
         if (problem.empty())
           fs::rename(file + ".tmp", file, ec);
         if (problem.empty() && ec)
-          problem = "cannot rename '" + file + ".tmp' to '" + file + "': " + ec.message() + ".";
+          problem = "cannot rename '" + file + ".tmp' to '" + file +
+                    "': " + ec.message() + ".";
       }
     share(problem, comm);
   }

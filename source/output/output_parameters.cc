@@ -36,13 +36,14 @@ namespace meshtie
                       "in the summary, separated by semicolons, each three "
                       "comma-separated coordinates, e.g. '10, 0.5, 0.5; 5, "
                       "0.5, 0.5'.");
-    prm.declare_entry("Number of grouped files",
-                      "1",
-                      Patterns::Integer(0),
-                      "VTU files written per body and step: 1 (default) means one "
-                      ".vtu file written by all ranks together (MPI-IO), N > 1 "
-                      "means N grouped pieces and a .pvtu record, 0 means one "
-                      "piece per rank and a .pvtu record.");
+    prm.declare_entry(
+      "Number of grouped files",
+      "1",
+      Patterns::Integer(0),
+      "VTU files written per body and step: 1 (default) means one "
+      ".vtu file written by all ranks together (MPI-IO), N > 1 "
+      "means N grouped pieces and a .pvtu record, 0 means one "
+      "piece per rank and a .pvtu record.");
     prm.leave_subsection();
   }
 
@@ -50,14 +51,15 @@ namespace meshtie
   OutputParameters::parse_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Output");
-    directory     = prm.get("Directory");
-    const auto g  = Utilities::split_string_list(prm.get("Graphics"));
-    write_vtu     = std::find(g.begin(), g.end(), "vtu") != g.end();
-    write_hdf5    = std::find(g.begin(), g.end(), "hdf5") != g.end();
-    stress        = prm.get_bool("Stress");
-    n_groups      = prm.get_integer("Number of grouped files");
+    directory    = prm.get("Directory");
+    const auto g = Utilities::split_string_list(prm.get("Graphics"));
+    write_vtu    = std::find(g.begin(), g.end(), "vtu") != g.end();
+    write_hdf5   = std::find(g.begin(), g.end(), "hdf5") != g.end();
+    stress       = prm.get_bool("Stress");
+    n_groups     = prm.get_integer("Number of grouped files");
     probe_points.clear();
-    for (const auto &p : Utilities::split_string_list(prm.get("Probe points"), ';'))
+    for (const auto &p :
+         Utilities::split_string_list(prm.get("Probe points"), ';'))
       {
         const auto c = Utilities::split_string_list(p);
         MESHTIE_REQUIRE(c.size() == 3,

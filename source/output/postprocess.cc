@@ -1,6 +1,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping.h>
 
@@ -33,50 +35,50 @@ namespace meshtie
   } // namespace
 
   StaticResults
-  evaluate_static(const ElasticSystem &                                          system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const std::vector<TieLine> &                                   tie_lines,
-                  const VerificationParameters &                                 verification,
-                  const TransformParameters &                                    frame,
-                  const std::vector<Point<3>> &                                  probe_points)
+  evaluate_static(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const std::vector<TieLine>                                    &tie_lines,
+    const VerificationParameters                                  &verification,
+    const TransformParameters                                     &frame,
+    const std::vector<Point<3>>                                   &probe_points)
   {
-    StaticResults res;
+    StaticResults  res;
     const MPI_Comm comm = system.comm;
-    const auto     exact = verification.exact_displacement.empty() ?
-                             nullptr :
-                             std::make_unique<ExactSolution>(
-                               verification.exact_displacement,
-                               frame,
-                               2 * assembly_extent(system).second);
-    res.has_exact        = exact != nullptr;
+    const auto     exact =
+      verification.exact_displacement.empty() ?
+            nullptr :
+            std::make_unique<ExactSolution>(verification.exact_displacement,
+                                        frame,
+                                        2 * assembly_extent(system).second);
+    res.has_exact = exact != nullptr;
 
-    double max_u = -1;
-    LinearAlgebra::distributed::Vector<double> residual(system.dof_map.locally_owned,
-                                                        system.relevant_dofs,
-                                                        comm);
+    double                                     max_u = -1;
+    LinearAlgebra::distributed::Vector<double> residual(
+      system.dof_map.locally_owned, system.relevant_dofs, comm);
     res.body_l2_error.assign(system.bodies.size(), 0.);
     res.body_energy_error.assign(system.bodies.size(), 0.);
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &body = *system.bodies[b];
+        const Body  &body   = *system.bodies[b];
         const double lambda = body.material.lambda(), mu = body.material.mu();
         const double l2_before = res.l2_error, energy_before = res.energy_error;
         const FEValuesExtractors::Vector displacement(0);
 
         // --- energy, errors, maximum nodal displacement
-        FEValues<3> fv(body.mapping(),
+        FEValues<3>               fv(body.mapping(),
                        body.fe,
                        QGauss<3>(body.parameters.fe_degree + 2),
                        update_values | update_gradients | update_JxW_values |
                          update_quadrature_points);
-        const unsigned int nq = fv.n_quadrature_points;
+        const unsigned int        nq = fv.n_quadrature_points;
         std::vector<Tensor<1, 3>> values(nq);
         std::vector<Tensor<2, 3>> grads(nq);
         std::vector<Tensor<1, 3>> exact_values(nq);
         std::vector<Tensor<2, 3>> exact_grads(nq);
-        Vector<double> local(body.fe.n_dofs_per_cell()), dilatation;
-        const bool     mixed = system.mixed(b);
-        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
+        Vector<double>            local(body.fe.n_dofs_per_cell()), dilatation;
+        const bool                mixed = system.mixed(b);
+        const unsigned int        ns    = body.scalar_fe.n_dofs_per_cell();
         const auto unit_points = body.scalar_fe.get_unit_support_points();
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -89,39 +91,54 @@ namespace meshtie
                 system.cell_dilatation(body, cell, local, dilatation);
               if (exact)
                 {
-                  exact->evaluate(fv.get_quadrature_points(), exact_values, exact_grads);
+                  exact->evaluate(fv.get_quadrature_points(),
+                                  exact_values,
+                                  exact_grads);
                 }
               for (unsigned int q = 0; q < nq; ++q)
                 {
                   const SymmetricTensor<2, 3> eps = symmetrize(grads[q]);
-                  // the dilatation the stress sees (projected: mixed formulation)
+                  // the dilatation the stress sees (projected: mixed
+                  // formulation)
                   const double theta =
-                    mixed ? system.dilatation_value(body, dilatation, fv.get_quadrature().point(q)) :
-                            trace(eps);
-                  res.strain_energy += 0.5 * energy_density(eps, theta, lambda, mu) * fv.JxW(q);
+                    mixed ?
+                      system.dilatation_value(body,
+                                              dilatation,
+                                              fv.get_quadrature().point(q)) :
+                      trace(eps);
+                  res.strain_energy +=
+                    0.5 * energy_density(eps, theta, lambda, mu) * fv.JxW(q);
                   if (exact)
                     {
-                      const Tensor<1, 3> &        ue    = exact_values[q];
-                      const SymmetricTensor<2, 3> eps_e = symmetrize(exact_grads[q]);
-                      const SymmetricTensor<2, 3> d     = eps - eps_e;
-                      const double                theta_d = theta - trace(eps_e);
-                      const auto stress = [lambda, mu](const SymmetricTensor<2, 3> &e,
-                                                       const double                 t) {
-                        return lambda * t * unit_symmetric_tensor<3>() + 2 * mu * e;
+                      const Tensor<1, 3>         &ue = exact_values[q];
+                      const SymmetricTensor<2, 3> eps_e =
+                        symmetrize(exact_grads[q]);
+                      const SymmetricTensor<2, 3> d = eps - eps_e;
+                      const double theta_d          = theta - trace(eps_e);
+                      const auto   stress           = [lambda,
+                                           mu](const SymmetricTensor<2, 3> &e,
+                                               const double                 t) {
+                        return lambda * t * unit_symmetric_tensor<3>() +
+                               2 * mu * e;
                       };
-                      res.stress_error +=
-                        stress(d, theta_d).norm() * stress(d, theta_d).norm() * fv.JxW(q);
+                      res.stress_error += stress(d, theta_d).norm() *
+                                          stress(d, theta_d).norm() * fv.JxW(q);
                       res.stress_norm += stress(eps_e, trace(eps_e)).norm() *
-                                         stress(eps_e, trace(eps_e)).norm() * fv.JxW(q);
-                      res.l2_error += (values[q] - ue).norm_square() * fv.JxW(q);
+                                         stress(eps_e, trace(eps_e)).norm() *
+                                         fv.JxW(q);
+                      res.l2_error +=
+                        (values[q] - ue).norm_square() * fv.JxW(q);
                       res.l2_norm += ue.norm_square() * fv.JxW(q);
                       res.energy_error +=
                         energy_density(d, theta_d, lambda, mu) * fv.JxW(q);
                       res.energy_norm +=
-                        energy_density(eps_e, trace(eps_e), lambda, mu) * fv.JxW(q);
-                      res.energy_scale += (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
-                      res.stress_scale +=
-                        (lambda + 2 * mu) * (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
+                        energy_density(eps_e, trace(eps_e), lambda, mu) *
+                        fv.JxW(q);
+                      res.energy_scale +=
+                        (lambda + 2 * mu) * ue.norm_square() * fv.JxW(q);
+                      res.stress_scale += (lambda + 2 * mu) *
+                                          (lambda + 2 * mu) * ue.norm_square() *
+                                          fv.JxW(q);
                     }
                 }
               for (unsigned int k = 0; k < ns; ++k)
@@ -133,12 +150,16 @@ namespace meshtie
                   // then the lexicographically first point, so that the
                   // place does not depend on the solve's last digits)
                   const double n = un.norm();
-                  if (n > max_u * (1 + 1e-7) || (n >= max_u * (1 - 1e-7) && b <= res.max_body))
+                  if (n > max_u * (1 + 1e-7) ||
+                      (n >= max_u * (1 - 1e-7) && b <= res.max_body))
                     {
                       const Point<3> x =
-                        body.mapping().transform_unit_to_real_cell(cell, unit_points[k]);
+                        body.mapping().transform_unit_to_real_cell(
+                          cell, unit_points[k]);
                       if (n > max_u * (1 + 1e-7) || b < res.max_body ||
-                          std::lexicographical_compare(&x[0], &x[0] + 3, &res.max_point[0],
+                          std::lexicographical_compare(&x[0],
+                                                       &x[0] + 3,
+                                                       &res.max_point[0],
                                                        &res.max_point[0] + 3))
                         {
                           res.max_body  = b;
@@ -168,7 +189,8 @@ namespace meshtie
               system.cell_matrix_and_rhs(body, cell, k, f, touches);
               for (unsigned int i = 0; i < indices.size(); ++i)
                 {
-                  res.applied_force[body.fe.system_to_component_index(i).first] += f[i];
+                  res.applied_force[body.fe.system_to_component_index(i)
+                                      .first] += f[i];
                   res.load_magnitude += std::abs(f[i]);
                 }
               if (!touches)
@@ -195,16 +217,14 @@ namespace meshtie
     if (Utilities::MPI::logical_or(!system.hanging_lines.empty(), comm) &&
         Utilities::MPI::logical_or(!tie_lines.empty(), comm))
       {
-        LinearAlgebra::distributed::Vector<double> tie_row(system.dof_map.locally_owned,
-                                                           system.relevant_dofs,
-                                                           comm);
+        LinearAlgebra::distributed::Vector<double> tie_row(
+          system.dof_map.locally_owned, system.relevant_dofs, comm);
         for (const auto &l : tie_lines)
           if (system.dof_map.locally_owned.is_element(l.row))
             tie_row(l.row) = 1;
         tie_row.update_ghost_values();
-        LinearAlgebra::distributed::Vector<double> transfer(system.dof_map.locally_owned,
-                                                            system.relevant_dofs,
-                                                            comm);
+        LinearAlgebra::distributed::Vector<double> transfer(
+          system.dof_map.locally_owned, system.relevant_dofs, comm);
         for (const auto &h : system.hanging_lines)
           {
             if (!system.dof_map.locally_owned.is_element(h.first))
@@ -222,26 +242,30 @@ namespace meshtie
         for (const auto i : system.dof_map.locally_owned)
           residual(i) += transfer(i);
       }
-    std::map<types::global_dof_index, double>                                         lambda_of;
-    std::map<types::global_dof_index, std::vector<std::pair<types::global_dof_index, double>>>
+    std::map<types::global_dof_index, double> lambda_of;
+    std::map<types::global_dof_index,
+             std::vector<std::pair<types::global_dof_index, double>>>
       support_lines;
     {
-      std::map<types::global_dof_index, const std::vector<std::pair<types::global_dof_index, double>> *>
+      std::map<types::global_dof_index,
+               const std::vector<std::pair<types::global_dof_index, double>> *>
         line_of;
       for (const auto &l : tie_lines)
         if (system.dof_map.locally_owned.is_element(l.row))
           {
-            line_of[l.row]       = &l.entries;
+            line_of[l.row]        = &l.entries;
             res.tie_forces[l.row] = residual(l.row);
           }
       // a hanging node passes its force to its masters with the weights of
       // its line as made, on every master (closed, the line has lost those
       // on a support, and their share of the reaction with them)
       for (const auto &h : system.hanging_lines)
-        if (system.dof_map.locally_owned.is_element(h.first) && line_of.count(h.first) == 0)
+        if (system.dof_map.locally_owned.is_element(h.first) &&
+            line_of.count(h.first) == 0)
           line_of[h.first] = &h.second;
       for (const auto &line : system.dirichlet.get_lines())
-        if (!line.entries.empty() && system.dof_map.locally_owned.is_element(line.index) &&
+        if (!line.entries.empty() &&
+            system.dof_map.locally_owned.is_element(line.index) &&
             line_of.count(line.index) == 0)
           {
             support_lines[line.index] = line.entries;
@@ -250,14 +274,13 @@ namespace meshtie
       std::map<types::global_dof_index, double> pending;
       for (const auto &l : line_of)
         {
-          pending[l.first]      = residual(l.first);
-          residual(l.first)     = 0;
+          pending[l.first]  = residual(l.first);
+          residual(l.first) = 0;
         }
       for (unsigned int round = 0; round <= system.bodies.size() + 4; ++round)
         {
-          LinearAlgebra::distributed::Vector<double> transfer(system.dof_map.locally_owned,
-                                                              system.relevant_dofs,
-                                                              comm);
+          LinearAlgebra::distributed::Vector<double> transfer(
+            system.dof_map.locally_owned, system.relevant_dofs, comm);
           double moved = 0;
           for (auto &p : pending)
             if (p.second != 0)
@@ -266,7 +289,7 @@ namespace meshtie
                   transfer(e.first) += e.second * p.second;
                 if (support_lines.count(p.first))
                   lambda_of[p.first] += p.second;
-                moved = std::max(moved, std::abs(p.second));
+                moved    = std::max(moved, std::abs(p.second));
                 p.second = 0;
               }
           transfer.compress(VectorOperation::add);
@@ -292,51 +315,59 @@ namespace meshtie
     // their whole residual (it is normal to the face).
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &     body  = *system.bodies[b];
+        const Body      &body  = *system.bodies[b];
         const NodalData &nd    = system.nodal_data[b];
         const auto       first = body.locally_owned_dofs.n_elements() > 0 ?
                                    body.locally_owned_dofs.nth_index_in_set(0) :
                                    0;
-        const auto &bcs = body.parameters.boundary_conditions;
-        std::vector<ReactionForce> forces(bcs.size());
+        const auto      &bcs   = body.parameters.boundary_conditions;
+        std::vector<ReactionForce>                forces(bcs.size());
         std::vector<std::pair<int, unsigned int>> order; // (rank of the id, bc)
         for (unsigned int c = 0; c < bcs.size(); ++c)
           if (bcs[c].is_dirichlet())
             for (const auto id : bcs[c].boundary_ids)
               order.emplace_back(
-                (bcs[c].type == BoundaryConditionParameters::Type::normal_displacement ? 1000 :
-                                                                                           0) +
+                (bcs[c].type ==
+                     BoundaryConditionParameters::Type::normal_displacement ?
+                   1000 :
+                   0) +
                   id,
                 c);
         std::sort(order.begin(), order.end());
         std::set<types::global_dof_index> claimed;
         for (const auto &o : order)
           {
-            const auto &bc = bcs[o.second];
+            const auto         &bc = bcs[o.second];
             const ComponentMask mask =
               bc.type == BoundaryConditionParameters::Type::displacement ?
-                ComponentMask({bc.components[0], bc.components[1], bc.components[2]}) :
+                ComponentMask(
+                  {bc.components[0], bc.components[1], bc.components[2]}) :
                 ComponentMask(3, true);
             const IndexSet dofs = DoFTools::extract_boundary_dofs(
               body.dof_handler,
               mask,
-              std::set<types::boundary_id>{static_cast<types::boundary_id>(o.first % 1000)});
+              std::set<types::boundary_id>{
+                static_cast<types::boundary_id>(o.first % 1000)});
             for (const auto i : dofs)
-              if (body.locally_owned_dofs.is_element(i) && claimed.insert(i).second)
+              if (body.locally_owned_dofs.is_element(i) &&
+                  claimed.insert(i).second)
                 {
                   const auto g  = system.dof_map.to_global(b, i);
                   const auto sl = support_lines.find(g);
                   if (sl == support_lines.end())
                     {
-                      forces[o.second].force[nd.components[i - first]] += residual(g);
+                      forces[o.second].force[nd.components[i - first]] +=
+                        residual(g);
                       continue;
                     }
                   const double lambda = lambda_of[g];
                   forces[o.second].force[nd.components[i - first]] += lambda;
                   const auto first_global = system.dof_map.first_owned(b);
                   for (const auto &e : sl->second)
-                    if (e.first >= first_global && e.first < first_global + nd.points.size())
-                      forces[o.second].force[nd.components[e.first - first_global]] -=
+                    if (e.first >= first_global &&
+                        e.first < first_global + nd.points.size())
+                      forces[o.second]
+                        .force[nd.components[e.first - first_global]] -=
                         lambda * e.second;
                 }
           }
@@ -355,7 +386,7 @@ namespace meshtie
       res.applied_force[d] = Utilities::MPI::sum(res.applied_force[d], comm);
     res.load_magnitude   = Utilities::MPI::sum(res.load_magnitude, comm);
     Tensor<1, 3> balance = res.applied_force;
-    double       scale   = std::max(res.applied_force.norm(), res.load_magnitude);
+    double       scale = std::max(res.applied_force.norm(), res.load_magnitude);
     for (auto &rf : res.reactions)
       {
         for (unsigned int d = 0; d < 3; ++d)
@@ -369,34 +400,43 @@ namespace meshtie
       {
         for (unsigned int b = 0; b < res.body_l2_error.size(); ++b)
           {
-            res.body_l2_error[b] = std::sqrt(Utilities::MPI::sum(res.body_l2_error[b], comm));
+            res.body_l2_error[b] =
+              std::sqrt(Utilities::MPI::sum(res.body_l2_error[b], comm));
             res.body_energy_error[b] =
               std::sqrt(Utilities::MPI::sum(res.body_energy_error[b], comm));
           }
-        res.l2_error     = std::sqrt(Utilities::MPI::sum(res.l2_error, comm));
-        res.l2_norm      = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
-        res.energy_error = std::sqrt(Utilities::MPI::sum(res.energy_error, comm));
-        res.energy_norm  = std::sqrt(Utilities::MPI::sum(res.energy_norm, comm));
-        res.stress_error = std::sqrt(Utilities::MPI::sum(res.stress_error, comm));
-        res.stress_norm  = std::sqrt(Utilities::MPI::sum(res.stress_norm, comm));
+        res.l2_error = std::sqrt(Utilities::MPI::sum(res.l2_error, comm));
+        res.l2_norm  = std::sqrt(Utilities::MPI::sum(res.l2_norm, comm));
+        res.energy_error =
+          std::sqrt(Utilities::MPI::sum(res.energy_error, comm));
+        res.energy_norm = std::sqrt(Utilities::MPI::sum(res.energy_norm, comm));
+        res.stress_error =
+          std::sqrt(Utilities::MPI::sum(res.stress_error, comm));
+        res.stress_norm = std::sqrt(Utilities::MPI::sum(res.stress_norm, comm));
         // energy of a strain |u| / L: keeps relative energy errors meaningful
         // for (nearly) strain-free exact fields such as rigid motions
         const double length = 2 * assembly_extent(system).second;
-        res.energy_scale    = std::sqrt(Utilities::MPI::sum(res.energy_scale, comm)) / length;
-        res.stress_scale    = std::sqrt(Utilities::MPI::sum(res.stress_scale, comm)) / length;
+        res.energy_scale =
+          std::sqrt(Utilities::MPI::sum(res.energy_scale, comm)) / length;
+        res.stress_scale =
+          std::sqrt(Utilities::MPI::sum(res.stress_scale, comm)) / length;
       }
     {
       // of the ranks' maxima within 1e-7 of the largest, the first body and
       // point (as on one rank above)
-      const auto global_max = Utilities::MPI::max(max_u, comm);
-      const std::array<double, 5> mine = {
-        {max_u, double(res.max_body), res.max_point[0], res.max_point[1], res.max_point[2]}};
-      const auto all  = Utilities::MPI::all_gather(comm, mine);
-      bool       have = false;
-      std::array<double, 5> best{};
+      const auto                  global_max = Utilities::MPI::max(max_u, comm);
+      const std::array<double, 5> mine       = {{max_u,
+                                                 double(res.max_body),
+                                                 res.max_point[0],
+                                                 res.max_point[1],
+                                                 res.max_point[2]}};
+      const auto                  all  = Utilities::MPI::all_gather(comm, mine);
+      bool                        have = false;
+      std::array<double, 5>       best{};
       for (const auto &c : all)
         if (c[0] >= global_max * (1 - 1e-7) &&
-            (!have || std::lexicographical_compare(c.begin() + 1, c.end(), best.begin() + 1, best.end())))
+            (!have || std::lexicographical_compare(
+                        c.begin() + 1, c.end(), best.begin() + 1, best.end())))
           {
             best = c;
             have = true;

@@ -1,5 +1,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping.h>
 
@@ -23,7 +24,8 @@ namespace meshtie
 
   namespace
   {
-    /** a before b, coordinate by coordinate; coordinates within @p tol are equal. */
+    /** a before b, coordinate by coordinate; coordinates within @p tol are
+     * equal. */
     bool
     lex_less(const Point<3> &a, const Point<3> &b, const double tol)
     {
@@ -34,9 +36,13 @@ namespace meshtie
     }
 
     SymmetricTensor<2, 3>
-    stress_of(const Tensor<2, 3> &grad, const double theta, const double lambda, const double mu)
+    stress_of(const Tensor<2, 3> &grad,
+              const double        theta,
+              const double        lambda,
+              const double        mu)
     {
-      return lambda * theta * unit_symmetric_tensor<3>() + 2 * mu * symmetrize(grad);
+      return lambda * theta * unit_symmetric_tensor<3>() +
+             2 * mu * symmetrize(grad);
     }
 
     /** von Mises, largest and smallest principal stress. */
@@ -49,9 +55,10 @@ namespace meshtie
   } // namespace
 
   std::vector<BodyStress>
-  stress_extremes(const ElasticSystem &                                          system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const ExactSolution *                                          exact)
+  stress_extremes(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const ExactSolution                                           *exact)
   {
     const MPI_Comm          comm   = system.comm;
     const double            length = 2 * assembly_extent(system).second;
@@ -59,22 +66,23 @@ namespace meshtie
     std::vector<BodyStress> out(system.bodies.size());
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &body   = *system.bodies[b];
+        const Body  &body   = *system.bodies[b];
         const double lambda = body.material.lambda(), mu = body.material.mu();
-        const bool   mixed  = system.mixed(b);
+        const bool   mixed = system.mixed(b);
         FEValues<3>  fv(body.mapping(),
                        body.fe,
                        QGaussLobatto<3>(body.parameters.fe_degree + 2),
                        update_gradients | update_quadrature_points);
-        const unsigned int          nq = fv.n_quadrature_points;
-        std::vector<Tensor<2, 3>>   grads(nq), exact_grads(nq);
-        std::vector<Tensor<1, 3>>   exact_values(nq);
-        Vector<double>              local(body.fe.n_dofs_per_cell()), dilatation;
+        const unsigned int        nq = fv.n_quadrature_points;
+        std::vector<Tensor<2, 3>> grads(nq), exact_grads(nq);
+        std::vector<Tensor<1, 3>> exact_values(nq);
+        Vector<double>            local(body.fe.n_dofs_per_cell()), dilatation;
         std::vector<std::array<double, 3>> values(nq);
-        const FEValuesExtractors::Vector displacement(0);
+        const FEValuesExtractors::Vector   displacement(0);
         // the figures of one cell at its sample points (signs: the smallest
         // principal stress as its negative, so that every figure is a maximum)
-        const auto sample = [&](const DoFHandler<3>::active_cell_iterator &cell) {
+        const auto sample = [&](
+                              const DoFHandler<3>::active_cell_iterator &cell) {
           fv.reinit(cell);
           fv[displacement].get_function_gradients(u[b], grads);
           if (mixed)
@@ -85,7 +93,9 @@ namespace meshtie
           for (unsigned int q = 0; q < nq; ++q)
             {
               const double theta =
-                mixed ? system.dilatation_value(body, dilatation, fv.get_quadrature().point(q)) :
+                mixed ? system.dilatation_value(body,
+                                                dilatation,
+                                                fv.get_quadrature().point(q)) :
                         trace(grads[q]);
               values[q]    = figures(stress_of(grads[q], theta, lambda, mu));
               values[q][2] = -values[q][2];
@@ -94,8 +104,8 @@ namespace meshtie
 
         // pass 1: the extremes, per cell and over the body
         std::vector<std::array<double, 3>> cell_max;
-        std::array<double, 3> extreme{{-1e300, -1e300, -1e300}};
-        double                exact_max = 0;
+        std::array<double, 3>              extreme{{-1e300, -1e300, -1e300}};
+        double                             exact_max = 0;
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
@@ -109,13 +119,16 @@ namespace meshtie
                 extreme[k] = std::max(extreme[k], m[k]);
               if (exact)
                 {
-                  exact->evaluate(fv.get_quadrature_points(), exact_values, exact_grads);
+                  exact->evaluate(fv.get_quadrature_points(),
+                                  exact_values,
+                                  exact_grads);
                   for (unsigned int q = 0; q < nq; ++q)
-                    exact_max = std::max(exact_max,
-                                         von_mises(stress_of(exact_grads[q],
-                                                             trace(exact_grads[q]),
-                                                             lambda,
-                                                             mu)));
+                    exact_max =
+                      std::max(exact_max,
+                               von_mises(stress_of(exact_grads[q],
+                                                   trace(exact_grads[q]),
+                                                   lambda,
+                                                   mu)));
                 }
             }
         for (unsigned int k = 0; k < 3; ++k)
@@ -123,7 +136,7 @@ namespace meshtie
         exact_max = Utilities::MPI::max(exact_max, comm);
         // values within 1e-5 of the extreme (of the von Mises maximum, for
         // principal stresses near zero) are equal: the first point wins
-        const double scale = std::max(extreme[0], 0.);
+        const double          scale = std::max(extreme[0], 0.);
         std::array<double, 3> tol;
         for (unsigned int k = 0; k < 3; ++k)
           tol[k] = 1e-5 * std::max(std::abs(extreme[k]), scale);
@@ -135,7 +148,7 @@ namespace meshtie
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
-              const std::array<double, 3> &m = cell_max[c++];
+              const std::array<double, 3> &m    = cell_max[c++];
               bool                         near = false;
               for (unsigned int k = 0; k < 3; ++k)
                 near = near || m[k] >= extreme[k] - tol[k];
@@ -145,7 +158,8 @@ namespace meshtie
               for (unsigned int q = 0; q < nq; ++q)
                 for (unsigned int k = 0; k < 3; ++k)
                   if (values[q][k] >= extreme[k] - tol[k] &&
-                      (!have[k] || lex_less(fv.quadrature_point(q), first[k], ptol)))
+                      (!have[k] ||
+                       lex_less(fv.quadrature_point(q), first[k], ptol)))
                     {
                       have[k]  = true;
                       first[k] = fv.quadrature_point(q);
@@ -193,25 +207,26 @@ namespace meshtie
   }
 
   std::vector<PointValue>
-  evaluate_points(const ElasticSystem &                                          system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const std::vector<Point<3>> &                                  points)
+  evaluate_points(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const std::vector<Point<3>>                                   &points)
   {
     const MPI_Comm          comm = system.comm;
     std::vector<PointValue> out(points.size());
-    using Key                     = std::array<unsigned int, 6>;
-    constexpr unsigned int none   = std::numeric_limits<unsigned int>::max();
+    using Key                   = std::array<unsigned int, 6>;
+    constexpr unsigned int none = std::numeric_limits<unsigned int>::max();
     for (unsigned int i = 0; i < points.size(); ++i)
       {
         const Point<3> &p = points[i];
         // the best cell this rank holds: (inside ? 0 : 1, body, CellId)
-        Key                                 key;
+        Key key;
         key.fill(none);
         DoFHandler<3>::active_cell_iterator best_cell;
         Point<3>                            best_unit;
         double                              best_distance = 0;
         // the nearest body, when no cell holds the point
-        double       nearest = std::numeric_limits<double>::max();
+        double       nearest      = std::numeric_limits<double>::max();
         unsigned int nearest_body = 0;
         for (unsigned int b = 0; b < system.bodies.size(); ++b)
           {
@@ -244,17 +259,20 @@ namespace meshtie
                   Point<3> unit;
                   try
                     {
-                      unit = body.mapping().transform_real_to_unit_cell(cell, p);
+                      unit =
+                        body.mapping().transform_real_to_unit_cell(cell, p);
                     }
                   catch (const Mapping<3>::ExcTransformationFailed &)
                     {
                       continue;
                     }
-                  const Point<3> on = GeometryInfo<3>::project_to_unit_cell(unit);
-                  const double   distance =
+                  const Point<3> on =
+                    GeometryInfo<3>::project_to_unit_cell(unit);
+                  const double distance =
                     GeometryInfo<3>::is_inside_unit_cell(unit, 1e-10) ?
                       0. :
-                      p.distance(body.mapping().transform_unit_to_real_cell(cell, on));
+                      p.distance(
+                        body.mapping().transform_unit_to_real_cell(cell, on));
                   if (distance < nearest)
                     {
                       nearest      = distance;
@@ -263,7 +281,8 @@ namespace meshtie
                   if (distance > point_tolerance * cell->diameter())
                     continue;
                   const auto id = cell->id().to_binary<3>();
-                  const Key  k  = {{distance > 0 ? 1u : 0u, b, id[0], id[1], id[2], id[3]}};
+                  const Key  k  = {
+                      {distance > 0 ? 1u : 0u, b, id[0], id[1], id[2], id[3]}};
                   if (k < key)
                     {
                       key           = k;
@@ -274,14 +293,16 @@ namespace meshtie
                 }
           }
         const auto all_keys = Utilities::MPI::all_gather(comm, key);
-        const Key  winner   = *std::min_element(all_keys.begin(), all_keys.end());
-        PointValue &pv      = out[i];
-        pv.found            = winner[0] != none;
+        const Key  winner = *std::min_element(all_keys.begin(), all_keys.end());
+        PointValue &pv    = out[i];
+        pv.found          = winner[0] != none;
         if (!pv.found)
           {
             // the nearest body over the ranks
-            const auto all = Utilities::MPI::all_gather(comm, std::make_pair(nearest, nearest_body));
-            const auto it  = std::min_element(all.begin(), all.end());
+            const auto all =
+              Utilities::MPI::all_gather(comm,
+                                         std::make_pair(nearest, nearest_body));
+            const auto it   = std::min_element(all.begin(), all.end());
             pv.distance     = it->first;
             pv.nearest_body = it->second;
             continue;
@@ -297,8 +318,8 @@ namespace meshtie
                            Quadrature<3>(best_unit),
                            update_values | update_gradients);
             fv.reinit(best_cell);
-            std::vector<Tensor<1, 3>> values(1);
-            std::vector<Tensor<2, 3>> grads(1);
+            std::vector<Tensor<1, 3>>        values(1);
+            std::vector<Tensor<2, 3>>        grads(1);
             const FEValuesExtractors::Vector displacement(0);
             fv[displacement].get_function_values(u[pv.body], values);
             fv[displacement].get_function_gradients(u[pv.body], grads);
@@ -310,8 +331,10 @@ namespace meshtie
                 system.cell_dilatation(body, best_cell, local, dilatation);
                 theta = system.dilatation_value(body, dilatation, best_unit);
               }
-            const SymmetricTensor<2, 3> s =
-              stress_of(grads[0], theta, body.material.lambda(), body.material.mu());
+            const SymmetricTensor<2, 3> s = stress_of(grads[0],
+                                                      theta,
+                                                      body.material.lambda(),
+                                                      body.material.mu());
             for (unsigned int d = 0; d < 3; ++d)
               v[d] = values[0][d];
             for (unsigned int k = 0; k < 6; ++k)

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -27,24 +27,26 @@ namespace meshtie
     {
       std::string  file;
       unsigned int line = 0;
-      /** The data line ended in a comma (an element continues on the next line). */
+      /** The data line ended in a comma (an element continues on the next
+       * line). */
       bool comma_end = false;
       std::string
       text() const
       {
         // the file's name without its folders: the messages read the same on
         // every machine (an *INCLUDE names its file)
-        return "deck '" + std::filesystem::path(file).filename().string() + "', line " +
-               std::to_string(line);
+        return "deck '" + std::filesystem::path(file).filename().string() +
+               "', line " + std::to_string(line);
       }
     };
 
     /** A keyword line with its parameters and the data lines under it. */
     struct Card
     {
-      std::string                                      keyword; // upper case, single spaces
-      std::vector<std::pair<std::string, std::string>> params;  // KEY (upper case), value as written
-      Where                                            where;
+      std::string keyword; // upper case, single spaces
+      std::vector<std::pair<std::string, std::string>>
+            params; // KEY (upper case), value as written
+      Where where;
       std::vector<std::pair<std::vector<std::string>, Where>> data;
 
       bool
@@ -69,8 +71,9 @@ namespace meshtie
       {
         const std::string v = get(key);
         MESHTIE_REQUIRE(!v.empty(),
-                        where.text() + ": *" + keyword + " needs the parameter " + key +
-                          "= (e.g. '*" + keyword + ", " + key + "=NAME').");
+                        where.text() + ": *" + keyword +
+                          " needs the parameter " + key + "= (e.g. '*" +
+                          keyword + ", " + key + "=NAME').");
         return v;
       }
       /** Refuse every parameter not in @p allowed. */
@@ -83,8 +86,9 @@ namespace meshtie
               std::string have;
               for (const auto &a : allowed)
                 have += (have.empty() ? "" : ", ") + a;
-              throw InputError(where.text() + ": *" + keyword + " has the parameter '" +
-                               p.first + (p.second.empty() ? "" : "=" + p.second) +
+              throw InputError(where.text() + ": *" + keyword +
+                               " has the parameter '" + p.first +
+                               (p.second.empty() ? "" : "=" + p.second) +
                                "', which meshtie does not read (it reads " +
                                (have.empty() ? std::string("none") : have) +
                                "); remove it or model the deck without it.");
@@ -110,7 +114,8 @@ namespace meshtie
       return s.substr(b, e - b + 1);
     }
 
-    /** Upper case, inner white space collapsed to one blank ('SOLID  SECTION'). */
+    /** Upper case, inner white space collapsed to one blank ('SOLID  SECTION').
+     */
     std::string
     normalized(const std::string &s)
     {
@@ -124,7 +129,8 @@ namespace meshtie
             if (blank && !out.empty())
               out += ' ';
             blank = false;
-            out += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+            out +=
+              static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
           }
       return out;
     }
@@ -145,21 +151,29 @@ namespace meshtie
     }
 
     void
-    read_cards(const std::string &file, std::vector<Card> &cards, std::vector<std::string> &stack)
+    read_cards(const std::string        &file,
+               std::vector<Card>        &cards,
+               std::vector<std::string> &stack)
     {
-      MESHTIE_REQUIRE(stack.size() < 20,
-                      "the *INCLUDE files of the deck nest more than 20 deep (from '" +
-                        stack.front() + "'); is a file including itself?");
+      MESHTIE_REQUIRE(
+        stack.size() < 20,
+        "the *INCLUDE files of the deck nest more than 20 deep (from '" +
+          stack.front() + "'); is a file including itself?");
       for (const auto &s : stack)
-        MESHTIE_REQUIRE(std::filesystem::weakly_canonical(s) != std::filesystem::weakly_canonical(file),
-                        "the deck file '" + file + "' includes itself (through *INCLUDE); "
-                        "remove the cycle.");
+        MESHTIE_REQUIRE(std::filesystem::weakly_canonical(s) !=
+                          std::filesystem::weakly_canonical(file),
+                        "the deck file '" + file +
+                          "' includes itself (through *INCLUDE); "
+                          "remove the cycle.");
       std::ifstream in(file, std::ios::binary);
-      MESHTIE_REQUIRE(in.good(),
-                      stack.empty() ?
-                        "cannot open the deck '" + file + "'. Check its path and permissions." :
-                        "cannot open the file '" + file + "' of an *INCLUDE in '" + stack.back() +
-                          "'. Check INPUT= (a relative path starts at the including file's folder).");
+      MESHTIE_REQUIRE(
+        in.good(),
+        stack.empty() ?
+          "cannot open the deck '" + file +
+            "'. Check its path and permissions." :
+          "cannot open the file '" + file + "' of an *INCLUDE in '" +
+            stack.back() +
+            "'. Check INPUT= (a relative path starts at the including file's folder).");
       stack.push_back(file);
       std::vector<std::string> lines;
       for (std::string l; std::getline(in, l);)
@@ -172,24 +186,31 @@ namespace meshtie
         {
           const std::string raw = lines[i];
           const Where       where{file, i + 1};
-          MESHTIE_REQUIRE(raw.find('\0') == std::string::npos &&
-                            std::all_of(raw.begin(), raw.end(), [](const char c) {
-                              return c == '\t' || static_cast<unsigned char>(c) >= 32;
-                            }),
-                          where.text() + ": the line holds control characters or binary data; "
-                          "a deck is a text file.");
+          MESHTIE_REQUIRE(
+            raw.find('\0') == std::string::npos &&
+              std::all_of(raw.begin(),
+                          raw.end(),
+                          [](const char c) {
+                            return c == '\t' ||
+                                   static_cast<unsigned char>(c) >= 32;
+                          }),
+            where.text() +
+              ": the line holds control characters or binary data; "
+              "a deck is a text file.");
           std::string line = trim(raw);
           if (line.empty() || line.rfind("**", 0) == 0)
             continue;
           if (line[0] == '*')
             {
               // a keyword line ending in a comma continues on the next line
-              while (!line.empty() && line.back() == ',' && i + 1 < lines.size() &&
-                     !trim(lines[i + 1]).empty() && trim(lines[i + 1])[0] != '*')
+              while (!line.empty() && line.back() == ',' &&
+                     i + 1 < lines.size() && !trim(lines[i + 1]).empty() &&
+                     trim(lines[i + 1])[0] != '*')
                 line += trim(lines[++i]);
               std::vector<std::string> f = split_commas(line.substr(1));
               MESHTIE_REQUIRE(!f.empty() && !f[0].empty(),
-                              where.text() + ": '" + raw + "' is a '*' without a keyword.");
+                              where.text() + ": '" + raw +
+                                "' is a '*' without a keyword.");
               Card c;
               c.keyword = normalized(f[0]);
               c.where   = where;
@@ -201,13 +222,15 @@ namespace meshtie
                   if (eq == std::string::npos)
                     c.params.emplace_back(normalized(f[k]), "");
                   else
-                    c.params.emplace_back(normalized(f[k].substr(0, eq)), trim(f[k].substr(eq + 1)));
+                    c.params.emplace_back(normalized(f[k].substr(0, eq)),
+                                          trim(f[k].substr(eq + 1)));
                 }
               if (c.keyword == "INCLUDE")
                 {
                   c.allow({"INPUT"});
                   std::string name = c.required("INPUT");
-                  if (name.size() >= 2 && (name.front() == '"' || name.front() == '\'') &&
+                  if (name.size() >= 2 &&
+                      (name.front() == '"' || name.front() == '\'') &&
                       name.back() == name.front())
                     name = name.substr(1, name.size() - 2);
                   std::filesystem::path p(name);
@@ -220,10 +243,11 @@ namespace meshtie
             }
           else
             {
-              MESHTIE_REQUIRE(!cards.empty(),
-                              where.text() + ": the data line '" + raw +
-                                "' comes before the first keyword; a deck starts with a "
-                                "keyword line (*HEADING, *NODE, ...).");
+              MESHTIE_REQUIRE(
+                !cards.empty(),
+                where.text() + ": the data line '" + raw +
+                  "' comes before the first keyword; a deck starts with a "
+                  "keyword line (*HEADING, *NODE, ...).");
               Where w     = where;
               w.comma_end = line.back() == ',';
               cards.back().data.emplace_back(split_commas(line), w);
@@ -240,10 +264,13 @@ namespace meshtie
         if (c == 'd' || c == 'D')
           c = 'e'; // Fortran exponents: 1.5D3
       errno             = 0;
-      char *       end  = nullptr;
+      char        *end  = nullptr;
       const double v    = std::strtod(t.c_str(), &end);
-      const bool   good = !t.empty() && end == t.c_str() + t.size() && errno == 0 && std::isfinite(v);
-      MESHTIE_REQUIRE(good, w.text() + ": '" + s + "' is not a finite number (" + what + ").");
+      const bool   good = !t.empty() && end == t.c_str() + t.size() &&
+                        errno == 0 && std::isfinite(v);
+      MESHTIE_REQUIRE(good,
+                      w.text() + ": '" + s + "' is not a finite number (" +
+                        what + ").");
       return v;
     }
 
@@ -251,15 +278,16 @@ namespace meshtie
     is_integer(const std::string &s)
     {
       return !s.empty() && std::all_of(s.begin(), s.end(), [](const char c) {
-               return std::isdigit(static_cast<unsigned char>(c)) != 0;
-             });
+        return std::isdigit(static_cast<unsigned char>(c)) != 0;
+      });
     }
 
     long
     id(const std::string &s, const Where &w, const std::string &what)
     {
       MESHTIE_REQUIRE(is_integer(s) && s.size() <= 12 && std::stol(s) > 0,
-                      w.text() + ": '" + s + "' is not a positive integer (" + what + ").");
+                      w.text() + ": '" + s + "' is not a positive integer (" +
+                        what + ").");
       return std::stol(s);
     }
 
@@ -267,15 +295,43 @@ namespace meshtie
 
     // Abaqus/CalculiX hexahedra (0-based): corners 0-7 as gmsh; mid-edge
     // nodes 8-19 on these edges; faces S1..S6 by their corners.
-    const int abaqus_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                                     {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-    const int abaqus_faces[6][4]  = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1},
-                                    {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
+    const int abaqus_edges[12][2] = {{0, 1},
+                                     {1, 2},
+                                     {2, 3},
+                                     {3, 0},
+                                     {4, 5},
+                                     {5, 6},
+                                     {6, 7},
+                                     {7, 4},
+                                     {0, 4},
+                                     {1, 5},
+                                     {2, 6},
+                                     {3, 7}};
+    const int abaqus_faces[6][4]  = {{0, 1, 2, 3},
+                                     {4, 7, 6, 5},
+                                     {0, 4, 5, 1},
+                                     {1, 5, 6, 2},
+                                     {2, 6, 7, 3},
+                                     {3, 7, 4, 0}};
     // gmsh's edges and faces of hex20/hex27 (as in gmsh_high_order.cc)
-    const int gmsh_edges[12][2] = {{0, 1}, {0, 3}, {0, 4}, {1, 2}, {1, 5}, {2, 3},
-                                   {2, 6}, {3, 7}, {4, 5}, {4, 7}, {5, 6}, {6, 7}};
-    const int gmsh_faces[6][4]  = {{0, 1, 2, 3}, {0, 1, 4, 5}, {0, 3, 4, 7},
-                                  {1, 2, 5, 6}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+    const int gmsh_edges[12][2] = {{0, 1},
+                                   {0, 3},
+                                   {0, 4},
+                                   {1, 2},
+                                   {1, 5},
+                                   {2, 3},
+                                   {2, 6},
+                                   {3, 7},
+                                   {4, 5},
+                                   {4, 7},
+                                   {5, 6},
+                                   {6, 7}};
+    const int gmsh_faces[6][4]  = {{0, 1, 2, 3},
+                                   {0, 1, 4, 5},
+                                   {0, 3, 4, 7},
+                                   {1, 2, 5, 6},
+                                   {2, 3, 6, 7},
+                                   {4, 5, 6, 7}};
 
     using Point3  = std::array<double, 3>;
     using FaceKey = std::array<long, 4>;
@@ -285,14 +341,15 @@ namespace meshtie
       long              id;
       unsigned int      n_nodes; // 8, 20 or 27
       std::string       type;
-      std::vector<long> nodes;   // Abaqus order
+      std::vector<long> nodes; // Abaqus order
       int               section = -1;
       int               body    = -1;
       /** For C3D27: the mid-face node of face S1..S6 (found by position). */
       std::array<long, 6> face_centre{{0, 0, 0, 0, 0, 0}};
     };
 
-    /** The nodes of face @p f (0-based) of @p e: corners, mid-edge nodes, centre. */
+    /** The nodes of face @p f (0-based) of @p e: corners, mid-edge nodes,
+     * centre. */
     std::vector<long>
     face_nodes(const Element &e, const unsigned int f)
     {
@@ -303,7 +360,9 @@ namespace meshtie
         for (unsigned int k = 0; k < 12; ++k)
           {
             const int *c  = abaqus_faces[f];
-            const auto in = [&](const int v) { return std::find(c, c + 4, v) != c + 4; };
+            const auto in = [&](const int v) {
+              return std::find(c, c + 4, v) != c + 4;
+            };
             if (in(abaqus_edges[k][0]) && in(abaqus_edges[k][1]))
               n.push_back(e.nodes[8 + k]);
           }
@@ -332,7 +391,7 @@ namespace meshtie
 
     struct Boundary
     {
-      std::string target; // node set name (upper case) or node id
+      std::string  target; // node set name (upper case) or node id
       unsigned int first, last;
       double       value;
       Where        where;
@@ -353,7 +412,8 @@ namespace meshtie
       Where       where;
     };
 
-    /** The shortest text that reads back as @p v (0.1, not 0.10000000000000001). */
+    /** The shortest text that reads back as @p v (0.1, not
+     * 0.10000000000000001). */
     std::string
     fmt(const double v)
     {
@@ -401,29 +461,33 @@ namespace meshtie
         , shown(std::filesystem::path(file).filename().string())
       {}
 
-      void read();
-      DeckTranslation translate(const std::string &mesh_name);
+      void
+      read();
+      DeckTranslation
+      translate(const std::string &mesh_name);
 
     private:
-      std::string                          file;
-      /** The deck's name in messages (no folders: the same on every machine). */
-      std::string                          shown;
-      std::vector<Card>                    cards;
-      std::map<long, Point3>               nodes;
-      std::vector<long>                    node_order;
-      std::vector<Element>                 elements;
-      std::map<long, unsigned int>         element_index;
+      std::string file;
+      /** The deck's name in messages (no folders: the same on every machine).
+       */
+      std::string                              shown;
+      std::vector<Card>                        cards;
+      std::map<long, Point3>                   nodes;
+      std::vector<long>                        node_order;
+      std::vector<Element>                     elements;
+      std::map<long, unsigned int>             element_index;
       std::map<std::string, std::vector<long>> nsets, elsets;
-      std::map<std::string, std::string>   set_spelling;
+      std::map<std::string, std::string>       set_spelling;
       struct Surface
       {
-        bool                                             nodal = false;
-        std::vector<std::pair<unsigned int, unsigned int>> faces; // element index, face
-        std::vector<long>                                nodes;
-        Where                                            where;
+        bool nodal = false;
+        std::vector<std::pair<unsigned int, unsigned int>>
+                          faces; // element index, face
+        std::vector<long> nodes;
+        Where             where;
       };
-      std::map<std::string, Surface>       surfaces;
-      std::vector<Material>                materials;
+      std::map<std::string, Surface> surfaces;
+      std::vector<Material>          materials;
       struct Section
       {
         std::string elset, material;
@@ -445,7 +509,7 @@ namespace meshtie
         double                                             pressure = 0;
         Where                                              where;
       };
-      std::vector<Load>    cloads, pressures;
+      std::vector<Load> cloads, pressures;
       struct Gravity
       {
         std::string elset;
@@ -460,20 +524,31 @@ namespace meshtie
       std::vector<long> print_nodes;
 
       // built by translate()
-      std::vector<std::string>   body_names;
-      std::vector<int>           body_section;
+      std::vector<std::string>             body_names;
+      std::vector<int>                     body_section;
       std::map<FaceKey, std::vector<Face>> boundary_faces;
 
-      std::vector<long> node_set(const std::string &target, const Where &w) const;
-      std::vector<unsigned int> element_set(const std::string &target, const Where &w) const;
-      void read_node(const Card &c);
-      void read_element(const Card &c);
-      void read_set(const Card &c, bool nodal);
-      void read_surface(const Card &c);
-      void assign_face_centres(Element &e, const Where &w) const;
-      void make_bodies();
-      std::vector<FaceKey> covered_faces(const std::set<long> &set, const std::string &what,
-                                         const Where &w, const std::string &hint = "") const;
+      std::vector<long>
+      node_set(const std::string &target, const Where &w) const;
+      std::vector<unsigned int>
+      element_set(const std::string &target, const Where &w) const;
+      void
+      read_node(const Card &c);
+      void
+      read_element(const Card &c);
+      void
+      read_set(const Card &c, bool nodal);
+      void
+      read_surface(const Card &c);
+      void
+      assign_face_centres(Element &e, const Where &w) const;
+      void
+      make_bodies();
+      std::vector<FaceKey>
+      covered_faces(const std::set<long> &set,
+                    const std::string    &what,
+                    const Where          &w,
+                    const std::string    &hint = "") const;
     };
 
     std::vector<long>
@@ -482,13 +557,17 @@ namespace meshtie
       if (is_integer(target))
         {
           const long n = id(target, w, "a node");
-          MESHTIE_REQUIRE(nodes.count(n) > 0, w.text() + ": node " + target + " is not defined by a *NODE.");
+          MESHTIE_REQUIRE(nodes.count(n) > 0,
+                          w.text() + ": node " + target +
+                            " is not defined by a *NODE.");
           return {n};
         }
       const auto it = nsets.find(upper(target));
       MESHTIE_REQUIRE(it != nsets.end(),
-                      w.text() + ": '" + target + "' is neither a node number nor a node set "
-                      "defined before it (*NSET, NSET=" + target + " or *NODE, NSET=" + target + ").");
+                      w.text() + ": '" + target +
+                        "' is neither a node number nor a node set "
+                        "defined before it (*NSET, NSET=" +
+                        target + " or *NODE, NSET=" + target + ").");
       return it->second;
     }
 
@@ -502,9 +581,10 @@ namespace meshtie
         {
           const auto it = elsets.find(upper(target));
           MESHTIE_REQUIRE(it != elsets.end(),
-                          w.text() + ": '" + target + "' is neither an element number nor an element "
-                          "set defined before it (*ELSET, ELSET=" + target + " or *ELEMENT, ELSET=" +
-                          target + ").");
+                          w.text() + ": '" + target +
+                            "' is neither an element number nor an element "
+                            "set defined before it (*ELSET, ELSET=" +
+                            target + " or *ELEMENT, ELSET=" + target + ").");
           ids = it->second;
         }
       std::vector<unsigned int> out;
@@ -512,7 +592,8 @@ namespace meshtie
         {
           const auto e = element_index.find(i);
           MESHTIE_REQUIRE(e != element_index.end(),
-                          w.text() + ": element " + std::to_string(i) + " (of '" + target +
+                          w.text() + ": element " + std::to_string(i) +
+                            " (of '" + target +
                             "') is not defined by an *ELEMENT.");
           out.push_back(e->second);
         }
@@ -523,9 +604,10 @@ namespace meshtie
     Deck::read_node(const Card &c)
     {
       c.allow({"NSET", "SYSTEM"});
-      MESHTIE_REQUIRE(!c.has("SYSTEM") || upper(c.get("SYSTEM")) == "R",
-                      c.where.text() + ": *NODE, SYSTEM=" + c.get("SYSTEM") +
-                        ": meshtie reads rectangular coordinates only (SYSTEM=R).");
+      MESHTIE_REQUIRE(
+        !c.has("SYSTEM") || upper(c.get("SYSTEM")) == "R",
+        c.where.text() + ": *NODE, SYSTEM=" + c.get("SYSTEM") +
+          ": meshtie reads rectangular coordinates only (SYSTEM=R).");
       std::vector<long> *set = nullptr;
       if (c.has("NSET"))
         {
@@ -536,15 +618,19 @@ namespace meshtie
         {
           const auto &f = d.first;
           MESHTIE_REQUIRE(f.size() >= 2 && f.size() <= 4,
-                          d.second.text() + ": a *NODE line is 'number, x, y, z'; found " +
+                          d.second.text() +
+                            ": a *NODE line is 'number, x, y, z'; found " +
                             std::to_string(f.size()) + " fields.");
           const long n = id(f[0], d.second, "a node number");
           Point3     x{{0, 0, 0}};
           for (unsigned int k = 1; k < f.size(); ++k)
-            x[k - 1] = f[k].empty() ? 0. : number(f[k], d.second, "a coordinate of node " + f[0]);
+            x[k - 1] = f[k].empty() ?
+                         0. :
+                         number(f[k], d.second, "a coordinate of node " + f[0]);
           MESHTIE_REQUIRE(nodes.emplace(n, x).second,
-                          d.second.text() + ": node " + f[0] + " is defined twice; give every node "
-                          "its own number.");
+                          d.second.text() + ": node " + f[0] +
+                            " is defined twice; give every node "
+                            "its own number.");
           node_order.push_back(n);
           if (set)
             set->push_back(n);
@@ -557,23 +643,28 @@ namespace meshtie
       c.allow({"TYPE", "ELSET"});
       const std::string type = upper(c.required("TYPE"));
       unsigned int      n    = 0;
-      for (const auto &t : std::vector<std::pair<std::string, unsigned int>>{{"C3D8", 8}, {"C3D20", 20}, {"C3D27", 27}})
+      for (const auto &t : std::vector<std::pair<std::string, unsigned int>>{
+             {"C3D8", 8}, {"C3D20", 20}, {"C3D27", 27}})
         if (type.rfind(t.first, 0) == 0)
           {
             const std::string tail = type.substr(t.first.size());
-            if (tail == "" || tail == "R" || tail == "H" || tail == "I" || tail == "RH" || tail == "IH")
+            if (tail == "" || tail == "R" || tail == "H" || tail == "I" ||
+                tail == "RH" || tail == "IH")
               n = t.second;
           }
-      MESHTIE_REQUIRE(n > 0,
-                      c.where.text() + ": element type " + type +
-                        ": meshtie reads hexahedra (C3D8, C3D20, C3D20R, C3D27 and their H, I, R "
-                        "variants). Tetrahedra, wedges, shells and beams are not read; gmsh turns a "
-                        "volume into hexahedra (Mesh.SubdivisionAlgorithm = 2), see the README.");
-      if (type != "C3D8" && type != "C3D20" && type != "C3D27" && noted_types.insert(type).second)
-        notes.push_back("Note: element type " + type + " (" + c.where.text() +
-                        ") is read as a full-integration spectral element of its order; the "
-                        "reduced integration, hybrid or incompatible-mode formulation of the deck "
-                        "is not reproduced.");
+      MESHTIE_REQUIRE(
+        n > 0,
+        c.where.text() + ": element type " + type +
+          ": meshtie reads hexahedra (C3D8, C3D20, C3D20R, C3D27 and their H, I, R "
+          "variants). Tetrahedra, wedges, shells and beams are not read; gmsh turns a "
+          "volume into hexahedra (Mesh.SubdivisionAlgorithm = 2), see the README.");
+      if (type != "C3D8" && type != "C3D20" && type != "C3D27" &&
+          noted_types.insert(type).second)
+        notes.push_back(
+          "Note: element type " + type + " (" + c.where.text() +
+          ") is read as a full-integration spectral element of its order; the "
+          "reduced integration, hybrid or incompatible-mode formulation of the deck "
+          "is not reproduced.");
       std::vector<long> *set = nullptr;
       if (c.has("ELSET"))
         {
@@ -589,19 +680,26 @@ namespace meshtie
         e.type    = type;
         for (unsigned int k = 1; k <= n; ++k)
           {
-            const long v = id(pending[k], start, "node " + std::to_string(k) + " of element " + pending[0]);
+            const long v =
+              id(pending[k],
+                 start,
+                 "node " + std::to_string(k) + " of element " + pending[0]);
             MESHTIE_REQUIRE(nodes.count(v) > 0,
-                            start.text() + ": element " + pending[0] + " names node " + pending[k] +
+                            start.text() + ": element " + pending[0] +
+                              " names node " + pending[k] +
                               ", which no *NODE before it defines.");
             e.nodes.push_back(v);
           }
         std::set<long> distinct(e.nodes.begin(), e.nodes.end());
         MESHTIE_REQUIRE(distinct.size() == n,
-                        start.text() + ": element " + pending[0] + " names a node twice; a " + type +
-                          " has " + std::to_string(n) + " distinct nodes (a collapsed hexahedron is "
-                          "not read).");
+                        start.text() + ": element " + pending[0] +
+                          " names a node twice; a " + type + " has " +
+                          std::to_string(n) +
+                          " distinct nodes (a collapsed hexahedron is "
+                                        "not read).");
         MESHTIE_REQUIRE(element_index.emplace(e.id, elements.size()).second,
-                        start.text() + ": element " + pending[0] + " is defined twice.");
+                        start.text() + ": element " + pending[0] +
+                          " is defined twice.");
         if (n == 27)
           assign_face_centres(e, start);
         elements.push_back(e);
@@ -616,20 +714,24 @@ namespace meshtie
           for (const auto &f : d.first)
             pending.push_back(f);
           MESHTIE_REQUIRE(pending.size() <= n + 1,
-                          start.text() + ": element " + pending[0] + " has more than the " +
-                            std::to_string(n) + " nodes of a " + type + ".");
+                          start.text() + ": element " + pending[0] +
+                            " has more than the " + std::to_string(n) +
+                            " nodes of a " + type + ".");
           if (pending.size() == n + 1)
             finish();
-          // a record continues on the next line after a comma or a full line of 16
+          // a record continues on the next line after a comma or a full line of
+          // 16
           else if (!d.second.comma_end && d.first.size() < 16)
-            throw InputError(start.text() + ": element " + pending[0] + " has " +
-                             std::to_string(pending.size() - 1) + " nodes; a " + type + " has " +
-                             std::to_string(n) + " (a line that continues ends with a comma).");
+            throw InputError(start.text() + ": element " + pending[0] +
+                             " has " + std::to_string(pending.size() - 1) +
+                             " nodes; a " + type + " has " + std::to_string(n) +
+                             " (a line that continues ends with a comma).");
         }
-      MESHTIE_REQUIRE(pending.empty(),
-                      start.text() + ": element " + (pending.empty() ? "" : pending[0]) + " has " +
-                        std::to_string(pending.empty() ? 0 : pending.size() - 1) + " nodes; a " +
-                        type + " has " + std::to_string(n) + ".");
+      MESHTIE_REQUIRE(
+        pending.empty(),
+        start.text() + ": element " + (pending.empty() ? "" : pending[0]) +
+          " has " + std::to_string(pending.empty() ? 0 : pending.size() - 1) +
+          " nodes; a " + type + " has " + std::to_string(n) + ".");
     }
 
     void
@@ -641,7 +743,9 @@ namespace meshtie
       double              size = 0;
       for (unsigned int i = 0; i < 8; ++i)
         for (unsigned int d = 0; d < 3; ++d)
-          size = std::max(size, std::abs(nodes.at(e.nodes[i])[d] - nodes.at(e.nodes[0])[d]));
+          size = std::max(size,
+                          std::abs(nodes.at(e.nodes[i])[d] -
+                                   nodes.at(e.nodes[0])[d]));
       for (unsigned int k = 20; k < 26; ++k)
         {
           const Point3 &x    = nodes.at(e.nodes[k]);
@@ -649,14 +753,15 @@ namespace meshtie
           double        dist = 0;
           for (unsigned int f = 0; f < 6; ++f)
             {
-              Element probe      = e;
-              probe.n_nodes      = 20;
-              const auto fn      = face_nodes(probe, f);
+              Element probe = e;
+              probe.n_nodes = 20;
+              const auto fn = face_nodes(probe, f);
               Point3     mean{{0, 0, 0}};
               for (const long v : fn)
                 for (unsigned int d = 0; d < 3; ++d)
                   mean[d] += nodes.at(v)[d] / fn.size();
-              const double r = std::hypot(x[0] - mean[0], x[1] - mean[1], x[2] - mean[2]);
+              const double r =
+                std::hypot(x[0] - mean[0], x[1] - mean[1], x[2] - mean[2]);
               if (best < 0 || r < dist)
                 {
                   best = f;
@@ -664,10 +769,12 @@ namespace meshtie
                 }
             }
           MESHTIE_REQUIRE(!taken[best] && dist < 0.25 * size,
-                          w.text() + ": the mid-face nodes 21-26 of C3D27 element " +
-                            std::to_string(e.id) + " do not sit one on each face of the element; "
+                          w.text() +
+                            ": the mid-face nodes 21-26 of C3D27 element " +
+                            std::to_string(e.id) +
+                            " do not sit one on each face of the element; "
                             "check its node list.");
-          taken[best]          = true;
+          taken[best]         = true;
           e.face_centre[best] = e.nodes[k];
         }
     }
@@ -678,20 +785,22 @@ namespace meshtie
       const std::string key = nodal ? "NSET" : "ELSET";
       c.allow({key, "GENERATE", "INTERNAL", "UNSORTED"});
       const std::string name = upper(c.required(key));
-      set_spelling[name]      = c.get(key);
-      std::vector<long> &set  = (nodal ? nsets : elsets)[name];
+      set_spelling[name]     = c.get(key);
+      std::vector<long> &set = (nodal ? nsets : elsets)[name];
       for (const auto &d : c.data)
         {
           if (c.has("GENERATE"))
             {
               const auto &f = d.first;
               MESHTIE_REQUIRE(f.size() == 2 || f.size() == 3,
-                              d.second.text() + ": a *" + key + ", GENERATE line is 'first, last[, step]'.");
-              const long a = id(f[0], d.second, "the first number"), b = id(f[1], d.second, "the last number");
+                              d.second.text() + ": a *" + key +
+                                ", GENERATE line is 'first, last[, step]'.");
+              const long a = id(f[0], d.second, "the first number"),
+                         b = id(f[1], d.second, "the last number");
               const long s = f.size() == 3 ? id(f[2], d.second, "the step") : 1;
               MESHTIE_REQUIRE(b >= a && (b - a) / s < 100000000,
-                              d.second.text() + ": GENERATE from " + f[0] + " to " + f[1] +
-                                " is empty or too long.");
+                              d.second.text() + ": GENERATE from " + f[0] +
+                                " to " + f[1] + " is empty or too long.");
               for (long i = a; i <= b; i += s)
                 set.push_back(i);
               continue;
@@ -707,16 +816,19 @@ namespace meshtie
                 }
               const auto &sets = nodal ? nsets : elsets;
               const auto  it   = sets.find(upper(f));
-              MESHTIE_REQUIRE(it != sets.end() && upper(f) != name,
-                              d.second.text() + ": '" + f + "' in *" + key + ", " + key + "=" +
-                                c.get(key) + " is neither a number nor a set defined before it.");
+              MESHTIE_REQUIRE(
+                it != sets.end() && upper(f) != name,
+                d.second.text() + ": '" + f + "' in *" + key + ", " + key +
+                  "=" + c.get(key) +
+                  " is neither a number nor a set defined before it.");
               set.insert(set.end(), it->second.begin(), it->second.end());
             }
         }
       if (nodal)
         for (const long n : set)
           MESHTIE_REQUIRE(nodes.count(n) > 0,
-                          c.where.text() + ": node " + std::to_string(n) + " of node set " + c.get(key) +
+                          c.where.text() + ": node " + std::to_string(n) +
+                            " of node set " + c.get(key) +
                             " is not defined by a *NODE before it.");
     }
 
@@ -726,38 +838,46 @@ namespace meshtie
       c.allow({"NAME", "TYPE"});
       const std::string name = upper(c.required("NAME"));
       const std::string type = c.has("TYPE") ? upper(c.get("TYPE")) : "ELEMENT";
-      MESHTIE_REQUIRE(type == "ELEMENT" || type == "NODE",
-                      c.where.text() + ": *SURFACE, TYPE=" + c.get("TYPE") +
-                        ": meshtie reads TYPE=ELEMENT (element faces) and TYPE=NODE surfaces.");
+      MESHTIE_REQUIRE(
+        type == "ELEMENT" || type == "NODE",
+        c.where.text() + ": *SURFACE, TYPE=" + c.get("TYPE") +
+          ": meshtie reads TYPE=ELEMENT (element faces) and TYPE=NODE surfaces.");
       MESHTIE_REQUIRE(surfaces.count(name) == 0,
-                      c.where.text() + ": the surface " + c.get("NAME") + " is defined twice.");
-      Surface &s = surfaces[name];
+                      c.where.text() + ": the surface " + c.get("NAME") +
+                        " is defined twice.");
+      Surface &s                      = surfaces[name];
       set_spelling["SURFACE " + name] = c.get("NAME");
-      s.nodal = type == "NODE";
-      s.where = c.where;
+      s.nodal                         = type == "NODE";
+      s.where                         = c.where;
       for (const auto &d : c.data)
         {
           const auto &f = d.first;
-          MESHTIE_REQUIRE(!f.empty(), d.second.text() + ": an empty *SURFACE line.");
+          MESHTIE_REQUIRE(!f.empty(),
+                          d.second.text() + ": an empty *SURFACE line.");
           if (s.nodal)
             {
-              MESHTIE_REQUIRE(f.size() <= 2,
-                              d.second.text() + ": a *SURFACE, TYPE=NODE line is 'node or node set[, weight]'.");
+              MESHTIE_REQUIRE(
+                f.size() <= 2,
+                d.second.text() +
+                  ": a *SURFACE, TYPE=NODE line is 'node or node set[, weight]'.");
               const auto n = node_set(f[0], d.second);
               s.nodes.insert(s.nodes.end(), n.begin(), n.end());
               continue;
             }
           const std::string face = f.size() == 2 ? upper(f[1]) : "";
-          MESHTIE_REQUIRE(f.size() == 2 && face.size() == 2 && face[0] == 'S' && face[1] >= '1' &&
-                            face[1] <= '6',
-                          d.second.text() + ": a *SURFACE, TYPE=ELEMENT line is 'element or element "
-                          "set, S1..S6' (the face of a hexahedron); found '" +
-                            (f.size() > 1 ? f[1] : std::string("")) + "'.");
+          MESHTIE_REQUIRE(
+            f.size() == 2 && face.size() == 2 && face[0] == 'S' &&
+              face[1] >= '1' && face[1] <= '6',
+            d.second.text() +
+              ": a *SURFACE, TYPE=ELEMENT line is 'element or element "
+              "set, S1..S6' (the face of a hexahedron); found '" +
+              (f.size() > 1 ? f[1] : std::string("")) + "'.");
           for (const unsigned int e : element_set(f[0], d.second))
             s.faces.emplace_back(e, face[1] - '1');
         }
       MESHTIE_REQUIRE(!s.faces.empty() || !s.nodes.empty(),
-                      c.where.text() + ": the surface " + c.get("NAME") + " has no faces or nodes.");
+                      c.where.text() + ": the surface " + c.get("NAME") +
+                        " has no faces or nodes.");
     }
 
     void
@@ -765,22 +885,36 @@ namespace meshtie
     {
       std::vector<std::string> stack;
       read_cards(file, cards, stack);
-      MESHTIE_REQUIRE(!cards.empty(), "deck '" + shown + "': no keyword lines; a "
-                                      "CalculiX/Abaqus deck starts with *HEADING or *NODE.");
-      const std::set<std::string> skipped = {"HEADING",       "NODE FILE",     "EL FILE",
-                                             "NODE PRINT",    "EL PRINT",      "NODE OUTPUT",
-                                             "ELEMENT OUTPUT", "OUTPUT",       "CONTACT FILE",
-                                             "CONTACT PRINT", "PREPRINT",      "RESTART",
-                                             "EXPANSION",     "CONDUCTIVITY",  "SPECIFIC HEAT",
-                                             "SECTION PRINT", "ENERGY PRINT",  "CONTACT OUTPUT"};
-      std::set<std::string> skipped_seen;
-      Material *            material = nullptr;
-      Step *                step     = nullptr;
+      MESHTIE_REQUIRE(!cards.empty(),
+                      "deck '" + shown +
+                        "': no keyword lines; a "
+                        "CalculiX/Abaqus deck starts with *HEADING or *NODE.");
+      const std::set<std::string> skipped = {"HEADING",
+                                             "NODE FILE",
+                                             "EL FILE",
+                                             "NODE PRINT",
+                                             "EL PRINT",
+                                             "NODE OUTPUT",
+                                             "ELEMENT OUTPUT",
+                                             "OUTPUT",
+                                             "CONTACT FILE",
+                                             "CONTACT PRINT",
+                                             "PREPRINT",
+                                             "RESTART",
+                                             "EXPANSION",
+                                             "CONDUCTIVITY",
+                                             "SPECIFIC HEAT",
+                                             "SECTION PRINT",
+                                             "ENERGY PRINT",
+                                             "CONTACT OUTPUT"};
+      std::set<std::string>       skipped_seen;
+      Material                   *material = nullptr;
+      Step                       *step     = nullptr;
       for (const Card &c : cards)
         {
           const std::string &k = c.keyword;
-          if (k != "ELASTIC" && k != "DENSITY" && k != "EXPANSION" && k != "CONDUCTIVITY" &&
-              k != "SPECIFIC HEAT")
+          if (k != "ELASTIC" && k != "DENSITY" && k != "EXPANSION" &&
+              k != "CONDUCTIVITY" && k != "SPECIFIC HEAT")
             material = nullptr;
           if (skipped.count(k))
             {
@@ -788,7 +922,8 @@ namespace meshtie
               // displacement and stress in the log and summary.json)
               if (k == "NODE PRINT" && c.has("NSET"))
                 for (const long n : node_set(c.get("NSET"), c.where))
-                  if (std::find(print_nodes.begin(), print_nodes.end(), n) == print_nodes.end())
+                  if (std::find(print_nodes.begin(), print_nodes.end(), n) ==
+                      print_nodes.end())
                     print_nodes.push_back(n);
               skipped_seen.insert("*" + k);
               continue;
@@ -811,44 +946,52 @@ namespace meshtie
               m.where = c.where;
               for (const auto &o : materials)
                 MESHTIE_REQUIRE(upper(o.name) != upper(m.name),
-                                c.where.text() + ": the material " + m.name + " is defined twice.");
+                                c.where.text() + ": the material " + m.name +
+                                  " is defined twice.");
               materials.push_back(m);
               material = &materials.back();
             }
           else if (k == "ELASTIC" || k == "DENSITY")
             {
               MESHTIE_REQUIRE(material != nullptr,
-                              c.where.text() + ": *" + k + " must follow a *MATERIAL (and its other "
-                              "property keywords).");
+                              c.where.text() + ": *" + k +
+                                " must follow a *MATERIAL (and its other "
+                                "property keywords).");
               if (k == "ELASTIC")
                 {
                   c.allow({"TYPE"});
-                  MESHTIE_REQUIRE(!c.has("TYPE") || upper(c.get("TYPE")) == "ISO" ||
-                                    upper(c.get("TYPE")) == "ISOTROPIC",
-                                  c.where.text() + ": *ELASTIC, TYPE=" + c.get("TYPE") +
-                                    ": meshtie's materials are isotropic (TYPE=ISO).");
+                  MESHTIE_REQUIRE(
+                    !c.has("TYPE") || upper(c.get("TYPE")) == "ISO" ||
+                      upper(c.get("TYPE")) == "ISOTROPIC",
+                    c.where.text() + ": *ELASTIC, TYPE=" + c.get("TYPE") +
+                      ": meshtie's materials are isotropic (TYPE=ISO).");
                 }
               else
                 c.allow({});
               MESHTIE_REQUIRE(c.data.size() == 1,
-                              c.where.text() + ": *" + k + " of material " + material->name + " has " +
-                                std::to_string(c.data.size()) + " data lines; meshtie reads one " +
+                              c.where.text() + ": *" + k + " of material " +
+                                material->name + " has " +
+                                std::to_string(c.data.size()) +
+                                " data lines; meshtie reads one " +
                                 "(no temperature dependence): " +
                                 (k == "ELASTIC" ? "'E, nu'." : "'density'."));
-              const auto &f = c.data[0].first;
+              const auto  &f = c.data[0].first;
               const Where &w = c.data[0].second;
               if (k == "ELASTIC")
                 {
-                  MESHTIE_REQUIRE(f.size() >= 2 && f.size() <= 3,
-                                  w.text() + ": an *ELASTIC line is 'E, nu[, temperature]'.");
+                  MESHTIE_REQUIRE(
+                    f.size() >= 2 && f.size() <= 3,
+                    w.text() + ": an *ELASTIC line is 'E, nu[, temperature]'.");
                   material->E           = number(f[0], w, "Young's modulus");
                   material->nu          = number(f[1], w, "Poisson's ratio");
                   material->has_elastic = true;
                 }
               else
                 {
-                  MESHTIE_REQUIRE(f.size() >= 1 && f.size() <= 2,
-                                  w.text() + ": a *DENSITY line is 'density[, temperature]'.");
+                  MESHTIE_REQUIRE(
+                    f.size() >= 1 && f.size() <= 2,
+                    w.text() +
+                      ": a *DENSITY line is 'density[, temperature]'.");
                   material->rho         = number(f[0], w, "density");
                   material->has_density = true;
                 }
@@ -856,50 +999,68 @@ namespace meshtie
           else if (k == "SOLID SECTION")
             {
               c.allow({"ELSET", "MATERIAL"});
-              sections.push_back({upper(c.required("ELSET")), c.required("MATERIAL"), c.where});
-              if (c.data.size() > 1 || (c.data.size() == 1 && !c.data[0].first.empty() &&
-                                         number(c.data[0].first[0], c.data[0].second, "thickness") != 1.))
-                notes.push_back("Note: the data line of *SOLID SECTION (" + c.where.text() +
-                                ") is a thickness for plane elements; a solid ignores it.");
+              sections.push_back(
+                {upper(c.required("ELSET")), c.required("MATERIAL"), c.where});
+              if (c.data.size() > 1 ||
+                  (c.data.size() == 1 && !c.data[0].first.empty() &&
+                   number(c.data[0].first[0], c.data[0].second, "thickness") !=
+                     1.))
+                notes.push_back(
+                  "Note: the data line of *SOLID SECTION (" + c.where.text() +
+                  ") is a thickness for plane elements; a solid ignores it.");
             }
           else if (k == "TIE")
             {
               c.allow({"NAME", "POSITION TOLERANCE", "ADJUST", "TYPE"});
-              MESHTIE_REQUIRE(!c.has("TYPE") || upper(c.get("TYPE")) == "SURFACE TO SURFACE" ||
-                                upper(c.get("TYPE")) == "NODE TO SURFACE",
-                              c.where.text() + ": *TIE, TYPE=" + c.get("TYPE") + " is not a tie meshtie "
-                              "makes (it ties surfaces, node-to-face or by dual mortar).");
-              MESHTIE_REQUIRE(c.data.size() == 1 && c.data[0].first.size() == 2,
-                              c.where.text() + ": *TIE needs one data line 'slave surface, master surface'.");
-              ties.push_back({c.get("NAME"), upper(c.data[0].first[0]), upper(c.data[0].first[1]), c.where});
+              MESHTIE_REQUIRE(
+                !c.has("TYPE") ||
+                  upper(c.get("TYPE")) == "SURFACE TO SURFACE" ||
+                  upper(c.get("TYPE")) == "NODE TO SURFACE",
+                c.where.text() + ": *TIE, TYPE=" + c.get("TYPE") +
+                  " is not a tie meshtie "
+                  "makes (it ties surfaces, node-to-face or by dual mortar).");
+              MESHTIE_REQUIRE(
+                c.data.size() == 1 && c.data[0].first.size() == 2,
+                c.where.text() +
+                  ": *TIE needs one data line 'slave surface, master surface'.");
+              ties.push_back({c.get("NAME"),
+                              upper(c.data[0].first[0]),
+                              upper(c.data[0].first[1]),
+                              c.where});
               if (c.has("POSITION TOLERANCE") || c.has("ADJUST"))
-                notes.push_back("Note: *TIE " + c.get("NAME") + " (" + c.where.text() +
-                                "): POSITION TOLERANCE and ADJUST are not used; meshtie finds the "
-                                "tied nodes by its own criteria (gaps up to 'Gap tolerance' of the "
-                                "face size, subsection Contact) and keeps gaps without moving nodes.");
+                notes.push_back(
+                  "Note: *TIE " + c.get("NAME") + " (" + c.where.text() +
+                  "): POSITION TOLERANCE and ADJUST are not used; meshtie finds the "
+                  "tied nodes by its own criteria (gaps up to 'Gap tolerance' of the "
+                  "face size, subsection Contact) and keeps gaps without moving nodes.");
             }
           else if (k == "BOUNDARY")
             {
               c.allow({"OP"});
-              MESHTIE_REQUIRE(!c.has("OP") || upper(c.get("OP")) == "MOD",
-                              c.where.text() + ": *BOUNDARY, OP=" + c.get("OP") +
-                                ": meshtie keeps every support of the deck for the whole run (OP=MOD).");
+              MESHTIE_REQUIRE(
+                !c.has("OP") || upper(c.get("OP")) == "MOD",
+                c.where.text() + ": *BOUNDARY, OP=" + c.get("OP") +
+                  ": meshtie keeps every support of the deck for the whole run (OP=MOD).");
               for (const auto &d : c.data)
                 {
                   const auto &f = d.first;
-                  MESHTIE_REQUIRE(f.size() >= 2 && f.size() <= 4,
-                                  d.second.text() + ": a *BOUNDARY line is 'node or node set, first "
-                                  "dof[, last dof[, value]]' or 'node set, ENCASTRE' (PINNED, XSYMM, "
-                                  "YSYMM, ZSYMM).");
+                  MESHTIE_REQUIRE(
+                    f.size() >= 2 && f.size() <= 4,
+                    d.second.text() +
+                      ": a *BOUNDARY line is 'node or node set, first "
+                      "dof[, last dof[, value]]' or 'node set, ENCASTRE' (PINNED, XSYMM, "
+                      "YSYMM, ZSYMM).");
                   Boundary b;
-                  b.target = f[0];
-                  b.where  = d.second;
-                  b.value  = 0;
+                  b.target            = f[0];
+                  b.where             = d.second;
+                  b.value             = 0;
                   const std::string t = upper(f[1]);
                   if (!is_integer(t))
                     {
-                      MESHTIE_REQUIRE(f.size() == 2,
-                                      d.second.text() + ": '" + f[1] + "' after a boundary type takes no more fields.");
+                      MESHTIE_REQUIRE(
+                        f.size() == 2,
+                        d.second.text() + ": '" + f[1] +
+                          "' after a boundary type takes no more fields.");
                       if (t == "ENCASTRE" || t == "PINNED")
                         b.first = 1, b.last = 3;
                       else if (t == "XSYMM")
@@ -909,22 +1070,28 @@ namespace meshtie
                       else if (t == "ZSYMM")
                         b.first = b.last = 3;
                       else
-                        throw InputError(d.second.text() + ": boundary type '" + f[1] +
-                                         "': meshtie reads ENCASTRE, PINNED, XSYMM, YSYMM, ZSYMM or "
-                                         "degrees of freedom 1-3.");
+                        throw InputError(
+                          d.second.text() + ": boundary type '" + f[1] +
+                          "': meshtie reads ENCASTRE, PINNED, XSYMM, YSYMM, ZSYMM or "
+                          "degrees of freedom 1-3.");
                     }
                   else
                     {
-                      b.first = static_cast<unsigned int>(id(f[1], d.second, "the first degree of freedom"));
-                      b.last  = f.size() >= 3 && !f[2].empty() ?
-                                  static_cast<unsigned int>(id(f[2], d.second, "the last degree of freedom")) :
-                                  b.first;
-                      MESHTIE_REQUIRE(b.first <= b.last && b.last <= 3,
-                                      d.second.text() + ": degrees of freedom " + f[1] + " to " +
-                                        (f.size() >= 3 ? f[2] : f[1]) +
-                                        ": a solid has displacements 1, 2, 3 (no rotations).");
+                      b.first = static_cast<unsigned int>(
+                        id(f[1], d.second, "the first degree of freedom"));
+                      b.last =
+                        f.size() >= 3 && !f[2].empty() ?
+                          static_cast<unsigned int>(
+                            id(f[2], d.second, "the last degree of freedom")) :
+                          b.first;
+                      MESHTIE_REQUIRE(
+                        b.first <= b.last && b.last <= 3,
+                        d.second.text() + ": degrees of freedom " + f[1] +
+                          " to " + (f.size() >= 3 ? f[2] : f[1]) +
+                          ": a solid has displacements 1, 2, 3 (no rotations).");
                       if (f.size() == 4)
-                        b.value = number(f[3], d.second, "the prescribed displacement");
+                        b.value =
+                          number(f[3], d.second, "the prescribed displacement");
                     }
                   boundaries.push_back(b);
                 }
@@ -932,18 +1099,24 @@ namespace meshtie
           else if (k == "CLOAD")
             {
               c.allow({"OP"});
-              MESHTIE_REQUIRE(step != nullptr,
-                              c.where.text() + ": *CLOAD outside a *STEP; loads belong to a step.");
+              MESHTIE_REQUIRE(
+                step != nullptr,
+                c.where.text() +
+                  ": *CLOAD outside a *STEP; loads belong to a step.");
               Load l;
               l.where = c.where;
               for (const auto &d : c.data)
                 {
                   const auto &f = d.first;
-                  MESHTIE_REQUIRE(f.size() == 3,
-                                  d.second.text() + ": a *CLOAD line is 'node or node set, dof, value'.");
+                  MESHTIE_REQUIRE(
+                    f.size() == 3,
+                    d.second.text() +
+                      ": a *CLOAD line is 'node or node set, dof, value'.");
                   const long dof = id(f[1], d.second, "the degree of freedom");
-                  MESHTIE_REQUIRE(dof <= 3, d.second.text() + ": degree of freedom " + f[1] +
-                                              ": a solid takes forces 1, 2, 3 (no moments).");
+                  MESHTIE_REQUIRE(
+                    dof <= 3,
+                    d.second.text() + ": degree of freedom " + f[1] +
+                      ": a solid takes forces 1, 2, 3 (no moments).");
                   const double v = number(f[2], d.second, "the force");
                   for (const long n : node_set(f[0], d.second))
                     {
@@ -952,7 +1125,8 @@ namespace meshtie
                     }
                 }
               if (step->kind == "FREQUENCY")
-                notes.push_back("Note: *CLOAD in a *FREQUENCY step (" + c.where.text() +
+                notes.push_back("Note: *CLOAD in a *FREQUENCY step (" +
+                                c.where.text() +
                                 ") is not used: natural modes take no loads.");
               else
                 cloads.push_back(l);
@@ -960,42 +1134,55 @@ namespace meshtie
           else if (k == "DLOAD")
             {
               c.allow({"OP"});
-              MESHTIE_REQUIRE(step != nullptr,
-                              c.where.text() + ": *DLOAD outside a *STEP; loads belong to a step.");
+              MESHTIE_REQUIRE(
+                step != nullptr,
+                c.where.text() +
+                  ": *DLOAD outside a *STEP; loads belong to a step.");
               std::map<double, Load> by_value;
               for (const auto &d : c.data)
                 {
-                  const auto &     f = d.first;
+                  const auto       &f = d.first;
                   const std::string t = f.size() >= 2 ? upper(f[1]) : "";
                   if (t == "GRAV")
                     {
-                      MESHTIE_REQUIRE(f.size() == 6,
-                                      d.second.text() + ": a GRAV line is 'element set, GRAV, g, nx, ny, nz'.");
-                      const double g = number(f[2], d.second, "the acceleration");
-                      Point3       n{{number(f[3], d.second, "the direction"), number(f[4], d.second, "the direction"),
-                                number(f[5], d.second, "the direction")}};
+                      MESHTIE_REQUIRE(
+                        f.size() == 6,
+                        d.second.text() +
+                          ": a GRAV line is 'element set, GRAV, g, nx, ny, nz'.");
+                      const double g =
+                        number(f[2], d.second, "the acceleration");
+                      Point3       n{{number(f[3], d.second, "the direction"),
+                                      number(f[4], d.second, "the direction"),
+                                      number(f[5], d.second, "the direction")}};
                       const double len = std::hypot(n[0], n[1], n[2]);
-                      MESHTIE_REQUIRE(len > 0, d.second.text() + ": the direction of GRAV is zero.");
+                      MESHTIE_REQUIRE(len > 0,
+                                      d.second.text() +
+                                        ": the direction of GRAV is zero.");
                       for (auto &x : n)
                         x *= g / len;
                       if (step->kind != "FREQUENCY")
                         gravities.push_back({upper(f[0]), n, d.second});
                       continue;
                     }
-                  MESHTIE_REQUIRE(f.size() == 3 && t.size() == 2 && t[0] == 'P' && t[1] >= '1' && t[1] <= '6',
-                                  d.second.text() + ": a *DLOAD line is 'element or element set, P1..P6, "
-                                  "pressure' or 'element set, GRAV, g, nx, ny, nz'; found '" +
-                                    (f.size() > 1 ? f[1] : std::string()) + "' (meshtie reads no other "
-                                    "distributed load).");
+                  MESHTIE_REQUIRE(
+                    f.size() == 3 && t.size() == 2 && t[0] == 'P' &&
+                      t[1] >= '1' && t[1] <= '6',
+                    d.second.text() +
+                      ": a *DLOAD line is 'element or element set, P1..P6, "
+                      "pressure' or 'element set, GRAV, g, nx, ny, nz'; found '" +
+                      (f.size() > 1 ? f[1] : std::string()) +
+                      "' (meshtie reads no other "
+                      "distributed load).");
                   const double v = number(f[2], d.second, "the pressure");
-                  Load &       l = by_value[v];
-                  l.pressure      = v;
-                  l.where         = d.second;
+                  Load        &l = by_value[v];
+                  l.pressure     = v;
+                  l.where        = d.second;
                   for (const unsigned int e : element_set(f[0], d.second))
                     l.faces.emplace_back(e, t[1] - '1');
                 }
               if (step->kind == "FREQUENCY" && !by_value.empty())
-                notes.push_back("Note: *DLOAD in a *FREQUENCY step (" + c.where.text() +
+                notes.push_back("Note: *DLOAD in a *FREQUENCY step (" +
+                                c.where.text() +
                                 ") is not used: natural modes take no loads.");
               else
                 for (auto &l : by_value)
@@ -1004,68 +1191,93 @@ namespace meshtie
           else if (k == "STEP")
             {
               c.allow({"NLGEOM", "INC", "PERTURBATION", "NAME"});
-              MESHTIE_REQUIRE(step == nullptr,
-                              c.where.text() + ": *STEP inside a step; close the previous one with *END STEP.");
-              MESHTIE_REQUIRE(!c.has("NLGEOM") || upper(c.get("NLGEOM")) == "NO",
-                              c.where.text() + ": *STEP, NLGEOM: meshtie's analyses are linear "
-                              "(small displacements); remove NLGEOM.");
+              MESHTIE_REQUIRE(
+                step == nullptr,
+                c.where.text() +
+                  ": *STEP inside a step; close the previous one with *END STEP.");
+              MESHTIE_REQUIRE(
+                !c.has("NLGEOM") || upper(c.get("NLGEOM")) == "NO",
+                c.where.text() +
+                  ": *STEP, NLGEOM: meshtie's analyses are linear "
+                  "(small displacements); remove NLGEOM.");
               steps.push_back({"", 0, c.where});
               step = &steps.back();
             }
           else if (k == "STATIC" || k == "FREQUENCY")
             {
               MESHTIE_REQUIRE(step != nullptr && step->kind.empty(),
-                              c.where.text() + ": *" + k + " belongs to a *STEP, one procedure per step.");
+                              c.where.text() + ": *" + k +
+                                " belongs to a *STEP, one procedure per step.");
               c.allow({"SOLVER", "STORAGE", "MATRIXSTORAGE", "DIRECT"});
               step->kind = k;
               if (k == "FREQUENCY")
                 {
-                  MESHTIE_REQUIRE(c.data.size() == 1 && !c.data[0].first.empty(),
-                                  c.where.text() + ": *FREQUENCY needs its data line 'number of modes'.");
+                  MESHTIE_REQUIRE(
+                    c.data.size() == 1 && !c.data[0].first.empty(),
+                    c.where.text() +
+                      ": *FREQUENCY needs its data line 'number of modes'.");
                   const auto &f = c.data[0].first;
-                  const long  m = id(f[0], c.data[0].second, "the number of modes");
-                  MESHTIE_REQUIRE(m <= 1000, c.data[0].second.text() + ": " + f[0] +
-                                               " modes: meshtie computes at most 1000.");
+                  const long  m =
+                    id(f[0], c.data[0].second, "the number of modes");
+                  MESHTIE_REQUIRE(m <= 1000,
+                                  c.data[0].second.text() + ": " + f[0] +
+                                    " modes: meshtie computes at most 1000.");
                   step->n_modes = static_cast<unsigned int>(m);
-                  MESHTIE_REQUIRE(f.size() < 2 || f[1].empty() ||
-                                    number(f[1], c.data[0].second, "the lower frequency") == 0,
-                                  c.data[0].second.text() + ": a lower frequency bound " + f[1] +
-                                    ": meshtie computes the lowest modes; remove the bound.");
+                  MESHTIE_REQUIRE(
+                    f.size() < 2 || f[1].empty() ||
+                      number(f[1], c.data[0].second, "the lower frequency") ==
+                        0,
+                    c.data[0].second.text() + ": a lower frequency bound " +
+                      f[1] +
+                      ": meshtie computes the lowest modes; remove the bound.");
                   if (f.size() >= 3 && !f[2].empty())
-                    notes.push_back("Note: the upper frequency bound of *FREQUENCY (" +
-                                    c.data[0].second.text() + ") is not used; meshtie computes the " +
-                                    f[0] + " lowest modes.");
+                    notes.push_back(
+                      "Note: the upper frequency bound of *FREQUENCY (" +
+                      c.data[0].second.text() +
+                      ") is not used; meshtie computes the " + f[0] +
+                      " lowest modes.");
                 }
             }
           else if (k == "END STEP")
             {
-              MESHTIE_REQUIRE(step != nullptr, c.where.text() + ": *END STEP without a *STEP.");
-              MESHTIE_REQUIRE(!step->kind.empty(),
-                              step->where.text() + ": the *STEP has neither *STATIC nor *FREQUENCY; "
-                              "meshtie runs those two procedures.");
+              MESHTIE_REQUIRE(step != nullptr,
+                              c.where.text() + ": *END STEP without a *STEP.");
+              MESHTIE_REQUIRE(
+                !step->kind.empty(),
+                step->where.text() +
+                  ": the *STEP has neither *STATIC nor *FREQUENCY; "
+                  "meshtie runs those two procedures.");
               step = nullptr;
             }
           else
-            throw InputError(c.where.text() + ": the keyword *" + k +
-                             " is not read by meshtie. It reads *NODE, *ELEMENT, *NSET, *ELSET, "
-                             "*SURFACE, *MATERIAL, *ELASTIC, *DENSITY, *SOLID SECTION, *TIE, "
-                             "*BOUNDARY, *CLOAD, *DLOAD, *STEP, *STATIC, *FREQUENCY, *END STEP and "
-                             "*INCLUDE (output requests and *HEADING are skipped); remove the "
-                             "keyword or model the deck without it.");
+            throw InputError(
+              c.where.text() + ": the keyword *" + k +
+              " is not read by meshtie. It reads *NODE, *ELEMENT, *NSET, *ELSET, "
+              "*SURFACE, *MATERIAL, *ELASTIC, *DENSITY, *SOLID SECTION, *TIE, "
+              "*BOUNDARY, *CLOAD, *DLOAD, *STEP, *STATIC, *FREQUENCY, *END STEP and "
+              "*INCLUDE (output requests and *HEADING are skipped); remove the "
+              "keyword or model the deck without it.");
         }
-      MESHTIE_REQUIRE(step == nullptr, step ? step->where.text() + ": the *STEP is not closed by *END STEP." : "");
+      MESHTIE_REQUIRE(step == nullptr,
+                      step ? step->where.text() +
+                               ": the *STEP is not closed by *END STEP." :
+                             "");
       if (!skipped_seen.empty())
         {
           std::string s;
           for (const auto &k : skipped_seen)
             s += (s.empty() ? "" : ", ") + k;
-          notes.push_back("Note: " + s + " skipped (meshtie writes its own results: the log, "
-                          "summary.json and the graphics of subsection Output).");
+          notes.push_back(
+            "Note: " + s +
+            " skipped (meshtie writes its own results: the log, "
+            "summary.json and the graphics of subsection Output).");
         }
-      MESHTIE_REQUIRE(!elements.empty(), "deck '" + shown + "': no elements (*ELEMENT).");
+      MESHTIE_REQUIRE(!elements.empty(),
+                      "deck '" + shown + "': no elements (*ELEMENT).");
       MESHTIE_REQUIRE(!steps.empty(),
-                      "deck '" + shown + "': no *STEP; meshtie runs a step with *STATIC or "
-                      "*FREQUENCY (e.g. '*STEP' / '*STATIC' / '*END STEP').");
+                      "deck '" + shown +
+                        "': no *STEP; meshtie runs a step with *STATIC or "
+                        "*FREQUENCY (e.g. '*STEP' / '*STATIC' / '*END STEP').");
     }
 
     void
@@ -1076,34 +1288,43 @@ namespace meshtie
         {
           const auto it = elsets.find(sections[s].elset);
           MESHTIE_REQUIRE(it != elsets.end(),
-                          sections[s].where.text() + ": the element set " + sections[s].elset +
+                          sections[s].where.text() + ": the element set " +
+                            sections[s].elset +
                             " of *SOLID SECTION is not defined.");
           bool known = false;
           for (const auto &m : materials)
             if (upper(m.name) == upper(sections[s].material))
               known = true;
-          MESHTIE_REQUIRE(known, sections[s].where.text() + ": the material " + sections[s].material +
-                                   " of *SOLID SECTION is not defined by a *MATERIAL.");
-          for (const unsigned int e : element_set(sections[s].elset, sections[s].where))
+          MESHTIE_REQUIRE(
+            known,
+            sections[s].where.text() + ": the material " +
+              sections[s].material +
+              " of *SOLID SECTION is not defined by a *MATERIAL.");
+          for (const unsigned int e :
+               element_set(sections[s].elset, sections[s].where))
             {
-              MESHTIE_REQUIRE(elements[e].section < 0 || elements[e].section == static_cast<int>(s),
-                              sections[s].where.text() + ": element " + std::to_string(elements[e].id) +
-                                " is in two *SOLID SECTIONs (" + sections[elements[e].section].elset +
-                                " and " + sections[s].elset + ").");
+              MESHTIE_REQUIRE(elements[e].section < 0 ||
+                                elements[e].section == static_cast<int>(s),
+                              sections[s].where.text() + ": element " +
+                                std::to_string(elements[e].id) +
+                                " is in two *SOLID SECTIONs (" +
+                                sections[elements[e].section].elset + " and " +
+                                sections[s].elset + ").");
               elements[e].section = s;
             }
         }
       for (const auto &e : elements)
-        MESHTIE_REQUIRE(e.section >= 0,
-                        "deck '" + shown + "': element " + std::to_string(e.id) +
-                          " is in no *SOLID SECTION; give every element a section (its material).");
+        MESHTIE_REQUIRE(
+          e.section >= 0,
+          "deck '" + shown + "': element " + std::to_string(e.id) +
+            " is in no *SOLID SECTION; give every element a section (its material).");
       // bodies: the connected parts of each section
       std::map<long, unsigned int> node_number;
       for (const long n : node_order)
         node_number.emplace(n, node_number.size());
       for (unsigned int s = 0; s < sections.size(); ++s)
         {
-          Partition p(node_number.size());
+          Partition                 p(node_number.size());
           std::vector<unsigned int> members;
           for (unsigned int e = 0; e < elements.size(); ++e)
             if (elements[e].section == static_cast<int>(s))
@@ -1115,13 +1336,15 @@ namespace meshtie
           std::map<unsigned int, int> part_body;
           for (const unsigned int e : members)
             {
-              const unsigned int root = p.find(node_number[elements[e].nodes[0]]);
+              const unsigned int root =
+                p.find(node_number[elements[e].nodes[0]]);
               auto it = part_body.find(root);
               if (it == part_body.end())
                 {
                   it = part_body.emplace(root, body_names.size()).first;
                   body_names.push_back(set_spelling.count(sections[s].elset) ?
-                                         set_spelling[sections[s].elset] : sections[s].elset);
+                                         set_spelling[sections[s].elset] :
+                                         sections[s].elset);
                   body_section.push_back(s);
                 }
               elements[e].body = it->second;
@@ -1132,19 +1355,22 @@ namespace meshtie
               for (unsigned int b = 0; b < body_names.size(); ++b)
                 if (body_section[b] == static_cast<int>(s))
                   body_names[b] += "_" + std::to_string(++k);
-              notes.push_back("Note: the elements of *SOLID SECTION, ELSET=" + sections[s].elset +
-                              " form " + std::to_string(part_body.size()) +
-                              " separate parts: they are the bodies " + body_names[body_names.size() - k] +
-                              " to " + body_names.back() + ".");
+              notes.push_back("Note: the elements of *SOLID SECTION, ELSET=" +
+                              sections[s].elset + " form " +
+                              std::to_string(part_body.size()) +
+                              " separate parts: they are the bodies " +
+                              body_names[body_names.size() - k] + " to " +
+                              body_names.back() + ".");
             }
         }
       // bodies of the same name (two sections on sets of one name cannot be; a
       // body name that is a set name of another section's part can)
       std::set<std::string> seen;
       for (const auto &b : body_names)
-        MESHTIE_REQUIRE(seen.insert(upper(b)).second,
-                        "deck '" + shown + "': two bodies would be named " + b +
-                          "; rename one of the element sets of the *SOLID SECTIONs.");
+        MESHTIE_REQUIRE(
+          seen.insert(upper(b)).second,
+          "deck '" + shown + "': two bodies would be named " + b +
+            "; rename one of the element sets of the *SOLID SECTIONs.");
       // the boundary faces of each body
       std::map<FaceKey, std::vector<Face>> all;
       for (unsigned int e = 0; e < elements.size(); ++e)
@@ -1158,9 +1384,11 @@ namespace meshtie
           for (const auto &f : k.second)
             {
               MESHTIE_REQUIRE(per_body[f.body] <= 2,
-                              "deck '" + shown + "': more than two elements of body " +
+                              "deck '" + shown +
+                                "': more than two elements of body " +
                                 body_names[f.body] + " share a face (element " +
-                                std::to_string(elements[f.element].id) + "); check the mesh.");
+                                std::to_string(elements[f.element].id) +
+                                "); check the mesh.");
               if (per_body[f.body] == 1)
                 boundary_faces[k.first].push_back(f);
             }
@@ -1168,8 +1396,10 @@ namespace meshtie
     }
 
     std::vector<FaceKey>
-    Deck::covered_faces(const std::set<long> &set, const std::string &what, const Where &w,
-                        const std::string &hint) const
+    Deck::covered_faces(const std::set<long> &set,
+                        const std::string    &what,
+                        const Where          &w,
+                        const std::string    &hint) const
     {
       std::vector<FaceKey> faces;
       std::set<long>       on_faces;
@@ -1177,7 +1407,9 @@ namespace meshtie
         {
           const Face &f  = k.second[0];
           const auto  fn = face_nodes(elements[f.element], f.face);
-          if (std::all_of(fn.begin(), fn.end(), [&](const long n) { return set.count(n) > 0; }))
+          if (std::all_of(fn.begin(), fn.end(), [&](const long n) {
+                return set.count(n) > 0;
+              }))
             {
               faces.push_back(k.first);
               on_faces.insert(fn.begin(), fn.end());
@@ -1190,13 +1422,15 @@ namespace meshtie
       if (!alone.empty())
         {
           const Point3 &x = nodes.at(alone[0]);
-          throw InputError(w.text() + ": " + std::to_string(alone.size()) + " of the " +
-                           std::to_string(set.size()) + " nodes of " + what +
-                           " lie on no boundary face all of whose nodes are in it (node " +
-                           std::to_string(alone[0]) + " at (" + fmt3(x, ", ") +
-                           ")). meshtie prescribes displacements and applies nodal forces on "
-                           "faces: point supports, edges, and nodes inside a body are not read. "
-                           "Give the nodes of whole element faces (or a *SURFACE)." + hint);
+          throw InputError(
+            w.text() + ": " + std::to_string(alone.size()) + " of the " +
+            std::to_string(set.size()) + " nodes of " + what +
+            " lie on no boundary face all of whose nodes are in it (node " +
+            std::to_string(alone[0]) + " at (" + fmt3(x, ", ") +
+            ")). meshtie prescribes displacements and applies nodal forces on "
+            "faces: point supports, edges, and nodes inside a body are not read. "
+            "Give the nodes of whole element faces (or a *SURFACE)." +
+            hint);
         }
       return faces;
     }
@@ -1213,12 +1447,15 @@ namespace meshtie
         std::string          name;
         std::vector<FaceKey> faces;
       };
-      std::vector<Group>                group;
-      std::map<std::string, unsigned int> group_of_use; // "NSET X", "SURFACE Y", ...
-      std::map<FaceKey, unsigned int>   face_group;
-      std::set<std::string>             taken_names;
-      const auto add_group = [&](const std::string &use, std::string name, const std::vector<FaceKey> &faces,
-                                 const Where &w) {
+      std::vector<Group> group;
+      std::map<std::string, unsigned int>
+        group_of_use; // "NSET X", "SURFACE Y", ...
+      std::map<FaceKey, unsigned int> face_group;
+      std::set<std::string>           taken_names;
+      const auto                      add_group = [&](const std::string          &use,
+                                 std::string                 name,
+                                 const std::vector<FaceKey> &faces,
+                                 const Where                &w) {
         const auto it = group_of_use.find(use);
         if (it != group_of_use.end())
           return it->second;
@@ -1232,34 +1469,41 @@ namespace meshtie
         for (const auto &f : faces)
           {
             const auto other = face_group.find(f);
-            MESHTIE_REQUIRE(other == face_group.end(),
-                            w.text() + ": a face of element " +
-                              std::to_string(elements[boundary_faces.at(f)[0].element].id) +
-                              " is in both " + group[other == face_group.end() ? 0 : other->second].name +
-                              " and " + name + "; meshtie gives a face one condition (a support, a "
-                              "load or a tie). Split the sets.");
+            MESHTIE_REQUIRE(
+              other == face_group.end(),
+              w.text() + ": a face of element " +
+                std::to_string(elements[boundary_faces.at(f)[0].element].id) +
+                " is in both " +
+                group[other == face_group.end() ? 0 : other->second].name +
+                " and " + name +
+                "; meshtie gives a face one condition (a support, a "
+                                     "load or a tie). Split the sets.");
             face_group[f] = g;
           }
         group.push_back({name, faces});
         group_of_use[use] = g;
         return g;
       };
-      const auto element_faces = [&](const std::vector<std::pair<unsigned int, unsigned int>> &ef,
-                                     const std::string &what, const Where &w) {
-        std::vector<FaceKey> faces;
-        for (const auto &p : ef)
-          {
-            const FaceKey k = face_key(elements[p.first], p.second);
-            MESHTIE_REQUIRE(boundary_faces.count(k) > 0,
-                            w.text() + ": face S" + std::to_string(p.second + 1) + " of element " +
-                              std::to_string(elements[p.first].id) + " (" + what +
-                              ") is inside its body, not on its boundary.");
-            faces.push_back(k);
-          }
-        std::sort(faces.begin(), faces.end());
-        faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-        return faces;
-      };
+      const auto element_faces =
+        [&](const std::vector<std::pair<unsigned int, unsigned int>> &ef,
+            const std::string                                        &what,
+            const Where                                              &w) {
+          std::vector<FaceKey> faces;
+          for (const auto &p : ef)
+            {
+              const FaceKey k = face_key(elements[p.first], p.second);
+              MESHTIE_REQUIRE(boundary_faces.count(k) > 0,
+                              w.text() + ": face S" +
+                                std::to_string(p.second + 1) + " of element " +
+                                std::to_string(elements[p.first].id) + " (" +
+                                what +
+                                ") is inside its body, not on its boundary.");
+              faces.push_back(k);
+            }
+          std::sort(faces.begin(), faces.end());
+          faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+          return faces;
+        };
       const auto bodies_of = [&](const unsigned int g) {
         std::set<int> b;
         for (const auto &f : group[g].faces)
@@ -1269,32 +1513,37 @@ namespace meshtie
       };
 
       // ties
-      // (slave body, master body) in the deck's order: the slave side is the deck's
-      std::vector<std::pair<int, int>>         pairs;
+      // (slave body, master body) in the deck's order: the slave side is the
+      // deck's
+      std::vector<std::pair<int, int>> pairs;
       const auto add_pair = [&](const int slave, const int master) {
         for (const auto &p : pairs)
-          if ((p.first == slave && p.second == master) || (p.first == master && p.second == slave))
+          if ((p.first == slave && p.second == master) ||
+              (p.first == master && p.second == slave))
             return;
         pairs.emplace_back(slave, master);
       };
-      std::map<int, std::set<unsigned int>>    contact_groups;
+      std::map<int, std::set<unsigned int>> contact_groups;
       const auto surface_group = [&](const std::string &name, const Tie &t) {
         const auto it = surfaces.find(name);
         MESHTIE_REQUIRE(it != surfaces.end(),
-                        t.where.text() + ": the surface " + name + " of *TIE " + t.name +
-                          " is not defined by a *SURFACE.");
-        const Surface &s     = it->second;
+                        t.where.text() + ": the surface " + name + " of *TIE " +
+                          t.name + " is not defined by a *SURFACE.");
+        const Surface    &s  = it->second;
         const std::string sp = set_spelling["SURFACE " + name];
-        const auto faces     = s.nodal ?
-                             covered_faces(std::set<long>(s.nodes.begin(), s.nodes.end()),
-                                           "the node surface " + sp, s.where) :
-                             element_faces(s.faces, "surface " + sp, s.where);
+        const auto        faces =
+          s.nodal ?
+                   covered_faces(std::set<long>(s.nodes.begin(), s.nodes.end()),
+                          "the node surface " + sp,
+                          s.where) :
+                   element_faces(s.faces, "surface " + sp, s.where);
         return add_group("SURFACE " + name, sp, faces, s.where);
       };
       for (const auto &t : ties)
         {
-          const unsigned int gs = surface_group(t.slave, t), gm = surface_group(t.master, t);
-          bool any = false;
+          const unsigned int gs = surface_group(t.slave, t),
+                             gm = surface_group(t.master, t);
+          bool any              = false;
           for (const int a : bodies_of(gs))
             for (const int b : bodies_of(gm))
               if (a != b)
@@ -1304,9 +1553,11 @@ namespace meshtie
                   contact_groups[b].insert(gm);
                   any = true;
                 }
-          MESHTIE_REQUIRE(any, t.where.text() + ": *TIE " + t.name + " ties surfaces of one body (" +
-                                 body_names[*bodies_of(gs).begin()] +
-                                 "); meshtie ties different bodies.");
+          MESHTIE_REQUIRE(any,
+                          t.where.text() + ": *TIE " + t.name +
+                            " ties surfaces of one body (" +
+                            body_names[*bodies_of(gs).begin()] +
+                            "); meshtie ties different bodies.");
         }
       // sections that share nodes: tied on their common faces
       {
@@ -1318,29 +1569,32 @@ namespace meshtie
               .push_back(k.first);
         for (const auto &s : shared)
           {
-            const unsigned int g = add_group("SHARED " + std::to_string(s.first.first) + " " +
-                                               std::to_string(s.first.second),
-                                             "SHARED_" + body_names[s.first.first] + "_" +
-                                               body_names[s.first.second],
-                                             s.second, Where{file, 0});
+            const unsigned int g =
+              add_group("SHARED " + std::to_string(s.first.first) + " " +
+                          std::to_string(s.first.second),
+                        "SHARED_" + body_names[s.first.first] + "_" +
+                          body_names[s.first.second],
+                        s.second,
+                        Where{file, 0});
             add_pair(s.first.first, s.first.second);
             contact_groups[s.first.first].insert(g);
             contact_groups[s.first.second].insert(g);
-            notes.push_back("Note: the bodies " + body_names[s.first.first] + " and " +
-                            body_names[s.first.second] + " share the nodes of " +
-                            std::to_string(s.second.size()) + " faces: they are tied there.");
+            notes.push_back(
+              "Note: the bodies " + body_names[s.first.first] + " and " +
+              body_names[s.first.second] + " share the nodes of " +
+              std::to_string(s.second.size()) + " faces: they are tied there.");
           }
       }
 
       // supports: per node set, the prescribed components
       struct Support
       {
-        unsigned int            group;
-        std::array<bool, 3>     fixed{{false, false, false}};
-        std::array<double, 3>   value{{0, 0, 0}};
-        std::string             name;
+        unsigned int          group;
+        std::array<bool, 3>   fixed{{false, false, false}};
+        std::array<double, 3> value{{0, 0, 0}};
+        std::string           name;
       };
-      std::vector<Support>               supports;
+      std::vector<Support>                supports;
       std::map<std::string, unsigned int> support_of_target;
       for (const auto &b : boundaries)
         {
@@ -1348,13 +1602,19 @@ namespace meshtie
           auto              it  = support_of_target.find(key);
           if (it == support_of_target.end())
             {
-              const auto set = node_set(b.target, b.where);
-              const std::string what =
-                is_integer(b.target) ? "node " + b.target : "node set " + b.target;
-              const auto faces = covered_faces(std::set<long>(set.begin(), set.end()), what, b.where);
+              const auto        set  = node_set(b.target, b.where);
+              const std::string what = is_integer(b.target) ?
+                                         "node " + b.target :
+                                         "node set " + b.target;
+              const auto        faces =
+                covered_faces(std::set<long>(set.begin(), set.end()),
+                              what,
+                              b.where);
               Support s;
-              s.name  = is_integer(b.target) ? "NODE_" + b.target :
-                                               (set_spelling.count(key) ? set_spelling[key] : b.target);
+              s.name =
+                is_integer(b.target) ?
+                  "NODE_" + b.target :
+                  (set_spelling.count(key) ? set_spelling[key] : b.target);
               s.group = add_group("NSET " + key, s.name, faces, b.where);
               it      = support_of_target.emplace(key, supports.size()).first;
               supports.push_back(s);
@@ -1363,8 +1623,9 @@ namespace meshtie
           for (unsigned int d = b.first; d <= b.last; ++d)
             {
               MESHTIE_REQUIRE(!s.fixed[d - 1] || s.value[d - 1] == b.value,
-                              b.where.text() + ": degree of freedom " + std::to_string(d) + " of " +
-                                b.target + " is prescribed twice with different values.");
+                              b.where.text() + ": degree of freedom " +
+                                std::to_string(d) + " of " + b.target +
+                                " is prescribed twice with different values.");
               s.fixed[d - 1] = true;
               s.value[d - 1] = b.value;
             }
@@ -1380,25 +1641,29 @@ namespace meshtie
       std::vector<Force> forces;
       for (unsigned int c = 0; c < cloads.size(); ++c)
         {
-          const Load &   l = cloads[c];
+          const Load    &l = cloads[c];
           std::set<long> set;
           for (const auto &f : l.forces)
             set.insert(f.first);
-          const auto faces = covered_faces(set, "the *CLOAD", l.where,
-                                           " A force on one node of a solid has no finite "
-                                           "displacement under it (the finer the mesh, the larger): "
-                                           "spread it over the faces it acts on (their nodes' forces "
-                                           "are summed and applied as a uniform traction) or use "
-                                           "*DLOAD pressure.");
+          const auto faces = covered_faces(
+            set,
+            "the *CLOAD",
+            l.where,
+            " A force on one node of a solid has no finite "
+            "displacement under it (the finer the mesh, the larger): "
+            "spread it over the faces it acts on (their nodes' forces "
+            "are summed and applied as a uniform traction) or use "
+            "*DLOAD pressure.");
           // connected sets of faces of one body
-          Partition                   p(faces.size());
+          Partition                                    p(faces.size());
           std::map<std::pair<int, long>, unsigned int> first_with;
           for (unsigned int i = 0; i < faces.size(); ++i)
             {
               const Face &f = boundary_faces.at(faces[i])[0];
               for (const long n : face_nodes(elements[f.element], f.face))
                 {
-                  const auto it = first_with.emplace(std::make_pair(f.body, n), i).first;
+                  const auto it =
+                    first_with.emplace(std::make_pair(f.body, n), i).first;
                   p.join(i, it->second);
                 }
             }
@@ -1424,16 +1689,19 @@ namespace meshtie
                       mine.insert(n);
                   std::array<Point3, 4> x;
                   for (unsigned int i = 0; i < 4; ++i)
-                    x[i] = nodes.at(elements[f.element].nodes[abaqus_faces[f.face][i]]);
+                    x[i] = nodes.at(
+                      elements[f.element].nodes[abaqus_faces[f.face][i]]);
                   Point3 d1, d2;
                   for (unsigned int d = 0; d < 3; ++d)
                     d1[d] = x[2][d] - x[0][d], d2[d] = x[3][d] - x[1][d];
-                  const double a = 0.5 * std::hypot(d1[1] * d2[2] - d1[2] * d2[1],
-                                                    d1[2] * d2[0] - d1[0] * d2[2],
-                                                    d1[0] * d2[1] - d1[1] * d2[0]);
+                  const double a =
+                    0.5 * std::hypot(d1[1] * d2[2] - d1[2] * d2[1],
+                                     d1[2] * d2[0] - d1[0] * d2[2],
+                                     d1[0] * d2[1] - d1[1] * d2[0]);
                   area += a;
                   for (unsigned int d = 0; d < 3; ++d)
-                    centroid[d] += a * 0.25 * (x[0][d] + x[1][d] + x[2][d] + x[3][d]);
+                    centroid[d] +=
+                      a * 0.25 * (x[0][d] + x[1][d] + x[2][d] + x[3][d]);
                 }
               double size = 0, magnitude = 0;
               for (unsigned int d = 0; d < 3; ++d)
@@ -1454,26 +1722,38 @@ namespace meshtie
                   moment[1] += r[2] * fn[0] - r[0] * fn[2];
                   moment[2] += r[0] * fn[1] - r[1] * fn[0];
                 }
-              const double total = std::hypot(force.total[0], force.total[1], force.total[2]);
-              const std::string name = "CLOAD_" + std::to_string(forces.size() + 1);
-              MESHTIE_REQUIRE(total > 1e-6 * magnitude,
-                              l.where.text() + ": the nodal forces of this *CLOAD on " +
-                                std::to_string(part.second.size()) + " faces of body " +
-                                body_names[force.body] + " sum to zero (a couple or a self-balanced "
-                                "load); meshtie applies nodal forces as the uniform traction of their "
-                                "total and cannot apply this one. Use *DLOAD pressure.");
-              const double m = std::hypot(moment[0], moment[1], moment[2]) / (total * std::max(size, 1e-300));
+              const double total =
+                std::hypot(force.total[0], force.total[1], force.total[2]);
+              const std::string name =
+                "CLOAD_" + std::to_string(forces.size() + 1);
+              MESHTIE_REQUIRE(
+                total > 1e-6 * magnitude,
+                l.where.text() + ": the nodal forces of this *CLOAD on " +
+                  std::to_string(part.second.size()) + " faces of body " +
+                  body_names[force.body] +
+                  " sum to zero (a couple or a self-balanced "
+                  "load); meshtie applies nodal forces as the uniform traction of their "
+                  "total and cannot apply this one. Use *DLOAD pressure.");
+              const double m = std::hypot(moment[0], moment[1], moment[2]) /
+                               (total * std::max(size, 1e-300));
               if (m > 1e-2)
-                notes.push_back("Warning: the nodal forces of the *CLOAD at " + l.where.text() + " on " +
-                                std::to_string(part.second.size()) + " faces of body " +
-                                body_names[force.body] + " (" + name + ") are applied as the uniform "
-                                "traction of their total (" + fmt3(force.total, ", ") +
-                                "); their moment about the faces' centroid is " +
-                                std::to_string(m) + " x total x size, which a uniform traction does "
-                                "not have: near the load the answer differs, far from it not (Saint-"
-                                "Venant). Use *DLOAD pressure or a traction for a distributed load.");
-              force.group = add_group("CLOAD " + std::to_string(c) + " " + std::to_string(part.first),
-                                      name, part.second, l.where);
+                notes.push_back(
+                  "Warning: the nodal forces of the *CLOAD at " +
+                  l.where.text() + " on " + std::to_string(part.second.size()) +
+                  " faces of body " + body_names[force.body] + " (" + name +
+                  ") are applied as the uniform "
+                  "traction of their total (" +
+                  fmt3(force.total, ", ") +
+                  "); their moment about the faces' centroid is " +
+                  std::to_string(m) +
+                  " x total x size, which a uniform traction does "
+                  "not have: near the load the answer differs, far from it not (Saint-"
+                  "Venant). Use *DLOAD pressure or a traction for a distributed load.");
+              force.group = add_group("CLOAD " + std::to_string(c) + " " +
+                                        std::to_string(part.first),
+                                      name,
+                                      part.second,
+                                      l.where);
               forces.push_back(force);
             }
         }
@@ -1481,22 +1761,26 @@ namespace meshtie
       std::vector<std::pair<unsigned int, double>> pressure_groups;
       for (unsigned int i = 0; i < pressures.size(); ++i)
         {
-          const auto faces = element_faces(pressures[i].faces, "*DLOAD", pressures[i].where);
+          const auto faces =
+            element_faces(pressures[i].faces, "*DLOAD", pressures[i].where);
           pressure_groups.emplace_back(add_group("DLOAD " + std::to_string(i),
-                                                 "DLOAD_" + std::to_string(i + 1), faces,
+                                                 "DLOAD_" +
+                                                   std::to_string(i + 1),
+                                                 faces,
                                                  pressures[i].where),
                                        pressures[i].pressure);
         }
-      MESHTIE_REQUIRE(group.size() <= 254,
-                      "deck '" + shown + "': needs " + std::to_string(group.size()) +
-                        " face sets (supports, loads, ties); meshtie's boundary ids hold 254. "
-                        "Merge sets of the same condition.");
+      MESHTIE_REQUIRE(
+        group.size() <= 254,
+        "deck '" + shown + "': needs " + std::to_string(group.size()) +
+          " face sets (supports, loads, ties); meshtie's boundary ids hold 254. "
+          "Merge sets of the same condition.");
       // gravity: the whole model, or whole bodies
-      Point3                 gravity{{0, 0, 0}};
-      std::map<int, Point3>  body_gravity;
+      Point3                gravity{{0, 0, 0}};
+      std::map<int, Point3> body_gravity;
       for (const auto &g : gravities)
         {
-          std::set<int>  bodies;
+          std::set<int>          bodies;
           std::set<unsigned int> members;
           for (const unsigned int e : element_set(g.elset, g.where))
             {
@@ -1504,11 +1788,13 @@ namespace meshtie
               members.insert(e);
             }
           for (unsigned int e = 0; e < elements.size(); ++e)
-            MESHTIE_REQUIRE(members.count(e) > 0 || bodies.count(elements[e].body) == 0,
-                            g.where.text() + ": GRAV on " + g.elset + " takes part of body " +
-                              body_names[elements[e].body] + " (element " + std::to_string(elements[e].id) +
-                              " is not in it); meshtie gives a body one body force: give GRAV to "
-                              "whole sections.");
+            MESHTIE_REQUIRE(
+              members.count(e) > 0 || bodies.count(elements[e].body) == 0,
+              g.where.text() + ": GRAV on " + g.elset + " takes part of body " +
+                body_names[elements[e].body] + " (element " +
+                std::to_string(elements[e].id) +
+                " is not in it); meshtie gives a body one body force: give GRAV to "
+                "whole sections.");
           if (bodies.size() == n_bodies)
             for (unsigned int d = 0; d < 3; ++d)
               gravity[d] += g.g[d];
@@ -1518,15 +1804,17 @@ namespace meshtie
                 body_gravity[b][d] += g.g[d];
         }
 
-      // ----- the gmsh file: every body with its own copy of the nodes it shares
-      // with another (deal.II reads the whole file at once, and a face between
-      // two volumes that share its nodes is an inner face with no boundary id)
-      DeckTranslation out;
+      // ----- the gmsh file: every body with its own copy of the nodes it
+      // shares with another (deal.II reads the whole file at once, and a face
+      // between two volumes that share its nodes is an inner face with no
+      // boundary id)
+      DeckTranslation               out;
       std::map<long, std::set<int>> users;
       for (const auto &e : elements)
         for (const long n : e.nodes)
           users[n].insert(e.body);
-      std::map<std::pair<int, long>, unsigned int> number; // (body, node); body -1: one user
+      std::map<std::pair<int, long>, unsigned int>
+                   number; // (body, node); body -1: one user
       unsigned int n_written = 0;
       for (const long n : node_order)
         {
@@ -1558,7 +1846,8 @@ namespace meshtie
           if (it == users.end())
             continue;
           const Point3 &x = nodes.at(n);
-          for (const int b : it->second.size() == 1 ? std::set<int>{-1} : it->second)
+          for (const int b :
+               it->second.size() == 1 ? std::set<int>{-1} : it->second)
             msh << number.at({b, n}) << ' ' << fmt3(x, " ") << '\n';
         }
       unsigned int n_faces = 0;
@@ -1573,22 +1862,30 @@ namespace meshtie
             {
               msh << ++tag << " 3 2 " << g + 1 << ' ' << g + 1;
               for (unsigned int i = 0; i < 4; ++i)
-                msh << ' ' << node_number(f.body, elements[f.element].nodes[abaqus_faces[f.face][i]]);
+                msh << ' '
+                    << node_number(
+                         f.body,
+                         elements[f.element].nodes[abaqus_faces[f.face][i]]);
               msh << '\n';
             }
       std::vector<std::set<unsigned int>> body_orders(n_bodies);
       for (const auto &e : elements)
         {
           body_orders[e.body].insert(e.n_nodes);
-          msh << ++tag << ' ' << (e.n_nodes == 8 ? 5 : e.n_nodes == 20 ? 17 : 12) << " 2 "
-              << e.body + 1 << ' ' << e.body + 1;
+          msh << ++tag << ' '
+              << (e.n_nodes == 8  ? 5 :
+                  e.n_nodes == 20 ? 17 :
+                                    12)
+              << " 2 " << e.body + 1 << ' ' << e.body + 1;
           for (unsigned int i = 0; i < 8; ++i)
             msh << ' ' << node_number(e.body, e.nodes[i]);
           if (e.n_nodes >= 20)
             for (const auto &ge : gmsh_edges)
               for (unsigned int k = 0; k < 12; ++k)
-                if ((abaqus_edges[k][0] == ge[0] && abaqus_edges[k][1] == ge[1]) ||
-                    (abaqus_edges[k][0] == ge[1] && abaqus_edges[k][1] == ge[0]))
+                if ((abaqus_edges[k][0] == ge[0] &&
+                     abaqus_edges[k][1] == ge[1]) ||
+                    (abaqus_edges[k][0] == ge[1] &&
+                     abaqus_edges[k][1] == ge[0]))
                   msh << ' ' << node_number(e.body, e.nodes[8 + k]);
           if (e.n_nodes == 27)
             {
@@ -1605,54 +1902,65 @@ namespace meshtie
 
       // ----- the parameters
       for (unsigned int b = 0; b < n_bodies; ++b)
-        MESHTIE_REQUIRE(body_orders[b].size() == 1 || (body_orders[b].count(8) == 0),
-                        "deck '" + shown + "': body " + body_names[b] +
-                          " mixes linear (C3D8) and quadratic (C3D20, C3D27) elements; meshtie gives "
-                          "a body one order. Put them in separate *SOLID SECTIONs.");
-      bool statics = false, modal = false;
+        MESHTIE_REQUIRE(
+          body_orders[b].size() == 1 || (body_orders[b].count(8) == 0),
+          "deck '" + shown + "': body " + body_names[b] +
+            " mixes linear (C3D8) and quadratic (C3D20, C3D27) elements; meshtie gives "
+            "a body one order. Put them in separate *SOLID SECTIONs.");
+      bool         statics = false, modal = false;
       unsigned int n_modes = 0;
       for (const auto &s : steps)
         if (s.kind == "STATIC")
           {
-            MESHTIE_REQUIRE(!statics, s.where.text() + ": a second *STATIC step; meshtie runs one "
-                                      "static analysis (and one modal) per deck.");
+            MESHTIE_REQUIRE(!statics,
+                            s.where.text() +
+                              ": a second *STATIC step; meshtie runs one "
+                              "static analysis (and one modal) per deck.");
             statics = true;
           }
         else
           {
-            MESHTIE_REQUIRE(!modal, s.where.text() + ": a second *FREQUENCY step; meshtie runs one "
-                                    "modal analysis (and one static) per deck.");
+            MESHTIE_REQUIRE(!modal,
+                            s.where.text() +
+                              ": a second *FREQUENCY step; meshtie runs one "
+                              "modal analysis (and one static) per deck.");
             modal   = true;
             n_modes = s.n_modes;
           }
       std::ostringstream prm;
-      prm << "# meshtie's translation of the CalculiX/Abaqus deck '" << file << "':\n# "
-          << users.size() << " nodes, " << elements.size() << " elements, " << n_bodies
-          << " bodies, " << ties.size() << " *TIE.\n";
+      prm << "# meshtie's translation of the CalculiX/Abaqus deck '" << file
+          << "':\n# " << users.size() << " nodes, " << elements.size()
+          << " elements, " << n_bodies << " bodies, " << ties.size()
+          << " *TIE.\n";
       for (const auto &n : notes)
         prm << "# " << n << '\n';
-      prm << "set Analysis = " << (statics ? "static" : "") << (statics && modal ? ", " : "")
-          << (modal ? "modal" : "") << '\n';
+      prm << "set Analysis = " << (statics ? "static" : "")
+          << (statics && modal ? ", " : "") << (modal ? "modal" : "") << '\n';
       prm << "set Bodies from file = " << mesh_name << '\n';
       std::vector<std::string> used_materials;
       for (const auto &s : sections)
         for (const auto &m : materials)
           if (upper(m.name) == upper(s.material) &&
-              std::find(used_materials.begin(), used_materials.end(), m.name) == used_materials.end())
+              std::find(used_materials.begin(), used_materials.end(), m.name) ==
+                used_materials.end())
             used_materials.push_back(m.name);
       prm << "set Materials = ";
       for (unsigned int i = 0; i < used_materials.size(); ++i)
         prm << (i ? ", " : "") << used_materials[i];
       prm << '\n';
       for (const auto &m : materials)
-        if (std::find(used_materials.begin(), used_materials.end(), m.name) != used_materials.end())
+        if (std::find(used_materials.begin(), used_materials.end(), m.name) !=
+            used_materials.end())
           {
-            MESHTIE_REQUIRE(m.has_elastic, m.where.text() + ": the material " + m.name +
-                                             " has no *ELASTIC (E, nu).");
-            MESHTIE_REQUIRE(m.has_density || !modal,
+            MESHTIE_REQUIRE(m.has_elastic,
                             m.where.text() + ": the material " + m.name +
-                              " has no *DENSITY, which the *FREQUENCY step needs.");
-            prm << "subsection Material " << m.name << "\n  set Young's modulus = " << fmt(m.E)
+                              " has no *ELASTIC (E, nu).");
+            MESHTIE_REQUIRE(
+              m.has_density || !modal,
+              m.where.text() + ": the material " + m.name +
+                " has no *DENSITY, which the *FREQUENCY step needs.");
+            prm << "subsection Material " << m.name
+                << "\n  set Young's modulus = " << fmt(m.E)
                 << "\n  set Poisson's ratio = " << fmt(m.nu) << '\n';
             if (m.has_density)
               prm << "  set Density = " << fmt(m.rho) << '\n';
@@ -1662,19 +1970,22 @@ namespace meshtie
       for (const auto &o : body_orders)
         orders.insert(*o.rbegin() == 8 ? 1 : 2);
       if (orders.size() == 1)
-        prm << "subsection Body defaults\n  set Polynomial degree = " << *orders.begin() << "\nend\n";
+        prm << "subsection Body defaults\n  set Polynomial degree = "
+            << *orders.begin() << "\nend\n";
       for (unsigned int b = 0; b < n_bodies; ++b)
         {
           std::string material;
           for (const auto &m : materials)
             if (upper(m.name) == upper(sections[body_section[b]].material))
               material = m.name;
-          prm << "subsection Body " << body_names[b] << "\n  set Material = " << material << '\n';
+          prm << "subsection Body " << body_names[b]
+              << "\n  set Material = " << material << '\n';
           if (orders.size() > 1)
-            prm << "  set Polynomial degree = " << (*body_orders[b].rbegin() == 8 ? 1 : 2) << '\n';
+            prm << "  set Polynomial degree = "
+                << (*body_orders[b].rbegin() == 8 ? 1 : 2) << '\n';
           if (body_gravity.count(b))
             {
-              Point3 f = body_gravity[b];
+              Point3 f   = body_gravity[b];
               double rho = 0;
               for (const auto &m : materials)
                 if (m.name == material)
@@ -1683,16 +1994,20 @@ namespace meshtie
                 x *= rho;
               prm << "  set Body force = " << fmt3(f, "; ") << '\n';
             }
-          std::ostringstream bcs;
+          std::ostringstream       bcs;
           std::vector<std::string> names;
-          const auto has_faces = [&](const unsigned int g) { return bodies_of(g).count(b) > 0; };
+          const auto               has_faces = [&](const unsigned int g) {
+            return bodies_of(g).count(b) > 0;
+          };
           for (const auto &s : supports)
             if (has_faces(s.group))
               {
                 names.push_back(group[s.group].name);
                 const bool all = s.fixed[0] && s.fixed[1] && s.fixed[2];
-                const bool zero = s.value[0] == 0 && s.value[1] == 0 && s.value[2] == 0;
-                bcs << "  subsection Boundary condition " << group[s.group].name << '\n';
+                const bool zero =
+                  s.value[0] == 0 && s.value[1] == 0 && s.value[2] == 0;
+                bcs << "  subsection Boundary condition " << group[s.group].name
+                    << '\n';
                 if (all && zero)
                   bcs << "    set Type = fixed\n";
                 else
@@ -1702,26 +2017,32 @@ namespace meshtie
                     for (unsigned int d = 0; d < 3; ++d)
                       if (s.fixed[d])
                         c += (c.empty() ? "" : ", ") + std::string(1, "xyz"[d]);
-                    bcs << c << "\n    set Displacement = " << fmt(s.value[0]) << "; " << fmt(s.value[1])
-                        << "; " << fmt(s.value[2]) << '\n';
+                    bcs << c << "\n    set Displacement = " << fmt(s.value[0])
+                        << "; " << fmt(s.value[1]) << "; " << fmt(s.value[2])
+                        << '\n';
                   }
-                bcs << "    set Boundary ids = " << group[s.group].name << "\n  end\n";
+                bcs << "    set Boundary ids = " << group[s.group].name
+                    << "\n  end\n";
               }
           for (const auto &f : forces)
             if (f.body == static_cast<int>(b))
               {
                 names.push_back(group[f.group].name);
                 bcs << "  subsection Boundary condition " << group[f.group].name
-                    << "\n    set Type = force\n    set Force = " << fmt3(f.total, ", ")
-                    << "\n    set Boundary ids = " << group[f.group].name << "\n  end\n";
+                    << "\n    set Type = force\n    set Force = "
+                    << fmt3(f.total, ", ")
+                    << "\n    set Boundary ids = " << group[f.group].name
+                    << "\n  end\n";
               }
           for (const auto &p : pressure_groups)
             if (has_faces(p.first))
               {
                 names.push_back(group[p.first].name);
                 bcs << "  subsection Boundary condition " << group[p.first].name
-                    << "\n    set Type = pressure\n    set Pressure = " << fmt(p.second)
-                    << "\n    set Boundary ids = " << group[p.first].name << "\n  end\n";
+                    << "\n    set Type = pressure\n    set Pressure = "
+                    << fmt(p.second)
+                    << "\n    set Boundary ids = " << group[p.first].name
+                    << "\n  end\n";
               }
           if (!names.empty())
             {
@@ -1733,18 +2054,21 @@ namespace meshtie
           prm << "end\n";
         }
       if (gravity != Point3{{0, 0, 0}})
-        prm << "subsection Loads\n  set Gravity = " << fmt3(gravity, ", ") << "\nend\n";
+        prm << "subsection Loads\n  set Gravity = " << fmt3(gravity, ", ")
+            << "\nend\n";
       prm << "subsection Contact\n  set Automatic detection = false\n";
       if (!pairs.empty())
-        prm << "  # the slave side of each *TIE as the deck gives it (its slave surface first)\n"
-               "  set Slave side = first listed\n";
+        prm
+          << "  # the slave side of each *TIE as the deck gives it (its slave surface first)\n"
+             "  set Slave side = first listed\n";
       if (!pairs.empty())
         {
           prm << "  set Tie pairs = ";
           bool first = true;
           for (const auto &p : pairs)
             {
-              prm << (first ? "" : ", ") << body_names[p.first] << ':' << body_names[p.second];
+              prm << (first ? "" : ", ") << body_names[p.first] << ':'
+                  << body_names[p.second];
               first = false;
             }
           prm << "\n  set Contact surfaces = ";
@@ -1765,30 +2089,37 @@ namespace meshtie
         }
       prm << "end\n";
       if (modal)
-        prm << "subsection Modal analysis\n  set Number of modes = " << n_modes << "\nend\n";
+        prm << "subsection Modal analysis\n  set Number of modes = " << n_modes
+            << "\nend\n";
       prm << "subsection Output\n  set Directory = "
           << std::filesystem::path(file).stem().string() << "-results\n";
-      // the *NODE PRINT nodes as probes (up to 100; a whole-model set is no probe list)
+      // the *NODE PRINT nodes as probes (up to 100; a whole-model set is no
+      // probe list)
       if (!print_nodes.empty() && print_nodes.size() <= 100 && statics)
         {
           prm << "  # the nodes of *NODE PRINT\n  set Probe points = ";
           for (unsigned int i = 0; i < print_nodes.size(); ++i)
             prm << (i ? "; " : "") << fmt3(nodes.at(print_nodes[i]), ", ");
           prm << '\n';
-          notes.push_back("Note: the " + std::to_string(print_nodes.size()) +
-                          " nodes of *NODE PRINT are probes: their displacement and stress "
-                          "are in the log and summary.json ('probes'; a parameter file's own 'Probe points' replace them).");
+          notes.push_back(
+            "Note: the " + std::to_string(print_nodes.size()) +
+            " nodes of *NODE PRINT are probes: their displacement and stress "
+            "are in the log and summary.json ('probes'; a parameter file's own 'Probe points' replace them).");
         }
       else if (print_nodes.size() > 100 && statics)
-        notes.push_back("Note: *NODE PRINT asks for " + std::to_string(print_nodes.size()) +
-                        " nodes; meshtie makes probes of up to 100 (the graphics hold every "
-                        "node's displacement).");
+        notes.push_back(
+          "Note: *NODE PRINT asks for " + std::to_string(print_nodes.size()) +
+          " nodes; meshtie makes probes of up to 100 (the graphics hold every "
+          "node's displacement).");
       prm << "end\n";
       out.parameters = prm.str();
       out.notes      = notes;
-      std::stable_sort(out.notes.begin(), out.notes.end(), [](const std::string &a, const std::string &b) {
-        return a.rfind("Warning", 0) == 0 && b.rfind("Warning", 0) != 0;
-      });
+      std::stable_sort(out.notes.begin(),
+                       out.notes.end(),
+                       [](const std::string &a, const std::string &b) {
+                         return a.rfind("Warning", 0) == 0 &&
+                                b.rfind("Warning", 0) != 0;
+                       });
       out.n_nodes    = users.size();
       out.n_elements = elements.size();
       out.n_bodies   = n_bodies;
@@ -1800,11 +2131,13 @@ namespace meshtie
   bool
   is_abaqus_deck(const std::string &file_name)
   {
-    return file_name.size() > 4 && upper(file_name.substr(file_name.size() - 4)) == ".INP";
+    return file_name.size() > 4 &&
+           upper(file_name.substr(file_name.size() - 4)) == ".INP";
   }
 
   DeckTranslation
-  translate_abaqus_deck(const std::string &file_name, const std::string &mesh_name)
+  translate_abaqus_deck(const std::string &file_name,
+                        const std::string &mesh_name)
   {
     Deck deck(file_name);
     deck.read();

@@ -1,14 +1,18 @@
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/distributed/tria.h>
+
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_tools.h>
-#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q_cache.h>
 #include <deal.II/fe/mapping_q_eulerian.h>
+
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
@@ -28,16 +32,18 @@ namespace meshtie
 {
   namespace
   {
-    /** A deterministic pseudo-random number in [-1, 1] from a point and a seed. */
+    /** A deterministic pseudo-random number in [-1, 1] from a point and a seed.
+     */
     double
     hash_to_unit(const Point<3> &p, const unsigned int seed, const double h)
     {
       std::uint64_t x = 1469598103934665603ull + seed * 7919ull;
       for (unsigned int d = 0; d < 3; ++d)
         {
-          const auto q = static_cast<std::int64_t>(std::llround(p[d] / h * 64.));
-          x ^= static_cast<std::uint64_t>(q) + 0x9e3779b97f4a7c15ull + (x << 6) +
-               (x >> 2);
+          const auto q =
+            static_cast<std::int64_t>(std::llround(p[d] / h * 64.));
+          x ^= static_cast<std::uint64_t>(q) + 0x9e3779b97f4a7c15ull +
+               (x << 6) + (x >> 2);
           x *= 1099511628211ull;
         }
       x ^= x >> 33;
@@ -47,41 +53,50 @@ namespace meshtie
     }
   } // namespace
 
-  Body::Body(const BodyParameters &    parameters_,
-             const MaterialParameters &material_,
-             const unsigned int        index_,
-             const unsigned int        extra_refinements,
-             const MemoryBudget &      budget,
-             const MPI_Comm            comm_,
+  Body::Body(const BodyParameters            &parameters_,
+             const MaterialParameters        &material_,
+             const unsigned int               index_,
+             const unsigned int               extra_refinements,
+             const MemoryBudget              &budget,
+             const MPI_Comm                   comm_,
              const std::vector<AdaptiveStep> &adaptive)
     : parameters(parameters_)
     , material(material_)
     , index(index_)
     , fe(FE_Q<3>(QGaussLobatto<1>(parameters_.fe_degree + 1)), 3)
     , scalar_fe(fe.base_element(0))
-    , mapping_ptr(std::make_unique<MappingQ<3>>(parameters_.effective_mapping_degree()))
+    , mapping_ptr(
+        std::make_unique<MappingQ<3>>(parameters_.effective_mapping_degree()))
     , comm(comm_)
   {
     // what the refined mesh will cost, before it is built (a box's cells are
     // known from the parameters; other meshes once the coarse mesh is read)
-    const double refinement = std::pow(8., parameters.mesh.global_refinements + extra_refinements);
+    const double refinement =
+      std::pow(8., parameters.mesh.global_refinements + extra_refinements);
     if (parameters.mesh.source == MeshParameters::Source::box)
       require_memory(parameters.name,
-                     double(parameters.mesh.subdivisions[0]) * parameters.mesh.subdivisions[1] *
+                     double(parameters.mesh.subdivisions[0]) *
+                       parameters.mesh.subdivisions[1] *
                        parameters.mesh.subdivisions[2] * refinement,
                      parameters.fe_degree,
                      budget);
     Triangulation<3> coarse;
     create_coarse_mesh(coarse);
-    require_memory(parameters.name, coarse.n_active_cells() * refinement, parameters.fe_degree, budget);
+    require_memory(parameters.name,
+                   coarse.n_active_cells() * refinement,
+                   parameters.fe_degree,
+                   budget);
     estimated_cells = coarse.n_active_cells() * refinement;
-    piece_of_coarse_cell = coarse_mesh_pieces(
-      coarse,
-      parameters.name,
-      parameters.mesh.source == MeshParameters::Source::gmsh ?
-        "gmsh file '" + parameters.mesh.file_name + "'" :
-        "generated");
-    n_pieces = *std::max_element(piece_of_coarse_cell.begin(), piece_of_coarse_cell.end()) + 1;
+    piece_of_coarse_cell =
+      coarse_mesh_pieces(coarse,
+                         parameters.name,
+                         parameters.mesh.source ==
+                             MeshParameters::Source::gmsh ?
+                           "gmsh file '" + parameters.mesh.file_name + "'" :
+                           "generated");
+    n_pieces = *std::max_element(piece_of_coarse_cell.begin(),
+                                 piece_of_coarse_cell.end()) +
+               1;
 
     if (parameters.mesh.source == MeshParameters::Source::gmsh)
       triangulation = std::make_unique<parallel::shared::Triangulation<3>>(
@@ -140,15 +155,20 @@ namespace meshtie
   }
 
   double
-  Body::boundary_area(const std::vector<types::boundary_id> &ids, const MPI_Comm comm) const
+  Body::boundary_area(const std::vector<types::boundary_id> &ids,
+                      const MPI_Comm                         comm) const
   {
     const std::set<types::boundary_id> wanted(ids.begin(), ids.end());
-    FEFaceValues<3> fv(mapping(), fe, QGauss<2>(parameters.fe_degree + 2), update_JxW_values);
-    double          area = 0;
+    FEFaceValues<3>                    fv(mapping(),
+                       fe,
+                       QGauss<2>(parameters.fe_degree + 2),
+                       update_JxW_values);
+    double                             area = 0;
     for (const auto &cell : triangulation->active_cell_iterators())
       if (cell->is_locally_owned() && cell->at_boundary())
         for (const auto f : cell->face_indices())
-          if (cell->face(f)->at_boundary() && wanted.count(cell->face(f)->boundary_id()))
+          if (cell->face(f)->at_boundary() &&
+              wanted.count(cell->face(f)->boundary_id()))
             {
               fv.reinit(cell, f);
               for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
@@ -160,7 +180,10 @@ namespace meshtie
   double
   Body::volume(const MPI_Comm comm) const
   {
-    FEValues<3> fv(mapping(), fe, QGauss<3>(mapping_degree() + 2), update_JxW_values);
+    FEValues<3> fv(mapping(),
+                   fe,
+                   QGauss<3>(mapping_degree() + 2),
+                   update_JxW_values);
     double      v = 0;
     for (const auto &cell : triangulation->active_cell_iterators())
       if (cell->is_locally_owned())
@@ -173,17 +196,17 @@ namespace meshtie
   }
 
   void
-  Body::select_volume(const Triangulation<3> &whole,
+  Body::select_volume(const Triangulation<3>  &whole,
                       const types::material_id volume,
-                      Triangulation<3> &       part) const
+                      Triangulation<3>        &part) const
   {
     // the cells of the physical volume (gmsh's physical tag is deal.II's
     // material id), with the boundary ids of their faces on the file's
     // boundary; faces that the part shares with other parts of the file
     // become boundary faces with id 0 (deal.II's default), where ties find them
-    std::vector<Point<3>>    vertices = whole.get_vertices();
-    std::vector<CellData<3>> cells;
-    SubCellData              faces;
+    std::vector<Point<3>>        vertices = whole.get_vertices();
+    std::vector<CellData<3>>     cells;
+    SubCellData                  faces;
     std::set<types::material_id> present;
     for (const auto &cell : whole.active_cell_iterators())
       {
@@ -221,9 +244,12 @@ namespace meshtie
                 if (cell->material_id() == t && n++ == 0)
                   where = cell->center();
               std::ostringstream o;
-              o << "the gmsh file '" << parameters.mesh.file_name << "' of 'Bodies from file' has "
-                << n << " cells in physical volume " << t << " (the first centred at (" << where[0]
-                << ", " << where[1] << ", " << where[2] << ")), which has no name in $PhysicalNames; 'Bodies from file' makes a body of "
+              o << "the gmsh file '" << parameters.mesh.file_name
+                << "' of 'Bodies from file' has " << n
+                << " cells in physical volume " << t
+                << " (the first centred at (" << where[0] << ", " << where[1]
+                << ", " << where[2]
+                << ")), which has no name in $PhysicalNames; 'Bodies from file' makes a body of "
                    "each named physical volume, so those cells would be left out. Name the "
                    "volume in gmsh (Physical Volume(\"part\", "
                 << t << ") = {...};) or remove it from the file.";
@@ -235,11 +261,15 @@ namespace meshtie
         std::string have;
         for (const auto t : present)
           have += (have.empty() ? "" : ", ") + std::to_string(t);
-        throw InputError("Body '" + parameters.name + "', subsection Mesh, entry 'Physical "
-                         "volume': the gmsh file '" + parameters.mesh.file_name +
-                         "' has no cells in physical volume " + std::to_string(volume) +
-                         " ('" + parameters.mesh.physical_volume + "'); its cells are in "
-                         "the physical volumes " + have + ".");
+        throw InputError(
+          "Body '" + parameters.name +
+          "', subsection Mesh, entry 'Physical "
+          "volume': the gmsh file '" +
+          parameters.mesh.file_name + "' has no cells in physical volume " +
+          std::to_string(volume) + " ('" + parameters.mesh.physical_volume +
+          "'); its cells are in "
+          "the physical volumes " +
+          have + ".");
       }
     GridTools::delete_unused_vertices(vertices, cells, faces);
     part.create_triangulation(vertices, cells, faces);
@@ -248,11 +278,14 @@ namespace meshtie
   void
   Body::curve_cells()
   {
-    MESHTIE_REQUIRE(parameters.mesh.distortion == 0,
-                    "Body '" + parameters.name + "': 'Distortion' (subsection Mesh) moves "
-                    "vertices of generated meshes; the gmsh file '" + parameters.mesh.file_name +
-                    "' has second-order elements, whose geometry is the file's. Set "
-                    "'Distortion = 0'.");
+    MESHTIE_REQUIRE(
+      parameters.mesh.distortion == 0,
+      "Body '" + parameters.name +
+        "': 'Distortion' (subsection Mesh) moves "
+        "vertices of generated meshes; the gmsh file '" +
+        parameters.mesh.file_name +
+        "' has second-order elements, whose geometry is the file's. Set "
+        "'Distortion = 0'.");
     // vertices made by refinement (midpoints of the trilinear cells) go to
     // the curved geometry, so that what uses vertices (bounding boxes,
     // candidate searches) sees the curved cells too
@@ -268,15 +301,17 @@ namespace meshtie
         }
     // the mapping's support points: the Gauss-Lobatto points of its degree,
     // in MappingQ's (hierarchical) order, placed by the file's elements
-    const unsigned int      degree = mapping_degree();
-    const QGaussLobatto<3>  gl(degree + 1);
-    std::vector<Point<3>>   unit_points;
-    for (const unsigned int i : FETools::hierarchic_to_lexicographic_numbering<3>(degree))
+    const unsigned int     degree = mapping_degree();
+    const QGaussLobatto<3> gl(degree + 1);
+    std::vector<Point<3>>  unit_points;
+    for (const unsigned int i :
+         FETools::hierarchic_to_lexicographic_numbering<3>(degree))
       unit_points.push_back(gl.point(i));
     auto cache = std::make_unique<MappingQCache<3>>(degree);
-    cache->initialize(*triangulation, [&](const Triangulation<3>::cell_iterator &cell) {
-      return high_order.positions(cell, unit_points);
-    });
+    cache->initialize(*triangulation,
+                      [&](const Triangulation<3>::cell_iterator &cell) {
+                        return high_order.positions(cell, unit_points);
+                      });
     mapping_ptr = std::move(cache);
   }
 
@@ -298,16 +333,20 @@ namespace meshtie
       {
         case MeshParameters::Source::box:
           if (m.grading.empty())
-            GridGenerator::subdivided_hyper_rectangle(
-              coarse,
-              {m.subdivisions[0], m.subdivisions[1], m.subdivisions[2]},
-              m.lower_corner,
-              m.upper_corner,
-              true);
+            GridGenerator::subdivided_hyper_rectangle(coarse,
+                                                      {m.subdivisions[0],
+                                                       m.subdivisions[1],
+                                                       m.subdivisions[2]},
+                                                      m.lower_corner,
+                                                      m.upper_corner,
+                                                      true);
           else
             {
-              GridGenerator::subdivided_hyper_rectangle(
-                coarse, m.box_step_sizes(), m.lower_corner, m.upper_corner, true);
+              GridGenerator::subdivided_hyper_rectangle(coarse,
+                                                        m.box_step_sizes(),
+                                                        m.lower_corner,
+                                                        m.upper_corner,
+                                                        true);
               // the vertices on the upper faces exactly where they belong (the
               // steps are summed from the lower corner)
               for (auto &cell : coarse.active_cell_iterators())
@@ -321,10 +360,10 @@ namespace meshtie
         case MeshParameters::Source::cylinder:
           GridGenerator::subdivided_cylinder(
             coarse,
-            m.n_axial_cells > 0 ?
-              m.n_axial_cells :
-              std::max(1u,
-                       static_cast<unsigned int>(std::round(m.length / m.radius))),
+            m.n_axial_cells > 0 ? m.n_axial_cells :
+                                  std::max(1u,
+                                           static_cast<unsigned int>(
+                                             std::round(m.length / m.radius))),
             m.radius,
             m.length / 2);
           break;
@@ -333,7 +372,7 @@ namespace meshtie
             {
               // (r, theta, z) brick mapped to the sector; one cell through
               // the wall, as for the whole tube
-              const double angle = m.sector_angle * numbers::PI / 180.;
+              const double       angle = m.sector_angle * numbers::PI / 180.;
               const unsigned int n_theta =
                 m.n_radial_cells > 0 ?
                   m.n_radial_cells :
@@ -345,60 +384,66 @@ namespace meshtie
                 m.n_axial_cells > 0 ?
                   m.n_axial_cells :
                   std::max(1u,
-                           static_cast<unsigned int>(
-                             std::round(m.length / (m.outer_radius - m.inner_radius))));
-              GridGenerator::subdivided_hyper_rectangle(coarse,
-                                                        {1u, n_theta, n_z},
-                                                        Point<3>(m.inner_radius, 0, 0),
-                                                        Point<3>(m.outer_radius, angle, m.length),
-                                                        true);
-              // colorized ids: 0 r=ri, 1 r=ro, 2 theta=0, 3 theta=angle, 4 z=0, 5 z=L
+                           static_cast<unsigned int>(std::round(
+                             m.length / (m.outer_radius - m.inner_radius))));
+              GridGenerator::subdivided_hyper_rectangle(
+                coarse,
+                {1u, n_theta, n_z},
+                Point<3>(m.inner_radius, 0, 0),
+                Point<3>(m.outer_radius, angle, m.length),
+                true);
+              // colorized ids: 0 r=ri, 1 r=ro, 2 theta=0, 3 theta=angle, 4 z=0,
+              // 5 z=L
               const types::boundary_id new_id[6] = {0, 1, 4, 5, 2, 3};
               for (const auto &cell : coarse.active_cell_iterators())
                 for (const auto f : cell->face_indices())
                   if (cell->face(f)->at_boundary())
-                    cell->face(f)->set_boundary_id(new_id[cell->face(f)->boundary_id()]);
+                    cell->face(f)->set_boundary_id(
+                      new_id[cell->face(f)->boundary_id()]);
               GridTools::transform(
                 [](const Point<3> &p) {
-                  return Point<3>(p[0] * std::cos(p[1]), p[0] * std::sin(p[1]), p[2]);
+                  return Point<3>(p[0] * std::cos(p[1]),
+                                  p[0] * std::sin(p[1]),
+                                  p[2]);
                 },
                 coarse);
               break;
             }
           else
-          {
-            GridGenerator::cylinder_shell(coarse,
-                                          m.length,
-                                          m.inner_radius,
-                                          m.outer_radius,
-                                          m.n_radial_cells,
-                                          m.n_axial_cells);
-            const double r_mid = (m.inner_radius + m.outer_radius) / 2;
-            for (const auto &cell : coarse.active_cell_iterators())
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  {
-                    // the radius of the face's vertices, which lie on the
-                    // cylinder (its straight centre lies inside: at
-                    // r cos(pi / n) for n cells around, below the middle
-                    // radius for a coarse tube, whose outer surface then
-                    // took the inner one's id)
-                    const Point<3> c = cell->face(f)->center();
-                    double         r = 0;
-                    for (const auto v : cell->face(f)->vertex_indices())
-                      r += std::hypot(cell->face(f)->vertex(v)[0], cell->face(f)->vertex(v)[1]) /
-                           cell->face(f)->n_vertices();
-                    types::boundary_id id;
-                    if (std::abs(c[2]) < 1e-10 * m.length)
-                      id = 2;
-                    else if (std::abs(c[2] - m.length) < 1e-10 * m.length)
-                      id = 3;
-                    else
-                      id = (r < r_mid ? 0 : 1);
-                    cell->face(f)->set_boundary_id(id);
-                  }
-            break;
-          }
+            {
+              GridGenerator::cylinder_shell(coarse,
+                                            m.length,
+                                            m.inner_radius,
+                                            m.outer_radius,
+                                            m.n_radial_cells,
+                                            m.n_axial_cells);
+              const double r_mid = (m.inner_radius + m.outer_radius) / 2;
+              for (const auto &cell : coarse.active_cell_iterators())
+                for (const auto f : cell->face_indices())
+                  if (cell->face(f)->at_boundary())
+                    {
+                      // the radius of the face's vertices, which lie on the
+                      // cylinder (its straight centre lies inside: at
+                      // r cos(pi / n) for n cells around, below the middle
+                      // radius for a coarse tube, whose outer surface then
+                      // took the inner one's id)
+                      const Point<3> c = cell->face(f)->center();
+                      double         r = 0;
+                      for (const auto v : cell->face(f)->vertex_indices())
+                        r += std::hypot(cell->face(f)->vertex(v)[0],
+                                        cell->face(f)->vertex(v)[1]) /
+                             cell->face(f)->n_vertices();
+                      types::boundary_id id;
+                      if (std::abs(c[2]) < 1e-10 * m.length)
+                        id = 2;
+                      else if (std::abs(c[2] - m.length) < 1e-10 * m.length)
+                        id = 3;
+                      else
+                        id = (r < r_mid ? 0 : 1);
+                      cell->face(f)->set_boundary_id(id);
+                    }
+              break;
+            }
         case MeshParameters::Source::gmsh:
           {
             const int volume = m.physical_volume_tag(parameters.name);
@@ -426,7 +471,8 @@ namespace meshtie
                 {
                   std::ostringstream o;
                   e.print_info(o);
-                  throw InputError(what + ": cannot read the gmsh file '" + m.file_name +
+                  throw InputError(what + ": cannot read the gmsh file '" +
+                                   m.file_name +
                                    "' ('File name' in subsection Mesh): " +
                                    Utilities::trim(o.str()));
                 }
@@ -434,22 +480,26 @@ namespace meshtie
             // the bodies of one file cut their volumes out of one mesh of
             // it, made once for each way the file's entities in several
             // physical groups are read (one, unless bodies choose apart)
-            static std::vector<std::tuple<std::shared_ptr<const CheckedGmshFile>,
-                                          std::vector<int>,
-                                          std::unique_ptr<Triangulation<3>>>>
+            static std::vector<
+              std::tuple<std::shared_ptr<const CheckedGmshFile>,
+                         std::vector<int>,
+                         std::unique_ptr<Triangulation<3>>>>
                                     meshes;
             const Triangulation<3> *whole_mesh = nullptr;
             if (volume >= 0)
               {
                 for (const auto &w : meshes)
-                  if (std::get<0>(w) == checked && std::get<1>(w) == file.choices)
+                  if (std::get<0>(w) == checked &&
+                      std::get<1>(w) == file.choices)
                     whole_mesh = std::get<2>(w).get();
                 if (whole_mesh == nullptr)
                   {
                     auto whole = std::make_unique<Triangulation<3>>();
                     read(*whole);
                     whole_mesh = whole.get();
-                    meshes.emplace_back(checked, file.choices, std::move(whole));
+                    meshes.emplace_back(checked,
+                                        file.choices,
+                                        std::move(whole));
                   }
               }
             else
@@ -457,7 +507,8 @@ namespace meshtie
             // (checked before a volume is cut out: deal.II's vertex
             // clean-up crashed on a tetrahedral volume)
             MESHTIE_REQUIRE(
-              (volume < 0 ? coarse : *whole_mesh).all_reference_cells_are_hyper_cube(),
+              (volume < 0 ? coarse : *whole_mesh)
+                .all_reference_cells_are_hyper_cube(),
               "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
                 "' contains non-hexahedral cells (tetrahedra, prisms or "
                 "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
@@ -465,7 +516,9 @@ namespace meshtie
                 "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
                 "transfinite, recombined extrusion).");
             if (volume >= 0)
-              select_volume(*whole_mesh, static_cast<types::material_id>(volume), coarse);
+              select_volume(*whole_mesh,
+                            static_cast<types::material_id>(volume),
+                            coarse);
             high_order.initialize(coarse, file, what);
             MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
                             "Body '" + parameters.name + "': the gmsh file '" +
@@ -476,11 +529,13 @@ namespace meshtie
 
     // cylinders and tubes graded along their axis: the layers of vertices
     // (uniform as generated) moved to the graded positions
-    if (!m.grading.empty() &&
-        (m.source == MeshParameters::Source::cylinder || m.source == MeshParameters::Source::tube))
+    if (!m.grading.empty() && (m.source == MeshParameters::Source::cylinder ||
+                               m.source == MeshParameters::Source::tube))
       {
-        const unsigned int  axis = m.source == MeshParameters::Source::cylinder ? 0 : 2;
-        const double        first = axis == 0 ? -m.length / 2 : 0., last = first + m.length;
+        const unsigned int axis =
+          m.source == MeshParameters::Source::cylinder ? 0 : 2;
+        const double first = axis == 0 ? -m.length / 2 : 0.,
+                     last  = first + m.length;
         std::vector<double> layers;
         for (const auto &v : coarse.get_vertices())
           layers.push_back(v[axis]);
@@ -493,12 +548,16 @@ namespace meshtie
                                  }),
                      layers.end());
         const std::vector<double> graded =
-          m.axial_positions(first, last, static_cast<unsigned int>(layers.size() - 1));
+          m.axial_positions(first,
+                            last,
+                            static_cast<unsigned int>(layers.size() - 1));
         GridTools::transform(
           [&](const Point<3> &p) {
-            Point<3>     q = p;
-            const auto   it = std::lower_bound(layers.begin(), layers.end(), p[axis] - tolerance);
-            q[axis]         = graded[it - layers.begin()];
+            Point<3>   q  = p;
+            const auto it = std::lower_bound(layers.begin(),
+                                             layers.end(),
+                                             p[axis] - tolerance);
+            q[axis]       = graded[it - layers.begin()];
             return q;
           },
           coarse);
@@ -552,17 +611,20 @@ namespace meshtie
       return;
     const auto ids = triangulation->get_boundary_ids();
     for (const auto &t : toward)
-      MESHTIE_REQUIRE(std::find(ids.begin(), ids.end(), t.first) != ids.end(),
-                      "Body '" + parameters.name + "', subsection Mesh: 'Local refinement' "
-                        "names boundary id " + std::to_string(t.first) +
-                        ", which this mesh does not have; check the name or id of the "
-                        "boundary.");
+      MESHTIE_REQUIRE(
+        std::find(ids.begin(), ids.end(), t.first) != ids.end(),
+        "Body '" + parameters.name +
+          "', subsection Mesh: 'Local refinement' "
+          "names boundary id " +
+          std::to_string(t.first) +
+          ", which this mesh does not have; check the name or id of the "
+          "boundary.");
     unsigned int levels = 0;
     for (const auto &t : toward)
       levels = std::max(levels, t.second);
     // a shared triangulation holds every cell on every rank: all mark the same
-    const bool shared =
-      dynamic_cast<parallel::shared::Triangulation<3> *>(triangulation.get()) != nullptr;
+    const bool shared = dynamic_cast<parallel::shared::Triangulation<3> *>(
+                          triangulation.get()) != nullptr;
     for (unsigned int level = 1; level <= levels; ++level)
       {
         for (const auto &cell : triangulation->active_cell_iterators())
@@ -570,7 +632,8 @@ namespace meshtie
             for (const auto face : cell->face_indices())
               if (cell->face(face)->at_boundary())
                 for (const auto &t : toward)
-                  if (t.second >= level && cell->face(face)->boundary_id() == t.first)
+                  if (t.second >= level &&
+                      cell->face(face)->boundary_id() == t.first)
                     cell->set_refine_flag();
         triangulation->execute_coarsening_and_refinement();
       }
@@ -579,13 +642,14 @@ namespace meshtie
   void
   Body::refine_adaptively(const std::vector<AdaptiveStep> &steps)
   {
-    const bool shared =
-      dynamic_cast<parallel::shared::Triangulation<3> *>(triangulation.get()) != nullptr;
+    const bool shared = dynamic_cast<parallel::shared::Triangulation<3> *>(
+                          triangulation.get()) != nullptr;
     for (const auto &step : steps)
       {
         const std::set<CellId> refine(step.refine.begin(), step.refine.end());
         for (const auto &cell : triangulation->active_cell_iterators())
-          if ((shared || cell->is_locally_owned()) && refine.count(cell->id()) > 0)
+          if ((shared || cell->is_locally_owned()) &&
+              refine.count(cell->id()) > 0)
             cell->set_refine_flag();
         triangulation->execute_coarsening_and_refinement();
       }
@@ -617,8 +681,8 @@ namespace meshtie
             const unsigned int vi = cell->vertex_index(v);
             if (moved[vi])
               continue;
-            moved[vi]         = true;
-            Point<3> &x       = cell->vertex(v);
+            moved[vi]      = true;
+            Point<3>    &x = cell->vertex(v);
             Tensor<1, 3> shift;
             for (unsigned int d = 0; d < 3; ++d)
               shift[d] = fraction * h / std::sqrt(3.) * hash_to_unit(x, d, h);
@@ -627,8 +691,10 @@ namespace meshtie
                 if (!is_box || parameters.transform.is_rotated())
                   continue;
                 // keep box boundary vertices on their (axis-parallel) faces
-                const Point<3> a = parameters.transform.apply(parameters.mesh.lower_corner);
-                const Point<3> b = parameters.transform.apply(parameters.mesh.upper_corner);
+                const Point<3> a =
+                  parameters.transform.apply(parameters.mesh.lower_corner);
+                const Point<3> b =
+                  parameters.transform.apply(parameters.mesh.upper_corner);
                 for (unsigned int d = 0; d < 3; ++d)
                   if (std::abs(x[d] - a[d]) < 1e-10 * h ||
                       std::abs(x[d] - b[d]) < 1e-10 * h)
@@ -659,7 +725,8 @@ namespace meshtie
               const unsigned int p = piece(cell);
               for (const auto i : indices)
                 if (locally_owned_dofs.is_element(i))
-                  piece_of_owned_dof[locally_owned_dofs.index_within_set(i)] = p;
+                  piece_of_owned_dof[locally_owned_dofs.index_within_set(i)] =
+                    p;
             }
       }
   }
@@ -682,13 +749,17 @@ namespace meshtie
       {
         // on top of the file's curved geometry (MappingQEulerian would
         // start from the trilinear cells)
-        auto cache = std::make_unique<MappingQCache<3>>(std::max(parameters.fe_degree, mapping_degree()));
+        auto cache = std::make_unique<MappingQCache<3>>(
+          std::max(parameters.fe_degree, mapping_degree()));
         cache->initialize(*mapping_ptr, dof_handler, node_shift, true);
         mapping_ptr = std::move(cache);
         return;
       }
-    mapping_ptr = std::make_unique<MappingQEulerian<3, LinearAlgebra::distributed::Vector<double>>>(
-      std::max(parameters.fe_degree, mapping_degree()), dof_handler, node_shift);
+    mapping_ptr = std::make_unique<
+      MappingQEulerian<3, LinearAlgebra::distributed::Vector<double>>>(
+      std::max(parameters.fe_degree, mapping_degree()),
+      dof_handler,
+      node_shift);
   }
 
   std::vector<types::boundary_id>

@@ -1,8 +1,8 @@
 #include <deal.II/base/utilities.h>
 
 #include <meshtie/base/exceptions.h>
-#include <meshtie/base/format.h>
 #include <meshtie/base/expressions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/scene/body_parameters.h>
 
 #include <algorithm>
@@ -10,14 +10,16 @@
 
 namespace meshtie
 {
-  // ------------------------------------------------------------ Boundary condition
+  // ------------------------------------------------------------ Boundary
+  // condition
   void
   BoundaryConditionParameters::declare_parameters(ParameterHandler &prm)
   {
     prm.declare_entry(
       "Type",
       "fixed",
-      Patterns::Selection("fixed|displacement|traction|force|pressure|normal displacement"),
+      Patterns::Selection(
+        "fixed|displacement|traction|force|pressure|normal displacement"),
       "'fixed': all displacement components zero. 'displacement': the "
       "components named in 'Components' follow 'Displacement'. 'traction': "
       "surface force per area 'Traction'. 'force': the total force 'Force' "
@@ -27,14 +29,15 @@ namespace meshtie
       "u . n = 0 with n the face normal, tangential motion free (a symmetry "
       "plane or a roller on a face in any orientation); where such faces meet "
       "at an edge every normal there is held.");
-    prm.declare_entry("Boundary ids",
-                      "",
-                      Patterns::Anything(),
-                      "Boundary ids (0..254) or boundary names of this body that "
-                      "the condition applies to: x0, x1, y0, y1, z0, z1 of a box, "
-                      "hull, x0, x1 of a cylinder, inner, outer, bottom, top, "
-                      "cut0, cut1 of a tube, the physical surface names of a gmsh "
-                      "file (see 'Source' in subsection Mesh). Required.");
+    prm.declare_entry(
+      "Boundary ids",
+      "",
+      Patterns::Anything(),
+      "Boundary ids (0..254) or boundary names of this body that "
+      "the condition applies to: x0, x1, y0, y1, z0, z1 of a box, "
+      "hull, x0, x1 of a cylinder, inner, outer, bottom, top, "
+      "cut0, cut1 of a tube, the physical surface names of a gmsh "
+      "file (see 'Source' in subsection Mesh). Required.");
     prm.declare_entry("Components",
                       "x, y, z",
                       Patterns::MultipleSelection("x|y|z"),
@@ -52,11 +55,12 @@ namespace meshtie
                       Patterns::Anything(),
                       "For 'traction': the surface force per area, three "
                       "expressions in x, y, z separated by semicolons.");
-    prm.declare_entry("Force",
-                      "0, 0, 0",
-                      Patterns::Anything(),
-                      "For 'force': the total force on the condition's faces, three "
-                      "numbers (units of force).");
+    prm.declare_entry(
+      "Force",
+      "0, 0, 0",
+      Patterns::Anything(),
+      "For 'force': the total force on the condition's faces, three "
+      "numbers (units of force).");
     prm.declare_entry("Pressure",
                       "0",
                       Patterns::Anything(),
@@ -68,17 +72,20 @@ namespace meshtie
   BoundaryConditionParameters::parse_parameters(ParameterHandler &prm)
   {
     const std::string t = prm.get("Type");
-    type = (t == "fixed"        ? Type::fixed :
-            t == "displacement" ? Type::displacement :
-            t == "traction"     ? Type::traction :
-            t == "force"        ? Type::force :
-            t == "pressure"     ? Type::pressure :
-                                  Type::normal_displacement);
+    type                = (t == "fixed"        ? Type::fixed :
+                           t == "displacement" ? Type::displacement :
+                           t == "traction"     ? Type::traction :
+                           t == "force"        ? Type::force :
+                           t == "pressure"     ? Type::pressure :
+                                                 Type::normal_displacement);
     boundary_ids.clear();
     boundary_names.clear();
-    for (const auto &item : Utilities::split_string_list(prm.get("Boundary ids")))
+    for (const auto &item :
+         Utilities::split_string_list(prm.get("Boundary ids")))
       {
-        const bool number = !item.empty() && item.find_first_not_of("0123456789") == std::string::npos;
+        const bool number =
+          !item.empty() &&
+          item.find_first_not_of("0123456789") == std::string::npos;
         if (!number)
           {
             boundary_names.push_back(item);
@@ -86,8 +93,9 @@ namespace meshtie
           }
         const int id = Utilities::string_to_int(item);
         MESHTIE_REQUIRE(id >= 0 && id <= 254,
-                        "Subsection 'Boundary condition " + name + "', entry 'Boundary ids': " +
-                          item + " is outside 0..254.");
+                        "Subsection 'Boundary condition " + name +
+                          "', entry 'Boundary ids': " + item +
+                          " is outside 0..254.");
         boundary_ids.push_back(static_cast<types::boundary_id>(id));
       }
     const auto comps = Utilities::split_string_list(prm.get("Components"));
@@ -99,21 +107,22 @@ namespace meshtie
     displacement = prm.get("Displacement");
     traction     = prm.get("Traction");
     {
-      const auto f = Utilities::split_string_list(prm.get("Force"), ',');
+      const auto f  = Utilities::split_string_list(prm.get("Force"), ',');
       bool       ok = f.size() == 3;
       for (unsigned int d = 0; d < 3 && ok; ++d)
         {
           char *end = nullptr;
           force[d]  = std::strtod(f[d].c_str(), &end);
-          ok        = end != f[d].c_str() && *end == '\0' && std::isfinite(force[d]);
+          ok = end != f[d].c_str() && *end == '\0' && std::isfinite(force[d]);
         }
-      MESHTIE_REQUIRE(type != Type::force || ok,
-                      "Subsection 'Boundary condition " + name + "', entry 'Force': '" +
-                        prm.get("Force") +
-                        "' is not three finite numbers separated by commas (the total "
-                        "force, for example '0, 0, -1000').");
+      MESHTIE_REQUIRE(
+        type != Type::force || ok,
+        "Subsection 'Boundary condition " + name + "', entry 'Force': '" +
+          prm.get("Force") +
+          "' is not three finite numbers separated by commas (the total "
+          "force, for example '0, 0, -1000').");
     }
-    pressure     = prm.get("Pressure");
+    pressure = prm.get("Pressure");
   }
 
   void
@@ -139,7 +148,7 @@ namespace meshtie
 
   // ------------------------------------------------------------ Body
   void
-  BodyParameters::declare_parameters(ParameterHandler &              prm,
+  BodyParameters::declare_parameters(ParameterHandler               &prm,
                                      const std::vector<std::string> &bc_names)
   {
     prm.declare_entry("Material",
@@ -191,7 +200,8 @@ namespace meshtie
     mesh.parse_parameters(prm);
     transform.parse_parameters(prm);
     boundary_conditions.clear();
-    for (const auto &bc : Utilities::split_string_list(prm.get("Boundary conditions")))
+    for (const auto &bc :
+         Utilities::split_string_list(prm.get("Boundary conditions")))
       {
         BoundaryConditionParameters p;
         p.name = bc;
@@ -206,7 +216,8 @@ namespace meshtie
     for (const auto &bc : boundary_conditions)
       any_name = any_name || !bc.boundary_names.empty();
     // (a gmsh file's names are read from its header only when asked for)
-    const auto names = any_name ? mesh.boundary_names() : std::map<std::string, types::boundary_id>();
+    const auto names = any_name ? mesh.boundary_names() :
+                                  std::map<std::string, types::boundary_id>();
     for (auto &bc : boundary_conditions)
       for (const auto &n : bc.boundary_names)
         {
@@ -215,11 +226,15 @@ namespace meshtie
             {
               std::string have;
               for (const auto &k : names)
-                have += (have.empty() ? "" : ", ") + k.first + " (" + std::to_string(k.second) + ")";
-              throw InputError("Body '" + name + "', subsection 'Boundary condition " + bc.name +
-                               "', entry 'Boundary ids': the mesh has no boundary named '" + n +
-                               "'; its names are " + (have.empty() ? std::string("none") : have) +
-                               ". Use one of them or a numeric id.");
+                have += (have.empty() ? "" : ", ") + k.first + " (" +
+                        std::to_string(k.second) + ")";
+              throw InputError(
+                "Body '" + name + "', subsection 'Boundary condition " +
+                bc.name +
+                "', entry 'Boundary ids': the mesh has no boundary named '" +
+                n + "'; its names are " +
+                (have.empty() ? std::string("none") : have) +
+                ". Use one of them or a numeric id.");
             }
           bc.boundary_ids.push_back(it->second);
         }
@@ -239,10 +254,9 @@ namespace meshtie
         for (const auto id : bc.boundary_ids)
           {
             for (const auto &other : boundary_conditions)
-              if (&other != &bc &&
-                  std::find(other.boundary_ids.begin(),
-                            other.boundary_ids.end(),
-                            id) != other.boundary_ids.end())
+              if (&other != &bc && std::find(other.boundary_ids.begin(),
+                                             other.boundary_ids.end(),
+                                             id) != other.boundary_ids.end())
                 throw InputError(
                   "Body '" + name + "': boundary id " + std::to_string(id) +
                   " has two conditions, '" + bc.name + "' and '" + other.name +

@@ -6,15 +6,16 @@ namespace meshtie
 {
   void
   GlobalDoFMap::initialize(const std::vector<const DoFHandler<3> *> &dhs,
-                           const std::vector<IndexSet> &            relevant,
-                           const MPI_Comm                           comm)
+                           const std::vector<IndexSet>              &relevant,
+                           const MPI_Comm                            comm)
   {
-    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
-    my_rank                    = Utilities::MPI::this_mpi_process(comm);
+    const unsigned int n_ranks  = Utilities::MPI::n_mpi_processes(comm);
+    my_rank                     = Utilities::MPI::this_mpi_process(comm);
     const unsigned int n_bodies = dhs.size();
 
     // owned[b][r]: number of DoFs of body b owned by rank r
-    std::vector<types::global_dof_index> my_counts(n_bodies), my_firsts(n_bodies);
+    std::vector<types::global_dof_index> my_counts(n_bodies),
+      my_firsts(n_bodies);
     for (unsigned int b = 0; b < n_bodies; ++b)
       {
         const IndexSet &o = dhs[b]->locally_owned_dofs();
@@ -23,8 +24,10 @@ namespace meshtie
       }
     const auto all_counts = Utilities::MPI::all_gather(comm, my_counts);
 
-    rank_start.assign(n_bodies, std::vector<types::global_dof_index>(n_ranks + 1));
-    global_start.assign(n_bodies, std::vector<types::global_dof_index>(n_ranks + 1));
+    rank_start.assign(n_bodies,
+                      std::vector<types::global_dof_index>(n_ranks + 1));
+    global_start.assign(n_bodies,
+                        std::vector<types::global_dof_index>(n_ranks + 1));
     body_size.resize(n_bodies);
     types::global_dof_index offset = 0;
     for (unsigned int r = 0; r < n_ranks; ++r)
@@ -52,7 +55,8 @@ namespace meshtie
     types::global_dof_index mine = 0;
     for (unsigned int b = 0; b < n_bodies; ++b)
       mine += all_counts[my_rank][b];
-    locally_owned.add_range(global_start[0][my_rank], global_start[0][my_rank] + mine);
+    locally_owned.add_range(global_start[0][my_rank],
+                            global_start[0][my_rank] + mine);
     locally_owned.compress();
 
     locally_relevant.set_size(total);

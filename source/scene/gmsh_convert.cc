@@ -72,17 +72,17 @@ namespace meshtie
               failure = last;
           }
         catch (...)
-          {
-          }
+          {}
       if (initialized)
         try
           {
             gmsh::finalize();
           }
         catch (...)
-          {
-          }
-      return failure.empty() && !std::ifstream(copy).good() ? "no file written" : failure;
+          {}
+      return failure.empty() && !std::ifstream(copy).good() ?
+               "no file written" :
+               failure;
     }
   } // namespace
 
@@ -91,18 +91,20 @@ namespace meshtie
   {
     // a temporary file of this process (gmsh writes files, not strings)
     static unsigned int counter = 0;
-    const char *        tmp     = std::getenv("TMPDIR");
-    const std::string   copy    = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
-                             "/meshtie-gmsh-" + std::to_string(::getpid()) + "-" +
-                             std::to_string(counter++) + ".msh";
+    const char         *tmp     = std::getenv("TMPDIR");
+    const std::string   copy =
+      std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
+      "/meshtie-gmsh-" + std::to_string(::getpid()) + "-" +
+      std::to_string(counter++) + ".msh";
     // in a child process: the library's readers are not made for broken
     // files (a crash or a hang there ends the child, not the run), and the
     // child calls no MPI function
     std::string failure;
     int         pipe_ends[2];
     MESHTIE_REQUIRE(::pipe(pipe_ends) == 0,
-                    what + ": cannot start reading the gmsh file '" + file_name +
-                      "' through the gmsh library (no pipe: " + std::strerror(errno) + ").");
+                    what + ": cannot start reading the gmsh file '" +
+                      file_name + "' through the gmsh library (no pipe: " +
+                      std::strerror(errno) + ").");
     std::fflush(nullptr);
     const pid_t child = ::fork();
     if (child == 0)
@@ -112,7 +114,9 @@ namespace meshtie
         std::size_t       written = 0;
         while (written < message.size())
           {
-            const ssize_t n = ::write(pipe_ends[1], message.data() + written, message.size() - written);
+            const ssize_t n = ::write(pipe_ends[1],
+                                      message.data() + written,
+                                      message.size() - written);
             if (n <= 0)
               break;
             written += n;
@@ -124,7 +128,8 @@ namespace meshtie
     if (child < 0)
       {
         ::close(pipe_ends[0]);
-        throw InputError(what + ": cannot start reading the gmsh file '" + file_name +
+        throw InputError(what + ": cannot start reading the gmsh file '" +
+                         file_name +
                          "' through the gmsh library (no child process: " +
                          std::strerror(errno) + ").");
       }
@@ -135,7 +140,8 @@ namespace meshtie
       {
         pollfd        p{pipe_ends[0], POLLIN, 0};
         const int     ready = ::poll(&p, 1, 1000);
-        const ssize_t n     = ready > 0 ? ::read(pipe_ends[0], buffer, sizeof(buffer)) : -1;
+        const ssize_t n =
+          ready > 0 ? ::read(pipe_ends[0], buffer, sizeof(buffer)) : -1;
         if (n > 0)
           failure.append(buffer, n);
         else if (ready > 0 || (ready < 0 && errno != EINTR))
@@ -150,12 +156,12 @@ namespace meshtie
     ::close(pipe_ends[0]);
     int status = 0;
     while (::waitpid(child, &status, 0) < 0 && errno == EINTR)
-      {
-      }
+      {}
     if (failure.empty() && WIFSIGNALED(status))
-      failure = "the library stopped with signal " + std::to_string(WTERMSIG(status)) +
-                " (a file it cannot parse)";
-    else if (failure.empty() && (!WIFEXITED(status) || WEXITSTATUS(status) != 0))
+      failure = "the library stopped with signal " +
+                std::to_string(WTERMSIG(status)) + " (a file it cannot parse)";
+    else if (failure.empty() &&
+             (!WIFEXITED(status) || WEXITSTATUS(status) != 0))
       failure = "(no message)";
 
     std::string text;
@@ -168,12 +174,15 @@ namespace meshtie
       }
     std::remove(copy.c_str());
     if (!failure.empty())
-      throw InputError(what + ": the gmsh library (which meshtie asks to read binary files "
-                              "and format versions other than 2.2 and 4.1) cannot read '" +
-                       file_name + "': " + failure +
-                       ". Check that gmsh itself opens it ('gmsh " + file_name + "'), and save "
-                       "it again as ASCII format 4.1 ('Mesh.MshFileVersion = 4.1; "
-                       "Mesh.Binary = 0;').");
+      throw InputError(
+        what +
+        ": the gmsh library (which meshtie asks to read binary files "
+        "and format versions other than 2.2 and 4.1) cannot read '" +
+        file_name + "': " + failure +
+        ". Check that gmsh itself opens it ('gmsh " + file_name +
+        "'), and save "
+        "it again as ASCII format 4.1 ('Mesh.MshFileVersion = 4.1; "
+        "Mesh.Binary = 0;').");
     return text;
   }
 } // namespace meshtie

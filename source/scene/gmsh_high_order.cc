@@ -17,14 +17,35 @@ namespace meshtie
   {
     // gmsh's reference hexahedron [-1, 1]^3: corners, then the mid-edge
     // nodes, the face centres and the centre (hex27; hex20 has the first 20)
-    const int corner_eta[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
-                                  {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
-    const int edge_nodes[12][2] = {{0, 1}, {0, 3}, {0, 4}, {1, 2}, {1, 5}, {2, 3},
-                                   {2, 6}, {3, 7}, {4, 5}, {4, 7}, {5, 6}, {6, 7}};
-    const int face_nodes[6][4] = {{0, 1, 2, 3}, {0, 1, 4, 5}, {0, 3, 4, 7},
-                                  {1, 2, 5, 6}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+    const int corner_eta[8][3]  = {{-1, -1, -1},
+                                   {1, -1, -1},
+                                   {1, 1, -1},
+                                   {-1, 1, -1},
+                                   {-1, -1, 1},
+                                   {1, -1, 1},
+                                   {1, 1, 1},
+                                   {-1, 1, 1}};
+    const int edge_nodes[12][2] = {{0, 1},
+                                   {0, 3},
+                                   {0, 4},
+                                   {1, 2},
+                                   {1, 5},
+                                   {2, 3},
+                                   {2, 6},
+                                   {3, 7},
+                                   {4, 5},
+                                   {4, 7},
+                                   {5, 6},
+                                   {6, 7}};
+    const int face_nodes[6][4]  = {{0, 1, 2, 3},
+                                   {0, 1, 4, 5},
+                                   {0, 3, 4, 7},
+                                   {1, 2, 5, 6},
+                                   {2, 3, 6, 7},
+                                   {4, 5, 6, 7}};
 
-    /** Reference coordinates (-1, 0, 1 in each direction) of gmsh hex node @p k. */
+    /** Reference coordinates (-1, 0, 1 in each direction) of gmsh hex node @p
+     * k. */
     std::array<int, 3>
     node_eta(const unsigned int k)
     {
@@ -34,11 +55,15 @@ namespace meshtie
           e[d] = corner_eta[k][d];
       else if (k < 20)
         for (unsigned int d = 0; d < 3; ++d)
-          e[d] = (corner_eta[edge_nodes[k - 8][0]][d] + corner_eta[edge_nodes[k - 8][1]][d]) / 2;
+          e[d] = (corner_eta[edge_nodes[k - 8][0]][d] +
+                  corner_eta[edge_nodes[k - 8][1]][d]) /
+                 2;
       else if (k < 26)
         for (unsigned int d = 0; d < 3; ++d)
-          e[d] = (corner_eta[face_nodes[k - 20][0]][d] + corner_eta[face_nodes[k - 20][2]][d] +
-                  corner_eta[face_nodes[k - 20][1]][d] + corner_eta[face_nodes[k - 20][3]][d]) /
+          e[d] = (corner_eta[face_nodes[k - 20][0]][d] +
+                  corner_eta[face_nodes[k - 20][2]][d] +
+                  corner_eta[face_nodes[k - 20][1]][d] +
+                  corner_eta[face_nodes[k - 20][3]][d]) /
                  4;
       return e;
     }
@@ -49,18 +74,22 @@ namespace meshtie
       return a == 0 ? 1 - t * t : 0.5 * t * (t + a);
     }
 
-    /** gmsh's shape function of node @p k of a hex with @p n nodes (27 or 20) at @p eta. */
+    /** gmsh's shape function of node @p k of a hex with @p n nodes (27 or 20)
+     * at @p eta. */
     double
     shape(const unsigned int n, const unsigned int k, const double *eta)
     {
       const auto a = node_eta(k);
       if (n == 27)
-        return lagrange2(a[0], eta[0]) * lagrange2(a[1], eta[1]) * lagrange2(a[2], eta[2]);
+        return lagrange2(a[0], eta[0]) * lagrange2(a[1], eta[1]) *
+               lagrange2(a[2], eta[2]);
       if (n == 8)
-        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) * (1 + a[2] * eta[2]);
+        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) *
+               (1 + a[2] * eta[2]);
       // 20-node serendipity
       if (k < 8)
-        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) * (1 + a[2] * eta[2]) *
+        return 0.125 * (1 + a[0] * eta[0]) * (1 + a[1] * eta[1]) *
+               (1 + a[2] * eta[2]) *
                (a[0] * eta[0] + a[1] * eta[1] + a[2] * eta[2] - 2);
       double v = 0.25;
       for (unsigned int d = 0; d < 3; ++d)
@@ -69,7 +98,9 @@ namespace meshtie
     }
 
     Point<3>
-    interpolate(const std::vector<Point<3>> &nodes, const unsigned int n, const double *eta)
+    interpolate(const std::vector<Point<3>> &nodes,
+                const unsigned int           n,
+                const double                *eta)
     {
       Point<3> x;
       for (unsigned int k = 0; k < n; ++k)
@@ -93,8 +124,8 @@ namespace meshtie
 
   void
   HighOrderGeometry::initialize(const Triangulation<3> &coarse,
-                                const GmshFile &        file,
-                                const std::string &     what)
+                                const GmshFile         &file,
+                                const std::string      &what)
   {
     cells.clear();
     if (file.high_order_hexes.empty())
@@ -142,32 +173,37 @@ namespace meshtie
           {
             const Point<3> xi = GeometryInfo<3>::unit_cell_vertex(v);
             for (unsigned int d = 0; d < 3; ++d)
-              if (c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] + c.A[d][2] * xi[2] !=
+              if (c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] +
+                    c.A[d][2] * xi[2] !=
                   corner_eta[g[v]][d])
-                throw InputError(what + ": the corners of the second-order element at " +
-                                 std::to_string(cell->center()[0]) + ", " +
-                                 std::to_string(cell->center()[1]) + ", " +
-                                 std::to_string(cell->center()[2]) +
-                                 " are not ordered as a gmsh hexahedron.");
+                throw InputError(
+                  what + ": the corners of the second-order element at " +
+                  std::to_string(cell->center()[0]) + ", " +
+                  std::to_string(cell->center()[1]) + ", " +
+                  std::to_string(cell->center()[2]) +
+                  " are not ordered as a gmsh hexahedron.");
           }
         // every node near where the corners put it: a node order that is
         // not gmsh's or a tangled element would give a wrong geometry
-        const unsigned int n = nodes.size();
+        const unsigned int n        = nodes.size();
         double             diameter = 0;
         for (unsigned int a = 0; a < 8; ++a)
           for (unsigned int b = a + 1; b < 8; ++b)
             diameter = std::max(diameter, nodes[a].distance(nodes[b]));
         for (unsigned int k = 8; k < n; ++k)
           {
-            const auto   e = node_eta(k);
-            const double eta[3] = {double(e[0]), double(e[1]), double(e[2])};
+            const auto     e      = node_eta(k);
+            const double   eta[3] = {double(e[0]), double(e[1]), double(e[2])};
             const Point<3> trilinear = interpolate(nodes, 8, eta);
             if (nodes[k].distance(trilinear) > 0.3 * diameter)
               throw InputError(
-                what + ": node " + std::to_string(k + 1) + " of the second-order element "
-                "with corners at " + std::to_string(nodes[0][0]) + ", " +
-                std::to_string(nodes[0][1]) + ", " + std::to_string(nodes[0][2]) +
-                " ... lies " + std::to_string(nodes[k].distance(trilinear) / diameter) +
+                what + ": node " + std::to_string(k + 1) +
+                " of the second-order element "
+                "with corners at " +
+                std::to_string(nodes[0][0]) + ", " +
+                std::to_string(nodes[0][1]) + ", " +
+                std::to_string(nodes[0][2]) + " ... lies " +
+                std::to_string(nodes[k].distance(trilinear) / diameter) +
                 " element diameters from where its corners put it: the element is "
                 "tangled or its nodes are not in gmsh's order.");
           }
@@ -186,7 +222,8 @@ namespace meshtie
     for (const auto &cell : coarse.cell_iterators_on_level(0))
       for (const auto f : cell->face_indices())
         {
-          if (cell->at_boundary(f) || cell->neighbor(f)->index() < cell->index())
+          if (cell->at_boundary(f) ||
+              cell->neighbor(f)->index() < cell->index())
             continue;
           const auto other = cell->neighbor(f);
           if (!cells[cell->index()].curved && !cells[other->index()].curved)
@@ -211,11 +248,12 @@ namespace meshtie
           const auto corners = [](const Cell &c, const Point<3> &xi) {
             Point<3> x;
             for (unsigned int v = 0; v < 8; ++v)
-              x += GeometryInfo<3>::d_linear_shape_function(xi, v) * c.vertices[v];
+              x +=
+                GeometryInfo<3>::d_linear_shape_function(xi, v) * c.vertices[v];
             return x;
           };
-          const Cell &a = cells[cell->index()], &b = cells[other->index()];
-          const auto  xa = face_points(f), xb = face_points(nf);
+          const Cell  &a = cells[cell->index()], &b = cells[other->index()];
+          const auto   xa = face_points(f), xb = face_points(nf);
           const double size = cell->minimum_vertex_distance();
           for (const auto &pa : xa)
             {
@@ -225,18 +263,20 @@ namespace meshtie
                   {
                     const Point<3> ya = position(cell->index(), pa),
                                    yb = position(other->index(), pb);
-                    const double gap = ya.distance(yb);
+                    const double gap  = ya.distance(yb);
                     if (gap > 1e-6 * size)
                       {
                         std::ostringstream o;
                         o.precision(6);
                         o << what << ": the second-order cells centred at ("
-                          << cell->center()[0] << ", " << cell->center()[1] << ", "
-                          << cell->center()[2] << ") and (" << other->center()[0] << ", "
-                          << other->center()[1] << ", " << other->center()[2]
+                          << cell->center()[0] << ", " << cell->center()[1]
+                          << ", " << cell->center()[2] << ") and ("
+                          << other->center()[0] << ", " << other->center()[1]
+                          << ", " << other->center()[2]
                           << ") share the corners of a face but not its other nodes: at ("
-                          << ya[0] << ", " << ya[1] << ", " << ya[2] << ") their faces are "
-                          << gap << " apart (" << gap / size
+                          << ya[0] << ", " << ya[1] << ", " << ya[2]
+                          << ") their faces are " << gap << " apart ("
+                          << gap / size
                           << " of the cell size). The body would have a gap or an overlap "
                              "there while its displacement stays continuous. If the cells "
                              "are meant to be joined, give them the same face nodes (in "
@@ -250,7 +290,8 @@ namespace meshtie
   }
 
   Point<3>
-  HighOrderGeometry::position(const unsigned int coarse_index, const Point<3> &xi) const
+  HighOrderGeometry::position(const unsigned int coarse_index,
+                              const Point<3>    &xi) const
   {
     const Cell &c = cells[coarse_index];
     if (!c.curved)
@@ -262,13 +303,14 @@ namespace meshtie
       }
     double eta[3];
     for (unsigned int d = 0; d < 3; ++d)
-      eta[d] = c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] + c.A[d][2] * xi[2];
+      eta[d] =
+        c.eta0[d] + c.A[d][0] * xi[0] + c.A[d][1] * xi[1] + c.A[d][2] * xi[2];
     return interpolate(c.nodes, c.nodes.size(), eta);
   }
 
   std::vector<Point<3>>
   HighOrderGeometry::positions(const Triangulation<3>::cell_iterator &cell,
-                               const std::vector<Point<3>> &          xi) const
+                               const std::vector<Point<3>>           &xi) const
   {
     // the cell in its coarse ancestor's unit coordinates, x = o + s xi:
     // child i of a cell covers [o, o + 1/2]^3 of its parent,

@@ -7,6 +7,8 @@
 #include <meshtie/scene/gmsh_convert.h>
 #include <meshtie/scene/gmsh_reader.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,7 +16,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sys/stat.h>
 #include <sstream>
 #include <unordered_map>
 
@@ -25,9 +26,9 @@ namespace meshtie
     /** What a gmsh element type becomes at first order. */
     struct Lowering
     {
-      int type;     // the first-order type
-      int corners;  // nodes kept
-      int nodes;    // nodes of the element
+      int type;    // the first-order type
+      int corners; // nodes kept
+      int nodes;   // nodes of the element
     };
 
     bool
@@ -105,21 +106,24 @@ namespace meshtie
   check_gmsh_file(const std::string &file_name, const std::string &what)
   {
     std::ifstream in(file_name, std::ios::binary);
-    MESHTIE_REQUIRE(in.good(), what + ": cannot open the gmsh file '" + file_name + "'.");
+    MESHTIE_REQUIRE(in.good(),
+                    what + ": cannot open the gmsh file '" + file_name + "'.");
     {
       // gzip (gmsh writes .msh.gz when asked): its magic bytes 1f 8b
       char magic[2] = {0, 0};
       in.read(magic, 2);
-      MESHTIE_REQUIRE(!(in.gcount() == 2 && static_cast<unsigned char>(magic[0]) == 0x1f &&
-                        static_cast<unsigned char>(magic[1]) == 0x8b),
-                      what + ": cannot read the gmsh file '" + file_name +
-                        "' ('File name' in subsection Mesh): it is gzip-compressed; "
-                        "uncompress it first ('gunzip -k " + file_name + "').");
+      MESHTIE_REQUIRE(
+        !(in.gcount() == 2 && static_cast<unsigned char>(magic[0]) == 0x1f &&
+          static_cast<unsigned char>(magic[1]) == 0x8b),
+        what + ": cannot read the gmsh file '" + file_name +
+          "' ('File name' in subsection Mesh): it is gzip-compressed; "
+          "uncompress it first ('gunzip -k " +
+          file_name + "').");
       in.clear();
       in.seekg(0);
     }
     std::vector<std::string> lines;
-    const auto split = [&lines](std::istream &text) {
+    const auto               split = [&lines](std::istream &text) {
       lines.clear();
       for (std::string line; std::getline(text, line);)
         {
@@ -137,7 +141,7 @@ namespace meshtie
       {
         std::istringstream format(lines[1]);
         double             version = 0, file_type = 0;
-        const auto written_by_gmsh = [](const double v) {
+        const auto         written_by_gmsh = [](const double v) {
           for (const double w : {2.0, 2.1, 2.2, 3.0, 4.0, 4.1})
             if (v == w)
               return true;
@@ -147,44 +151,48 @@ namespace meshtie
             (file_type == 1 || (version != 2.2 && version != 4.1)))
           {
             const std::string original =
-              file_type == 1 ? std::string("a binary file") :
-                               "format " + lines[1].substr(0, lines[1].find(' '));
+              file_type == 1 ?
+                std::string("a binary file") :
+                "format " + lines[1].substr(0, lines[1].find(' '));
             std::istringstream text(gmsh_ascii_text(file_name, what));
             split(text);
-            converted = " (" + original +
-                        ", read through the gmsh library's ASCII 4.1 conversion: line "
-                        "numbers are that conversion's)";
+            converted =
+              " (" + original +
+              ", read through the gmsh library's ASCII 4.1 conversion: line "
+              "numbers are that conversion's)";
           }
       }
 
     const auto checked = std::make_shared<CheckedGmshFile>();
     checked->file_name = file_name;
     checked->converted = converted;
-    std::ostringstream                    out;
-    std::unordered_map<long, Point<3>>    nodes;
-    std::vector<std::vector<long>>        hex_node_tags;
-    std::vector<int>                      hex_types;
-    double                                version = 0;
-    const auto fail = [&](const std::string &why) {
-      throw InputError(what + ": cannot read the gmsh file '" + file_name + "'" + converted +
+    std::ostringstream                 out;
+    std::unordered_map<long, Point<3>> nodes;
+    std::vector<std::vector<long>>     hex_node_tags;
+    std::vector<int>                   hex_types;
+    double                             version = 0;
+    const auto                         fail    = [&](const std::string &why) {
+      throw InputError(what + ": cannot read the gmsh file '" + file_name +
+                       "'" + converted +
                        " ('File name' in subsection Mesh): " + why);
     };
     // the numbers of a line, every word of it a whole finite number (a word
     // that is not, '1e999', '0.5x', 'nan', is a broken file: deal.II's own
     // reader would stop there and read garbage after it)
-    std::size_t i = 0;
-    const auto numbers = [&](const std::string &line) {
+    std::size_t i       = 0;
+    const auto  numbers = [&](const std::string &line) {
       std::istringstream  s(line);
       std::vector<double> v;
       for (std::string word; s >> word;)
         {
-          char *       end = nullptr;
+          char        *end = nullptr;
           const double x   = std::strtod(word.c_str(), &end);
           if (end != word.c_str() + word.size() || !std::isfinite(x))
-            throw InputError(what + ": cannot read the gmsh file '" + file_name + "'" +
-                             converted + " ('File name' in subsection Mesh): line " + std::to_string(i) +
-                             " '" + line + "' has '" + word +
-                             "' where a finite number belongs.");
+            throw InputError(what + ": cannot read the gmsh file '" +
+                             file_name + "'" + converted +
+                             " ('File name' in subsection Mesh): line " +
+                             std::to_string(i) + " '" + line + "' has '" +
+                             word + "' where a finite number belongs.");
           v.push_back(x);
         }
       return v;
@@ -199,7 +207,9 @@ namespace meshtie
     // a count of the file (nodes, elements, blocks, tags): a whole number
     // that the lines left can hold (a negative or huge count is a broken
     // file, not a request for memory)
-    const auto count = [&](const double x, const std::string &name, const std::size_t at_most) {
+    const auto count = [&](const double       x,
+                           const std::string &name,
+                           const std::size_t  at_most) {
       if (!(x >= 0 && x == std::floor(x) && x <= static_cast<double>(at_most)))
         {
           std::ostringstream o;
@@ -213,16 +223,23 @@ namespace meshtie
         }
       return static_cast<long>(x);
     };
-    const auto lines_left = [&]() { return lines.size() - std::min(i, lines.size()); };
+    const auto lines_left = [&]() {
+      return lines.size() - std::min(i, lines.size());
+    };
     // tags, types and node references: whole numbers deal.II's reader can
     // hold in an int (1e20 made it write past its arrays)
-    const auto whole = [&](const std::vector<double> &v, const std::size_t from,
-                           const std::size_t to, const std::string &l, const std::string &what_) {
+    const auto whole = [&](const std::vector<double> &v,
+                           const std::size_t          from,
+                           const std::size_t          to,
+                           const std::string         &l,
+                           const std::string         &what_) {
       for (std::size_t k = from; k < std::min(to, v.size()); ++k)
-        if (!(std::isfinite(v[k]) && v[k] >= 0 && v[k] <= 2147483647. && v[k] == std::floor(v[k])))
+        if (!(std::isfinite(v[k]) && v[k] >= 0 && v[k] <= 2147483647. &&
+              v[k] == std::floor(v[k])))
           {
             std::ostringstream o;
-            o << "the " << what_ << " of '" << l << "' (line " << i << ") include " << v[k]
+            o << "the " << what_ << " of '" << l << "' (line " << i
+              << ") include " << v[k]
               << "; tags, types and node numbers are whole numbers from 0 to 2147483647.";
             fail(o.str());
           }
@@ -237,7 +254,7 @@ namespace meshtie
     // the text written so far becomes a fixed piece, with the hexahedra
     // recorded since the last piece
     std::size_t hexes_flushed = 0;
-    const auto  flush = [&]() {
+    const auto  flush         = [&]() {
       CheckedGmshFile::Piece p;
       p.text        = out.str();
       p.hex_begin   = hexes_flushed;
@@ -261,17 +278,18 @@ namespace meshtie
               {
                 if (line.substr(4) != open_section)
                   fail("'" + line + "'" + here + " closes no open section" +
-                       (open_section.empty() ? std::string(".") :
-                                               "; $" + open_section + " (line " +
-                                                 std::to_string(opened_at) + ") is open."));
+                       (open_section.empty() ?
+                          std::string(".") :
+                          "; $" + open_section + " (line " +
+                            std::to_string(opened_at) + ") is open."));
                 open_section.clear();
               }
             else
               {
                 if (!open_section.empty())
-                  fail("section $" + open_section + " (line " + std::to_string(opened_at) +
-                       ") is not closed by $End" + open_section + " before '" + line + "'" +
-                       here + ".");
+                  fail("section $" + open_section + " (line " +
+                       std::to_string(opened_at) + ") is not closed by $End" +
+                       open_section + " before '" + line + "'" + here + ".");
                 open_section = line.substr(1);
                 opened_at    = i;
               }
@@ -291,18 +309,24 @@ namespace meshtie
                 // (not a number at all: no gmsh file, a clearer message)
               }
             if (v.size() < 2)
-              fail("the $MeshFormat line '" + f + "' is not 'version file-type data-size'.");
+              fail("the $MeshFormat line '" + f +
+                   "' is not 'version file-type data-size'.");
             version = v[0];
             // (binary files and the other versions gmsh writes came here
             // converted: what is left is no gmsh file)
-            if (!(std::abs(version - 2.2) < 1e-9 || std::abs(version - 4.1) < 1e-9))
-              fail("the $MeshFormat line '" + f + "' names format version " + num(version) +
-                   ", which gmsh does not write (it writes 2.0, 2.1, 2.2, 3.0, 4.0 and 4.1; "
-                   "save the mesh again with 'Mesh.MshFileVersion = 4.1').");
+            if (!(std::abs(version - 2.2) < 1e-9 ||
+                  std::abs(version - 4.1) < 1e-9))
+              fail(
+                "the $MeshFormat line '" + f + "' names format version " +
+                num(version) +
+                ", which gmsh does not write (it writes 2.0, 2.1, 2.2, 3.0, 4.0 and 4.1; "
+                "save the mesh again with 'Mesh.MshFileVersion = 4.1').");
             if (v[1] != 0)
-              fail("the $MeshFormat line '" + f + "' names file type " + num(v[1]) +
-                   ", which is neither 0 (ASCII) nor 1 (binary); save the mesh again "
-                   "with gmsh.");
+              fail(
+                "the $MeshFormat line '" + f + "' names file type " +
+                num(v[1]) +
+                ", which is neither 0 (ASCII) nor 1 (binary); save the mesh again "
+                "with gmsh.");
           }
         else if (line == "$PhysicalNames")
           {
@@ -315,7 +339,8 @@ namespace meshtie
                 std::istringstream ls(l);
                 int                dim = 0, tag = 0;
                 const auto         a = l.find('"'), b = l.rfind('"');
-                const auto v = numbers(l.substr(0, a == std::string::npos ? l.size() : a));
+                const auto         v =
+                  numbers(l.substr(0, a == std::string::npos ? l.size() : a));
                 if (v.size() == 1)
                   continue; // the count
                 whole(v, 0, 2, l, "dimension and tag");
@@ -332,25 +357,31 @@ namespace meshtie
             out << h << '\n';
             const auto hv = numbers(h);
             if (hv.size() < 4)
-              fail("the $Entities header '" + h + "' is not 'points curves surfaces volumes'.");
+              fail("the $Entities header '" + h +
+                   "' is not 'points curves surfaces volumes'.");
             std::array<long, 4> n_entities;
             for (unsigned int d = 0; d < 4; ++d)
-              n_entities[d] = count(hv[d], "entity count of $Entities", lines_left());
+              n_entities[d] =
+                count(hv[d], "entity count of $Entities", lines_left());
             const char *kind[4] = {"point", "curve", "surface", "volume"};
             for (int dim = 0; dim < 4; ++dim)
               for (long k = 0; k < n_entities[dim]; ++k)
                 {
-                  const std::string &l  = next();
-                  const auto         v  = numbers(l);
-                  const std::size_t  at = dim == 0 ? 4 : 7; // where numPhysicalTags is
+                  const std::string &l = next();
+                  const auto         v = numbers(l);
+                  const std::size_t  at =
+                    dim == 0 ? 4 : 7; // where numPhysicalTags is
                   if (v.size() < at + 1)
-                    fail(std::string(kind[dim]) + " entity line '" + l + "' (line " +
-                         std::to_string(i) + ") is not 'tag " +
-                         (dim == 0 ? "x y z" : "min-x min-y min-z max-x max-y max-z") +
+                    fail(std::string(kind[dim]) + " entity line '" + l +
+                         "' (line " + std::to_string(i) + ") is not 'tag " +
+                         (dim == 0 ? "x y z" :
+                                     "min-x min-y min-z max-x max-y max-z") +
                          " physical-tag-count physical-tags ...'.");
                   whole(v, 0, 1, l, "entity tag");
                   const std::size_t np = static_cast<std::size_t>(
-                    count(v[at], "physical tag count of entity line '" + l + "'", v.size() - at - 1));
+                    count(v[at],
+                          "physical tag count of entity line '" + l + "'",
+                          v.size() - at - 1));
                   whole(v, at + 1, at + 1 + np, l, "physical tags");
                   if (np < 2)
                     {
@@ -366,11 +397,12 @@ namespace meshtie
                   CheckedGmshFile::Piece p;
                   p.kind   = CheckedGmshFile::Piece::Kind::entity_line;
                   p.choice = static_cast<int>(checked->choices.size());
-                  checked->choices.push_back({dim,
-                                              std::string(kind[dim]) + " entity " +
-                                                std::to_string(static_cast<long>(v[0])) +
-                                                " (line " + std::to_string(i) + ")",
-                                              tags});
+                  checked->choices.push_back(
+                    {dim,
+                     std::string(kind[dim]) + " entity " +
+                       std::to_string(static_cast<long>(v[0])) + " (line " +
+                       std::to_string(i) + ")",
+                     tags});
                   std::istringstream       ls(l);
                   std::vector<std::string> w;
                   for (std::string x; ls >> x;)
@@ -393,7 +425,8 @@ namespace meshtie
               {
                 if (hv.empty())
                   fail("the $Nodes section has no node count.");
-                const long n = count(hv[0], "node count of $Nodes", lines_left());
+                const long n =
+                  count(hv[0], "node count of $Nodes", lines_left());
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
@@ -408,27 +441,36 @@ namespace meshtie
             else
               {
                 if (hv.size() < 4)
-                  fail("the $Nodes header '" + h + "' is not 'blocks nodes min max'.");
-                const long n_blocks = count(hv[0], "block count of $Nodes", lines_left());
-                const long n_total  = count(hv[1], "node count of $Nodes", lines_left());
-                long       n_read   = 0;
+                  fail("the $Nodes header '" + h +
+                       "' is not 'blocks nodes min max'.");
+                const long n_blocks =
+                  count(hv[0], "block count of $Nodes", lines_left());
+                const long n_total =
+                  count(hv[1], "node count of $Nodes", lines_left());
+                long n_read = 0;
                 for (long b = 0; b < n_blocks; ++b)
                   {
                     const std::string &bh = next();
                     out << bh << '\n';
                     const auto bv = numbers(bh);
                     if (bv.size() < 4)
-                      fail("node block header '" + bh + "' is not 'dim tag parametric n'.");
+                      fail("node block header '" + bh +
+                           "' is not 'dim tag parametric n'.");
                     whole(bv, 0, 2, bh, "dimension and entity tag");
                     if (bv[2] != 0)
-                      fail("its nodes carry parametric coordinates (node block '" + bh +
-                           "'), which meshtie does not read; save without them "
-                           "('Mesh.SaveParametric = 0', no '-save_parametric').");
-                    const long        n = count(bv[3], "node count of block '" + bh + "'", lines_left() / 2);
+                      fail(
+                        "its nodes carry parametric coordinates (node block '" +
+                        bh +
+                        "'), which meshtie does not read; save without them "
+                        "('Mesh.SaveParametric = 0', no '-save_parametric').");
+                    const long n = count(bv[3],
+                                         "node count of block '" + bh + "'",
+                                         lines_left() / 2);
                     n_read += n;
                     if (n_read > n_total)
-                      fail("its node blocks hold more nodes than the $Nodes header '" + h +
-                           "' says (" + std::to_string(n_total) + ").");
+                      fail(
+                        "its node blocks hold more nodes than the $Nodes header '" +
+                        h + "' says (" + std::to_string(n_total) + ").");
                     std::vector<long> tags(n);
                     for (long k = 0; k < n; ++k)
                       {
@@ -440,7 +482,8 @@ namespace meshtie
                         whole(t, 0, 1, l, "node tag");
                         if (!(t[0] >= hv[2] && t[0] <= hv[3]))
                           fail("node tag " + l + " is outside the range " +
-                               std::to_string(static_cast<long>(hv[2])) + " .. " +
+                               std::to_string(static_cast<long>(hv[2])) +
+                               " .. " +
                                std::to_string(static_cast<long>(hv[3])) +
                                " that the $Nodes header '" + h + "' gives.");
                         tags[k] = static_cast<long>(t[0]);
@@ -467,7 +510,8 @@ namespace meshtie
             const std::string h = next();
             out << h << '\n';
             const auto hv   = numbers(h);
-            const auto keep = [&](const std::string &l, const std::size_t n_first) {
+            const auto keep = [&](const std::string &l,
+                                  const std::size_t  n_first) {
               // the first n_first numbers of the line, as written
               std::istringstream s(l);
               std::string        w, r;
@@ -478,22 +522,28 @@ namespace meshtie
             const auto lower = [&](const int type) {
               Lowering l;
               if (!lowering(type, l))
-                fail("gmsh element type " + std::to_string(type) +
-                     " (third or higher order, or not a standard element) is not "
-                     "supported; mesh with 'Mesh.ElementOrder = 1' or '= 2'.");
+                fail(
+                  "gmsh element type " + std::to_string(type) +
+                  " (third or higher order, or not a standard element) is not "
+                  "supported; mesh with 'Mesh.ElementOrder = 1' or '= 2'.");
               return l;
             };
             // every node an element names must be in $Nodes (deal.II's
             // reader crashed on a corner that was not)
-            const auto known = [&](const std::vector<double> &v, const std::size_t first,
-                                   const unsigned int n, const std::string &l) {
+            const auto known = [&](const std::vector<double> &v,
+                                   const std::size_t          first,
+                                   const unsigned int         n,
+                                   const std::string         &l) {
               for (unsigned int k = 0; k < n; ++k)
                 if (nodes.find(static_cast<long>(v[first + k])) == nodes.end())
                   fail("element line '" + l + "' refers to node " +
                        std::to_string(static_cast<long>(v[first + k])) +
-                       ", which is not in $Nodes (line " + std::to_string(i) + ").");
+                       ", which is not in $Nodes (line " + std::to_string(i) +
+                       ").");
             };
-            const auto record = [&](const int type, const std::vector<double> &v, const std::size_t first) {
+            const auto record = [&](const int                  type,
+                                    const std::vector<double> &v,
+                                    const std::size_t          first) {
               if (type != 12 && type != 17)
                 return;
               const unsigned int n = type == 12 ? 27 : 20;
@@ -507,7 +557,8 @@ namespace meshtie
               {
                 if (hv.empty())
                   fail("the $Elements section has no element count.");
-                const long n = count(hv[0], "element count of $Elements", lines_left());
+                const long n =
+                  count(hv[0], "element count of $Elements", lines_left());
                 // format 2.2 writes an element once per physical group it is
                 // in: the copies (same type, same nodes) are one element, read
                 // with the group the run uses
@@ -519,21 +570,25 @@ namespace meshtie
                   std::string         lowered;
                   std::size_t         line;
                 };
-                std::vector<Element>                                      elements;
-                std::map<std::pair<int, std::vector<long>>, std::vector<std::size_t>> copies;
+                std::vector<Element> elements;
+                std::map<std::pair<int, std::vector<long>>,
+                         std::vector<std::size_t>>
+                  copies;
                 for (long k = 0; k < n; ++k)
                   {
                     const std::string &l = next();
                     const auto         v = numbers(l);
                     if (v.size() < 3)
-                      fail("element line '" + l + "' is not 'tag type n-tags ...'.");
+                      fail("element line '" + l +
+                           "' is not 'tag type n-tags ...'.");
                     whole(v, 0, 2, l, "element tag and type");
                     const int      type   = static_cast<int>(v[1]);
                     const Lowering low    = lower(type);
-                    const auto     n_tags = static_cast<std::size_t>(
-                      count(v[2], "tag count of element line '" + l + "'", v.size()));
+                    const auto     n_tags = static_cast<std::size_t>(count(
+                      v[2], "tag count of element line '" + l + "'", v.size()));
                     if (v.size() < 3 + n_tags + low.nodes)
-                      fail("element line '" + l + "' has fewer nodes than its type.");
+                      fail("element line '" + l +
+                           "' has fewer nodes than its type.");
                     whole(v, 3, 3 + n_tags + low.nodes, l, "tags and nodes");
                     known(v, 3 + n_tags, low.nodes, l);
                     std::string r = keep(l, 3 + n_tags + low.corners);
@@ -563,19 +618,23 @@ namespace meshtie
                 for (const auto &c : copies)
                   if (c.second.size() > 1)
                     {
-                      const Lowering low = lower(c.first.first);
-                      const int      dim = low.type == 15 ? 0 : low.type == 1 ? 1 :
-                                           low.type <= 3   ? 2 : 3;
+                      const Lowering   low = lower(c.first.first);
+                      const int        dim = low.type == 15 ? 0 :
+                                             low.type == 1  ? 1 :
+                                             low.type <= 3  ? 2 :
+                                                              3;
                       std::vector<int> tags;
                       for (const auto e : c.second)
                         {
                           tags.push_back(elements[e].physical);
-                          choice_of[e] = static_cast<int>(checked->choices.size());
+                          choice_of[e] =
+                            static_cast<int>(checked->choices.size());
                         }
                       const Element &first = elements[c.second[0]];
                       checked->choices.push_back(
                         {dim,
-                         "element " + std::to_string(static_cast<long>(first.v[0])) +
+                         "element " +
+                           std::to_string(static_cast<long>(first.v[0])) +
                            " (line " + std::to_string(first.line) +
                            ", written once per physical group it is in)",
                          tags});
@@ -612,33 +671,42 @@ namespace meshtie
             else
               {
                 if (hv.size() < 4)
-                  fail("the $Elements header '" + h + "' is not 'blocks elements min max'.");
-                const long n_blocks = count(hv[0], "block count of $Elements", lines_left());
-                const long n_total  = count(hv[1], "element count of $Elements", lines_left());
-                long       n_read   = 0;
+                  fail("the $Elements header '" + h +
+                       "' is not 'blocks elements min max'.");
+                const long n_blocks =
+                  count(hv[0], "block count of $Elements", lines_left());
+                const long n_total =
+                  count(hv[1], "element count of $Elements", lines_left());
+                long n_read = 0;
                 for (long b = 0; b < n_blocks; ++b)
                   {
                     const std::string &bh = next();
                     const auto         bv = numbers(bh);
                     if (bv.size() < 4)
-                      fail("element block header '" + bh + "' is not 'dim tag type n'.");
+                      fail("element block header '" + bh +
+                           "' is not 'dim tag type n'.");
                     whole(bv, 0, 3, bh, "dimension, entity tag and type");
                     const int      type = static_cast<int>(bv[2]);
                     const Lowering low  = lower(type);
                     const long     n_elements =
-                      count(bv[3], "element count of block '" + bh + "'", lines_left());
+                      count(bv[3],
+                            "element count of block '" + bh + "'",
+                            lines_left());
                     n_read += n_elements;
                     if (n_read > n_total)
-                      fail("its element blocks hold more elements than the $Elements header '" +
-                           h + "' says (" + std::to_string(n_total) + ").");
-                    out << static_cast<long>(bv[0]) << ' ' << static_cast<long>(bv[1]) << ' '
-                        << low.type << ' ' << n_elements << '\n';
+                      fail(
+                        "its element blocks hold more elements than the $Elements header '" +
+                        h + "' says (" + std::to_string(n_total) + ").");
+                    out << static_cast<long>(bv[0]) << ' '
+                        << static_cast<long>(bv[1]) << ' ' << low.type << ' '
+                        << n_elements << '\n';
                     for (long k = 0; k < n_elements; ++k)
                       {
                         const std::string &l = next();
                         const auto         v = numbers(l);
                         if (v.size() < 1 + static_cast<std::size_t>(low.nodes))
-                          fail("element line '" + l + "' has fewer nodes than its type.");
+                          fail("element line '" + l +
+                               "' has fewer nodes than its type.");
                         whole(v, 0, 1 + low.nodes, l, "element tag and nodes");
                         known(v, 1, low.nodes, l);
                         record(type, v, 1);
@@ -688,7 +756,8 @@ namespace meshtie
     if (stat(file_name.c_str(), &s) != 0)
       return check_gmsh_file(file_name, what); // (which says what is wrong)
     const std::string key = file_name + '\n' + std::to_string(s.st_dev) + ' ' +
-                            std::to_string(s.st_ino) + ' ' + std::to_string(s.st_size) + ' ' +
+                            std::to_string(s.st_ino) + ' ' +
+                            std::to_string(s.st_size) + ' ' +
                             std::to_string(s.st_mtim.tv_sec) + '.' +
                             std::to_string(s.st_mtim.tv_nsec);
     static std::map<std::string, std::shared_ptr<const CheckedGmshFile>> read;
@@ -702,39 +771,51 @@ namespace meshtie
 
 
   GmshFile
-  lower_gmsh_file(const CheckedGmshFile &checked, const std::string &what, const GmshGroups &groups)
+  lower_gmsh_file(const CheckedGmshFile &checked,
+                  const std::string     &what,
+                  const GmshGroups      &groups)
   {
     const auto fail = [&](const std::string &why) {
-      throw InputError(what + ": cannot read the gmsh file '" + checked.file_name + "'" +
-                       checked.converted + " ('File name' in subsection Mesh): " + why);
+      throw InputError(what + ": cannot read the gmsh file '" +
+                       checked.file_name + "'" + checked.converted +
+                       " ('File name' in subsection Mesh): " + why);
     };
     const auto group = [&](const int dim, const int tag) {
       const auto        it = checked.physical_names.find({dim, tag});
       const std::string t  = std::to_string(tag);
-      return it != checked.physical_names.end() ? "'" + it->second + "' (" + t + ")" : "tag " + t;
+      return it != checked.physical_names.end() ?
+               "'" + it->second + "' (" + t + ")" :
+               "tag " + t;
     };
     // the one physical group an entity in several is read with: the one of
     // them the run uses (its first where it uses none: no name finds it)
-    const auto choose = [&](const int dim, const std::string &entity, const std::vector<int> &tags) {
-      const std::set<int> *used = dim == 3 ? &groups.volumes : dim == 2 ? &groups.surfaces : nullptr;
-      std::vector<int> hits;
+    const auto choose = [&](const int               dim,
+                            const std::string      &entity,
+                            const std::vector<int> &tags) {
+      const std::set<int> *used = dim == 3 ? &groups.volumes :
+                                  dim == 2 ? &groups.surfaces :
+                                             nullptr;
+      std::vector<int>     hits;
       for (const int t : tags)
         if (used != nullptr && used->count(t) > 0 &&
             std::find(hits.begin(), hits.end(), t) == hits.end())
           hits.push_back(t);
       if (hits.size() >= 2)
         {
-          const std::string both = group(dim, hits[0]) + " and " + group(dim, hits[1]);
+          const std::string both =
+            group(dim, hits[0]) + " and " + group(dim, hits[1]);
           if (dim == 3)
-            fail(entity + " is in the physical volumes " + both +
-                 ", which are both bodies of this run ('Bodies from file' makes a body of "
-                 "every named physical volume, 'Physical volume' of a body names one); a "
-                 "cell belongs to one body. Keep the entity in one of them, or read the "
-                 "bodies with 'Physical volume' set to groups that do not share entities.");
-          fail(entity + " is in the physical surfaces " + both +
-               ", which both carry a condition, a contact surface or a local refinement "
-               "of this body; a face takes one of them. Give the shared surface a "
-               "physical group of its own and name that group where it is meant.");
+            fail(
+              entity + " is in the physical volumes " + both +
+              ", which are both bodies of this run ('Bodies from file' makes a body of "
+              "every named physical volume, 'Physical volume' of a body names one); a "
+              "cell belongs to one body. Keep the entity in one of them, or read the "
+              "bodies with 'Physical volume' set to groups that do not share entities.");
+          fail(
+            entity + " is in the physical surfaces " + both +
+            ", which both carry a condition, a contact surface or a local refinement "
+            "of this body; a face takes one of them. Give the shared surface a "
+            "physical group of its own and name that group where it is meant.");
         }
       return hits.size() == 1 ? hits[0] : tags[0];
     };
@@ -753,8 +834,9 @@ namespace meshtie
         if (p.kind == Kind::fixed)
           file.first_order_text += p.text;
         else if (p.kind == Kind::entity_line)
-          file.first_order_text +=
-            p.text + "1 " + std::to_string(file.choices[p.choice]) + p.suffix + '\n';
+          file.first_order_text += p.text + "1 " +
+                                   std::to_string(file.choices[p.choice]) +
+                                   p.suffix + '\n';
         else
           {
             // the first copy in the chosen group
@@ -777,7 +859,9 @@ namespace meshtie
 
 
   GmshFile
-  read_gmsh_file(const std::string &file_name, const std::string &what, const GmshGroups &groups)
+  read_gmsh_file(const std::string &file_name,
+                 const std::string &what,
+                 const GmshGroups  &groups)
   {
     return lower_gmsh_file(*check_gmsh_file(file_name, what), what, groups);
   }

@@ -31,40 +31,40 @@ namespace meshtie
                       "Mass density, in mass per volume of the consistent "
                       "unit system. Multiplies the gravity acceleration of "
                       "subsection Loads.");
-    prm.declare_entry("Formulation",
-                      "automatic",
-                      Patterns::Selection("automatic|displacement|mixed"),
-                      "'displacement': the displacement-only formulation. 'mixed': "
-                      "the mixed u-p formulation, with the dilatation of every cell "
-                      "projected on polynomials of degree p - 1 (discontinuous "
-                      "pressure): free of volumetric locking as nu approaches 0.5. "
-                      "The direct solver and the modal analysis eliminate the "
-                      "pressure cell by cell; AMG-CG becomes GMRES on the saddle "
-                      "point (block triangular: ML on the shear part, the pressure "
-                      "mass for the Schur complement), whose iterations do not "
-                      "grow with lambda / mu. "
-                      "Not available with 'Type = matrix-free'. 'automatic': mixed "
-                      "for nu > 0.49, displacement otherwise.");
+    prm.declare_entry(
+      "Formulation",
+      "automatic",
+      Patterns::Selection("automatic|displacement|mixed"),
+      "'displacement': the displacement-only formulation. 'mixed': "
+      "the mixed u-p formulation, with the dilatation of every cell "
+      "projected on polynomials of degree p - 1 (discontinuous "
+      "pressure): free of volumetric locking as nu approaches 0.5. "
+      "The direct solver and the modal analysis eliminate the "
+      "pressure cell by cell; AMG-CG becomes GMRES on the saddle "
+      "point (block triangular: ML on the shear part, the pressure "
+      "mass for the Schur complement), whose iterations do not "
+      "grow with lambda / mu. "
+      "Not available with 'Type = matrix-free'. 'automatic': mixed "
+      "for nu > 0.49, displacement otherwise.");
   }
 
   void
   MaterialParameters::parse_parameters(ParameterHandler &prm)
   {
-    youngs_modulus = prm.get_double("Young's modulus");
-    poissons_ratio = prm.get_double("Poisson's ratio");
-    density        = prm.get_double("Density");
+    youngs_modulus      = prm.get_double("Young's modulus");
+    poissons_ratio      = prm.get_double("Poisson's ratio");
+    density             = prm.get_double("Density");
     const std::string f = prm.get("Formulation");
-    formulation = f == "mixed"        ? Formulation::mixed :
-                  f == "displacement" ? Formulation::displacement :
-                                        Formulation::automatic;
+    formulation         = f == "mixed"        ? Formulation::mixed :
+                          f == "displacement" ? Formulation::displacement :
+                                                Formulation::automatic;
   }
 
   void
   MaterialParameters::check() const
   {
     MESHTIE_REQUIRE(youngs_modulus > 0,
-                    "Material '" + name +
-                      "': 'Young's modulus' is " +
+                    "Material '" + name + "': 'Young's modulus' is " +
                       (youngs_modulus == -1 ? std::string("not set") :
                                               std::to_string(youngs_modulus)) +
                       ", expected a positive number. Set it in subsection "
@@ -80,13 +80,14 @@ namespace meshtie
     // fewer than 6 digits in double precision (epsilon lambda / mu > 2e-6)
     std::ostringstream nu;
     nu << std::setprecision(15) << poissons_ratio;
-    MESHTIE_REQUIRE(0.5 - poissons_ratio >= 1e-10,
-                    "Material '" + name + "': 'Poisson's ratio' is " + nu.str() +
-                      ", within 1e-10 of 0.5: lambda / mu is then above 1e10, and in double "
-                      "precision the solution keeps fewer than 6 digits (the reactions would "
-                      "not balance the loads). Use nu <= 0.4999999999: with the mixed u-p "
-                      "formulation (automatic above 0.49) the answer then differs from the "
-                      "incompressible one by about 1e-9.");
+    MESHTIE_REQUIRE(
+      0.5 - poissons_ratio >= 1e-10,
+      "Material '" + name + "': 'Poisson's ratio' is " + nu.str() +
+        ", within 1e-10 of 0.5: lambda / mu is then above 1e10, and in double "
+        "precision the solution keeps fewer than 6 digits (the reactions would "
+        "not balance the loads). Use nu <= 0.4999999999: with the mixed u-p "
+        "formulation (automatic above 0.49) the answer then differs from the "
+        "incompressible one by about 1e-9.");
   }
 
   double

@@ -17,11 +17,14 @@ namespace meshtie
   bool
   factorizes(const MemoryBudget &budget, const double dofs)
   {
-    return budget.direct || (budget.automatic_direct && dofs <= modal_direct_dof_limit);
+    return budget.direct ||
+           (budget.automatic_direct && dofs <= modal_direct_dof_limit);
   }
 
   std::string
-  memory_advice(const MemoryBudget &budget, const double dofs, const std::string &meshes)
+  memory_advice(const MemoryBudget &budget,
+                const double        dofs,
+                const std::string  &meshes)
   {
     return "Use " + meshes + ", " +
            (factorizes(budget, dofs) ?
@@ -33,25 +36,34 @@ namespace meshtie
 
   namespace
   {
-    /** The DoFs the choices depend on: all bodies' once known, else this body's. */
+    /** The DoFs the choices depend on: all bodies' once known, else this
+     * body's. */
     double
-    dofs_of(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    dofs_of(const double        cells,
+            const unsigned int  degree,
+            const MemoryBudget &budget)
     {
-      return budget.total_dofs > 0 ? budget.total_dofs : estimated_dofs(cells, degree);
+      return budget.total_dofs > 0 ? budget.total_dofs :
+                                     estimated_dofs(cells, degree);
     }
 
-    /** The modes of a matrix-free modal analysis (explicit, or automatic above the limit). */
+    /** The modes of a matrix-free modal analysis (explicit, or automatic above
+     * the limit). */
     unsigned int
-    matrix_free_modes(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    matrix_free_modes(const double        cells,
+                      const unsigned int  degree,
+                      const MemoryBudget &budget)
     {
       if (budget.matrix_free_modes > 0)
         return budget.matrix_free_modes;
-      return budget.automatic_modes > 0 && dofs_of(cells, degree, budget) > modal_direct_dof_limit ?
+      return budget.automatic_modes > 0 &&
+                 dofs_of(cells, degree, budget) > modal_direct_dof_limit ?
                budget.automatic_modes :
                0;
     }
 
-    /** Bytes per DoF of a body and which estimate gave them (for the message). */
+    /** Bytes per DoF of a body and which estimate gave them (for the message).
+     */
     struct PerDoF
     {
       double      bytes;
@@ -59,7 +71,9 @@ namespace meshtie
     };
 
     PerDoF
-    per_dof_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
+    per_dof_bytes(const double        cells,
+                  const unsigned int  degree,
+                  const MemoryBudget &budget)
     {
       // matrix, AMG hierarchy and vectors about (3 + 2.8 p) KB per DoF
       // (measured 4.9 / 11.5 / 16 KB at p = 1 / 3 / 4); matrix-free with
@@ -78,14 +92,16 @@ namespace meshtie
       const PerDoF factorization{(26000. + 1600. * p * p) *
                                    std::pow(std::max(dofs, 1e4) / 1e5, 0.2),
                                  " with a direct factorization"};
-      // without a factorization; automatic modes taken matrix-free if @p above_limit
+      // without a factorization; automatic modes taken matrix-free if @p
+      // above_limit
       const auto iterative = [&](const bool above_limit) -> PerDoF {
-        const unsigned int modes =
-          budget.matrix_free_modes > 0 ? budget.matrix_free_modes :
-          above_limit                  ? budget.automatic_modes :
-                                         0;
+        const unsigned int modes = budget.matrix_free_modes > 0 ?
+                                     budget.matrix_free_modes :
+                                   above_limit ? budget.automatic_modes :
+                                                 0;
         if (modes > 0)
-          return {1500. + 8. * 12. * (4. / 3.) * (modes + 4), " matrix-free modes"};
+          return {1500. + 8. * 12. * (4. / 3.) * (modes + 4),
+                  " matrix-free modes"};
         if (budget.matrix_free && degree >= 2)
           return {budget.low_order_refined ? 5000. : 1500., " matrix-free"};
         return {3000. + 2800. * degree, ""};
@@ -107,10 +123,13 @@ namespace meshtie
   } // namespace
 
   double
-  estimated_static_bytes(const double cells, const unsigned int degree, const MemoryBudget &budget)
+  estimated_static_bytes(const double        cells,
+                         const unsigned int  degree,
+                         const MemoryBudget &budget)
   {
     // the mesh about 1.5 KB per cell
-    return 1500. * cells + estimated_dofs(cells, degree) * per_dof_bytes(cells, degree, budget).bytes;
+    return 1500. * cells + estimated_dofs(cells, degree) *
+                             per_dof_bytes(cells, degree, budget).bytes;
   }
 
   namespace
@@ -151,28 +170,30 @@ namespace meshtie
   }
 
   void
-  require_memory(const std::string & name,
+  require_memory(const std::string  &name,
                  const double        cells,
                  const unsigned int  degree,
                  const MemoryBudget &budget)
   {
     const double available = budget.available;
-    const double need = estimated_static_bytes(cells, degree, budget);
+    const double need      = estimated_static_bytes(cells, degree, budget);
     if (available > 0 && need > available)
       {
         std::ostringstream o;
-        o << "Body '" << name << "': " << num(cells, 3) << " cells of degree " << degree
-          << " need about " << num(need / 1e9, 3)
+        o << "Body '" << name << "': " << num(cells, 3) << " cells of degree "
+          << degree << " need about " << num(need / 1e9, 3)
           << " GB (an estimate: about 3 p^3 DoFs per cell, "
-          << num(per_dof_bytes(cells, degree, budget).bytes / 1000., 2) << " KB per DoF"
-          << per_dof_bytes(cells, degree, budget).label << "), more than the ranks of this run have";
+          << num(per_dof_bytes(cells, degree, budget).bytes / 1000., 2)
+          << " KB per DoF" << per_dof_bytes(cells, degree, budget).label
+          << "), more than the ranks of this run have";
         if (!budget.quiet)
           o << " (" << num(available / 1e9, 3) << " GB available)";
         o << ". "
-          << memory_advice(budget,
-                           dofs_of(cells, degree, budget),
-                           "fewer 'Global refinements' or 'Subdivisions', a lower "
-                           "'Polynomial degree'");
+          << memory_advice(
+               budget,
+               dofs_of(cells, degree, budget),
+               "fewer 'Global refinements' or 'Subdivisions', a lower "
+               "'Polynomial degree'");
         throw InputError(o.str());
       }
   }

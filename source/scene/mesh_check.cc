@@ -1,5 +1,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
 
@@ -11,29 +12,34 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <memory>
 #include <numeric>
 #include <sstream>
+#include <unordered_map>
 
 namespace meshtie
 {
   std::vector<unsigned int>
-  coarse_mesh_pieces(const Triangulation<3> &coarse, const std::string &name, const std::string &source)
+  coarse_mesh_pieces(const Triangulation<3> &coarse,
+                     const std::string      &name,
+                     const std::string      &source)
   {
     const std::vector<Point<3>> &vertices = coarse.get_vertices();
-    const std::vector<bool> &    used     = coarse.get_used_vertices();
+    const std::vector<bool>     &used     = coarse.get_used_vertices();
 
     // nodes at the same position that the cells do not share: sort the used
     // vertices by x and compare within a window of the tolerance
     // (max-norm distances: squares of lengths near 1e-300 underflow)
     const auto distance = [](const Point<3> &a, const Point<3> &b) {
-      return std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])});
+      return std::max(
+        {std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])});
     };
     double h_min = std::numeric_limits<double>::max();
     for (const auto &cell : coarse.active_cell_iterators())
       for (unsigned int l = 0; l < cell->n_lines(); ++l)
-        h_min = std::min(h_min, distance(cell->line(l)->vertex(0), cell->line(l)->vertex(1)));
+        h_min = std::min(h_min,
+                         distance(cell->line(l)->vertex(0),
+                                  cell->line(l)->vertex(1)));
     const double tol = 1e-8 * h_min;
     // a hash grid of bins four tolerances wide: a duplicate lies in the
     // vertex's bin or a neighbour (sorting by one coordinate is quadratic on
@@ -48,12 +54,15 @@ namespace meshtie
       if (used[v])
         extent = std::max(extent, distance(vertices[v], lo));
     // (bin indices stay far below the range of long long)
-    const double bin = std::max({tol > 0 ? 4 * tol : 1., extent / 1e15, 1e-300});
-    const auto   key = [&](const Point<3> &x, const int dx, const int dy, const int dz) {
-      return std::array<long long, 3>{{static_cast<long long>(std::floor((x[0] - lo[0]) / bin)) + dx,
-                                       static_cast<long long>(std::floor((x[1] - lo[1]) / bin)) + dy,
-                                       static_cast<long long>(std::floor((x[2] - lo[2]) / bin)) + dz}};
-    };
+    const double bin =
+      std::max({tol > 0 ? 4 * tol : 1., extent / 1e15, 1e-300});
+    const auto key =
+      [&](const Point<3> &x, const int dx, const int dy, const int dz) {
+        return std::array<long long, 3>{
+          {static_cast<long long>(std::floor((x[0] - lo[0]) / bin)) + dx,
+           static_cast<long long>(std::floor((x[1] - lo[1]) / bin)) + dy,
+           static_cast<long long>(std::floor((x[2] - lo[2]) / bin)) + dz}};
+      };
     struct Hash
     {
       std::size_t
@@ -63,7 +72,8 @@ namespace meshtie
         std::uint64_t h = 0x9E3779B97F4A7C15ULL;
         for (const long long v : k)
           {
-            h ^= static_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+            h ^= static_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ULL +
+                 (h << 6) + (h >> 2);
             h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ULL;
             h = (h ^ (h >> 27)) * 0x94D049BB133111EBULL;
             h ^= h >> 31;
@@ -71,7 +81,9 @@ namespace meshtie
         return static_cast<std::size_t>(h);
       }
     };
-    std::unordered_map<std::array<long long, 3>, std::vector<unsigned int>, Hash> grid;
+    std::
+      unordered_map<std::array<long long, 3>, std::vector<unsigned int>, Hash>
+        grid;
     grid.reserve(vertices.size());
     unsigned long long duplicates = 0;
     Point<3>           first_duplicate;
@@ -107,9 +119,10 @@ namespace meshtie
     if (duplicates > 0)
       {
         std::ostringstream o;
-        o << "Body '" << name << "': the mesh (" << source << ") has " << duplicates
-          << " pair" << (duplicates > 1 ? "s" : "")
-          << " of distinct nodes at the same position (the first at " << vec(first_duplicate)
+        o << "Body '" << name << "': the mesh (" << source << ") has "
+          << duplicates << " pair" << (duplicates > 1 ? "s" : "")
+          << " of distinct nodes at the same position (the first at "
+          << vec(first_duplicate)
           << "), so the cells on either side are not connected there and the body falls "
              "apart at them. Merge coincident nodes in the mesher (gmsh: 'Coherence Mesh;' "
              "or Geometry.Tolerance), or, if the parts are meant to be separate, give each "
@@ -125,7 +138,8 @@ namespace meshtie
         c = parent[c] = parent[parent[c]];
       return c;
     };
-    std::vector<unsigned int> cell_of_vertex(vertices.size(), numbers::invalid_unsigned_int);
+    std::vector<unsigned int> cell_of_vertex(vertices.size(),
+                                             numbers::invalid_unsigned_int);
     for (const auto &cell : coarse.cell_iterators_on_level(0))
       for (const auto v : cell->vertex_indices())
         {
@@ -135,8 +149,9 @@ namespace meshtie
           else
             parent[find(cell->index())] = find(c);
         }
-    std::vector<unsigned int> piece(parent.size()), label(parent.size(), numbers::invalid_unsigned_int);
-    unsigned int              n = 0;
+    std::vector<unsigned int> piece(parent.size()),
+      label(parent.size(), numbers::invalid_unsigned_int);
+    unsigned int n = 0;
     for (unsigned int c = 0; c < parent.size(); ++c)
       {
         const unsigned int r = find(c);
@@ -149,21 +164,22 @@ namespace meshtie
 
   CellGeometryReport
   check_cell_geometry(const Triangulation<3> &tria,
-                      const Mapping<3> &      mapping,
+                      const Mapping<3>       &mapping,
                       const unsigned int      mapping_degree,
-                      const std::string &     name,
+                      const std::string      &name,
                       const MPI_Comm          comm)
   {
     CellGeometryReport report;
     const FE_Q<3>      fe(1);
     // interior Gauss points, and the Gauss-Lobatto points with the vertices
     // (a tangled cell can be positive inside and negative at a corner)
-    const std::vector<Quadrature<3>> rules = {QGauss<3>(mapping_degree + 1),
-                                              QGaussLobatto<3>(mapping_degree + 1)};
-    unsigned long long inverted = 0, degenerate = 0;
-    double             worst    = std::numeric_limits<double>::max();
+    const std::vector<Quadrature<3>> rules    = {QGauss<3>(mapping_degree + 1),
+                                                 QGaussLobatto<3>(mapping_degree +
+                                                               1)};
+    unsigned long long               inverted = 0, degenerate = 0;
+    double                           worst = std::numeric_limits<double>::max();
     std::vector<std::pair<double, Point<3>>> values, sizes;
-    Point<3> lo, hi;
+    Point<3>                                 lo, hi;
     for (unsigned int d = 0; d < 3; ++d)
       {
         lo[d] = std::numeric_limits<double>::max();
@@ -171,7 +187,8 @@ namespace meshtie
       }
     std::vector<std::unique_ptr<FEValues<3>>> fvs;
     for (const auto &rule : rules)
-      fvs.push_back(std::make_unique<FEValues<3>>(mapping, fe, rule, update_jacobians));
+      fvs.push_back(
+        std::make_unique<FEValues<3>>(mapping, fe, rule, update_jacobians));
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->is_locally_owned())
         {
@@ -181,7 +198,8 @@ namespace meshtie
               fv->reinit(cell);
               for (unsigned int q = 0; q < fv->n_quadrature_points; ++q)
                 {
-                  // scaled first: determinants of cells near 1e-300 across underflow
+                  // scaled first: determinants of cells near 1e-300 across
+                  // underflow
                   Tensor<2, 3> T     = fv->jacobian(q);
                   double       scale = 0;
                   for (unsigned int d = 0; d < 3; ++d)
@@ -197,7 +215,8 @@ namespace meshtie
                         col[e] = T[e][d];
                       norms *= col.norm();
                     }
-                  cell_min = std::min(cell_min, norms > 0 ? determinant(T) / norms : 0.);
+                  cell_min =
+                    std::min(cell_min, norms > 0 ? determinant(T) / norms : 0.);
                 }
             }
           if (cell_min <= 0)
@@ -210,11 +229,12 @@ namespace meshtie
           double shortest = std::numeric_limits<double>::max();
           for (unsigned int l = 0; l < cell->n_lines(); ++l)
             {
-              const Point<3> a = cell->line(l)->vertex(0), b = cell->line(l)->vertex(1);
+              const Point<3> a = cell->line(l)->vertex(0),
+                             b = cell->line(l)->vertex(1);
               shortest         = std::min(shortest,
                                   std::max({std::abs(a[0] - b[0]),
-                                            std::abs(a[1] - b[1]),
-                                            std::abs(a[2] - b[2])}));
+                                                    std::abs(a[1] - b[1]),
+                                                    std::abs(a[2] - b[2])}));
             }
           sizes.emplace_back(shortest, cell->center());
           for (const auto v : cell->vertex_indices())
@@ -233,8 +253,8 @@ namespace meshtie
       return std::lexicographical_compare(&a[0], &a[0] + 3, &b[0], &b[0] + 3);
     };
     const auto locate = [&](const std::vector<std::pair<double, Point<3>>> &v,
-                            const double                                     smallest,
-                            const double                                     within) {
+                            const double smallest,
+                            const double within) {
       bool     have = false;
       Point<3> mine;
       for (const auto &x : v)
@@ -245,7 +265,8 @@ namespace meshtie
           }
       bool     found = false;
       Point<3> where;
-      for (const auto &candidate : Utilities::MPI::all_gather(comm, std::make_pair(have, mine)))
+      for (const auto &candidate :
+           Utilities::MPI::all_gather(comm, std::make_pair(have, mine)))
         if (candidate.first && (!found || first(candidate.second, where)))
           {
             where = candidate.second;
@@ -258,7 +279,8 @@ namespace meshtie
     double extent = 0, h_min = std::numeric_limits<double>::max();
     for (unsigned int d = 0; d < 3; ++d)
       extent = std::max(extent,
-                        Utilities::MPI::max(hi[d], comm) - Utilities::MPI::min(lo[d], comm));
+                        Utilities::MPI::max(hi[d], comm) -
+                          Utilities::MPI::min(lo[d], comm));
     for (const auto &x : sizes)
       h_min = std::min(h_min, x.first);
     h_min = Utilities::MPI::min(h_min, comm);
@@ -274,13 +296,16 @@ namespace meshtie
         if (report.inverted > 0)
           o << "the mesh has inverted or tangled cells (the Jacobian of the geometry is zero "
                "or negative at quadrature points or corners of "
-            << report.inverted << " cell" << (report.inverted > 1 ? "s" : "") << ")";
+            << report.inverted << " cell" << (report.inverted > 1 ? "s" : "")
+            << ")";
         else
           o << "the mesh has degenerate cells (scaled Jacobian below 1e-6: collapsed edges "
                "or faces, in "
-            << report.degenerate << " cell" << (report.degenerate > 1 ? "s" : "") << ")";
-        o << "; the worst cell (scaled Jacobian " << num(report.min_scaled_jacobian, 3)
-          << ") has its centre at " << vec(report.worst)
+            << report.degenerate << " cell"
+            << (report.degenerate > 1 ? "s" : "") << ")";
+        o << "; the worst cell (scaled Jacobian "
+          << num(report.min_scaled_jacobian, 3) << ") has its centre at "
+          << vec(report.worst)
           << ". Its stiffness would be meaningless and the solver would fail. Check the node "
              "order and positions of these cells in the mesher (in gmsh: "
              "'Mesh.QualityType', 'Plugin(AnalyseMeshQuality)').";

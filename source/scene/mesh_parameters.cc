@@ -1,8 +1,8 @@
 #include <deal.II/base/utilities.h>
 
 #include <meshtie/base/exceptions.h>
-#include <meshtie/base/format.h>
 #include <meshtie/base/expressions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/scene/mesh_parameters.h>
 
 #include <algorithm>
@@ -52,20 +52,21 @@ namespace meshtie
                       Patterns::List(Patterns::Integer(1, 10000), 3, 3),
                       "Box only: number of cells in x, y and z before global "
                       "refinement.");
-    prm.declare_entry("Grading",
-                      "",
-                      Patterns::Anything(),
-                      "Cells that shrink geometrically toward named faces, 'face: "
-                      "ratio' separated by ';': a box toward x0, x1, y0, y1, z0, z1, "
-                      "a cylinder along its axis toward its ends x0 and x1, a tube "
-                      "along its axis toward bottom and top. 'x0: 0.1': cells "
-                      "along x whose size at x0 is 0.1 of their size at x1 (a "
-                      "clamped root). With both faces "
-                      "of an axis named, each half of the cells along it shrinks "
-                      "toward its face, the ratio taken against the middle cell. "
-                      "Ratios in (0, 1]; an axis graded toward one face needs at "
-                      "least 2 cells, toward both at least 4. Global refinement "
-                      "keeps the grading of the coarse cells.");
+    prm.declare_entry(
+      "Grading",
+      "",
+      Patterns::Anything(),
+      "Cells that shrink geometrically toward named faces, 'face: "
+      "ratio' separated by ';': a box toward x0, x1, y0, y1, z0, z1, "
+      "a cylinder along its axis toward its ends x0 and x1, a tube "
+      "along its axis toward bottom and top. 'x0: 0.1': cells "
+      "along x whose size at x0 is 0.1 of their size at x1 (a "
+      "clamped root). With both faces "
+      "of an axis named, each half of the cells along it shrinks "
+      "toward its face, the ratio taken against the middle cell. "
+      "Ratios in (0, 1]; an axis graded toward one face needs at "
+      "least 2 cells, toward both at least 4. Global refinement "
+      "keeps the grading of the coarse cells.");
     prm.declare_entry("Radius",
                       "1",
                       Patterns::Double(0),
@@ -93,44 +94,48 @@ namespace meshtie
                       "Tube only: cells around the circumference (across the "
                       "sector) before refinement; 0 chooses a default from the "
                       "radii.");
-    prm.declare_entry("Sector angle",
-                      "360",
-                      Patterns::Double(0, 360),
-                      "Tube only: the angle in degrees that the tube spans, from "
-                      "the x axis counter-clockwise about z; 360 is the whole tube. "
-                      "A sector (with symmetry conditions on its cuts) models a "
-                      "part of a symmetric tube.");
-    prm.declare_entry("File name",
-                      "",
-                      Patterns::Anything(),
-                      "Gmsh only: path of the .msh file (format 2 or 4), "
-                      "relative to the working directory or, if not found there, to "
-                      "the parameter file's folder. All cells must be "
-                      "hexahedra.");
-    prm.declare_entry("Physical volume",
-                      "",
-                      Patterns::Anything(),
-                      "Gmsh only: the physical volume (its name in $PhysicalNames "
-                      "or its numeric tag) whose cells make this body; empty takes "
-                      "every cell of the file. One file of an assembly can so feed "
-                      "many bodies, one per part; they are tied where they touch "
-                      "(parts meshed conformally in the file share nodes: they are "
-                      "tied node to node). A file given to two bodies needs a "
-                      "volume for each.");
+    prm.declare_entry(
+      "Sector angle",
+      "360",
+      Patterns::Double(0, 360),
+      "Tube only: the angle in degrees that the tube spans, from "
+      "the x axis counter-clockwise about z; 360 is the whole tube. "
+      "A sector (with symmetry conditions on its cuts) models a "
+      "part of a symmetric tube.");
+    prm.declare_entry(
+      "File name",
+      "",
+      Patterns::Anything(),
+      "Gmsh only: path of the .msh file (format 2 or 4), "
+      "relative to the working directory or, if not found there, to "
+      "the parameter file's folder. All cells must be "
+      "hexahedra.");
+    prm.declare_entry(
+      "Physical volume",
+      "",
+      Patterns::Anything(),
+      "Gmsh only: the physical volume (its name in $PhysicalNames "
+      "or its numeric tag) whose cells make this body; empty takes "
+      "every cell of the file. One file of an assembly can so feed "
+      "many bodies, one per part; they are tied where they touch "
+      "(parts meshed conformally in the file share nodes: they are "
+      "tied node to node). A file given to two bodies needs a "
+      "volume for each.");
     prm.declare_entry("Global refinements",
                       "0",
                       Patterns::Integer(0, 12),
                       "Number of times every cell is split into 8.");
-    prm.declare_entry("Local refinement",
-                      "",
-                      Patterns::Anything(),
-                      "Cells that touch named boundaries split into 8, 'boundary: "
-                      "levels' separated by ';' (a boundary name such as x0 of a box "
-                      "or a physical surface of a gmsh file, or a boundary id): "
-                      "'x0: 2' refines the cells at x0 twice, after 'Global "
-                      "refinements'; neighbours differ by at most one level, with "
-                      "the hanging nodes constrained in the one AffineConstraints "
-                      "object (also on a tied face: the ties take them). Levels 1 to 8.");
+    prm.declare_entry(
+      "Local refinement",
+      "",
+      Patterns::Anything(),
+      "Cells that touch named boundaries split into 8, 'boundary: "
+      "levels' separated by ';' (a boundary name such as x0 of a box "
+      "or a physical surface of a gmsh file, or a boundary id): "
+      "'x0: 2' refines the cells at x0 twice, after 'Global "
+      "refinements'; neighbours differ by at most one level, with "
+      "the hanging nodes constrained in the one AffineConstraints "
+      "object (also on a tied face: the ties take them). Levels 1 to 8.");
     prm.declare_entry("Distortion",
                       "0",
                       Patterns::Double(0, 0.4),
@@ -148,14 +153,14 @@ namespace meshtie
   {
     prm.enter_subsection("Mesh");
     const std::string s = prm.get("Source");
-    source = (s == "box"      ? Source::box :
-              s == "cylinder" ? Source::cylinder :
-              s == "tube"     ? Source::tube :
-                                Source::gmsh);
-    lower_corner = parse_point(prm.get("Lower corner"));
-    upper_corner = parse_point(prm.get("Upper corner"));
-    const auto sub =
-      Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions")));
+    source              = (s == "box"      ? Source::box :
+                           s == "cylinder" ? Source::cylinder :
+                           s == "tube"     ? Source::tube :
+                                             Source::gmsh);
+    lower_corner        = parse_point(prm.get("Lower corner"));
+    upper_corner        = parse_point(prm.get("Upper corner"));
+    const auto sub      = Utilities::string_to_int(
+      Utilities::split_string_list(prm.get("Subdivisions")));
     for (unsigned int d = 0; d < 3; ++d)
       subdivisions[d] = sub[d];
     radius             = prm.get_double("Radius");
@@ -183,10 +188,10 @@ namespace meshtie
      * in those slots ("" for none), @p shape the mesh for the messages.
      */
     std::array<double, 6>
-    parse_grading(const std::string &               text,
+    parse_grading(const std::string                &text,
                   const std::array<std::string, 6> &names,
-                  const std::string &               shape,
-                  const std::string &               where)
+                  const std::string                &shape,
+                  const std::string                &where)
     {
       std::array<double, 6> ratio{{0, 0, 0, 0, 0, 0}};
       std::string           known;
@@ -197,13 +202,18 @@ namespace meshtie
         {
           const auto parts = Utilities::split_string_list(item, ':');
           MESHTIE_REQUIRE(parts.size() == 2,
-                          where + ": 'Grading' entry '" + item + "' is not 'face: ratio' (for "
-                            "example '" + (names[0].empty() ? names[4] : names[0]) + ": 0.1').");
-          const auto it = parts[0].empty() ? names.end() :
-                                             std::find(names.begin(), names.end(), parts[0]);
+                          where + ": 'Grading' entry '" + item +
+                            "' is not 'face: ratio' (for "
+                            "example '" +
+                            (names[0].empty() ? names[4] : names[0]) +
+                            ": 0.1').");
+          const auto it = parts[0].empty() ?
+                            names.end() :
+                            std::find(names.begin(), names.end(), parts[0]);
           MESHTIE_REQUIRE(it != names.end(),
-                          where + ": 'Grading' names the face '" + parts[0] + "'; " + shape +
-                            " can be graded toward " + known + ".");
+                          where + ": 'Grading' names the face '" + parts[0] +
+                            "'; " + shape + " can be graded toward " + known +
+                            ".");
           const unsigned int f = it - names.begin();
           MESHTIE_REQUIRE(ratio[f] == 0,
                           where + ": 'Grading' names the face " + parts[0] +
@@ -220,13 +230,14 @@ namespace meshtie
             {
               r = -1;
             }
-          MESHTIE_REQUIRE(r > 0 && r <= 1 && std::isfinite(r),
-                          where + ": 'Grading' gives the face " + parts[0] + " the ratio '" +
-                            parts[1] +
-                            "'; the ratio is the size of the cell at the face over the "
-                            "size of the cell farthest from it, a number in (0, 1] "
-                            "(a ratio above 1 is the opposite face graded by its "
-                            "inverse).");
+          MESHTIE_REQUIRE(
+            r > 0 && r <= 1 && std::isfinite(r),
+            where + ": 'Grading' gives the face " + parts[0] + " the ratio '" +
+              parts[1] +
+              "'; the ratio is the size of the cell at the face over the "
+              "size of the cell farthest from it, a number in (0, 1] "
+              "(a ratio above 1 is the opposite face graded by its "
+              "inverse).");
           ratio[f] = r;
         }
       return ratio;
@@ -237,26 +248,31 @@ namespace meshtie
     check_graded_cells(const std::array<double, 6> &ratio,
                        const unsigned int           d,
                        const unsigned int           n,
-                       const std::string &          what,
-                       const std::string &          where)
+                       const std::string           &what,
+                       const std::string           &where)
     {
       const unsigned int graded = (ratio[2 * d] > 0) + (ratio[2 * d + 1] > 0);
       const unsigned int need   = graded == 2 ? 4 : graded == 1 ? 2 : 1;
       MESHTIE_REQUIRE(n >= need,
-                      where + ": 'Grading' shrinks the cells along " + std::string(1, "xyz"[d]) +
-                        " toward " + (graded == 2 ? "both faces" : "a face") +
-                        ", which needs at least " + std::to_string(need) + " cells along it; " +
-                        what + " gives " + std::to_string(n) + ".");
+                      where + ": 'Grading' shrinks the cells along " +
+                        std::string(1, "xyz"[d]) + " toward " +
+                        (graded == 2 ? "both faces" : "a face") +
+                        ", which needs at least " + std::to_string(need) +
+                        " cells along it; " + what + " gives " +
+                        std::to_string(n) + ".");
     }
 
-    const std::array<std::string, 6> box_faces = {{"x0", "x1", "y0", "y1", "z0", "z1"}};
-    const std::array<std::string, 6> cylinder_faces = {{"x0", "x1", "", "", "", ""}};
-    const std::array<std::string, 6> tube_faces = {{"", "", "", "", "bottom", "top"}};
+    const std::array<std::string, 6> box_faces = {
+      {"x0", "x1", "y0", "y1", "z0", "z1"}};
+    const std::array<std::string, 6> cylinder_faces = {
+      {"x0", "x1", "", "", "", ""}};
+    const std::array<std::string, 6> tube_faces = {
+      {"", "", "", "", "bottom", "top"}};
 
     std::array<double, 6>
-    parse_box_grading(const std::string &                text,
+    parse_box_grading(const std::string                 &text,
                       const std::array<unsigned int, 3> &subdivisions,
-                      const std::string &                where)
+                      const std::string                 &where)
     {
       const auto ratio = parse_grading(text, box_faces, "a box", where);
       for (unsigned int d = 0; d < 3; ++d)
@@ -264,7 +280,8 @@ namespace meshtie
       return ratio;
     }
 
-    /** @p n sizes that shrink geometrically by the factor @p ratio from the last to the first. */
+    /** @p n sizes that shrink geometrically by the factor @p ratio from the
+     * last to the first. */
     std::vector<double>
     geometric_sizes(const unsigned int n, const double ratio)
     {
@@ -281,7 +298,10 @@ namespace meshtie
      * toward its face).
      */
     std::vector<double>
-    graded_sizes(const unsigned int n, const double r0, const double r1, const double length)
+    graded_sizes(const unsigned int n,
+                 const double       r0,
+                 const double       r1,
+                 const double       length)
     {
       std::vector<double> h;
       if (r0 > 0 && r1 > 0)
@@ -309,15 +329,20 @@ namespace meshtie
   } // namespace
 
   std::vector<double>
-  MeshParameters::axial_positions(const double first, const double last, const unsigned int n) const
+  MeshParameters::axial_positions(const double       first,
+                                  const double       last,
+                                  const unsigned int n) const
   {
-    const auto ratio = parse_grading(grading,
-                                     source == Source::cylinder ? cylinder_faces : tube_faces,
-                                     source == Source::cylinder ? "a cylinder" : "a tube",
-                                     "subsection Mesh");
+    const auto ratio =
+      parse_grading(grading,
+                    source == Source::cylinder ? cylinder_faces : tube_faces,
+                    source == Source::cylinder ? "a cylinder" : "a tube",
+                    "subsection Mesh");
     const unsigned int d = source == Source::cylinder ? 0 : 2;
-    check_graded_cells(ratio, d, n, "the mesh (see 'Axial cells')", "subsection Mesh");
-    const auto          h = graded_sizes(n, ratio[2 * d], ratio[2 * d + 1], last - first);
+    check_graded_cells(
+      ratio, d, n, "the mesh (see 'Axial cells')", "subsection Mesh");
+    const auto h =
+      graded_sizes(n, ratio[2 * d], ratio[2 * d + 1], last - first);
     std::vector<double> x = {first};
     for (const double s : h)
       x.push_back(x.back() + s);
@@ -338,14 +363,15 @@ namespace meshtie
     text << std::setprecision(17);
     for (unsigned int f = 0; f < 6; ++f)
       if (ratio[f] > 0)
-        text << (text.tellp() > 0 ? "; " : "") << box_faces[f] << ": " << ratio[f];
+        text << (text.tellp() > 0 ? "; " : "") << box_faces[f] << ": "
+             << ratio[f];
     return text.str();
   }
 
   std::vector<std::vector<double>>
   MeshParameters::box_step_sizes() const
   {
-    const std::array<double, 6> ratio = box_grading();
+    const std::array<double, 6>      ratio = box_grading();
     std::vector<std::vector<double>> steps(3);
     for (unsigned int d = 0; d < 3; ++d)
       steps[d] = graded_sizes(subdivisions[d],
@@ -361,7 +387,7 @@ namespace meshtie
     std::vector<std::pair<types::boundary_id, unsigned int>> result;
     if (local_refinement.empty())
       return result;
-    const auto names = boundary_names();
+    const auto  names = boundary_names();
     std::string known;
     for (const auto &n : names)
       known += (known.empty() ? "" : ", ") + n.first;
@@ -369,9 +395,10 @@ namespace meshtie
       {
         const auto parts = Utilities::split_string_list(item, ':');
         MESHTIE_REQUIRE(parts.size() == 2,
-                        "'Local refinement' entry '" + item + "' is not 'boundary: levels' "
-                        "(for example 'x0: 2').");
-        types::boundary_id id = numbers::invalid_boundary_id;
+                        "'Local refinement' entry '" + item +
+                          "' is not 'boundary: levels' "
+                          "(for example 'x0: 2').");
+        types::boundary_id id    = numbers::invalid_boundary_id;
         const auto         named = names.find(parts[0]);
         if (named != names.end())
           id = named->second;
@@ -402,10 +429,12 @@ namespace meshtie
           }
         catch (const std::exception &)
           {}
-        MESHTIE_REQUIRE(levels >= 1 && levels <= 8,
-                        "'Local refinement' gives the boundary '" + parts[0] + "' " + parts[1] +
-                          " levels; give a whole number from 1 to 8 (each level splits the "
-                          "cells at the boundary into 8).");
+        MESHTIE_REQUIRE(
+          levels >= 1 && levels <= 8,
+          "'Local refinement' gives the boundary '" + parts[0] + "' " +
+            parts[1] +
+            " levels; give a whole number from 1 to 8 (each level splits the "
+            "cells at the boundary into 8).");
         for (const auto &r : result)
           MESHTIE_REQUIRE(r.first != id,
                           "'Local refinement' names the boundary '" + parts[0] +
@@ -427,10 +456,11 @@ namespace meshtie
       {
         throw InputError(where + ": " + e.what());
       }
-    MESHTIE_REQUIRE(source != Source::gmsh || grading.empty(),
-                    where + ": 'Grading' is for generated meshes (box, cylinder, tube); "
-                            "grade a gmsh mesh in gmsh (Transfinite Line ... Using "
-                            "Progression) and remove 'Grading'.");
+    MESHTIE_REQUIRE(
+      source != Source::gmsh || grading.empty(),
+      where + ": 'Grading' is for generated meshes (box, cylinder, tube); "
+              "grade a gmsh mesh in gmsh (Transfinite Line ... Using "
+              "Progression) and remove 'Grading'.");
     if (source == Source::cylinder)
       parse_grading(grading, cylinder_faces, "a cylinder", where);
     if (source == Source::tube)
@@ -439,14 +469,15 @@ namespace meshtie
     // cannot be represented (its coordinates' round-off is of the size of the
     // small one): a cylinder of length 1e12 and radius 1 ended in deal.II's
     // "Matrix of normal equations not positive definite" (a fuzz finding)
-    const auto proportionate = [&](const double small, const double large,
-                                   const std::string &what) {
-      MESHTIE_REQUIRE(!(small < 1e-8 * large) && std::isfinite(large),
-                      where + ": " + what + " is " + num(small / large, 3) +
-                        " of the body's largest dimension (" + num(large, 3) +
-                        "); a generated body needs its dimensions within a factor 1e8 of "
-                        "each other (double precision). Check the units of the entries.");
-    };
+    const auto proportionate =
+      [&](const double small, const double large, const std::string &what) {
+        MESHTIE_REQUIRE(
+          !(small < 1e-8 * large) && std::isfinite(large),
+          where + ": " + what + " is " + num(small / large, 3) +
+            " of the body's largest dimension (" + num(large, 3) +
+            "); a generated body needs its dimensions within a factor 1e8 of "
+            "each other (double precision). Check the units of the entries.");
+      };
     switch (source)
       {
         case Source::box:
@@ -467,21 +498,22 @@ namespace meshtie
         case Source::cylinder:
           MESHTIE_REQUIRE(radius > 0 && length > 0,
                           where + ": 'Radius' and 'Length' must be positive.");
-          proportionate(std::min(radius, length), std::max(radius, length),
+          proportionate(std::min(radius, length),
+                        std::max(radius, length),
                         std::string(radius < length ? "'Radius'" : "'Length'"));
           break;
         case Source::tube:
           MESHTIE_REQUIRE(inner_radius > 0 && outer_radius > inner_radius &&
                             length > 0,
-                          where +
-                            ": a tube needs 0 < 'Inner radius' < 'Outer "
-                            "radius' and a positive 'Length'.");
+                          where + ": a tube needs 0 < 'Inner radius' < 'Outer "
+                                  "radius' and a positive 'Length'.");
           proportionate(std::min(outer_radius - inner_radius, length),
                         std::max(outer_radius, length),
                         "the tube's wall or length");
-          MESHTIE_REQUIRE(sector_angle > 0 && sector_angle <= 360,
-                          where + ": 'Sector angle' is " + std::to_string(sector_angle) +
-                            ", expected a positive angle of at most 360 degrees.");
+          MESHTIE_REQUIRE(
+            sector_angle > 0 && sector_angle <= 360,
+            where + ": 'Sector angle' is " + std::to_string(sector_angle) +
+              ", expected a positive angle of at most 360 degrees.");
           break;
         case Source::gmsh:
           {
@@ -501,10 +533,11 @@ namespace meshtie
             break;
           }
       }
-    MESHTIE_REQUIRE(source == Source::gmsh || physical_volume.empty(),
-                    where + ": 'Physical volume' is set ('" + physical_volume +
-                      "') but 'Source' is not gmsh; remove it or read the body from a "
-                      ".msh file.");
+    MESHTIE_REQUIRE(
+      source == Source::gmsh || physical_volume.empty(),
+      where + ": 'Physical volume' is set ('" + physical_volume +
+        "') but 'Source' is not gmsh; remove it or read the body from a "
+        ".msh file.");
   }
 
   int
@@ -516,17 +549,22 @@ namespace meshtie
     const auto it    = names.find(physical_volume);
     if (it != names.end())
       return it->second;
-    const bool numeric = physical_volume.find_first_not_of("0123456789") == std::string::npos;
+    const bool numeric =
+      physical_volume.find_first_not_of("0123456789") == std::string::npos;
     if (numeric && physical_volume.size() < 10)
       return std::stoi(physical_volume);
     std::string have;
     for (const auto &k : names)
-      have += (have.empty() ? "" : ", ") + k.first + " (" + std::to_string(k.second) + ")";
-    throw InputError("Body '" + body + "', subsection Mesh, entry 'Physical volume': the gmsh "
-                     "file '" + file_name + "' has no physical volume named '" +
-                     physical_volume + "'; its physical volumes are " +
-                     (have.empty() ? std::string("not named (give a numeric tag)") : have) +
-                     ".");
+      have += (have.empty() ? "" : ", ") + k.first + " (" +
+              std::to_string(k.second) + ")";
+    throw InputError(
+      "Body '" + body +
+      "', subsection Mesh, entry 'Physical volume': the gmsh "
+      "file '" +
+      file_name + "' has no physical volume named '" + physical_volume +
+      "'; its physical volumes are " +
+      (have.empty() ? std::string("not named (give a numeric tag)") : have) +
+      ".");
   }
 
 
@@ -536,7 +574,8 @@ namespace meshtie
     switch (source)
       {
         case Source::box:
-          return {{"x0", 0}, {"x1", 1}, {"y0", 2}, {"y1", 3}, {"z0", 4}, {"z1", 5}};
+          return {
+            {"x0", 0}, {"x1", 1}, {"y0", 2}, {"y1", 3}, {"z0", 4}, {"z1", 5}};
         case Source::cylinder:
           return {{"hull", 0}, {"x0", 1}, {"x1", 2}};
         case Source::tube:
@@ -567,7 +606,8 @@ namespace meshtie
   std::map<std::string, int>
   MeshParameters::gmsh_physical_names(const int wanted_dim) const
   {
-    // $PhysicalNames (formats 2.2 and 4.1): "dim tag \"name\"" per line, before $Nodes
+    // $PhysicalNames (formats 2.2 and 4.1): "dim tag \"name\"" per line, before
+    // $Nodes
     std::map<std::string, int> n;
     std::ifstream              in(file_name);
     std::string                line;
@@ -594,12 +634,17 @@ namespace meshtie
                   if (seen != n.end() && seen->second != tag)
                     throw InputError(
                       "the gmsh file '" + file_name + "' names two physical " +
-                      (dim == 3 ? "volumes" : dim == 2 ? "surfaces" : "groups") + " '" + name +
-                      "' (tags " + std::to_string(seen->second) + " and " + std::to_string(tag) +
-                      "); meshtie takes a name as one " + (dim == 3 ? "body" : "boundary") +
+                      (dim == 3 ? "volumes" :
+                       dim == 2 ? "surfaces" :
+                                  "groups") +
+                      " '" + name + "' (tags " + std::to_string(seen->second) +
+                      " and " + std::to_string(tag) +
+                      "); meshtie takes a name as one " +
+                      (dim == 3 ? "body" : "boundary") +
                       " and would use only one of them. Give each group its own name in gmsh, "
-                      "or make them one group: Physical " + (dim == 3 ? "Volume" : "Surface") +
-                      "(\"" + name + "\") = {...all their entities...};");
+                      "or make them one group: Physical " +
+                      (dim == 3 ? "Volume" : "Surface") + "(\"" + name +
+                      "\") = {...all their entities...};");
                   n[name] = tag;
                 }
             }

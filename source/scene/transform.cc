@@ -12,7 +12,8 @@ namespace meshtie
     Tensor<1, 3>
     parse_vector(const std::string &s)
     {
-      const auto v = Utilities::string_to_double(Utilities::split_string_list(s));
+      const auto v =
+        Utilities::string_to_double(Utilities::split_string_list(s));
       return Tensor<1, 3>({v[0], v[1], v[2]});
     }
 
@@ -40,17 +41,19 @@ namespace meshtie
   TransformParameters::declare_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Transform");
-    prm.declare_entry("Scale",
-                      "1",
-                      Patterns::Double(0),
-                      "Factor applied first to every coordinate of the mesh as "
-                      "generated or read (for example 1e-3 for a mesh in mm in a "
-                      "scene in m). Must be positive.");
-    prm.declare_entry("Rotation centre",
-                      "0, 0, 0",
-                      Patterns::List(Patterns::Double(), 3, 3),
-                      "Point the rotations turn about, in scene coordinates (after "
-                      "'Scale', before 'Shift').");
+    prm.declare_entry(
+      "Scale",
+      "1",
+      Patterns::Double(0),
+      "Factor applied first to every coordinate of the mesh as "
+      "generated or read (for example 1e-3 for a mesh in mm in a "
+      "scene in m). Must be positive.");
+    prm.declare_entry(
+      "Rotation centre",
+      "0, 0, 0",
+      Patterns::List(Patterns::Double(), 3, 3),
+      "Point the rotations turn about, in scene coordinates (after "
+      "'Scale', before 'Shift').");
     prm.declare_entry("Rotation axis",
                       "0, 0, 1",
                       Patterns::List(Patterns::Double(), 3, 3),
@@ -61,12 +64,13 @@ namespace meshtie
                       Patterns::Double(-360, 360),
                       "Rotation angle about 'Rotation axis', in degrees, "
                       "right-handed.");
-    prm.declare_entry("Euler angles",
-                      "0, 0, 0",
-                      Patterns::List(Patterns::Double(-360, 360), 3, 3),
-                      "Three angles (phi1, Phi, phi2) in degrees of a rotation about "
-                      "'Rotation centre', applied after the axis rotation: z-x'-z'' "
-                      "intrinsic (Bunge) convention, R = Rz(phi1) Rx(Phi) Rz(phi2).");
+    prm.declare_entry(
+      "Euler angles",
+      "0, 0, 0",
+      Patterns::List(Patterns::Double(-360, 360), 3, 3),
+      "Three angles (phi1, Phi, phi2) in degrees of a rotation about "
+      "'Rotation centre', applied after the axis rotation: z-x'-z'' "
+      "intrinsic (Bunge) convention, R = Rz(phi1) Rx(Phi) Rz(phi2).");
     prm.declare_entry("Shift",
                       "0, 0, 0",
                       Patterns::List(Patterns::Double(), 3, 3),
@@ -92,7 +96,8 @@ namespace meshtie
     if (euler_angles.norm() != 0)
       {
         const Tensor<1, 3> ex({1., 0., 0.}), ez({0., 0., 1.});
-        R = axis_rotation(ez, euler_angles[0]) * axis_rotation(ex, euler_angles[1]) *
+        R = axis_rotation(ez, euler_angles[0]) *
+            axis_rotation(ex, euler_angles[1]) *
             axis_rotation(ez, euler_angles[2]) * R;
       }
   }
@@ -108,8 +113,9 @@ namespace meshtie
                     where + "'Scale' is " + std::to_string(scale) +
                       ", expected a positive number.");
     for (unsigned int d = 0; d < 3; ++d)
-      MESHTIE_REQUIRE(std::isfinite(shift[d]) && std::isfinite(centre[d]),
-                      where + "'Shift' and 'Rotation centre' must be finite numbers.");
+      MESHTIE_REQUIRE(
+        std::isfinite(shift[d]) && std::isfinite(centre[d]),
+        where + "'Shift' and 'Rotation centre' must be finite numbers.");
   }
 
   bool

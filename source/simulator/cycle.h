@@ -12,9 +12,9 @@
 #include <meshtie/base/json.h>
 #include <meshtie/output/error_estimate.h>
 #include <meshtie/output/postprocess.h>
-#include <meshtie/solvers/static_solver.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator/simulator.h>
+#include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/rigid_modes.h>
 #include <meshtie/ties/ties.h>
@@ -30,19 +30,23 @@ namespace meshtie
    */
   struct StaticEstimate
   {
-    bool                     available = false;
-    double                   energy = 0, strain_energy = 0;
-    /** Below this the relative energy estimate is the solve's noise (printed as a bound). */
-    double                   energy_floor = 0;
-    /** Per probe (NaN where the probe is in no body); per reaction, "body/condition". */
+    bool   available = false;
+    double energy = 0, strain_energy = 0;
+    /** Below this the relative energy estimate is the solve's noise (printed as
+     * a bound). */
+    double energy_floor = 0;
+    /** Per probe (NaN where the probe is in no body); per reaction,
+     * "body/condition". */
     std::vector<double>      probes;
     std::vector<std::string> reaction_names;
     std::vector<double>      reactions;
     unsigned long long       enriched_dofs = 0;
-    double                   time = 0;
-    /** The values themselves, at p and at p + 1: strain energy, probes, reactions. */
+    double                   time          = 0;
+    /** The values themselves, at p and at p + 1: strain energy, probes,
+     * reactions. */
     double                    strain_energy_value = 0, strain_energy_fine = 0;
-    std::vector<Tensor<1, 3>> probe_value, probe_fine, reaction_value, reaction_fine;
+    std::vector<Tensor<1, 3>> probe_value, probe_fine, reaction_value,
+      reaction_fine;
   };
 
   /**
@@ -52,21 +56,23 @@ namespace meshtie
    */
   struct ModalEstimate
   {
-    bool                available = false;
-    /** Relative error of the frequency, |f - f+| / f+; and of the mode shape in energy. */
+    bool available = false;
+    /** Relative error of the frequency, |f - f+| / f+; and of the mode shape in
+     * energy. */
     std::vector<double> frequency, shape;
     /** The frequencies f and the enriched ones f+ (Hz). */
     std::vector<double> value, enriched;
     unsigned long long  enriched_dofs = 0;
-    /** The enriched eigen-problem: "subspace iteration" (and its steps) or the eigen-solver's name. */
-    std::string         solve;
-    unsigned int        subspace_steps = 0;
-    double              time = 0;
+    /** The enriched eigen-problem: "subspace iteration" (and its steps) or the
+     * eigen-solver's name. */
+    std::string  solve;
+    unsigned int subspace_steps = 0;
+    double       time           = 0;
     /**
      * Relative eigenvalue differences below this are the eigen-solves' noise
      * (frequencies: half of it, mode shapes: its square root).
      */
-    double              floor = 0;
+    double floor = 0;
   };
 
   struct Simulator::Cycle
@@ -77,30 +83,39 @@ namespace meshtie
       , timer(comm, true)
     {}
 
-    /** The number of this cycle (of 'Refinement cycles', or a step of the target mode). */
-    const unsigned int                 index;
-    /** Global refinements of every body on top of its own (a cycle's index; 0 in the target mode). */
-    unsigned int                       global_refinements;
-    /** Added to every body's order: 1 for the enriched scene of the p-hierarchical error estimate. */
-    unsigned int                       degree_increment = 0;
-    /** Per body (or empty): its order raised by the target-accuracy mode, and its adaptive steps. */
+    /** The number of this cycle (of 'Refinement cycles', or a step of the
+     * target mode). */
+    const unsigned int index;
+    /** Global refinements of every body on top of its own (a cycle's index; 0
+     * in the target mode). */
+    unsigned int global_refinements;
+    /** Added to every body's order: 1 for the enriched scene of the
+     * p-hierarchical error estimate. */
+    unsigned int degree_increment = 0;
+    /** Per body (or empty): its order raised by the target-accuracy mode, and
+     * its adaptive steps. */
     std::vector<unsigned int>              degree_increase;
     std::vector<std::vector<AdaptiveStep>> adaptive;
-    /** Per body (or empty): a box's 'Grading' as the target-accuracy mode set it ("" = its own). */
+    /** Per body (or empty): a box's 'Grading' as the target-accuracy mode set
+     * it ("" = its own). */
     std::vector<std::string> grading;
     /** The static error estimate (filled by estimate_static_error). */
-    StaticEstimate                     estimate;
+    StaticEstimate estimate;
     /** The modal error estimate (filled by run_modal). */
-    ModalEstimate                      modal_estimate;
-    /** The modal analysis' frequencies (Hz, signed) and which modes are rigid. */
+    ModalEstimate modal_estimate;
+    /** The modal analysis' frequencies (Hz, signed) and which modes are rigid.
+     */
     std::vector<double> frequencies;
     std::vector<bool>   rigid;
-    /** Whether run_modal leaves the reference-frequency checks to the caller (a target step). */
+    /** Whether run_modal leaves the reference-frequency checks to the caller (a
+     * target step). */
     bool defer_modal_checks = false;
-    /** The mode (0-based) whose shape error makes error_indicator in a modal run, or -1. */
-    int                                indicator_mode = -1;
-    /** Per body, per active cell of this rank: the estimate's indicator (energy norm). */
-    std::vector<Vector<float>>         error_indicator;
+    /** The mode (0-based) whose shape error makes error_indicator in a modal
+     * run, or -1. */
+    int indicator_mode = -1;
+    /** Per body, per active cell of this rank: the estimate's indicator (energy
+     * norm). */
+    std::vector<Vector<float>> error_indicator;
     /** This cycle's entry in summary.json, and its phases (time, memory). */
     Json                               json;
     Json                               phases = Json::array();
@@ -112,7 +127,8 @@ namespace meshtie
     double h_max = 0;
     /** Rigid-body motions the supports leave free (modal runs only). */
     unsigned int expected_rigid_modes = 0;
-    /** The groups of bodies that the supports leave free, and their free motions. */
+    /** The groups of bodies that the supports leave free, and their free
+     * motions. */
     std::vector<UnsupportedGroup> free_groups;
     /**
      * How accurately the static solve determined reactions and interface
@@ -126,13 +142,17 @@ namespace meshtie
      * measured imbalance; 0 otherwise): the floor of their error estimates.
      */
     double reaction_accuracy = 0;
-    /** Why the reactions are known only to reaction_accuracy (for the estimate's line). */
+    /** Why the reactions are known only to reaction_accuracy (for the
+     * estimate's line). */
     std::string reaction_accuracy_reason;
-    /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
+    /** Largest relative deviation of a body's von Mises maximum from the exact
+     * one there. */
     double von_mises_deviation = 0;
-    /** Per tie pair: how well it held after the solve (filled by the static phase). */
+    /** Per tie pair: how well it held after the solve (filled by the static
+     * phase). */
     Json tie_results = Json::array();
-    /** Per tie pair: below this a relative stress difference is round-off (tie_results). */
+    /** Per tie pair: below this a relative stress difference is round-off
+     * (tie_results). */
     std::vector<double> tie_stress_floor;
     /** Per tie pair: the interface traction was above round-off (measured). */
     std::vector<bool> tie_traction_measured;
@@ -145,9 +165,11 @@ namespace meshtie
     double solve_accuracy = 1e-10;
     /** The static solve was iterative (CG or GMRES), not a factorization. */
     bool iterative_solve = false;
-    /** CG stopped on an energy target (not a residual): the automatic tolerance acted. */
+    /** CG stopped on an energy target (not a residual): the automatic tolerance
+     * acted. */
     bool energy_stopped = false;
-    /** The estimated relative algebraic error of the static solve in energy (-1: none). */
+    /** The estimated relative algebraic error of the static solve in energy
+     * (-1: none). */
     double algebraic_error = -1;
     /** What set the automatic tolerance's last energy target (for the log). */
     std::string algebraic_target_reason;
@@ -156,7 +178,8 @@ namespace meshtie
      * of the p-hierarchical estimate's solve (released after it).
      */
     std::shared_ptr<DirectFactorization> factorization;
-    /** Build the stiffness operator matrix-free whatever 'Type' says (that solve). */
+    /** Build the stiffness operator matrix-free whatever 'Type' says (that
+     * solve). */
     bool force_matrix_free = false;
 
     /**
@@ -171,11 +194,11 @@ namespace meshtie
       TrilinosWrappers::MPI::Vector solution, condensed;
       SolveStatistics               stats;
       /** Its accuracy (as solve_accuracy above). */
-      double                        accuracy = 1e-10;
+      double accuracy = 1e-10;
       /** Why building or solving it failed (empty: it did not). */
-      std::string                   failure;
+      std::string failure;
       /** Wall time of its build and solves. */
-      double                        time = 0;
+      double time = 0;
       /**
        * The results of both solutions as the automatic tolerance last
        * evaluated them (valid: of the final solutions), for the results and

@@ -7,23 +7,24 @@
 #include <meshtie/simulator/parameter_overrides.h>
 #include <meshtie/simulator/parameters.h>
 
-#include <cctype>
-#include <cstdlib>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
 
-#include <unistd.h>
-
 namespace meshtie
 {
   namespace
   {
-    /** Temporary files of this process, removed when it ends (std::exit too). */
+    /** Temporary files of this process, removed when it ends (std::exit too).
+     */
     std::vector<std::string> &
     temporary_files()
     {
@@ -44,19 +45,21 @@ namespace meshtie
     {
       if (temporary_files().empty())
         std::atexit(remove_temporary_files);
-      std::error_code ec;
+      std::error_code       ec;
       std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
       if (ec)
         dir = ".";
-      const std::string name = (dir / ("meshtie-" + std::to_string(getpid()) + "-" +
-                                       std::to_string(temporary_files().size()) + suffix))
-                                 .string();
+      const std::string name =
+        (dir / ("meshtie-" + std::to_string(getpid()) + "-" +
+                std::to_string(temporary_files().size()) + suffix))
+          .string();
       std::ofstream out(name, std::ios::binary);
       out << text;
       out.close();
       MESHTIE_REQUIRE(out.good(),
-                      "cannot write the temporary file '" + name + "' (the mesh of the deck); "
-                      "set TMPDIR to a writable folder with space.");
+                      "cannot write the temporary file '" + name +
+                        "' (the mesh of the deck); "
+                        "set TMPDIR to a writable folder with space.");
       temporary_files().push_back(name);
       return name;
     }
@@ -66,10 +69,11 @@ namespace meshtie
   // ------------------------------------------------------------ Parameters
 
   void
-  Parameters::declare_parameters(ParameterHandler &                           prm,
-                                 const std::vector<std::string> &             materials,
-                                 const std::vector<std::string> &             bodies,
-                                 const std::vector<std::vector<std::string>> &bcs)
+  Parameters::declare_parameters(
+    ParameterHandler                            &prm,
+    const std::vector<std::string>              &materials,
+    const std::vector<std::string>              &bodies,
+    const std::vector<std::vector<std::string>> &bcs)
   {
     prm.declare_entry("Bodies",
                       "",
@@ -77,51 +81,56 @@ namespace meshtie
                       "Names of the bodies (parts) of the assembly; each gets "
                       "a subsection 'Body <name>' with its own mesh, order "
                       "and material. Required.");
-    prm.declare_entry("Input deck",
-                      "",
-                      Patterns::Anything(),
-                      "A CalculiX/Abaqus deck (.inp) that describes the scene: its "
-                      "nodes, hexahedra, sections, materials, *TIE, *BOUNDARY, *CLOAD, "
-                      "*DLOAD and steps are translated first, then this file's entries "
-                      "apply on top (e.g. 'Body defaults/Polynomial degree', Solver, "
-                      "Output). 'meshtie deck.inp' is this entry alone. The output folder "
-                      "keeps the translation as deck.prm and deck.msh.");
-    prm.declare_entry("Bodies from file",
-                      "",
-                      Patterns::Anything(),
-                      "A gmsh file of an assembly: every named physical volume "
-                      "becomes a body of that name (after those of 'Bodies'), "
-                      "reading its own volume of the file ('Source = gmsh', "
-                      "'Physical volume = <name>'); 'Body defaults' gives their "
-                      "material and order, a 'subsection Body <name>' anything "
-                      "else (boundary conditions, Transform).");
+    prm.declare_entry(
+      "Input deck",
+      "",
+      Patterns::Anything(),
+      "A CalculiX/Abaqus deck (.inp) that describes the scene: its "
+      "nodes, hexahedra, sections, materials, *TIE, *BOUNDARY, *CLOAD, "
+      "*DLOAD and steps are translated first, then this file's entries "
+      "apply on top (e.g. 'Body defaults/Polynomial degree', Solver, "
+      "Output). 'meshtie deck.inp' is this entry alone. The output folder "
+      "keeps the translation as deck.prm and deck.msh.");
+    prm.declare_entry(
+      "Bodies from file",
+      "",
+      Patterns::Anything(),
+      "A gmsh file of an assembly: every named physical volume "
+      "becomes a body of that name (after those of 'Bodies'), "
+      "reading its own volume of the file ('Source = gmsh', "
+      "'Physical volume = <name>'); 'Body defaults' gives their "
+      "material and order, a 'subsection Body <name>' anything "
+      "else (boundary conditions, Transform).");
     prm.enter_subsection("Body defaults");
-    prm.declare_entry("Material",
-                      "",
-                      Patterns::Anything(),
-                      "The material of every body that does not name one (empty: "
-                      "the only material if 'Materials' lists one).");
-    prm.declare_entry("Polynomial degree",
-                      "",
-                      Patterns::Anything(),
-                      "The polynomial degree of every body that does not set one "
-                      "(empty: the bodies' default, 2).");
+    prm.declare_entry(
+      "Material",
+      "",
+      Patterns::Anything(),
+      "The material of every body that does not name one (empty: "
+      "the only material if 'Materials' lists one).");
+    prm.declare_entry(
+      "Polynomial degree",
+      "",
+      Patterns::Anything(),
+      "The polynomial degree of every body that does not set one "
+      "(empty: the bodies' default, 2).");
     prm.leave_subsection();
     prm.declare_entry("Materials",
                       "",
                       Patterns::List(Patterns::Anything()),
                       "Names of the materials; each gets a subsection "
                       "'Material <name>'.");
-    prm.declare_entry("Analysis",
-                      "static",
-                      Patterns::MultipleSelection("static|modal"),
-                      "'static': displacements under the loads. 'modal': natural "
-                      "frequencies and mode shapes (loads are ignored; prescribed "
-                      "displacements act as supports, with zero value). "
-                      "'static, modal': both in one run, sharing the meshes, the "
-                      "ties, the constraints and the stiffness matrix (the static "
-                      "analysis first; the supports must then hold every body). Only "
-                      "a modal analysis assembles a mass matrix.");
+    prm.declare_entry(
+      "Analysis",
+      "static",
+      Patterns::MultipleSelection("static|modal"),
+      "'static': displacements under the loads. 'modal': natural "
+      "frequencies and mode shapes (loads are ignored; prescribed "
+      "displacements act as supports, with zero value). "
+      "'static, modal': both in one run, sharing the meshes, the "
+      "ties, the constraints and the stiffness matrix (the static "
+      "analysis first; the supports must then hold every body). Only "
+      "a modal analysis assembles a mass matrix.");
     prm.declare_entry("Test mode",
                       "false",
                       Patterns::Bool(),
@@ -165,11 +174,12 @@ namespace meshtie
     std::vector<std::string>
     names_of(const std::string &list, const std::string &entry)
     {
-      auto names = Utilities::split_string_list(list);
+      auto                  names = Utilities::split_string_list(list);
       std::set<std::string> seen;
       for (const auto &n : names)
         {
-          MESHTIE_REQUIRE(!n.empty(), "Entry '" + entry + "' has an empty name.");
+          MESHTIE_REQUIRE(!n.empty(),
+                          "Entry '" + entry + "' has an empty name.");
           MESHTIE_REQUIRE(seen.insert(n).second,
                           "Entry '" + entry + "' lists the name '" + n +
                             "' twice; names must be unique.");
@@ -193,8 +203,10 @@ namespace meshtie
   } // namespace
 
   void
-  Parameters::read(const std::string &filename, ParameterHandler &prm,
-                   const std::vector<std::string> &raw_overrides, const std::string *text)
+  Parameters::read(const std::string              &filename,
+                   ParameterHandler               &prm,
+                   const std::vector<std::string> &raw_overrides,
+                   const std::string              *text)
   {
     input_file = filename;
     overrides.clear();
@@ -202,11 +214,13 @@ namespace meshtie
     std::vector<LineOrigin> origin;
     try
       {
-        // the text, read once: every pass parses it, the output folder copies it
+        // the text, read once: every pass parses it, the output folder copies
+        // it
         if (text != nullptr)
           input_text = *text;
         else if (is_abaqus_deck(filename))
-          input_text = "# meshtie " + filename + "\nset Input deck = " + filename + "\n";
+          input_text =
+            "# meshtie " + filename + "\nset Input deck = " + filename + "\n";
         else
           {
             std::ifstream in(filename, std::ios::binary);
@@ -220,7 +234,8 @@ namespace meshtie
         check_file_structure(filename, input_text);
         // what the reader parses: the text with its includes in place
         parse_text = expand_includes(input_text, filename, origin);
-        const std::vector<ParameterOverride> over = parse_overrides(raw_overrides);
+        const std::vector<ParameterOverride> over =
+          parse_overrides(raw_overrides);
         for (const auto &o : over)
           overrides.push_back(o.text);
         // Pre-scan 0: a CalculiX/Abaqus deck, translated and read first
@@ -233,29 +248,37 @@ namespace meshtie
           }
           apply_overrides(scan, over, false);
           const std::string deck = Utilities::trim(scan.get("Input deck"));
-          deck_file              = deck.empty() ? "" : resolve_input_path(deck, filename);
+          deck_file = deck.empty() ? "" : resolve_input_path(deck, filename);
         }
         if (!deck_file.empty())
           {
-            const DeckTranslation t = translate_abaqus_deck(deck_file, "@DECK_MESH@");
-            const std::string     mesh_file = write_temporary_file(t.mesh, ".msh");
-            const std::string     marker    = "@DECK_MESH@";
-            const auto            at        = t.parameters.find(marker);
-            std::string           run_text  = t.parameters;
-            deck_parameters                 = t.parameters;
+            const DeckTranslation t =
+              translate_abaqus_deck(deck_file, "@DECK_MESH@");
+            const std::string mesh_file = write_temporary_file(t.mesh, ".msh");
+            const std::string marker    = "@DECK_MESH@";
+            const auto        at        = t.parameters.find(marker);
+            std::string       run_text  = t.parameters;
+            deck_parameters             = t.parameters;
             run_text.replace(at, marker.size(), mesh_file);
             deck_parameters.replace(at, marker.size(), "deck.msh");
             deck_mesh  = t.mesh;
             deck_notes = t.notes;
             std::vector<LineOrigin> deck_origin;
-            for (unsigned int l = 0, n = std::count(run_text.begin(), run_text.end(), '\n'); l < n; ++l)
-              deck_origin.push_back({"the translation of deck '" + deck_file + "'", l + 1});
-            origin.insert(origin.begin(), deck_origin.begin(), deck_origin.end());
+            for (unsigned int
+                   l = 0,
+                   n = std::count(run_text.begin(), run_text.end(), '\n');
+                 l < n;
+                 ++l)
+              deck_origin.push_back(
+                {"the translation of deck '" + deck_file + "'", l + 1});
+            origin.insert(origin.begin(),
+                          deck_origin.begin(),
+                          deck_origin.end());
             parse_text = run_text + parse_text;
           }
         // Pre-scan 1: the names of materials and bodies.
         std::vector<std::string> material_names, body_names;
-        std::string              assembly_file, default_material, default_degree;
+        std::string assembly_file, default_material, default_degree;
         {
           ParameterHandler scan;
           scan.declare_entry("Bodies", "", Patterns::Anything());
@@ -272,7 +295,9 @@ namespace meshtie
           apply_overrides(scan, over, false);
           body_names     = names_of(scan.get("Bodies"), "Bodies");
           material_names = names_of(scan.get("Materials"), "Materials");
-          assembly_file  = resolve_input_path(Utilities::trim(scan.get("Bodies from file")), filename);
+          assembly_file =
+            resolve_input_path(Utilities::trim(scan.get("Bodies from file")),
+                               filename);
           scan.enter_subsection("Body defaults");
           default_material = Utilities::trim(scan.get("Material"));
           default_degree   = Utilities::trim(scan.get("Polynomial degree"));
@@ -280,34 +305,41 @@ namespace meshtie
           if (default_material.empty() && material_names.size() == 1)
             default_material = material_names[0];
         }
-        // the named physical volumes of 'Bodies from file', in the order of their tags
+        // the named physical volumes of 'Bodies from file', in the order of
+        // their tags
         std::vector<std::string> file_bodies;
         if (!assembly_file.empty())
           {
-            MESHTIE_REQUIRE(std::ifstream(assembly_file).good(),
-                            "cannot open the gmsh file '" + assembly_file +
-                              "' of the top-level entry 'Bodies from file'. Check the path "
-                              "(a relative one starts at the directory meshtie runs in, then "
-                              "at the parameter file's folder).");
+            MESHTIE_REQUIRE(
+              std::ifstream(assembly_file).good(),
+              "cannot open the gmsh file '" + assembly_file +
+                "' of the top-level entry 'Bodies from file'. Check the path "
+                "(a relative one starts at the directory meshtie runs in, then "
+                "at the parameter file's folder).");
             MeshParameters m;
             m.file_name = assembly_file;
             std::vector<std::pair<int, std::string>> by_tag;
             for (const auto &n : m.gmsh_physical_names(3))
               by_tag.emplace_back(n.second, n.first);
             std::sort(by_tag.begin(), by_tag.end());
-            MESHTIE_REQUIRE(!by_tag.empty(),
-                            "the gmsh file '" + assembly_file + "' of 'Bodies from file' has no "
-                            "named physical volumes; name the parts in gmsh "
-                            "(Physical Volume(\"bracket\") = {...};) or list the bodies in "
-                            "'Bodies' with their own meshes.");
+            MESHTIE_REQUIRE(
+              !by_tag.empty(),
+              "the gmsh file '" + assembly_file +
+                "' of 'Bodies from file' has no "
+                "named physical volumes; name the parts in gmsh "
+                "(Physical Volume(\"bracket\") = {...};) or list the bodies in "
+                "'Bodies' with their own meshes.");
             for (const auto &t : by_tag)
               {
-                MESHTIE_REQUIRE(std::find(body_names.begin(), body_names.end(), t.second) ==
-                                  body_names.end(),
-                                "the body '" + t.second + "' is listed in 'Bodies' and is a "
-                                "physical volume of 'Bodies from file' = '" + assembly_file +
-                                "'; remove it from 'Bodies' (its subsection 'Body " +
-                                t.second + "' still applies).");
+                MESHTIE_REQUIRE(
+                  std::find(body_names.begin(), body_names.end(), t.second) ==
+                    body_names.end(),
+                  "the body '" + t.second +
+                    "' is listed in 'Bodies' and is a "
+                    "physical volume of 'Bodies from file' = '" +
+                    assembly_file +
+                    "'; remove it from 'Bodies' (its subsection 'Body " +
+                    t.second + "' still applies).");
                 body_names.push_back(t.second);
                 file_bodies.push_back(t.second);
               }
@@ -323,7 +355,9 @@ namespace meshtie
           for (const auto &b : body_names)
             {
               scan.enter_subsection("Body " + b);
-              scan.declare_entry("Boundary conditions", "", Patterns::Anything());
+              scan.declare_entry("Boundary conditions",
+                                 "",
+                                 Patterns::Anything());
               scan.leave_subsection();
             }
           {
@@ -334,9 +368,9 @@ namespace meshtie
           for (unsigned int i = 0; i < body_names.size(); ++i)
             {
               scan.enter_subsection("Body " + body_names[i]);
-              bc_names[i] = names_of(scan.get("Boundary conditions"),
-                                     "Body " + body_names[i] +
-                                       "/Boundary conditions");
+              bc_names[i] =
+                names_of(scan.get("Boundary conditions"),
+                         "Body " + body_names[i] + "/Boundary conditions");
               scan.leave_subsection();
             }
         }
@@ -350,12 +384,14 @@ namespace meshtie
               prm.set("Material", default_material);
             if (!default_degree.empty())
               {
-                MESHTIE_REQUIRE(Patterns::Integer(1, 8).match(default_degree),
-                                "Subsection Body defaults, entry 'Polynomial degree': '" +
-                                  default_degree + "' is not an integer from 1 to 8.");
+                MESHTIE_REQUIRE(
+                  Patterns::Integer(1, 8).match(default_degree),
+                  "Subsection Body defaults, entry 'Polynomial degree': '" +
+                    default_degree + "' is not an integer from 1 to 8.");
                 prm.set("Polynomial degree", default_degree);
               }
-            if (std::find(file_bodies.begin(), file_bodies.end(), b) != file_bodies.end())
+            if (std::find(file_bodies.begin(), file_bodies.end(), b) !=
+                file_bodies.end())
               {
                 prm.enter_subsection("Mesh");
                 prm.set("Source", "gmsh");
@@ -391,10 +427,12 @@ namespace meshtie
             prm.enter_subsection("Body " + b);
             bp.parse_parameters(prm);
             bp.mesh.every_volume_a_body =
-              std::find(file_bodies.begin(), file_bodies.end(), bp.name) != file_bodies.end();
+              std::find(file_bodies.begin(), file_bodies.end(), bp.name) !=
+              file_bodies.end();
             prm.leave_subsection();
             if (bp.mesh.source == MeshParameters::Source::gmsh)
-              bp.mesh.file_name = resolve_input_path(bp.mesh.file_name, filename);
+              bp.mesh.file_name =
+                resolve_input_path(bp.mesh.file_name, filename);
             bodies.push_back(bp);
           }
         prm.enter_subsection("Loads");
@@ -406,13 +444,15 @@ namespace meshtie
           statics      = std::count(a.begin(), a.end(), "static") > 0;
           modal        = std::count(a.begin(), a.end(), "modal") > 0;
           for (const std::string kind : {"static", "modal"})
-            MESHTIE_REQUIRE(std::count(a.begin(), a.end(), kind) <= 1,
-                            "Entry 'Analysis = " + prm.get("Analysis") + "' names '" + kind +
-                              "' more than once; a run does each analysis once. Give "
-                              "'static', 'modal' or 'static, modal'.");
-          MESHTIE_REQUIRE(statics || modal,
-                          "Entry 'Analysis' is empty; give 'static', 'modal' or "
-                          "'static, modal'.");
+            MESHTIE_REQUIRE(
+              std::count(a.begin(), a.end(), kind) <= 1,
+              "Entry 'Analysis = " + prm.get("Analysis") + "' names '" + kind +
+                "' more than once; a run does each analysis once. Give "
+                "'static', 'modal' or 'static, modal'.");
+          MESHTIE_REQUIRE(
+            statics || modal,
+            "Entry 'Analysis' is empty; give 'static', 'modal' or "
+            "'static, modal'.");
         }
         modes.parse_parameters(prm);
         solver.parse_parameters(prm);
@@ -431,14 +471,18 @@ namespace meshtie
         const std::string what = e.what();
         if (what.rfind("deck '", 0) == 0)
           throw InputError("in " + what);
-        throw InputError("in " + std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
-                         " '" + filename + "': " + what);
+        throw InputError(
+          "in " +
+          std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
+          " '" + filename + "': " + what);
       }
     catch (const ExceptionBase &e)
       {
-        throw InputError("in " + std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
-                         " '" + filename + "': " +
-                         with_origin(message_of(e), filename, origin));
+        throw InputError(
+          "in " +
+          std::string(is_abaqus_deck(filename) ? "deck" : "parameter file") +
+          " '" + filename +
+          "': " + with_origin(message_of(e), filename, origin));
       }
   }
 
@@ -461,14 +505,16 @@ namespace meshtie
             const auto names = b.mesh.boundary_names();
             for (const auto &n : named.second)
               {
-                const auto it = names.find(n);
+                const auto  it = names.find(n);
                 std::string have;
                 for (const auto &k : names)
                   have += (have.empty() ? "" : ", ") + k.first;
-                MESHTIE_REQUIRE(it != names.end(),
-                                "Subsection Contact, entry 'Contact surfaces': body '" +
-                                  b.name + "' has no boundary named '" + n + "'; its names are " +
-                                  (have.empty() ? std::string("none") : have) + ".");
+                MESHTIE_REQUIRE(
+                  it != names.end(),
+                  "Subsection Contact, entry 'Contact surfaces': body '" +
+                    b.name + "' has no boundary named '" + n +
+                    "'; its names are " +
+                    (have.empty() ? std::string("none") : have) + ".");
                 contact.surfaces[b.name].push_back(it->second);
               }
           }
@@ -490,15 +536,18 @@ namespace meshtie
           b.mesh.run_volume_tags = volumes_of_file[b.mesh.file_name];
           b.mesh.used_surface_tags.clear();
           for (const auto &bc : b.boundary_conditions)
-            b.mesh.used_surface_tags.insert(bc.boundary_ids.begin(), bc.boundary_ids.end());
+            b.mesh.used_surface_tags.insert(bc.boundary_ids.begin(),
+                                            bc.boundary_ids.end());
           const auto it = contact.surfaces.find(b.name);
           if (it != contact.surfaces.end())
-            b.mesh.used_surface_tags.insert(it->second.begin(), it->second.end());
+            b.mesh.used_surface_tags.insert(it->second.begin(),
+                                            it->second.end());
           for (const auto &r : b.mesh.refinement_toward())
             b.mesh.used_surface_tags.insert(r.first);
         }
     // 'Quantity = reaction' of the scene's only support
-    if (target.quantity == TargetAccuracyParameters::Quantity::reaction && target.reaction.empty())
+    if (target.quantity == TargetAccuracyParameters::Quantity::reaction &&
+        target.reaction.empty())
       {
         const auto supports = support_names();
         if (supports.size() == 1)
@@ -550,8 +599,9 @@ namespace meshtie
       }
     for (auto &s : verification.probe_stress_references)
       {
-        const Tensor<2, 3> turned = rot * static_cast<Tensor<2, 3>>(s) * transpose(rot);
-        s                         = symmetrize(turned);
+        const Tensor<2, 3> turned =
+          rot * static_cast<Tensor<2, 3>>(s) * transpose(rot);
+        s = symmetrize(turned);
       }
   }
 } // namespace meshtie

@@ -50,112 +50,140 @@ namespace meshtie
       for (unsigned int j = i + 1; j < bodies.size(); ++j)
         {
           const MeshParameters &a = bodies[i].mesh, &b = bodies[j].mesh;
-          if (a.source != MeshParameters::Source::gmsh || b.source != MeshParameters::Source::gmsh)
+          if (a.source != MeshParameters::Source::gmsh ||
+              b.source != MeshParameters::Source::gmsh)
             continue;
           std::error_code ec1, ec2;
-          const auto      pa = std::filesystem::weakly_canonical(a.file_name, ec1);
-          const auto      pb = std::filesystem::weakly_canonical(b.file_name, ec2);
+          const auto pa = std::filesystem::weakly_canonical(a.file_name, ec1);
+          const auto pb = std::filesystem::weakly_canonical(b.file_name, ec2);
           if (ec1 || ec2 || pa != pb)
             continue;
-          MESHTIE_REQUIRE(!a.physical_volume.empty() && !b.physical_volume.empty(),
-                          "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
-                            "' are both read from the gmsh file '" + a.file_name +
-                            "' and " +
-                            (a.physical_volume.empty() && b.physical_volume.empty() ?
-                               std::string("neither selects") :
-                               "'" + (a.physical_volume.empty() ? bodies[i].name : bodies[j].name) +
-                                 "' does not select") +
-                            " a 'Physical volume' (subsection Mesh): every cell would be there "
-                            "twice. Give each body the physical volume (name or tag) of its part.");
-          MESHTIE_REQUIRE(a.physical_volume_tag(bodies[i].name) !=
-                            b.physical_volume_tag(bodies[j].name),
-                          "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
-                            "' both select the physical volume '" + a.physical_volume +
-                            "' of the gmsh file '" + a.file_name +
-                            "': every cell of it would be there twice. Give each body its "
-                            "own part.");
+          MESHTIE_REQUIRE(
+            !a.physical_volume.empty() && !b.physical_volume.empty(),
+            "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
+              "' are both read from the gmsh file '" + a.file_name + "' and " +
+              (a.physical_volume.empty() && b.physical_volume.empty() ?
+                 std::string("neither selects") :
+                 "'" +
+                   (a.physical_volume.empty() ? bodies[i].name :
+                                                bodies[j].name) +
+                   "' does not select") +
+              " a 'Physical volume' (subsection Mesh): every cell would be there "
+              "twice. Give each body the physical volume (name or tag) of its part.");
+          MESHTIE_REQUIRE(
+            a.physical_volume_tag(bodies[i].name) !=
+              b.physical_volume_tag(bodies[j].name),
+            "Bodies '" + bodies[i].name + "' and '" + bodies[j].name +
+              "' both select the physical volume '" + a.physical_volume +
+              "' of the gmsh file '" + a.file_name +
+              "': every cell of it would be there twice. Give each body its "
+              "own part.");
         }
     verification.check();
-    MESHTIE_REQUIRE(verification.effectivity_range.empty() ||
-                      ((statics || (modal && error_estimate.modes)) &&
-                       error_estimate.method != ErrorEstimateParameters::Method::none),
-                    "Subsection Verification: 'Effectivity range' checks the error estimate, "
-                    "and this run makes none ('Method = none' in subsection Error estimate, "
-                    "or a modal analysis alone with 'Modes = false'). Remove the entry.");
+    MESHTIE_REQUIRE(
+      verification.effectivity_range.empty() ||
+        ((statics || (modal && error_estimate.modes)) &&
+         error_estimate.method != ErrorEstimateParameters::Method::none),
+      "Subsection Verification: 'Effectivity range' checks the error estimate, "
+      "and this run makes none ('Method = none' in subsection Error estimate, "
+      "or a modal analysis alone with 'Modes = false'). Remove the entry.");
     if (target.enabled())
       {
         const std::string where =
-          "Subsection Target accuracy, 'Quantity = " + target.quantity_name() + "': ";
-        const bool of_modes = target.quantity == TargetAccuracyParameters::Quantity::frequency;
-        MESHTIE_REQUIRE(statics || of_modes,
-                        where + "the target mode refines a static analysis for this quantity, "
-                                "and this run has none ('Analysis'). Add 'static' to 'Analysis', "
-                                "or set 'Quantity = none'.");
+          "Subsection Target accuracy, 'Quantity = " + target.quantity_name() +
+          "': ";
+        const bool of_modes =
+          target.quantity == TargetAccuracyParameters::Quantity::frequency;
+        MESHTIE_REQUIRE(
+          statics || of_modes,
+          where +
+            "the target mode refines a static analysis for this quantity, "
+            "and this run has none ('Analysis'). Add 'static' to 'Analysis', "
+            "or set 'Quantity = none'.");
         if (of_modes)
           {
-            MESHTIE_REQUIRE(modal,
-                            where + "a frequency comes from the modal analysis, and this run "
-                                    "has none ('Analysis'). Add 'modal' to 'Analysis'.");
-            MESHTIE_REQUIRE(error_estimate.modes,
-                            where + "the target mode needs the error estimate of the modes, "
-                                    "and 'Modes = false' in subsection Error estimate turns it "
-                                    "off. Remove that entry.");
-            MESHTIE_REQUIRE(target.mode < modes.n_modes,
-                            where + "the modal analysis computes " +
-                              std::to_string(modes.n_modes) +
-                              " modes ('Number of modes' in subsection Modal analysis). Ask "
-                              "for at least " + std::to_string(target.mode + 1) + ".");
+            MESHTIE_REQUIRE(
+              modal,
+              where + "a frequency comes from the modal analysis, and this run "
+                      "has none ('Analysis'). Add 'modal' to 'Analysis'.");
+            MESHTIE_REQUIRE(
+              error_estimate.modes,
+              where +
+                "the target mode needs the error estimate of the modes, "
+                "and 'Modes = false' in subsection Error estimate turns it "
+                "off. Remove that entry.");
+            MESHTIE_REQUIRE(
+              target.mode < modes.n_modes,
+              where + "the modal analysis computes " +
+                std::to_string(modes.n_modes) +
+                " modes ('Number of modes' in subsection Modal analysis). Ask "
+                "for at least " +
+                std::to_string(target.mode + 1) + ".");
           }
-        MESHTIE_REQUIRE(error_estimate.method != ErrorEstimateParameters::Method::none,
-                        where + "the target mode needs the error estimate, and 'Method = none' "
-                                "in subsection Error estimate turns it off. Remove that entry.");
-        MESHTIE_REQUIRE(verification.refinement_cycles == 1,
-                        where + "the target mode chooses its own refinement, and 'Refinement "
-                                "cycles' in subsection Verification asks for " +
-                          std::to_string(verification.refinement_cycles) +
-                          " uniform ones. Remove one of the two.");
+        MESHTIE_REQUIRE(
+          error_estimate.method != ErrorEstimateParameters::Method::none,
+          where +
+            "the target mode needs the error estimate, and 'Method = none' "
+            "in subsection Error estimate turns it off. Remove that entry.");
+        MESHTIE_REQUIRE(
+          verification.refinement_cycles == 1,
+          where +
+            "the target mode chooses its own refinement, and 'Refinement "
+            "cycles' in subsection Verification asks for " +
+            std::to_string(verification.refinement_cycles) +
+            " uniform ones. Remove one of the two.");
         for (const auto &b : bodies)
-          MESHTIE_REQUIRE(b.fe_degree < 8,
-                          where + "body '" + b.name + "' has 'Polynomial degree' = 8, and the "
-                                  "estimate the target mode refines by needs p + 1. Start from a "
-                                  "lower degree (the mode raises it where it pays).");
+          MESHTIE_REQUIRE(
+            b.fe_degree < 8,
+            where + "body '" + b.name +
+              "' has 'Polynomial degree' = 8, and the "
+              "estimate the target mode refines by needs p + 1. Start from a "
+              "lower degree (the mode raises it where it pays).");
         if (target.quantity == TargetAccuracyParameters::Quantity::probe)
-          MESHTIE_REQUIRE(target.probe < output.probe_points.size(),
-                          where + "subsection Output has " +
-                            std::to_string(output.probe_points.size()) +
-                            " 'Probe points'. Name one of them (probe 1 is the first), or add "
-                            "the point.");
+          MESHTIE_REQUIRE(
+            target.probe < output.probe_points.size(),
+            where + "subsection Output has " +
+              std::to_string(output.probe_points.size()) +
+              " 'Probe points'. Name one of them (probe 1 is the first), or add "
+              "the point.");
         if (target.quantity == TargetAccuracyParameters::Quantity::reaction)
           {
             const std::vector<std::string> supports = support_names();
-            std::string list;
+            std::string                    list;
             for (const auto &n : supports)
               list += (list.empty() ? "" : ", ") + n;
-            MESHTIE_REQUIRE(!target.reaction.empty(),
-                            where + "name the support, as 'reaction body/condition' (the "
-                                    "scene's supports: " +
-                              (list.empty() ? std::string("none") : list) + ").");
-            MESHTIE_REQUIRE(std::find(supports.begin(), supports.end(), target.reaction) !=
-                              supports.end(),
-                            where + "there is no support '" + target.reaction +
-                              "'; the scene's supports (body/condition of type fixed, "
-                              "displacement or normal displacement): " +
-                              (list.empty() ? std::string("none") : list) + ".");
+            MESHTIE_REQUIRE(
+              !target.reaction.empty(),
+              where +
+                "name the support, as 'reaction body/condition' (the "
+                "scene's supports: " +
+                (list.empty() ? std::string("none") : list) + ").");
+            MESHTIE_REQUIRE(
+              std::find(supports.begin(), supports.end(), target.reaction) !=
+                supports.end(),
+              where + "there is no support '" + target.reaction +
+                "'; the scene's supports (body/condition of type fixed, "
+                "displacement or normal displacement): " +
+                (list.empty() ? std::string("none") : list) + ".");
           }
       }
-    if (error_estimate.method == ErrorEstimateParameters::Method::p_hierarchical)
+    if (error_estimate.method ==
+        ErrorEstimateParameters::Method::p_hierarchical)
       {
-        MESHTIE_REQUIRE(statics || (modal && error_estimate.modes),
-                        "Subsection Error estimate: 'Method = p-hierarchical' estimates the "
-                        "error of a static analysis or of the modes, and this run has "
-                        "neither (a modal analysis alone with 'Modes = false'). Remove the "
-                        "entry, or set 'Modes = true'.");
+        MESHTIE_REQUIRE(
+          statics || (modal && error_estimate.modes),
+          "Subsection Error estimate: 'Method = p-hierarchical' estimates the "
+          "error of a static analysis or of the modes, and this run has "
+          "neither (a modal analysis alone with 'Modes = false'). Remove the "
+          "entry, or set 'Modes = true'.");
         for (const auto &b : bodies)
-          MESHTIE_REQUIRE(b.fe_degree < 8,
-                          "Subsection Error estimate: 'Method = p-hierarchical' solves the "
-                          "scene again with every order raised by one, but body '" +
-                            b.name + "' has 'Degree' = 8, the highest order. Use "
-                            "'Method = automatic' (no estimate then) or a lower degree.");
+          MESHTIE_REQUIRE(
+            b.fe_degree < 8,
+            "Subsection Error estimate: 'Method = p-hierarchical' solves the "
+            "scene again with every order raised by one, but body '" +
+              b.name +
+              "' has 'Degree' = 8, the highest order. Use "
+              "'Method = automatic' (no estimate then) or a lower degree.");
       }
     for (const auto &list : {contact.pairs, contact.excluded})
       for (const auto &pair : list)
@@ -165,8 +193,8 @@ namespace meshtie
             for (const auto &b : bodies)
               found = found || b.name == name;
             MESHTIE_REQUIRE(found,
-                            "Subsection Contact: the pair '" + pair.first + ":" +
-                              pair.second + "' names the body '" + name +
+                            "Subsection Contact: the pair '" + pair.first +
+                              ":" + pair.second + "' names the body '" + name +
                               "', which is not in the list 'Bodies'.");
           }
     for (const auto &pm : contact.pair_methods)
@@ -175,144 +203,171 @@ namespace meshtie
           bool found = false;
           for (const auto &b : bodies)
             found = found || b.name == name;
-          MESHTIE_REQUIRE(found,
-                          "Subsection Contact, entry 'Pair tie methods': the pair '" +
-                            pm.first.first + ":" + pm.first.second + "' names the body '" +
-                            name + "', which is not in the list 'Bodies'.");
+          MESHTIE_REQUIRE(
+            found,
+            "Subsection Contact, entry 'Pair tie methods': the pair '" +
+              pm.first.first + ":" + pm.first.second + "' names the body '" +
+              name + "', which is not in the list 'Bodies'.");
         }
     if (gravity.norm() > 0)
       for (const auto &b : bodies)
-        MESHTIE_REQUIRE(material_of(b).density > 0,
-                        "Subsection Loads: 'Gravity' is set, but material '" + b.material +
-                          "' of body '" + b.name +
-                          "' has no 'Density' (0), so gravity would load it with nothing. Set "
-                          "'Density' in subsection 'Material " + b.material + "'.");
+        MESHTIE_REQUIRE(
+          material_of(b).density > 0,
+          "Subsection Loads: 'Gravity' is set, but material '" + b.material +
+            "' of body '" + b.name +
+            "' has no 'Density' (0), so gravity would load it with nothing. Set "
+            "'Density' in subsection 'Material " +
+            b.material + "'.");
     if (modal)
       for (const auto &m : materials)
-        MESHTIE_REQUIRE(m.density > 0,
-                        "Material '" + m.name + "': 'Density' is " + std::to_string(m.density) +
-                          ", but a modal analysis needs a positive density. Set "
-                          "'Density' in subsection 'Material " + m.name + "'.");
-    MESHTIE_REQUIRE(solver.type != SolverParameters::Type::matrix_free ||
-                      solver.preconditioner != SolverParameters::Preconditioner::stiffness,
-                    "Subsection Solver: 'Type = matrix-free' stores no stiffness matrix, "
-                    "so ML's AMG cannot be built on it ('Preconditioner = stiffness "
-                    "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
-                    "or 'Type = AMG-CG'.");
-    MESHTIE_REQUIRE(solver.preconditioner != SolverParameters::Preconditioner::p_multigrid ||
-                      solver.type == SolverParameters::Type::matrix_free ||
-                      solver.type == SolverParameters::Type::automatic,
-                    "Subsection Solver: 'Preconditioner = p-multigrid' smooths on the "
-                    "matrix-free operator, so it needs 'Type = matrix-free' or "
-                    "'automatic' (found 'Type = " +
-                      std::string(solver.type == SolverParameters::Type::direct ? "direct" :
-                                                                                  "AMG-CG") +
-                      "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
+        MESHTIE_REQUIRE(
+          m.density > 0,
+          "Material '" + m.name + "': 'Density' is " +
+            std::to_string(m.density) +
+            ", but a modal analysis needs a positive density. Set "
+            "'Density' in subsection 'Material " +
+            m.name + "'.");
+    MESHTIE_REQUIRE(
+      solver.type != SolverParameters::Type::matrix_free ||
+        solver.preconditioner != SolverParameters::Preconditioner::stiffness,
+      "Subsection Solver: 'Type = matrix-free' stores no stiffness matrix, "
+      "so ML's AMG cannot be built on it ('Preconditioner = stiffness "
+      "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
+      "or 'Type = AMG-CG'.");
+    MESHTIE_REQUIRE(
+      solver.preconditioner != SolverParameters::Preconditioner::p_multigrid ||
+        solver.type == SolverParameters::Type::matrix_free ||
+        solver.type == SolverParameters::Type::automatic,
+      "Subsection Solver: 'Preconditioner = p-multigrid' smooths on the "
+      "matrix-free operator, so it needs 'Type = matrix-free' or "
+      "'automatic' (found 'Type = " +
+        std::string(solver.type == SolverParameters::Type::direct ? "direct" :
+                                                                    "AMG-CG") +
+        "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
     // the static solver's choice and tolerance act on the static solve only
     // (the eigen-solver's inner solve and tolerance are in 'Modal analysis')
-    MESHTIE_REQUIRE(statics || solver.type == SolverParameters::Type::automatic,
-                    std::string("Subsection Solver: 'Type = ") +
-                      (solver.type == SolverParameters::Type::direct      ? "direct" :
-                       solver.type == SolverParameters::Type::amg_cg      ? "AMG-CG" :
-                                                                            "matrix-free") +
-                      "' chooses the solver of the static analysis, and this run has none "
-                      "('Analysis = modal'). Remove the entry; the eigen-solver's inner "
-                      "solve is 'Inner solver' in subsection Modal analysis.");
-    MESHTIE_REQUIRE(statics || solver.automatic_tolerance,
-                    "Subsection Solver: 'Tolerance = " + num(solver.tolerance) +
-                      "' is the tolerance of the static solve, and this run has none "
-                      "('Analysis = modal'). Remove the entry; the eigen-solver's is "
-                      "'Tolerance' in subsection Modal analysis.");
+    MESHTIE_REQUIRE(
+      statics || solver.type == SolverParameters::Type::automatic,
+      std::string("Subsection Solver: 'Type = ") +
+        (solver.type == SolverParameters::Type::direct ? "direct" :
+         solver.type == SolverParameters::Type::amg_cg ? "AMG-CG" :
+                                                         "matrix-free") +
+        "' chooses the solver of the static analysis, and this run has none "
+        "('Analysis = modal'). Remove the entry; the eigen-solver's inner "
+        "solve is 'Inner solver' in subsection Modal analysis.");
+    MESHTIE_REQUIRE(
+      statics || solver.automatic_tolerance,
+      "Subsection Solver: 'Tolerance = " + num(solver.tolerance) +
+        "' is the tolerance of the static solve, and this run has none "
+        "('Analysis = modal'). Remove the entry; the eigen-solver's is "
+        "'Tolerance' in subsection Modal analysis.");
     {
       // the smoother's entries act on the p-multigrid of a matrix-free solve
       const bool static_pmg =
         statics &&
         (solver.type == SolverParameters::Type::matrix_free ||
          solver.type == SolverParameters::Type::automatic) &&
-        (solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
+        (solver.preconditioner ==
+           SolverParameters::Preconditioner::p_multigrid ||
          solver.preconditioner == SolverParameters::Preconditioner::automatic);
-      const bool modal_pmg =
-        modal && (modes.inner_solver == "matrix-free" || modes.inner_solver == "auto");
+      const bool modal_pmg = modal && (modes.inner_solver == "matrix-free" ||
+                                       modes.inner_solver == "auto");
       const bool explicit_smoother =
         solver.multigrid_smoother != SolverParameters::Smoother::automatic ||
         solver.smoother_degree > 0;
-      MESHTIE_REQUIRE(!explicit_smoother || static_pmg || modal_pmg,
-                      std::string("Subsection Solver: '") +
-                        (solver.smoother_degree > 0 ? "Multigrid smoother degree" :
-                                                      "Multigrid smoother") +
-                        "' sets the smoother of the p-multigrid preconditioner of the "
-                        "matrix-free solver, which this run does not use (" +
-                        (!statics && !modal_pmg ?
-                           std::string("the modal inner solver is '") + modes.inner_solver + "'" :
-                         solver.type == SolverParameters::Type::direct ? "'Type = direct'" :
-                         solver.type == SolverParameters::Type::amg_cg ? "'Type = AMG-CG'" :
-                                                                         "'Preconditioner' is not p-multigrid") +
-                        "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
-                        "'Preconditioner = p-multigrid' (or automatic).");
+      MESHTIE_REQUIRE(
+        !explicit_smoother || static_pmg || modal_pmg,
+        std::string("Subsection Solver: '") +
+          (solver.smoother_degree > 0 ? "Multigrid smoother degree" :
+                                        "Multigrid smoother") +
+          "' sets the smoother of the p-multigrid preconditioner of the "
+          "matrix-free solver, which this run does not use (" +
+          (!statics && !modal_pmg ? std::string("the modal inner solver is '") +
+                                      modes.inner_solver + "'" :
+           solver.type == SolverParameters::Type::direct ?
+                                    "'Type = direct'" :
+           solver.type == SolverParameters::Type::amg_cg ?
+                                    "'Type = AMG-CG'" :
+                                    "'Preconditioner' is not p-multigrid") +
+          "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
+          "'Preconditioner = p-multigrid' (or automatic).");
     }
     for (const auto &b : bodies)
       if (material_of(b).mixed())
         {
           const std::string what =
-            solver.type == SolverParameters::Type::matrix_free ? "'Type = matrix-free'" :
+            solver.type == SolverParameters::Type::matrix_free ?
+              "'Type = matrix-free'" :
             modal && modes.inner_solver == "matrix-free" ?
-                                                                 "'Inner solver = matrix-free' (subsection 'Modal analysis')" :
-            solver.preconditioner == SolverParameters::Preconditioner::p_multigrid ?
-                                                                 "'Preconditioner = p-multigrid'" :
+              "'Inner solver = matrix-free' (subsection 'Modal analysis')" :
+            solver.preconditioner ==
+                SolverParameters::Preconditioner::p_multigrid ?
+              "'Preconditioner = p-multigrid'" :
             verification.compare_matrix_free ?
               "'Compare matrix-free operator' (subsection Verification)" :
               "";
-          MESHTIE_REQUIRE(what.empty(),
-                          "Material '" + b.material + "' of body '" + b.name +
-                            "' uses the mixed u-p formulation (" +
-                            (material_of(b).formulation == MaterialParameters::Formulation::mixed ?
-                               std::string("'Formulation = mixed'") :
-                               "nu = " + num(material_of(b).poissons_ratio) +
-                                 " > 0.49 with 'Formulation = automatic'") +
-                            "), which the matrix-free operator does not have, and the run "
-                            "asks for " + what + ". Set 'Type = automatic' (or AMG-CG, or "
-                            "direct) and 'Preconditioner = automatic' in subsection Solver" +
-                            (modal ? std::string(", 'Inner solver = auto' (or direct, or "
-                                                 "AMG-CG) for the modes,") :
-                                     std::string()) +
-                            " and leave 'Compare matrix-free operator' off, or set 'Formulation = "
-                            "displacement' in subsection 'Material " + b.material +
-                            "' (which locks and is badly conditioned as nu approaches 0.5).");
+          MESHTIE_REQUIRE(
+            what.empty(),
+            "Material '" + b.material + "' of body '" + b.name +
+              "' uses the mixed u-p formulation (" +
+              (material_of(b).formulation ==
+                   MaterialParameters::Formulation::mixed ?
+                 std::string("'Formulation = mixed'") :
+                 "nu = " + num(material_of(b).poissons_ratio) +
+                   " > 0.49 with 'Formulation = automatic'") +
+              "), which the matrix-free operator does not have, and the run "
+              "asks for " +
+              what +
+              ". Set 'Type = automatic' (or AMG-CG, or "
+              "direct) and 'Preconditioner = automatic' in subsection Solver" +
+              (modal ? std::string(", 'Inner solver = auto' (or direct, or "
+                                   "AMG-CG) for the modes,") :
+                       std::string()) +
+              " and leave 'Compare matrix-free operator' off, or set 'Formulation = "
+              "displacement' in subsection 'Material " +
+              b.material +
+              "' (which locks and is badly conditioned as nu approaches 0.5).");
         }
-    MESHTIE_REQUIRE(!modal || modes.method != "LOBPCG" || modes.inner_solver != "direct",
-                    "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
-                    "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
-                    "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'auto' above 3e5 DoFs), "
-                    "or 'Eigen-solver = Krylov-Schur'.");
-    MESHTIE_REQUIRE(!modal || verification.refinement_cycles == 1,
-                    "Subsection Verification: 'Refinement cycles' above 1 is only "
-                    "available for 'Analysis = static' (without 'modal').");
+    MESHTIE_REQUIRE(
+      !modal || modes.method != "LOBPCG" || modes.inner_solver != "direct",
+      "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
+      "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
+      "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'auto' above 3e5 DoFs), "
+      "or 'Eigen-solver = Krylov-Schur'.");
+    MESHTIE_REQUIRE(
+      !modal || verification.refinement_cycles == 1,
+      "Subsection Verification: 'Refinement cycles' above 1 is only "
+      "available for 'Analysis = static' (without 'modal').");
     for (const auto &surface : contact.surfaces)
       {
         bool found = false;
         for (const auto &b : bodies)
           found = found || b.name == surface.first;
-        MESHTIE_REQUIRE(found,
-                        "Subsection Contact, entry 'Contact surfaces' names the body '" +
-                          surface.first + "', which is not in the list 'Bodies'.");
+        MESHTIE_REQUIRE(
+          found,
+          "Subsection Contact, entry 'Contact surfaces' names the body '" +
+            surface.first + "', which is not in the list 'Bodies'.");
       }
     MESHTIE_REQUIRE(!contact.slave_as_listed || !contact.pairs.empty(),
                     "Subsection Contact: 'Slave side = first listed' needs the "
                     "pairs in 'Tie pairs'.");
     MESHTIE_REQUIRE(verification.probe_stress_references.empty() ||
-                      verification.probe_stress_references.size() == output.probe_points.size(),
+                      verification.probe_stress_references.size() ==
+                        output.probe_points.size(),
                     "Subsection Verification: 'Reference probe stresses' has " +
-                      std::to_string(verification.probe_stress_references.size()) +
+                      std::to_string(
+                        verification.probe_stress_references.size()) +
                       " tensors but subsection Output has " +
                       std::to_string(output.probe_points.size()) +
                       " 'Probe points'; give one tensor per probe point.");
-    MESHTIE_REQUIRE(verification.probe_references.empty() ||
-                      verification.probe_references.size() == output.probe_points.size(),
-                    "Subsection Verification: 'Reference probe displacements' has " +
-                      std::to_string(verification.probe_references.size()) +
-                      " vectors but subsection Output has " +
-                      std::to_string(output.probe_points.size()) +
-                      " 'Probe points'; give one reference per probe.");
+    MESHTIE_REQUIRE(
+      verification.probe_references.empty() ||
+        verification.probe_references.size() == output.probe_points.size(),
+      "Subsection Verification: 'Reference probe displacements' has " +
+        std::to_string(verification.probe_references.size()) +
+        " vectors but subsection Output has " +
+        std::to_string(output.probe_points.size()) +
+        " 'Probe points'; give one reference per probe.");
     if (!verification.frame.empty())
       {
         std::string known;
@@ -322,10 +377,12 @@ namespace meshtie
             known += (known.empty() ? "" : ", ") + b.name;
             found = found || b.name == verification.frame;
           }
-        MESHTIE_REQUIRE(found,
-                        "Subsection Verification, entry 'Frame': '" + verification.frame +
-                          "' is not a body; expected empty (scene coordinates) or one "
-                          "of: " + known + ".");
+        MESHTIE_REQUIRE(
+          found,
+          "Subsection Verification, entry 'Frame': '" + verification.frame +
+            "' is not a body; expected empty (scene coordinates) or one "
+            "of: " +
+            known + ".");
       }
   }
 } // namespace meshtie

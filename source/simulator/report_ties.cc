@@ -6,12 +6,12 @@
 #include <meshtie/output/tie_diagnostics.h>
 #include <meshtie/system/rigid_modes.h>
 
-#include "cycle.h"
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
+
+#include "cycle.h"
 
 // What the ties are and how well they held: the tie report of a cycle
 // (pairs, counts, untied slave nodes, rigid modes across gaps, mortar
@@ -22,10 +22,10 @@ namespace meshtie
   void
   Simulator::report_ties(Cycle &cy)
   {
-    const auto &         bodies = cy.bodies;
+    const auto          &bodies = cy.bodies;
     const ElasticSystem &system = *cy.system;
-    const Ties &         ties   = *cy.ties;
-    Json &               c      = cy.json;
+    const Ties          &ties   = *cy.ties;
+    Json                &c      = cy.json;
     // per pair, the count, first and second moments of the tied slave nodes
     // (n, sum x, sum x_i x_j for i <= j), about the slave body's centre so
     // that they lose nothing to where the scene sits: one pass, one reduction
@@ -34,8 +34,9 @@ namespace meshtie
       if (node.tied && !node.edge_only)
         {
           const unsigned int pi = ties.pair_index(node.body, node.master);
-          const Tensor<1, 3> x  = node.position - bodies[node.body]->bounding_box.center();
-          double *           m  = &moments[10 * pi];
+          const Tensor<1, 3> x =
+            node.position - bodies[node.body]->bounding_box.center();
+          double *m = &moments[10 * pi];
           m[0] += 1;
           for (unsigned int i = 0, k = 4; i < 3; ++i)
             {
@@ -46,13 +47,13 @@ namespace meshtie
         }
     Utilities::MPI::sum(moments, comm, moments);
     // gaps below 1e-12 of the assembly size are round-off
-    const double lscale = 2 * assembly_extent(system).second;
-    Json         jties = Json::array();
+    const double lscale     = 2 * assembly_extent(system).second;
+    Json         jties      = Json::array();
     unsigned int no_contact = 0;
     for (const auto &tp : ties.pairs)
       {
-        const std::string pair_name =
-          bodies[tp.slave]->parameters.name + ":" + bodies[tp.master]->parameters.name;
+        const std::string pair_name = bodies[tp.slave]->parameters.name + ":" +
+                                      bodies[tp.master]->parameters.name;
         // bodies whose boxes are near but whose faces never meet: one line
         // for all of them (listed pairs are always reported)
         if (!tp.requested && tp.contact_nodes == 0)
@@ -65,40 +66,50 @@ namespace meshtie
         if (tp.untied > 0)
           pcout << ", " << tp.untied << " untied";
         if (tp.edge_only > 0)
-          pcout << ", " << tp.edge_only
-                << " meet the master along an edge or at a point only (no area to tie)";
+          pcout
+            << ", " << tp.edge_only
+            << " meet the master along an edge or at a point only (no area to tie)";
         if (tp.reversed)
-          pcout << " (the denser side is master here: the other orientation would "
-                   "close a cycle of ties)";
+          pcout
+            << " (the denser side is master here: the other orientation would "
+               "close a cycle of ties)";
         if (tp.by_coverage)
-          pcout << " (the slave although " << bodies[tp.master]->parameters.name
-                << " is as dense or denser: its faces are wider than the joint, "
-                << num(tp.master_area_on_slave, 3) << " of their area lies on "
-                << bodies[tp.slave]->parameters.name << ", " << num(tp.slave_area_on_master, 3)
-                << " of " << bodies[tp.slave]->parameters.name << "'s on it)";
+          pcout
+            << " (the slave although " << bodies[tp.master]->parameters.name
+            << " is as dense or denser: its faces are wider than the joint, "
+            << num(tp.master_area_on_slave, 3) << " of their area lies on "
+            << bodies[tp.slave]->parameters.name << ", "
+            << num(tp.slave_area_on_master, 3) << " of "
+            << bodies[tp.slave]->parameters.name << "'s on it)";
         if (tp.dropped_constrained > 0)
-          pcout << ", " << tp.dropped_constrained << " slave DoFs kept their Dirichlet condition";
+          pcout << ", " << tp.dropped_constrained
+                << " slave DoFs kept their Dirichlet condition";
         if (tp.dropped_hanging > 0)
-          pcout << ", " << tp.dropped_hanging
-                << " slave DoFs are hanging nodes (interpolated from their coarse face)";
-        pcout << ", max gap " << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
+          pcout
+            << ", " << tp.dropped_hanging
+            << " slave DoFs are hanging nodes (interpolated from their coarse face)";
+        pcout << ", max gap "
+              << num(tp.max_gap < 1e-12 * lscale ? 0. : tp.max_gap, 3)
               << ", max overlap "
-              << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3) << '\n';
+              << num(tp.max_overlap < 1e-12 * lscale ? 0. : tp.max_overlap, 3)
+              << '\n';
         if (tp.master_density > 2 * tp.slave_density)
-          pcout << "Warning: tie " << pair_name << ": the slave is coarser than its master ("
-                << num(tp.master_density / tp.slave_density, 3)
-                << " times fewer face DoFs per length)"
-                << (tp.mortar ?
-                      "; mortar ties stay consistent, but the finer side as slave is more "
-                      "accurate.\n" :
-                      "; node-to-face ties with a coarser slave do not converge. Let the "
-                      "denser body be the slave, or use 'Tie method = mortar'.\n");
+          pcout
+            << "Warning: tie " << pair_name
+            << ": the slave is coarser than its master ("
+            << num(tp.master_density / tp.slave_density, 3)
+            << " times fewer face DoFs per length)"
+            << (tp.mortar ?
+                  "; mortar ties stay consistent, but the finer side as slave is more "
+                  "accurate.\n" :
+                  "; node-to-face ties with a coarser slave do not converge. Let the "
+                  "denser body be the slave, or use 'Tie method = mortar'.\n");
         {
           // the spread of the tied nodes: on one line (or at one point) the
           // joint holds no rotation about that line, and if nothing else
           // holds the body the system is singular
-          const double *m    = &moments[10 * (&tp - ties.pairs.data())];
-          const double  n    = m[0];
+          const double  *m      = &moments[10 * (&tp - ties.pairs.data())];
+          const double   n      = m[0];
           const Point<3> origin = bodies[tp.slave]->bounding_box.center();
           // other joints or supports of the slave body hold what this one
           // does not: then a line of tied nodes is no mechanism
@@ -107,7 +118,8 @@ namespace meshtie
             if (&other != &tp && other.tied > 0 &&
                 (other.slave == tp.slave || other.master == tp.slave))
               held_otherwise = true;
-          for (const auto &bc : bodies[tp.slave]->parameters.boundary_conditions)
+          for (const auto &bc :
+               bodies[tp.slave]->parameters.boundary_conditions)
             if (bc.type != BoundaryConditionParameters::Type::traction &&
                 bc.type != BoundaryConditionParameters::Type::force &&
                 bc.type != BoundaryConditionParameters::Type::pressure)
@@ -124,7 +136,8 @@ namespace meshtie
                 {
                   std::ostringstream o;
                   o << "tie " << pair_name << ": its " << n
-                    << " tied slave nodes lie on one line (around " << vec(origin + mean)
+                    << " tied slave nodes lie on one line (around "
+                    << vec(origin + mean)
                     << "): the joint holds no rotation about it, and nothing else holds body "
                     << bodies[tp.slave]->parameters.name
                     << ", so the stiffness matrix is singular. Refine the slave mesh across "
@@ -133,34 +146,40 @@ namespace meshtie
                   // a static solve would return one of infinitely many answers
                   if (parameters.statics)
                     throw ComputationError(o.str());
-                  pcout << "Warning: " << o.str() << " Expect an extra zero-frequency mode.\n";
+                  pcout << "Warning: " << o.str()
+                        << " Expect an extra zero-frequency mode.\n";
                 }
             }
         }
         if (tp.mortar && tp.mortar_faces > 0)
-          pcout << "Tie " << pair_name << " mortar integration: " << tp.mortar_faces
-                << " slave faces, covered area " << num(tp.mortar_area, 6) << '\n';
+          pcout << "Tie " << pair_name
+                << " mortar integration: " << tp.mortar_faces
+                << " slave faces, covered area " << num(tp.mortar_area, 6)
+                << '\n';
         if (tp.untied > 0)
           {
             // up to five of them, from all ranks
             std::vector<Point<3>> mine;
             for (const auto &node : ties.nodes)
-              if (!node.tied && !node.edge_only && node.body == tp.slave && mine.size() < 5)
+              if (!node.tied && !node.edge_only && node.body == tp.slave &&
+                  mine.size() < 5)
                 mine.push_back(node.position);
             std::vector<Point<3>> some;
             for (const auto &list : Utilities::MPI::all_gather(comm, mine))
               for (const auto &x : list)
                 if (some.size() < 5)
                   some.push_back(x);
-            pcout << "Warning: " << tp.untied << " slave nodes of body "
-                  << bodies[tp.slave]->parameters.name << " lie near body "
-                  << bodies[tp.master]->parameters.name
-                  << " but found no master face within the tolerances (nearest inside projection "
-                  << num(tp.max_untied_distance, 3) << " away); they are not tied";
+            pcout
+              << "Warning: " << tp.untied << " slave nodes of body "
+              << bodies[tp.slave]->parameters.name << " lie near body "
+              << bodies[tp.master]->parameters.name
+              << " but found no master face within the tolerances (nearest inside projection "
+              << num(tp.max_untied_distance, 3) << " away); they are not tied";
             if (tp.unconverged > 0)
-              pcout << " (" << tp.unconverged
-                    << " of them because the closest-point projection on a nearby master "
-                       "face did not converge: please report this scene)";
+              pcout
+                << " (" << tp.unconverged
+                << " of them because the closest-point projection on a nearby master "
+                   "face did not converge: please report this scene)";
             pcout << ". At:";
             for (const auto &x : some)
               pcout << " (" << vec(x) << ")";
@@ -184,9 +203,7 @@ namespace meshtie
         j["slave_by_coverage"]           = tp.by_coverage;
         j["slave_area_on_master"]        = tp.slave_area_on_master;
         j["master_area_on_slave"]        = tp.master_area_on_slave;
-        j["method"] = tp.mortar ?
-                        "mortar" :
-                        "node-to-face";
+        j["method"] = tp.mortar ? "mortar" : "node-to-face";
         if (tp.mortar)
           {
             j["mortar_slave_faces"]  = tp.mortar_faces;
@@ -195,40 +212,48 @@ namespace meshtie
         jties.push_back(j);
       }
     if (no_contact > 0)
-      pcout << "Tie search: " << no_contact << " more pair" << (no_contact > 1 ? "s" : "")
-            << " of nearby bodies with no contact nodes (bounding boxes close, no faces "
-               "within the tolerances)\n";
+      pcout
+        << "Tie search: " << no_contact << " more pair"
+        << (no_contact > 1 ? "s" : "")
+        << " of nearby bodies with no contact nodes (bounding boxes close, no faces "
+           "within the tolerances)\n";
     for (const auto &pm : parameters.contact.pair_methods)
       {
         bool tied = false;
         for (const auto &tp : ties.pairs)
-          tied = tied || (tp.tied > 0 && std::minmax(bodies[tp.slave]->parameters.name,
-                                                      bodies[tp.master]->parameters.name) ==
-                                           std::minmax(pm.first.first, pm.first.second));
+          tied = tied || (tp.tied > 0 &&
+                          std::minmax(bodies[tp.slave]->parameters.name,
+                                      bodies[tp.master]->parameters.name) ==
+                            std::minmax(pm.first.first, pm.first.second));
         if (!tied)
-          pcout << "Warning: subsection Contact, entry 'Pair tie methods' sets the method of "
-                << pm.first.first << ":" << pm.first.second
-                << ", but these two bodies are not tied to each other; the entry has no "
-                   "effect.\n";
+          pcout
+            << "Warning: subsection Contact, entry 'Pair tie methods' sets the method of "
+            << pm.first.first << ":" << pm.first.second
+            << ", but these two bodies are not tied to each other; the entry has no "
+               "effect.\n";
       }
-    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments + ties.mortar_unstable > 0)
-      pcout << "Warning: mortar ties: " << ties.mortar_weak_nodes
-            << " slave DoFs of tied nodes left free (their faces are covered by less than "
-               "1 % of their shape function's integral, or not at all), "
-            << ties.mortar_dropped_segments
-            << " overlap segments dropped (a point farther from its master face than "
-               "three gap tolerances, or a projection that did not converge), "
-            << ties.mortar_unstable
-            << " tied nodes left out of a face's equations (a sliver of coverage made "
-               "their dual function ill-conditioned; they keep their other faces' ties). "
-               "The ties stay consistent; check the contact region if these are many.\n";
+    if (ties.mortar_weak_nodes + ties.mortar_dropped_segments +
+          ties.mortar_unstable >
+        0)
+      pcout
+        << "Warning: mortar ties: " << ties.mortar_weak_nodes
+        << " slave DoFs of tied nodes left free (their faces are covered by less than "
+           "1 % of their shape function's integral, or not at all), "
+        << ties.mortar_dropped_segments
+        << " overlap segments dropped (a point farther from its master face than "
+           "three gap tolerances, or a projection that did not converge), "
+        << ties.mortar_unstable
+        << " tied nodes left out of a face's equations (a sliver of coverage made "
+           "their dual function ill-conditioned; they keep their other faces' ties). "
+           "The ties stay consistent; check the contact region if these are many.\n";
     if (ties.mortar_hanging_unshared > 0)
-      pcout << "Warning: mortar ties: " << ties.mortar_hanging_unshared
-            << " hanging slave DoFs on faces with no other free tied DoF to take their "
-               "share of the interface traction (a face at the border of the contact "
-               "area, or clamped around): the ties there are not exact for a constant "
-               "traction. Refine the slave's cells at the tied face alike, or make the "
-               "refined body the master ('Tie pairs', 'Slave side').\n";
+      pcout
+        << "Warning: mortar ties: " << ties.mortar_hanging_unshared
+        << " hanging slave DoFs on faces with no other free tied DoF to take their "
+           "share of the interface traction (a face at the border of the contact "
+           "area, or clamped around): the ties there are not exact for a constant "
+           "traction. Refine the slave's cells at the tied face alike, or make the "
+           "refined body the master ('Tie pairs', 'Slave side').\n";
 
     if (ties.mortar_curved_faces > 0)
       {
@@ -239,51 +264,58 @@ namespace meshtie
         pcout << "Mortar integration: " << ties.mortar_curved_faces
               << " slave faces curved or distorted, " << ties.mortar_pieces
               << " pieces per master edge; tie coefficients change by at most "
-              << num_or_below(ties.mortar_integration_change, 1e-10, 2) << " from " << ties.mortar_pieces / 2
-              << " pieces (integration error about " << num_or_below(estimate, 1e-10, 2) << ")\n";
+              << num_or_below(ties.mortar_integration_change, 1e-10, 2)
+              << " from " << ties.mortar_pieces / 2
+              << " pieces (integration error about "
+              << num_or_below(estimate, 1e-10, 2) << ")\n";
         if (estimate > parameters.contact.mortar_integration_tolerance)
-          pcout << "Warning: the estimated error of the mortar integration on curved faces, "
-                << num(estimate, 2) << ", is above 'Mortar integration tolerance' ("
-                << num(parameters.contact.mortar_integration_tolerance, 2)
-                << "); raise 'Mortar edge subdivisions' in subsection Contact (the error "
-                   "falls like n^-4) or refine the contact faces.\n";
+          pcout
+            << "Warning: the estimated error of the mortar integration on curved faces, "
+            << num(estimate, 2) << ", is above 'Mortar integration tolerance' ("
+            << num(parameters.contact.mortar_integration_tolerance, 2)
+            << "); raise 'Mortar edge subdivisions' in subsection Contact (the error "
+               "falls like n^-4) or refine the contact faces.\n";
         Json m;
-        m["curved_slave_faces"]    = ties.mortar_curved_faces;
-        m["pieces_per_edge"]       = ties.mortar_pieces;
-        m["coefficient_change"]    = ties.mortar_integration_change;
-        m["estimated_error"]       = estimate;
-        c["mortar_integration"]    = m;
+        m["curved_slave_faces"] = ties.mortar_curved_faces;
+        m["pieces_per_edge"]    = ties.mortar_pieces;
+        m["coefficient_change"] = ties.mortar_integration_change;
+        m["estimated_error"]    = estimate;
+        c["mortar_integration"] = m;
       }
 
     const unsigned long long n_dofs = system.dof_map.n_dofs();
     pcout << "Total DoFs: " << n_dofs
-          << ", constrained: " << system.n_dirichlet_constraints << " Dirichlet, "
-          << system.n_tie_constraints << " tie\n";
-    c["dofs"]                        = n_dofs;
-    c["constrained_dofs_dirichlet"]  = static_cast<unsigned long long>(system.n_dirichlet_constraints);
-    c["constrained_dofs_tie"]        = static_cast<unsigned long long>(system.n_tie_constraints);
-    c["ties"]                        = jties;
+          << ", constrained: " << system.n_dirichlet_constraints
+          << " Dirichlet, " << system.n_tie_constraints << " tie\n";
+    c["dofs"] = n_dofs;
+    c["constrained_dofs_dirichlet"] =
+      static_cast<unsigned long long>(system.n_dirichlet_constraints);
+    c["constrained_dofs_tie"] =
+      static_cast<unsigned long long>(system.n_tie_constraints);
+    c["ties"]      = jties;
     cy.tie_results = Json::array();
     for (unsigned int i = 0; i < ties.pairs.size(); ++i)
       {
-        Json j                = Json::object();
-        j["slave_body"]       = cy.bodies[ties.pairs[i].slave]->parameters.name;
-        j["master_body"]      = cy.bodies[ties.pairs[i].master]->parameters.name;
+        Json j           = Json::object();
+        j["slave_body"]  = cy.bodies[ties.pairs[i].slave]->parameters.name;
+        j["master_body"] = cy.bodies[ties.pairs[i].master]->parameters.name;
         cy.tie_results.push_back(j);
       }
   }
 
   InterfaceTraction
-  Simulator::tie_results(Cycle &cy, const TrilinosWrappers::MPI::Vector &solution,
-                         const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                         const StaticResults &res)
+  Simulator::tie_results(
+    Cycle                                                         &cy,
+    const TrilinosWrappers::MPI::Vector                           &solution,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const StaticResults                                           &res)
   {
-    const auto &         bodies = cy.bodies;
+    const auto          &bodies = cy.bodies;
     const ElasticSystem &system = *cy.system;
-    const Ties &         ties   = *cy.ties;
-    Json &               c      = cy.json;
-    Json &               phases = cy.phases;
-    Timer &              timer  = cy.timer;
+    const Ties          &ties   = *cy.ties;
+    Json                &c      = cy.json;
+    Json                &phases = cy.phases;
+    Timer               &timer  = cy.timer;
     InterfaceTraction    traction;
     // ---- how well the ties hold
     if (!ties.pairs.empty())
@@ -308,20 +340,23 @@ namespace meshtie
         // (and after CG with its accuracy: a CG to a relative residual of
         // 1e-10 leaves up to 6e-8 of the tractions, measured on the mortar
         // patch test, where a factorization leaves 1e-14)
-        const double solve_noise = cy.iterative_solve ? 1000 * cy.solve_accuracy : 1e-10;
+        const double solve_noise =
+          cy.iterative_solve ? 1000 * cy.solve_accuracy : 1e-10;
         const auto stress_floor = [&](const TiePairStatistics &tp) {
           double ratio = 1;
           for (const unsigned int b : {tp.slave, tp.master})
             ratio = std::max(ratio,
-                             bodies[b]->material.lambda() / (2 * bodies[b]->material.mu()));
-          return std::pow(10., std::ceil(std::log10(solve_noise * ratio) - 1e-9));
+                             bodies[b]->material.lambda() /
+                               (2 * bodies[b]->material.mu()));
+          return std::pow(10.,
+                          std::ceil(std::log10(solve_noise * ratio) - 1e-9));
         };
         cy.tie_stress_floor.assign(jumps.size(), 0.);
         cy.tie_traction_measured.assign(jumps.size(), false);
         for (unsigned int i = 0; i < jumps.size(); ++i)
           {
-            const auto &j = jumps[i];
-            const auto &tp = ties.pairs[i];
+            const auto &j          = jumps[i];
+            const auto &tp         = ties.pairs[i];
             cy.tie_stress_floor[i] = stress_floor(tp);
             pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                   << bodies[tp.master]->parameters.name
@@ -329,37 +364,42 @@ namespace meshtie
                   << num_or_below(j.max_node_jump / umax, 1e-10, 2)
                   << " (without the offset rotation "
                   << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
-                  << "), between nodes " << num_or_below(j.max_between_jump / umax, 1e-10, 2)
-                  << '\n';
+                  << "), between nodes "
+                  << num_or_below(j.max_between_jump / umax, 1e-10, 2) << '\n';
             if (j.max_traction <= 1e-8 * stress_scale)
-              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
-                    << bodies[tp.master]->parameters.name
-                    << " traction jump: not measured (slave tractions at round-off level)\n";
+              pcout
+                << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                << bodies[tp.master]->parameters.name
+                << " traction jump: not measured (slave tractions at round-off level)\n";
             else if (j.max_traction > 0)
               pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
                     << bodies[tp.master]->parameters.name
                     << " traction jump / max slave traction: max "
-                    << num_or_below(j.max_traction_jump / j.max_traction, stress_floor(tp), 3)
+                    << num_or_below(j.max_traction_jump / j.max_traction,
+                                    stress_floor(tp),
+                                    3)
                     << ", rms "
-                    << num_or_below(j.rms_traction_jump / j.max_traction, stress_floor(tp), 3)
-                    << " ("
-                    << j.n_points << " points)\n";
-            Json &jt = cy.tie_results[i];
-            jt["max_node_jump"]            = j.max_node_jump;
-            jt["max_node_jump_no_offset"]  = j.max_node_jump_plain;
-            jt["max_jump_between_nodes"]   = j.max_between_jump;
-            jt["max_traction_jump"]        = j.max_traction_jump;
-            jt["rms_traction_jump"]        = j.rms_traction_jump;
-            jt["max_slave_traction"]       = j.max_traction;
-            jt["traction_points"]          = j.n_points;
+                    << num_or_below(j.rms_traction_jump / j.max_traction,
+                                    stress_floor(tp),
+                                    3)
+                    << " (" << j.n_points << " points)\n";
+            Json &jt                      = cy.tie_results[i];
+            jt["max_node_jump"]           = j.max_node_jump;
+            jt["max_node_jump_no_offset"] = j.max_node_jump_plain;
+            jt["max_jump_between_nodes"]  = j.max_between_jump;
+            jt["max_traction_jump"]       = j.max_traction_jump;
+            jt["rms_traction_jump"]       = j.rms_traction_jump;
+            jt["max_slave_traction"]      = j.max_traction;
+            jt["traction_points"]         = j.n_points;
           }
 
         // the interface traction: the slave residual per unit of tied area
-        traction = evaluate_interface_traction(system, ties, ghosted, u, res.tie_forces);
+        traction =
+          evaluate_interface_traction(system, ties, ghosted, u, res.tie_forces);
         for (unsigned int i = 0; i < traction.pairs.size(); ++i)
           {
-            const auto &      p    = traction.pairs[i];
-            const auto &      tp   = ties.pairs[i];
+            const auto       &p    = traction.pairs[i];
+            const auto       &tp   = ties.pairs[i];
             const std::string name = bodies[tp.slave]->parameters.name + ":" +
                                      bodies[tp.master]->parameters.name;
             if (p.n_nodes == 0)
@@ -368,43 +408,60 @@ namespace meshtie
             // the loads, or the force of the scene's strain scale over its
             // extent squared (a rigid motion prescribed, no loads: every
             // force is round-off)
-            const double extent      = 2 * assembly_extent(system).second;
+            const double extent = 2 * assembly_extent(system).second;
             const double force_scale =
-              std::max({res.force_scale, stress_scale * extent * extent, 1e-300,
+              std::max({res.force_scale,
+                        stress_scale * extent * extent,
+                        1e-300,
                         cy.force_accuracy * res.force_scale / 1e-10});
             pcout << "Tie " << name << " interface force on the slave = "
                   << vec(p.force, force_scale) << '\n';
             jt["interface_force"] = json_vec(p.force);
-            cy.tie_traction_measured[i] = !(p.max_lambda <= 1e-8 * stress_scale);
+            cy.tie_traction_measured[i] =
+              !(p.max_lambda <= 1e-8 * stress_scale);
             if (p.max_lambda <= 1e-8 * stress_scale)
               {
-                pcout << "Tie " << name
-                      << " interface traction: not measured (at round-off level)\n";
+                pcout
+                  << "Tie " << name
+                  << " interface traction: not measured (at round-off level)\n";
                 continue;
               }
             const double t = p.max_lambda;
             pcout << "Tie " << name << " interface traction ("
-                  << (tp.mortar ? "mortar multiplier D^-1 r" : "nodal force / tributary area")
+                  << (tp.mortar ? "mortar multiplier D^-1 r" :
+                                  "nodal force / tributary area")
                   << ", " << p.n_nodes << " slave nodes): normal "
-                  << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal, 4) << " .. "
-                  << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal, 4)
-                  << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4) << '\n';
-            pcout << "Tie " << name
-                  << " interface traction vs sigma n / max |traction|: slave side max "
-                  << num_or_below(p.max_slave_misfit / t, stress_floor(tp), 3) << ", rms "
-                  << num_or_below(p.rms_slave_misfit / t, stress_floor(tp), 3)
-                  << "; master side max "
-                  << num_or_below(p.max_master_misfit / t, stress_floor(tp), 3) << ", rms "
-                  << num_or_below(p.rms_master_misfit / t, stress_floor(tp), 3) << '\n';
-            jt["interface_traction_nodes"]            = p.n_nodes;
-            jt["interface_traction_max"]              = p.max_lambda;
-            jt["interface_normal_traction_min"]       = p.min_normal;
-            jt["interface_normal_traction_max"]       = p.max_normal;
-            jt["interface_shear_traction_max"]        = p.max_shear;
-            jt["interface_traction_vs_slave_stress_max"]  = p.max_slave_misfit / t;
-            jt["interface_traction_vs_slave_stress_rms"]  = p.rms_slave_misfit / t;
-            jt["interface_traction_vs_master_stress_max"] = p.max_master_misfit / t;
-            jt["interface_traction_vs_master_stress_rms"] = p.rms_master_misfit / t;
+                  << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal,
+                         4)
+                  << " .. "
+                  << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal,
+                         4)
+                  << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4)
+                  << '\n';
+            pcout
+              << "Tie " << name
+              << " interface traction vs sigma n / max |traction|: slave side max "
+              << num_or_below(p.max_slave_misfit / t, stress_floor(tp), 3)
+              << ", rms "
+              << num_or_below(p.rms_slave_misfit / t, stress_floor(tp), 3)
+              << "; master side max "
+              << num_or_below(p.max_master_misfit / t, stress_floor(tp), 3)
+              << ", rms "
+              << num_or_below(p.rms_master_misfit / t, stress_floor(tp), 3)
+              << '\n';
+            jt["interface_traction_nodes"]      = p.n_nodes;
+            jt["interface_traction_max"]        = p.max_lambda;
+            jt["interface_normal_traction_min"] = p.min_normal;
+            jt["interface_normal_traction_max"] = p.max_normal;
+            jt["interface_shear_traction_max"]  = p.max_shear;
+            jt["interface_traction_vs_slave_stress_max"] =
+              p.max_slave_misfit / t;
+            jt["interface_traction_vs_slave_stress_rms"] =
+              p.rms_slave_misfit / t;
+            jt["interface_traction_vs_master_stress_max"] =
+              p.max_master_misfit / t;
+            jt["interface_traction_vs_master_stress_rms"] =
+              p.rms_master_misfit / t;
           }
       }
     end_phase(phases, "Tie diagnostics", timer);
@@ -417,10 +474,11 @@ namespace meshtie
   {
     const auto &bodies = cy.bodies;
     const auto &ind    = cy.error_indicator;
-    if (!cy.ties || cy.ties->pairs.empty() || !cy.estimate.available || ind.size() != bodies.size())
+    if (!cy.ties || cy.ties->pairs.empty() || !cy.estimate.available ||
+        ind.size() != bodies.size())
       return;
     const ElasticSystem &system = *cy.system;
-    const Ties &         ties   = *cy.ties;
+    const Ties          &ties   = *cy.ties;
     // the estimated error (squared) and the volume of the whole scene
     double e2_total = 0, v_total = 0;
     for (unsigned int b = 0; b < bodies.size(); ++b)
@@ -442,7 +500,7 @@ namespace meshtie
           pair_of_row[d] = ties.pair_index(node.body, node.master);
     const IndexSet ghosts = tie_evaluation_dofs(system, ties);
     const double   extent = 2 * assembly_extent(system).second;
-    Json &         jc     = cy.json;
+    Json          &jc     = cy.json;
     for (unsigned int i = 0; i < ties.pairs.size(); ++i)
       {
         const auto &tp = ties.pairs[i];
@@ -450,7 +508,8 @@ namespace meshtie
           continue;
         // the joint's cells: the slave cells of its tied nodes and the
         // master cells of the DoFs its lines name
-        LinearAlgebra::distributed::Vector<double> mark(system.dof_map.locally_owned, ghosts, comm);
+        LinearAlgebra::distributed::Vector<double> mark(
+          system.dof_map.locally_owned, ghosts, comm);
         for (const auto &l : ties.lines)
           {
             const auto it = pair_of_row.find(l.row);
@@ -466,8 +525,9 @@ namespace meshtie
         double e2 = 0, v = 0;
         for (const unsigned int b : {tp.slave, tp.master})
           {
-            const Body &                         body = *bodies[b];
-            std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+            const Body                          &body = *bodies[b];
+            std::vector<types::global_dof_index> indices(
+              body.fe.n_dofs_per_cell());
             for (const auto &cell : body.dof_handler.active_cell_iterators())
               if (cell->is_locally_owned())
                 {
@@ -476,7 +536,8 @@ namespace meshtie
                   for (const auto k : indices)
                     {
                       const auto g = system.dof_map.to_global(b, k);
-                      at_joint     = at_joint || (ghosts.is_element(g) && mark(g) > 0);
+                      at_joint =
+                        at_joint || (ghosts.is_element(g) && mark(g) > 0);
                       if (at_joint)
                         break;
                     }
@@ -487,69 +548,81 @@ namespace meshtie
                   v += cell->measure();
                 }
           }
-        e2 = Utilities::MPI::sum(e2, comm);
-        v  = Utilities::MPI::sum(v, comm);
-        const double share = e2 / e2_total, volume = v / v_total;
-        const double density = volume > 0 ? share / volume : 0.;
-        const std::string name = bodies[tp.slave]->parameters.name + ":" +
+        e2                      = Utilities::MPI::sum(e2, comm);
+        v                       = Utilities::MPI::sum(v, comm);
+        const double      share = e2 / e2_total, volume = v / v_total;
+        const double      density = volume > 0 ? share / volume : 0.;
+        const std::string name    = bodies[tp.slave]->parameters.name + ":" +
                                  bodies[tp.master]->parameters.name;
         const auto &p = traction.pairs[i];
         // per cent: whole numbers from 10 %, two digits below
         const auto percent = [](const double x) {
-          return 100 * x >= 9.5 ? std::to_string(static_cast<long>(std::lround(100 * x))) :
-                                  num(100 * x, 2);
+          return 100 * x >= 9.5 ?
+                   std::to_string(static_cast<long>(std::lround(100 * x))) :
+                   num(100 * x, 2);
         };
         // (the joint's cells of a coarse scene are much of its volume: the
         // density cannot exceed 1 / volume share, so a majority share
         // counts too)
         // (an estimate at the solve's noise has no distribution: a patch test)
-        const bool noise        = cy.estimate.energy < cy.estimate.energy_floor;
-        const bool concentrated = !noise && (density > 3 || (share > 0.5 && density > 1.5));
+        const bool noise = cy.estimate.energy < cy.estimate.energy_floor;
+        const bool concentrated =
+          !noise && (density > 3 || (share > 0.5 && density > 1.5));
         pcout << "Tie " << name << " verdict: ";
         if (noise)
-          pcout << "the estimated error is at the solve's noise, the joint does not limit the "
-                   "accuracy";
+          pcout
+            << "the estimated error is at the solve's noise, the joint does not limit the "
+               "accuracy";
         else
           {
             pcout << "the cells at the joint hold " << percent(share)
-                  << " % of the estimated error (squared) in " << percent(volume)
-                  << " % of the volume (" << num(density, 2) << " x the average density): ";
+                  << " % of the estimated error (squared) in "
+                  << percent(volume) << " % of the volume (" << num(density, 2)
+                  << " x the average density): ";
             if (concentrated)
-              pcout << "the error concentrates at the joint; refine its cells ('Local "
-                       "refinement' toward the tied surfaces) or raise the order of its sides"
-                    << (tp.mortar ? "" :
-                                    ", or tie with 'Tie method = mortar' (node-to-face ties do not "
-                                    "pass the patch test on non-matching meshes)");
+              pcout
+                << "the error concentrates at the joint; refine its cells ('Local "
+                   "refinement' toward the tied surfaces) or raise the order of its sides"
+                << (tp.mortar ?
+                      "" :
+                      ", or tie with 'Tie method = mortar' (node-to-face ties do not "
+                      "pass the patch test on non-matching meshes)");
             else
-              pcout << "the joint does not limit the accuracy (within a factor 3 of its "
-                       "volume's share)";
+              pcout
+                << "the joint does not limit the accuracy (within a factor 3 of its "
+                   "volume's share)";
           }
         // where the largest traction misfit is: only where it is no
         // round-off and stands out of the rms (a uniform misfit, or one of
         // round-off, has no place: its largest node is any of many)
-        const double t      = std::max(p.max_lambda, 1e-300);
-        const double floor  = i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
-        const double mm = p.max_master_misfit / t, rms = p.rms_master_misfit / t;
+        const double t = std::max(p.max_lambda, 1e-300);
+        const double floor =
+          i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
+        const double mm  = p.max_master_misfit / t,
+                     rms = p.rms_master_misfit / t;
         // (with the estimate at the solve's noise, or tractions at round-off,
         // the misfit is round-off too: its place differs between processors)
-        const bool measured =
-          i < cy.tie_traction_measured.size() && cy.tie_traction_measured[i] && !noise;
+        const bool measured = i < cy.tie_traction_measured.size() &&
+                              cy.tie_traction_measured[i] && !noise;
         if (!measured || mm < floor)
           pcout << ". The traction misfit is at round-off level.\n";
         else if (mm < 1.5 * rms)
-          pcout << ". The traction misfit (master side) is about uniform over the joint (max "
-                << num(mm / rms, 2) << " x its rms): a difference of the two sides' "
-                   "stresses, not a place.\n";
+          pcout
+            << ". The traction misfit (master side) is about uniform over the joint (max "
+            << num(mm / rms, 2)
+            << " x its rms): a difference of the two sides' "
+               "stresses, not a place.\n";
         else
-          pcout << ". The largest traction misfit (master side) is at "
-                << vec(p.max_master_misfit_at, extent)
-                << (p.max_master_misfit_on_rim ?
-                      ", on the rim of the joint, where the stresses are singular or least "
-                      "resolved: the rms misfit is the figure of the tie" :
-                      ", inside the joint")
-                << ".\n";
-        Json &jt                       = cy.tie_results[i];
-        jt["verdict"] = noise        ? "the estimated error is at the solve's noise" :
+          pcout
+            << ". The largest traction misfit (master side) is at "
+            << vec(p.max_master_misfit_at, extent)
+            << (p.max_master_misfit_on_rim ?
+                  ", on the rim of the joint, where the stresses are singular or least "
+                  "resolved: the rms misfit is the figure of the tie" :
+                  ", inside the joint")
+            << ".\n";
+        Json &jt      = cy.tie_results[i];
+        jt["verdict"] = noise ? "the estimated error is at the solve's noise" :
                         concentrated ? "the error concentrates at the joint" :
                                        "the joint does not limit the accuracy";
         jt["joint_error_share"]        = share;

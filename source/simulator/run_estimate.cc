@@ -10,13 +10,13 @@
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/rigid_modes.h>
 
-#include "cycle.h"
-
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
+
+#include "cycle.h"
 
 // The static analysis' estimate of its own discretisation error: the scene
 // again with every order raised by one (p-hierarchical), the differences in
@@ -81,7 +81,9 @@ namespace meshtie
     double
     automatic_estimate_floor(const double target)
     {
-      return std::max(1e-8, std::pow(10., std::floor(std::log10(20 * target) + 1e-9)));
+      return std::max(1e-8,
+                      std::pow(10.,
+                               std::floor(std::log10(20 * target) + 1e-9)));
     }
 
     /** x rounded up to a power of ten. */
@@ -96,8 +98,10 @@ namespace meshtie
   Simulator::automatic_algebraic_error(const Cycle &cy) const
   {
     if (!parameters.solver.automatic_tolerance ||
-        parameters.solver.type == SolverParameters::Type::direct || cy.system->pressure ||
-        parameters.error_estimate.method == ErrorEstimateParameters::Method::none)
+        parameters.solver.type == SolverParameters::Type::direct ||
+        cy.system->pressure ||
+        parameters.error_estimate.method ==
+          ErrorEstimateParameters::Method::none)
       return false;
     for (const auto &body : cy.bodies)
       if (body->parameters.fe_degree >= 8)
@@ -106,9 +110,10 @@ namespace meshtie
   }
 
   double
-  Simulator::needed_algebraic_error(Cycle &                              cy,
-                                    const TrilinosWrappers::MPI::Vector &solution,
-                                    const double                         target)
+  Simulator::needed_algebraic_error(
+    Cycle                               &cy,
+    const TrilinosWrappers::MPI::Vector &solution,
+    const double                         target)
   {
     // the estimates as estimate_static_error() computes them (the same
     // scales and floors), without a word
@@ -121,29 +126,32 @@ namespace meshtie
         system.extract_body_vector(solution, b, u[b]);
         fine.extract_body_vector(cy.enriched->solution, b, u_fine[b]);
       }
-    const auto evaluate = [&](const ElasticSystem &s, const std::vector<LinearAlgebra::distributed::Vector<double>> &v,
-                              const Ties &ties) {
-      return evaluate_static(s,
-                             v,
-                             ties.lines,
-                             parameters.verification,
-                             parameters.verification_frame(),
-                             parameters.output.probe_points);
-    };
-    Cycle::Enriched &e = *cy.enriched;
-    e.res              = evaluate(system, u, *cy.ties);
-    e.fres             = evaluate(fine, u_fine, *e.cycle->ties);
-    e.difference       = energy_difference(system, u, fine, u_fine);
-    e.u_fine           = u_fine;
-    e.evaluated        = true;
-    const StaticResults &   res  = e.res;
-    const StaticResults &   fres = e.fres;
-    const EnergyDifference &d    = e.difference;
-    const double length      = 2 * assembly_extent(system).second;
+    const auto evaluate =
+      [&](const ElasticSystem                                           &s,
+          const std::vector<LinearAlgebra::distributed::Vector<double>> &v,
+          const Ties                                                    &ties) {
+        return evaluate_static(s,
+                               v,
+                               ties.lines,
+                               parameters.verification,
+                               parameters.verification_frame(),
+                               parameters.output.probe_points);
+      };
+    Cycle::Enriched &e             = *cy.enriched;
+    e.res                          = evaluate(system, u, *cy.ties);
+    e.fres                         = evaluate(fine, u_fine, *e.cycle->ties);
+    e.difference                   = energy_difference(system, u, fine, u_fine);
+    e.u_fine                       = u_fine;
+    e.evaluated                    = true;
+    const StaticResults    &res    = e.res;
+    const StaticResults    &fres   = e.fres;
+    const EnergyDifference &d      = e.difference;
+    const double            length = 2 * assembly_extent(system).second;
     const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
-    const double energy_ref  = relative_error_reference(d.energy_norm, strain_unit, 1e-6);
-    const double u_max       = std::max(res.max_displacement, fres.max_displacement);
-    double       e_max       = 0;
+    const double energy_ref =
+      relative_error_reference(d.energy_norm, strain_unit, 1e-6);
+    const double u_max = std::max(res.max_displacement, fres.max_displacement);
+    double       e_max = 0;
     for (const auto &body : cy.bodies)
       e_max = std::max(e_max, body->material.youngs_modulus);
     const double stiff_force = e_max * u_max * length;
@@ -157,39 +165,52 @@ namespace meshtie
     const double energy   = energy_ref > 0 ? d.energy / energy_ref : 0.;
     double       needed   = energy >= resolved ? energy / 20 : target / 100;
     cy.algebraic_target_reason =
-      energy >= resolved ? "energy " + num(energy, 2) :
-                           "the energy estimate below 20 x the target: the mesh resolves more";
+      energy >= resolved ?
+        "energy " + num(energy, 2) :
+        "the energy estimate below 20 x the target: the mesh resolves more";
     for (unsigned int i = 0; i < res.probes.size(); ++i)
       if (res.probes[i].found && fres.probes[i].found)
         {
-          const double ref = std::max(fres.probes[i].displacement.norm(), 1e-3 * u_max);
+          const double ref =
+            std::max(fres.probes[i].displacement.norm(), 1e-3 * u_max);
           const double r =
-            ref > 0 ? (fres.probes[i].displacement - res.probes[i].displacement).norm() / ref : 0.;
+            ref > 0 ? (fres.probes[i].displacement - res.probes[i].displacement)
+                          .norm() /
+                        ref :
+                      0.;
           if (r >= resolved && r / 20 < needed)
             {
-              needed                     = r / 20;
-              cy.algebraic_target_reason = "probe " + vec(res.probes[i].point) + " " + num(r, 2);
+              needed = r / 20;
+              cy.algebraic_target_reason =
+                "probe " + vec(res.probes[i].point) + " " + num(r, 2);
             }
         }
-    for (unsigned int i = 0; i < res.reactions.size() && i < fres.reactions.size(); ++i)
+    for (unsigned int i = 0;
+         i < res.reactions.size() && i < fres.reactions.size();
+         ++i)
       {
         const ReactionForce &r = res.reactions[i], &f = fres.reactions[i];
-        const double scale = std::max({f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
-        const double rel   = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
+        const double         scale = std::max(
+          {f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
+        const double rel = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
         // (a reaction's noise is up to 50 x the energy target, measured:
         // resolved from 100 x it, as estimate_static_error() prints it)
-        if (rel >= std::max(resolved, power_of_ten(100 * target)) && rel / 20 < needed)
+        if (rel >= std::max(resolved, power_of_ten(100 * target)) &&
+            rel / 20 < needed)
           {
             needed                     = rel / 20;
-            cy.algebraic_target_reason = "reaction " + cy.bodies[r.body]->parameters.name + '/' +
-                                         r.condition + " " + num(rel, 2);
+            cy.algebraic_target_reason = "reaction " +
+                                         cy.bodies[r.body]->parameters.name +
+                                         '/' + r.condition + " " + num(rel, 2);
           }
       }
     return needed;
   }
 
   void
-  Simulator::solve_to_estimate(Cycle &cy, TrilinosWrappers::MPI::Vector &solution, SolveStatistics &stats)
+  Simulator::solve_to_estimate(Cycle                         &cy,
+                               TrilinosWrappers::MPI::Vector &solution,
+                               SolveStatistics               &stats)
   {
     // First, and at most, 1e-9 of the solution's energy norm: every estimate
     // from 1e-8 up is resolved without a second solve, and every figure the
@@ -200,7 +221,7 @@ namespace meshtie
     SolverParameters prm = parameters.solver;
     prm.energy_target    = 1e-9;
     TrilinosWrappers::MPI::Vector condensed;
-    stats = solve_static(*cy.system, prm, solution, &condensed);
+    stats              = solve_static(*cy.system, prm, solution, &condensed);
     cy.enriched        = std::make_unique<Cycle::Enriched>();
     Cycle::Enriched &e = *cy.enriched;
     Timer            wall(comm, true);
@@ -209,13 +230,14 @@ namespace meshtie
       build_enriched(cy, *e.cycle);
       e.stats = solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
     });
-    e.time = wall.wall_time();
+    e.time    = wall.wall_time();
     // solved further, warm, while the estimate asks for more than a solve
     // met (at most 4 times; a solve that stopped on its residual went as far
     // as CG goes: 'Tolerance' 1e-10 or the round-off floor)
     for (unsigned int round = 0; round < 4 && e.failure.empty(); ++round)
       {
-        const double needed = needed_algebraic_error(cy, solution, prm.energy_target);
+        const double needed =
+          needed_algebraic_error(cy, solution, prm.energy_target);
         if (!(needed < prm.energy_target) ||
             (!stats.met_energy_target && !e.stats.met_energy_target))
           break;
@@ -235,21 +257,25 @@ namespace meshtie
             wall.restart();
             const SolveStatistics first = e.stats;
             e.failure                   = quietly([&] {
-              e.stats = solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
+              e.stats =
+                solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
             });
             e.stats.iterations += first.iterations;
             e.time += wall.wall_time();
           }
       }
-    cy.energy_stopped  = stats.met_energy_target;
-    cy.solve_accuracy  = stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
-    e.accuracy         = e.stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
+    cy.energy_stopped = stats.met_energy_target;
+    cy.solve_accuracy =
+      stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
+    e.accuracy =
+      e.stats.met_energy_target ? std::max(prm.energy_target, 1e-10) : 1e-10;
     cy.algebraic_error = stats.algebraic_error;
   }
 
   std::string
-  Simulator::solve_enriched_two_level(Cycle &                                                        cy,
-                                      const std::vector<LinearAlgebra::distributed::Vector<double>> &u)
+  Simulator::solve_enriched_two_level(
+    Cycle                                                         &cy,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u)
   {
     // The scene at p + 1 matrix-free, CG preconditioned by two levels:
     // Chebyshev smoothing at p + 1, the direct solve's factorization of the
@@ -271,11 +297,13 @@ namespace meshtie
       build_enriched(cy, *e.cycle);
       const ElasticSystem &fine = *e.cycle->system;
       build_degree_transfer(*cy.system, fine, level);
-      level.solve = [f = cy.factorization](TrilinosWrappers::MPI::Vector &      x,
-                                           const TrilinosWrappers::MPI::Vector &b) {
-        f->solve(x, b);
-      };
-      level.description = "the factorization of the scene at p as the coarse solve";
+      level.solve =
+        [f = cy.factorization](TrilinosWrappers::MPI::Vector       &x,
+                               const TrilinosWrappers::MPI::Vector &b) {
+          f->solve(x, b);
+        };
+      level.description =
+        "the factorization of the scene at p as the coarse solve";
       interpolate_degree(*cy.system, u, fine, e.condensed);
       // as accurate as a factorization: a relative residual 1e-3 of
       // 'Tolerance' (at 'Tolerance' 1e-10 the rigidly rotated wedges, whose
@@ -287,44 +315,48 @@ namespace meshtie
       prm.type             = SolverParameters::Type::matrix_free;
       prm.energy_target    = 0;
       prm.tolerance        = 1e-3 * parameters.solver.tolerance;
-      e.stats              = solve_static(fine, prm, e.solution, &e.condensed, &level);
+      e.stats = solve_static(fine, prm, e.solution, &e.condensed, &level);
     });
   }
 
   std::vector<Vector<float>>
-  Simulator::estimate_static_error(Cycle &                                                        cy,
-                                   const StaticResults &                                          res,
-                                   const std::vector<LinearAlgebra::distributed::Vector<double>> &u)
+  Simulator::estimate_static_error(
+    Cycle                                                         &cy,
+    const StaticResults                                           &res,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u)
   {
     using Method = ErrorEstimateParameters::Method;
     if (parameters.error_estimate.method == Method::none)
       return {};
-    const auto &         bodies = cy.bodies;
+    const auto          &bodies = cy.bodies;
     const ElasticSystem &system = *cy.system;
     Json                 je;
     je["method"] = "p-hierarchical";
     for (const auto &body : bodies)
       if (body->parameters.fe_degree >= 8)
         {
-          // (an explicit 'p-hierarchical' with p = 8 is refused when the file is read)
-          pcout << "Error estimate: none (body " << body->parameters.name
-                << " has p = 8, the highest order; the p-hierarchical estimate needs p + 1)\n";
-          je["method"] = "none";
-          je["reason"] = "a body has p = 8, the highest order";
+          // (an explicit 'p-hierarchical' with p = 8 is refused when the file
+          // is read)
+          pcout
+            << "Error estimate: none (body " << body->parameters.name
+            << " has p = 8, the highest order; the p-hierarchical estimate needs p + 1)\n";
+          je["method"]              = "none";
+          je["reason"]              = "a body has p = 8, the highest order";
           cy.json["error_estimate"] = je;
           return {};
         }
 
     // ---- the scene at p + 1, quietly (built and solved already by
     // solve_to_estimate() with the automatic tolerance)
-    Timer                                                   wall(comm, true);
-    std::unique_ptr<Cycle::Enriched>                        enriched = std::move(cy.enriched);
-    std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(bodies.size());
-    StaticResults                                           fres;
-    double                                                  fine_residual = 0;
-    double                                                  fine_accuracy = parameters.solver.tolerance;
-    double                                                  earlier_time  = 0;
-    std::string                                             failure;
+    Timer                            wall(comm, true);
+    std::unique_ptr<Cycle::Enriched> enriched = std::move(cy.enriched);
+    std::vector<LinearAlgebra::distributed::Vector<double>> u_fine(
+      bodies.size());
+    StaticResults fres;
+    double        fine_residual = 0;
+    double        fine_accuracy = parameters.solver.tolerance;
+    double        earlier_time  = 0;
+    std::string   failure;
     if (enriched)
       {
         failure      = enriched->failure;
@@ -349,8 +381,9 @@ namespace meshtie
             enriched->cycle = std::make_unique<Cycle>(cy.index, comm);
             failure         = quietly([&] {
               build_enriched(cy, *enriched->cycle);
-              enriched->stats =
-                solve_static(*enriched->cycle->system, parameters.solver, enriched->solution);
+              enriched->stats = solve_static(*enriched->cycle->system,
+                                             parameters.solver,
+                                             enriched->solution);
             });
           }
         cy.factorization.reset();
@@ -359,7 +392,7 @@ namespace meshtie
     je["enriched_solve"] = enriched->stats.method;
     if (enriched->stats.iterative)
       je["enriched_iterations"] = enriched->stats.iterations;
-    Cycle &fine = *enriched->cycle;
+    Cycle &fine   = *enriched->cycle;
     fine_residual = enriched->stats.relative_residual;
     fine_accuracy = enriched->accuracy;
     if (failure.empty() && enriched->evaluated)
@@ -382,23 +415,26 @@ namespace meshtie
     if (!failure.empty())
       {
         if (parameters.error_estimate.method == Method::p_hierarchical)
-          throw ComputationError("the p-hierarchical error estimate ('Method = p-hierarchical' "
-                                 "in subsection Error estimate) could not solve the scene at "
-                                 "p + 1: " + failure);
-        pcout << "Warning: no error estimate: the scene at p + 1 (the p-hierarchical estimate) "
-                 "failed: "
-              << failure << '\n';
-        je["method"] = "none";
-        je["reason"] = failure;
+          throw ComputationError(
+            "the p-hierarchical error estimate ('Method = p-hierarchical' "
+            "in subsection Error estimate) could not solve the scene at "
+            "p + 1: " +
+            failure);
+        pcout
+          << "Warning: no error estimate: the scene at p + 1 (the p-hierarchical estimate) "
+             "failed: "
+          << failure << '\n';
+        je["method"]              = "none";
+        je["reason"]              = failure;
         cy.json["error_estimate"] = je;
         return {};
       }
-    const EnergyDifference d = enriched->evaluated ?
-                                 enriched->difference :
-                                 energy_difference(system, u, *fine.system, u_fine);
+    const EnergyDifference d =
+      enriched->evaluated ? enriched->difference :
+                            energy_difference(system, u, *fine.system, u_fine);
     wall.stop();
-    const double estimate_time = earlier_time + wall.wall_time();
-    const unsigned long long fine_dofs = fine.system->dof_map.n_dofs();
+    const double             estimate_time = earlier_time + wall.wall_time();
+    const unsigned long long fine_dofs     = fine.system->dof_map.n_dofs();
 
     // ---- what it says. Relative figures below 100 x the accuracy of the two
     // solves (their tolerance, or the relative residual they reached where
@@ -410,17 +446,21 @@ namespace meshtie
     // estimates above 20 x it were resolved, the floor is the power of ten
     // below that)
     const double tolerance = parameters.solver.tolerance;
-    const bool   energy_stopped = cy.energy_stopped || enriched->stats.met_energy_target;
+    const bool   energy_stopped =
+      cy.energy_stopped || enriched->stats.met_energy_target;
     const double accuracy =
       energy_stopped ?
-        std::max({cy.solve_accuracy, fine_accuracy,
+        std::max({cy.solve_accuracy,
+                  fine_accuracy,
                   cy.energy_stopped ? 0. : cy.force_accuracy / 10,
                   enriched->stats.met_energy_target ? 0. : fine_residual}) :
         std::max({tolerance, cy.force_accuracy / 10, fine_residual});
-    const double floor = energy_stopped ? automatic_estimate_floor(accuracy) :
-                                          power_of_ten(std::max(1e-8, 100 * accuracy));
+    const double floor  = energy_stopped ?
+                            automatic_estimate_floor(accuracy) :
+                            power_of_ten(std::max(1e-8, 100 * accuracy));
     auto         figure = [&](const double x, const double bound) {
-      if (std::abs(x) < bound && parameters.test_mode && accuracy > tolerance && !energy_stopped)
+      if (std::abs(x) < bound && parameters.test_mode && accuracy > tolerance &&
+          !energy_stopped)
         return std::string("below the solve's accuracy (round-off floor)");
       return num_or_below(x, bound, 3);
     };
@@ -430,42 +470,47 @@ namespace meshtie
     // two round-off figures is no figure (output/postprocess.h)
     const double length      = 2 * assembly_extent(system).second;
     const double strain_unit = length > 0 ? d.displacement_norm / length : 0.;
-    const double u_max       = std::max(res.max_displacement, fres.max_displacement);
-    const double energy_ref  = relative_error_reference(d.energy_norm, strain_unit, 1e-6);
-    double       e_max       = 0;
+    const double u_max = std::max(res.max_displacement, fres.max_displacement);
+    const double energy_ref =
+      relative_error_reference(d.energy_norm, strain_unit, 1e-6);
+    double e_max = 0;
     for (const auto &body : bodies)
       e_max = std::max(e_max, body->material.youngs_modulus);
     const double stiff_force = e_max * u_max * length;
     const double relative    = energy_ref > 0 ? d.energy / energy_ref : 0.;
-    pcout << "Error estimate (p-hierarchical, every order + 1 on the same meshes"
-          << (parameters.test_mode ? std::string() :
-                                     ", " + std::to_string(fine_dofs) + " DoFs, " +
-                                       num(estimate_time, 3) + " s")
-          << "): relative energy " << figure(relative, floor) << '\n';
+    pcout
+      << "Error estimate (p-hierarchical, every order + 1 on the same meshes"
+      << (parameters.test_mode ? std::string() :
+                                 ", " + std::to_string(fine_dofs) + " DoFs, " +
+                                   num(estimate_time, 3) + " s")
+      << "): relative energy " << figure(relative, floor) << '\n';
     StaticEstimate &est = cy.estimate;
     est.available       = true;
     est.energy          = relative;
     est.energy_floor    = floor;
     est.enriched_dofs   = fine_dofs;
     est.time            = estimate_time;
-    est.probes.assign(res.probes.size(), std::numeric_limits<double>::quiet_NaN());
+    est.probes.assign(res.probes.size(),
+                      std::numeric_limits<double>::quiet_NaN());
     est.probe_value.assign(res.probes.size(), Tensor<1, 3>());
     est.probe_fine.assign(res.probes.size(), Tensor<1, 3>());
     est.strain_energy_value = res.strain_energy;
     est.strain_energy_fine  = fres.strain_energy;
-    je["enriched_dofs"]   = fine_dofs;
-    je["time_s"]          = estimate_time;
-    je["relative_energy"] = relative;
-    je["energy"]          = d.energy;
+    je["enriched_dofs"]     = fine_dofs;
+    je["time_s"]            = estimate_time;
+    je["relative_energy"]   = relative;
+    je["energy"]            = d.energy;
     if (bodies.size() > 1)
       {
-        pcout << "Error estimate per body (relative to the whole scene's norm):";
+        pcout
+          << "Error estimate per body (relative to the whole scene's norm):";
         Json jb = Json::object();
         for (unsigned int b = 0; b < bodies.size(); ++b)
           {
-            const double r = energy_ref > 0 ? d.body_energy[b] / energy_ref : 0.;
-            pcout << (b > 0 ? ";" : "") << ' ' << bodies[b]->parameters.name << ' '
-                  << figure(r, floor);
+            const double r =
+              energy_ref > 0 ? d.body_energy[b] / energy_ref : 0.;
+            pcout << (b > 0 ? ";" : "") << ' ' << bodies[b]->parameters.name
+                  << ' ' << figure(r, floor);
             jb[bodies[b]->parameters.name] = r;
           }
         pcout << '\n';
@@ -479,8 +524,8 @@ namespace meshtie
                                  fres.strain_energy :
                                  std::max(fres.strain_energy, 1e-6 * se_scale);
     const double se_relative = se_ref > 0 ? std::abs(se_estimate) / se_ref : 0.;
-    pcout << "Error estimate of the strain energy: relative " << figure(se_relative, floor)
-          << '\n';
+    pcout << "Error estimate of the strain energy: relative "
+          << figure(se_relative, floor) << '\n';
     je["strain_energy_relative"] = se_relative;
     est.strain_energy            = se_relative;
 
@@ -488,9 +533,10 @@ namespace meshtie
     // known, the true error
     std::unique_ptr<ExactSolution> exact;
     if (!parameters.verification.exact_displacement.empty())
-      exact = std::make_unique<ExactSolution>(parameters.verification.exact_displacement,
-                                              parameters.verification_frame(),
-                                              2 * assembly_extent(system).second);
+      exact = std::make_unique<ExactSolution>(
+        parameters.verification.exact_displacement,
+        parameters.verification_frame(),
+        2 * assembly_extent(system).second);
     std::vector<Effectivity> effectivity;
     if (res.has_exact)
       effectivity.push_back({"energy", d.energy, res.energy_error});
@@ -503,8 +549,8 @@ namespace meshtie
         const double est = (fv.displacement - pv.displacement).norm();
         const double ref = std::max(fv.displacement.norm(), 1e-3 * u_max);
         const double r   = ref > 0 ? est / ref : 0.;
-        pcout << "Error estimate of probe " << vec(pv.point) << ": relative " << figure(r, floor)
-              << '\n';
+        pcout << "Error estimate of probe " << vec(pv.point) << ": relative "
+              << figure(r, floor) << '\n';
         cy.estimate.probes[i]      = r;
         cy.estimate.probe_value[i] = pv.displacement;
         cy.estimate.probe_fine[i]  = fv.displacement;
@@ -522,12 +568,15 @@ namespace meshtie
             std::vector<Tensor<1, 3>> v(1);
             std::vector<Tensor<2, 3>> g(1);
             exact->evaluate({pv.point}, v, g);
-            effectivity.push_back({"probe " + vec(pv.point), est, (pv.displacement - v[0]).norm()});
+            effectivity.push_back(
+              {"probe " + vec(pv.point), est, (pv.displacement - v[0]).norm()});
           }
-        else if (!parameters.verification.probe_references.empty() && accuracy > 0)
+        else if (!parameters.verification.probe_references.empty() &&
+                 accuracy > 0)
           {
-            const Tensor<1, 3> &reference = parameters.verification.probe_references[i];
-            const double        error     = (pv.displacement - reference).norm();
+            const Tensor<1, 3> &reference =
+              parameters.verification.probe_references[i];
+            const double error = (pv.displacement - reference).norm();
             if (error > 10 * accuracy * reference.norm())
               effectivity.push_back({"probe " + vec(pv.point), est, error});
           }
@@ -535,31 +584,39 @@ namespace meshtie
     if (!res.probes.empty())
       je["probes"] = jp;
     Json jr = Json::array();
-    for (unsigned int i = 0; i < res.reactions.size() && i < fres.reactions.size(); ++i)
+    for (unsigned int i = 0;
+         i < res.reactions.size() && i < fres.reactions.size();
+         ++i)
       {
         const ReactionForce &r = res.reactions[i], &f = fres.reactions[i];
         // relative to the reaction, or to 1 % of the loads where it nearly
         // vanishes (a symmetric support), whose relative change is noise
         // (and to 1e-6 of the stiffness scale E max|u| L where the loads and
         // reactions are themselves round-off: a prescribed rigid motion)
-        const double         scale = std::max({f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
-        const double         rel   = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
+        const double scale = std::max(
+          {f.force.norm(), 1e-2 * fres.force_scale, 1e-6 * stiff_force});
+        const double rel = scale > 0 ? (f.force - r.force).norm() / scale : 0.;
         // (a reaction is known to about 10 x the relative residual of the
         // solve: at the round-off floor of f - K u that is far above the
         // solution's own accuracy)
-        const double reaction_floor =
-          std::max({floor,
-                    power_of_ten(100 * accuracy),
-                    cy.reaction_accuracy > 0 ? power_of_ten(100 * cy.reaction_accuracy) : 0.});
+        const double reaction_floor = std::max(
+          {floor,
+           power_of_ten(100 * accuracy),
+           cy.reaction_accuracy > 0 ? power_of_ten(100 * cy.reaction_accuracy) :
+                                      0.});
         // (that floor is the measured imbalance: its digits change with the
         // ranks, so in test mode a bound without them)
-        pcout << "Error estimate of reaction " << bodies[r.body]->parameters.name << '/'
-              << r.condition << ": relative "
-              << (cy.reaction_accuracy > 0 && rel < reaction_floor && parameters.test_mode ?
-                    "below the reactions' accuracy (" + cy.reaction_accuracy_reason + ")" :
+        pcout << "Error estimate of reaction "
+              << bodies[r.body]->parameters.name << '/' << r.condition
+              << ": relative "
+              << (cy.reaction_accuracy > 0 && rel < reaction_floor &&
+                      parameters.test_mode ?
+                    "below the reactions' accuracy (" +
+                      cy.reaction_accuracy_reason + ")" :
                     figure(rel, reaction_floor))
               << '\n';
-        est.reaction_names.push_back(bodies[r.body]->parameters.name + "/" + r.condition);
+        est.reaction_names.push_back(bodies[r.body]->parameters.name + "/" +
+                                     r.condition);
         est.reactions.push_back(rel);
         est.reaction_value.push_back(r.force);
         est.reaction_fine.push_back(f.force);
@@ -579,7 +636,8 @@ namespace meshtie
     std::string  line;
     for (const auto &e : effectivity)
       {
-        const double ref = e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
+        const double ref =
+          e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
         if (!(e.error / ref > floor && e.estimate / ref > floor))
           continue;
         const double       index = e.estimate / e.error;
@@ -592,24 +650,30 @@ namespace meshtie
     std::string outside;
     for (const auto &e : effectivity)
       {
-        const double ref = e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
-        if (!range.empty() && e.error / ref > floor && e.estimate / ref > floor &&
-            !(e.estimate / e.error >= range[0] && e.estimate / e.error <= range[1]))
+        const double ref =
+          e.name == "energy" ? std::max(energy_ref, 1e-300) : scale_u;
+        if (!range.empty() && e.error / ref > floor &&
+            e.estimate / ref > floor &&
+            !(e.estimate / e.error >= range[0] &&
+              e.estimate / e.error <= range[1]))
           outside += "\n  " + e.name + ": " + num(e.estimate / e.error, 3);
       }
     if (!line.empty())
       {
-        pcout << "Effectivity of the error estimate (estimate / true error): " << line
+        pcout << "Effectivity of the error estimate (estimate / true error): "
+              << line
               << (range.empty() ? std::string() :
-                                  " (checked: within [" + num(range[0]) + ", " + num(range[1]) + "])")
+                                  " (checked: within [" + num(range[0]) + ", " +
+                                    num(range[1]) + "])")
               << '\n';
         je["effectivity"] = jeff;
       }
     cy.json["error_estimate"] = je;
     if (!outside.empty())
-      throw VerificationError("verification failed (subsection Verification): the effectivity "
-                             "of the error estimate is outside 'Effectivity range' = [" +
-                             num(range[0]) + ", " + num(range[1]) + "]:" + outside);
+      throw VerificationError(
+        "verification failed (subsection Verification): the effectivity "
+        "of the error estimate is outside 'Effectivity range' = [" +
+        num(range[0]) + ", " + num(range[1]) + "]:" + outside);
     return d.cell_energy;
   }
 } // namespace meshtie

@@ -5,11 +5,11 @@
 #include <meshtie/output/modal_postprocess.h>
 #include <meshtie/solvers/modal_solver.h>
 
-#include "cycle.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "cycle.h"
 
 // The modal analysis' estimate of its own discretisation error: the
 // eigen-problem again with every order raised by one (p-hierarchical).
@@ -36,24 +36,27 @@ namespace meshtie
   {
     using Method = ErrorEstimateParameters::Method;
     ModalEstimate est;
-    if (parameters.error_estimate.method == Method::none || !parameters.error_estimate.modes)
+    if (parameters.error_estimate.method == Method::none ||
+        !parameters.error_estimate.modes)
       return est;
     Json je;
     je["method"] = "p-hierarchical";
     for (const auto &body : cy.bodies)
       if (body->parameters.fe_degree + cy.degree_increment >= 8)
         {
-          pcout << "Error estimate of the modes: none (body " << body->parameters.name
-                << " has p = 8, the highest order; the p-hierarchical estimate needs p + 1)\n";
-          je["method"]              = "none";
-          je["reason"]              = "a body has p = 8, the highest order";
+          pcout
+            << "Error estimate of the modes: none (body "
+            << body->parameters.name
+            << " has p = 8, the highest order; the p-hierarchical estimate needs p + 1)\n";
+          je["method"] = "none";
+          je["reason"] = "a body has p = 8, the highest order";
           cy.json["modal_error_estimate"] = je;
           return est;
         }
 
-    Timer        wall(comm, true);
-    Cycle        fine(cy.index, comm);
-    ModalResults fres;
+    Timer             wall(comm, true);
+    Cycle             fine(cy.index, comm);
+    ModalResults      fres;
     const std::string failure = quietly([&] {
       build_enriched(cy, fine);
       // as run_modal_analysis(): the supports at zero value, and the mixed
@@ -68,7 +71,8 @@ namespace meshtie
           std::vector<TrilinosWrappers::MPI::Vector> start;
           for (const auto *list : {&res.modes, &res.extra_modes})
             for (const auto &x : *list)
-              start.push_back(interpolate_to_enriched(*cy.system, x, *fine.system));
+              start.push_back(
+                interpolate_to_enriched(*cy.system, x, *fine.system));
           fres = solve_modal_system(fine, false, &start);
         }
       else
@@ -78,11 +82,14 @@ namespace meshtie
     if (!failure.empty())
       {
         if (parameters.error_estimate.method == Method::p_hierarchical)
-          throw ComputationError("the p-hierarchical error estimate of the modes ('Method = "
-                                 "p-hierarchical' in subsection Error estimate) could not solve "
-                                 "the eigen-problem at p + 1: " + failure);
-        pcout << "Warning: no error estimate of the modes: the eigen-problem at p + 1 failed: "
-              << failure << '\n';
+          throw ComputationError(
+            "the p-hierarchical error estimate of the modes ('Method = "
+            "p-hierarchical' in subsection Error estimate) could not solve "
+            "the eigen-problem at p + 1: " +
+            failure);
+        pcout
+          << "Warning: no error estimate of the modes: the eigen-problem at p + 1 failed: "
+          << failure << '\n';
         je["method"]                    = "none";
         je["reason"]                    = failure;
         cy.json["modal_error_estimate"] = je;
@@ -92,12 +99,13 @@ namespace meshtie
     est.solve          = fres.method;
     est.subspace_steps = fres.subspace_steps;
     if (!fres.subspace_converged)
-      pcout << "Warning: the subspace iteration of the modal error estimate (at p + 1, from the "
-               "modes at p) did not settle in "
-            << fres.subspace_steps
-            << " steps: the estimates may be low by more than 1 %. 'Modal solve at p + 1 = "
-               "eigen-solver' in subsection 'Error estimate' solves the enriched problem "
-               "whole.\n";
+      pcout
+        << "Warning: the subspace iteration of the modal error estimate (at p + 1, from the "
+           "modes at p) did not settle in "
+        << fres.subspace_steps
+        << " steps: the estimates may be low by more than 1 %. 'Modal solve at p + 1 = "
+           "eigen-solver' in subsection 'Error estimate' solves the enriched problem "
+           "whole.\n";
     // Relative figures below the eigen-solves' accuracy are noise: the
     // Rayleigh quotients are accurate to about the square of the relative
     // residual, but the inner solves of the iterative eigen-solvers only to
@@ -106,35 +114,49 @@ namespace meshtie
     // on its Ritz vectors, whose values err by the square of the residual
     // (their convergence is the iteration's own test, on the values)
     const double largest_fine_residual =
-      fres.residuals.empty() ? 0. : *std::max_element(fres.residuals.begin(), fres.residuals.end());
+      fres.residuals.empty() ?
+        0. :
+        *std::max_element(fres.residuals.begin(), fres.residuals.end());
     const double largest_residual =
-      std::max(res.residuals.empty() ? 0. : *std::max_element(res.residuals.begin(), res.residuals.end()),
+      std::max(res.residuals.empty() ?
+                 0. :
+                 *std::max_element(res.residuals.begin(), res.residuals.end()),
                parameters.error_estimate.modes_by_subspace_iteration ?
                  largest_fine_residual * largest_fine_residual :
                  largest_fine_residual);
-    // (rounded up to a power of ten, of the eigenvalue: the frequency's is half of it,
-    // the mode shape's its square root)
-    est.floor = std::pow(10., std::ceil(std::log10(std::max({1e-8, parameters.modes.tolerance,
-                                                             largest_residual})) - 1e-9));
-    const unsigned int n = res.eigenvalues.size();
+    // (rounded up to a power of ten, of the eigenvalue: the frequency's is half
+    // of it, the mode shape's its square root)
+    est.floor =
+      std::pow(10.,
+               std::ceil(
+                 std::log10(std::max(
+                   {1e-8, parameters.modes.tolerance, largest_residual})) -
+                 1e-9));
+    const unsigned int n   = res.eigenvalues.size();
     const double       nan = std::numeric_limits<double>::quiet_NaN();
     est.frequency.assign(n, nan);
     est.shape.assign(n, nan);
     est.enriched.assign(n, nan);
     est.value.assign(n, nan);
-    const double rigid_threshold = 1e-12 * std::max(res.lambda_max, fres.lambda_max);
+    const double rigid_threshold =
+      1e-12 * std::max(res.lambda_max, fres.lambda_max);
     for (unsigned int i = 0; i < n && i < fres.eigenvalues.size(); ++i)
       {
-        const double lambda = res.eigenvalues[i], lambda_fine = fres.eigenvalues[i];
-        est.value[i] = (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) / (2 * numbers::PI);
-        est.enriched[i] = (lambda_fine < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda_fine)) /
-                          (2 * numbers::PI);
-        if (std::abs(lambda) <= rigid_threshold || std::abs(lambda_fine) <= rigid_threshold)
+        const double lambda      = res.eigenvalues[i],
+                     lambda_fine = fres.eigenvalues[i];
+        est.value[i] = (lambda < 0 ? -1. : 1.) * std::sqrt(std::abs(lambda)) /
+                       (2 * numbers::PI);
+        est.enriched[i] = (lambda_fine < 0 ? -1. : 1.) *
+                          std::sqrt(std::abs(lambda_fine)) / (2 * numbers::PI);
+        if (std::abs(lambda) <= rigid_threshold ||
+            std::abs(lambda_fine) <= rigid_threshold)
           continue;
-        const double f = std::sqrt(std::abs(lambda)), f_fine = std::sqrt(std::abs(lambda_fine));
-        est.frequency[i] = std::abs(f - f_fine) / f_fine;
+        const double f      = std::sqrt(std::abs(lambda)),
+                     f_fine = std::sqrt(std::abs(lambda_fine));
+        est.frequency[i]    = std::abs(f - f_fine) / f_fine;
         if (!parameters.modes.lumped_mass)
-          est.shape[i] = std::sqrt(std::abs(lambda - lambda_fine) / std::abs(lambda_fine));
+          est.shape[i] =
+            std::sqrt(std::abs(lambda - lambda_fine) / std::abs(lambda_fine));
       }
     // ---- the cell indicator of one mode (the target mode's marking): the
     // energy of the difference of its p and p + 1 shapes, each unit in M and
@@ -143,31 +165,45 @@ namespace meshtie
     // squares over its eigenspace's modes, whose bases differ by a rotation
     // but whose error sits in the same cells
     const int m = cy.indicator_mode;
-    if (m >= 0 && m < int(n) && m < int(fres.eigenvalues.size()) && !std::isnan(est.frequency[m]))
+    if (m >= 0 && m < int(n) && m < int(fres.eigenvalues.size()) &&
+        !std::isnan(est.frequency[m]))
       {
-        auto unit = [&](const ElasticSystem &sys, const TrilinosWrappers::MPI::Vector &v,
-                        const double sign) {
-          std::vector<LinearAlgebra::distributed::Vector<double>> phi(sys.bodies.size());
+        auto unit = [&](const ElasticSystem                 &sys,
+                        const TrilinosWrappers::MPI::Vector &v,
+                        const double                         sign) {
+          std::vector<LinearAlgebra::distributed::Vector<double>> phi(
+            sys.bodies.size());
           for (unsigned int b = 0; b < sys.bodies.size(); ++b)
             sys.extract_body_vector(v, b, phi[b]);
-          const double mass = mode_masses(sys, phi, parameters.modes.lumped_mass).generalized_mass;
+          const double mass =
+            mode_masses(sys, phi, parameters.modes.lumped_mass)
+              .generalized_mass;
           for (auto &x : phi)
             x *= sign / std::sqrt(mass);
           return phi;
         };
-        auto close = [](const std::vector<double> &l, const unsigned int i, const unsigned int j) {
+        auto close = [](const std::vector<double> &l,
+                        const unsigned int         i,
+                        const unsigned int         j) {
           return std::abs(l[i] - l[j]) <= 1e-6 * std::abs(l[i]);
         };
         std::vector<Vector<float>> sum;
         for (unsigned int j = 0; j < n && j < fres.eigenvalues.size(); ++j)
           {
-            if (!(close(res.eigenvalues, m, j) && close(fres.eigenvalues, m, j)))
+            if (!(close(res.eigenvalues, m, j) &&
+                  close(fres.eigenvalues, m, j)))
               continue;
             const auto coarse = unit(*cy.system, res.modes[j], 1.);
-            const auto plus   = energy_difference(*cy.system, coarse, *fine.system,
-                                                unit(*fine.system, fres.modes[j], 1.));
-            const auto minus  = energy_difference(*cy.system, coarse, *fine.system,
-                                                unit(*fine.system, fres.modes[j], -1.));
+            const auto plus =
+              energy_difference(*cy.system,
+                                coarse,
+                                *fine.system,
+                                unit(*fine.system, fres.modes[j], 1.));
+            const auto minus =
+              energy_difference(*cy.system,
+                                coarse,
+                                *fine.system,
+                                unit(*fine.system, fres.modes[j], -1.));
             const auto &d = plus.energy <= minus.energy ? plus : minus;
             if (sum.empty())
               {
@@ -185,12 +221,15 @@ namespace meshtie
             x = std::sqrt(x);
         cy.error_indicator = std::move(sum);
       }
-    est.available     = true;
-    est.enriched_dofs = fine.system->dof_map.n_dofs();
-    est.time          = wall.wall_time();
+    est.available       = true;
+    est.enriched_dofs   = fine.system->dof_map.n_dofs();
+    est.time            = wall.wall_time();
     const bool subspace = fres.method == "subspace iteration";
-    je["solve"] = subspace ? "subspace iteration from the modes at p" :
-                             "eigen-solver (" + (fres.dense ? std::string("dense LAPACK") : fres.method) + ")";
+    je["solve"]         = subspace ?
+                            "subspace iteration from the modes at p" :
+                            "eigen-solver (" +
+                      (fres.dense ? std::string("dense LAPACK") : fres.method) +
+                      ")";
     if (subspace)
       {
         je["subspace_steps"]     = fres.subspace_steps;

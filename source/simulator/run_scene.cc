@@ -1,5 +1,5 @@
-#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/symmetric_tensor.h>
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
@@ -11,10 +11,10 @@
 #include <meshtie/system/pressure_blocks.h>
 #include <meshtie/system/rigid_modes.h>
 
-#include "cycle.h"
-
 #include <algorithm>
 #include <sstream>
+
+#include "cycle.h"
 
 // The phases of a cycle that build the scene: meshes, DoFs and Dirichlet
 // conditions, ties (and their report), the support check, the stiffness
@@ -24,29 +24,32 @@ namespace meshtie
   void
   Simulator::build_bodies(Cycle &cy)
   {
-    auto &             bodies = cy.bodies;
-    Json &             phases = cy.phases;
-    Timer &            timer  = cy.timer;
+    auto  &bodies = cy.bodies;
+    Json  &phases = cy.phases;
+    Timer &timer  = cy.timer;
     try
       {
         TimerOutput::Scope scope(timer_output, "Build meshes");
-        MemoryBudget budget;
+        MemoryBudget       budget;
         budget.available = available_bytes(comm);
         budget.quiet     = parameters.test_mode;
-        budget.matrix_free = parameters.statics && !parameters.modal &&
-                             (parameters.solver.type == SolverParameters::Type::matrix_free ||
-                              (parameters.solver.type == SolverParameters::Type::automatic &&
-                               parameters.solver.preconditioner !=
-                                 SolverParameters::Preconditioner::stiffness));
+        budget.matrix_free =
+          parameters.statics && !parameters.modal &&
+          (parameters.solver.type == SolverParameters::Type::matrix_free ||
+           (parameters.solver.type == SolverParameters::Type::automatic &&
+            parameters.solver.preconditioner !=
+              SolverParameters::Preconditioner::stiffness));
         budget.low_order_refined =
-          parameters.solver.preconditioner == SolverParameters::Preconditioner::low_order_refined;
+          parameters.solver.preconditioner ==
+          SolverParameters::Preconditioner::low_order_refined;
         // a matrix-free modal analysis is estimated as one: explicit, or
         // automatic (no mixed body, more than modal_direct_dof_limit DoFs)
-        const bool any_mixed = std::any_of(parameters.bodies.begin(),
-                                           parameters.bodies.end(),
-                                           [&](const BodyParameters &bp) {
-                                             return parameters.material_of(bp).mixed();
-                                           });
+        const bool any_mixed =
+          std::any_of(parameters.bodies.begin(),
+                      parameters.bodies.end(),
+                      [&](const BodyParameters &bp) {
+                        return parameters.material_of(bp).mixed();
+                      });
         if (parameters.modal && (!parameters.statics || budget.matrix_free))
           {
             if (parameters.modes.inner_solver == "matrix-free")
@@ -56,24 +59,29 @@ namespace meshtie
           }
         // a direct factorization costs more than the matrix it factors
         budget.direct =
-          (parameters.statics && parameters.solver.type == SolverParameters::Type::direct) ||
+          (parameters.statics &&
+           parameters.solver.type == SolverParameters::Type::direct) ||
           (parameters.modal && parameters.modes.inner_solver == "direct");
-        budget.automatic_direct = parameters.modal && parameters.modes.inner_solver == "auto";
+        budget.automatic_direct =
+          parameters.modal && parameters.modes.inner_solver == "auto";
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             BodyParameters bp = parameters.bodies[b];
-            bp.fe_degree += cy.degree_increment +
-                            (cy.degree_increase.empty() ? 0 : cy.degree_increase[b]);
+            bp.fe_degree +=
+              cy.degree_increment +
+              (cy.degree_increase.empty() ? 0 : cy.degree_increase[b]);
             if (b < cy.grading.size() && !cy.grading[b].empty())
               bp.mesh.grading = cy.grading[b];
-            bodies.push_back(std::make_unique<Body>(
-              bp,
-              parameters.material_of(bp),
-              b,
-              cy.global_refinements,
-              budget,
-              comm,
-              cy.adaptive.empty() ? std::vector<AdaptiveStep>() : cy.adaptive[b]));
+            bodies.push_back(
+              std::make_unique<Body>(bp,
+                                     parameters.material_of(bp),
+                                     b,
+                                     cy.global_refinements,
+                                     budget,
+                                     comm,
+                                     cy.adaptive.empty() ?
+                                       std::vector<AdaptiveStep>() :
+                                       cy.adaptive[b]));
             // every boundary id named in a condition must exist in the mesh
             const auto ids = bodies.back()->boundary_ids();
             for (const auto &bc : bp.boundary_conditions)
@@ -83,11 +91,13 @@ namespace meshtie
                     std::string have;
                     for (const auto i : ids)
                       have += (have.empty() ? "" : ", ") + std::to_string(i);
-                    throw InputError("Body '" + bp.name + "', condition '" + bc.name +
-                                     "': the mesh has no boundary id " +
-                                     std::to_string(id) + "; its boundary ids are " +
-                                     have + ". Fix 'Boundary ids' in subsection "
-                                     "'Boundary condition " + bc.name + "'.");
+                    throw InputError(
+                      "Body '" + bp.name + "', condition '" + bc.name +
+                      "': the mesh has no boundary id " + std::to_string(id) +
+                      "; its boundary ids are " + have +
+                      ". Fix 'Boundary ids' in subsection "
+                      "'Boundary condition " +
+                      bc.name + "'.");
                   }
             // and every id named in 'Contact surfaces'
             const auto surface = parameters.contact.surfaces.find(bp.name);
@@ -98,40 +108,48 @@ namespace meshtie
                     std::string have;
                     for (const auto i : ids)
                       have += (have.empty() ? "" : ", ") + std::to_string(i);
-                    throw InputError("Subsection Contact, entry 'Contact surfaces': body '" +
-                                     bp.name + "' has no boundary id " + std::to_string(id) +
-                                     "; its boundary ids are " + have +
-                                     ". Name ids the body has (nothing would be tied "
-                                     "there).");
+                    throw InputError(
+                      "Subsection Contact, entry 'Contact surfaces': body '" +
+                      bp.name + "' has no boundary id " + std::to_string(id) +
+                      "; its boundary ids are " + have +
+                      ". Name ids the body has (nothing would be tied "
+                      "there).");
                   }
           }
         // all bodies together against the memory of the run (each alone was
         // checked before its mesh was refined)
-        double need = 0;
+        double need       = 0;
         budget.total_dofs = 0;
         for (const auto &body : bodies)
-          budget.total_dofs += estimated_dofs(body->estimated_cells, body->fe.degree);
+          budget.total_dofs +=
+            estimated_dofs(body->estimated_cells, body->fe.degree);
         for (const auto &body : bodies)
-          need += estimated_static_bytes(body->estimated_cells, body->fe.degree, budget);
+          need += estimated_static_bytes(body->estimated_cells,
+                                         body->fe.degree,
+                                         budget);
         if (budget.available > 0 && need > budget.available)
-          throw InputError("the bodies together need about " + num(need / 1e9, 3) +
-                           " GB (an estimate), more than the ranks of this run have" +
-                           (budget.quiet ? std::string() :
-                                           " (" + num(budget.available / 1e9, 3) + " GB available)") +
-                           ". " +
-                           memory_advice(budget,
-                                         budget.total_dofs,
-                                         "fewer 'Global refinements', coarser meshes or lower "
-                                         "degrees"));
+          throw InputError(
+            "the bodies together need about " + num(need / 1e9, 3) +
+            " GB (an estimate), more than the ranks of this run have" +
+            (budget.quiet ?
+               std::string() :
+               " (" + num(budget.available / 1e9, 3) + " GB available)") +
+            ". " +
+            memory_advice(budget,
+                          budget.total_dofs,
+                          "fewer 'Global refinements', coarser meshes or lower "
+                          "degrees"));
         if (!parameters.test_mode)
           pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
                 << num(budget.available / 1e9, 3) << " GB available\n";
-        // bonded contact ties touching surfaces: overlapping volumes are an error
+        // bonded contact ties touching surfaces: overlapping volumes are an
+        // error
         check_volume_overlaps(bodies, comm);
       }
     catch (const InputError &e)
       {
-        throw InputError("in parameter file '" + parameters.input_file + "': " + e.what());
+        throw InputError("in parameter file '" + parameters.input_file +
+                         "': " + e.what());
       }
     end_phase(phases, "Build meshes", timer);
   }
@@ -140,19 +158,20 @@ namespace meshtie
   Simulator::build_system(Cycle &cy)
   {
     auto &bodies = cy.bodies;
-    cy.system          = std::make_unique<ElasticSystem>(bodies, parameters.gravity, comm);
-    ElasticSystem &system = *cy.system;
-    Json &         c      = cy.json;
-    Json &         phases = cy.phases;
-    Timer &        timer  = cy.timer;
-    const unsigned int cycle = cy.index;
+    cy.system =
+      std::make_unique<ElasticSystem>(bodies, parameters.gravity, comm);
+    ElasticSystem     &system = *cy.system;
+    Json              &c      = cy.json;
+    Json              &phases = cy.phases;
+    Timer             &timer  = cy.timer;
+    const unsigned int cycle  = cy.index;
     {
       TimerOutput::Scope scope(timer_output, "Distribute DoFs");
       system.setup_dofs();
     }
     end_phase(phases, "Distribute DoFs", timer);
-    Json jbodies = Json::array();
-    double &h_max = cy.h_max;
+    Json    jbodies      = Json::array();
+    double &h_max        = cy.h_max;
     double  total_volume = 0;
     for (const auto &body : bodies)
       {
@@ -163,72 +182,87 @@ namespace meshtie
         h_max = std::max(h_max, Utilities::MPI::max(h, comm));
         pcout << "Body " << body->parameters.name << ": " << body->n_cells()
               << " cells, p = " << body->parameters.fe_degree << ", mapping Q"
-              << body->mapping_degree() << ", " << body->dof_handler.n_dofs() << " DoFs";
+              << body->mapping_degree() << ", " << body->dof_handler.n_dofs()
+              << " DoFs";
         const double volume = body->volume(comm);
         total_volume += volume;
         if (!body->curved_elements().empty())
           pcout << ", geometry from the file's " << body->curved_elements()
                 << " nodes, volume " << num(volume, 10);
         if (body->n_pieces > 1)
-          pcout << ", " << body->n_pieces << " disconnected pieces (each is checked for "
+          pcout << ", " << body->n_pieces
+                << " disconnected pieces (each is checked for "
                    "supports on its own)";
         if (body->material.mixed())
-          pcout << ", mixed u-p formulation (pressure of degree " << body->parameters.fe_degree - 1
-                << " per cell, " << cy.system->n_pressure_dofs_per_cell(body->index) * body->n_cells()
+          pcout << ", mixed u-p formulation (pressure of degree "
+                << body->parameters.fe_degree - 1 << " per cell, "
+                << cy.system->n_pressure_dofs_per_cell(body->index) *
+                     body->n_cells()
                 << " pressure DoFs)";
         pcout << '\n';
         // badly shaped cells cost accuracy: say so (inverted and degenerate
         // ones were refused when the mesh was built)
         if (cycle == 0 && body->geometry.min_scaled_jacobian < 0.05)
-          pcout << "Warning: body " << body->parameters.name
-                << " has badly shaped cells (smallest scaled Jacobian "
-                << num(body->geometry.min_scaled_jacobian, 2) << ", at the cell around "
-                << vec(body->geometry.worst)
-                << "); expect lower accuracy there and slower convergence of the solver.\n";
+          pcout
+            << "Warning: body " << body->parameters.name
+            << " has badly shaped cells (smallest scaled Jacobian "
+            << num(body->geometry.min_scaled_jacobian, 2)
+            << ", at the cell around " << vec(body->geometry.worst)
+            << "); expect lower accuracy there and slower convergence of the solver.\n";
         // a cell many orders of magnitude thinner than its body (a steep
         // 'Grading', a sliver in a mesh): its stiffness exceeds the body's
         // by that factor, which the residual and the reactions carry, and
         // its corners are close to round-off of the coordinates
         if (cycle == 0 && body->geometry.thinnest < 1e-8)
-          pcout << "Warning: body " << body->parameters.name << " has cells "
-                << num(body->geometry.thinnest, 2)
-                << " of its extent thin (the thinnest around " << vec(body->geometry.thinnest_at)
-                << "): their stiffness exceeds that of the body's large cells by about the "
-                   "inverse of that, the solver's residual and the reactions lose as many "
-                   "digits, and the cell's corners are known only to the round-off of the "
-                   "coordinates (worse the farther the scene sits from the origin). Grade "
-                   "less steeply ('Grading' ratios of 1e-6 or more) or mesh that region "
-                   "with fewer, larger cells.\n";
+          pcout
+            << "Warning: body " << body->parameters.name << " has cells "
+            << num(body->geometry.thinnest, 2)
+            << " of its extent thin (the thinnest around "
+            << vec(body->geometry.thinnest_at)
+            << "): their stiffness exceeds that of the body's large cells by about the "
+               "inverse of that, the solver's residual and the reactions lose as many "
+               "digits, and the cell's corners are known only to the round-off of the "
+               "coordinates (worse the farther the scene sits from the origin). Grade "
+               "less steeply ('Grading' ratios of 1e-6 or more) or mesh that region "
+               "with fewer, larger cells.\n";
         // pure displacement elements lock as nu -> 1/2: volumetric strain
         // is over-constrained (measured on the tied Lame tubes at nu =
         // 0.4999, p = 2 | 3: L2 error 8.4e-2 against 2.4e-4 with the mixed
         // formulation, and 1264 AMG-CG iterations against 43)
-        if (cycle == 0 && body->material.poissons_ratio > 0.49 && !body->material.mixed())
-          pcout << "Warning: body " << body->parameters.name << " is nearly incompressible (nu = "
-                << body->material.poissons_ratio << ") with p = " << body->parameters.fe_degree
-                << " and 'Formulation = displacement': displacement elements lock (too "
-                   "stiff, stresses oscillate; worst at low order), and AMG-CG needs many more "
-                   "iterations than for nu = 0.3. Use 'Formulation = mixed' (or automatic) in "
-                   "subsection 'Material "
-                << body->parameters.material << "'.\n";
+        if (cycle == 0 && body->material.poissons_ratio > 0.49 &&
+            !body->material.mixed())
+          pcout
+            << "Warning: body " << body->parameters.name
+            << " is nearly incompressible (nu = "
+            << body->material.poissons_ratio
+            << ") with p = " << body->parameters.fe_degree
+            << " and 'Formulation = displacement': displacement elements lock (too "
+               "stiff, stresses oscillate; worst at low order), and AMG-CG needs many more "
+               "iterations than for nu = 0.3. Use 'Formulation = mixed' (or automatic) in "
+               "subsection 'Material "
+            << body->parameters.material << "'.\n";
         // Q1-P0 passes no inf-sup condition (measured: 310 iterations at nu =
         // 0.4999 on the clamped cube against 36 for Q2-P1)
-        if (cycle == 0 && body->material.mixed() && body->parameters.fe_degree == 1)
-          pcout << "Warning: body " << body->parameters.name
-                << " has the mixed u-p formulation with p = 1 (Q1 displacements, a constant "
-                   "pressure per cell): free of locking but not inf-sup stable, so its "
-                   "pressure and stresses can oscillate from cell to cell and the iterative "
-                   "solver slows down as nu approaches 0.5. Use 'Polynomial degree' 2 or more "
-                   "there.\n";
+        if (cycle == 0 && body->material.mixed() &&
+            body->parameters.fe_degree == 1)
+          pcout
+            << "Warning: body " << body->parameters.name
+            << " has the mixed u-p formulation with p = 1 (Q1 displacements, a constant "
+               "pressure per cell): free of locking but not inf-sup stable, so its "
+               "pressure and stresses can oscillate from cell to cell and the iterative "
+               "solver slows down as nu approaches 0.5. Use 'Polynomial degree' 2 or more "
+               "there.\n";
         Json jb;
         jb["name"]           = body->parameters.name;
         jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
         jb["degree"]         = body->parameters.fe_degree;
         jb["mapping_degree"] = body->mapping_degree();
-        jb["formulation"]    = body->material.mixed() ? "mixed u-p" : "displacement";
-        jb["dofs"]           = static_cast<unsigned long long>(body->dof_handler.n_dofs());
-        jb["pieces"]         = body->n_pieces;
-        jb["volume"]         = volume;
+        jb["formulation"] =
+          body->material.mixed() ? "mixed u-p" : "displacement";
+        jb["dofs"] =
+          static_cast<unsigned long long>(body->dof_handler.n_dofs());
+        jb["pieces"]              = body->n_pieces;
+        jb["volume"]              = volume;
         jb["min_scaled_jacobian"] = body->geometry.min_scaled_jacobian;
         jbodies.push_back(jb);
       }
@@ -236,11 +270,12 @@ namespace meshtie
     c["volume"] = total_volume;
     if (parameters.verification.exact_volume > 0)
       {
-        volume_deviation = std::abs(total_volume - parameters.verification.exact_volume) /
-                           parameters.verification.exact_volume;
+        volume_deviation =
+          std::abs(total_volume - parameters.verification.exact_volume) /
+          parameters.verification.exact_volume;
         pcout << "Volume = " << num(total_volume, 10) << ", exact "
-              << num(parameters.verification.exact_volume, 10) << ": relative deviation "
-              << num(volume_deviation, 2) << '\n';
+              << num(parameters.verification.exact_volume, 10)
+              << ": relative deviation " << num(volume_deviation, 2) << '\n';
       }
     {
       TimerOutput::Scope scope(timer_output, "Build constraints");
@@ -252,11 +287,12 @@ namespace meshtie
   void
   Simulator::build_ties(Cycle &cy)
   {
-    auto &         bodies = cy.bodies;
+    auto          &bodies = cy.bodies;
     ElasticSystem &system = *cy.system;
-    Json &         phases = cy.phases;
-    Timer &        timer  = cy.timer;
-    cy.ties = std::make_unique<Ties>(bodies, system.dof_map, parameters.contact, comm);
+    Json          &phases = cy.phases;
+    Timer         &timer  = cy.timer;
+    cy.ties =
+      std::make_unique<Ties>(bodies, system.dof_map, parameters.contact, comm);
     Ties &ties = *cy.ties;
     if (bodies.size() > 1)
       {
@@ -270,16 +306,16 @@ namespace meshtie
               [&system](const types::global_dof_index i) {
                 return system.dirichlet.is_constrained(i);
               },
-              [&system](const types::global_dof_index i) -> const Ties::HangingLine * {
+              [&system](
+                const types::global_dof_index i) -> const Ties::HangingLine * {
                 const auto it = system.hanging_lines.find(i);
                 return it == system.hanging_lines.end() ? nullptr : &it->second;
               });
-
           }
         catch (const InputError &e)
           {
-            throw InputError("in parameter file '" + parameters.input_file + "': " +
-                             e.what());
+            throw InputError("in parameter file '" + parameters.input_file +
+                             "': " + e.what());
           }
       }
     if (parameters.contact.adjust_slave_nodes && !ties.pairs.empty())
@@ -289,9 +325,10 @@ namespace meshtie
           {
             if (!ties.is_slave(b))
               continue;
-            LinearAlgebra::distributed::Vector<double> shift(bodies[b]->locally_owned_dofs,
-                                                             bodies[b]->locally_relevant_dofs,
-                                                             comm);
+            LinearAlgebra::distributed::Vector<double> shift(
+              bodies[b]->locally_owned_dofs,
+              bodies[b]->locally_relevant_dofs,
+              comm);
             for (const auto &node : ties.nodes)
               if (node.body == b && node.tied)
                 for (unsigned int c = 0; c < 3; ++c)
@@ -319,18 +356,19 @@ namespace meshtie
   void
   Simulator::check_supports(Cycle &cy)
   {
-    const auto &         bodies = cy.bodies;
+    const auto          &bodies = cy.bodies;
     const ElasticSystem &system = *cy.system;
-    const Ties &         ties   = *cy.ties;
-    Json &               phases = cy.phases;
-    Timer &              timer  = cy.timer;
+    const Ties          &ties   = *cy.ties;
+    Json                &phases = cy.phases;
+    Timer               &timer  = cy.timer;
     // ---- supports
     unsigned int &expected_rigid_modes = cy.expected_rigid_modes;
     {
-      TimerOutput::Scope        scope(timer_output, "Check supports");
+      TimerOutput::Scope scope(timer_output, "Check supports");
       const auto free = find_unsupported_groups(system, ties.piece_links());
       // a group named by its bodies, and by the piece where a body has several
-      const auto describe = [&bodies](const UnsupportedGroup &g, const char *quote) {
+      const auto describe = [&bodies](const UnsupportedGroup &g,
+                                      const char             *quote) {
         std::ostringstream o;
         o << (g.bodies.size() > 1 ? "tied bodies" : "body");
         for (const auto b : g.bodies)
@@ -339,8 +377,9 @@ namespace meshtie
             if (bodies[b]->n_pieces > 1)
               for (const auto &p : g.pieces)
                 if (p.first == b)
-                  o << " (piece " << p.second + 1 << " of " << bodies[b]->n_pieces
-                    << ", around " << vec(bodies[b]->piece_centres[p.second]) << ")";
+                  o << " (piece " << p.second + 1 << " of "
+                    << bodies[b]->n_pieces << ", around "
+                    << vec(bodies[b]->piece_centres[p.second]) << ")";
           }
         return o.str();
       };
@@ -349,11 +388,13 @@ namespace meshtie
       cy.free_groups = free;
       if (!free.empty() && !parameters.statics)
         {
-          pcout << "Supports: " << expected_rigid_modes
-                << " rigid-body motions are free (expected as zero-frequency modes):";
+          pcout
+            << "Supports: " << expected_rigid_modes
+            << " rigid-body motions are free (expected as zero-frequency modes):";
           for (const auto &g : free)
             {
-              pcout << " [" << describe(g, "") << ": " << g.free_modes.size() << "]";
+              pcout << " [" << describe(g, "") << ": " << g.free_modes.size()
+                    << "]";
             }
           pcout << '\n';
         }
@@ -364,7 +405,8 @@ namespace meshtie
                "static problem has no unique solution:";
           for (const auto &g : free)
             {
-              o << "\n  " << describe(g, "'") << " can move freely (" << g.free_modes.size() << " mode"
+              o << "\n  " << describe(g, "'") << " can move freely ("
+                << g.free_modes.size() << " mode"
                 << (g.free_modes.size() > 1 ? "s" : "") << "):";
               for (unsigned int m = 0; m < g.free_modes.size(); ++m)
                 o << (m ? "," : "") << ' ' << g.free_modes[m];
@@ -381,7 +423,8 @@ namespace meshtie
           throw InputError(o.str());
         }
       else
-        pcout << "Supports: every " << (ties.pairs.empty() ? "body" : "group of tied bodies")
+        pcout << "Supports: every "
+              << (ties.pairs.empty() ? "body" : "group of tied bodies")
               << " is held against all 6 rigid-body motions\n";
     }
     end_phase(phases, "Check supports", timer);
@@ -399,22 +442,30 @@ namespace meshtie
     {
       MatrixFreeElasticOperator op(system);
       op.set_constrained_diagonal(system.matrix);
-      TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned, system.comm), k_v(v), a_v(v);
+      TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned,
+                                      system.comm),
+        k_v(v), a_v(v);
       for (const auto i : system.dof_map.locally_owned)
         v(i) = std::sin(0.37 * i) + 0.5 * std::cos(0.011 * i);
       system.matrix.vmult(k_v, v);
       op.vmult(a_v, v);
       a_v -= k_v;
-      const double difference = a_v.l2_norm() / k_v.l2_norm();
-      ConditionalOStream pcout(std::cout, Utilities::MPI::this_mpi_process(system.comm) == 0);
-      pcout << "Matrix-free operator vs assembled matrix: relative difference of K v "
-            << num_or_below(difference, 1e-13, 2) << " (limit 1e-12)\n";
+      const double       difference = a_v.l2_norm() / k_v.l2_norm();
+      ConditionalOStream pcout(std::cout,
+                               Utilities::MPI::this_mpi_process(system.comm) ==
+                                 0);
+      pcout
+        << "Matrix-free operator vs assembled matrix: relative difference of K v "
+        << num_or_below(difference, 1e-13, 2) << " (limit 1e-12)\n";
       c["matrix_free_difference"] = difference;
       if (!(difference <= 1e-12))
-        throw ComputationError("the matrix-free operator and the assembled stiffness matrix "
-                               "differ by " + num(difference, 3) + " relative in K v, more "
-                               "than 1e-12 (Verification/Compare matrix-free operator): a "
-                               "defect of meshtie for this scene.");
+        throw ComputationError(
+          "the matrix-free operator and the assembled stiffness matrix "
+          "differ by " +
+          num(difference, 3) +
+          " relative in K v, more "
+          "than 1e-12 (Verification/Compare matrix-free operator): a "
+          "defect of meshtie for this scene.");
     }
   } // namespace
 
@@ -422,35 +473,43 @@ namespace meshtie
   Simulator::assemble_system(Cycle &cy)
   {
     ElasticSystem &system = *cy.system;
-    Json &         c      = cy.json;
-    Json &         phases = cy.phases;
-    Timer &        timer  = cy.timer;
+    Json          &c      = cy.json;
+    Json          &phases = cy.phases;
+    Timer         &timer  = cy.timer;
 
     // the modal analysis may go without matrices (large scenes); the static
     // one then need not keep the assembled matrix for it
     std::string modal_why;
     const bool  modal_mf =
-      parameters.modal && modal_matrix_free(system, parameters.modes, modal_why);
+      parameters.modal &&
+      modal_matrix_free(system, parameters.modes, modal_why);
     std::string why;
     const bool  static_mf =
-      parameters.statics &&
-      use_matrix_free(system, parameters.solver, parameters.modal && !modal_mf, why);
-    const bool matrix_free = cy.force_matrix_free || static_mf || (!parameters.statics && modal_mf);
+      parameters.statics && use_matrix_free(system,
+                                            parameters.solver,
+                                            parameters.modal && !modal_mf,
+                                            why);
+    const bool matrix_free =
+      cy.force_matrix_free || static_mf || (!parameters.statics && modal_mf);
     // (test mode: only when it changes the solver, the references stay short)
-    if (parameters.solver.type == SolverParameters::Type::automatic && parameters.statics &&
-        !cy.force_matrix_free && (matrix_free || !parameters.test_mode))
-      pcout << "Stiffness operator: " << (matrix_free ? "matrix-free" : "assembled matrix")
+    if (parameters.solver.type == SolverParameters::Type::automatic &&
+        parameters.statics && !cy.force_matrix_free &&
+        (matrix_free || !parameters.test_mode))
+      pcout << "Stiffness operator: "
+            << (matrix_free ? "matrix-free" : "assembled matrix")
             << " (automatic: " << why << ")\n";
     if (!parameters.statics && parameters.modes.inner_solver == "auto" &&
         (matrix_free || !parameters.test_mode))
-      pcout << "Stiffness and mass: " << (matrix_free ? "matrix-free" : "assembled matrices")
+      pcout << "Stiffness and mass: "
+            << (matrix_free ? "matrix-free" : "assembled matrices")
             << " (automatic: " << modal_why << ")\n";
     // a line before each long phase, so that a batch log shows where a run
     // is (not in test mode: the reference outputs hold results only)
     if (matrix_free)
       {
         if (!parameters.test_mode)
-          pcout << "Setting up the matrix-free operator and the loads ..." << std::endl;
+          pcout << "Setting up the matrix-free operator and the loads ..."
+                << std::endl;
         TimerOutput::Scope scope(timer_output, "Matrix-free operator");
         system.assemble_matrix_free();
         end_phase(phases, "Matrix-free operator and loads", timer);
@@ -470,11 +529,13 @@ namespace meshtie
           // solve (the direct solver takes Kbar; so do the modes, assembled
           // again after the static solve if it had the saddle point)
           system.assemble(parameters.statics &&
-                          parameters.solver.type != SolverParameters::Type::direct &&
+                          parameters.solver.type !=
+                            SolverParameters::Type::direct &&
                           system.any_mixed());
         }
         end_phase(phases, "Assemble stiffness", timer);
-        if (parameters.verification.compare_matrix_free && cy.degree_increment == 0)
+        if (parameters.verification.compare_matrix_free &&
+            cy.degree_increment == 0)
           compare_matrix_free(system, c);
       }
     {
@@ -488,29 +549,38 @@ namespace meshtie
       if (!std::isfinite(k_norm) || !(k_norm > 0))
         throw InputError(
           "in parameter file '" + parameters.input_file +
-          "': the stiffness matrix has " + (std::isfinite(k_norm) ? "no nonzero entries" : "entries "
-          "that are infinite or NaN") + ". Check that Young's moduli and the scene's size are finite numbers that double "
+          "': the stiffness matrix has " +
+          (std::isfinite(k_norm) ? "no nonzero entries" :
+                                   "entries "
+                                   "that are infinite or NaN") +
+          ". Check that Young's moduli and the scene's size are finite numbers that double "
           "precision can square (lengths between about 1e-100 and 1e100).");
       if (!std::isfinite(f_norm) || f_norm > 1e200 * std::max(k_norm, 1e-300))
-        throw InputError("in parameter file '" + parameters.input_file +
-                         "': the load vector is infinite, NaN or beyond what a solve can "
-                         "carry (" + (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
-                                                              std::string("not finite")) +
-                         "): a traction, pressure, body force, gravity or prescribed "
-                         "displacement evaluates to inf or NaN, or is near the largest "
-                         "double (1e308). Check the expressions of the loads.");
+        throw InputError(
+          "in parameter file '" + parameters.input_file +
+          "': the load vector is infinite, NaN or beyond what a solve can "
+          "carry (" +
+          (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
+                                   std::string("not finite")) +
+          "): a traction, pressure, body force, gravity or prescribed "
+          "displacement evaluates to inf or NaN, or is near the largest "
+          "double (1e308). Check the expressions of the loads.");
     }
     c["stiffness_operator"] = matrix_free ? "matrix-free" : "assembled";
     if (matrix_free)
       c["matrix_free_memory_mb"] =
-        Utilities::MPI::sum(system.matrix_free->memory_consumption() / 1048576., comm);
+        Utilities::MPI::sum(system.matrix_free->memory_consumption() / 1048576.,
+                            comm);
     else
-      c["matrix_nonzeros"] = static_cast<unsigned long long>(system.matrix.n_nonzero_elements());
+      c["matrix_nonzeros"] =
+        static_cast<unsigned long long>(system.matrix.n_nonzero_elements());
     if (system.pressure)
       {
-        c["pressure_dofs"] = static_cast<unsigned long long>(system.pressure->n_dofs());
+        c["pressure_dofs"] =
+          static_cast<unsigned long long>(system.pressure->n_dofs());
         c["pressure_blocks_memory_mb"] =
-          Utilities::MPI::sum(system.pressure->memory_consumption() / 1048576., comm);
+          Utilities::MPI::sum(system.pressure->memory_consumption() / 1048576.,
+                              comm);
       }
   }
 } // namespace meshtie

@@ -9,8 +9,6 @@
 #include <meshtie/base/log.h>
 #include <meshtie/output/output_folder.h>
 
-#include "cycle.h"
-
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -18,12 +16,16 @@
 #include <iomanip>
 #include <sstream>
 
+#include "cycle.h"
+
 // The driver: input copies, the loop over refinement cycles (each a sequence
 // of phases: run_scene.cc builds the scene, run_static.cc and run_modal.cc
 // solve it and report), the convergence table and the verdict.
 namespace meshtie
 {
-  Simulator::Simulator(const Parameters &parameters_, ParameterHandler &prm_, const MPI_Comm comm_)
+  Simulator::Simulator(const Parameters &parameters_,
+                       ParameterHandler &prm_,
+                       const MPI_Comm    comm_)
     : parameters(parameters_)
     , prm(prm_)
     , comm(comm_)
@@ -40,7 +42,9 @@ namespace meshtie
   void
   Simulator::write_input_copies()
   {
-    folder = std::make_unique<OutputFolder>(parameters.output.directory, parameters.input_file, comm);
+    folder = std::make_unique<OutputFolder>(parameters.output.directory,
+                                            parameters.input_file,
+                                            comm);
     folder->overrides  = parameters.overrides;
     folder->input_text = parameters.input_text;
     folder->record("log.txt");
@@ -69,9 +73,9 @@ namespace meshtie
     const double peak = Utilities::MPI::max(peak_memory_mb(), comm);
     const double sum  = Utilities::MPI::sum(peak_memory_mb(), comm);
     Json         p;
-    p["phase"]                 = name;
-    p["wall_time_s"]           = t;
-    p["peak_memory_mb_max_rank"] = peak;
+    p["phase"]                    = name;
+    p["wall_time_s"]              = t;
+    p["peak_memory_mb_max_rank"]  = peak;
     p["peak_memory_mb_all_ranks"] = sum;
     phases.push_back(p);
     timer.restart();
@@ -83,13 +87,15 @@ namespace meshtie
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
     if (!parameters.test_mode)
       {
-        pcout << "# meshtie " << MESHTIE_VERSION << " | deal.II " << DEAL_II_PACKAGE_VERSION
+        pcout << "# meshtie " << MESHTIE_VERSION << " | deal.II "
+              << DEAL_II_PACKAGE_VERSION
 #ifdef DEBUG
               << " | Debug"
 #else
               << " | Release"
 #endif
-              << " | " << n_ranks << " MPI rank" << (n_ranks > 1 ? "s" : "") << '\n'
+              << " | " << n_ranks << " MPI rank" << (n_ranks > 1 ? "s" : "")
+              << '\n'
               << "# input: " << parameters.input_file << '\n';
       }
     if (!parameters.overrides.empty())
@@ -101,9 +107,14 @@ namespace meshtie
       }
     if (!parameters.deck_file.empty())
       {
-        pcout << "Deck " << (parameters.test_mode ? std::filesystem::path(parameters.deck_file).filename().string() :
-                                                     parameters.deck_file)
-              << " translated (" << parameters.output.directory << "/deck.prm, deck.msh)\n";
+        pcout << "Deck "
+              << (parameters.test_mode ?
+                    std::filesystem::path(parameters.deck_file)
+                      .filename()
+                      .string() :
+                    parameters.deck_file)
+              << " translated (" << parameters.output.directory
+              << "/deck.prm, deck.msh)\n";
         for (const auto &n : parameters.deck_notes)
           pcout << n << '\n';
       }
@@ -120,7 +131,9 @@ namespace meshtie
     if (parameters.target.enabled() && !parameters.dry_run)
       run_target(cycles, records);
     else
-      for (unsigned int cycle = 0; cycle < parameters.verification.refinement_cycles; ++cycle)
+      for (unsigned int cycle = 0;
+           cycle < parameters.verification.refinement_cycles;
+           ++cycle)
         {
           if (parameters.verification.refinement_cycles > 1)
             pcout << "Cycle " << cycle << '\n';
@@ -134,9 +147,11 @@ namespace meshtie
               report_dry_run(cy);
               return;
             }
-          in_phase("assembling the stiffness matrix", [&] { assemble_system(cy); });
+          in_phase("assembling the stiffness matrix",
+                   [&] { assemble_system(cy); });
           if (parameters.statics)
-            in_phase("the static analysis", [&] { records.push_back(run_static(cy)); });
+            in_phase("the static analysis",
+                     [&] { records.push_back(run_static(cy)); });
           if (parameters.modal)
             run_modal_analysis(cy);
           cy.json["phases"] = cy.phases;
@@ -155,8 +170,8 @@ namespace meshtie
     const auto           spread = [&](const double x) {
       const double n = Utilities::MPI::n_mpi_processes(comm);
       return std::array<double, 3>{{Utilities::MPI::min(x, comm),
-                                   Utilities::MPI::sum(x, comm) / n,
-                                   Utilities::MPI::max(x, comm)}};
+                                    Utilities::MPI::sum(x, comm) / n,
+                                    Utilities::MPI::max(x, comm)}};
     };
     double cells = 0;
     for (const auto &body : cy.bodies)
@@ -166,9 +181,11 @@ namespace meshtie
     const auto t = spread(cy.ties ? cy.ties->lines.size() : 0);
     const auto m = spread(peak_memory_mb());
     Json       j;
-    const auto line = [&](const std::string &name, const std::array<double, 3> &v) {
-      pcout << "  " << name << " per rank: min " << num(v[0], 6) << ", mean " << num(v[1], 6)
-            << ", max " << num(v[2], 6) << (v[1] > 0 ? " (max / mean " + num(v[2] / v[1], 3) + ")" : "")
+    const auto line = [&](const std::string           &name,
+                          const std::array<double, 3> &v) {
+      pcout << "  " << name << " per rank: min " << num(v[0], 6) << ", mean "
+            << num(v[1], 6) << ", max " << num(v[2], 6)
+            << (v[1] > 0 ? " (max / mean " + num(v[2] / v[1], 3) + ")" : "")
             << '\n';
       Json e;
       e["min"]  = v[0];
@@ -177,25 +194,28 @@ namespace meshtie
       return e;
     };
     std::string why;
-    const bool  mf = parameters.statics &&
-                    use_matrix_free(system, parameters.solver, parameters.modal, why);
-    pcout << "Dry run: the scene is built and checked, nothing is assembled or solved ("
-          << Utilities::MPI::n_mpi_processes(comm) << " MPI rank"
-          << (Utilities::MPI::n_mpi_processes(comm) > 1 ? "s" : "") << ")\n";
-    j["cells"]         = line("cells", c);
-    j["dofs"]          = line("DoFs", d);
-    j["tie_rows"]      = line("tie rows", t);
+    const bool  mf =
+      parameters.statics &&
+      use_matrix_free(system, parameters.solver, parameters.modal, why);
+    pcout
+      << "Dry run: the scene is built and checked, nothing is assembled or solved ("
+      << Utilities::MPI::n_mpi_processes(comm) << " MPI rank"
+      << (Utilities::MPI::n_mpi_processes(comm) > 1 ? "s" : "") << ")\n";
+    j["cells"]    = line("cells", c);
+    j["dofs"]     = line("DoFs", d);
+    j["tie_rows"] = line("tie rows", t);
     // (not in test mode: the memory differs from machine to machine)
     if (!parameters.test_mode)
       j["peak_memory_mb"] = line("peak memory so far (MB)", m);
     if (parameters.statics)
       {
         const std::string solver =
-          parameters.solver.type == SolverParameters::Type::direct ? "direct (Amesos_Mumps)" :
-          mf                                                        ? "matrix-free CG" :
-                                                                      "AMG-CG";
-        pcout << "  static solve: " << solver << (why.empty() ? std::string() : " (" + why + ")")
-              << '\n';
+          parameters.solver.type == SolverParameters::Type::direct ?
+            "direct (Amesos_Mumps)" :
+          mf ? "matrix-free CG" :
+               "AMG-CG";
+        pcout << "  static solve: " << solver
+              << (why.empty() ? std::string() : " (" + why + ")") << '\n';
         j["static_solver"] = solver;
       }
     cy.json["dry_run"] = j;
@@ -220,13 +240,16 @@ namespace meshtie
     if (cy.system->pressure)
       in_phase("assembling the stiffness matrix", [&] {
         cy.system->assemble();
-        end_phase(cy.phases, "Assemble stiffness (pressure eliminated)", cy.timer);
+        end_phase(cy.phases,
+                  "Assemble stiffness (pressure eliminated)",
+                  cy.timer);
       });
     in_phase("the modal analysis", [&] { run_modal(cy); });
   }
 
   void
-  Simulator::in_phase(const std::string &phase, const std::function<void()> &work) const
+  Simulator::in_phase(const std::string           &phase,
+                      const std::function<void()> &work) const
   {
     // user-facing errors pass; anything else is named with its phase and
     // the likely cause (deal.II's messages keep their "Additional
@@ -245,10 +268,11 @@ namespace meshtie
       }
     catch (const std::bad_alloc &)
       {
-        throw OutOfMemoryError(phase,
-                         "out of memory on this rank.",
-                         "The scene needs more memory than the machine could give: use fewer "
-                         "cells or lower degrees, or more nodes (each rank holds its share).");
+        throw OutOfMemoryError(
+          phase,
+          "out of memory on this rank.",
+          "The scene needs more memory than the machine could give: use fewer "
+          "cells or lower degrees, or more nodes (each rank holds its share).");
       }
     catch (const ExceptionBase &e)
       {
@@ -258,21 +282,24 @@ namespace meshtie
           what = Utilities::trim(what.substr(info + 23));
         else
           what = Utilities::trim(what);
-        throw PhaseError(phase,
-                         "deal.II reported: " + what,
-                         "This is not a problem meshtie checks for: please report the scene.");
+        throw PhaseError(
+          phase,
+          "deal.II reported: " + what,
+          "This is not a problem meshtie checks for: please report the scene.");
       }
     catch (const std::exception &e)
       {
-        throw PhaseError(phase,
-                         std::string(e.what()),
-                         "This is not a problem meshtie checks for: please report the scene.");
+        throw PhaseError(
+          phase,
+          std::string(e.what()),
+          "This is not a problem meshtie checks for: please report the scene.");
       }
     catch (...)
       {
-        throw PhaseError(phase,
-                         "an exception of unknown type (Trilinos or a library below it).",
-                         "Please report the scene.");
+        throw PhaseError(
+          phase,
+          "an exception of unknown type (Trilinos or a library below it).",
+          "Please report the scene.");
       }
   }
 
@@ -280,15 +307,18 @@ namespace meshtie
   Simulator::report_convergence(const std::vector<CycleRecord> &records)
   {
     // ---- convergence table
-    if (records.size() > 1 && !parameters.verification.exact_displacement.empty())
+    if (records.size() > 1 &&
+        !parameters.verification.exact_displacement.empty())
       {
-        pcout << "Convergence:\n  cycle   DoFs        h            L2 error    rate   energy error  rate\n";
+        pcout
+          << "Convergence:\n  cycle   DoFs        h            L2 error    rate   energy error  rate\n";
         Json conv = Json::array();
         for (unsigned int i = 0; i < records.size(); ++i)
           {
             std::ostringstream o;
-            o << "  " << std::setw(5) << i << "   " << std::setw(10) << records[i].n_dofs
-              << "  " << std::setw(11) << num(records[i].h, 4) << "  " << std::setw(10)
+            o << "  " << std::setw(5) << i << "   " << std::setw(10)
+              << records[i].n_dofs << "  " << std::setw(11)
+              << num(records[i].h, 4) << "  " << std::setw(10)
               << num(records[i].l2, 4) << "  ";
             Json j;
             j["dofs"]            = records[i].n_dofs;
@@ -298,16 +328,20 @@ namespace meshtie
             if (i > 0)
               {
                 const double lh = std::log(records[i - 1].h / records[i].h);
-                const double r2 = std::log(records[i - 1].l2 / records[i].l2) / lh;
-                const double re = std::log(records[i - 1].energy / records[i].energy) / lh;
-                o << std::fixed << std::setprecision(2) << std::setw(5) << r2 << "  "
-                  << std::defaultfloat << std::setw(12) << num(records[i].energy, 4) << "  "
-                  << std::fixed << std::setprecision(2) << std::setw(5) << re;
+                const double r2 =
+                  std::log(records[i - 1].l2 / records[i].l2) / lh;
+                const double re =
+                  std::log(records[i - 1].energy / records[i].energy) / lh;
+                o << std::fixed << std::setprecision(2) << std::setw(5) << r2
+                  << "  " << std::defaultfloat << std::setw(12)
+                  << num(records[i].energy, 4) << "  " << std::fixed
+                  << std::setprecision(2) << std::setw(5) << re;
                 j["l2_rate"]     = r2;
                 j["energy_rate"] = re;
               }
             else
-              o << "   --  " << std::setw(12) << num(records[i].energy, 4) << "     --";
+              o << "   --  " << std::setw(12) << num(records[i].energy, 4)
+                << "     --";
             pcout << o.str() << '\n';
             conv.push_back(j);
           }
@@ -331,17 +365,21 @@ namespace meshtie
         verification_failure = e.what();
       }
     const VerificationParameters &v = parameters.verification;
-    const bool asked = v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
-                       v.expected_l2_rate > 0 || v.expected_energy_rate > 0 ||
-                       !v.probe_references.empty() || !v.reference_frequencies.empty() ||
-                       !v.probe_stress_references.empty() || v.max_von_mises_deviation > 0 ||
-                       v.exact_volume > 0;
-    summary["verification"] = !verification_failure.empty() ? "failed" : asked ? "passed" : "none";
+    const bool                    asked =
+      v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
+      v.expected_l2_rate > 0 || v.expected_energy_rate > 0 ||
+      !v.probe_references.empty() || !v.reference_frequencies.empty() ||
+      !v.probe_stress_references.empty() || v.max_von_mises_deviation > 0 ||
+      v.exact_volume > 0;
+    summary["verification"] = !verification_failure.empty() ? "failed" :
+                              asked                         ? "passed" :
+                                                              "none";
     folder->write_summary(summary);
     folder.reset();
     if (!verification_failure.empty())
-      throw VerificationError(verification_failure +
-                             (target_failure.empty() ? std::string() : "; and " + target_failure));
+      throw VerificationError(
+        verification_failure +
+        (target_failure.empty() ? std::string() : "; and " + target_failure));
     if (!target_failure.empty())
       throw ComputationError(target_failure);
   }
@@ -352,19 +390,21 @@ namespace meshtie
     const VerificationParameters &v = parameters.verification;
     std::ostringstream            failures;
     if (v.exact_volume > 0 && !(volume_deviation <= v.volume_tolerance))
-      failures << "\n  the volume deviates from 'Exact volume' by " << num(volume_deviation, 3)
-               << " (relative), more than 'Volume tolerance' = " << v.volume_tolerance;
+      failures << "\n  the volume deviates from 'Exact volume' by "
+               << num(volume_deviation, 3)
+               << " (relative), more than 'Volume tolerance' = "
+               << v.volume_tolerance;
     if (records.empty())
       {
         if (!failures.str().empty())
-          throw VerificationError("verification failed (subsection Verification):" +
-                                 failures.str());
+          throw VerificationError(
+            "verification failed (subsection Verification):" + failures.str());
         return;
       }
-    const CycleRecord &           last = records.back();
+    const CycleRecord &last = records.back();
     if (v.max_l2_error > 0 && !(last.l2 <= v.max_l2_error))
-      failures << "\n  relative L2 error " << num(last.l2, 4) << " exceeds the limit "
-               << v.max_l2_error;
+      failures << "\n  relative L2 error " << num(last.l2, 4)
+               << " exceeds the limit " << v.max_l2_error;
     if (v.max_energy_error > 0 && !(last.energy <= v.max_energy_error))
       failures << "\n  relative energy error " << num(last.energy, 4)
                << " exceeds the limit " << v.max_energy_error;
@@ -373,17 +413,20 @@ namespace meshtie
                << " exceeds the limit " << v.max_stress_error;
     if (records.size() >= 2)
       {
-        const auto & a  = records[records.size() - 2];
+        const auto  &a  = records[records.size() - 2];
         const double lh = std::log(a.h / last.h);
         const double r2 = std::log(a.l2 / last.l2) / lh;
         const double re = std::log(a.energy / last.energy) / lh;
-        if (v.expected_l2_rate > 0 && !(std::abs(r2 - v.expected_l2_rate) <= v.rate_tolerance))
-          failures << "\n  L2 rate " << num(r2, 3) << " is not within " << v.rate_tolerance
-                   << " of the expected " << v.expected_l2_rate;
+        if (v.expected_l2_rate > 0 &&
+            !(std::abs(r2 - v.expected_l2_rate) <= v.rate_tolerance))
+          failures << "\n  L2 rate " << num(r2, 3) << " is not within "
+                   << v.rate_tolerance << " of the expected "
+                   << v.expected_l2_rate;
         if (v.expected_energy_rate > 0 &&
             !(std::abs(re - v.expected_energy_rate) <= v.rate_tolerance))
           failures << "\n  energy rate " << num(re, 3) << " is not within "
-                   << v.rate_tolerance << " of the expected " << v.expected_energy_rate;
+                   << v.rate_tolerance << " of the expected "
+                   << v.expected_energy_rate;
       }
     // deviations below 100 x the solve's accuracy (at least 1e-8) are its noise
     const double noise = std::max(1e-8, 100 * last.solve_accuracy);
@@ -396,17 +439,21 @@ namespace meshtie
             continue;
           }
         const double dev = (last.probes[i] - ref).norm() / ref.norm();
-        pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm()) << ": relative deviation "
+        pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm())
+              << ": relative deviation "
               << (default_digits() < 7 && dev <= v.probe_tolerance ?
                     "within " + num(v.probe_tolerance) :
                     num_or_below(dev, noise, 3))
               << '\n';
         if (!(dev <= v.probe_tolerance))
-          // (components below 1e-10 of the larger of both print as 0: round-off)
+          // (components below 1e-10 of the larger of both print as 0:
+          // round-off)
           failures << "\n  probe " << i << " displacement "
-                   << vec(last.probes[i], std::max(last.probes[i].norm(), ref.norm()))
-                   << " deviates from the reference " << vec(ref) << " by " << num(dev, 3)
-                   << " (relative), more than " << v.probe_tolerance;
+                   << vec(last.probes[i],
+                          std::max(last.probes[i].norm(), ref.norm()))
+                   << " deviates from the reference " << vec(ref) << " by "
+                   << num(dev, 3) << " (relative), more than "
+                   << v.probe_tolerance;
       }
     for (unsigned int i = 0; i < v.probe_stress_references.size(); ++i)
       {
@@ -421,21 +468,29 @@ namespace meshtie
         pcout << "Probe " << i << " stress vs reference: relative deviation "
               << num_or_below(dev, noise, 3) << '\n';
         if (!(dev <= v.stress_reference_tolerance))
-          failures << "\n  probe " << i << " stress deviates from 'Reference probe stresses' by "
-                   << num(dev, 3) << " (relative), more than 'Stress reference tolerance' = "
+          failures << "\n  probe " << i
+                   << " stress deviates from 'Reference probe stresses' by "
+                   << num(dev, 3)
+                   << " (relative), more than 'Stress reference tolerance' = "
                    << v.stress_reference_tolerance;
       }
-    if (v.max_von_mises_deviation > 0 && !(last.von_mises_deviation <= v.max_von_mises_deviation))
-      failures << "\n  a body's largest von Mises stress deviates from the exact one at its "
-                  "point by "
-               << num(last.von_mises_deviation, 3) << " (relative), more than 'Maximum von "
-                  "Mises deviation' = " << v.max_von_mises_deviation;
+    if (v.max_von_mises_deviation > 0 &&
+        !(last.von_mises_deviation <= v.max_von_mises_deviation))
+      failures
+        << "\n  a body's largest von Mises stress deviates from the exact one at its "
+           "point by "
+        << num(last.von_mises_deviation, 3)
+        << " (relative), more than 'Maximum von "
+           "Mises deviation' = "
+        << v.max_von_mises_deviation;
     if (!failures.str().empty())
-      throw VerificationError("verification failed (subsection Verification):" + failures.str());
-    if (v.max_l2_error > 0 || v.max_energy_error > 0 || v.max_stress_error > 0 ||
-        v.expected_l2_rate > 0 || v.exact_volume > 0 ||
-        v.expected_energy_rate > 0 || !v.probe_references.empty() ||
-        !v.probe_stress_references.empty() || v.max_von_mises_deviation > 0)
+      throw VerificationError("verification failed (subsection Verification):" +
+                              failures.str());
+    if (v.max_l2_error > 0 || v.max_energy_error > 0 ||
+        v.max_stress_error > 0 || v.expected_l2_rate > 0 ||
+        v.exact_volume > 0 || v.expected_energy_rate > 0 ||
+        !v.probe_references.empty() || !v.probe_stress_references.empty() ||
+        v.max_von_mises_deviation > 0)
       pcout << "Verification: passed\n";
   }
 } // namespace meshtie

@@ -1,6 +1,6 @@
-#include <meshtie/base/format.h>
-
 #include "target_history.h"
+
+#include <meshtie/base/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,9 @@
 namespace meshtie
 {
   std::string
-  history_svg(const std::vector<HistoryRow> &rows, const double target, const std::string &quantity)
+  history_svg(const std::vector<HistoryRow> &rows,
+              const double                   target,
+              const std::string             &quantity)
   {
     const double W = 640, H = 420, L = 80, R = 20, T = 40, B = 60;
     double       x0 = 1e300, x1 = 0, y0 = target, y1 = target;
@@ -25,50 +27,74 @@ namespace meshtie
             }
       }
     const double lx0 = std::floor(std::log10(std::max(x0, 1.))),
-                 lx1 = std::max(lx0 + 1, std::ceil(std::log10(std::max(x1, 1.))));
-    const double ly0 = std::floor(std::log10(y0)), ly1 = std::max(ly0 + 1, std::ceil(std::log10(y1)));
-    auto px = [&](const double x) { return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R); };
-    auto py = [&](const double y) { return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B); };
+                 lx1 =
+                   std::max(lx0 + 1, std::ceil(std::log10(std::max(x1, 1.))));
+    const double ly0 = std::floor(std::log10(y0)),
+                 ly1 = std::max(ly0 + 1, std::ceil(std::log10(y1)));
+    auto px          = [&](const double x) {
+      return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R);
+    };
+    auto py = [&](const double y) {
+      return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B);
+    };
     std::ostringstream o;
     o << std::setprecision(5);
-    o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
+      << "\" height=\"" << H
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << W / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">"
+      << "<text x=\"" << W / 2
+      << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">"
       << "Target accuracy: relative error of the " << quantity << "</text>\n";
     for (int e = int(lx0); e <= int(lx1); ++e)
-      o << "<line x1=\"" << px(std::pow(10., e)) << "\" y1=\"" << T << "\" x2=\"" << px(std::pow(10., e))
-        << "\" y2=\"" << H - B << "\" stroke=\"#ddd\"/>\n<text x=\"" << px(std::pow(10., e)) << "\" y=\""
-        << H - B + 16 << "\" text-anchor=\"middle\">1e" << e << "</text>\n";
+      o << "<line x1=\"" << px(std::pow(10., e)) << "\" y1=\"" << T
+        << "\" x2=\"" << px(std::pow(10., e)) << "\" y2=\"" << H - B
+        << "\" stroke=\"#ddd\"/>\n<text x=\"" << px(std::pow(10., e))
+        << "\" y=\"" << H - B + 16 << "\" text-anchor=\"middle\">1e" << e
+        << "</text>\n";
     for (int e = int(ly0); e <= int(ly1); ++e)
-      o << "<line x1=\"" << L << "\" y1=\"" << py(std::pow(10., e)) << "\" x2=\"" << W - R << "\" y2=\""
-        << py(std::pow(10., e)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << L - 6 << "\" y=\""
-        << py(std::pow(10., e)) + 4 << "\" text-anchor=\"end\">1e" << e << "</text>\n";
-    o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B
-      << "\" fill=\"none\" stroke=\"black\"/>\n"
-      << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 20 << "\" text-anchor=\"middle\">DoFs</text>\n"
-      << "<line x1=\"" << L << "\" y1=\"" << py(target) << "\" x2=\"" << W - R << "\" y2=\"" << py(target)
-      << "\" stroke=\"green\" stroke-dasharray=\"6,4\"/>\n<text x=\"" << W - R - 4 << "\" y=\""
-      << py(target) - 4 << "\" text-anchor=\"end\" fill=\"green\">target " << target << "</text>\n";
+      o << "<line x1=\"" << L << "\" y1=\"" << py(std::pow(10., e))
+        << "\" x2=\"" << W - R << "\" y2=\"" << py(std::pow(10., e))
+        << "\" stroke=\"#ddd\"/>\n<text x=\"" << L - 6 << "\" y=\""
+        << py(std::pow(10., e)) + 4 << "\" text-anchor=\"end\">1e" << e
+        << "</text>\n";
+    o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R
+      << "\" height=\"" << H - T - B << "\" fill=\"none\" stroke=\"black\"/>\n"
+      << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 20
+      << "\" text-anchor=\"middle\">DoFs</text>\n"
+      << "<line x1=\"" << L << "\" y1=\"" << py(target) << "\" x2=\"" << W - R
+      << "\" y2=\"" << py(target)
+      << "\" stroke=\"green\" stroke-dasharray=\"6,4\"/>\n<text x=\""
+      << W - R - 4 << "\" y=\"" << py(target) - 4
+      << "\" text-anchor=\"end\" fill=\"green\">target " << target
+      << "</text>\n";
     // 0: the estimate, 1: the true error, 2: the p-hierarchical estimate alone
-    auto series = [&](const int which, const char *colour, const char *label, const double ly) {
+    auto series = [&](const int    which,
+                      const char  *colour,
+                      const char  *label,
+                      const double ly) {
       std::string pts;
       for (const auto &r : rows)
         {
-          const double v = which == 1 ? r.true_error : which == 2 ? r.raw : r.estimate;
+          const double v = which == 1 ? r.true_error :
+                           which == 2 ? r.raw :
+                                        r.estimate;
           if (v > 0)
             {
-              pts += std::to_string(px(std::max(double(r.dofs), 1.))) + "," + std::to_string(py(v)) + " ";
-              o << "<circle cx=\"" << px(std::max(double(r.dofs), 1.)) << "\" cy=\"" << py(v)
-                << "\" r=\"3.5\" fill=\"" << colour << "\"/>\n";
+              pts += std::to_string(px(std::max(double(r.dofs), 1.))) + "," +
+                     std::to_string(py(v)) + " ";
+              o << "<circle cx=\"" << px(std::max(double(r.dofs), 1.))
+                << "\" cy=\"" << py(v) << "\" r=\"3.5\" fill=\"" << colour
+                << "\"/>\n";
             }
         }
       if (pts.empty())
         return;
-      o << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\"" << colour << "\""
-        << (which == 2 ? " stroke-dasharray=\"3,3\"" : "") << "/>\n"
-        << "<text x=\"" << L + 10 << "\" y=\"" << ly << "\" fill=\"" << colour << "\">" << label
-        << "</text>\n";
+      o << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\""
+        << colour << "\"" << (which == 2 ? " stroke-dasharray=\"3,3\"" : "")
+        << "/>\n"
+        << "<text x=\"" << L + 10 << "\" y=\"" << ly << "\" fill=\"" << colour
+        << "\">" << label << "</text>\n";
     };
     // (the legend at the lower left: errors fall toward the lower right)
     series(0, "#1f77b4", "estimate (p-hierarchical, calibrated)", H - B - 40);

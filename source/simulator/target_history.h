@@ -8,19 +8,25 @@
 
 namespace meshtie
 {
-  /** One step of the target mode: its cost, the estimate and what it refined. */
+  /** One step of the target mode: its cost, the estimate and what it refined.
+   */
   struct HistoryRow
   {
     unsigned int       step = 0;
     unsigned long long dofs = 0, enriched_dofs = 0, cells = 0;
     std::string        degrees;
-    double             wall = 0, step_time = 0, estimate = 0, energy = 0, raw = 0, calibration = 1;
-    double             true_error = -1;
-    std::string        action;
+    double wall = 0, step_time = 0, estimate = 0, energy = 0, raw = 0,
+           calibration     = 1;
+    double      true_error = -1;
+    std::string action;
   };
 
-  /** A log-log plot of the estimate (and the true error) against the DoFs, as SVG. */
-  std::string history_svg(const std::vector<HistoryRow> &rows, const double target, const std::string &quantity);
+  /** A log-log plot of the estimate (and the true error) against the DoFs, as
+   * SVG. */
+  std::string
+  history_svg(const std::vector<HistoryRow> &rows,
+              const double                   target,
+              const std::string             &quantity);
 } // namespace meshtie
 
 #endif

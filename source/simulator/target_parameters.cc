@@ -43,11 +43,12 @@ namespace meshtie
       "subsection Error estimate), and refines until the estimated relative "
       "error of the quantity is at most 'Relative accuracy' or a budget ends "
       "it. 'none': no target, the run solves what it is given.");
-    prm.declare_entry("Relative accuracy",
-                      "1e-3",
-                      Patterns::Double(1e-12, 1),
-                      "The relative error asked for: of the quantity against its own "
-                      "size (the displacement of a probe, the reaction, the energy norm).");
+    prm.declare_entry(
+      "Relative accuracy",
+      "1e-3",
+      Patterns::Double(1e-12, 1),
+      "The relative error asked for: of the quantity against its own "
+      "size (the displacement of a probe, the reaction, the energy norm).");
     prm.declare_entry(
       "Refinement",
       "automatic",
@@ -59,34 +60,38 @@ namespace meshtie
       "whose singular error sits at its faces first graded toward them (cell "
       "sizes halving toward the face, no new DoFs), else the singular marked "
       "cells split into 8.");
-    prm.declare_entry("Marking fraction",
-                      "0.5",
-                      Patterns::Double(0.05, 1),
-                      "Doerfler marking: the cells with the largest indicators that "
-                      "together hold this fraction of the squared error estimate are "
-                      "refined (their body's order, or the cells).");
-    prm.declare_entry("Maximum DoFs",
-                      "0",
-                      Patterns::Integer(0),
-                      "No step is started that would have more DoFs than this (predicted "
-                      "from the refinement chosen; its estimate solves about "
-                      "((p + 2) / (p + 1))^3 times as many); 0: as many as the memory "
-                      "allows.");
-    prm.declare_entry("Maximum wall time",
-                      "0",
-                      Patterns::Double(0),
-                      "Seconds: no step is started that would end after this (its time "
-                      "predicted from the last step's); 0: no limit.");
+    prm.declare_entry(
+      "Marking fraction",
+      "0.5",
+      Patterns::Double(0.05, 1),
+      "Doerfler marking: the cells with the largest indicators that "
+      "together hold this fraction of the squared error estimate are "
+      "refined (their body's order, or the cells).");
+    prm.declare_entry(
+      "Maximum DoFs",
+      "0",
+      Patterns::Integer(0),
+      "No step is started that would have more DoFs than this (predicted "
+      "from the refinement chosen; its estimate solves about "
+      "((p + 2) / (p + 1))^3 times as many); 0: as many as the memory "
+      "allows.");
+    prm.declare_entry(
+      "Maximum wall time",
+      "0",
+      Patterns::Double(0),
+      "Seconds: no step is started that would end after this (its time "
+      "predicted from the last step's); 0: no limit.");
     prm.declare_entry("Maximum steps",
                       "12",
                       Patterns::Integer(1, 100),
                       "Solves (each with its estimate) at most.");
-    prm.declare_entry("Fail if not met",
-                      "true",
-                      Patterns::Bool(),
-                      "Whether a budget that ends the run before the target is met makes "
-                      "it fail (exit status 1, after the results of the last step are "
-                      "written); 'false': a warning.");
+    prm.declare_entry(
+      "Fail if not met",
+      "true",
+      Patterns::Bool(),
+      "Whether a budget that ends the run before the target is met makes "
+      "it fail (exit status 1, after the results of the last step are "
+      "written); 'false': a warning.");
     prm.leave_subsection();
   }
 
@@ -119,9 +124,12 @@ namespace meshtie
               }
             catch (...)
               {
-                throw InputError("Subsection Target accuracy, entry 'Quantity' = '" + q +
-                                 "': '" + n + "' is not a probe number (1 for the first of "
-                                 "'Probe points'); " + usage);
+                throw InputError(
+                  "Subsection Target accuracy, entry 'Quantity' = '" + q +
+                  "': '" + n +
+                  "' is not a probe number (1 for the first of "
+                  "'Probe points'); " +
+                  usage);
               }
           }
         MESHTIE_REQUIRE(idx >= 1,
@@ -131,8 +139,8 @@ namespace meshtie
       }
     else if (q.compare(0, 9, "frequency") == 0)
       {
-        quantity            = Quantity::frequency;
-        const std::string n = Utilities::trim(q.substr(9));
+        quantity              = Quantity::frequency;
+        const std::string n   = Utilities::trim(q.substr(9));
         int               idx = 0;
         try
           {
@@ -142,9 +150,12 @@ namespace meshtie
           }
         catch (...)
           {
-            throw InputError("Subsection Target accuracy, entry 'Quantity' = '" + q + "': '" + n +
-                             "' is not a mode number (as in the mode table: 7 for the first "
-                             "elastic mode of a free assembly); " + usage);
+            throw InputError(
+              "Subsection Target accuracy, entry 'Quantity' = '" + q + "': '" +
+              n +
+              "' is not a mode number (as in the mode table: 7 for the first "
+              "elastic mode of a free assembly); " +
+              usage);
           }
         MESHTIE_REQUIRE(idx >= 1,
                         "Subsection Target accuracy, entry 'Quantity' = '" + q +
@@ -159,14 +170,16 @@ namespace meshtie
     else
       throw InputError("Subsection Target accuracy, entry 'Quantity' = '" + q +
                        "' is not a quantity meshtie can refine for; " + usage);
-    relative_accuracy = prm.get_double("Relative accuracy");
+    relative_accuracy   = prm.get_double("Relative accuracy");
     const std::string r = prm.get("Refinement");
-    refinement = r == "p" ? Refinement::p : r == "h" ? Refinement::h : Refinement::automatic;
-    marking_fraction = prm.get_double("Marking fraction");
-    max_dofs         = prm.get_integer("Maximum DoFs");
-    max_time         = prm.get_double("Maximum wall time");
-    max_steps        = prm.get_integer("Maximum steps");
-    fail_if_not_met  = prm.get_bool("Fail if not met");
+    refinement          = r == "p" ? Refinement::p :
+                          r == "h" ? Refinement::h :
+                                     Refinement::automatic;
+    marking_fraction    = prm.get_double("Marking fraction");
+    max_dofs            = prm.get_integer("Maximum DoFs");
+    max_time            = prm.get_double("Maximum wall time");
+    max_steps           = prm.get_integer("Maximum steps");
+    fail_if_not_met     = prm.get_bool("Fail if not met");
     prm.leave_subsection();
   }
 } // namespace meshtie

@@ -1,6 +1,8 @@
 #include <deal.II/base/polynomial.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/lac/lapack_full_matrix.h>
+
 #include <deal.II/matrix_free/fe_evaluation.h>
 #include <deal.II/matrix_free/matrix_free.h>
 
@@ -15,7 +17,8 @@ namespace meshtie
 {
   namespace
   {
-    /** The end of a cell in one direction: a neighbour of this extent ratio, free, or dropped. */
+    /** The end of a cell in one direction: a neighbour of this extent ratio,
+     * free, or dropped. */
     struct End
     {
       enum Kind
@@ -23,10 +26,11 @@ namespace meshtie
         neighbour,
         free,
         dropped
-      } kind = free;
+      } kind       = free;
       double ratio = 1;
       /** A key for the cache of 1D problems (ratios to 1e-6 relative). */
-      long key() const
+      long
+      key() const
       {
         return kind == neighbour ? std::lround(1e6 * std::log(ratio)) * 4 :
                kind == free      ? 1 :
@@ -34,17 +38,22 @@ namespace meshtie
       }
     };
 
-    /** The extent of cell @p c along its reference direction @p dir: the distance of the face centres. */
+    /** The extent of cell @p c along its reference direction @p dir: the
+     * distance of the face centres. */
     template <typename Iterator>
     double
     extent(const Iterator &c, const unsigned int dir)
     {
-      return c->face(2 * dir)->center().distance(c->face(2 * dir + 1)->center());
+      return c->face(2 * dir)->center().distance(
+        c->face(2 * dir + 1)->center());
     }
 
-    /** The 1D stiffness and mass matrices of GLL Lagrange polynomials on [0, 1], Gauss points. */
+    /** The 1D stiffness and mass matrices of GLL Lagrange polynomials on [0,
+     * 1], Gauss points. */
     void
-    reference_matrices(const unsigned int p, FullMatrix<double> &L, FullMatrix<double> &M)
+    reference_matrices(const unsigned int  p,
+                       FullMatrix<double> &L,
+                       FullMatrix<double> &M)
     {
       const unsigned int n     = p + 1;
       const auto         basis = Polynomials::generate_complete_Lagrange_basis(
@@ -52,7 +61,7 @@ namespace meshtie
       const QGauss<1> q(n);
       L.reinit(n, n);
       M.reinit(n, n);
-      std::vector<double> v(2);
+      std::vector<double>              v(2);
       std::vector<std::vector<double>> val(n, std::vector<double>(q.size())),
         der(n, std::vector<double>(q.size()));
       for (unsigned int i = 0; i < n; ++i)
@@ -77,8 +86,10 @@ namespace meshtie
      * ratio r adds L_nn / r and r M_nn), or the end's node decoupled.
      */
     CellBlockSmoother::Eigen1D
-    solve_1d(const FullMatrix<double> &L_ref, const FullMatrix<double> &M_ref, const End low,
-             const End high)
+    solve_1d(const FullMatrix<double> &L_ref,
+             const FullMatrix<double> &M_ref,
+             const End                 low,
+             const End                 high)
     {
       const unsigned int       n = L_ref.m();
       LAPACKFullMatrix<double> L(n, n), M(n, n);
@@ -177,33 +188,37 @@ namespace meshtie
 
     template <int degree>
     void
-    block_loop(const MatrixFree<3, double> &                          mf,
-               LinearAlgebra::distributed::Vector<double> &           dst,
-               const LinearAlgebra::distributed::Vector<double> &     src,
-               const std::vector<CellBlockSmoother::Eigen1D> &        problems,
-               const std::vector<CellBlockSmoother::CellData> &       cells,
-               const std::array<std::array<double, 3>, 3> &           k,
-               const double                                           mass)
+    block_loop(const MatrixFree<3, double>                      &mf,
+               LinearAlgebra::distributed::Vector<double>       &dst,
+               const LinearAlgebra::distributed::Vector<double> &src,
+               const std::vector<CellBlockSmoother::Eigen1D>    &problems,
+               const std::vector<CellBlockSmoother::CellData>   &cells,
+               const std::array<std::array<double, 3>, 3>       &k,
+               const double                                      mass)
     {
       constexpr int n = degree + 1, n3 = n * n * n;
       mf.template cell_loop<LinearAlgebra::distributed::Vector<double>,
                             LinearAlgebra::distributed::Vector<double>>(
-        [&](const MatrixFree<3, double> &                     data,
-            LinearAlgebra::distributed::Vector<double> &      out,
+        [&](const MatrixFree<3, double>                      &data,
+            LinearAlgebra::distributed::Vector<double>       &out,
             const LinearAlgebra::distributed::Vector<double> &in,
-            const std::pair<unsigned int, unsigned int> &     range) {
+            const std::pair<unsigned int, unsigned int>      &range) {
           FEEvaluation<3, degree, degree + 1, 3, double> phi(data);
           constexpr unsigned int width = VectorizedArray<double>::size();
-          double values[n3];
+          double                 values[n3];
           for (unsigned int batch = range.first; batch < range.second; ++batch)
             {
               phi.reinit(batch);
               phi.read_dof_values(in);
               VectorizedArray<double> *v = phi.begin_dof_values();
-              for (unsigned int lane = 0; lane < data.n_active_entries_per_cell_batch(batch); ++lane)
+              for (unsigned int lane = 0;
+                   lane < data.n_active_entries_per_cell_batch(batch);
+                   ++lane)
                 {
-                  const auto &cell = cells[batch * width + lane];
-                  const double h[3] = {cell.extent[0], cell.extent[1], cell.extent[2]};
+                  const auto  &cell  = cells[batch * width + lane];
+                  const double h[3]  = {cell.extent[0],
+                                        cell.extent[1],
+                                        cell.extent[2]};
                   const double scale = 1. / (h[0] * h[1] * h[2]);
                   for (unsigned int d = 0; d < 3; ++d)
                     {
@@ -211,13 +226,15 @@ namespace meshtie
                         &problems[cell.problem[3 * d]],
                         &problems[cell.problem[3 * d + 1]],
                         &problems[cell.problem[3 * d + 2]]};
-                      const std::array<const double *, 3> S = {{e[0]->vectors.data(),
-                                                               e[1]->vectors.data(),
-                                                               e[2]->vectors.data()}};
+                      const std::array<const double *, 3> S = {
+                        {e[0]->vectors.data(),
+                         e[1]->vectors.data(),
+                         e[2]->vectors.data()}};
                       for (int i = 0; i < n3; ++i)
                         values[i] = v[d * n3 + i][lane];
                       apply_tensor<n, true>(S, values);
-                      // the eigenvalues of A_c,d: sum_e k_de lambda_e / h_e^2 + m rho
+                      // the eigenvalues of A_c,d: sum_e k_de lambda_e / h_e^2 +
+                      // m rho
                       double ev[3][n], largest = 0;
                       for (unsigned int e2 = 0; e2 < 3; ++e2)
                         {
@@ -232,7 +249,8 @@ namespace meshtie
                           {
                             const double base = ev[2][i2] + ev[1][i1] + mass;
                             for (int i0 = 0; i0 < n; ++i0, ++i)
-                              values[i] *= scale / std::max(base + ev[0][i0], floor);
+                              values[i] *=
+                                scale / std::max(base + ev[0][i0], floor);
                           }
                       apply_tensor<n, false>(S, values);
                       for (int i = 0; i < n3; ++i)
@@ -248,7 +266,8 @@ namespace meshtie
     }
   } // namespace
 
-  CellBlockSmoother::CellBlockSmoother(const ElasticSystem &system_, const MatrixFreeElasticOperator &op_)
+  CellBlockSmoother::CellBlockSmoother(const ElasticSystem             &system_,
+                                       const MatrixFreeElasticOperator &op_)
     : system(system_)
     , op(op_)
   {
@@ -257,10 +276,10 @@ namespace meshtie
     cells.resize(n_bodies);
     for (unsigned int b = 0; b < n_bodies; ++b)
       {
-        const Body &                body = *system.bodies[b];
-        const MatrixFree<3, double> &mf  = op.body_matrix_free(b);
-        const unsigned int          p    = body.parameters.fe_degree;
-        FullMatrix<double>          L_ref, M_ref;
+        const Body                  &body = *system.bodies[b];
+        const MatrixFree<3, double> &mf   = op.body_matrix_free(b);
+        const unsigned int           p    = body.parameters.fe_degree;
+        FullMatrix<double>           L_ref, M_ref;
         reference_matrices(p, L_ref, M_ref);
         std::map<std::pair<long, long>, unsigned int> known;
         const auto problem = [&](const End &low, const End &high) {
@@ -274,13 +293,15 @@ namespace meshtie
 
         constexpr unsigned int width = VectorizedArray<double>::size();
         cells[b].resize(mf.n_cell_batches() * width);
-        const FiniteElement<3> &fe = body.fe;
+        const FiniteElement<3>              &fe = body.fe;
         std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
         for (unsigned int batch = 0; batch < mf.n_cell_batches(); ++batch)
-          for (unsigned int lane = 0; lane < mf.n_active_entries_per_cell_batch(batch); ++lane)
+          for (unsigned int lane = 0;
+               lane < mf.n_active_entries_per_cell_batch(batch);
+               ++lane)
             {
               const auto cell = mf.get_cell_iterator(batch, lane);
-              CellData & data = cells[b][batch * width + lane];
+              CellData  &data = cells[b][batch * width + lane];
               std::array<std::array<End, 6>, 3> ends; // per component, per face
               for (unsigned int dir = 0; dir < 3; ++dir)
                 data.extent[dir] = extent(cell, dir);
@@ -289,10 +310,11 @@ namespace meshtie
                   const double h = data.extent[f / 2];
                   if (!cell->at_boundary(f))
                     {
-                      const bool coarser = cell->neighbor_is_coarser(f);
-                      const auto nb      = cell->neighbor(f);
-                      const unsigned int nf = coarser ? cell->neighbor_of_coarser_neighbor(f).first :
-                                                        cell->neighbor_of_neighbor(f);
+                      const bool         coarser = cell->neighbor_is_coarser(f);
+                      const auto         nb      = cell->neighbor(f);
+                      const unsigned int nf =
+                        coarser ? cell->neighbor_of_coarser_neighbor(f).first :
+                                  cell->neighbor_of_neighbor(f);
                       double h_nb = extent(nb, nf / 2);
                       if (nb->has_children())
                         h_nb /= 2;
@@ -303,7 +325,8 @@ namespace meshtie
                         }
                       continue;
                     }
-                  // a boundary face: dropped for the components it constrains entirely
+                  // a boundary face: dropped for the components it constrains
+                  // entirely
                   cell->face(f)->get_dof_indices(face_dofs);
                   system.dof_map.to_global(b, face_dofs);
                   std::array<bool, 3> all = {{true, true, true}};
@@ -315,7 +338,8 @@ namespace meshtie
                 }
               for (unsigned int d = 0; d < 3; ++d)
                 for (unsigned int dir = 0; dir < 3; ++dir)
-                  data.problem[3 * d + dir] = problem(ends[d][2 * dir], ends[d][2 * dir + 1]);
+                  data.problem[3 * d + dir] =
+                    problem(ends[d][2 * dir], ends[d][2 * dir + 1]);
             }
       }
 
@@ -326,7 +350,7 @@ namespace meshtie
                                                  system.comm);
     for (unsigned int b = 0; b < n_bodies; ++b)
       {
-        const Body &                         body = *system.bodies[b];
+        const Body                          &body = *system.bodies[b];
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -341,7 +365,8 @@ namespace meshtie
     weight.reinit(system.dof_map.locally_owned, system.comm);
     scaled.reinit(weight);
     for (unsigned int i = 0; i < count.locally_owned_size(); ++i)
-      weight.trilinos_vector()[0][i] = 1. / std::sqrt(std::max(count.local_element(i), 1.));
+      weight.trilinos_vector()[0][i] =
+        1. / std::sqrt(std::max(count.local_element(i), 1.));
   }
 
   void
@@ -349,32 +374,35 @@ namespace meshtie
   {
     scaled = x;
     scaled.scale(weight);
-    op.apply_cellwise(y, scaled, [this](const unsigned int b, auto &dst, const auto &src) {
-      const Body & body   = *system.bodies[b];
-      const double lambda = body.material.lambda(), mu = body.material.mu();
-      std::array<std::array<double, 3>, 3> k;
-      for (unsigned int d = 0; d < 3; ++d)
-        for (unsigned int e = 0; e < 3; ++e)
-          k[d][e] = d == e ? lambda + 2 * mu : mu;
-      const double mass = op.mass_factor() * body.material.density;
-      switch (body.parameters.fe_degree)
-        {
-#define MESHTIE_BLOCK_LOOP(P)                                                              \
-  case P:                                                                                  \
-    block_loop<P>(op.body_matrix_free(b), dst, src, problems[b], cells[b], k, mass);        \
+    op.apply_cellwise(
+      y, scaled, [this](const unsigned int b, auto &dst, const auto &src) {
+        const Body  &body   = *system.bodies[b];
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        std::array<std::array<double, 3>, 3> k;
+        for (unsigned int d = 0; d < 3; ++d)
+          for (unsigned int e = 0; e < 3; ++e)
+            k[d][e] = d == e ? lambda + 2 * mu : mu;
+        const double mass = op.mass_factor() * body.material.density;
+        switch (body.parameters.fe_degree)
+          {
+#define MESHTIE_BLOCK_LOOP(P)                                            \
+  case P:                                                                \
+    block_loop<P>(                                                       \
+      op.body_matrix_free(b), dst, src, problems[b], cells[b], k, mass); \
     break;
-          MESHTIE_BLOCK_LOOP(1)
-          MESHTIE_BLOCK_LOOP(2)
-          MESHTIE_BLOCK_LOOP(3)
-          MESHTIE_BLOCK_LOOP(4)
-          MESHTIE_BLOCK_LOOP(5)
-          MESHTIE_BLOCK_LOOP(6)
-          MESHTIE_BLOCK_LOOP(7)
-          MESHTIE_BLOCK_LOOP(8)
+            MESHTIE_BLOCK_LOOP(1)
+            MESHTIE_BLOCK_LOOP(2)
+            MESHTIE_BLOCK_LOOP(3)
+            MESHTIE_BLOCK_LOOP(4)
+            MESHTIE_BLOCK_LOOP(5)
+            MESHTIE_BLOCK_LOOP(6)
+            MESHTIE_BLOCK_LOOP(7)
+            MESHTIE_BLOCK_LOOP(8)
 #undef MESHTIE_BLOCK_LOOP
-          default: AssertThrow(false, ExcInternalError());
-        }
-    });
+            default:
+              AssertThrow(false, ExcInternalError());
+          }
+      });
     y.scale(weight);
   }
 
@@ -386,8 +414,12 @@ namespace meshtie
       for (const auto &cell : body->triangulation->active_cell_iterators())
         if (cell->is_locally_owned())
           {
-            const double h[3] = {extent(cell, 0), extent(cell, 1), extent(cell, 2)};
-            ratio = std::max(ratio, std::max({h[0], h[1], h[2]}) / std::min({h[0], h[1], h[2]}));
+            const double h[3] = {extent(cell, 0),
+                                 extent(cell, 1),
+                                 extent(cell, 2)};
+            ratio             = std::max(ratio,
+                             std::max({h[0], h[1], h[2]}) /
+                               std::min({h[0], h[1], h[2]}));
           }
     return Utilities::MPI::max(ratio, system.comm);
   }

@@ -10,6 +10,7 @@
 #define meshtie_solvers_modal_pencil_h
 
 #include <deal.II/base/mpi.h>
+
 #include <deal.II/lac/lapack_full_matrix.h>
 #include <deal.II/lac/solver_cg.h>
 
@@ -39,22 +40,26 @@ namespace meshtie
 {
   namespace modal
   {
-    using Vec    = TrilinosWrappers::MPI::Vector;
-    using MV     = Epetra_MultiVector;
-    using OP     = Epetra_Operator;
+    using Vec = TrilinosWrappers::MPI::Vector;
+    using MV  = Epetra_MultiVector;
+    using OP  = Epetra_Operator;
 
     inline void
     copy_column(Vec &v, const MV &x, const int j)
     {
       if (x.MyLength() > 0)
-        std::memcpy(v.trilinos_vector()[0], x[j], x.MyLength() * sizeof(double));
+        std::memcpy(v.trilinos_vector()[0],
+                    x[j],
+                    x.MyLength() * sizeof(double));
     }
 
     inline void
     copy_column(MV &y, const int j, const Vec &v)
     {
       if (y.MyLength() > 0)
-        std::memcpy(y[j], v.trilinos_vector()[0], y.MyLength() * sizeof(double));
+        std::memcpy(y[j],
+                    v.trilinos_vector()[0],
+                    y.MyLength() * sizeof(double));
     }
 
     /**
@@ -66,10 +71,13 @@ namespace meshtie
     {
     public:
       virtual ~Pencil() = default;
-      virtual void stiffness(Vec &y, const Vec &x) const = 0;
-      virtual void mass(Vec &y, const Vec &x) const = 0;
+      virtual void
+      stiffness(Vec &y, const Vec &x) const = 0;
+      virtual void
+      mass(Vec &y, const Vec &x) const = 0;
       /** The columns of @p y = (K - sigma M)^-1 the columns of @p b. */
-      virtual void solve(const MV &b, MV &y) const = 0;
+      virtual void
+      solve(const MV &b, MV &y) const = 0;
       /** The columns of @p y = M the columns of @p x. */
       virtual void
       mass(const MV &x, MV &y) const
@@ -89,7 +97,8 @@ namespace meshtie
         AssertThrow(false, ExcMessage("this pencil has no preconditioner"));
       }
       /** max K_ii / M_ii over the free DoFs. */
-      virtual double lambda_max() const = 0;
+      virtual double
+      lambda_max() const = 0;
 
       mutable unsigned long long inner_iterations = 0;
       /**
@@ -108,7 +117,8 @@ namespace meshtie
       {}
       mutable Vec in, out;
 
-      /** The columns of @p y = f(the columns of @p x), through Trilinos vectors. */
+      /** The columns of @p y = f(the columns of @p x), through Trilinos
+       * vectors. */
       template <typename F>
       void
       by_columns(const F &f, const MV &x, MV &y) const
@@ -121,14 +131,15 @@ namespace meshtie
           }
       }
 
-      /** CG on @p a with @p preconditioner, column by column, to @p tolerance relative. */
+      /** CG on @p a with @p preconditioner, column by column, to @p tolerance
+       * relative. */
       template <typename Matrix, typename Preconditioner>
       void
-      cg_solve(const Matrix &        a,
+      cg_solve(const Matrix         &a,
                const Preconditioner &preconditioner,
                const double          tolerance,
-               const MV &            b,
-               MV &                  y) const
+               const MV             &b,
+               MV                   &y) const
       {
         for (int j = 0; j < b.NumVectors(); ++j)
           {
@@ -137,7 +148,10 @@ namespace meshtie
             out               = 0;
             if (norm > 0)
               {
-                SolverControl control(max_inner_iterations, tolerance * norm, false, false);
+                SolverControl control(max_inner_iterations,
+                                      tolerance * norm,
+                                      false,
+                                      false);
                 SolverCG<Vec> cg(control);
                 try
                   {
@@ -146,13 +160,15 @@ namespace meshtie
                 catch (const SolverControl::NoConvergence &e)
                   {
                     if (!slow_solve_message.empty())
-                      throw ComputationError(slow_solve_message + " (CG stopped after " +
-                                             std::to_string(e.last_step) +
-                                             " iterations at a relative residual of " +
-                                             num(e.last_residual / norm, 2) + ")");
+                      throw ComputationError(
+                        slow_solve_message + " (CG stopped after " +
+                        std::to_string(e.last_step) +
+                        " iterations at a relative residual of " +
+                        num(e.last_residual / norm, 2) + ")");
                     throw ComputationError(
                       "an inner solve of (K - sigma M) y = M x did not converge (CG, " +
-                      std::to_string(e.last_step) + " iterations, relative residual " +
+                      std::to_string(e.last_step) +
+                      " iterations, relative residual " +
                       std::to_string(e.last_residual / norm) +
                       "). K - sigma M must be positive definite for CG: with a positive "
                       "'Shift' in subsection 'Modal analysis', keep it below the lowest "
@@ -175,13 +191,13 @@ namespace meshtie
         amg_cg
       };
 
-      AssembledPencil(const ElasticSystem &                 system_,
+      AssembledPencil(const ElasticSystem                  &system_,
                       const TrilinosWrappers::SparseMatrix &mass_,
                       const double                          shift,
                       const Inner                           inner,
-                      const SolverParameters &              amg_prm,
+                      const SolverParameters               &amg_prm,
                       const double                          tolerance_,
-                      std::string &                         description)
+                      std::string                          &description)
         : Pencil(system_)
         , system(system_)
         , mass_matrix(mass_)
@@ -195,10 +211,14 @@ namespace meshtie
         if (inner == Inner::direct)
           {
             problem = std::make_unique<Epetra_LinearProblem>(
-              const_cast<Epetra_CrsMatrix *>(&shifted.trilinos_matrix()), nullptr, nullptr);
+              const_cast<Epetra_CrsMatrix *>(&shifted.trilinos_matrix()),
+              nullptr,
+              nullptr);
             Amesos factory;
             solver.reset(factory.Create("Amesos_Mumps", *problem));
-            AssertThrow(solver, ExcMessage("Amesos_Mumps is not available in this Trilinos."));
+            AssertThrow(solver,
+                        ExcMessage(
+                          "Amesos_Mumps is not available in this Trilinos."));
             AssertThrow(solver->SymbolicFactorization() == 0 &&
                           solver->NumericFactorization() == 0,
                         ExcMessage("the factorization of K - sigma M failed"));
@@ -207,7 +227,8 @@ namespace meshtie
           {
             // AMG on the low-order refined K minus sigma times the row sums of
             // M (positive: the integrals of the shape functions times the
-            // density), which a negative shift makes definite for free assemblies
+            // density), which a negative shift makes definite for free
+            // assemblies
             assemble_low_order_refined(system, lor);
             Vec ones(system.dof_map.locally_owned, system.comm), row_sums(ones);
             ones = 1.;
@@ -219,7 +240,10 @@ namespace meshtie
             const std::string what = "on K - sigma M";
             const auto        at   = description.find(what);
             if (at != std::string::npos)
-              description.replace(at, what.size(), "on the low-order refined K - sigma diag(M 1)");
+              description.replace(
+                at,
+                what.size(),
+                "on the low-order refined K - sigma diag(M 1)");
           }
         else
           setup_amg(system, shifted, amg_prm, amg);
@@ -248,7 +272,8 @@ namespace meshtie
           {
             problem->SetLHS(&y);
             problem->SetRHS(const_cast<MV *>(&b));
-            AssertThrow(solver->Solve() == 0, ExcMessage("the MUMPS solve failed"));
+            AssertThrow(solver->Solve() == 0,
+                        ExcMessage("the MUMPS solve failed"));
           }
         else
           cg_solve(shifted, amg, tolerance, b, y);
@@ -263,13 +288,16 @@ namespace meshtie
       {
         double l = 0;
         for (const auto i : system.dof_map.locally_owned)
-          if (!system.constraints.is_constrained(i) && mass_matrix.diag_element(i) > 0)
-            l = std::max(l, system.matrix.diag_element(i) / mass_matrix.diag_element(i));
+          if (!system.constraints.is_constrained(i) &&
+              mass_matrix.diag_element(i) > 0)
+            l = std::max(l,
+                         system.matrix.diag_element(i) /
+                           mass_matrix.diag_element(i));
         return Utilities::MPI::max(l, system.comm);
       }
 
     private:
-      const ElasticSystem &                 system;
+      const ElasticSystem                  &system;
       const TrilinosWrappers::SparseMatrix &mass_matrix;
       const double                          tolerance;
       TrilinosWrappers::SparseMatrix        shifted, lor;
@@ -287,7 +315,7 @@ namespace meshtie
     class MatrixFreePencil : public Pencil
     {
     public:
-      MatrixFreePencil(const ElasticSystem &   system_,
+      MatrixFreePencil(const ElasticSystem    &system_,
                        const bool              lumped,
                        const double            shift_,
                        const SolverParameters &prm,
@@ -325,7 +353,9 @@ namespace meshtie
       void
       precondition(const MV &r, MV &z) const override
       {
-        by_columns([this](Vec &v, const Vec &u) { multigrid->vmult(v, u); }, r, z);
+        by_columns([this](Vec &v, const Vec &u) { multigrid->vmult(v, u); },
+                   r,
+                   z);
       }
       double
       lambda_max() const override
@@ -333,9 +363,11 @@ namespace meshtie
         // the diagonal of the condensed K - sigma M over M's
         double l = 0;
         for (const auto i : system.dof_map.locally_owned)
-          if (!system.constraints.is_constrained(i) && op.mass_diagonal()(i) > 0)
+          if (!system.constraints.is_constrained(i) &&
+              op.mass_diagonal()(i) > 0)
             l = std::max(l,
-                         (multigrid->diagonal()(i) + shift * op.mass_diagonal()(i)) /
+                         (multigrid->diagonal()(i) +
+                          shift * op.mass_diagonal()(i)) /
                            op.mass_diagonal()(i));
         return Utilities::MPI::max(l, system.comm);
       }
@@ -351,12 +383,12 @@ namespace meshtie
       }
 
     private:
-      const ElasticSystem &                system;
-      MatrixFreeElasticOperator &          op;
+      const ElasticSystem                 &system;
+      MatrixFreeElasticOperator           &op;
       const double                         shift;
       const double                         tolerance;
       std::unique_ptr<PolynomialMultigrid> multigrid;
-      mutable Vec                       work;
+      mutable Vec                          work;
     };
 
     /**
@@ -373,7 +405,9 @@ namespace meshtie
         shift_invert,
         preconditioner
       };
-      PencilOperator(const Pencil &pencil_, const Epetra_Map &map_, const What what_)
+      PencilOperator(const Pencil     &pencil_,
+                     const Epetra_Map &map_,
+                     const What        what_)
         : pencil(pencil_)
         , map(map_)
         , what(what_)
@@ -386,7 +420,9 @@ namespace meshtie
        * eigen-solve progress).
        */
       void
-      report_progress(const double interval, const std::string &label, const std::string &what)
+      report_progress(const double       interval,
+                      const std::string &label,
+                      const std::string &what)
       {
         progress_interval = interval;
         progress_label    = label;
@@ -401,22 +437,31 @@ namespace meshtie
         if (progress_interval > 0 && x.Comm().MyPID() == 0)
           {
             const double t =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_start)
+              std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                            progress_start)
                 .count();
             if (t - progress_last >= progress_interval)
               {
                 progress_last = t;
-                std::cout << "  eigen-solve " << progress_label << " " << applications << " "
-                          << progress_what << " (blocks of vectors), " << std::fixed
-                          << std::setprecision(0) << t << " s" << std::defaultfloat
-                          << std::setprecision(6) << std::endl;
+                std::cout << "  eigen-solve " << progress_label << " "
+                          << applications << " " << progress_what
+                          << " (blocks of vectors), " << std::fixed
+                          << std::setprecision(0) << t << " s"
+                          << std::defaultfloat << std::setprecision(6)
+                          << std::endl;
               }
           }
         switch (what)
           {
-            case What::mass: pencil.mass(x, y); break;
-            case What::stiffness: pencil.stiffness(x, y); break;
-            case What::preconditioner: pencil.precondition(x, y); break;
+            case What::mass:
+              pencil.mass(x, y);
+              break;
+            case What::stiffness:
+              pencil.stiffness(x, y);
+              break;
+            case What::preconditioner:
+              pencil.precondition(x, y);
+              break;
             case What::shift_invert:
               {
                 MV mx(x);
@@ -428,15 +473,51 @@ namespace meshtie
         return 0;
       }
 
-      int SetUseTranspose(bool) override { return -1; }
-      int ApplyInverse(const MV &, MV &) const override { return -1; }
-      double NormInf() const override { return 0; }
-      const char *Label() const override { return "pencil operator"; }
-      bool UseTranspose() const override { return false; }
-      bool HasNormInf() const override { return false; }
-      const Epetra_Comm &Comm() const override { return map.Comm(); }
-      const Epetra_Map &OperatorDomainMap() const override { return map; }
-      const Epetra_Map &OperatorRangeMap() const override { return map; }
+      int
+      SetUseTranspose(bool) override
+      {
+        return -1;
+      }
+      int
+      ApplyInverse(const MV &, MV &) const override
+      {
+        return -1;
+      }
+      double
+      NormInf() const override
+      {
+        return 0;
+      }
+      const char *
+      Label() const override
+      {
+        return "pencil operator";
+      }
+      bool
+      UseTranspose() const override
+      {
+        return false;
+      }
+      bool
+      HasNormInf() const override
+      {
+        return false;
+      }
+      const Epetra_Comm &
+      Comm() const override
+      {
+        return map.Comm();
+      }
+      const Epetra_Map &
+      OperatorDomainMap() const override
+      {
+        return map;
+      }
+      const Epetra_Map &
+      OperatorRangeMap() const override
+      {
+        return map;
+      }
 
       mutable unsigned int applications = 0;
 
@@ -445,9 +526,9 @@ namespace meshtie
       std::string                           progress_label, progress_what;
       std::chrono::steady_clock::time_point progress_start;
       mutable double                        progress_last = 0;
-      const Pencil &     pencil;
-      const Epetra_Map & map;
-      const What         what;
+      const Pencil                         &pencil;
+      const Epetra_Map                     &map;
+      const What                            what;
     };
 
     /**
@@ -465,16 +546,19 @@ namespace meshtie
      * @p wanted are the modes, the others extra_modes (modal_solver.cc).
      */
     void
-    finish_modes(const Pencil &                             pencil,
-                 const ElasticSystem &                      system,
+    finish_modes(const Pencil                              &pencil,
+                 const ElasticSystem                       &system,
                  const std::vector<std::pair<double, Vec>> &rigid,
-                 const std::vector<Vec> &                   vectors,
+                 const std::vector<Vec>                    &vectors,
                  unsigned int                               wanted,
-                 ModalResults &                             res);
+                 ModalResults                              &res);
 
-    /** The rigid motions that are exact modes of the pencil (modal_solver.cc). */
+    /** The rigid motions that are exact modes of the pencil (modal_solver.cc).
+     */
     std::vector<std::pair<double, Vec>>
-    exact_rigid_modes(const Pencil &pencil, const std::vector<Vec> &motions, double lambda_max);
+    exact_rigid_modes(const Pencil           &pencil,
+                      const std::vector<Vec> &motions,
+                      double                  lambda_max);
 
     /**
      * Rayleigh-Ritz on a small pencil (the Gram matrices @p mr, @p kr of a few
@@ -483,7 +567,9 @@ namespace meshtie
      * (modal_solver.cc).
      */
     std::vector<std::pair<double, std::vector<double>>>
-    small_ritz(const LAPACKFullMatrix<double> &mr, const LAPACKFullMatrix<double> &kr, double drop);
+    small_ritz(const LAPACKFullMatrix<double> &mr,
+               const LAPACKFullMatrix<double> &kr,
+               double                          drop);
 
     /** The shift of 'Shift = automatic' (modal_solver.cc). */
     double

@@ -1,10 +1,11 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
+
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/lapack_full_matrix.h>
 
-#include <meshtie/base/format.h>
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/solver_parameters.h>
@@ -14,15 +15,15 @@
 
 #include <AnasaziBasicEigenproblem.hpp>
 #include <AnasaziBlockKrylovSchurSolMgr.hpp>
-#include <AnasaziLOBPCGSolMgr.hpp>
 #include <AnasaziEpetraAdapter.hpp>
+#include <AnasaziLOBPCGSolMgr.hpp>
 #include <Epetra_MultiVector.h>
 #include <Epetra_Operator.h>
 
-#include "modal_pencil.h"
-
 #include <cmath>
 #include <sstream>
+
+#include "modal_pencil.h"
 
 namespace meshtie
 {
@@ -41,16 +42,17 @@ namespace meshtie
       const double lambda = (x * kx) / (x * mx);
       const double k_norm = kx.l2_norm();
       kx.add(-lambda, mx);
-      return {lambda, kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
+      return {lambda,
+              kx.l2_norm() / std::max({k_norm, scale * mx.l2_norm(), 1e-300})};
     }
 
     void
-    finish_modes(const Pencil &                             pencil,
-                 const ElasticSystem &                      system,
+    finish_modes(const Pencil                              &pencil,
+                 const ElasticSystem                       &system,
                  const std::vector<std::pair<double, Vec>> &rigid,
-                 const std::vector<Vec> &                   ritz,
+                 const std::vector<Vec>                    &ritz,
                  const unsigned int                         wanted,
-                 ModalResults &                             res)
+                 ModalResults                              &res)
     {
       std::vector<std::pair<double, unsigned int>> order;
       std::vector<Vec>                             vectors;
@@ -85,13 +87,16 @@ namespace meshtie
     }
 
     std::vector<std::pair<double, std::vector<double>>>
-    small_ritz(const LAPACKFullMatrix<double> &mr, const LAPACKFullMatrix<double> &kr, const double drop)
+    small_ritz(const LAPACKFullMatrix<double> &mr,
+               const LAPACKFullMatrix<double> &kr,
+               const double                    drop)
     {
       std::vector<std::pair<double, std::vector<double>>> result;
-      const unsigned int n = mr.m();
-      // an M-orthonormal basis B = R Q L^-1/2 of the span (drop null combinations)
-      dealii::Vector<double> mu;
-      FullMatrix<double> q;
+      const unsigned int                                  n = mr.m();
+      // an M-orthonormal basis B = R Q L^-1/2 of the span (drop null
+      // combinations)
+      dealii::Vector<double>   mu;
+      FullMatrix<double>       q;
       LAPACKFullMatrix<double> mcopy(mr);
       mcopy.compute_eigenvalues_symmetric(-1e300, 1e300, 0., mu, q);
       double mu_max = 0;
@@ -120,7 +125,7 @@ namespace meshtie
             kb(a, b) = v;
           }
       dealii::Vector<double> theta;
-      FullMatrix<double> w;
+      FullMatrix<double>     w;
       kb.compute_eigenvalues_symmetric(-1e300, 1e300, 0., theta, w);
       for (unsigned int t = 0; t < theta.size(); ++t)
         {
@@ -143,10 +148,12 @@ namespace meshtie
      * left to the eigen-solver, which then finds a spurious low mode.
      */
     std::vector<std::pair<double, Vec>>
-    exact_rigid_modes(const Pencil &pencil, const std::vector<Vec> &motions, const double lambda_max)
+    exact_rigid_modes(const Pencil           &pencil,
+                      const std::vector<Vec> &motions,
+                      const double            lambda_max)
     {
       std::vector<std::pair<double, Vec>> result;
-      const unsigned int n = motions.size();
+      const unsigned int                  n = motions.size();
       if (n == 0)
         return result;
       std::vector<Vec> km, mm;
@@ -167,7 +174,7 @@ namespace meshtie
       for (const auto &[theta, c] : small_ritz(mr, kr, 1e-12))
         {
           Vec y(motions[0]), ky(km[0]), my(mm[0]);
-          y = 0;
+          y  = 0;
           ky = 0;
           my = 0;
           for (unsigned int i = 0; i < n; ++i)
@@ -184,7 +191,8 @@ namespace meshtie
       return result;
     }
 
-    /** -1e-3 (pi c / L)^2 with the slowest longitudinal wave speed c and the assembly size L. */
+    /** -1e-3 (pi c / L)^2 with the slowest longitudinal wave speed c and the
+     * assembly size L. */
     double
     automatic_shift(const ElasticSystem &system)
     {
@@ -209,7 +217,7 @@ namespace meshtie
      * exhausts the space and the orthogonalization never ends).
      */
     std::vector<std::pair<double, TrilinosWrappers::MPI::Vector>>
-    dense_modes(const ElasticSystem &                 system,
+    dense_modes(const ElasticSystem                  &system,
                 const TrilinosWrappers::SparseMatrix &mass,
                 const unsigned int                    wanted)
     {
@@ -223,7 +231,7 @@ namespace meshtie
       for (const auto &list : Utilities::MPI::all_gather(comm, mine))
         free.insert(free.end(), list.begin(), list.end());
       std::sort(free.begin(), free.end());
-      const unsigned int n = free.size();
+      const unsigned int                              n = free.size();
       std::map<types::global_dof_index, unsigned int> index_of;
       for (unsigned int k = 0; k < n; ++k)
         index_of[free[k]] = k;
@@ -232,7 +240,8 @@ namespace meshtie
       for (const auto i : mine)
         {
           std::map<types::global_dof_index, std::pair<double, double>> row;
-          for (auto it = system.matrix.begin(i); it != system.matrix.end(i); ++it)
+          for (auto it = system.matrix.begin(i); it != system.matrix.end(i);
+               ++it)
             row[it->column()].first += it->value();
           for (auto it = mass.begin(i); it != mass.end(i); ++it)
             row[it->column()].second += it->value();
@@ -242,22 +251,25 @@ namespace meshtie
               if (c == index_of.end())
                 continue;
               entries.insert(entries.end(),
-                             {double(index_of[i]), double(c->second), e.second.first,
+                             {double(index_of[i]),
+                              double(c->second),
+                              e.second.first,
                               e.second.second});
             }
         }
-      const auto all = Utilities::MPI::gather(comm, entries, 0);
-      std::vector<double> values(wanted, 0.), shapes(static_cast<std::size_t>(wanted) * n, 0.);
+      const auto          all = Utilities::MPI::gather(comm, entries, 0);
+      std::vector<double> values(wanted, 0.),
+        shapes(static_cast<std::size_t>(wanted) * n, 0.);
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         {
           LAPACKFullMatrix<double> k(n, n), m(n, n);
           for (const auto &list : all)
             for (std::size_t e = 0; e + 3 < list.size(); e += 4)
               {
-                k(static_cast<unsigned int>(list[e]), static_cast<unsigned int>(list[e + 1])) +=
-                  list[e + 2];
-                m(static_cast<unsigned int>(list[e]), static_cast<unsigned int>(list[e + 1])) +=
-                  list[e + 3];
+                k(static_cast<unsigned int>(list[e]),
+                  static_cast<unsigned int>(list[e + 1])) += list[e + 2];
+                m(static_cast<unsigned int>(list[e]),
+                  static_cast<unsigned int>(list[e + 1])) += list[e + 3];
               }
           std::vector<Vector<double>> vectors(n, Vector<double>(n));
           k.compute_generalized_eigenvalues_symmetric(m, vectors);
@@ -269,7 +281,8 @@ namespace meshtie
             {
               values[j] = order[j].first;
               for (unsigned int r = 0; r < n; ++r)
-                shapes[static_cast<std::size_t>(j) * n + r] = vectors[order[j].second][r];
+                shapes[static_cast<std::size_t>(j) * n + r] =
+                  vectors[order[j].second][r];
             }
         }
       values = Utilities::MPI::broadcast(comm, values, 0);
@@ -285,12 +298,16 @@ namespace meshtie
         }
       return result;
     }
-    /** 'Inner solver = auto' factorizes K - sigma M up to this many DoFs (3e5). */
-    constexpr auto direct_dof_limit = static_cast<types::global_dof_index>(modal_direct_dof_limit);
+    /** 'Inner solver = auto' factorizes K - sigma M up to this many DoFs (3e5).
+     */
+    constexpr auto direct_dof_limit =
+      static_cast<types::global_dof_index>(modal_direct_dof_limit);
   } // namespace
 
   bool
-  modal_matrix_free(const ElasticSystem &system, const ModalParameters &prm, std::string &why)
+  modal_matrix_free(const ElasticSystem   &system,
+                    const ModalParameters &prm,
+                    std::string           &why)
   {
     if (prm.inner_solver == "matrix-free")
       {
@@ -301,12 +318,14 @@ namespace meshtie
       return false;
     if (system.dof_map.n_dofs() <= direct_dof_limit)
       {
-        why = "at most 3e5 DoFs: one factorization of K - sigma M is the fastest";
+        why =
+          "at most 3e5 DoFs: one factorization of K - sigma M is the fastest";
         return false;
       }
     if (system.any_mixed())
       {
-        why = "a body has the mixed u-p formulation, which the matrix-free operator does not";
+        why =
+          "a body has the mixed u-p formulation, which the matrix-free operator does not";
         return false;
       }
     why = "more than 3e5 DoFs: a factorization would need tens of GB";
@@ -314,12 +333,12 @@ namespace meshtie
   }
 
   ModalResults
-  solve_modes(const ElasticSystem &                 system,
+  solve_modes(const ElasticSystem                  &system,
               const TrilinosWrappers::SparseMatrix *mass,
-              const ModalParameters &               prm,
-              const SolverParameters &              amg_prm,
-              const std::vector<Vec> &           rigid_motions,
-              const std::string &                   purpose)
+              const ModalParameters                &prm,
+              const SolverParameters               &amg_prm,
+              const std::vector<Vec>               &rigid_motions,
+              const std::string                    &purpose)
   {
     ModalResults res;
     res.shift = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
@@ -330,15 +349,16 @@ namespace meshtie
       if (!system.constraints.is_constrained(i))
         ++n_free;
     n_free = Utilities::MPI::sum(n_free, system.comm);
-    MESHTIE_REQUIRE(n_free > 0,
-                    "subsection 'Modal analysis': every DoF of the model is fixed or tied, so it "
-                    "has no natural modes. Free some boundaries.");
+    MESHTIE_REQUIRE(
+      n_free > 0,
+      "subsection 'Modal analysis': every DoF of the model is fixed or tied, so it "
+      "has no natural modes. Free some boundaries.");
     MESHTIE_REQUIRE(prm.n_modes <= n_free,
                     "subsection 'Modal analysis': 'Number of modes' is " +
-                      std::to_string(prm.n_modes) + ", but the model has only " +
-                      std::to_string(n_free) +
-                      " free DoFs (one mode each). Ask for at most " + std::to_string(n_free) +
-                      " modes, or refine the mesh.");
+                      std::to_string(prm.n_modes) +
+                      ", but the model has only " + std::to_string(n_free) +
+                      " free DoFs (one mode each). Ask for at most " +
+                      std::to_string(n_free) + " modes, or refine the mesh.");
     // the Krylov basis below must be smaller than the free DoFs; small models
     // (automatic choice) or models too small for the basis go dense (every
     // eigenpair: 8.1 s at 1404 free DoFs, where Krylov-Schur with MUMPS takes
@@ -347,35 +367,45 @@ namespace meshtie
       prm.n_blocks > 0 ?
         prm.n_blocks * prm.block_size :
         prm.block_size *
-          std::max(3u, (2 * (prm.n_modes + std::max(4u, prm.n_modes / 4)) + prm.block_size - 1) /
-                           prm.block_size +
-                         1);
+          std::max(3u,
+                   (2 * (prm.n_modes + std::max(4u, prm.n_modes / 4)) +
+                    prm.block_size - 1) /
+                       prm.block_size +
+                     1);
     const bool matrix_free = mass == nullptr;
     if ((prm.inner_solver == "auto" && n_free <= 400) ||
         (prm.n_blocks == 0 && krylov_basis >= n_free))
       {
-        MESHTIE_REQUIRE(!matrix_free,
-                        "subsection 'Modal analysis': the model has only " +
-                          std::to_string(n_free) +
-                          " free DoFs, too few for a Krylov basis of " +
-                          std::to_string(krylov_basis) +
-                          " vectors; such models take every mode from a dense solve of the "
-                          "assembled matrices, which 'Inner solver = matrix-free' does not "
-                          "have. Set 'Inner solver = auto'.");
-        // dense: exact for small models, where a Krylov basis would exhaust the space
+        MESHTIE_REQUIRE(
+          !matrix_free,
+          "subsection 'Modal analysis': the model has only " +
+            std::to_string(n_free) +
+            " free DoFs, too few for a Krylov basis of " +
+            std::to_string(krylov_basis) +
+            " vectors; such models take every mode from a dense solve of the "
+            "assembled matrices, which 'Inner solver = matrix-free' does not "
+            "have. Set 'Inner solver = auto'.");
+        // dense: exact for small models, where a Krylov basis would exhaust the
+        // space
         res.inner_solver = "none (dense LAPACK eigen-solver)";
-        res.shift  = 0;
-        res.dense  = true;
-        res.n_free = n_free;
+        res.shift        = 0;
+        res.dense        = true;
+        res.n_free       = n_free;
         // what a dense solve has no use for, where the input chose it
         if (prm.n_blocks > 0)
-          res.unused_entries.push_back("'Number of blocks' = " + std::to_string(prm.n_blocks));
+          res.unused_entries.push_back("'Number of blocks' = " +
+                                       std::to_string(prm.n_blocks));
         if (prm.method != "auto")
           res.unused_entries.push_back("'Eigen-solver' = " + prm.method);
         if (std::isfinite(prm.shift))
           res.unused_entries.push_back("'Shift' = " + num(prm.shift));
-        AssembledPencil pencil(
-          system, *mass, 0., AssembledPencil::Inner::none, amg_prm, 0., res.inner_solver);
+        AssembledPencil pencil(system,
+                               *mass,
+                               0.,
+                               AssembledPencil::Inner::none,
+                               amg_prm,
+                               0.,
+                               res.inner_solver);
         res.lambda_max = pencil.lambda_max();
         Timer timer(system.comm, true);
         // (and a few more, the guards of a subspace iteration from these modes)
@@ -383,7 +413,8 @@ namespace meshtie
           n_free, prm.n_modes + std::max(4u, prm.n_modes / 4));
         const auto modes = dense_modes(system, *mass, computed);
         res.eigen_time   = timer.wall_time();
-        // residuals relative to the largest asked mode's scale (rigid modes have K x ~ 0)
+        // residuals relative to the largest asked mode's scale (rigid modes
+        // have K x ~ 0)
         const double top = std::abs(modes[prm.n_modes - 1].first);
         for (unsigned int k = 0; k < modes.size(); ++k)
           {
@@ -406,45 +437,55 @@ namespace meshtie
       }
     const bool direct =
       !matrix_free && (prm.inner_solver == "direct" ||
-                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= direct_dof_limit));
+                       (prm.inner_solver == "auto" &&
+                        system.dof_map.n_dofs() <= direct_dof_limit));
     // LOBPCG iterates on K x = lambda M x with a preconditioner of K - sigma
     // M, no inner solves: for the iterative inner solvers
-    MESHTIE_REQUIRE(!(direct && prm.method == "LOBPCG"),
-                    "subsection 'Modal analysis': 'Eigen-solver = LOBPCG' needs a "
-                    "preconditioner of K - sigma M, which the direct inner solver (" +
-                      std::string(prm.inner_solver == "auto" ? "the automatic choice up to "
-                                                               "3e5 DoFs" :
-                                                               "'Inner solver = direct'") +
-                      ") does not give. Set 'Inner solver = matrix-free' or 'AMG-CG', or "
-                      "'Eigen-solver = auto'.");
-    const bool lobpcg = !direct && (prm.method == "LOBPCG" || (prm.method == "auto" && matrix_free));
-    res.method        = lobpcg ? "LOBPCG" : "Krylov-Schur";
-    const bool        automatic = prm.inner_solver == "auto";
-    const double      inner_tolerance = 1e-3 * prm.tolerance;
+    MESHTIE_REQUIRE(
+      !(direct && prm.method == "LOBPCG"),
+      "subsection 'Modal analysis': 'Eigen-solver = LOBPCG' needs a "
+      "preconditioner of K - sigma M, which the direct inner solver (" +
+        std::string(prm.inner_solver == "auto" ? "the automatic choice up to "
+                                                 "3e5 DoFs" :
+                                                 "'Inner solver = direct'") +
+        ") does not give. Set 'Inner solver = matrix-free' or 'AMG-CG', or "
+        "'Eigen-solver = auto'.");
+    const bool lobpcg            = !direct && (prm.method == "LOBPCG" ||
+                                    (prm.method == "auto" && matrix_free));
+    res.method                   = lobpcg ? "LOBPCG" : "Krylov-Schur";
+    const bool   automatic       = prm.inner_solver == "auto";
+    const double inner_tolerance = 1e-3 * prm.tolerance;
     if (lobpcg)
       res.inner_solver =
         std::string("none (LOBPCG preconditioned by ") +
-        (matrix_free ? "p-multigrid on the matrix-free K - sigma M; no matrix of the "
-                       "system's size" :
-                       "ML with the rigid-body modes on K - sigma M") +
-        (matrix_free && automatic ? ", chosen for > 3e5 DoFs: a factorization would need "
-                                    "tens of GB)" :
-                                    ")");
+        (matrix_free ?
+           "p-multigrid on the matrix-free K - sigma M; no matrix of the "
+           "system's size" :
+           "ML with the rigid-body modes on K - sigma M") +
+        (matrix_free && automatic ?
+           ", chosen for > 3e5 DoFs: a factorization would need "
+           "tens of GB)" :
+           ")");
     else
       res.inner_solver =
-        direct ? std::string("direct (one Amesos_Mumps factorization of K - sigma M reused by "
-                             "every step") +
-                   (automatic ? ", chosen for <= 3e5 DoFs)" : ")") :
+        direct ?
+          std::string(
+            "direct (one Amesos_Mumps factorization of K - sigma M reused by "
+            "every step") +
+            (automatic ? ", chosen for <= 3e5 DoFs)" : ")") :
         matrix_free ?
-                 std::string("matrix-free (CG with p-multigrid on the matrix-free K - sigma M, "
-                             "to 1e-3 of the tolerance; no matrix of the system's size)") :
-                 std::string("AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of "
-                             "the tolerance") +
-                   (automatic ? ", chosen for > 3e5 DoFs with a mixed u-p body: a "
-                                "factorization would need tens of GB, the matrix-free operator "
-                                "has no pressure)" :
-                                ")");
-    Timer timer(system.comm, true);
+          std::string(
+            "matrix-free (CG with p-multigrid on the matrix-free K - sigma M, "
+            "to 1e-3 of the tolerance; no matrix of the system's size)") :
+          std::string(
+            "AMG-CG (ML with the rigid-body modes on K - sigma M, to 1e-3 of "
+            "the tolerance") +
+            (automatic ?
+               ", chosen for > 3e5 DoFs with a mixed u-p body: a "
+               "factorization would need tens of GB, the matrix-free operator "
+               "has no pressure)" :
+               ")");
+    Timer                   timer(system.comm, true);
     std::unique_ptr<Pencil> pencil;
     if (matrix_free)
       {
@@ -456,64 +497,86 @@ namespace meshtie
         if (at != std::string::npos)
           res.inner_solver.insert(at + std::string("p-multigrid").size(),
                                   " (" + mf->smoother_description() + ")");
-        pencil          = std::move(mf);
+        pencil = std::move(mf);
       }
     else
-      pencil = std::make_unique<AssembledPencil>(
-        system, *mass, res.shift,
-        direct ? AssembledPencil::Inner::direct : AssembledPencil::Inner::amg_cg, amg_prm,
-        inner_tolerance, res.inner_solver);
+      pencil =
+        std::make_unique<AssembledPencil>(system,
+                                          *mass,
+                                          res.shift,
+                                          direct ?
+                                            AssembledPencil::Inner::direct :
+                                            AssembledPencil::Inner::amg_cg,
+                                          amg_prm,
+                                          inner_tolerance,
+                                          res.inner_solver);
     res.lambda_max = pencil->lambda_max();
-    const Epetra_Map map = system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
-    auto op_k  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::stiffness));
-    auto op_si = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::shift_invert));
-    auto op_m  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::mass));
-    auto op_p  = Teuchos::rcp(new PencilOperator(*pencil, map, PencilOperator::What::preconditioner));
+    const Epetra_Map map =
+      system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
+    auto op_k = Teuchos::rcp(
+      new PencilOperator(*pencil, map, PencilOperator::What::stiffness));
+    auto op_si = Teuchos::rcp(
+      new PencilOperator(*pencil, map, PencilOperator::What::shift_invert));
+    auto op_m = Teuchos::rcp(
+      new PencilOperator(*pencil, map, PencilOperator::What::mass));
+    auto op_p = Teuchos::rcp(
+      new PencilOperator(*pencil, map, PencilOperator::What::preconditioner));
     res.factorization_time = timer.wall_time();
     timer.restart();
-    const std::string of = purpose.empty() ? std::string() : " (" + purpose + ")";
+    const std::string of =
+      purpose.empty() ? std::string() : " (" + purpose + ")";
     if (lobpcg)
-      op_k->report_progress(amg_prm.progress_interval, "LOBPCG" + of + ":", "applications of K");
+      op_k->report_progress(amg_prm.progress_interval,
+                            "LOBPCG" + of + ":",
+                            "applications of K");
     else
       op_si->report_progress(amg_prm.progress_interval,
                              "Krylov-Schur" + of + ":",
                              "applications of (K - sigma M)^-1 M");
 
     // the rigid motions that are exact modes: deflated, reported first
-    const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
-    res.n_deflated   = rigid.size();
+    const auto rigid =
+      exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
+    res.n_deflated = rigid.size();
 
     // a few more modes than asked for: clustered (nearly repeated) eigenvalues
     // are otherwise easily missed by a single-vector Krylov basis
-    const unsigned int wanted     = prm.n_modes;
-    const unsigned int elastic    = wanted > rigid.size() ? wanted - rigid.size() : 1;
+    const unsigned int wanted = prm.n_modes;
+    const unsigned int elastic =
+      wanted > rigid.size() ? wanted - rigid.size() : 1;
     const unsigned int nev        = elastic + std::max(4u, elastic / 4);
     const unsigned int block_size = prm.block_size;
     const unsigned int n_blocks =
-      prm.n_blocks > 0 ? prm.n_blocks : std::max(3u, (2 * nev + block_size - 1) / block_size + 1);
+      prm.n_blocks > 0 ?
+        prm.n_blocks :
+        std::max(3u, (2 * nev + block_size - 1) / block_size + 1);
     MESHTIE_REQUIRE(n_blocks * block_size >= nev + block_size,
-                    "subsection 'Modal analysis': 'Number of blocks' = " + std::to_string(n_blocks) +
-                      " with 'Block size' = " + std::to_string(block_size) +
-                      " gives a Krylov basis of " + std::to_string(n_blocks * block_size) +
+                    "subsection 'Modal analysis': 'Number of blocks' = " +
+                      std::to_string(n_blocks) + " with 'Block size' = " +
+                      std::to_string(block_size) + " gives a Krylov basis of " +
+                      std::to_string(n_blocks * block_size) +
                       " vectors, too few for the " + std::to_string(nev) +
                       " modes computed (the asked ones and a few more" +
-                      (rigid.empty() ? std::string() :
-                                       ", less the " + std::to_string(rigid.size()) +
-                                         " rigid-body modes known exactly") +
+                      (rigid.empty() ?
+                         std::string() :
+                         ", less the " + std::to_string(rigid.size()) +
+                           " rigid-body modes known exactly") +
                       "): it needs at least " +
                       std::to_string((nev + 2 * block_size - 1) / block_size) +
                       " blocks. Raise it or set 0 (automatic).");
-    MESHTIE_REQUIRE(n_blocks * block_size + rigid.size() < n_free,
-                    "subsection 'Modal analysis': the Krylov basis ('Number of blocks' x 'Block "
-                    "size' = " + std::to_string(n_blocks * block_size) +
-                      ") must be smaller than the model's " + std::to_string(n_free) +
-                      " free DoFs. Lower 'Number of blocks' or set it to 0 (automatic).");
+    MESHTIE_REQUIRE(
+      n_blocks * block_size + rigid.size() < n_free,
+      "subsection 'Modal analysis': the Krylov basis ('Number of blocks' x 'Block "
+      "size' = " +
+        std::to_string(n_blocks * block_size) +
+        ") must be smaller than the model's " + std::to_string(n_free) +
+        " free DoFs. Lower 'Number of blocks' or set it to 0 (automatic).");
     // LOBPCG: one block of all the computed modes and a third more (fewer
     // iterations; measured on the split cube: block 24 for 18 modes 24
     // iterations, block 18 38)
     const unsigned int lobpcg_block = nev + (nev + 2) / 3;
     const unsigned int start_size   = lobpcg ? lobpcg_block : block_size;
-    auto start = Teuchos::rcp(new MV(map, start_size));
+    auto               start        = Teuchos::rcp(new MV(map, start_size));
     start->Random();
     const auto first = system.dof_map.locally_owned.n_elements() > 0 ?
                          system.dof_map.locally_owned.nth_index_in_set(0) :
@@ -523,8 +586,8 @@ namespace meshtie
         for (unsigned int j = 0; j < start_size; ++j)
           (*start)[j][i] = 0.;
 
-    auto problem = Teuchos::rcp(
-      new Anasazi::BasicEigenproblem<double, MV, OP>(lobpcg ? op_k : op_si, op_m, start));
+    auto problem = Teuchos::rcp(new Anasazi::BasicEigenproblem<double, MV, OP>(
+      lobpcg ? op_k : op_si, op_m, start));
     problem->setHermitian(true);
     problem->setNEV(nev);
     if (lobpcg)
@@ -537,7 +600,8 @@ namespace meshtie
           copy_column(*aux, j, rigid[j].second);
         problem->setAuxVecs(aux);
       }
-    AssertThrow(problem->setProblem(), ExcMessage("Anasazi rejected the eigenproblem"));
+    AssertThrow(problem->setProblem(),
+                ExcMessage("Anasazi rejected the eigenproblem"));
     Teuchos::ParameterList list;
     list.set("Convergence Tolerance", prm.tolerance);
     list.set("Verbosity", static_cast<int>(Anasazi::Errors));
@@ -567,17 +631,19 @@ namespace meshtie
         ret          = manager.solve();
         res.restarts = manager.getNumIters();
       }
-    const auto &op = lobpcg ? op_k : op_si;
+    const auto &op            = lobpcg ? op_k : op_si;
     res.operator_applications = op->applications;
     res.inner_iterations      = pencil->inner_iterations;
     const auto &solution      = problem->getSolution();
     if (ret != Anasazi::Converged || solution.numVecs < static_cast<int>(nev))
       {
         std::ostringstream o;
-        o << "the eigen-solver (" << res.method << ") did not converge: " << solution.numVecs
-          << " of " << nev << " modes after " << res.restarts << " iterations (tolerance "
+        o << "the eigen-solver (" << res.method
+          << ") did not converge: " << solution.numVecs << " of " << nev
+          << " modes after " << res.restarts << " iterations (tolerance "
           << prm.tolerance << "). Raise 'Maximum restarts'"
-          << (lobpcg ? " (LOBPCG: 10 iterations each)" : " or 'Number of blocks'")
+          << (lobpcg ? " (LOBPCG: 10 iterations each)" :
+                       " or 'Number of blocks'")
           << " in subsection 'Modal analysis'"
           << (lobpcg ? ", or set 'Eigen-solver = Krylov-Schur'." :
                        ", or move 'Shift' closer to the wanted frequencies.");

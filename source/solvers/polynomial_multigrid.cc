@@ -1,10 +1,13 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
+
 #include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
@@ -37,10 +40,10 @@ namespace meshtie
     using Row = std::vector<std::pair<types::global_dof_index, double>>;
   } // namespace
 
-  PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem &      system_,
+  PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem       &system_,
                                            MatrixFreeElasticOperator &fine_,
-                                           const SolverParameters &   prm,
-                                           const CoarseLevel *        coarse)
+                                           const SolverParameters    &prm,
+                                           const CoarseLevel         *coarse)
     : system(system_)
     , fine(fine_)
     , given_coarse(coarse)
@@ -72,7 +75,8 @@ namespace meshtie
     // constraints (split cantilever, p = 4, three clamp cells refined, 10125
     // DoFs: 143 iterations against 40 with point Jacobi)
     using Smoother = SolverParameters::Smoother;
-    const bool hanging = Utilities::MPI::logical_or(!system.hanging_lines.empty(), system.comm);
+    const bool hanging =
+      Utilities::MPI::logical_or(!system.hanging_lines.empty(), system.comm);
     if (prm.multigrid_smoother == Smoother::cell_blocks ||
         (prm.multigrid_smoother == Smoother::automatic && !hanging &&
          max_cell_aspect_ratio(system) > 2))
@@ -82,7 +86,8 @@ namespace meshtie
         constrained_inverse_diagonal.reinit(diag);
         for (const auto &line : system.constraints.get_lines())
           if (system.dof_map.locally_owned.is_element(line.index))
-            constrained_inverse_diagonal(line.index) = inverse_diagonal(line.index);
+            constrained_inverse_diagonal(line.index) =
+              inverse_diagonal(line.index);
         constrained_inverse_diagonal.compress(VectorOperation::insert);
       }
     estimate_max_eigenvalue();
@@ -93,9 +98,9 @@ namespace meshtie
   void
   PolynomialMultigrid::build_coarse_space()
   {
-    const FESystem<3>                   q1(FE_Q<3>(1), 3);
-    std::vector<const DoFHandler<3> *>  handlers;
-    std::vector<IndexSet>               relevant;
+    const FESystem<3>                  q1(FE_Q<3>(1), 3);
+    std::vector<const DoFHandler<3> *> handlers;
+    std::vector<IndexSet>              relevant;
     for (const auto &body : system.bodies)
       {
         auto dh = std::make_unique<DoFHandler<3>>(*body->triangulation);
@@ -120,13 +125,15 @@ namespace meshtie
                                                    system.comm);
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &       body = *system.bodies[b];
+        const Body        &body = *system.bodies[b];
         const unsigned int p    = body.parameters.fe_degree;
-        const double       lambda = body.material.lambda(), mu = body.material.mu();
-        FEValues<3>        fv(body.mapping(), body.scalar_fe, QGauss<3>(p + 1),
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        FEValues<3>  fv(body.mapping(),
+                       body.scalar_fe,
+                       QGauss<3>(p + 1),
                        update_gradients | update_JxW_values);
-        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
-        std::vector<Tensor<1, 3>>            h(ns);
+        const unsigned int        ns = body.scalar_fe.n_dofs_per_cell();
+        std::vector<Tensor<1, 3>> h(ns);
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -137,7 +144,8 @@ namespace meshtie
                   h[k] = Tensor<1, 3>();
                   for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
                     for (unsigned int d = 0; d < 3; ++d)
-                      h[k][d] += fv.shape_grad(k, q)[d] * fv.shape_grad(k, q)[d] * fv.JxW(q);
+                      h[k][d] += fv.shape_grad(k, q)[d] *
+                                 fv.shape_grad(k, q)[d] * fv.JxW(q);
                 }
               cell->get_dof_indices(indices);
               system.dof_map.to_global(b, indices);
@@ -145,7 +153,8 @@ namespace meshtie
                 {
                   const auto         ci = body.fe.system_to_component_index(i);
                   const Tensor<1, 3> hk = h[ci.second];
-                  raw(indices[i]) += (lambda + mu) * hk[ci.first] + mu * (hk[0] + hk[1] + hk[2]);
+                  raw(indices[i]) +=
+                    (lambda + mu) * hk[ci.first] + mu * (hk[0] + hk[1] + hk[2]);
                 }
             }
       }
@@ -157,7 +166,8 @@ namespace meshtie
     raw.update_ghost_values();
 
     // the condensed system C^T K C: a master gains c^2 K_ss of each of its
-    // slaves (the cross terms between slaves are left out: a smoother's scaling)
+    // slaves (the cross terms between slaves are left out: a smoother's
+    // scaling)
     LinearAlgebra::distributed::Vector<double> d(raw);
     d.zero_out_ghost_values();
     for (const auto &line : system.constraints.get_lines())
@@ -178,24 +188,26 @@ namespace meshtie
   }
 
   void
-  PolynomialMultigrid::build_transfer_and_coarse_matrix(const SolverParameters &prm)
+  PolynomialMultigrid::build_transfer_and_coarse_matrix(
+    const SolverParameters &prm)
   {
-    const MPI_Comm comm      = system.comm;
-    const auto     first     = system.dof_map.locally_owned.n_elements() > 0 ?
-                                 system.dof_map.locally_owned.nth_index_in_set(0) :
-                                 0;
-    const auto     n_owned   = system.dof_map.locally_owned.n_elements();
-    const auto &   cons      = system.constraints;
+    const MPI_Comm comm    = system.comm;
+    const auto     first   = system.dof_map.locally_owned.n_elements() > 0 ?
+                               system.dof_map.locally_owned.nth_index_in_set(0) :
+                               0;
+    const auto     n_owned = system.dof_map.locally_owned.n_elements();
+    const auto    &cons    = system.constraints;
 
     // ---- P rows of the owned fine DoFs (all of them, constrained ones too):
     // the trilinear field of the cell's vertices at the node
-    std::vector<Row> owned_rows(n_owned);
+    std::vector<Row>  owned_rows(n_owned);
     std::vector<bool> done(n_owned, false);
     // per body: Q1 values at the fine unit support points
     std::vector<std::vector<std::array<double, 8>>> table(system.bodies.size());
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const auto &points = system.bodies[b]->scalar_fe.get_unit_support_points();
+        const auto &points =
+          system.bodies[b]->scalar_fe.get_unit_support_points();
         for (const auto &x : points)
           {
             std::array<double, 8> t;
@@ -205,10 +217,12 @@ namespace meshtie
           }
       }
     // the interpolation row of fine cell DoF i (from its own cell's vertices)
-    const auto interpolation_row = [&](const unsigned int                          b,
-                                       const unsigned int                          i,
-                                       const std::vector<types::global_dof_index> &coarse,
-                                       Row &                                       row) {
+    const auto interpolation_row = [&](
+                                     const unsigned int b,
+                                     const unsigned int i,
+                                     const std::vector<types::global_dof_index>
+                                         &coarse,
+                                     Row &row) {
       const Body &body = *system.bodies[b];
       const auto  ci   = body.fe.system_to_component_index(i);
       row.clear();
@@ -216,9 +230,10 @@ namespace meshtie
         {
           const double w = table[b][ci.second][v];
           if (std::abs(w) > 1e-14)
-            row.emplace_back(coarse[coarse_dof_handlers[b]->get_fe().component_to_system_index(
-                               ci.first, v)],
-                             w);
+            row.emplace_back(
+              coarse[coarse_dof_handlers[b]->get_fe().component_to_system_index(
+                ci.first, v)],
+              w);
         }
     };
 
@@ -226,8 +241,9 @@ namespace meshtie
     const auto for_each_cell = [&](const auto &f) {
       for (unsigned int b = 0; b < system.bodies.size(); ++b)
         {
-          const Body &                         body = *system.bodies[b];
-          std::vector<types::global_dof_index> fine_indices(body.fe.n_dofs_per_cell()),
+          const Body                          &body = *system.bodies[b];
+          std::vector<types::global_dof_index> fine_indices(
+            body.fe.n_dofs_per_cell()),
             coarse_indices(24);
           for (const auto &cell : body.dof_handler.active_cell_iterators())
             if (cell->is_locally_owned())
@@ -235,7 +251,9 @@ namespace meshtie
                 cell->get_dof_indices(fine_indices);
                 system.dof_map.to_global(b, fine_indices);
                 const typename DoFHandler<3>::active_cell_iterator coarse_cell(
-                  &body.dof_handler.get_triangulation(), cell->level(), cell->index(),
+                  &body.dof_handler.get_triangulation(),
+                  cell->level(),
+                  cell->index(),
                   coarse_dof_handlers[b].get());
                 coarse_cell->get_dof_indices(coarse_indices);
                 coarse_map.to_global(b, coarse_indices);
@@ -245,7 +263,9 @@ namespace meshtie
     };
 
     Row row;
-    for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+    for_each_cell([&](const unsigned int b,
+                      const auto &,
+                      const auto &fine_indices,
                       const auto &coarse_indices) {
       for (unsigned int i = 0; i < fine_indices.size(); ++i)
         {
@@ -262,7 +282,10 @@ namespace meshtie
     std::map<unsigned int, std::vector<types::global_dof_index>> requests;
     {
       std::set<types::global_dof_index> wanted;
-      for_each_cell([&](const unsigned int, const auto &, const auto &fine_indices, const auto &) {
+      for_each_cell([&](const unsigned int,
+                        const auto &,
+                        const auto &fine_indices,
+                        const auto &) {
         for (const auto g : fine_indices)
           if (cons.is_constrained(g))
             for (const auto &e : *cons.get_constraint_entries(g))
@@ -296,16 +319,18 @@ namespace meshtie
         std::size_t pos     = 0;
         for (const auto j : indices)
           {
-            Row &row_j = remote_rows[j];
+            Row               &row_j = remote_rows[j];
             const unsigned int n = static_cast<unsigned int>(r.second[pos++]);
             for (unsigned int k = 0; k < n; ++k, pos += 2)
-              row_j.emplace_back(static_cast<types::global_dof_index>(r.second[pos]),
+              row_j.emplace_back(static_cast<types::global_dof_index>(
+                                   r.second[pos]),
                                  r.second[pos + 1]);
           }
       }
     const auto p_row = [&](const types::global_dof_index j) -> const Row & {
-      return system.dof_map.locally_owned.is_element(j) ? owned_rows[j - first] :
-                                                          remote_rows.at(j);
+      return system.dof_map.locally_owned.is_element(j) ?
+               owned_rows[j - first] :
+               remote_rows.at(j);
     };
 
     // ---- Q = C P on a cell: for constrained fine DoFs the weighted rows of
@@ -313,12 +338,15 @@ namespace meshtie
     struct CellCoupling
     {
       std::vector<types::global_dof_index> columns;
-      /** Constrained local DoFs and (Q - I) of their rows, by column position. */
+      /** Constrained local DoFs and (Q - I) of their rows, by column position.
+       */
       std::vector<unsigned int>        constrained;
       std::vector<std::vector<double>> difference;
     };
-    const auto cell_coupling = [&](const unsigned int b, const auto &fine_indices,
-                                   const auto &coarse_indices, CellCoupling &cc) {
+    const auto cell_coupling = [&](const unsigned int b,
+                                   const auto        &fine_indices,
+                                   const auto        &coarse_indices,
+                                   CellCoupling      &cc) {
       cc.columns.assign(coarse_indices.begin(), coarse_indices.end());
       cc.constrained.clear();
       cc.difference.clear();
@@ -335,28 +363,31 @@ namespace meshtie
             interpolation_row(b, i, coarse_indices, row);
             i_rows.push_back(row);
             for (const auto &qe : q)
-              if (std::find(cc.columns.begin(), cc.columns.end(), qe.first) == cc.columns.end())
+              if (std::find(cc.columns.begin(), cc.columns.end(), qe.first) ==
+                  cc.columns.end())
                 cc.columns.push_back(qe.first);
           }
       for (unsigned int k = 0; k < cc.constrained.size(); ++k)
         {
           std::vector<double> diff(cc.columns.size(), 0.);
           for (const auto &qe : q_rows[k])
-            diff[std::find(cc.columns.begin(), cc.columns.end(), qe.first) - cc.columns.begin()] +=
-              qe.second;
+            diff[std::find(cc.columns.begin(), cc.columns.end(), qe.first) -
+                 cc.columns.begin()] += qe.second;
           for (const auto &ie : i_rows[k])
-            diff[std::find(cc.columns.begin(), cc.columns.end(), ie.first) - cc.columns.begin()] -=
-              ie.second;
+            diff[std::find(cc.columns.begin(), cc.columns.end(), ie.first) -
+                 cc.columns.begin()] -= ie.second;
           cc.difference.push_back(diff);
         }
     };
 
     // ---- sparsity of the coarse matrix, then its cell integrals
-    IndexSet writable(coarse_map.n_dofs());
+    IndexSet     writable(coarse_map.n_dofs());
     CellCoupling cc;
     {
       std::vector<types::global_dof_index> all;
-      for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+      for_each_cell([&](const unsigned int b,
+                        const auto &,
+                        const auto &fine_indices,
                         const auto &coarse_indices) {
         cell_coupling(b, fine_indices, coarse_indices, cc);
         all.insert(all.end(), cc.columns.begin(), cc.columns.end());
@@ -370,7 +401,9 @@ namespace meshtie
                                          coarse_map.locally_owned,
                                          writable,
                                          comm);
-    for_each_cell([&](const unsigned int b, const auto &, const auto &fine_indices,
+    for_each_cell([&](const unsigned int b,
+                      const auto &,
+                      const auto &fine_indices,
                       const auto &coarse_indices) {
       cell_coupling(b, fine_indices, coarse_indices, cc);
       for (const auto r : cc.columns)
@@ -413,16 +446,20 @@ namespace meshtie
       // to it; the coarse level only has to see the rigid motions' mass)
       const double                           mass_factor = fine.mass_factor();
       std::vector<std::vector<Tensor<1, 3>>> u;
-      for_each_cell([&](const unsigned int b, const auto &cell, const auto &fine_indices,
-                        const auto &coarse_indices) {
-        const Body & body   = *system.bodies[b];
+      for_each_cell([&](const unsigned int b,
+                        const auto        &cell,
+                        const auto        &fine_indices,
+                        const auto        &coarse_indices) {
+        const Body  &body   = *system.bodies[b];
         const double lambda = body.material.lambda(), mu = body.material.mu();
         cell_coupling(b, fine_indices, coarse_indices, cc);
         const bool   constrained = !cc.constrained.empty();
-        FEValues<3> &qv          = constrained ? values[b]->q1_fine : values[b]->q1_values;
+        FEValues<3> &qv =
+          constrained ? values[b]->q1_fine : values[b]->q1_values;
         qv.reinit(typename Triangulation<3>::cell_iterator(cell));
         if (constrained)
-          values[b]->fine_values.reinit(typename Triangulation<3>::cell_iterator(cell));
+          values[b]->fine_values.reinit(
+            typename Triangulation<3>::cell_iterator(cell));
         const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
         // displacement gradient of every column at every point
         g.assign(m, std::vector<Tensor<2, 3>>(nq));
@@ -430,7 +467,8 @@ namespace meshtie
           u.assign(m, std::vector<Tensor<1, 3>>(nq));
         for (unsigned int col = 0; col < 24; ++col)
           {
-            const auto cv = coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
+            const auto cv =
+              coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
             for (unsigned int q = 0; q < nq; ++q)
               {
                 g[col][q][cv.first] = qv.shape_grad(cv.second, q);
@@ -440,16 +478,19 @@ namespace meshtie
           }
         for (unsigned int k = 0; k < cc.constrained.size(); ++k)
           {
-            const auto ci = body.fe.system_to_component_index(cc.constrained[k]);
+            const auto ci =
+              body.fe.system_to_component_index(cc.constrained[k]);
             for (unsigned int col = 0; col < m; ++col)
               if (cc.difference[k][col] != 0)
                 for (unsigned int q = 0; q < nq; ++q)
                   {
                     g[col][q][ci.first] +=
-                      cc.difference[k][col] * values[b]->fine_values.shape_grad(ci.second, q);
+                      cc.difference[k][col] *
+                      values[b]->fine_values.shape_grad(ci.second, q);
                     if (mass_factor != 0)
                       u[col][q][ci.first] +=
-                        cc.difference[k][col] * values[b]->fine_values.shape_value(ci.second, q);
+                        cc.difference[k][col] *
+                        values[b]->fine_values.shape_value(ci.second, q);
                   }
           }
         a.reinit(m, m);
@@ -488,7 +529,7 @@ namespace meshtie
     // ---- the prolongation (constrained fine rows empty: their values come
     // from the constraints when the solution is distributed)
     {
-      TrilinosWrappers::SparsityPattern psp(system.dof_map.locally_owned,
+      TrilinosWrappers::SparsityPattern    psp(system.dof_map.locally_owned,
                                             coarse_map.locally_owned,
                                             comm);
       std::vector<types::global_dof_index> cols;
@@ -511,17 +552,18 @@ namespace meshtie
 
     // ---- ML on the coarse matrix with the rigid-body modes at the vertices
     {
-      const Epetra_Map & map = coarse_matrix.trilinos_matrix().RowMap();
+      const Epetra_Map  &map = coarse_matrix.trilinos_matrix().RowMap();
       Epetra_MultiVector modes(map, 6, true);
-      const auto         extent      = assembly_extent(system);
-      const auto         coarse_first = coarse_map.locally_owned.n_elements() > 0 ?
-                                          coarse_map.locally_owned.nth_index_in_set(0) :
-                                          0;
+      const auto         extent = assembly_extent(system);
+      const auto coarse_first   = coarse_map.locally_owned.n_elements() > 0 ?
+                                    coarse_map.locally_owned.nth_index_in_set(0) :
+                                    0;
       for (unsigned int b = 0; b < system.bodies.size(); ++b)
         {
-          const Body &                         body = *system.bodies[b];
+          const Body                          &body = *system.bodies[b];
           std::vector<types::global_dof_index> coarse_indices(24);
-          for (const auto &cell : coarse_dof_handlers[b]->active_cell_iterators())
+          for (const auto &cell :
+               coarse_dof_handlers[b]->active_cell_iterators())
             if (cell->is_locally_owned())
               {
                 cell->get_dof_indices(coarse_indices);
@@ -529,12 +571,15 @@ namespace meshtie
                 for (unsigned int i = 0; i < 24; ++i)
                   if (coarse_map.locally_owned.is_element(coarse_indices[i]))
                     {
-                      const auto     cv = cell->get_fe().system_to_component_index(i);
-                      const Point<3> x  = body.mapping().transform_unit_to_real_cell(
-                        cell, GeometryInfo<3>::unit_cell_vertex(cv.second));
+                      const auto cv =
+                        cell->get_fe().system_to_component_index(i);
+                      const Point<3> x =
+                        body.mapping().transform_unit_to_real_cell(
+                          cell, GeometryInfo<3>::unit_cell_vertex(cv.second));
                       for (unsigned int m = 0; m < 6; ++m)
                         modes[m][coarse_indices[i] - coarse_first] =
-                          rigid_mode_value(m, cv.first, x, extent.first, extent.second);
+                          rigid_mode_value(
+                            m, cv.first, x, extent.first, extent.second);
                     }
               }
         }
@@ -562,7 +607,7 @@ namespace meshtie
         if (!(norm > 0))
           break;
         const double previous = lambda;
-        lambda = norm;
+        lambda                = norm;
         v.equ(1. / norm, residual);
         if (it > 5 && std::abs(lambda - previous) < 1e-3 * lambda)
           break;
@@ -573,7 +618,8 @@ namespace meshtie
   std::string
   PolynomialMultigrid::smoother_description() const
   {
-    return blocks ? "Chebyshev smoothing on cell blocks" : "Chebyshev-Jacobi smoothing";
+    return blocks ? "Chebyshev smoothing on cell blocks" :
+                    "Chebyshev-Jacobi smoothing";
   }
 
   void
@@ -586,7 +632,7 @@ namespace meshtie
       }
     blocks->vmult(preconditioned, v);
     // the constrained rows: Jacobi (the operator is d_i x_i there)
-    double *      out = preconditioned.trilinos_vector()[0];
+    double       *out = preconditioned.trilinos_vector()[0];
     const double *in  = v.trilinos_vector()[0];
     const double *c   = constrained_inverse_diagonal.trilinos_vector()[0];
     const auto    n   = v.locally_owned_size();
@@ -596,14 +642,16 @@ namespace meshtie
   }
 
   void
-  PolynomialMultigrid::smooth(Vector &x, const Vector &b, const bool zero_start) const
+  PolynomialMultigrid::smooth(Vector       &x,
+                              const Vector &b,
+                              const bool    zero_start) const
   {
     // Chebyshev iteration on [upper / range, upper], upper = 1.2 lambda_max;
     // [upper / 30, upper] with cell blocks (measured: 72 instead of 76
     // iterations on the aspect-270 split cantilever, the same on cubic cells)
     const double upper = 1.2 * lambda_max, lower = upper / (blocks ? 30. : 20.);
     const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower);
-    const double sigma = theta / delta;
+    const double sigma   = theta / delta;
     double       rho_old = 1. / sigma;
     if (zero_start)
       residual = b;

@@ -9,10 +9,10 @@
 namespace meshtie
 {
   bool
-  use_matrix_free(const ElasticSystem &   system,
+  use_matrix_free(const ElasticSystem    &system,
                   const SolverParameters &prm,
                   const bool              modal,
-                  std::string &           why)
+                  std::string            &why)
   {
     unsigned int max_degree = 1;
     for (const auto &b : system.bodies)
@@ -20,8 +20,10 @@ namespace meshtie
     const auto n = system.dof_map.n_dofs();
     if (system.any_mixed())
       {
-        // (an explicit matrix-free solve is refused when the parameters are read)
-        why = "a body has the mixed u-p formulation, which the matrix-free operator does not";
+        // (an explicit matrix-free solve is refused when the parameters are
+        // read)
+        why =
+          "a body has the mixed u-p formulation, which the matrix-free operator does not";
         return false;
       }
     switch (prm.type)
@@ -39,7 +41,8 @@ namespace meshtie
       }
     if (prm.preconditioner == SolverParameters::Preconditioner::p_multigrid)
       {
-        why = "'Preconditioner = p-multigrid' smooths on the matrix-free operator";
+        why =
+          "'Preconditioner = p-multigrid' smooths on the matrix-free operator";
         return true;
       }
     if (modal)
@@ -50,8 +53,8 @@ namespace meshtie
       why = "'Preconditioner = stiffness matrix' needs the assembled matrix";
     else if (n >= 20000)
       {
-        why = "static analysis, p = " + std::to_string(max_degree) + ", " + std::to_string(n) +
-              " DoFs";
+        why = "static analysis, p = " + std::to_string(max_degree) + ", " +
+              std::to_string(n) + " DoFs";
         return true;
       }
     else
@@ -70,17 +73,20 @@ namespace meshtie
                   " (AMG on the assembled matrix is slow on stretched cells)";
             return true;
           }
-        why = "fewer than 20000 DoFs and no cell of aspect ratio above 2: AMG on the "
-              "assembled matrix is nearly a direct solve";
+        why =
+          "fewer than 20000 DoFs and no cell of aspect ratio above 2: AMG on the "
+          "assembled matrix is nearly a direct solve";
       }
     return false;
   }
 
   bool
-  use_low_order_refined(const ElasticSystem &system, const SolverParameters &prm)
+  use_low_order_refined(const ElasticSystem    &system,
+                        const SolverParameters &prm)
   {
     if (prm.preconditioner != SolverParameters::Preconditioner::automatic)
-      return prm.preconditioner == SolverParameters::Preconditioner::low_order_refined;
+      return prm.preconditioner ==
+             SolverParameters::Preconditioner::low_order_refined;
     unsigned int max_degree = 1;
     for (const auto &b : system.bodies)
       max_degree = std::max(max_degree, b->parameters.fe_degree);

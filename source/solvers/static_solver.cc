@@ -1,4 +1,5 @@
 #include <deal.II/base/timer.h>
+
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/solver_gmres.h>
@@ -8,9 +9,9 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
-#include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/cell_block_smoother.h>
 #include <meshtie/solvers/energy_error_control.h>
+#include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
@@ -33,19 +34,20 @@
 namespace meshtie
 {
   double
-  setup_amg(const ElasticSystem &                 system,
+  setup_amg(const ElasticSystem                  &system,
             const TrilinosWrappers::SparseMatrix &matrix,
-            const SolverParameters &              prm,
-            TrilinosWrappers::PreconditionAMG &   amg,
+            const SolverParameters               &prm,
+            TrilinosWrappers::PreconditionAMG    &amg,
             const bool                            low_order,
-            const Epetra_MultiVector *            given_modes)
+            const Epetra_MultiVector             *given_modes)
   {
     unsigned int max_degree = 1;
     if (!low_order)
       for (const auto &b : system.bodies)
         max_degree = std::max(max_degree, b->parameters.fe_degree);
-    const double threshold = prm.aggregation_threshold >= 0 ? prm.aggregation_threshold :
-                                                              (max_degree == 1 ? 1e-3 : 0.02);
+    const double threshold = prm.aggregation_threshold >= 0 ?
+                               prm.aggregation_threshold :
+                               (max_degree == 1 ? 1e-3 : 0.02);
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic              = true;
     data.higher_order_elements = max_degree > 1;
@@ -60,7 +62,7 @@ namespace meshtie
     Teuchos::ParameterList              list;
     std::unique_ptr<Epetra_MultiVector> constant_modes;
     data.set_parameters(list, constant_modes, matrix);
-    const Epetra_Map & map = matrix.trilinos_matrix().RowMap();
+    const Epetra_Map  &map = matrix.trilinos_matrix().RowMap();
     Epetra_MultiVector modes(map, 6, true);
     if (given_modes)
       modes = *given_modes;
@@ -72,7 +74,8 @@ namespace meshtie
     // (a rank that owns no rows has no storage: ML takes a null pointer as
     // "no null space given" and warns; give it a valid one)
     static double no_rows = 0;
-    list.set("null space: vectors", modes.MyLength() > 0 ? modes.Values() : &no_rows);
+    list.set("null space: vectors",
+             modes.MyLength() > 0 ? modes.Values() : &no_rows);
     list.set("null space: add default vectors", false);
     amg.initialize(matrix, list);
     return threshold;
@@ -86,7 +89,7 @@ namespace meshtie
     struct SaddlePoint
     {
       const TrilinosWrappers::SparseMatrix &a;
-      const PressureBlocks &                blocks;
+      const PressureBlocks                 &blocks;
       void
       vmult(BlockVector &y, const BlockVector &x) const
       {
@@ -99,7 +102,7 @@ namespace meshtie
     struct SaddlePointPreconditioner
     {
       const TrilinosWrappers::PreconditionAMG &amg;
-      const PressureBlocks &                   blocks;
+      const PressureBlocks                    &blocks;
       void
       vmult(BlockVector &y, const BlockVector &x) const
       {
@@ -108,7 +111,8 @@ namespace meshtie
       }
     };
 
-    /** D [A B^T; B -C], D = diag(1, gamma): the pressure equation in units of force. */
+    /** D [A B^T; B -C], D = diag(1, gamma): the pressure equation in units of
+     * force. */
     struct ScaledSaddlePoint
     {
       const SaddlePoint &op;
@@ -128,7 +132,7 @@ namespace meshtie
     struct ScaledTriangularPreconditioner
     {
       const TrilinosWrappers::PreconditionAMG &amg;
-      const PressureBlocks &                   blocks;
+      const PressureBlocks                    &blocks;
       const double                             gamma;
       mutable TrilinosWrappers::MPI::Vector    t, xp;
       void
@@ -160,30 +164,32 @@ namespace meshtie
      */
     template <typename GoodEnough>
     void
-    solve_saddle_point(const ElasticSystem &                    system,
-                       const SolverParameters &                 prm,
+    solve_saddle_point(const ElasticSystem                     &system,
+                       const SolverParameters                  &prm,
                        const TrilinosWrappers::PreconditionAMG &amg,
-                       const TrilinosWrappers::MPI::Vector &    f,
-                       TrilinosWrappers::MPI::Vector &          solution,
-                       TrilinosWrappers::MPI::Vector &          residual,
-                       SolveStatistics &                        stats,
-                       const GoodEnough &                       good_enough)
+                       const TrilinosWrappers::MPI::Vector     &f,
+                       TrilinosWrappers::MPI::Vector           &solution,
+                       TrilinosWrappers::MPI::Vector           &residual,
+                       SolveStatistics                         &stats,
+                       const GoodEnough                        &good_enough)
     {
-      const PressureBlocks &          blocks = *system.pressure;
+      const PressureBlocks           &blocks = *system.pressure;
       const SaddlePoint               op{system.matrix, blocks};
       const SaddlePointPreconditioner preconditioner{amg, blocks};
-      const std::vector<IndexSet>     partitioning = {system.dof_map.locally_owned, blocks.owned};
+      const std::vector<IndexSet> partitioning = {system.dof_map.locally_owned,
+                                                  blocks.owned};
       BlockVector x(partitioning, system.comm), b(x), r(x), z(x);
       // mean diagonal of A over the mean diagonal of S: force / (length^3)
       // squared, so that gamma (B u - C p) is a force
       double a_diagonal = 0;
       for (const auto i : system.dof_map.locally_owned)
         a_diagonal += std::abs(system.matrix.diag_element(i));
-      a_diagonal = Utilities::MPI::sum(a_diagonal, system.comm) / system.dof_map.n_dofs();
+      a_diagonal =
+        Utilities::MPI::sum(a_diagonal, system.comm) / system.dof_map.n_dofs();
       const double gamma = std::sqrt(a_diagonal / blocks.mean_schur_diagonal());
-      b.block(0) = f;
+      b.block(0)         = f;
       preconditioner.vmult(z, b);
-      const double b_norm = std::sqrt(z * b);
+      const double b_norm        = std::sqrt(z * b);
       const auto   true_residual = [&]() {
         op.vmult(r, x);
         r.sadd(-1., 1., b);
@@ -192,8 +198,9 @@ namespace meshtie
       };
       for (unsigned int restart = 0; restart <= 6; ++restart)
         {
-          const unsigned int left =
-            prm.max_iterations > stats.iterations ? prm.max_iterations - stats.iterations : 0;
+          const unsigned int left = prm.max_iterations > stats.iterations ?
+                                      prm.max_iterations - stats.iterations :
+                                      0;
           // (GMRES measures the Euclidean residual of (f - A u - B^T p,
           // gamma (B u - C p)), gamma in units that make both forces; the
           // true residual decides)
@@ -207,16 +214,18 @@ namespace meshtie
             {
               SolverGMRES<BlockVector>::AdditionalData data(100, true);
               SolverGMRES<BlockVector>                 gmres(control, data);
-              gmres.solve(ScaledSaddlePoint{op, gamma},
-                          x,
-                          b,
-                          ScaledTriangularPreconditioner{amg, blocks, gamma, {}, {}});
+              gmres.solve(
+                ScaledSaddlePoint{op, gamma},
+                x,
+                b,
+                ScaledTriangularPreconditioner{amg, blocks, gamma, {}, {}});
             }
           catch (const SolverControl::NoConvergence &e)
             {
               std::ostringstream o;
               o << "the static solve did not converge: GMRES stopped at 'Maximum iterations' = "
-                << prm.max_iterations << " having reduced its residual by " << std::setprecision(2)
+                << prm.max_iterations << " having reduced its residual by "
+                << std::setprecision(2)
                 << e.last_residual / control.initial_value() << " (asked for "
                 << control.reduction()
                 << "). Raise 'Maximum iterations' in subsection Solver, loosen 'Tolerance', or "
@@ -229,19 +238,22 @@ namespace meshtie
           stats.relative_residual = true_residual();
           solution                = x.block(0);
           residual                = r.block(0);
-          if (good_enough(0.1) || (restart > 0 && !(stats.relative_residual < 0.5 * previous)))
+          if (good_enough(0.1) ||
+              (restart > 0 && !(stats.relative_residual < 0.5 * previous)))
             break;
           ++stats.refinement_steps;
         }
     }
 
-    /** A matrix for SolverCG: y = A x by a function (assembled or matrix-free). */
+    /** A matrix for SolverCG: y = A x by a function (assembled or matrix-free).
+     */
     struct OperatorReference
     {
       const std::function<void(TrilinosWrappers::MPI::Vector &,
                                const TrilinosWrappers::MPI::Vector &)> &apply;
       void
-      vmult(TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) const
+      vmult(TrilinosWrappers::MPI::Vector       &y,
+            const TrilinosWrappers::MPI::Vector &x) const
       {
         apply(y, x);
       }
@@ -255,8 +267,8 @@ namespace meshtie
      */
     double
     residual_terms_norm(const TrilinosWrappers::SparseMatrix &matrix,
-                        const TrilinosWrappers::MPI::Vector & u,
-                        const TrilinosWrappers::MPI::Vector & f)
+                        const TrilinosWrappers::MPI::Vector  &u,
+                        const TrilinosWrappers::MPI::Vector  &f)
     {
       Epetra_CrsMatrix abs_k(matrix.trilinos_matrix());
       for (int row = 0; row < abs_k.NumMyRows(); ++row)
@@ -267,7 +279,8 @@ namespace meshtie
           for (int k = 0; k < n; ++k)
             values[k] = std::abs(values[k]);
         }
-      Epetra_Vector abs_u(u.trilinos_vector().Map()), terms(f.trilinos_vector().Map());
+      Epetra_Vector abs_u(u.trilinos_vector().Map()),
+        terms(f.trilinos_vector().Map());
       abs_u.Abs(u.trilinos_vector());
       abs_k.Multiply(false, abs_u, terms);
       double norm = 0;
@@ -280,12 +293,13 @@ namespace meshtie
   struct DirectFactorization::Data
   {
     SolverControl                  control{1, 0};
-    TrilinosWrappers::SolverDirect solver{control,
-                                          TrilinosWrappers::SolverDirect::AdditionalData(
-                                            false, "Amesos_Mumps")};
+    TrilinosWrappers::SolverDirect solver{
+      control,
+      TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Mumps")};
   };
 
-  DirectFactorization::DirectFactorization(const TrilinosWrappers::SparseMatrix &matrix)
+  DirectFactorization::DirectFactorization(
+    const TrilinosWrappers::SparseMatrix &matrix)
     : data(std::make_unique<Data>())
   {
     data->solver.initialize(matrix);
@@ -294,18 +308,18 @@ namespace meshtie
   DirectFactorization::~DirectFactorization() = default;
 
   void
-  DirectFactorization::solve(TrilinosWrappers::MPI::Vector &      x,
+  DirectFactorization::solve(TrilinosWrappers::MPI::Vector       &x,
                              const TrilinosWrappers::MPI::Vector &b) const
   {
     data->solver.solve(x, b);
   }
 
   SolveStatistics
-  solve_static(const ElasticSystem &                 system,
-               const SolverParameters &              prm,
-               TrilinosWrappers::MPI::Vector &       solution,
-               TrilinosWrappers::MPI::Vector *       condensed,
-               const CoarseLevel *                   coarse,
+  solve_static(const ElasticSystem                  &system,
+               const SolverParameters               &prm,
+               TrilinosWrappers::MPI::Vector        &solution,
+               TrilinosWrappers::MPI::Vector        *condensed,
+               const CoarseLevel                    *coarse,
                std::shared_ptr<DirectFactorization> *keep)
   {
     SolveStatistics stats;
@@ -327,7 +341,7 @@ namespace meshtie
       {
         stats.method = "none (zero load and zero prescribed displacements)";
         stats.algebraic_error = 0;
-        solution = 0;
+        solution              = 0;
         if (condensed)
           *condensed = solution;
         system.constraints.distribute(solution);
@@ -338,8 +352,10 @@ namespace meshtie
     // y = K x: the assembled matrix or the matrix-free operator (the mixed
     // formulation's saddle point: solve_saddle_point())
     const PressureBlocks *const pressure = system.pressure.get();
-    const std::function<void(TrilinosWrappers::MPI::Vector &, const TrilinosWrappers::MPI::Vector &)>
-      apply = [&](TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) {
+    const std::function<void(TrilinosWrappers::MPI::Vector &,
+                             const TrilinosWrappers::MPI::Vector &)>
+      apply = [&](TrilinosWrappers::MPI::Vector       &y,
+                  const TrilinosWrappers::MPI::Vector &x) {
         if (matrix_free)
           matrix_free->vmult(y, x);
         else
@@ -352,7 +368,8 @@ namespace meshtie
     const TrilinosWrappers::SparseMatrix *entries_matrix = &system.matrix;
     TrilinosWrappers::PreconditionAMG     amg;
     std::unique_ptr<PolynomialMultigrid>  multigrid;
-    // || |K||u| + |f| ||, or without any matrix its lower bound || D|u| + |f| ||
+    // || |K||u| + |f| ||, or without any matrix its lower bound || D|u| + |f|
+    // ||
     const auto terms_norm = [&]() {
       if (entries_matrix)
         return residual_terms_norm(*entries_matrix, solution, *f);
@@ -368,7 +385,8 @@ namespace meshtie
     // the true residual r = f - K u of the condensed system; the recursive
     // residual of CG and the accuracy of a factorization both drift from it
     // when K is badly conditioned (thin parts, stiffness contrasts)
-    TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs), correction_z(system.rhs);
+    TrilinosWrappers::MPI::Vector r(system.rhs), correction(system.rhs),
+      correction_z(system.rhs);
     const auto true_residual = [&]() {
       timer.restart();
       apply(r, solution);
@@ -386,8 +404,7 @@ namespace meshtie
       if (stats.relative_residual <= prm.tolerance)
         return true;
       if (stats.roundoff_floor == 0)
-        stats.roundoff_floor =
-          1e-14 * terms_norm() / rhs_norm;
+        stats.roundoff_floor = 1e-14 * terms_norm() / rhs_norm;
       return stats.relative_residual <= floor_factor * stats.roundoff_floor;
     };
 
@@ -397,8 +414,9 @@ namespace meshtie
                     ExcMessage("a direct solve needs the assembled matrix"));
         stats.method = "direct (Amesos_Mumps)";
         timer.restart();
-        const auto solver = std::make_shared<DirectFactorization>(system.matrix);
-        stats.setup_time  = timer.wall_time();
+        const auto solver =
+          std::make_shared<DirectFactorization>(system.matrix);
+        stats.setup_time = timer.wall_time();
         Timer solve_timer(system.comm, true);
         solution = 0;
         solver->solve(solution, system.rhs);
@@ -408,19 +426,21 @@ namespace meshtie
             correction = 0;
             solver->solve(correction, r);
             solution += correction;
-            const double previous = stats.relative_residual;
+            const double previous   = stats.relative_residual;
             stats.relative_residual = true_residual();
             ++stats.refinement_steps;
             if (!(stats.relative_residual < 0.5 * previous))
-              break; // refinement stagnates: the factorization is too inaccurate
+              break; // refinement stagnates: the factorization is too
+                     // inaccurate
           }
         // the error left, in the energy norm: |K^-1 r|_K^2 = r . K^-1 r, one
         // more back-substitution (relative to |u|_K^2 = u . (f - r))
         correction = 0;
         solver->solve(correction, r);
-        stats.algebraic_error = std::sqrt(std::abs(correction * r) /
-                                          std::max(std::abs(solution * system.rhs - solution * r),
-                                                   std::numeric_limits<double>::min()));
+        stats.algebraic_error =
+          std::sqrt(std::abs(correction * r) /
+                    std::max(std::abs(solution * system.rhs - solution * r),
+                             std::numeric_limits<double>::min()));
         stats.solve_time = solve_timer.wall_time();
         if (keep)
           *keep = solver;
@@ -428,32 +448,44 @@ namespace meshtie
     else
       {
         stats.iterative = true;
-        // matrix-free: p-multigrid unless the low-order refined matrix is asked for
+        // matrix-free: p-multigrid unless the low-order refined matrix is asked
+        // for
         AssertThrow(!coarse || matrix_free,
-                    ExcMessage("a given coarse level needs the matrix-free operator"));
-        const bool pmg = matrix_free &&
-                         (coarse ||
-                          prm.preconditioner == SolverParameters::Preconditioner::p_multigrid ||
-                          prm.preconditioner == SolverParameters::Preconditioner::automatic);
-        const bool lor = !pmg && (matrix_free || use_low_order_refined(system, prm));
+                    ExcMessage(
+                      "a given coarse level needs the matrix-free operator"));
+        const bool pmg =
+          matrix_free &&
+          (coarse ||
+           prm.preconditioner ==
+             SolverParameters::Preconditioner::p_multigrid ||
+           prm.preconditioner == SolverParameters::Preconditioner::automatic);
+        const bool lor =
+          !pmg && (matrix_free || use_low_order_refined(system, prm));
         timer.restart();
         if (pmg)
-          multigrid = std::make_unique<PolynomialMultigrid>(system, *matrix_free, prm, coarse);
-        stats.method = std::string(matrix_free ? "matrix-free CG (" :
-                                   pressure    ? "AMG-GMRES (mixed u-p: " :
-                                                 "AMG-CG (") +
-                       (coarse ? "two levels: " + multigrid->smoother_description() + ", " +
-                                   coarse->description :
-                        pmg    ? "p-multigrid: " + multigrid->smoother_description() +
-                                ", ML on the trilinear level" :
-                              std::string("ML") + (lor ? " on the low-order refined matrix" : "")) +
-                       (pressure ? " of the shear part, block triangular with the pressure mass" : "") +
-                       (coarse                    ? ")" :
-                        prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
-                                                    ", 3 translations)");
+          multigrid = std::make_unique<PolynomialMultigrid>(system,
+                                                            *matrix_free,
+                                                            prm,
+                                                            coarse);
+        stats.method =
+          std::string(matrix_free ? "matrix-free CG (" :
+                      pressure    ? "AMG-GMRES (mixed u-p: " :
+                                    "AMG-CG (") +
+          (coarse ? "two levels: " + multigrid->smoother_description() + ", " +
+                      coarse->description :
+           pmg ? "p-multigrid: " + multigrid->smoother_description() +
+                   ", ML on the trilinear level" :
+                 std::string("ML") +
+                   (lor ? " on the low-order refined matrix" : "")) +
+          (pressure ?
+             " of the shear part, block triangular with the pressure mass" :
+             "") +
+          (coarse                    ? ")" :
+           prm.rigid_body_null_space ? ", 6 rigid-body modes)" :
+                                       ", 3 translations)");
         if (pmg)
           {
-            entries_matrix = nullptr;
+            entries_matrix        = nullptr;
             stats.coarse_dofs     = multigrid->n_coarse_dofs();
             stats.smoother_degree = multigrid->smoother_degree();
             stats.max_eigenvalue  = multigrid->max_eigenvalue();
@@ -462,10 +494,12 @@ namespace meshtie
           {
             assemble_low_order_refined(system, lor_matrix);
             stats.low_order_refined_time = timer.wall_time();
-            stats.aggregation_threshold  = setup_amg(system, lor_matrix, prm, amg, true);
+            stats.aggregation_threshold =
+              setup_amg(system, lor_matrix, prm, amg, true);
           }
         else
-          stats.aggregation_threshold = setup_amg(system, system.matrix, prm, amg);
+          stats.aggregation_threshold =
+            setup_amg(system, system.matrix, prm, amg);
         if (matrix_free)
           {
             // constrained rows: the LOR matrix's diagonal (or K's for
@@ -483,8 +517,8 @@ namespace meshtie
           }
         stats.setup_time = timer.wall_time();
 
-        Timer solve_timer(system.comm, true);
-        const auto precondition = [&](TrilinosWrappers::MPI::Vector &      z,
+        Timer      solve_timer(system.comm, true);
+        const auto precondition = [&](TrilinosWrappers::MPI::Vector       &z,
                                       const TrilinosWrappers::MPI::Vector &b) {
           if (multigrid)
             multigrid->vmult(z, b);
@@ -499,41 +533,45 @@ namespace meshtie
         // target (prm.energy_target), false on the residual; estimates its
         // relative algebraic error in energy (base_energy: |u|_K^2 of the
         // solution that x corrects)
-        const auto run_cg = [&](TrilinosWrappers::MPI::Vector &      x,
+        const auto run_cg = [&](TrilinosWrappers::MPI::Vector       &x,
                                 const TrilinosWrappers::MPI::Vector &b,
-                                const double                         base_energy) {
+                                const double base_energy) {
           const unsigned int left = prm.max_iterations > stats.iterations ?
                                       prm.max_iterations - stats.iterations :
                                       0;
           correction_z.reinit(b, true);
           precondition(correction_z, b);
-          EnergyErrorControl control(std::max(left, 1u),
+          EnergyErrorControl                      control(std::max(left, 1u),
                                      prm.tolerance * rhs_norm,
                                      correction_z * b,
                                      base_energy,
                                      prm.energy_target);
           SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
           cg.connect_coefficients_slot(
-            [&](const double alpha, const double beta) { control.coefficients(alpha, beta); });
+            [&](const double alpha, const double beta) {
+              control.coefficients(alpha, beta);
+            });
           // a line now and then: a batch user sees a long solve progress
           const auto start     = std::chrono::steady_clock::now();
           double     last_line = 0;
-          const bool talk =
-            prm.progress_interval > 0 && Utilities::MPI::this_mpi_process(system.comm) == 0;
+          const bool talk      = prm.progress_interval > 0 &&
+                            Utilities::MPI::this_mpi_process(system.comm) == 0;
           if (talk)
-            cg.connect([&](const unsigned int                   it,
-                           const double                         residual,
+            cg.connect([&](const unsigned int it,
+                           const double       residual,
                            const TrilinosWrappers::MPI::Vector &) {
-              const double t =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              const double t = std::chrono::duration<double>(
+                                 std::chrono::steady_clock::now() - start)
+                                 .count();
               if (t - last_line >= prm.progress_interval)
                 {
                   last_line = t;
                   std::cout << "  CG: iteration " << stats.iterations + it
                             << ", relative residual " << std::setprecision(2)
-                            << residual / rhs_norm << std::setprecision(6) << " ("
-                            << std::fixed << std::setprecision(0) << t << " s)"
-                            << std::defaultfloat << std::setprecision(6) << std::endl;
+                            << residual / rhs_norm << std::setprecision(6)
+                            << " (" << std::fixed << std::setprecision(0) << t
+                            << " s)" << std::defaultfloat
+                            << std::setprecision(6) << std::endl;
                 }
               return SolverControl::success;
             });
@@ -548,8 +586,9 @@ namespace meshtie
             {
               std::ostringstream o;
               o << "the static solve did not converge: CG stopped at 'Maximum iterations' = "
-                << prm.max_iterations << " with relative residual " << std::setprecision(2)
-                << e.last_residual / rhs_norm << " (asked for " << prm.tolerance
+                << prm.max_iterations << " with relative residual "
+                << std::setprecision(2) << e.last_residual / rhs_norm
+                << " (asked for " << prm.tolerance
                 << "). Raise 'Maximum iterations' in subsection Solver, loosen "
                    "'Tolerance', or use 'Type = direct' for a small problem. A "
                    "stagnating residual often means a body is not fully "
@@ -561,12 +600,14 @@ namespace meshtie
           return control.met_target;
         };
         if (pressure)
-          solve_saddle_point(system, prm, amg, *f, solution, r, stats, good_enough);
+          solve_saddle_point(
+            system, prm, amg, *f, solution, r, stats, good_enough);
         else
           {
             bool met_target = false;
             if (warm)
-              stats.relative_residual = true_residual(); // (its constrained rows hold already)
+              stats.relative_residual =
+                true_residual(); // (its constrained rows hold already)
             else
               {
                 met_target              = run_cg(solution, *f, 0.);
@@ -581,7 +622,7 @@ namespace meshtie
                 correction = 0;
                 met_target = run_cg(correction, r, solution_energy());
                 solution += correction;
-                const double previous = stats.relative_residual;
+                const double previous   = stats.relative_residual;
                 stats.relative_residual = true_residual();
                 ++stats.refinement_steps;
                 if (!met_target && !(stats.relative_residual < 0.5 * previous))
@@ -589,33 +630,41 @@ namespace meshtie
               }
             stats.met_energy_target = met_target;
             // stopped on the residual in fewer iterations than CG's estimate
-            // needs: the residual in the preconditioner's norm, sqrt(r . P^-1 r)
+            // needs: the residual in the preconditioner's norm, sqrt(r . P^-1
+            // r)
             if (!met_target && stats.algebraic_error >= 1.)
               {
                 precondition(correction, r);
                 stats.algebraic_error =
-                  std::sqrt(std::abs(correction * r) / std::max(solution_energy(), 1e-300));
+                  std::sqrt(std::abs(correction * r) /
+                            std::max(solution_energy(), 1e-300));
               }
           }
         stats.solve_time = solve_timer.wall_time();
       }
 
-    stats.rhs_norm          = rhs_norm;
-    stats.at_roundoff_floor = stats.relative_residual > prm.tolerance && !stats.met_energy_target;
+    stats.rhs_norm = rhs_norm;
+    stats.at_roundoff_floor =
+      stats.relative_residual > prm.tolerance && !stats.met_energy_target;
     if (!stats.met_energy_target && !good_enough(1.))
       {
         // the normwise backward error says whether the matrix is to blame
         // (round-off of a badly conditioned K) rather than the solver
-        const double k_norm =
-          entries_matrix ? entries_matrix->linfty_norm() : multigrid->diagonal().linfty_norm();
+        const double k_norm = entries_matrix ?
+                                entries_matrix->linfty_norm() :
+                                multigrid->diagonal().linfty_norm();
         const double backward =
-          r.linfty_norm() / (k_norm * solution.linfty_norm() + f->linfty_norm());
+          r.linfty_norm() /
+          (k_norm * solution.linfty_norm() + f->linfty_norm());
         std::ostringstream o;
-        o << "the static solve (" << stats.method << ") reached a relative residual of "
-          << std::setprecision(2) << stats.relative_residual << ", not the asked 'Tolerance' = "
-          << prm.tolerance << " of subsection Solver, after " << stats.refinement_steps
+        o << "the static solve (" << stats.method
+          << ") reached a relative residual of " << std::setprecision(2)
+          << stats.relative_residual
+          << ", not the asked 'Tolerance' = " << prm.tolerance
+          << " of subsection Solver, after " << stats.refinement_steps
           << " corrections u += K^-1 r (normwise backward error " << backward
-          << "; round-off of f - K u would explain " << stats.roundoff_floor << "). ";
+          << "; round-off of f - K u would explain " << stats.roundoff_floor
+          << "). ";
         if (backward < 1e-12)
           o << "The solve is as accurate as double precision allows for this stiffness "
                "matrix, which is badly conditioned (very thin parts, large stiffness "

@@ -3,6 +3,7 @@
 // modal error estimate at p + 1.
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
+
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/lapack_full_matrix.h>
 
@@ -10,13 +11,13 @@
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/solver_parameters.h>
 
-#include "modal_pencil.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+
+#include "modal_pencil.h"
 
 namespace meshtie
 {
@@ -33,12 +34,12 @@ namespace meshtie
     std::vector<std::pair<double, Vec>>
     rayleigh_ritz(const Pencil &pencil, const std::vector<Vec> &v)
     {
-      const unsigned int n = v.size();
+      const unsigned int                  n = v.size();
       std::vector<std::pair<double, Vec>> result;
       if (n == 0)
         return result;
       LAPACKFullMatrix<double> mr(n, n), kr(n, n);
-      Vec product(v[0]);
+      Vec                      product(v[0]);
       for (unsigned int j = 0; j < n; ++j)
         {
           pencil.mass(product, v[j]);
@@ -55,8 +56,11 @@ namespace meshtie
             kr(i, j) = kr(j, i) = 0.5 * (kr(i, j) + kr(j, i));
           }
       auto pairs = small_ritz(mr, kr, 1e-10);
-      std::stable_sort(pairs.begin(), pairs.end(),
-                [](const auto &x, const auto &y) { return x.first < y.first; });
+      std::stable_sort(pairs.begin(),
+                       pairs.end(),
+                       [](const auto &x, const auto &y) {
+                         return x.first < y.first;
+                       });
       for (const auto &[theta, c] : pairs)
         {
           Vec y(v[0]);
@@ -71,13 +75,13 @@ namespace meshtie
   } // namespace
 
   ModalResults
-  improve_modes(const ElasticSystem &                 system,
+  improve_modes(const ElasticSystem                  &system,
                 const TrilinosWrappers::SparseMatrix *mass,
-                const ModalParameters &               prm,
-                const SolverParameters &              amg_prm,
-                const std::vector<Vec> &              rigid_motions,
-                const std::vector<Vec> &              start,
-                const std::string &                   purpose)
+                const ModalParameters                &prm,
+                const SolverParameters               &amg_prm,
+                const std::vector<Vec>               &rigid_motions,
+                const std::vector<Vec>               &start,
+                const std::string                    &purpose)
   {
     // models the dense path solves whole (exactly, in a moment) go there
     types::global_dof_index n_free = 0;
@@ -94,32 +98,41 @@ namespace meshtie
     const bool matrix_free = mass == nullptr;
     const bool direct =
       !matrix_free && (prm.inner_solver == "direct" ||
-                       (prm.inner_solver == "auto" && system.dof_map.n_dofs() <= modal_direct_dof_limit));
+                       (prm.inner_solver == "auto" &&
+                        system.dof_map.n_dofs() <= modal_direct_dof_limit));
     // the corrections are solved to 1e-2 of the residual: the Ritz values
     // bound the eigenvalues from above whatever the span, and their error is
     // the square of the span's (shipped CubeSat, matrix-free at p + 1: the
     // estimates agree to 4 digits with 1e-2, 1e-3 and 1e-5; 1430, 2532 and
     // 4363 CG iterations)
-    const double inner_tolerance = 1e-2;
-    Timer        timer(system.comm, true);
+    const double            inner_tolerance = 1e-2;
+    Timer                   timer(system.comm, true);
     std::unique_ptr<Pencil> pencil;
     if (matrix_free)
       {
         auto mf = std::make_unique<MatrixFreePencil>(
           system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
         res.coarse_dofs  = mf->coarse_dofs();
-        res.inner_solver = "matrix-free (CG with p-multigrid (" + mf->smoother_description() +
+        res.inner_solver = "matrix-free (CG with p-multigrid (" +
+                           mf->smoother_description() +
                            ") on the matrix-free K - sigma M)";
         pencil = std::move(mf);
       }
     else
       {
-        res.inner_solver = direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
-                                    "AMG-CG (ML with the rigid-body modes on K - sigma M)";
-        pencil = std::make_unique<AssembledPencil>(
-          system, *mass, res.shift,
-          direct ? AssembledPencil::Inner::direct : AssembledPencil::Inner::amg_cg, amg_prm,
-          inner_tolerance, res.inner_solver);
+        res.inner_solver =
+          direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
+                   "AMG-CG (ML with the rigid-body modes on K - sigma M)";
+        pencil =
+          std::make_unique<AssembledPencil>(system,
+                                            *mass,
+                                            res.shift,
+                                            direct ?
+                                              AssembledPencil::Inner::direct :
+                                              AssembledPencil::Inner::amg_cg,
+                                            amg_prm,
+                                            inner_tolerance,
+                                            res.inner_solver);
       }
     // an inner solve to 1e-2 that needs hundreds of iterations means a
     // preconditioner that does not suit the cells (a box cut into 7800
@@ -131,7 +144,8 @@ namespace meshtie
       {
         pencil->max_inner_iterations = 300;
         pencil->slow_solve_message =
-          "the inner solves of " + purpose + " converge too slowly: more than 300 CG "
+          "the inner solves of " + purpose +
+          " converge too slowly: more than 300 CG "
           "iterations for a relative residual of 1e-2, where 5-40 are usual; the "
           "preconditioner does not suit these cells (very stretched or thin cells: check "
           "'Subdivisions' and the mesh)";
@@ -140,8 +154,9 @@ namespace meshtie
     res.factorization_time = timer.wall_time();
     timer.restart();
 
-    const auto rigid = exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
-    res.n_deflated   = rigid.size();
+    const auto rigid =
+      exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
+    res.n_deflated = rigid.size();
     Vec mr(system.dof_map.locally_owned, system.comm);
     // constrained entries 0, M-orthogonal to the deflated rigid modes
     auto clean = [&](Vec &x) {
@@ -164,22 +179,26 @@ namespace meshtie
     auto ritz = rayleigh_ritz(*pencil, block);
     // the asked modes of the block (the rest are guards)
     const unsigned int asked =
-      prm.n_modes > rigid.size() ? std::min<unsigned int>(prm.n_modes - rigid.size(), ritz.size()) : 0;
+      prm.n_modes > rigid.size() ?
+        std::min<unsigned int>(prm.n_modes - rigid.size(), ritz.size()) :
+        0;
     std::vector<double> initial, previous;
     for (const auto &r : ritz)
       initial.push_back(r.first);
     previous = initial;
-    const Epetra_Map map = system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
-    const auto       t0  = std::chrono::steady_clock::now();
-    double           last_report = 0;
-    const std::string of = purpose.empty() ? std::string() : " (" + purpose + ")";
+    const Epetra_Map map =
+      system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
+    const auto        t0          = std::chrono::steady_clock::now();
+    double            last_report = 0;
+    const std::string of =
+      purpose.empty() ? std::string() : " (" + purpose + ")";
     constexpr unsigned int max_steps = 10;
-    res.subspace_converged = false;
+    res.subspace_converged           = false;
     Vec kx(mr), mx(mr);
     for (unsigned int step = 1; step <= max_steps && !ritz.empty(); ++step)
       {
         const unsigned int n = ritz.size();
-        MV residual(map, n), correction(map, n);
+        MV                 residual(map, n), correction(map, n);
         for (unsigned int j = 0; j < n; ++j)
           {
             pencil->stiffness(kx, ritz[j].second);
@@ -196,8 +215,8 @@ namespace meshtie
             block.back().add(-1., kx);
             clean(block.back());
           }
-        ritz            = rayleigh_ritz(*pencil, block);
-        res.restarts    = step;
+        ritz         = rayleigh_ritz(*pencil, block);
+        res.restarts = step;
         res.operator_applications += n;
         // settled: no asked value moved by more than 1 % of its descent
         // (or by the eigen-solver's tolerance squared, relative)
@@ -206,21 +225,26 @@ namespace meshtie
           {
             const double change  = std::abs(previous[j] - ritz[j].first);
             const double descent = std::abs(initial[j] - ritz[j].first);
-            if (change > std::max(1e-2 * descent, 1e-3 * prm.tolerance * std::abs(ritz[j].first)))
+            if (change >
+                std::max(1e-2 * descent,
+                         1e-3 * prm.tolerance * std::abs(ritz[j].first)))
               settled = false;
           }
         previous.clear();
         for (const auto &r : ritz)
           previous.push_back(r.first);
         const double t =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (amg_prm.progress_interval > 0 && t - last_report >= amg_prm.progress_interval &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
+        if (amg_prm.progress_interval > 0 &&
+            t - last_report >= amg_prm.progress_interval &&
             Utilities::MPI::this_mpi_process(system.comm) == 0)
           {
             last_report = t;
-            std::cout << "  eigen-solve subspace iteration" << of << ": step " << step << ", "
-                      << n << " vectors, " << std::fixed << std::setprecision(0) << t << " s"
-                      << std::defaultfloat << std::setprecision(6) << std::endl;
+            std::cout << "  eigen-solve subspace iteration" << of << ": step "
+                      << step << ", " << n << " vectors, " << std::fixed
+                      << std::setprecision(0) << t << " s" << std::defaultfloat
+                      << std::setprecision(6) << std::endl;
           }
         if (settled)
           {

@@ -5,7 +5,9 @@
  * (setup_constraints), a cycle refused.
  */
 #include <deal.II/base/mpi.h>
+
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/numerics/vector_tools.h>
 
 #include <meshtie/base/exceptions.h>
@@ -23,11 +25,11 @@ namespace meshtie
   void
   ElasticSystem::check_contradictions(const unsigned int                b,
                                       const std::vector<Contradiction> &clashes,
-                                      const double                      largest) const
+                                      const double largest) const
   {
     // round-off of two expressions evaluated at one point: far below this
-    const double tolerance = 1e-9 * largest;
-    const Body & body      = *bodies[b];
+    const double                       tolerance = 1e-9 * largest;
+    const Body                        &body      = *bodies[b];
     std::vector<const Contradiction *> real;
     double                             most = 0;
     for (const auto &c : clashes)
@@ -44,12 +46,13 @@ namespace meshtie
     std::string here;
     if (!real.empty())
       {
-        const Contradiction &c = *real.front();
-        const auto name_of = [&](const types::boundary_id id) {
+        const Contradiction &c       = *real.front();
+        const auto           name_of = [&](const types::boundary_id id) {
           for (const auto &bc : body.parameters.boundary_conditions)
             if (std::find(bc.boundary_ids.begin(), bc.boundary_ids.end(), id) !=
                 bc.boundary_ids.end())
-              return "'" + bc.name + "' (boundary id " + std::to_string(id) + ")";
+              return "'" + bc.name + "' (boundary id " + std::to_string(id) +
+                     ")";
           return "boundary id " + std::to_string(id);
         };
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
@@ -62,15 +65,19 @@ namespace meshtie
               for (unsigned int i = 0; i < indices.size() && here.empty(); ++i)
                 if (indices[i] == c.dof)
                   {
-                    const Point<3> x = body.mapping().transform_unit_to_real_cell(
-                      cell, body.fe.unit_support_point(i));
-                    const unsigned int comp = body.fe.system_to_component_index(i).first;
+                    const Point<3> x =
+                      body.mapping().transform_unit_to_real_cell(
+                        cell, body.fe.unit_support_point(i));
+                    const unsigned int comp =
+                      body.fe.system_to_component_index(i).first;
                     o << "Body '" << body.parameters.name << "': the supports "
                       << name_of(c.first_id) << " and " << name_of(c.second_id)
-                      << " prescribe different displacements where they meet: at (" << x[0]
-                      << ", " << x[1] << ", " << x[2] << ") u_" << "xyz"[comp] << " is "
-                      << c.first_value << " under the first and " << c.second_value
-                      << " under the second (" << n_real << " DoFs differ, by up to " << most
+                      << " prescribe different displacements where they meet: at ("
+                      << x[0] << ", " << x[1] << ", " << x[2] << ") u_"
+                      << "xyz"[comp] << " is " << c.first_value
+                      << " under the first and " << c.second_value
+                      << " under the second (" << n_real
+                      << " DoFs differ, by up to " << most
                       << "). A DoF follows one support only, so the run would silently "
                          "drop one of them. Make them agree where they meet (e.g. a "
                          "displacement that vanishes on the shared edge), or leave that "
@@ -82,8 +89,9 @@ namespace meshtie
     for (const auto &m : Utilities::MPI::all_gather(comm, here))
       if (!m.empty())
         throw InputError(m);
-    throw InputError("Body '" + body.parameters.name +
-                     "': two supports prescribe different displacements where they meet.");
+    throw InputError(
+      "Body '" + body.parameters.name +
+      "': two supports prescribe different displacements where they meet.");
   }
 
   void
@@ -95,7 +103,7 @@ namespace meshtie
     hanging_lines.clear();
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &              body = *bodies[b];
+        const Body               &body = *bodies[b];
         AffineConstraints<double> local(body.locally_relevant_dofs);
         DoFTools::make_hanging_node_constraints(body.dof_handler, local);
         std::set<types::global_dof_index> hanging;
@@ -111,9 +119,10 @@ namespace meshtie
         // the first support of a DoF holding it (as deal.II's
         // interpolate_boundary_values into constraints does); a later one
         // that prescribes another value there contradicts it
-        std::map<types::global_dof_index, std::pair<double, types::boundary_id>> held;
-        std::vector<Contradiction>                                               clashes;
-        double                                                                   largest = 0;
+        std::map<types::global_dof_index, std::pair<double, types::boundary_id>>
+                                   held;
+        std::vector<Contradiction> clashes;
+        double                     largest = 0;
         for (const auto &d : loads[b].dirichlet)
           {
             std::map<types::global_dof_index, double> values;
@@ -131,9 +140,13 @@ namespace meshtie
                 if (local.is_constrained(v.first))
                   {
                     const auto h = held.find(v.first);
-                    if (h != held.end() && body.locally_owned_dofs.is_element(v.first))
-                      clashes.push_back(
-                        {v.first, h->second.second, h->second.first, d.first, v.second});
+                    if (h != held.end() &&
+                        body.locally_owned_dofs.is_element(v.first))
+                      clashes.push_back({v.first,
+                                         h->second.second,
+                                         h->second.first,
+                                         d.first,
+                                         v.second});
                     continue;
                   }
                 local.add_line(v.first);
@@ -147,20 +160,27 @@ namespace meshtie
         // prescribed displacement already holds are left to it
         if (!loads[b].normal_displacement.empty())
           VectorTools::compute_no_normal_flux_constraints(
-            body.dof_handler, 0, loads[b].normal_displacement, local, body.mapping());
+            body.dof_handler,
+            0,
+            loads[b].normal_displacement,
+            local,
+            body.mapping());
         for (const auto &line : local.get_lines())
           {
             const auto row = dof_map.to_global(b, line.index);
             dirichlet.add_line(row);
             for (const auto &e : line.entries)
               dirichlet.add_entry(row, dof_map.to_global(b, e.first), e.second);
-            dirichlet.set_inhomogeneity(row, homogeneous ? 0. : line.inhomogeneity);
-            if (hanging.count(line.index) == 0 && body.locally_owned_dofs.is_element(line.index))
+            dirichlet.set_inhomogeneity(row,
+                                        homogeneous ? 0. : line.inhomogeneity);
+            if (hanging.count(line.index) == 0 &&
+                body.locally_owned_dofs.is_element(line.index))
               ++n_dirichlet_constraints;
           }
       }
     dirichlet.close();
-    n_dirichlet_constraints = Utilities::MPI::sum(n_dirichlet_constraints, comm);
+    n_dirichlet_constraints =
+      Utilities::MPI::sum(n_dirichlet_constraints, comm);
   }
 
   namespace
@@ -172,7 +192,8 @@ namespace meshtie
     };
 
     IndexSet
-    rows_and_columns(const std::map<types::global_dof_index, Line> &lines, const IndexSet &base)
+    rows_and_columns(const std::map<types::global_dof_index, Line> &lines,
+                     const IndexSet                                &base)
     {
       IndexSet                             set = base;
       std::vector<types::global_dof_index> idx;
@@ -190,7 +211,8 @@ namespace meshtie
     }
 
     void
-    fill(AffineConstraints<double> &c, const std::map<types::global_dof_index, Line> &lines)
+    fill(AffineConstraints<double>                     &c,
+         const std::map<types::global_dof_index, Line> &lines)
     {
       for (const auto &l : lines)
         {
@@ -203,12 +225,13 @@ namespace meshtie
     /**
      * A DoF whose constraint refers, through a chain of constraints, back to
      * itself (AffineConstraints::close() does not end on such a chain in a
-     * release build: it grows until memory runs out); numbers::invalid_dof_index
-     * if there is none. @p chain gets the DoFs of the cycle.
+     * release build: it grows until memory runs out);
+     * numbers::invalid_dof_index if there is none. @p chain gets the DoFs of
+     * the cycle.
      */
     types::global_dof_index
     find_constraint_cycle(const std::map<types::global_dof_index, Line> &lines,
-                          std::vector<types::global_dof_index> &         chain)
+                          std::vector<types::global_dof_index>          &chain)
     {
       // iterative depth-first search: 0 unvisited, 1 on the path, 2 done
       std::map<types::global_dof_index, char> state;
@@ -216,11 +239,12 @@ namespace meshtie
         {
           if (state[start.first] != 0)
             continue;
-          std::vector<std::pair<types::global_dof_index, unsigned int>> path = {{start.first, 0}};
+          std::vector<std::pair<types::global_dof_index, unsigned int>> path = {
+            {start.first, 0}};
           state[start.first] = 1;
           while (!path.empty())
             {
-              auto &      top     = path.back();
+              auto       &top     = path.back();
               const auto &entries = lines.at(top.first).entries;
               if (top.second == entries.size())
                 {
@@ -274,7 +298,8 @@ namespace meshtie
       known[line.index] = Line{line.entries, line.inhomogeneity};
     for (const auto &t : tie_lines)
       known[t.row] = Line{t.entries, 0.};
-    n_tie_constraints = Utilities::MPI::sum(static_cast<types::global_dof_index>(tie_lines.size()), comm);
+    n_tie_constraints = Utilities::MPI::sum(
+      static_cast<types::global_dof_index>(tie_lines.size()), comm);
 
     // exchange lines until every rank knows the lines of all DoFs its lines
     // reference (chains across bodies and ranks)
@@ -288,9 +313,10 @@ namespace meshtie
         for (const auto &line : c.get_lines())
           known[line.index] = Line{line.entries, line.inhomogeneity};
         const IndexSet grown = rows_and_columns(known, relevant);
-        const bool     more  = Utilities::MPI::max(
-                            static_cast<unsigned int>(grown.n_elements() != relevant.n_elements()),
-                            comm) > 0;
+        const bool     more =
+          Utilities::MPI::max(static_cast<unsigned int>(grown.n_elements() !=
+                                                        relevant.n_elements()),
+                              comm) > 0;
         relevant = grown;
         if (!more)
           break;
@@ -335,7 +361,8 @@ namespace meshtie
     bool triples = true;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       for (unsigned int k = 0; k < nodal_data[b].components.size(); ++k)
-        triples = triples && (dof_map.first_owned(b) + k) % 3 == nodal_data[b].components[k];
+        triples = triples && (dof_map.first_owned(b) + k) % 3 ==
+                               nodal_data[b].components[k];
     if (Utilities::MPI::logical_or(!triples, comm))
       return;
     // the prescribed values of single components (the owned plain lines)
@@ -378,8 +405,8 @@ namespace meshtie
         double b = line.inhomogeneity - translation[line.index % 3];
         for (const auto &e : line.entries)
           b += e.second * translation[e.first % 3];
-        constraints.set_inhomogeneity(line.index,
-                                      std::abs(b) <= 1e-12 * translation.norm() ? 0. : b);
+        constraints.set_inhomogeneity(
+          line.index, std::abs(b) <= 1e-12 * translation.norm() ? 0. : b);
       }
   }
 

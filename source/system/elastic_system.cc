@@ -1,8 +1,12 @@
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/dofs/dof_tools.h>
+
 #include <deal.II/fe/fe_dgp.h>
 #include <deal.II/fe/fe_values.h>
+
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
+
 #include <deal.II/numerics/vector_tools.h>
 
 #include <meshtie/base/exceptions.h>
@@ -53,7 +57,8 @@ namespace meshtie
       if (body.material.mixed())
         {
           // the pressure basis P_{p-1} at the quadrature points
-          pressure_fe = std::make_unique<FE_DGP<3>>(body.parameters.fe_degree - 1);
+          pressure_fe =
+            std::make_unique<FE_DGP<3>>(body.parameters.fe_degree - 1);
           const auto &q = fe_values.get_quadrature();
           pressure_values.reinit(pressure_fe->n_dofs_per_cell(), q.size());
           for (unsigned int a = 0; a < pressure_fe->n_dofs_per_cell(); ++a)
@@ -68,7 +73,8 @@ namespace meshtie
     void
     dilatation_blocks(CellDilatation &out)
     {
-      const unsigned int np = pressure_values.m(), nq = fe_values.n_quadrature_points,
+      const unsigned int np = pressure_values.m(),
+                         nq = fe_values.n_quadrature_points,
                          n  = component.size();
       out.m.reinit(np, np);
       out.b.reinit(np, n);
@@ -81,13 +87,17 @@ namespace meshtie
               for (unsigned int c = 0; c < np; ++c)
                 out.m(a, c) += qa * pressure_values(c, q);
               for (unsigned int i = 0; i < n; ++i)
-                out.b(a, i) += qa * fe_values.shape_grad(base[i], q)[component[i]];
+                out.b(a, i) +=
+                  qa * fe_values.shape_grad(base[i], q)[component[i]];
             }
         }
     }
-    /** c = M^-1 B u: the coefficients of the projected dilatation of @p u on the cell. */
+    /** c = M^-1 B u: the coefficients of the projected dilatation of @p u on
+     * the cell. */
     void
-    project_dilatation(const CellDilatation &blocks, const Vector<double> &u, Vector<double> &c)
+    project_dilatation(const CellDilatation &blocks,
+                       const Vector<double> &u,
+                       Vector<double>       &c)
     {
       Vector<double> bu(blocks.m.m());
       blocks.b.vmult(bu, u);
@@ -96,12 +106,13 @@ namespace meshtie
       c.reinit(bu.size());
       inverse_mass.vmult(c, bu);
     }
-    FEValues<3>               fe_values;
-    FEFaceValues<3>           fe_face_values;
-    std::vector<unsigned int> component, base;
-    FullMatrix<double>        d, g;
+    FEValues<3>                 fe_values;
+    FEFaceValues<3>             fe_face_values;
+    std::vector<unsigned int>   component, base;
+    FullMatrix<double>          d, g;
     std::vector<Vector<double>> load_values;
-    /** Mixed formulation: the pressure element and its values at the quadrature points. */
+    /** Mixed formulation: the pressure element and its values at the quadrature
+     * points. */
     std::unique_ptr<FE_DGP<3>> pressure_fe;
     FullMatrix<double>         pressure_values;
     CellDilatation             blocks;
@@ -116,7 +127,7 @@ namespace meshtie
   }
 
   ElasticSystem::ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies_,
-                               const Tensor<1, 3> &                gravity_,
+                               const Tensor<1, 3>                 &gravity_,
                                const MPI_Comm                      comm_)
     : bodies(bodies_)
     , gravity(gravity_)
@@ -125,27 +136,31 @@ namespace meshtie
     loads.resize(bodies.size());
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-
         const BodyParameters &bp = bodies[b]->parameters;
-        BodyLoads &           l  = loads[b];
+        BodyLoads            &l  = loads[b];
         if (!is_zero_expression(bp.body_force))
           l.body_force = make_function(bp.body_force, 3);
         l.gravity_force = bodies[b]->material.density * gravity;
         for (const auto &bc : bp.boundary_conditions)
           {
-            // a total force: the uniform traction F / area of all the condition's faces
+            // a total force: the uniform traction F / area of all the
+            // condition's faces
             std::string force_traction;
             if (bc.type == BoundaryConditionParameters::Type::force)
               {
-                const double area = bodies[b]->boundary_area(bc.boundary_ids, comm);
-                MESHTIE_REQUIRE(area > 0,
-                                "Body '" + bp.name + "', subsection 'Boundary condition " +
-                                  bc.name + "': its 'Boundary ids' have no faces on the "
-                                  "body's boundary, so the total 'Force' cannot be spread "
-                                  "over them. Check the ids or names.");
+                const double area =
+                  bodies[b]->boundary_area(bc.boundary_ids, comm);
+                MESHTIE_REQUIRE(
+                  area > 0,
+                  "Body '" + bp.name + "', subsection 'Boundary condition " +
+                    bc.name +
+                    "': its 'Boundary ids' have no faces on the "
+                    "body's boundary, so the total 'Force' cannot be spread "
+                    "over them. Check the ids or names.");
                 std::ostringstream t;
                 t.precision(17);
-                t << bc.force[0] / area << "; " << bc.force[1] / area << "; " << bc.force[2] / area;
+                t << bc.force[0] / area << "; " << bc.force[1] / area << "; "
+                  << bc.force[2] / area;
                 force_traction = t.str();
               }
             for (const auto id : bc.boundary_ids)
@@ -203,13 +218,13 @@ namespace meshtie
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
         const Body &body = *bodies[b];
-        NodalData & nd   = nodal_data[b];
+        NodalData  &nd   = nodal_data[b];
         const auto  n    = body.locally_owned_dofs.n_elements();
         nd.points.resize(n);
         nd.components.resize(n);
         if (n == 0)
           continue;
-        const auto first = body.locally_owned_dofs.nth_index_in_set(0);
+        const auto  first = body.locally_owned_dofs.nth_index_in_set(0);
         FEValues<3> fe_values(body.mapping(),
                               body.fe,
                               Quadrature<3>(body.fe.get_unit_support_points()),
@@ -223,7 +238,8 @@ namespace meshtie
               for (unsigned int i = 0; i < indices.size(); ++i)
                 if (body.locally_owned_dofs.is_element(indices[i]))
                   {
-                    nd.points[indices[i] - first] = fe_values.quadrature_point(i);
+                    nd.points[indices[i] - first] =
+                      fe_values.quadrature_point(i);
                     nd.components[indices[i] - first] =
                       body.fe.system_to_component_index(i).first;
                   }
@@ -240,7 +256,7 @@ namespace meshtie
                                          comm);
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &                         body = *bodies[b];
+        const Body                          &body = *bodies[b];
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -256,19 +272,20 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::cell_matrix_and_rhs(const Body &                               body,
-                                     const DoFHandler<3>::active_cell_iterator &cell,
-                                     FullMatrix<double> &                       k,
-                                     Vector<double> &                           f,
-                                     const bool want_matrix,
-                                     CellDilatation *split) const
+  ElasticSystem::cell_matrix_and_rhs(
+    const Body                                &body,
+    const DoFHandler<3>::active_cell_iterator &cell,
+    FullMatrix<double>                        &k,
+    Vector<double>                            &f,
+    const bool                                 want_matrix,
+    CellDilatation                            *split) const
   {
     AssemblyScratch &s = *scratch[body.index];
 
-    const BodyLoads &  l  = loads[body.index];
+    const BodyLoads   &l  = loads[body.index];
     const unsigned int n  = body.fe.n_dofs_per_cell();
     const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
-    FEValues<3> &      fv = s.fe_values;
+    FEValues<3>       &fv = s.fe_values;
     fv.reinit(typename Triangulation<3>::cell_iterator(cell));
     const unsigned int nq = fv.n_quadrature_points;
 
@@ -292,15 +309,16 @@ namespace meshtie
         s.d.Tmmult(s.g, s.d);
         // the mixed formulation: lambda acts on the projected dilatation only
         const bool   mixed  = s.pressure_fe != nullptr;
-        const double lambda = mixed ? 0. : body.material.lambda(), mu = body.material.mu();
+        const double lambda = mixed ? 0. : body.material.lambda(),
+                     mu     = body.material.mu();
         for (unsigned int i = 0; i < n; ++i)
           {
             const unsigned int ci = s.component[i], ki = s.base[i];
             for (unsigned int j = 0; j < n; ++j)
               {
                 const unsigned int cj = s.component[j], kj = s.base[j];
-                double             v  = lambda * s.g(ci * ns + ki, cj * ns + kj) +
-                          mu * s.g(cj * ns + ki, ci * ns + kj);
+                double v = lambda * s.g(ci * ns + ki, cj * ns + kj) +
+                           mu * s.g(cj * ns + ki, ci * ns + kj);
                 if (ci == cj)
                   v += mu * (s.g(ki, kj) + s.g(ns + ki, ns + kj) +
                              s.g(2 * ns + ki, 2 * ns + kj));
@@ -330,7 +348,8 @@ namespace meshtie
       {
         s.load_values.resize(nq, Vector<double>(3));
         if (l.body_force)
-          l.body_force->vector_value_list(fv.get_quadrature_points(), s.load_values);
+          l.body_force->vector_value_list(fv.get_quadrature_points(),
+                                          s.load_values);
         else
           for (auto &v : s.load_values)
             v = 0;
@@ -395,14 +414,15 @@ namespace meshtie
     std::vector<types::global_dof_index> indices;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &body  = *bodies[b];
-        const bool  split = pressure && mixed(b);
-        const unsigned int n = body.fe.n_dofs_per_cell();
+        const Body        &body  = *bodies[b];
+        const bool         split = pressure && mixed(b);
+        const unsigned int n     = body.fe.n_dofs_per_cell();
         indices.resize(n);
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
-              cell_matrix_and_rhs(body, cell, k, f, true, split ? &blocks : nullptr);
+              cell_matrix_and_rhs(
+                body, cell, k, f, true, split ? &blocks : nullptr);
               cell->get_dof_indices(indices);
               dof_map.to_global(b, indices);
               if (split)
@@ -414,8 +434,9 @@ namespace meshtie
                   for (unsigned int i = 0; i < n; ++i)
                     if (constraints.is_inhomogeneously_constrained(indices[i]))
                       {
-                        prescribed[i] = constraints.get_inhomogeneity(indices[i]);
-                        any           = true;
+                        prescribed[i] =
+                          constraints.get_inhomogeneity(indices[i]);
+                        any = true;
                       }
                   if (any)
                     {
@@ -424,9 +445,11 @@ namespace meshtie
                       blocks.b.Tvmult(share, c);
                       f.add(-body.material.lambda(), share);
                     }
-                  pressure->add_cell(b, cell->active_cell_index(), blocks.m, blocks.b, indices);
+                  pressure->add_cell(
+                    b, cell->active_cell_index(), blocks.m, blocks.b, indices);
                 }
-              constraints.distribute_local_to_global(k, f, indices, matrix, rhs);
+              constraints.distribute_local_to_global(
+                k, f, indices, matrix, rhs);
             }
       }
     matrix.compress(VectorOperation::add);
@@ -458,10 +481,11 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::cell_dilatation(const Body &                               body,
-                                 const DoFHandler<3>::active_cell_iterator &cell,
-                                 const Vector<double> &                     u_local,
-                                 Vector<double> &                           c) const
+  ElasticSystem::cell_dilatation(
+    const Body                                &body,
+    const DoFHandler<3>::active_cell_iterator &cell,
+    const Vector<double>                      &u_local,
+    Vector<double>                            &c) const
   {
     AssemblyScratch &s = *scratch[body.index];
     Assert(s.pressure_fe, ExcInternalError());
@@ -471,7 +495,9 @@ namespace meshtie
   }
 
   double
-  ElasticSystem::dilatation_value(const Body &body, const Vector<double> &c, const Point<3> &unit) const
+  ElasticSystem::dilatation_value(const Body           &body,
+                                  const Vector<double> &c,
+                                  const Point<3>       &unit) const
   {
     const AssemblyScratch &s = *scratch[body.index];
     double                 v = 0;
@@ -494,18 +520,19 @@ namespace meshtie
         const Body &body = *bodies[b];
         indices.resize(body.fe.n_dofs_per_cell());
         // only cells with loads contribute (no FEValues for the others)
-        const BodyLoads &l = loads[b];
+        const BodyLoads &l      = loads[b];
         const bool volume_loads = l.body_force || l.gravity_force.norm() > 0;
-        const auto loaded = [&](const DoFHandler<3>::active_cell_iterator &cell) {
-          if (volume_loads)
-            return true;
-          for (const auto face : cell->face_indices())
-            if (cell->face(face)->at_boundary() &&
-                (l.traction.count(cell->face(face)->boundary_id()) > 0 ||
-                 l.pressure.count(cell->face(face)->boundary_id()) > 0))
+        const auto loaded =
+          [&](const DoFHandler<3>::active_cell_iterator &cell) {
+            if (volume_loads)
               return true;
-          return false;
-        };
+            for (const auto face : cell->face_indices())
+              if (cell->face(face)->at_boundary() &&
+                  (l.traction.count(cell->face(face)->boundary_id()) > 0 ||
+                   l.pressure.count(cell->face(face)->boundary_id()) > 0))
+                return true;
+            return false;
+          };
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned() && loaded(cell))
             {
@@ -521,7 +548,8 @@ namespace meshtie
   }
 
   void
-  ElasticSystem::assemble_mass(const bool lumped, TrilinosWrappers::SparseMatrix &mass) const
+  ElasticSystem::assemble_mass(const bool                      lumped,
+                               TrilinosWrappers::SparseMatrix &mass) const
   {
     mass.reinit(matrix);
     mass = 0;
@@ -529,13 +557,16 @@ namespace meshtie
     std::vector<types::global_dof_index> indices;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &       body = *bodies[b];
-        const unsigned int p    = body.parameters.fe_degree;
+        const Body         &body = *bodies[b];
+        const unsigned int  p    = body.parameters.fe_degree;
         const Quadrature<3> q    = mass_quadrature(p, lumped);
-        FEValues<3> fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
-        const unsigned int n  = body.fe.n_dofs_per_cell();
-        const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
-        const double       rho = body.material.density;
+        FEValues<3>         fv(body.mapping(),
+                       body.scalar_fe,
+                       q,
+                       update_values | update_JxW_values);
+        const unsigned int  n   = body.fe.n_dofs_per_cell();
+        const unsigned int  ns  = body.scalar_fe.n_dofs_per_cell();
+        const double        rho = body.material.density;
         m.reinit(n, n);
         scalar.reinit(ns, ns);
         indices.resize(n);
@@ -555,11 +586,12 @@ namespace meshtie
                   }
               for (unsigned int i = 0; i < n; ++i)
                 for (unsigned int j = 0; j < n; ++j)
-                  m(i, j) = body.fe.system_to_component_index(i).first ==
-                                body.fe.system_to_component_index(j).first ?
-                              scalar(body.fe.system_to_component_index(i).second,
-                                     body.fe.system_to_component_index(j).second) :
-                              0.;
+                  m(i, j) =
+                    body.fe.system_to_component_index(i).first ==
+                        body.fe.system_to_component_index(j).first ?
+                      scalar(body.fe.system_to_component_index(i).second,
+                             body.fe.system_to_component_index(j).second) :
+                      0.;
               cell->get_dof_indices(indices);
               dof_map.to_global(b, indices);
               constraints.distribute_local_to_global(m, indices, mass);
@@ -574,14 +606,14 @@ namespace meshtie
 
   void
   ElasticSystem::extract_body_vector(
-    const TrilinosWrappers::MPI::Vector &       global,
+    const TrilinosWrappers::MPI::Vector        &global,
     const unsigned int                          b,
     LinearAlgebra::distributed::Vector<double> &v) const
   {
     const Body &body = *bodies[b];
     v.reinit(body.locally_owned_dofs, body.locally_relevant_dofs, comm);
-    const auto first_global = dof_map.first_owned(b);
-    unsigned int j = 0;
+    const auto   first_global = dof_map.first_owned(b);
+    unsigned int j            = 0;
     for (const auto i : body.locally_owned_dofs)
       v(i) = global(first_global + j++);
     v.update_ghost_values();

@@ -1,6 +1,8 @@
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_tools.h>
 #include <deal.II/fe/fe_values.h>
+
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <meshtie/system/low_order_refined.h>
@@ -20,10 +22,11 @@ namespace meshtie
     trilinear_stiffness(const std::array<Point<3>, 8> &x,
                         const double                   lambda,
                         const double                   mu,
-                        FullMatrix<double> &           k)
+                        FullMatrix<double>            &k)
     {
-      k = 0;
-      const double g[2] = {0.5 - 0.5 / std::sqrt(3.), 0.5 + 0.5 / std::sqrt(3.)};
+      k                 = 0;
+      const double g[2] = {0.5 - 0.5 / std::sqrt(3.),
+                           0.5 + 0.5 / std::sqrt(3.)};
       for (unsigned int q = 0; q < 8; ++q)
         {
           const double xi[3] = {g[q & 1], g[(q >> 1) & 1], g[(q >> 2) & 1]};
@@ -60,8 +63,10 @@ namespace meshtie
                 for (unsigned int a = 0; a < 3; ++a)
                   for (unsigned int b = 0; b < 3; ++b)
                     {
-                      // a(u, v) = lambda div u div v + mu (grad u : grad v + grad u : grad v^T)
-                      double v = lambda * grad[i][a] * grad[j][b] + mu * grad[i][b] * grad[j][a];
+                      // a(u, v) = lambda div u div v + mu (grad u : grad v +
+                      // grad u : grad v^T)
+                      double v = lambda * grad[i][a] * grad[j][b] +
+                                 mu * grad[i][b] * grad[j][a];
                       if (a == b)
                         v += mu * gg;
                       k(3 * i + a, 3 * j + b) += w * v;
@@ -70,24 +75,29 @@ namespace meshtie
         }
     }
 
-    /** Visit every sub-cell of every owned cell: f(body, cell DoFs (3 per vertex), corners). */
+    /** Visit every sub-cell of every owned cell: f(body, cell DoFs (3 per
+     * vertex), corners). */
     template <class F>
     void
-    for_each_sub_cell(const ElasticSystem &system, const bool want_points, const F &f)
+    for_each_sub_cell(const ElasticSystem &system,
+                      const bool           want_points,
+                      const F             &f)
     {
       std::vector<types::global_dof_index> sub(24);
       std::array<Point<3>, 8>              corners;
       for (unsigned int b = 0; b < system.bodies.size(); ++b)
         {
-          const Body &       body = *system.bodies[b];
-          const unsigned int p    = body.parameters.fe_degree;
+          const Body                     &body = *system.bodies[b];
+          const unsigned int              p    = body.parameters.fe_degree;
           const std::vector<unsigned int> lex =
             FETools::lexicographic_to_hierarchic_numbering<3>(p);
-          FEValues<3> fv(body.mapping(),
+          FEValues<3>                          fv(body.mapping(),
                          body.scalar_fe,
-                         Quadrature<3>(body.scalar_fe.get_unit_support_points()),
+                         Quadrature<3>(
+                           body.scalar_fe.get_unit_support_points()),
                          update_quadrature_points);
-          std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+          std::vector<types::global_dof_index> indices(
+            body.fe.n_dofs_per_cell());
           for (const auto &cell : body.dof_handler.active_cell_iterators())
             if (cell->is_locally_owned())
               {
@@ -102,10 +112,13 @@ namespace meshtie
                         for (unsigned int v = 0; v < 8; ++v)
                           {
                             const unsigned int node =
-                              lex[(i + (v & 1)) + (p + 1) * ((j + ((v >> 1) & 1)) +
-                                                             (p + 1) * (k + ((v >> 2) & 1)))];
+                              lex[(i + (v & 1)) +
+                                  (p + 1) * ((j + ((v >> 1) & 1)) +
+                                             (p + 1) * (k + ((v >> 2) & 1)))];
                             for (unsigned int c = 0; c < 3; ++c)
-                              sub[3 * v + c] = indices[body.fe.component_to_system_index(c, node)];
+                              sub[3 * v + c] =
+                                indices[body.fe.component_to_system_index(
+                                  c, node)];
                             if (want_points)
                               corners[v] = fv.quadrature_point(node);
                           }
@@ -117,7 +130,8 @@ namespace meshtie
   } // namespace
 
   void
-  assemble_low_order_refined(const ElasticSystem &system, TrilinosWrappers::SparseMatrix &lor)
+  assemble_low_order_refined(const ElasticSystem            &system,
+                             TrilinosWrappers::SparseMatrix &lor)
   {
     TrilinosWrappers::SparsityPattern sp(system.dof_map.locally_owned,
                                          system.dof_map.locally_owned,
@@ -125,22 +139,29 @@ namespace meshtie
                                          system.comm);
     for_each_sub_cell(system,
                       false,
-                      [&](const Body &, const std::vector<types::global_dof_index> &sub, const auto &) {
-                        system.constraints.add_entries_local_to_global(sub, sp, false);
+                      [&](const Body &,
+                          const std::vector<types::global_dof_index> &sub,
+                          const auto &) {
+                        system.constraints.add_entries_local_to_global(sub,
+                                                                       sp,
+                                                                       false);
                       });
     sp.compress();
     lor.reinit(sp);
     FullMatrix<double> k(24, 24);
-    for_each_sub_cell(system,
-                      true,
-                      [&](const Body &body, const std::vector<types::global_dof_index> &sub,
-                          const std::array<Point<3>, 8> &corners) {
-                        // the shear part A of a mixed body in the saddle-point solve
-                        const double lambda =
-                          system.pressure && body.material.mixed() ? 0. : body.material.lambda();
-                        trilinear_stiffness(corners, lambda, body.material.mu(), k);
-                        system.constraints.distribute_local_to_global(k, sub, lor);
-                      });
+    for_each_sub_cell(
+      system,
+      true,
+      [&](const Body                                 &body,
+          const std::vector<types::global_dof_index> &sub,
+          const std::array<Point<3>, 8>              &corners) {
+        // the shear part A of a mixed body in the saddle-point solve
+        const double lambda = system.pressure && body.material.mixed() ?
+                                0. :
+                                body.material.lambda();
+        trilinear_stiffness(corners, lambda, body.material.mu(), k);
+        system.constraints.distribute_local_to_global(k, sub, lor);
+      });
     lor.compress(VectorOperation::add);
   }
 } // namespace meshtie

@@ -1,5 +1,7 @@
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_values.h>
+
 #include <deal.II/matrix_free/fe_evaluation.h>
 #include <deal.II/matrix_free/matrix_free.h>
 
@@ -20,8 +22,8 @@ namespace meshtie
      */
     template <int degree>
     void
-    elastic_cell_loop(const MatrixFree<3, double> &                     mf,
-                      LinearAlgebra::distributed::Vector<double> &      dst,
+    elastic_cell_loop(const MatrixFree<3, double>                      &mf,
+                      LinearAlgebra::distributed::Vector<double>       &dst,
                       const LinearAlgebra::distributed::Vector<double> &src,
                       const double                                      lambda,
                       const double                                      mu,
@@ -33,10 +35,11 @@ namespace meshtie
         (rho_m != 0 ? EvaluationFlags::values : EvaluationFlags::nothing);
       mf.template cell_loop<LinearAlgebra::distributed::Vector<double>,
                             LinearAlgebra::distributed::Vector<double>>(
-        [lambda, mu, k, rho_m, flags](const MatrixFree<3, double> &                     data,
-                                      LinearAlgebra::distributed::Vector<double> &      out,
-                                      const LinearAlgebra::distributed::Vector<double> &in,
-                                      const std::pair<unsigned int, unsigned int> &     range) {
+        [lambda, mu, k, rho_m, flags](
+          const MatrixFree<3, double>                      &data,
+          LinearAlgebra::distributed::Vector<double>       &out,
+          const LinearAlgebra::distributed::Vector<double> &in,
+          const std::pair<unsigned int, unsigned int>      &range) {
           FEEvaluation<3, degree, degree + 1, 3, double> phi(data);
           for (unsigned int cell = range.first; cell < range.second; ++cell)
             {
@@ -48,7 +51,8 @@ namespace meshtie
                     {
                       SymmetricTensor<2, 3, VectorizedArray<double>> s =
                         phi.get_symmetric_gradient(q);
-                      const VectorizedArray<double> l_tr = (k * lambda) * trace(s);
+                      const VectorizedArray<double> l_tr =
+                        (k * lambda) * trace(s);
                       s *= 2. * k * mu;
                       for (unsigned int d = 0; d < 3; ++d)
                         s[d][d] += l_tr;
@@ -67,7 +71,7 @@ namespace meshtie
 
     void
     copy_owned(LinearAlgebra::distributed::Vector<double> &dst,
-               const TrilinosWrappers::MPI::Vector &       src)
+               const TrilinosWrappers::MPI::Vector        &src)
     {
       const unsigned int n = dst.locally_owned_size();
       if (n > 0)
@@ -75,7 +79,7 @@ namespace meshtie
     }
 
     void
-    copy_owned(TrilinosWrappers::MPI::Vector &                   dst,
+    copy_owned(TrilinosWrappers::MPI::Vector                    &dst,
                const LinearAlgebra::distributed::Vector<double> &src)
     {
       const unsigned int n = src.locally_owned_size();
@@ -84,11 +88,14 @@ namespace meshtie
     }
   } // namespace
 
-  MatrixFreeElasticOperator::MatrixFreeElasticOperator(const ElasticSystem &system_)
+  MatrixFreeElasticOperator::MatrixFreeElasticOperator(
+    const ElasticSystem &system_)
     : system(system_)
   {
     const auto &bodies = system.bodies;
-    global_src.reinit(system.dof_map.locally_owned, system.relevant_dofs, system.comm);
+    global_src.reinit(system.dof_map.locally_owned,
+                      system.relevant_dofs,
+                      system.comm);
     global_dst.reinit(global_src);
     const auto &partitioner = *global_src.get_partitioner();
 
@@ -100,26 +107,35 @@ namespace meshtie
     const AffineConstraints<double> no_constraints;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
-        const Body &       body = *bodies[b];
+        const Body        &body = *bodies[b];
         const unsigned int p    = body.parameters.fe_degree;
         MESHTIE_REQUIRE(p >= 1 && p <= 8,
-                        "Body '" + body.parameters.name + "': the matrix-free operator "
-                        "is built for polynomial degrees 1 to 8, not " + std::to_string(p) + ".");
+                        "Body '" + body.parameters.name +
+                          "': the matrix-free operator "
+                          "is built for polynomial degrees 1 to 8, not " +
+                          std::to_string(p) + ".");
         typename MatrixFree<3, double>::AdditionalData data;
-        data.tasks_parallel_scheme = MatrixFree<3, double>::AdditionalData::none;
-        data.mapping_update_flags  = update_gradients | update_JxW_values;
-        matrix_free[b]             = std::make_unique<MatrixFree<3, double>>();
-        matrix_free[b]->reinit(body.mapping(), body.dof_handler, no_constraints, QGauss<1>(p + 1), data);
+        data.tasks_parallel_scheme =
+          MatrixFree<3, double>::AdditionalData::none;
+        data.mapping_update_flags = update_gradients | update_JxW_values;
+        matrix_free[b]            = std::make_unique<MatrixFree<3, double>>();
+        matrix_free[b]->reinit(body.mapping(),
+                               body.dof_handler,
+                               no_constraints,
+                               QGauss<1>(p + 1),
+                               data);
         matrix_free[b]->initialize_dof_vector(body_src[b]);
         matrix_free[b]->initialize_dof_vector(body_dst[b]);
 
         const auto &bp = *body_src[b].get_partitioner();
         body_owned[b]  = bp.locally_owned_size();
-        body_to_global[b].resize(bp.locally_owned_size() + bp.n_ghost_indices());
+        body_to_global[b].resize(bp.locally_owned_size() +
+                                 bp.n_ghost_indices());
         for (unsigned int k = 0; k < body_to_global[b].size(); ++k)
           {
             const auto g = system.dof_map.to_global(b, bp.local_to_global(k));
-            AssertThrow(partitioner.in_local_range(g) || partitioner.is_ghost_entry(g),
+            AssertThrow(partitioner.in_local_range(g) ||
+                          partitioner.is_ghost_entry(g),
                         ExcInternalError());
             body_to_global[b][k] = partitioner.global_to_local(g);
           }
@@ -130,13 +146,17 @@ namespace meshtie
     line_start.push_back(0);
     for (const auto &line : system.constraints.get_lines())
       {
-        if (!(partitioner.in_local_range(line.index) || partitioner.is_ghost_entry(line.index)))
+        if (!(partitioner.in_local_range(line.index) ||
+              partitioner.is_ghost_entry(line.index)))
           continue;
         line_row.push_back(partitioner.global_to_local(line.index));
         for (const auto &e : line.entries)
           {
-            AssertThrow(partitioner.in_local_range(e.first) || partitioner.is_ghost_entry(e.first),
-                        ExcMessage("a master DoF of a constraint is not locally relevant"));
+            AssertThrow(
+              partitioner.in_local_range(e.first) ||
+                partitioner.is_ghost_entry(e.first),
+              ExcMessage(
+                "a master DoF of a constraint is not locally relevant"));
             entry_column.push_back(partitioner.global_to_local(e.first));
             entry_value.push_back(e.second);
           }
@@ -154,34 +174,39 @@ namespace meshtie
   MatrixFreeElasticOperator::~MatrixFreeElasticOperator() = default;
 
   void
-  MatrixFreeElasticOperator::set_constrained_diagonal(const TrilinosWrappers::SparseMatrix &matrix)
+  MatrixFreeElasticOperator::set_constrained_diagonal(
+    const TrilinosWrappers::SparseMatrix &matrix)
   {
     const auto first = system.dof_map.locally_owned.nth_index_in_set(0);
     for (unsigned int k = 0; k < owned_constrained.size(); ++k)
-      constrained_diagonal[k] = matrix.diag_element(first + owned_constrained[k]);
+      constrained_diagonal[k] =
+        matrix.diag_element(first + owned_constrained[k]);
   }
 
   void
   MatrixFreeElasticOperator::set_constrained_diagonal(const Vector &diagonal)
   {
     for (unsigned int k = 0; k < owned_constrained.size(); ++k)
-      constrained_diagonal[k] = diagonal.trilinos_vector()[0][owned_constrained[k]];
+      constrained_diagonal[k] =
+        diagonal.trilinos_vector()[0][owned_constrained[k]];
   }
 
   void
-  MatrixFreeElasticOperator::apply_body(const unsigned int b, const double k, const double m) const
+  MatrixFreeElasticOperator::apply_body(const unsigned int b,
+                                        const double       k,
+                                        const double       m) const
   {
-    const Body & body   = *system.bodies[b];
+    const Body  &body   = *system.bodies[b];
     const double lambda = body.material.lambda(), mu = body.material.mu();
     // the consistent mass in the cell loop (the lumped one is diagonal)
     const double rho_m = lumped ? 0. : m * body.material.density;
-    auto &       src    = gather_body(b);
-    auto &       dst    = body_dst[b];
+    auto        &src   = gather_body(b);
+    auto        &dst   = body_dst[b];
     switch (body.parameters.fe_degree)
       {
-#define MESHTIE_CELL_LOOP(P)                                                        \
-  case P:                                                                           \
-    elastic_cell_loop<P>(*matrix_free[b], dst, src, lambda, mu, k, rho_m);          \
+#define MESHTIE_CELL_LOOP(P)                                               \
+  case P:                                                                  \
+    elastic_cell_loop<P>(*matrix_free[b], dst, src, lambda, mu, k, rho_m); \
     break;
         MESHTIE_CELL_LOOP(1)
         MESHTIE_CELL_LOOP(2)
@@ -192,7 +217,8 @@ namespace meshtie
         MESHTIE_CELL_LOOP(7)
         MESHTIE_CELL_LOOP(8)
 #undef MESHTIE_CELL_LOOP
-        default: AssertThrow(false, ExcInternalError());
+        default:
+          AssertThrow(false, ExcInternalError());
       }
     scatter_body(b);
   }
@@ -214,11 +240,13 @@ namespace meshtie
   MatrixFreeElasticOperator::scatter_body(const unsigned int b) const
   {
     for (unsigned int i = 0; i < body_owned[b]; ++i)
-      global_dst.local_element(body_to_global[b][i]) += body_dst[b].local_element(i);
+      global_dst.local_element(body_to_global[b][i]) +=
+        body_dst[b].local_element(i);
   }
 
   void
-  MatrixFreeElasticOperator::apply_and_condense(const double k, const double m) const
+  MatrixFreeElasticOperator::apply_and_condense(const double k,
+                                                const double m) const
   {
     global_dst = 0.;
     global_dst.zero_out_ghost_values();
@@ -229,7 +257,8 @@ namespace meshtie
     const unsigned int n_owned = global_dst.locally_owned_size();
     if (m != 0 && lumped)
       for (unsigned int i = 0; i < n_owned; ++i)
-        global_dst.local_element(i) += m * mass_diag.local_element(i) * global_src.local_element(i);
+        global_dst.local_element(i) +=
+          m * mass_diag.local_element(i) * global_src.local_element(i);
     // condense: the owner of a constrained row holds its complete value and
     // adds it to the row's masters (owned or ghost) with the line's weights
     for (unsigned int l = 0; l < line_row.size(); ++l)
@@ -271,7 +300,9 @@ namespace meshtie
   }
 
   void
-  MatrixFreeElasticOperator::apply_cellwise(Vector &y, const Vector &x, const BodyKernel &kernel) const
+  MatrixFreeElasticOperator::apply_cellwise(Vector           &y,
+                                            const Vector     &x,
+                                            const BodyKernel &kernel) const
   {
     copy_owned(global_src, x);
     global_src.update_ghost_values();
@@ -295,7 +326,8 @@ namespace meshtie
   void
   MatrixFreeElasticOperator::vmult_mass(Vector &y, const Vector &x) const
   {
-    AssertThrow(mass_diag.size() > 0, ExcMessage("vmult_mass() before set_mass()"));
+    AssertThrow(mass_diag.size() > 0,
+                ExcMessage("vmult_mass() before set_mass()"));
     distribute(x);
     apply_and_condense(0., 1.);
     for (const auto k : owned_constrained)
@@ -314,12 +346,15 @@ namespace meshtie
     std::vector<types::global_dof_index> indices;
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const Body &       body = *system.bodies[b];
-        const unsigned int p    = body.parameters.fe_degree;
+        const Body         &body = *system.bodies[b];
+        const unsigned int  p    = body.parameters.fe_degree;
         const Quadrature<3> q    = mass_quadrature(p, lumped);
-        FEValues<3>        fv(body.mapping(), body.scalar_fe, q, update_values | update_JxW_values);
-        const unsigned int ns  = body.scalar_fe.n_dofs_per_cell();
-        const double       rho = body.material.density;
+        FEValues<3>         fv(body.mapping(),
+                       body.scalar_fe,
+                       q,
+                       update_values | update_JxW_values);
+        const unsigned int  ns  = body.scalar_fe.n_dofs_per_cell();
+        const double        rho = body.material.density;
         std::vector<double> m(ns);
         indices.resize(body.fe.n_dofs_per_cell());
         for (const auto &cell : body.dof_handler.active_cell_iterators())
@@ -330,12 +365,14 @@ namespace meshtie
                 {
                   m[i] = 0;
                   for (unsigned int qp = 0; qp < fv.n_quadrature_points; ++qp)
-                    m[i] += rho * fv.shape_value(i, qp) * fv.shape_value(i, qp) * fv.JxW(qp);
+                    m[i] += rho * fv.shape_value(i, qp) *
+                            fv.shape_value(i, qp) * fv.JxW(qp);
                 }
               cell->get_dof_indices(indices);
               system.dof_map.to_global(b, indices);
               for (unsigned int i = 0; i < indices.size(); ++i)
-                mass_diag(indices[i]) += m[body.fe.system_to_component_index(i).second];
+                mass_diag(indices[i]) +=
+                  m[body.fe.system_to_component_index(i).second];
             }
       }
     mass_diag.compress(VectorOperation::add);
@@ -347,7 +384,7 @@ namespace meshtie
   {
     // u_0: zero at free DoFs, the inhomogeneity at constrained ones
     global_src = 0.;
-    bool any = false;
+    bool any   = false;
     for (unsigned int l = 0; l < line_row.size(); ++l)
       {
         global_src.local_element(line_row[l]) = line_inhomogeneity[l];
@@ -367,7 +404,8 @@ namespace meshtie
   MatrixFreeElasticOperator::set_constrained_rows(Vector &rhs) const
   {
     for (unsigned int k = 0; k < owned_constrained.size(); ++k)
-      rhs.trilinos_vector()[0][owned_constrained[k]] = constrained_diagonal[k] * owned_inhomogeneity[k];
+      rhs.trilinos_vector()[0][owned_constrained[k]] =
+        constrained_diagonal[k] * owned_inhomogeneity[k];
   }
 
   double
@@ -383,14 +421,19 @@ namespace meshtie
   std::size_t
   MatrixFreeElasticOperator::memory_consumption() const
   {
-    std::size_t bytes = global_src.memory_consumption() + global_dst.memory_consumption() +
-                        (mass_diag.size() > 0 ? mass_diag.memory_consumption() : 0);
+    std::size_t bytes =
+      global_src.memory_consumption() + global_dst.memory_consumption() +
+      (mass_diag.size() > 0 ? mass_diag.memory_consumption() : 0);
     for (unsigned int b = 0; b < matrix_free.size(); ++b)
-      bytes += matrix_free[b]->memory_consumption() + body_src[b].memory_consumption() +
-               body_dst[b].memory_consumption() + body_to_global[b].size() * sizeof(unsigned int);
+      bytes += matrix_free[b]->memory_consumption() +
+               body_src[b].memory_consumption() +
+               body_dst[b].memory_consumption() +
+               body_to_global[b].size() * sizeof(unsigned int);
     bytes += (line_row.size() + line_start.size() + entry_column.size() +
-              owned_constrained.size()) * sizeof(unsigned int) +
-             (entry_value.size() + line_inhomogeneity.size() + constrained_diagonal.size()) *
+              owned_constrained.size()) *
+               sizeof(unsigned int) +
+             (entry_value.size() + line_inhomogeneity.size() +
+              constrained_diagonal.size()) *
                sizeof(double);
     return bytes;
   }

@@ -1,4 +1,5 @@
 #include <deal.II/base/mpi.h>
+
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
@@ -10,7 +11,7 @@ namespace meshtie
   PressureBlocks::PressureBlocks(const ElasticSystem &system_)
     : system(system_)
   {
-    const auto & bodies  = system.bodies;
+    const auto  &bodies  = system.bodies;
     unsigned int n_local = 0;
     std::size_t  offset  = 0;
     cell_of.resize(bodies.size());
@@ -18,10 +19,11 @@ namespace meshtie
       {
         if (!system.mixed(b))
           continue;
-        const Body &       body = *bodies[b];
+        const Body        &body = *bodies[b];
         const unsigned int np   = system.n_pressure_dofs_per_cell(b);
-        const double       lambda = body.material.lambda(), mu = body.material.mu();
-        cell_of[b].assign(body.triangulation->n_active_cells(), numbers::invalid_unsigned_int);
+        const double lambda = body.material.lambda(), mu = body.material.mu();
+        cell_of[b].assign(body.triangulation->n_active_cells(),
+                          numbers::invalid_unsigned_int);
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
@@ -42,15 +44,19 @@ namespace meshtie
       }
     mass.resize(offset);
     inverse_mass.resize(offset);
-    owned = Utilities::MPI::create_ascending_partitioning(system.comm, n_local)
-      [Utilities::MPI::this_mpi_process(system.comm)];
+    owned = Utilities::MPI::create_ascending_partitioning(
+      system.comm, n_local)[Utilities::MPI::this_mpi_process(system.comm)];
 
     // B: rows of the owned pressure DoFs, columns of the displacement DoFs
     // with the constraints eliminated
-    TrilinosWrappers::SparsityPattern sp(owned, system.dof_map.locally_owned, owned, system.comm);
+    TrilinosWrappers::SparsityPattern sp(owned,
+                                         system.dof_map.locally_owned,
+                                         owned,
+                                         system.comm);
     no_constraints.close();
     std::vector<types::global_dof_index> u_indices, p_indices;
-    const types::global_dof_index        first = owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0;
+    const types::global_dof_index        first =
+      owned.n_elements() > 0 ? owned.nth_index_in_set(0) : 0;
     for (unsigned int b = 0; b < bodies.size(); ++b)
       {
         if (cell_of[b].empty())
@@ -66,7 +72,8 @@ namespace meshtie
               p_indices.resize(c.n);
               for (unsigned int k = 0; k < c.n; ++k)
                 p_indices[k] = first + c.first + k;
-              no_constraints.add_entries_local_to_global(p_indices, system.constraints, u_indices, sp, false);
+              no_constraints.add_entries_local_to_global(
+                p_indices, system.constraints, u_indices, sp, false);
             }
       }
     sp.compress();
@@ -76,11 +83,12 @@ namespace meshtie
   }
 
   void
-  PressureBlocks::add_cell(const unsigned int                          body,
-                           const unsigned int                          active_cell_index,
-                           const FullMatrix<double> &                  m,
-                           const FullMatrix<double> &                  b,
-                           const std::vector<types::global_dof_index> &u_indices)
+  PressureBlocks::add_cell(
+    const unsigned int                          body,
+    const unsigned int                          active_cell_index,
+    const FullMatrix<double>                   &m,
+    const FullMatrix<double>                   &b,
+    const std::vector<types::global_dof_index> &u_indices)
   {
     Cell &c = cells[cell_of[body][active_cell_index]];
     AssertDimension(m.m(), c.n);
@@ -92,12 +100,13 @@ namespace meshtie
           mass[c.offset + i * c.n + j]         = m(i, j);
           inverse_mass[c.offset + i * c.n + j] = inverse(i, j);
         }
-    c.added = true;
+    c.added                                    = true;
     const types::global_dof_index        first = owned.nth_index_in_set(0);
     std::vector<types::global_dof_index> p_indices(c.n);
     for (unsigned int k = 0; k < c.n; ++k)
       p_indices[k] = first + c.first + k;
-    no_constraints.distribute_local_to_global(b, p_indices, system.constraints, u_indices, divergence);
+    no_constraints.distribute_local_to_global(
+      b, p_indices, system.constraints, u_indices, divergence);
   }
 
   void
@@ -109,13 +118,13 @@ namespace meshtie
   }
 
   void
-  PressureBlocks::apply_cell_blocks(TrilinosWrappers::MPI::Vector &      y,
+  PressureBlocks::apply_cell_blocks(TrilinosWrappers::MPI::Vector       &y,
                                     const TrilinosWrappers::MPI::Vector &x,
-                                    const bool                           inverse,
-                                    const std::vector<double> &          factor) const
+                                    const bool                 inverse,
+                                    const std::vector<double> &factor) const
   {
-    const double *             xv = x.trilinos_vector()[0];
-    double *                   yv = y.trilinos_vector()[0];
+    const double              *xv = x.trilinos_vector()[0];
+    double                    *yv = y.trilinos_vector()[0];
     const std::vector<double> &a  = inverse ? inverse_mass : mass;
     for (unsigned int k = 0; k < cells.size(); ++k)
       {
@@ -131,10 +140,11 @@ namespace meshtie
   }
 
   void
-  PressureBlocks::vmult_add_blocks(TrilinosWrappers::MPI::Vector &      y_u,
-                                   TrilinosWrappers::MPI::Vector &      y_p,
-                                   const TrilinosWrappers::MPI::Vector &x_u,
-                                   const TrilinosWrappers::MPI::Vector &x_p) const
+  PressureBlocks::vmult_add_blocks(
+    TrilinosWrappers::MPI::Vector       &y_u,
+    TrilinosWrappers::MPI::Vector       &y_p,
+    const TrilinosWrappers::MPI::Vector &x_u,
+    const TrilinosWrappers::MPI::Vector &x_p) const
   {
     divergence.Tvmult_add(y_u, x_p);
     apply_cell_blocks(p_work, x_p, false, c_factor);
@@ -143,15 +153,16 @@ namespace meshtie
   }
 
   void
-  PressureBlocks::subtract_transpose(TrilinosWrappers::MPI::Vector &      y_u,
-                                     const TrilinosWrappers::MPI::Vector &x_p) const
+  PressureBlocks::subtract_transpose(
+    TrilinosWrappers::MPI::Vector       &y_u,
+    const TrilinosWrappers::MPI::Vector &x_p) const
   {
     divergence.Tvmult(u_work, x_p);
     y_u -= u_work;
   }
 
   void
-  PressureBlocks::schur_inverse(TrilinosWrappers::MPI::Vector &      y,
+  PressureBlocks::schur_inverse(TrilinosWrappers::MPI::Vector       &y,
                                 const TrilinosWrappers::MPI::Vector &x) const
   {
     apply_cell_blocks(y, x, true, s_factor);
@@ -172,7 +183,8 @@ namespace meshtie
   PressureBlocks::memory_consumption() const
   {
     return divergence.memory_consumption() +
-           (mass.size() + inverse_mass.size() + 2 * c_factor.size()) * sizeof(double) +
+           (mass.size() + inverse_mass.size() + 2 * c_factor.size()) *
+             sizeof(double) +
            cells.size() * sizeof(Cell);
   }
 } // namespace meshtie

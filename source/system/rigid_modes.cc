@@ -1,4 +1,5 @@
 #include <deal.II/base/mpi.h>
+
 #include <deal.II/lac/lapack_full_matrix.h>
 
 #include <meshtie/system/rigid_modes.h>
@@ -16,8 +17,8 @@ namespace meshtie
   double
   rigid_mode_value(const unsigned int mode,
                    const unsigned int component,
-                   const Point<3> &   p,
-                   const Point<3> &   centre,
+                   const Point<3>    &p,
+                   const Point<3>    &centre,
                    const double       length)
   {
     if (mode < 3)
@@ -37,8 +38,10 @@ namespace meshtie
     for (const auto &body : system.bodies)
       for (unsigned int d = 0; d < 3; ++d)
         {
-          lo[d] = std::min(lo[d], body->bounding_box.get_boundary_points().first[d]);
-          hi[d] = std::max(hi[d], body->bounding_box.get_boundary_points().second[d]);
+          lo[d] =
+            std::min(lo[d], body->bounding_box.get_boundary_points().first[d]);
+          hi[d] =
+            std::max(hi[d], body->bounding_box.get_boundary_points().second[d]);
         }
     return {Point<3>((lo + hi) / 2), std::max(hi.distance(lo) / 2, 1e-300)};
   }
@@ -46,10 +49,10 @@ namespace meshtie
   void
   fill_rigid_body_modes(const ElasticSystem &system, Epetra_MultiVector &modes)
   {
-    const auto   extent = assembly_extent(system);
-    const auto   first  = system.dof_map.locally_owned.n_elements() > 0 ?
-                            system.dof_map.locally_owned.nth_index_in_set(0) :
-                            0;
+    const auto extent = assembly_extent(system);
+    const auto first  = system.dof_map.locally_owned.n_elements() > 0 ?
+                          system.dof_map.locally_owned.nth_index_in_set(0) :
+                          0;
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
         const NodalData &nd     = system.nodal_data[b];
@@ -80,7 +83,8 @@ namespace meshtie
             if (!first)
               out << " + ";
             if (std::abs(std::abs(v[m]) - 1) > 1e-3)
-              out << std::fixed << std::setprecision(2) << std::abs(v[m]) << ' ';
+              out << std::fixed << std::setprecision(2) << std::abs(v[m])
+                  << ' ';
             out << names[m];
             first = false;
           }
@@ -89,7 +93,7 @@ namespace meshtie
   } // namespace
 
   std::vector<UnsupportedGroup>
-  find_unsupported_groups(const ElasticSystem &                           system,
+  find_unsupported_groups(const ElasticSystem &system,
                           const std::vector<std::array<unsigned int, 4>> &links)
   {
     // units: the pieces of every body; groups: units joined by ties
@@ -105,8 +109,9 @@ namespace meshtie
     };
     for (const auto &l : links)
       parent[find(offset[l[0]] + l[1])] = find(offset[l[2]] + l[3]);
-    std::vector<unsigned int> group_of_unit(parent.size()), label(parent.size(), ~0u);
-    unsigned int              n_groups = 0;
+    std::vector<unsigned int> group_of_unit(parent.size()),
+      label(parent.size(), ~0u);
+    unsigned int n_groups = 0;
     for (unsigned int u = 0; u < parent.size(); ++u)
       {
         const unsigned int r = find(u);
@@ -129,7 +134,8 @@ namespace meshtie
               in_group = in_group || group_of_unit[offset[b] + p] == g;
             if (!in_group)
               continue;
-            const auto bb = system.bodies[b]->bounding_box.get_boundary_points();
+            const auto bb =
+              system.bodies[b]->bounding_box.get_boundary_points();
             for (unsigned int d = 0; d < 3; ++d)
               {
                 lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
@@ -143,11 +149,13 @@ namespace meshtie
 
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {
-        const NodalData &  nd    = system.nodal_data[b];
-        const auto         first = system.dof_map.first_owned(b);
+        const NodalData &nd    = system.nodal_data[b];
+        const auto       first = system.dof_map.first_owned(b);
         for (unsigned int j = 0; j < nd.points.size(); ++j)
           {
-            const unsigned int g = group_of_unit[offset[b] + system.bodies[b]->piece_of_owned_dof[j]];
+            const unsigned int g =
+              group_of_unit[offset[b] +
+                            system.bodies[b]->piece_of_owned_dof[j]];
             const auto row = first + j;
             if (!system.dirichlet.is_constrained(row))
               continue;
@@ -155,9 +163,10 @@ namespace meshtie
             // by r(row) - sum_e a_e r(e) (u . n = 0 on a face: the normal
             // component); hanging-node lines give 0
             const auto *entries = system.dirichlet.get_constraint_entries(row);
-            double r[6];
+            double      r[6];
             for (unsigned int m = 0; m < 6; ++m)
-              r[m] = rigid_mode_value(m, nd.components[j], nd.points[j], centre[g], size[g]);
+              r[m] = rigid_mode_value(
+                m, nd.components[j], nd.points[j], centre[g], size[g]);
             bool known = true;
             if (entries != nullptr)
               for (const auto &e : *entries)
@@ -169,8 +178,11 @@ namespace meshtie
                     }
                   const unsigned int k = e.first - first;
                   for (unsigned int m = 0; m < 6; ++m)
-                    r[m] -= e.second * rigid_mode_value(
-                                         m, nd.components[k], nd.points[k], centre[g], size[g]);
+                    r[m] -= e.second * rigid_mode_value(m,
+                                                        nd.components[k],
+                                                        nd.points[k],
+                                                        centre[g],
+                                                        size[g]);
                 }
             if (!known)
               continue;
@@ -204,7 +216,8 @@ namespace meshtie
           }
         Vector<double>     eigenvalues;
         FullMatrix<double> eigenvectors;
-        a.compute_eigenvalues_symmetric(-1e300, 1e300, 0., eigenvalues, eigenvectors);
+        a.compute_eigenvalues_symmetric(
+          -1e300, 1e300, 0., eigenvalues, eigenvectors);
         UnsupportedGroup group;
         for (unsigned int b = 0; b < system.bodies.size(); ++b)
           {
@@ -239,17 +252,19 @@ namespace meshtie
   }
 
   std::vector<TrilinosWrappers::MPI::Vector>
-  free_rigid_motions(const ElasticSystem &system, const std::vector<UnsupportedGroup> &groups)
+  free_rigid_motions(const ElasticSystem                 &system,
+                     const std::vector<UnsupportedGroup> &groups)
   {
     std::vector<TrilinosWrappers::MPI::Vector> result;
     for (const auto &g : groups)
       for (const auto &c : g.free_mode_coefficients)
         {
-          TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned, system.comm);
+          TrilinosWrappers::MPI::Vector v(system.dof_map.locally_owned,
+                                          system.comm);
           for (const auto &piece : g.pieces)
             {
               const unsigned int b     = piece.first;
-              const NodalData &  nd    = system.nodal_data[b];
+              const NodalData   &nd    = system.nodal_data[b];
               const auto         first = system.dof_map.first_owned(b);
               for (unsigned int j = 0; j < nd.points.size(); ++j)
                 if (system.bodies[b]->piece_of_owned_dof[j] == piece.second &&
@@ -257,8 +272,11 @@ namespace meshtie
                   {
                     double value = 0;
                     for (unsigned int m = 0; m < 6; ++m)
-                      value += c[m] * rigid_mode_value(
-                                        m, nd.components[j], nd.points[j], g.centre, g.size);
+                      value += c[m] * rigid_mode_value(m,
+                                                       nd.components[j],
+                                                       nd.points[j],
+                                                       g.centre,
+                                                       g.size);
                     v(first + j) = value;
                   }
             }

@@ -9,10 +9,11 @@
 namespace meshtie
 {
   void
-  Ties::give_hanging_rows(const std::vector<types::global_dof_index> &  cell_dofs,
-                          const std::vector<unsigned int> &             fn,
-                          const unsigned int                            ns,
-                          std::map<types::global_dof_index, MortarRow> &face_rows) const
+  Ties::give_hanging_rows(
+    const std::vector<types::global_dof_index>   &cell_dofs,
+    const std::vector<unsigned int>              &fn,
+    const unsigned int                            ns,
+    std::map<types::global_dof_index, MortarRow> &face_rows) const
   {
     for (unsigned int c = 0; c < 3; ++c)
       {

@@ -1,5 +1,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/fe/fe_values.h>
 
 #include <meshtie/ties/master_surface.h>
@@ -20,11 +21,12 @@ namespace meshtie
   }
 
   void
-  MasterSurface::add_faces(const Body &                                    master,
-                           const GlobalDoFMap &                            dof_map,
-                           const BoundingBox<3> &                          region,
-                           const std::function<bool(types::boundary_id)> &on_surface,
-                           const MPI_Comm                                  comm)
+  MasterSurface::add_faces(
+    const Body                                    &master,
+    const GlobalDoFMap                            &dof_map,
+    const BoundingBox<3>                          &region,
+    const std::function<bool(types::boundary_id)> &on_surface,
+    const MPI_Comm                                 comm)
   {
     std::vector<MasterFace> mine;
     const unsigned int      ns = master.scalar_fe.n_dofs_per_cell();
@@ -38,7 +40,8 @@ namespace meshtie
         {
           bool evaluated = false;
           for (const auto f : cell->face_indices())
-            if (cell->face(f)->at_boundary() && on_surface(cell->face(f)->boundary_id()))
+            if (cell->face(f)->at_boundary() &&
+                on_surface(cell->face(f)->boundary_id()))
               {
                 BoundingBox<3> box = cell->face(f)->bounding_box();
                 box.extend(0.25 * cell->face(f)->diameter());
@@ -60,7 +63,8 @@ namespace meshtie
                 for (unsigned int c = 0; c < 3; ++c)
                   for (unsigned int k = 0; k < ns; ++k)
                     mf.dofs[c * ns + k] = dof_map.to_global(
-                      master.index, indices[master.fe.component_to_system_index(c, k)]);
+                      master.index,
+                      indices[master.fe.component_to_system_index(c, k)]);
                 mf.center   = cell->face(f)->center(true);
                 mf.diameter = cell->face(f)->diameter();
                 mine.push_back(std::move(mf));
@@ -79,9 +83,9 @@ namespace meshtie
     for (unsigned int i = 0; i < faces.size(); ++i)
       {
         // the face's support points (face of the cell only)
-        const auto &f   = faces[i];
-        const auto &q   = fe(f.degree);
-        Point<3>    lo  = f.center, hi = f.center;
+        const auto &f  = faces[i];
+        const auto &q  = fe(f.degree);
+        Point<3>    lo = f.center, hi = f.center;
         for (unsigned int k = 0; k < f.points.size(); ++k)
           if (q.has_support_on_face(k, f.face_no))
             for (unsigned int d = 0; d < 3; ++d)
@@ -97,16 +101,20 @@ namespace meshtie
         for (unsigned int k = 0; k < f.points.size(); ++k)
           if (q.has_support_on_face(k, f.face_no) && corner.size() < 4)
             {
-              // the first four support points on a face of FE_Q are its vertices
+              // the first four support points on a face of FE_Q are its
+              // vertices
               corner.push_back(f.points[k]);
             }
-        OrientedBox ob;
+        OrientedBox  ob;
         Tensor<1, 3> t1 = corner[1] - corner[0];
-        // the diagonals of the (lexicographically ordered) corners span the face
-        Tensor<1, 3> n = cross_product_3d(corner[3] - corner[0], corner[2] - corner[1]);
+        // the diagonals of the (lexicographically ordered) corners span the
+        // face
+        Tensor<1, 3> n =
+          cross_product_3d(corner[3] - corner[0], corner[2] - corner[1]);
         if (!(n.norm() > 0) || !(t1.norm() > 0))
           {
-            ob.half[0] = ob.half[1] = ob.half[2] = std::numeric_limits<double>::max() / 4;
+            ob.half[0] = ob.half[1] = ob.half[2] =
+              std::numeric_limits<double>::max() / 4;
             oriented_boxes.push_back(ob);
             continue;
           }
@@ -119,7 +127,9 @@ namespace meshtie
         for (unsigned int k = 0; k < f.points.size(); ++k)
           if (q.has_support_on_face(k, f.face_no))
             for (unsigned int a = 0; a < 3; ++a)
-              ob.half[a] = std::max(ob.half[a], std::abs((f.points[k] - f.center) * ob.axis[a]));
+              ob.half[a] =
+                std::max(ob.half[a],
+                         std::abs((f.points[k] - f.center) * ob.axis[a]));
         oriented_boxes.push_back(ob);
       }
     tree = pack_rtree(boxes);
@@ -127,28 +137,32 @@ namespace meshtie
 
   bool
   MasterSurface::may_project(const unsigned int fi,
-                             const Point<3> &   x,
+                             const Point<3>    &x,
                              const double       reach,
                              const double       inside_tolerance) const
   {
     const OrientedBox &ob = oriented_boxes[fi];
-    const MasterFace & f  = faces[fi];
+    const MasterFace  &f  = faces[fi];
     const Tensor<1, 3> d  = x - f.center;
     // the face lies in its box up to the overshoot of high-order shape
     // functions (a fraction of its bulge, 2 % of its extent along each axis);
     // a point that projects onto it lies within 'reach' along the normal
     // there, which tilts from the box's normal by about the bulge over the size
     const double bulge = ob.half[2];
-    const double tilt  = std::min(1., 4 * bulge / std::max(ob.half[0], ob.half[1]));
+    const double tilt =
+      std::min(1., 4 * bulge / std::max(ob.half[0], ob.half[1]));
     for (unsigned int a = 0; a < 2; ++a)
-      if (std::abs(d * ob.axis[a]) > ob.half[a] * (1.02 + 2 * inside_tolerance) +
-                                       0.5 * bulge + reach * tilt + 1e-12 * f.diameter)
+      if (std::abs(d * ob.axis[a]) >
+          ob.half[a] * (1.02 + 2 * inside_tolerance) + 0.5 * bulge +
+            reach * tilt + 1e-12 * f.diameter)
         return false;
     return std::abs(d * ob.axis[2]) <= 1.5 * bulge + 0.02 * f.diameter + reach;
   }
 
   std::vector<unsigned int>
-  MasterSurface::candidates(const Point<3> &p, const double radius, const unsigned int master) const
+  MasterSurface::candidates(const Point<3>    &p,
+                            const double       radius,
+                            const unsigned int master) const
   {
     Point<3> lo = p, hi = p;
     for (unsigned int d = 0; d < 3; ++d)
@@ -157,7 +171,8 @@ namespace meshtie
         hi[d] += radius;
       }
     std::vector<std::pair<BoundingBox<3>, unsigned int>> hits;
-    tree.query(bgi::intersects(BoundingBox<3>(std::make_pair(lo, hi))), std::back_inserter(hits));
+    tree.query(bgi::intersects(BoundingBox<3>(std::make_pair(lo, hi))),
+               std::back_inserter(hits));
     std::vector<unsigned int> result;
     for (const auto &h : hits)
       if (faces[h.second].body == master)
@@ -177,16 +192,16 @@ namespace meshtie
 
   Projection
   MasterSurface::project(const MasterFace &f,
-                         const Point<3> &  x,
+                         const Point<3>   &x,
                          const double      inside_tolerance,
-                         const Point<3> *  start) const
+                         const Point<3>   *start) const
   {
-    const FE_Q<3> &       q  = fe(f.degree);
+    const FE_Q<3>        &q  = fe(f.degree);
     const ShapeEvaluator &ev = evaluator(f.degree);
     const unsigned int    ns = q.n_dofs_per_cell();
-    const unsigned int d  = f.face_no / 2;
-    const double       v  = f.face_no % 2;
-    unsigned int       a[2], n_free = 0;
+    const unsigned int    d  = f.face_no / 2;
+    const double          v  = f.face_no % 2;
+    unsigned int          a[2], n_free = 0;
     for (unsigned int e = 0; e < 3; ++e)
       if (e != d)
         a[n_free++] = e;
@@ -196,17 +211,18 @@ namespace meshtie
     if (start)
       xi = *start;
     else
-    {
-      double best = std::numeric_limits<double>::max();
-      const auto &unit = q.get_unit_support_points();
-      for (unsigned int k = 0; k < ns; ++k)
-        if (q.has_support_on_face(k, f.face_no) && x.distance(f.points[k]) < best)
-          {
-            best = x.distance(f.points[k]);
-            xi   = unit[k];
-          }
-      xi[d] = v;
-    }
+      {
+        double      best = std::numeric_limits<double>::max();
+        const auto &unit = q.get_unit_support_points();
+        for (unsigned int k = 0; k < ns; ++k)
+          if (q.has_support_on_face(k, f.face_no) &&
+              x.distance(f.points[k]) < best)
+            {
+              best = x.distance(f.points[k]);
+              xi   = unit[k];
+            }
+        xi[d] = v;
+      }
 
     // coordinates relative to the face centre: round-off then scales with
     // the face, not with the distance of the scene from the origin
@@ -330,9 +346,10 @@ namespace meshtie
   }
 
   Tensor<1, 3>
-  MasterSurface::displacement(const MasterFace &                                     f,
-                              const Projection &                                     proj,
-                              const std::function<double(types::global_dof_index)> &value) const
+  MasterSurface::displacement(
+    const MasterFace                                     &f,
+    const Projection                                     &proj,
+    const std::function<double(types::global_dof_index)> &value) const
   {
     const unsigned int ns = proj.values.size();
     Tensor<1, 3>       u;

@@ -1,22 +1,24 @@
 #include <deal.II/base/array_view.h>
 #include <deal.II/base/quadrature_lib.h>
+
 #include <deal.II/lac/full_matrix.h>
 
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/mortar_geometry.h>
 
 #include <array>
-#include <limits>
 #include <cmath>
+#include <limits>
 
 namespace meshtie
 {
-  MortarIntegrator::MortarIntegrator(const MasterSurface &                surface_,
-                                     const bool                           rigid_correction_,
-                                     const unsigned int                   edge_subdivisions_,
-                                     const bool                           element_based_,
-                                     const double                         cos_angle_,
-                                     const std::function<double(double)> &max_distance_)
+  MortarIntegrator::MortarIntegrator(
+    const MasterSurface                 &surface_,
+    const bool                           rigid_correction_,
+    const unsigned int                   edge_subdivisions_,
+    const bool                           element_based_,
+    const double                         cos_angle_,
+    const std::function<double(double)> &max_distance_)
     : surface(surface_)
     , rigid_correction(rigid_correction_)
     , edge_subdivisions(edge_subdivisions_)
@@ -35,7 +37,8 @@ namespace meshtie
   }
 
   const std::vector<unsigned int> &
-  MortarIntegrator::face_nodes(const unsigned int degree, const unsigned int face_no) const
+  MortarIntegrator::face_nodes(const unsigned int degree,
+                               const unsigned int face_no) const
   {
     auto &n = nodes_cache[{degree, face_no}];
     if (n.empty())
@@ -67,11 +70,11 @@ namespace meshtie
   };
 
   bool
-  make_dual_basis(const FullMatrix<double> & mc,
+  make_dual_basis(const FullMatrix<double>  &mc,
                   const std::vector<double> &dc,
                   const std::vector<double> &d_full,
-                  const std::vector<bool> &  tied_nodes,
-                  FaceDualBasis &            basis)
+                  const std::vector<bool>   &tied_nodes,
+                  FaceDualBasis             &basis)
   {
     const unsigned int nf = tied_nodes.size();
     basis.act.clear();
@@ -79,10 +82,11 @@ namespace meshtie
     for (unsigned int j = 0; j < nf; ++j)
       (tied_nodes[j] ? basis.act : basis.rem).push_back(j);
     const std::vector<unsigned int> &act = basis.act, &rem = basis.rem;
-    const unsigned int               na  = act.size();
+    const unsigned int               na = act.size();
     if (na == 0)
       return true;
-    // untied shape functions are given to the tied ones: phi_l + gamma_l sum_b phi_b
+    // untied shape functions are given to the tied ones: phi_l + gamma_l sum_b
+    // phi_b
     double sum_full = 0;
     for (const auto l : act)
       sum_full += d_full[l];
@@ -143,11 +147,11 @@ namespace meshtie
      */
     std::pair<unsigned int, double>
     worst_amplification(const ArrayView<const MortarPoint> &points,
-                        const FaceDualBasis &               basis,
-                        const std::vector<double> &         d_full)
+                        const FaceDualBasis                &basis,
+                        const std::vector<double>          &d_full)
     {
       const std::vector<unsigned int> &act = basis.act, &rem = basis.rem;
-      const unsigned int               na  = act.size();
+      const unsigned int               na = act.size();
       std::vector<double>              l1(na, 0.);
       for (const auto &qp : points)
         {
@@ -158,7 +162,8 @@ namespace meshtie
             {
               double psi = 0;
               for (unsigned int l = 0; l < na; ++l)
-                psi += basis.a(i, l) * (qp.phi[act[l]] + basis.gamma[l] * removed);
+                psi +=
+                  basis.a(i, l) * (qp.phi[act[l]] + basis.gamma[l] * removed);
               l1[i] += std::abs(psi) * qp.w;
             }
         }
@@ -174,13 +179,14 @@ namespace meshtie
   } // namespace
 
   void
-  MortarIntegrator::stable_dual_basis(const ArrayView<const MortarPoint> &points,
-                                      const FullMatrix<double> &          mc,
-                                      const std::vector<double> &         dc,
-                                      const std::vector<double> &         d_full,
-                                      std::vector<bool> &                 tied_nodes,
-                                      FaceDualBasis &                     basis,
-                                      MortarFaceResult &                  result) const
+  MortarIntegrator::stable_dual_basis(
+    const ArrayView<const MortarPoint> &points,
+    const FullMatrix<double>           &mc,
+    const std::vector<double>          &dc,
+    const std::vector<double>          &d_full,
+    std::vector<bool>                  &tied_nodes,
+    FaceDualBasis                      &basis,
+    MortarFaceResult                   &result) const
   {
     // A tied node whose dual function on this face is ill-conditioned (its
     // shape function barely covered) is left out of this face's equations:
@@ -222,23 +228,26 @@ namespace meshtie
   }
 
   MortarFaceResult
-  MortarIntegrator::integrate(const MasterFace &                            slave,
-                              const std::vector<unsigned int> &             candidates,
-                              const std::vector<bool> &                     tied,
-                              std::map<types::global_dof_index, MortarRow> &rows) const
+  MortarIntegrator::integrate(
+    const MasterFace                             &slave,
+    const std::vector<unsigned int>              &candidates,
+    const std::vector<bool>                      &tied,
+    std::map<types::global_dof_index, MortarRow> &rows) const
   {
     MortarFaceResult                 result;
-    const FE_Q<3> &                  fs = fe(slave.degree);
-    const std::vector<unsigned int> &fn = face_nodes(slave.degree, slave.face_no);
-    const SlaveFacePlane             plane(surface.evaluator(slave.degree),
-                                           fs,
-                                           slave,
-                                           fn,
-                                           is_affine_face(fs, slave, fn));
+    const FE_Q<3>                   &fs = fe(slave.degree);
+    const std::vector<unsigned int> &fn =
+      face_nodes(slave.degree, slave.face_no);
+    const SlaveFacePlane plane(surface.evaluator(slave.degree),
+                               fs,
+                               slave,
+                               fn,
+                               is_affine_face(fs, slave, fn));
 
     // the candidate master faces that face the slave face, then the
     // quadrature points of the covered part of the slave face
-    const std::vector<AffineFaceMap> masters = facing_masters(plane, candidates);
+    const std::vector<AffineFaceMap> masters =
+      facing_masters(plane, candidates);
     thread_local std::vector<MortarPoint> storage;
     PointPool                             pool{storage};
     if (element_based)
@@ -246,7 +255,8 @@ namespace meshtie
     else
       {
         // the slave outline (one piece per edge, as the corners give it)
-        const std::vector<Point2> slave_poly = plane.outline(plane.ev, slave.points, slave.face_no, 1);
+        const std::vector<Point2> slave_poly =
+          plane.outline(plane.ev, slave.points, slave.face_no, 1);
         for (const auto &md : masters)
           segment_points(slave, plane, slave_poly, md, result, pool);
       }
@@ -266,8 +276,10 @@ namespace meshtie
             const Point<3> xi = plane.frame.unit(g.point(i)[0], g.point(j)[0]);
             Tensor<1, 3>   x;
             Tensor<2, 3>   jac;
-            evaluate_geometry(plane.ev, slave.points, plane.origin, xi, x, jac, phis);
-            const double w = g.weight(i) * g.weight(j) * plane.frame.area_element(jac);
+            evaluate_geometry(
+              plane.ev, slave.points, plane.origin, xi, x, jac, phis);
+            const double w =
+              g.weight(i) * g.weight(j) * plane.frame.area_element(jac);
             result.face_area += w;
             for (unsigned int k = 0; k < nf; ++k)
               d_full[k] += w * phis[fn[k]];
@@ -278,23 +290,30 @@ namespace meshtie
   }
 
   std::vector<AffineFaceMap>
-  MortarIntegrator::facing_masters(const SlaveFacePlane &           plane,
-                                   const std::vector<unsigned int> &candidates) const
+  MortarIntegrator::facing_masters(
+    const SlaveFacePlane            &plane,
+    const std::vector<unsigned int> &candidates) const
   {
     std::vector<AffineFaceMap> masters;
     for (const unsigned int mi : candidates)
       {
-        const MasterFace &  mf = surface.faces[mi];
+        const MasterFace   &mf = surface.faces[mi];
         Tensor<1, 3>        nm;
         const AffineFaceMap md =
-          make_affine_face_map(mi, fe(mf.degree), mf, face_nodes(mf.degree, mf.face_no), plane.origin, nm);
+          make_affine_face_map(mi,
+                               fe(mf.degree),
+                               mf,
+                               face_nodes(mf.degree, mf.face_no),
+                               plane.origin,
+                               nm);
         // facing each other?
         Tensor<1, 3> normal = nm;
         if (!md.affine)
           // (the centre may project outside the master face: the Newton
           // iteration then stops at the face's edge, where the normal is
           // still the face's)
-          normal = surface.project(mf, Point<3>(plane.origin + plane.xc), 0.5).normal;
+          normal =
+            surface.project(mf, Point<3>(plane.origin + plane.xc), 0.5).normal;
         if (normal * plane.n0 <= -cos_angle)
           masters.push_back(md);
       }
@@ -302,17 +321,18 @@ namespace meshtie
   }
 
   void
-  MortarIntegrator::segment_points(const MasterFace &         slave,
-                                   const SlaveFacePlane &     plane,
+  MortarIntegrator::segment_points(const MasterFace          &slave,
+                                   const SlaveFacePlane      &plane,
                                    const std::vector<Point2> &slave_poly,
-                                   const AffineFaceMap &      md,
-                                   MortarFaceResult &     result,
-                                   PointPool &            pool) const
+                                   const AffineFaceMap       &md,
+                                   MortarFaceResult          &result,
+                                   PointPool                 &pool) const
   {
-    const std::vector<unsigned int> &fn            = face_nodes(slave.degree, slave.face_no);
+    const std::vector<unsigned int> &fn =
+      face_nodes(slave.degree, slave.face_no);
     const unsigned int               nf            = fn.size();
     const unsigned int               mi            = md.mi;
-    const MasterFace &               mf            = surface.faces[mi];
+    const MasterFace                &mf            = surface.faces[mi];
     const bool                       master_affine = md.affine;
     const FaceFrame                  mframe(mf.face_no);
     thread_local std::vector<double> phis;
@@ -322,8 +342,9 @@ namespace meshtie
     // Gauss rule of 2 max(p) + 1 points integrate exactly. Otherwise the master
     // edges are curves in the slave's reference coordinates: subdivide
     // them and raise the rule (the error falls like n^-4, measured).
-    const bool                exact = plane.affine && master_affine;
-    const unsigned int        n_sub = edge_subdivisions > 0 ? edge_subdivisions : (exact ? 1 : 16);
+    const bool         exact = plane.affine && master_affine;
+    const unsigned int n_sub =
+      edge_subdivisions > 0 ? edge_subdivisions : (exact ? 1 : 16);
     const std::vector<Point2> master_poly =
       plane.outline(surface.evaluator(mf.degree), mf.points, mf.face_no, n_sub);
     const std::vector<Point2> overlap = clip_polygon(master_poly, slave_poly);
@@ -355,7 +376,8 @@ namespace meshtie
         const Point<3> xi = plane.frame.unit(q[0], q[1]);
         Tensor<1, 3>   x;
         Tensor<2, 3>   jac;
-        evaluate_geometry(plane.ev, slave.points, plane.origin, xi, x, jac, phis);
+        evaluate_geometry(
+          plane.ev, slave.points, plane.origin, xi, x, jac, phis);
         MortarPoint &qp = pool.add();
         qp.w            = q[2] * plane.frame.area_element(jac);
         qp.phi.resize(nf);
@@ -367,11 +389,13 @@ namespace meshtie
           {
             double sm, tm;
             qp.offset = md.locate(x, sm, tm);
-            surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm), qp.values);
+            surface.evaluator(mf.degree).evaluate(mframe.unit(sm, tm),
+                                                  qp.values);
           }
         else
           {
-            const Projection proj = surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
+            const Projection proj =
+              surface.project(mf, xs, 0.5, have_start ? &start : nullptr);
             // the next point is close by: start from this one
             start      = proj.unit;
             have_start = proj.converged;
@@ -401,17 +425,18 @@ namespace meshtie
   }
 
   void
-  MortarIntegrator::element_points(const MasterFace &                slave,
-                                   const SlaveFacePlane &            plane,
+  MortarIntegrator::element_points(const MasterFace                 &slave,
+                                   const SlaveFacePlane             &plane,
                                    const std::vector<AffineFaceMap> &masters,
-                                   MortarFaceResult &                result,
-                                   PointPool &                       pool) const
+                                   MortarFaceResult                 &result,
+                                   PointPool                        &pool) const
   {
     // element-based integration (the cheap variant): a Gauss rule on the
     // whole slave face, every point projected onto the facing candidate
     // that contains its projection; no clipping, so the master's kinks
     // inside the slave face are not resolved (the patch test is not exact)
-    const std::vector<unsigned int> &fn = face_nodes(slave.degree, slave.face_no);
+    const std::vector<unsigned int> &fn =
+      face_nodes(slave.degree, slave.face_no);
     const unsigned int               nf = fn.size();
     thread_local std::vector<double> phis;
     const QGauss<1>                  g(2 * slave.degree + 2);
@@ -422,13 +447,14 @@ namespace meshtie
           const Point<3> xi = plane.frame.unit(g.point(i)[0], g.point(j)[0]);
           Tensor<1, 3>   x;
           Tensor<2, 3>   jac;
-          evaluate_geometry(plane.ev, slave.points, plane.origin, xi, x, jac, phis);
+          evaluate_geometry(
+            plane.ev, slave.points, plane.origin, xi, x, jac, phis);
           const Point<3> xs   = plane.origin + x;
           double         best = std::numeric_limits<double>::max();
-          MortarPoint *  qp   = nullptr;
+          MortarPoint   *qp   = nullptr;
           for (const auto &md : masters)
             {
-              const MasterFace &  mf = surface.faces[md.mi];
+              const MasterFace   &mf = surface.faces[md.mi];
               std::vector<double> values;
               Tensor<1, 3>        offset;
               if (md.affine)
@@ -438,7 +464,8 @@ namespace meshtie
                   offset           = md.locate(x, sm, tm);
                   if (sm < -eps || sm > 1 + eps || tm < -eps || tm > 1 + eps)
                     continue;
-                  surface.evaluator(mf.degree).evaluate(FaceFrame(mf.face_no).unit(sm, tm), values);
+                  surface.evaluator(mf.degree).evaluate(
+                    FaceFrame(mf.face_no).unit(sm, tm), values);
                 }
               else
                 {
@@ -453,12 +480,13 @@ namespace meshtie
               // a closer face wins; of equally close ones (a point over a
               // master edge) the first in mesh order
               if (dist > max_distance(mf.diameter) ||
-                  !(dist < best - tol || (dist <= best + tol && qp != nullptr && md.mi < qp->master)))
+                  !(dist < best - tol || (dist <= best + tol && qp != nullptr &&
+                                          md.mi < qp->master)))
                 continue;
               best = dist;
               if (qp == nullptr)
                 qp = &pool.add();
-              qp->w      = g.weight(i) * g.weight(j) * plane.frame.area_element(jac);
+              qp->w = g.weight(i) * g.weight(j) * plane.frame.area_element(jac);
               qp->master = md.mi;
               qp->values = values;
               qp->offset = offset;
@@ -474,16 +502,18 @@ namespace meshtie
   }
 
   void
-  MortarIntegrator::add_rows(const MasterFace &                            slave,
-                             const ArrayView<const MortarPoint> &          points,
-                             const std::vector<double> &                   d_full,
-                             const std::vector<bool> &                     tied,
-                             MortarFaceResult &                            result,
-                             std::map<types::global_dof_index, MortarRow> &rows) const
+  MortarIntegrator::add_rows(
+    const MasterFace                             &slave,
+    const ArrayView<const MortarPoint>           &points,
+    const std::vector<double>                    &d_full,
+    const std::vector<bool>                      &tied,
+    MortarFaceResult                             &result,
+    std::map<types::global_dof_index, MortarRow> &rows) const
   {
     const unsigned int               ns = fe(slave.degree).n_dofs_per_cell();
-    const std::vector<unsigned int> &fn = face_nodes(slave.degree, slave.face_no);
-    const unsigned int               nf = fn.size();
+    const std::vector<unsigned int> &fn =
+      face_nodes(slave.degree, slave.face_no);
+    const unsigned int nf = fn.size();
 
     // mass matrix of the face shape functions over the covered part
     FullMatrix<double> mc(nf, nf);
@@ -518,13 +548,14 @@ namespace meshtie
                 done[c] = true;
               }
           }
-        std::vector<bool> tied_nodes(tied.begin() + c0 * nf, tied.begin() + (c0 + 1) * nf);
+        std::vector<bool> tied_nodes(tied.begin() + c0 * nf,
+                                     tied.begin() + (c0 + 1) * nf);
         stable_dual_basis(points, mc, dc, d_full, tied_nodes, basis, result);
         const std::vector<unsigned int> &act = basis.act, &rem = basis.rem;
-        const unsigned int               na  = act.size();
+        const unsigned int               na = act.size();
         if (na == 0)
           continue;
-        const FullMatrix<double> & a     = basis.a;
+        const FullMatrix<double>  &a     = basis.a;
         const std::vector<double> &gamma = basis.gamma;
         // dense sums per master face, put into the rows once per face
         const unsigned int                          nc = comps.size();
@@ -544,7 +575,7 @@ namespace meshtie
                   psi[i] += a(i, l) * (qp.phi[act[l]] + gamma[l] * removed);
               }
             const unsigned int   nsm  = qp.values.size();
-            const Tensor<1, 3> & r    = qp.offset;
+            const Tensor<1, 3>  &r    = qp.offset;
             std::vector<double> &sums = master_sums[qp.master];
             sums.resize(na * nc * 3 * nsm, 0.);
             // u_s,c = u_m,c(x_p): only the master's face shape functions are
@@ -561,28 +592,31 @@ namespace meshtie
                     if (v == 0)
                       continue;
                     for (unsigned int i = 0; i < na; ++i)
-                      sums[((i * nc + ci) * 3 + c) * nsm + k] += psi[i] * qp.w * v;
+                      sums[((i * nc + ci) * 3 + c) * nsm + k] +=
+                        psi[i] * qp.w * v;
                   }
                 if (rigid_correction)
                   for (unsigned int i = 0; i < na; ++i)
                     moments[i * nc + ci] += psi[i] * qp.w * r;
                 for (unsigned int i = 0; i < na; ++i)
                   for (unsigned int bi = 0; bi < rem.size(); ++bi)
-                    removed_sums[(i * nc + ci) * rem.size() + bi] += psi[i] * qp.w * qp.phi[rem[bi]];
+                    removed_sums[(i * nc + ci) * rem.size() + bi] +=
+                      psi[i] * qp.w * qp.phi[rem[bi]];
               }
           }
         // the rows of this face's tied DoFs, looked up once
         std::vector<MortarRow *> row_of(na * nc);
         for (unsigned int i = 0; i < na; ++i)
           for (unsigned int ci = 0; ci < nc; ++ci)
-            row_of[i * nc + ci] = &rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
+            row_of[i * nc + ci] =
+              &rows[slave.dofs[comps[ci] * ns + fn[act[i]]]];
         for (const auto &ms : master_sums)
           {
-            const MasterFace & mf  = surface.faces[ms.first];
+            const MasterFace  &mf  = surface.faces[ms.first];
             const unsigned int nsm = mf.dofs.size() / 3;
             for (unsigned int i = 0; i < na * nc; ++i)
               {
-                MortarRow &   row = *row_of[i];
+                MortarRow    &row = *row_of[i];
                 const double *src = &ms.second[i * 3 * nsm];
                 for (unsigned int q = 0; q < 3 * nsm; ++q)
                   if (src[q] != 0)
@@ -595,8 +629,9 @@ namespace meshtie
               MortarRow &row = *row_of[i * nc + ci];
               row.moment += moments[i * nc + ci];
               for (unsigned int bi = 0; bi < rem.size(); ++bi)
-                row.entries.emplace_back(slave.dofs[comps[ci] * ns + fn[rem[bi]]],
-                                         -removed_sums[(i * nc + ci) * rem.size() + bi]);
+                row.entries.emplace_back(
+                  slave.dofs[comps[ci] * ns + fn[rem[bi]]],
+                  -removed_sums[(i * nc + ci) * rem.size() + bi]);
               row.d += dc[act[i]];
               row.d_full += d_full[act[i]];
             }

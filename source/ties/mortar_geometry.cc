@@ -43,13 +43,13 @@ namespace meshtie
   }
 
   void
-  evaluate_geometry(const ShapeEvaluator &       ev,
+  evaluate_geometry(const ShapeEvaluator        &ev,
                     const std::vector<Point<3>> &X,
-                    const Point<3> &             origin,
-                    const Point<3> &             xi,
-                    Tensor<1, 3> &               x,
-                    Tensor<2, 3> &               jac,
-                    std::vector<double> &        phi_values)
+                    const Point<3>              &origin,
+                    const Point<3>              &xi,
+                    Tensor<1, 3>                &x,
+                    Tensor<2, 3>                &jac,
+                    std::vector<double>         &phi_values)
   {
     thread_local std::vector<Tensor<1, 3>> grads;
     ev.evaluate(xi, phi_values, &grads);
@@ -80,13 +80,14 @@ namespace meshtie
   }
 
   std::vector<Point2>
-  clip_polygon(const std::vector<Point2> &subject, const std::vector<Point2> &clip)
+  clip_polygon(const std::vector<Point2> &subject,
+               const std::vector<Point2> &clip)
   {
     std::vector<Point2> out = subject;
     for (unsigned int e = 0; e < clip.size() && !out.empty(); ++e)
       {
         const Point2 a = clip[e], b = clip[(e + 1) % clip.size()];
-        auto side = [&](const Point2 &p) {
+        auto         side = [&](const Point2 &p) {
           return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
         };
         std::vector<Point2> in;
@@ -100,7 +101,8 @@ namespace meshtie
             if ((sp >= 0) != (sq >= 0))
               {
                 const double t = sp / (sp - sq);
-                out.push_back({{p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])}});
+                out.push_back(
+                  {{p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])}});
               }
           }
       }
@@ -111,14 +113,14 @@ namespace meshtie
   {
     /** The corners (0, 0), (1, 0), (0, 1) of a face (and (1, 1) if @p c11). */
     void
-    face_corners(const FE_Q<3> &                  fe,
-                 const MasterFace &               f,
+    face_corners(const FE_Q<3>                   &fe,
+                 const MasterFace                &f,
                  const std::vector<unsigned int> &on_face,
-                 const FaceFrame &                fr,
-                 Point<3> &                       c00,
-                 Point<3> &                       c10,
-                 Point<3> &                       c01,
-                 Point<3> *                       c11)
+                 const FaceFrame                 &fr,
+                 Point<3>                        &c00,
+                 Point<3>                        &c10,
+                 Point<3>                        &c01,
+                 Point<3>                        *c11)
     {
       const auto &unit = fe.get_unit_support_points();
       for (const auto k : on_face)
@@ -137,10 +139,12 @@ namespace meshtie
   } // namespace
 
   bool
-  is_affine_face(const FE_Q<3> &fe, const MasterFace &f, const std::vector<unsigned int> &on_face)
+  is_affine_face(const FE_Q<3>                   &fe,
+                 const MasterFace                &f,
+                 const std::vector<unsigned int> &on_face)
   {
     const FaceFrame fr(f.face_no);
-    const auto &    unit = fe.get_unit_support_points();
+    const auto     &unit = fe.get_unit_support_points();
     Point<3>        c00, c10, c01, c11;
     face_corners(fe, f, on_face, fr, c00, c10, c01, &c11);
     // 1e-10 of the face's size, and no less than the round-off of its
@@ -150,21 +154,23 @@ namespace meshtie
     for (const auto k : on_face)
       for (unsigned int d = 0; d < 3; ++d)
         x_max = std::max(x_max, std::abs(f.points[k][d]));
-    const double tol = 1e-10 * f.diameter + 16 * std::numeric_limits<double>::epsilon() * x_max;
+    const double tol =
+      1e-10 * f.diameter + 16 * std::numeric_limits<double>::epsilon() * x_max;
     if ((c00 + c11 - c10 - c01).norm() > tol)
       return false;
     for (const auto k : on_face)
       {
         const double s = unit[k][fr.a0], t = unit[k][fr.a1];
-        if ((c00 + s * (c10 - c00) + t * (c01 - c00) - f.points[k]).norm() > tol)
+        if ((c00 + s * (c10 - c00) + t * (c01 - c00) - f.points[k]).norm() >
+            tol)
           return false;
       }
     return true;
   }
 
-  SlaveFacePlane::SlaveFacePlane(const ShapeEvaluator &           ev_,
-                                 const FE_Q<3> &                  fe,
-                                 const MasterFace &               slave,
+  SlaveFacePlane::SlaveFacePlane(const ShapeEvaluator            &ev_,
+                                 const FE_Q<3>                   &fe,
+                                 const MasterFace                &slave,
                                  const std::vector<unsigned int> &on_face,
                                  const bool                       affine_)
     : ev(ev_)
@@ -175,7 +181,8 @@ namespace meshtie
   {
     {
       Tensor<2, 3> jac;
-      evaluate_geometry(ev, points, origin, frame.unit(0.5, 0.5), xc, jac, phis);
+      evaluate_geometry(
+        ev, points, origin, frame.unit(0.5, 0.5), xc, jac, phis);
       Tensor<1, 3> nref;
       nref[frame.d] = (frame.v == 0 ? -1. : 1.);
       n0            = transpose(invert(jac)) * nref;
@@ -200,19 +207,21 @@ namespace meshtie
   }
 
   std::vector<Point2>
-  SlaveFacePlane::outline(const ShapeEvaluator &       face_ev,
+  SlaveFacePlane::outline(const ShapeEvaluator        &face_ev,
                           const std::vector<Point<3>> &X,
                           const unsigned int           face_no,
                           const unsigned int           n_sub) const
   {
     const FaceFrame     fr(face_no);
     std::vector<Point2> poly;
-    const double        corners[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+    const double corners[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
     for (unsigned int e = 0; e < 4; ++e)
       for (unsigned int k = 0; k < n_sub; ++k)
         {
-          const double s = corners[e][0] + (corners[e + 1][0] - corners[e][0]) * k / n_sub;
-          const double t = corners[e][1] + (corners[e + 1][1] - corners[e][1]) * k / n_sub;
+          const double s =
+            corners[e][0] + (corners[e + 1][0] - corners[e][0]) * k / n_sub;
+          const double t =
+            corners[e][1] + (corners[e + 1][1] - corners[e][1]) * k / n_sub;
           Tensor<1, 3> x;
           Tensor<2, 3> jac;
           evaluate_geometry(face_ev, X, origin, fr.unit(s, t), x, jac, phis);
@@ -232,8 +241,8 @@ namespace meshtie
     for (unsigned int b = 0; b < 2; ++b)
       {
         const Tensor<1, 3> &sb = (b == 0 ? s1 : s2);
-        j[0][b]                = ginv[0][0] * (e1 * sb) + ginv[0][1] * (e2 * sb);
-        j[1][b]                = ginv[1][0] * (e1 * sb) + ginv[1][1] * (e2 * sb);
+        j[0][b] = ginv[0][0] * (e1 * sb) + ginv[0][1] * (e2 * sb);
+        j[1][b] = ginv[1][0] * (e1 * sb) + ginv[1][1] * (e2 * sb);
       }
     const double diag = std::abs(j[0][0]) + std::abs(j[1][1]);
     const double off  = std::abs(j[0][1]) + std::abs(j[1][0]);
@@ -248,8 +257,8 @@ namespace meshtie
       {
         const double det = q1[0] * q2[1] - q1[1] * q2[0];
         const double r0 = p[0] - p00[0], r1 = p[1] - p00[1];
-        st[0]           = (q2[1] * r0 - q2[0] * r1) / det;
-        st[1]           = (-q1[1] * r0 + q1[0] * r1) / det;
+        st[0] = (q2[1] * r0 - q2[0] * r1) / det;
+        st[1] = (-q1[1] * r0 + q1[0] * r1) / det;
         for (auto &c : st)
           c = std::min(1., std::max(0., c));
         return st;
@@ -258,7 +267,8 @@ namespace meshtie
       {
         Tensor<1, 3> x;
         Tensor<2, 3> jac;
-        evaluate_geometry(ev, points, origin, frame.unit(st[0], st[1]), x, jac, phis);
+        evaluate_geometry(
+          ev, points, origin, frame.unit(st[0], st[1]), x, jac, phis);
         const Point2 q  = to_plane(x);
         const double r0 = p[0] - q[0], r1 = p[1] - q[1];
         double       J[2][2];
@@ -289,13 +299,14 @@ namespace meshtie
 
   AffineFaceMap
   make_affine_face_map(const unsigned int               mi,
-                       const FE_Q<3> &                  fm,
-                       const MasterFace &               mf,
+                       const FE_Q<3>                   &fm,
+                       const MasterFace                &mf,
                        const std::vector<unsigned int> &mfn,
-                       const Point<3> &                 origin,
-                       Tensor<1, 3> &                   nm)
+                       const Point<3>                  &origin,
+                       Tensor<1, 3>                    &nm)
   {
-    AffineFaceMap md{mi, is_affine_face(fm, mf, mfn), {}, {}, {}, {{0, 0}, {0, 0}}};
+    AffineFaceMap md{
+      mi, is_affine_face(fm, mf, mfn), {}, {}, {}, {{0, 0}, {0, 0}}};
     if (md.affine)
       {
         const FaceFrame mframe(mf.face_no);
@@ -313,7 +324,8 @@ namespace meshtie
         nm /= nm.norm();
         if (nm * (Point<3>(origin + md.c00) - cell_center) < 0)
           nm = -nm;
-        const double g11 = md.e1 * md.e1, g12 = md.e1 * md.e2, g22 = md.e2 * md.e2;
+        const double g11 = md.e1 * md.e1, g12 = md.e1 * md.e2,
+                     g22 = md.e2 * md.e2;
         const double det = g11 * g22 - g12 * g12;
         md.ginv[0][0]    = g22 / det;
         md.ginv[0][1]    = -g12 / det;
@@ -324,7 +336,7 @@ namespace meshtie
   }
 
   void
-  overlap_rule(const std::vector<Point2> &         ref,
+  overlap_rule(const std::vector<Point2>          &ref,
                const unsigned int                  pmax,
                const bool                          exact,
                const bool                          aligned,
@@ -370,7 +382,8 @@ namespace meshtie
     for (unsigned int e = 0; e < ref.size(); ++e)
       {
         const Point2 &A = centroid, &B = ref[e], &C = ref[(e + 1) % ref.size()];
-        const double  det = (B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]);
+        const double  det =
+          (B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]);
         // signed: the fan of a polygon that is not star-shaped about
         // its centroid still integrates exactly (folds cancel)
         if (det == 0)

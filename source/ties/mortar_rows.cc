@@ -5,18 +5,22 @@
  * (finish_mortar_lines), with the integration-error estimate of curved faces.
  */
 #include <deal.II/base/mpi.h>
-#include <deal.II/fe/fe_values.h>
 #include <deal.II/base/mpi.templates.h>
+
+#include <deal.II/fe/fe_values.h>
+
 #include <deal.II/lac/la_parallel_vector.h>
+
 #include <meshtie/base/exceptions.h>
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
-#include <set>
-#include <iomanip>
-#include <sstream>
+
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <numeric>
+#include <set>
+#include <sstream>
 
 namespace meshtie
 {
@@ -34,8 +38,8 @@ namespace meshtie
     {
       for (auto &ra : a)
         {
-          auto it = b.find(ra.first);
-          MortarRow empty;
+          auto       it = b.find(ra.first);
+          MortarRow  empty;
           MortarRow &rb = (it == b.end() ? empty : it->second);
           ra.second.compress();
           rb.compress();
@@ -48,7 +52,8 @@ namespace meshtie
           double sum = 0;
           auto   ea = ra.second.entries.begin(), eb = rb.entries.begin();
           while (ea != ra.second.entries.end() || eb != rb.entries.end())
-            if (eb == rb.entries.end() || (ea != ra.second.entries.end() && ea->first < eb->first))
+            if (eb == rb.entries.end() ||
+                (ea != ra.second.entries.end() && ea->first < eb->first))
               sum += std::abs((ea++)->second / da);
             else if (ea == ra.second.entries.end() || eb->first < ea->first)
               sum += std::abs((eb++)->second / db);
@@ -64,46 +69,53 @@ namespace meshtie
   } // namespace
 
   void
-  Ties::build_mortar_rows(const unsigned int                                   s,
-                          const std::vector<unsigned int> &                    pair_ids,
-                          const std::function<bool(types::global_dof_index)> &is_constrained,
-                          std::map<types::global_dof_index, MortarRow> &       rows)
+  Ties::build_mortar_rows(
+    const unsigned int                                  s,
+    const std::vector<unsigned int>                    &pair_ids,
+    const std::function<bool(types::global_dof_index)> &is_constrained,
+    std::map<types::global_dof_index, MortarRow>       &rows)
   {
     const Body &body = *bodies[s];
     // which nodes are tied (decided by their owners), known on every face here
-    LinearAlgebra::distributed::Vector<double> tied_flag(body.locally_owned_dofs,
-                                                         body.locally_relevant_dofs,
-                                                         comm);
+    LinearAlgebra::distributed::Vector<double> tied_flag(
+      body.locally_owned_dofs, body.locally_relevant_dofs, comm);
     for (const auto &node : nodes)
       if (node.body == s && node.tied && is_mortar(node))
         tied_flag(dof_map.owned_to_local(s, node.dofs[0])) = 1.;
     tied_flag.update_ghost_values();
 
-    const double cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
-    const MortarIntegrator integrator(
-      surface,
-      parameters.rigid_correction,
-      parameters.mortar_edge_subdivisions,
-      parameters.mortar_element_based,
-      cos_angle,
-      [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
+    const double cos_angle =
+      std::cos(parameters.normal_angle * numbers::PI / 180.);
+    const MortarIntegrator integrator(surface,
+                                      parameters.rigid_correction,
+                                      parameters.mortar_edge_subdivisions,
+                                      parameters.mortar_element_based,
+                                      cos_angle,
+                                      [this](const double diameter) {
+                                        return 3 * gap_length(diameter) +
+                                               1e-12 * diameter;
+                                      });
     // the same integration with half the pieces per master edge, on the faces
     // that are not integrated exactly: an estimate of the integration error
-    const unsigned int half_pieces = integrator.pieces() / 2;
+    const unsigned int                half_pieces = integrator.pieces() / 2;
     std::unique_ptr<MortarIntegrator> half;
-    if (parameters.mortar_error_estimate && !parameters.mortar_element_based && half_pieces >= 1)
-      half = std::make_unique<MortarIntegrator>(
-        surface,
-        parameters.rigid_correction,
-        half_pieces,
-        false,
-        cos_angle,
-        [this](const double diameter) { return 3 * gap_length(diameter) + 1e-12 * diameter; });
+    if (parameters.mortar_error_estimate && !parameters.mortar_element_based &&
+        half_pieces >= 1)
+      half =
+        std::make_unique<MortarIntegrator>(surface,
+                                           parameters.rigid_correction,
+                                           half_pieces,
+                                           false,
+                                           cos_angle,
+                                           [this](const double diameter) {
+                                             return 3 * gap_length(diameter) +
+                                                    1e-12 * diameter;
+                                           });
     mortar_pieces = integrator.pieces();
     std::map<types::global_dof_index, MortarRow> face_rows, half_rows;
 
-    const unsigned int ns = body.scalar_fe.n_dofs_per_cell();
-    FEValues<3>        fv(body.mapping(),
+    const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
+    FEValues<3>                          fv(body.mapping(),
                    body.scalar_fe,
                    Quadrature<3>(body.scalar_fe.get_unit_support_points()),
                    update_quadrature_points);
@@ -111,18 +123,21 @@ namespace meshtie
     for (const auto &cell : body.dof_handler.active_cell_iterators())
       if (cell->is_locally_owned() && cell->at_boundary())
         {
-          bool evaluated = false;
+          bool       evaluated = false;
           MasterFace sf;
           for (const auto f : cell->face_indices())
-            if (cell->face(f)->at_boundary() && on_surface(s, cell->face(f)->boundary_id()))
+            if (cell->face(f)->at_boundary() &&
+                on_surface(s, cell->face(f)->boundary_id()))
               {
-                const auto &fn = integrator.face_nodes(body.parameters.fe_degree, f);
+                const auto &fn =
+                  integrator.face_nodes(body.parameters.fe_degree, f);
                 cell->get_dof_indices(local);
                 std::vector<bool> tied(3 * fn.size(), false);
                 bool              any = false;
                 for (unsigned int j = 0; j < fn.size(); ++j)
                   {
-                    const auto x_local = local[body.fe.component_to_system_index(0, fn[j])];
+                    const auto x_local =
+                      local[body.fe.component_to_system_index(0, fn[j])];
                     if (!(tied_flag(x_local) > 0.5))
                       continue;
                     // a node with every component given (a clamp) has no dual
@@ -130,23 +145,26 @@ namespace meshtie
                     // take its values. A node with some components free (a
                     // roller, in any orientation) keeps its dual functions, the
                     // equations of its constrained components are dropped for
-                    // the roller's (Dirichlet wins): giving them away would make
-                    // the neighbours' equations refer to components that a
+                    // the roller's (Dirichlet wins): giving them away would
+                    // make the neighbours' equations refer to components that a
                     // roller normal to a face not aligned with the axes couples
-                    // to the node's tied ones, a cycle of constraints, and would
-                    // make the answer depend on the orientation of the scene
+                    // to the node's tied ones, a cycle of constraints, and
+                    // would make the answer depend on the orientation of the
+                    // scene
                     bool all_constrained = true;
                     for (unsigned int c = 0; c < 3; ++c)
                       all_constrained =
                         all_constrained &&
                         is_constrained(dof_map.to_global(
-                          s, local[body.fe.component_to_system_index(c, fn[j])]));
+                          s,
+                          local[body.fe.component_to_system_index(c, fn[j])]));
                     // a hanging node keeps its dual function: the face's dual
                     // basis stays biorthogonal to all its shape functions, and
                     // the node's equation goes to its coarse edge's DoFs
                     // (distribute_hanging_rows)
                     if (hanging(dof_map.to_global(
-                          s, local[body.fe.component_to_system_index(0, fn[j])])))
+                          s,
+                          local[body.fe.component_to_system_index(0, fn[j])])))
                       all_constrained = false;
                     for (unsigned int c = 0; c < 3; ++c)
                       {
@@ -163,8 +181,8 @@ namespace meshtie
                     sf.dofs.resize(3 * ns);
                     for (unsigned int c = 0; c < 3; ++c)
                       for (unsigned int k = 0; k < ns; ++k)
-                        sf.dofs[c * ns + k] =
-                          dof_map.to_global(s, local[body.fe.component_to_system_index(c, k)]);
+                        sf.dofs[c * ns + k] = dof_map.to_global(
+                          s, local[body.fe.component_to_system_index(c, k)]);
                     sf.body   = s;
                     sf.degree = body.parameters.fe_degree;
                     evaluated = true;
@@ -177,11 +195,15 @@ namespace meshtie
                   {
                     const unsigned int m = pairs[pi].master;
                     const auto         c = surface.candidates(
-                      sf.center, 0.5 * sf.diameter + 3 * gap_length(max_face_diameter[m]) + 1e-12 * sf.diameter, m);
+                      sf.center,
+                      0.5 * sf.diameter + 3 * gap_length(max_face_diameter[m]) +
+                        1e-12 * sf.diameter,
+                      m);
                     candidates.insert(candidates.end(), c.begin(), c.end());
                   }
                 face_rows.clear();
-                const MortarFaceResult r = integrator.integrate(sf, candidates, tied, face_rows);
+                const MortarFaceResult r =
+                  integrator.integrate(sf, candidates, tied, face_rows);
                 give_hanging_rows(sf.dofs, fn, ns, face_rows);
                 if (!r.exact && half)
                   {
@@ -218,12 +240,15 @@ namespace meshtie
   }
 
   void
-  Ties::finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &       rows,
-                            const std::function<bool(types::global_dof_index)> &is_constrained)
+  Ties::finish_mortar_lines(
+    std::map<types::global_dof_index, MortarRow>       &rows,
+    const std::function<bool(types::global_dof_index)> &is_constrained)
   {
     // rows of DoFs owned elsewhere go to their owners
     const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
-    std::map<unsigned int, std::vector<std::pair<types::global_dof_index, MortarRow>>> send;
+    std::map<unsigned int,
+             std::vector<std::pair<types::global_dof_index, MortarRow>>>
+      send;
     for (auto it = rows.begin(); it != rows.end();)
       {
         const unsigned int owner = dof_map.owner(it->first);
@@ -245,10 +270,14 @@ namespace meshtie
             row.d_full += r.second.d_full;
             row.moment += r.second.moment;
             row.change += r.second.change;
-            row.entries.insert(row.entries.end(), r.second.entries.begin(), r.second.entries.end());
+            row.entries.insert(row.entries.end(),
+                               r.second.entries.begin(),
+                               r.second.entries.end());
           }
     // the owned tied nodes by the global index of each of their DoFs
-    std::map<types::global_dof_index, std::pair<const SlaveNode *, unsigned int>> node_of;
+    std::map<types::global_dof_index,
+             std::pair<const SlaveNode *, unsigned int>>
+      node_of;
     for (const auto &node : nodes)
       if (node.tied && is_mortar(node))
         for (unsigned int c = 0; c < 3; ++c)
@@ -289,8 +318,8 @@ namespace meshtie
               }
           if (free > 0 && with_row == 0)
             {
-              node.tied      = false;
-              node.edge_only = true;
+              node.tied             = false;
+              node.edge_only        = true;
               TiePairStatistics &st = pairs[pair_index(node.body, node.master)];
               st.tied -= 1;
               st.edge_only += 1;
@@ -314,17 +343,18 @@ namespace meshtie
             //   1/2 (delta_ce grad phi_k . R - d_c phi_k R_e)
             const auto it = node_of.find(r.first);
             AssertThrow(it != node_of.end(), ExcInternalError());
-            const SlaveNode &  node = *it->second.first;
-            const unsigned int c    = it->second.second;
-            const MasterFace & mf   = surface.faces[node.face];
-            const unsigned int nsm  = node.projection.values.size();
-            const Tensor<1, 3> &R   = row.moment;
+            const SlaveNode    &node = *it->second.first;
+            const unsigned int  c    = it->second.second;
+            const MasterFace   &mf   = surface.faces[node.face];
+            const unsigned int  nsm  = node.projection.values.size();
+            const Tensor<1, 3> &R    = row.moment;
             for (unsigned int k = 0; k < nsm; ++k)
               {
                 const Tensor<1, 3> &g = node.projection.gradients[k];
                 for (unsigned int e = 0; e < 3; ++e)
                   {
-                    const double w = 0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
+                    const double w =
+                      0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
                     if (w != 0)
                       row.entries.emplace_back(mf.dofs[e * nsm + k], w);
                   }
@@ -338,10 +368,11 @@ namespace meshtie
             continue;
           }
         row.compress();
-        mortar_integration_change = std::max(mortar_integration_change, row.change / row.d);
+        mortar_integration_change =
+          std::max(mortar_integration_change, row.change / row.d);
         TieLine line;
-        line.row  = r.first;
-        line.area = row.d;
+        line.row   = r.first;
+        line.area  = row.d;
         double big = 0;
         for (const auto &e : row.entries)
           big = std::max(big, std::abs(e.second));
@@ -350,15 +381,19 @@ namespace meshtie
             line.entries.emplace_back(e.first, e.second / row.d);
         lines.push_back(std::move(line));
       }
-    mortar_weak_nodes       = Utilities::MPI::sum(mortar_weak_nodes, comm);
-    mortar_hanging_unshared = Utilities::MPI::sum(mortar_hanging_unshared, comm);
-    mortar_dropped_segments = Utilities::MPI::sum(mortar_dropped_segments, comm);
-    mortar_unstable         = Utilities::MPI::sum(mortar_unstable, comm);
-    mortar_curved_faces       = Utilities::MPI::sum(mortar_curved_faces, comm);
-    mortar_integration_change = Utilities::MPI::max(mortar_integration_change, comm);
+    mortar_weak_nodes = Utilities::MPI::sum(mortar_weak_nodes, comm);
+    mortar_hanging_unshared =
+      Utilities::MPI::sum(mortar_hanging_unshared, comm);
+    mortar_dropped_segments =
+      Utilities::MPI::sum(mortar_dropped_segments, comm);
+    mortar_unstable     = Utilities::MPI::sum(mortar_unstable, comm);
+    mortar_curved_faces = Utilities::MPI::sum(mortar_curved_faces, comm);
+    mortar_integration_change =
+      Utilities::MPI::max(mortar_integration_change, comm);
     for (unsigned int pi = 0; pi < pairs.size(); ++pi)
       {
-        pairs[pi].mortar_area  = Utilities::MPI::sum(pairs[pi].mortar_area, comm);
+        pairs[pi].mortar_area =
+          Utilities::MPI::sum(pairs[pi].mortar_area, comm);
         pairs[pi].mortar_faces = overlapping[pi];
       }
   }

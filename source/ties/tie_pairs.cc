@@ -35,20 +35,23 @@ namespace meshtie
   orient_acyclic(std::vector<TiePairStatistics> &pairs,
                  const unsigned int              n_bodies,
                  const bool                      as_listed,
-                 unsigned int &                  closing)
+                 unsigned int                   &closing)
   {
     std::vector<unsigned int> order(pairs.size());
     std::iota(order.begin(), order.end(), 0u);
     auto confidence = [&](const TiePairStatistics &p) {
       // a side chosen by coverage goes first: the other way ties too few nodes
-      return p.by_coverage ? 1e300 :
-                             std::abs(std::log(std::max(p.slave_density, 1e-300) /
-                                               std::max(p.master_density, 1e-300)));
+      return p.by_coverage ?
+               1e300 :
+               std::abs(std::log(std::max(p.slave_density, 1e-300) /
+                                 std::max(p.master_density, 1e-300)));
     };
     if (!as_listed)
-      std::stable_sort(order.begin(), order.end(), [&](unsigned int a, unsigned int b) {
-        return confidence(pairs[a]) > confidence(pairs[b]);
-      });
+      std::stable_sort(order.begin(),
+                       order.end(),
+                       [&](unsigned int a, unsigned int b) {
+                         return confidence(pairs[a]) > confidence(pairs[b]);
+                       });
     std::vector<TiePairStatistics> oriented;
     for (const unsigned int i : order)
       {

@@ -3,10 +3,11 @@
 namespace meshtie
 {
   std::array<TieLine, 3>
-  NodeToFaceRule::lines(const std::array<types::global_dof_index, 3> &slave_dofs,
-                        const Point<3> &                               x_s,
-                        const MasterFace &                             face,
-                        const Projection &                             proj) const
+  NodeToFaceRule::lines(
+    const std::array<types::global_dof_index, 3> &slave_dofs,
+    const Point<3>                               &x_s,
+    const MasterFace                             &face,
+    const Projection                             &proj) const
   {
     const unsigned int     ns = proj.values.size();
     const Tensor<1, 3>     r  = x_s - proj.point;

@@ -1,7 +1,8 @@
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/mpi.templates.h>
+
 #include <deal.II/fe/fe_values.h>
 
-#include <deal.II/base/mpi.templates.h>
 #include <deal.II/lac/la_parallel_vector.h>
 
 #include <meshtie/base/exceptions.h>
@@ -9,21 +10,19 @@
 #include <meshtie/ties/ties.h>
 
 #include <array>
-#include <functional>
-#include <set>
-
-#include <iomanip>
-#include <sstream>
-
 #include <cmath>
+#include <functional>
+#include <iomanip>
 #include <map>
 #include <numeric>
+#include <set>
+#include <sstream>
 
 namespace meshtie
 {
   Ties::Ties(const std::vector<std::unique_ptr<Body>> &bodies_,
-             const GlobalDoFMap &                      dof_map_,
-             const ContactParameters &                 parameters_,
+             const GlobalDoFMap                       &dof_map_,
+             const ContactParameters                  &parameters_,
              const MPI_Comm                            comm_)
     : bodies(bodies_)
     , dof_map(dof_map_)
@@ -36,14 +35,16 @@ namespace meshtie
   {
     const auto it = parameters.surfaces.find(bodies[body]->parameters.name);
     return it == parameters.surfaces.end() ||
-           std::find(it->second.begin(), it->second.end(), id) != it->second.end();
+           std::find(it->second.begin(), it->second.end(), id) !=
+             it->second.end();
   }
 
   double
   Ties::gap_length(const double face_diameter) const
   {
-    return parameters.absolute_tolerances ? parameters.gap_tolerance :
-                                            parameters.gap_tolerance * face_diameter;
+    return parameters.absolute_tolerances ?
+             parameters.gap_tolerance :
+             parameters.gap_tolerance * face_diameter;
   }
 
   namespace
@@ -56,9 +57,12 @@ namespace meshtie
       return b;
     }
 
-    /** p / (mean diameter of the boundary faces of @p body inside @p region). */
+    /** p / (mean diameter of the boundary faces of @p body inside @p region).
+     */
     double
-    face_density(const Body &body, const BoundingBox<3> &region, const MPI_Comm comm)
+    face_density(const Body           &body,
+                 const BoundingBox<3> &region,
+                 const MPI_Comm        comm)
     {
       double sum = 0, count = 0;
       for (const auto &cell : body.triangulation->active_cell_iterators())
@@ -75,20 +79,24 @@ namespace meshtie
       return count > 0 ? body.parameters.fe_degree / (sum / count) : 0.;
     }
 
-    /** The corners of a boundary face, in deal.II's order (0, 1, 2, 3 = lexicographic),
-     * then its centre on the body's geometry (the mapping's, curved faces too). */
+    /** The corners of a boundary face, in deal.II's order (0, 1, 2, 3 =
+     * lexicographic), then its centre on the body's geometry (the mapping's,
+     * curved faces too). */
     using FaceCorners = std::array<double, 15>;
 
-    /** The tie-surface boundary faces of @p body whose bounding boxes meet @p region (owned cells). */
+    /** The tie-surface boundary faces of @p body whose bounding boxes meet @p
+     * region (owned cells). */
     std::vector<FaceCorners>
-    surface_faces(const Body &body, const BoundingBox<3> &region,
+    surface_faces(const Body                                    &body,
+                  const BoundingBox<3>                          &region,
                   const std::function<bool(types::boundary_id)> &on_surface)
     {
       std::vector<FaceCorners> faces;
       for (const auto &cell : body.triangulation->active_cell_iterators())
         if (cell->is_locally_owned() && cell->at_boundary())
           for (const auto f : cell->face_indices())
-            if (cell->face(f)->at_boundary() && on_surface(cell->face(f)->boundary_id()) &&
+            if (cell->face(f)->at_boundary() &&
+                on_surface(cell->face(f)->boundary_id()) &&
                 boxes_overlap(cell->face(f)->bounding_box(), region))
               {
                 FaceCorners c;
@@ -96,8 +104,9 @@ namespace meshtie
                   for (unsigned int d = 0; d < 3; ++d)
                     c[3 * v + d] = cell->face(f)->vertex(v)[d];
                 Point<3> unit(0.5, 0.5, 0.5);
-                unit[f / 2]        = f % 2;
-                const Point<3> mid = body.mapping().transform_unit_to_real_cell(cell, unit);
+                unit[f / 2] = f % 2;
+                const Point<3> mid =
+                  body.mapping().transform_unit_to_real_cell(cell, unit);
                 for (unsigned int d = 0; d < 3; ++d)
                   c[12 + d] = mid[d];
                 faces.push_back(c);
@@ -111,9 +120,13 @@ namespace meshtie
       return Point<3>(c[3 * v], c[3 * v + 1], c[3 * v + 2]);
     }
 
-    /** Distance from @p p to the triangle (a, b, c) (the closest point by regions). */
+    /** Distance from @p p to the triangle (a, b, c) (the closest point by
+     * regions). */
     double
-    triangle_distance(const Point<3> &p, const Point<3> &a, const Point<3> &b, const Point<3> &c)
+    triangle_distance(const Point<3> &p,
+                      const Point<3> &a,
+                      const Point<3> &b,
+                      const Point<3> &c)
     {
       const Tensor<1, 3> ab = b - a, ac = c - a, ap = p - a;
       const double       d1 = ab * ap, d2 = ac * ap;
@@ -149,17 +162,22 @@ namespace meshtie
      * used), summed over the ranks. Side faces next to the joint, coplanar with
      * the other body's side faces, do not count.
      */
-    /** The unit normal of a face from its diagonals (the sign as the corners give it). */
+    /** The unit normal of a face from its diagonals (the sign as the corners
+     * give it). */
     Tensor<1, 3>
     face_normal(const FaceCorners &f)
     {
-      const Tensor<1, 3> n = cross_product_3d(corner(f, 3) - corner(f, 0), corner(f, 2) - corner(f, 1));
+      const Tensor<1, 3> n = cross_product_3d(corner(f, 3) - corner(f, 0),
+                                              corner(f, 2) - corner(f, 1));
       return n / std::max(n.norm(), 1e-300);
     }
 
     double
-    area_on(const std::vector<FaceCorners> &mine, const std::vector<FaceCorners> &other,
-            const double tol, const double cos_angle, const MPI_Comm comm)
+    area_on(const std::vector<FaceCorners> &mine,
+            const std::vector<FaceCorners> &other,
+            const double                    tol,
+            const double                    cos_angle,
+            const MPI_Comm                  comm)
     {
       // the other faces in a grid of cells wider than a face and the tolerance
       double h = 0;
@@ -169,9 +187,10 @@ namespace meshtie
       const double cell = h + 2 * tol + 1e-300;
       std::map<std::array<long, 3>, std::vector<unsigned int>> grid;
       const auto key = [&](const Point<3> &x) {
-        return std::array<long, 3>{{static_cast<long>(std::floor(x[0] / cell)),
-                                    static_cast<long>(std::floor(x[1] / cell)),
-                                    static_cast<long>(std::floor(x[2] / cell))}};
+        return std::array<long, 3>{
+          {static_cast<long>(std::floor(x[0] / cell)),
+           static_cast<long>(std::floor(x[1] / cell)),
+           static_cast<long>(std::floor(x[2] / cell))}};
       };
       const auto centre = [](const FaceCorners &f) { return corner(f, 4); };
       for (unsigned int i = 0; i < other.size(); ++i)
@@ -194,10 +213,14 @@ namespace meshtie
                     // the face as four triangles through its centre on the
                     // geometry (a curved face's sag a quarter of its chords')
                     const Point<3> m = corner(g, 4);
-                    if (triangle_distance(x, corner(g, 0), corner(g, 1), m) <= tol ||
-                        triangle_distance(x, corner(g, 1), corner(g, 3), m) <= tol ||
-                        triangle_distance(x, corner(g, 3), corner(g, 2), m) <= tol ||
-                        triangle_distance(x, corner(g, 2), corner(g, 0), m) <= tol)
+                    if (triangle_distance(x, corner(g, 0), corner(g, 1), m) <=
+                          tol ||
+                        triangle_distance(x, corner(g, 1), corner(g, 3), m) <=
+                          tol ||
+                        triangle_distance(x, corner(g, 3), corner(g, 2), m) <=
+                          tol ||
+                        triangle_distance(x, corner(g, 2), corner(g, 0), m) <=
+                          tol)
                       return true;
                   }
               }
@@ -212,7 +235,9 @@ namespace meshtie
           for (unsigned int v = 0; v < 4 && on; ++v)
             on = near(corner(f, v), n);
           if (on)
-            area += 0.5 * cross_product_3d(corner(f, 3) - corner(f, 0), corner(f, 2) - corner(f, 1)).norm();
+            area += 0.5 * cross_product_3d(corner(f, 3) - corner(f, 0),
+                                           corner(f, 2) - corner(f, 1))
+                            .norm();
         }
       return Utilities::MPI::sum(area, comm);
     }
@@ -238,7 +263,8 @@ namespace meshtie
     for (unsigned int b = 0; b < n; ++b)
       {
         double d = 0;
-        for (const auto &cell : bodies[b]->triangulation->active_cell_iterators())
+        for (const auto &cell :
+             bodies[b]->triangulation->active_cell_iterators())
           if (cell->is_locally_owned() && cell->at_boundary())
             for (const auto f : cell->face_indices())
               if (cell->face(f)->at_boundary())
@@ -285,37 +311,48 @@ namespace meshtie
           continue;
         // three tolerances wide, so that near misses are reported
         const double g =
-          3 * gap_length(std::max(max_face_diameter[a], max_face_diameter[b])) + 1e-12;
+          3 * gap_length(std::max(max_face_diameter[a], max_face_diameter[b])) +
+          1e-12;
         const BoundingBox<3> box_a = inflated(bodies[a]->bounding_box, g);
         const BoundingBox<3> box_b = inflated(bodies[b]->bounding_box, g);
         if (!boxes_overlap(box_a, box_b))
           {
-            MESHTIE_REQUIRE(!requested[i],
-                            "Subsection Contact: the pair '" + bodies[a]->parameters.name +
-                              ":" + bodies[b]->parameters.name +
-                              "' is listed in 'Tie pairs', but the two bodies are "
-                              "farther apart than the gap tolerance. Move the "
-                              "bodies together or raise 'Gap tolerance'.");
+            MESHTIE_REQUIRE(
+              !requested[i],
+              "Subsection Contact: the pair '" + bodies[a]->parameters.name +
+                ":" + bodies[b]->parameters.name +
+                "' is listed in 'Tie pairs', but the two bodies are "
+                "farther apart than the gap tolerance. Move the "
+                "bodies together or raise 'Gap tolerance'.");
             continue;
           }
         TiePairStatistics s;
-        s.requested        = requested[i];
-        const double rho_a = face_density(*bodies[a], box_b, comm);
-        const double rho_b = face_density(*bodies[b], box_a, comm);
-        bool a_is_slave =
-          parameters.slave_as_listed ? true : (rho_a > rho_b * (1 + 1e-12) ? true :
-                                               rho_b > rho_a * (1 + 1e-12) ? false :
-                                                                             a > b);
+        s.requested             = requested[i];
+        const double rho_a      = face_density(*bodies[a], box_b, comm);
+        const double rho_b      = face_density(*bodies[b], box_a, comm);
+        bool         a_is_slave = parameters.slave_as_listed ?
+                                    true :
+                                    (rho_a > rho_b * (1 + 1e-12) ? true :
+                                     rho_b > rho_a * (1 + 1e-12) ? false :
+                                                                   a > b);
         // how much of each side's face area lies on the other: the denser side
         // stays the slave unless its faces are wider than the joint
-        const auto on_a = [this, a](const types::boundary_id id) { return on_surface(a, id); };
-        const auto on_b = [this, b](const types::boundary_id id) { return on_surface(b, id); };
-        const std::vector<FaceCorners> faces_a = surface_faces(*bodies[a], box_b, on_a);
-        const std::vector<FaceCorners> faces_b = surface_faces(*bodies[b], box_a, on_b);
+        const auto on_a = [this, a](const types::boundary_id id) {
+          return on_surface(a, id);
+        };
+        const auto on_b = [this, b](const types::boundary_id id) {
+          return on_surface(b, id);
+        };
+        const std::vector<FaceCorners> faces_a =
+          surface_faces(*bodies[a], box_b, on_a);
+        const std::vector<FaceCorners> faces_b =
+          surface_faces(*bodies[b], box_a, on_b);
         const double tol       = g;
         const double cos_angle = std::cos(parameters.normal_angle * M_PI / 180);
-        const double area_a    = area_on(faces_a, gathered(faces_b, comm), tol, cos_angle, comm);
-        const double area_b    = area_on(faces_b, gathered(faces_a, comm), tol, cos_angle, comm);
+        const double area_a =
+          area_on(faces_a, gathered(faces_b, comm), tol, cos_angle, comm);
+        const double area_b =
+          area_on(faces_b, gathered(faces_a, comm), tol, cos_angle, comm);
         if (!parameters.slave_as_listed)
           {
             // a clear case only (a quarter): the measure counts whole faces
@@ -341,13 +378,14 @@ namespace meshtie
     // (reported), unless the user fixed the sides
     unsigned int closing = 0;
     if (!orient_acyclic(pairs, n, parameters.slave_as_listed, closing))
-      throw InputError("Subsection Contact: with 'Slave side = first listed' the pair '" +
-                       bodies[pairs[closing].slave]->parameters.name + ":" +
-                       bodies[pairs[closing].master]->parameters.name +
-                       "' closes a cycle of slave-master pairs, which would make "
-                       "the tie constraints circular. Reorder the pairs in 'Tie "
-                       "pairs' so that no body is, through a chain of pairs, its "
-                       "own master.");
+      throw InputError(
+        "Subsection Contact: with 'Slave side = first listed' the pair '" +
+        bodies[pairs[closing].slave]->parameters.name + ":" +
+        bodies[pairs[closing].master]->parameters.name +
+        "' closes a cycle of slave-master pairs, which would make "
+        "the tie constraints circular. Reorder the pairs in 'Tie "
+        "pairs' so that no body is, through a chain of pairs, its "
+        "own master.");
     for (auto &p : pairs)
       p.mortar = parameters.method_of(bodies[p.slave]->parameters.name,
                                       bodies[p.master]->parameters.name) ==
@@ -359,15 +397,18 @@ namespace meshtie
       for (const auto &p : pairs)
         if (!p.mortar)
           {
-            const double ratio = p.master_density / std::max(p.slave_density, 1e-300);
+            const double ratio =
+              p.master_density / std::max(p.slave_density, 1e-300);
             if (ratio > parameters.coarser_slave_limit)
               {
                 std::ostringstream o;
                 o << "Subsection Contact: 'Slave side = first listed' makes '"
                   << bodies[p.slave]->parameters.name << "' the slave of '"
-                  << bodies[p.master]->parameters.name << "', but it has " << std::setprecision(3)
-                  << ratio << " times fewer face DoFs per length on the contact region (limit "
-                  << "'Coarser slave limit' = " << parameters.coarser_slave_limit
+                  << bodies[p.master]->parameters.name << "', but it has "
+                  << std::setprecision(3) << ratio
+                  << " times fewer face DoFs per length on the contact region (limit "
+                  << "'Coarser slave limit' = "
+                  << parameters.coarser_slave_limit
                   << "). Node-to-face ties with a coarser slave do not converge and give "
                      "wrong answers. Swap the pair in 'Tie pairs', use 'Slave side = denser', "
                      "use 'Tie method = mortar', or set 'Coarser slave limit = 0' if you mean "
@@ -378,10 +419,13 @@ namespace meshtie
   }
 
   void
-  Ties::build(const std::function<bool(types::global_dof_index)> &              is_constrained,
-              const std::function<const HangingLine *(types::global_dof_index)> &hanging)
+  Ties::build(
+    const std::function<bool(types::global_dof_index)> &is_constrained,
+    const std::function<const HangingLine *(types::global_dof_index)> &hanging)
   {
-    hanging_line = hanging ? hanging : [](const types::global_dof_index) -> const HangingLine * {
+    hanging_line = hanging ?
+                     hanging :
+                     [](const types::global_dof_index) -> const HangingLine * {
       return nullptr;
     };
     lines.clear();
@@ -409,18 +453,24 @@ namespace meshtie
               any = true;
             }
         if (any)
-          surface.add_faces(*bodies[m], dof_map, region,
-                            [this, m](const types::boundary_id id) { return on_surface(m, id); },
-                            comm);
+          surface.add_faces(
+            *bodies[m],
+            dof_map,
+            region,
+            [this, m](const types::boundary_id id) {
+              return on_surface(m, id);
+            },
+            comm);
       }
     surface.build_index();
 
     const NodeToFaceRule rule(parameters.rigid_correction);
-    bool mortar = false;
+    bool                 mortar = false;
     for (const auto &p : pairs)
       mortar = mortar || p.mortar;
     std::map<types::global_dof_index, MortarRow> mortar_rows;
-    const double         cos_angle = std::cos(parameters.normal_angle * numbers::PI / 180.);
+    const double                                 cos_angle =
+      std::cos(parameters.normal_angle * numbers::PI / 180.);
 
     for (unsigned int s = 0; s < bodies.size(); ++s)
       {
@@ -430,7 +480,7 @@ namespace meshtie
             pair_ids.push_back(i);
         if (pair_ids.empty())
           continue;
-        const Body &       body = *bodies[s];
+        const Body        &body = *bodies[s];
         const unsigned int ns   = body.scalar_fe.n_dofs_per_cell();
 
         // outward normals of all boundary faces at their nodes, summed per node
@@ -438,9 +488,10 @@ namespace meshtie
         // (at edges and corners a node has several boundary faces: the
         // normal criterion holds if it holds for one of them)
         std::map<types::global_dof_index, std::vector<Tensor<1, 3>>> normal_of;
-        std::map<types::global_dof_index, std::pair<Point<3>, std::array<types::global_dof_index, 3>>>
-          node_of;
-        FEValues<3> fv(body.mapping(),
+        std::map<types::global_dof_index,
+                 std::pair<Point<3>, std::array<types::global_dof_index, 3>>>
+                                             node_of;
+        FEValues<3>                          fv(body.mapping(),
                        body.scalar_fe,
                        Quadrature<3>(body.scalar_fe.get_unit_support_points()),
                        update_quadrature_points | update_inverse_jacobians);
@@ -450,11 +501,13 @@ namespace meshtie
             {
               bool evaluated = false;
               for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary() && on_surface(s, cell->face(f)->boundary_id()))
+                if (cell->face(f)->at_boundary() &&
+                    on_surface(s, cell->face(f)->boundary_id()))
                   {
                     if (!evaluated)
                       {
-                        fv.reinit(typename Triangulation<3>::cell_iterator(cell));
+                        fv.reinit(
+                          typename Triangulation<3>::cell_iterator(cell));
                         cell->get_dof_indices(indices);
                         evaluated = true;
                       }
@@ -463,11 +516,13 @@ namespace meshtie
                     for (unsigned int k = 0; k < ns; ++k)
                       if (body.scalar_fe.has_support_on_face(k, f))
                         {
-                          const auto local = indices[body.fe.component_to_system_index(0, k)];
+                          const auto local =
+                            indices[body.fe.component_to_system_index(0, k)];
                           if (!body.locally_owned_dofs.is_element(local))
                             continue;
                           Tensor<1, 3> n =
-                            transpose(Tensor<2, 3>(fv.inverse_jacobian(k))) * nref;
+                            transpose(Tensor<2, 3>(fv.inverse_jacobian(k))) *
+                            nref;
                           n /= n.norm();
                           const auto key = dof_map.to_global(s, local);
                           normal_of[key].push_back(n);
@@ -475,19 +530,20 @@ namespace meshtie
                           nd.first = fv.quadrature_point(k);
                           for (unsigned int c = 0; c < 3; ++c)
                             nd.second[c] = dof_map.to_global(
-                              s, indices[body.fe.component_to_system_index(c, k)]);
+                              s,
+                              indices[body.fe.component_to_system_index(c, k)]);
                         }
                   }
             }
 
         for (const auto &entry : normal_of)
           {
-            const Point<3> &   x   = node_of[entry.first].first;
+            const Point<3>                  &x = node_of[entry.first].first;
             const std::vector<Tensor<1, 3>> &slave_normals = entry.second;
-            SlaveNode          node;
-            node.body     = s;
-            node.position = x;
-            node.dofs     = node_of[entry.first].second;
+            SlaveNode                        node;
+            node.body                  = s;
+            node.position              = x;
+            node.dofs                  = node_of[entry.first].second;
             double       best_distance = std::numeric_limits<double>::max();
             double       nearest       = std::numeric_limits<double>::max();
             bool         near          = false;
@@ -497,10 +553,13 @@ namespace meshtie
               {
                 const unsigned int m = pairs[pi].master;
                 const double       g = gap_length(max_face_diameter[m]);
-                // search three tolerances wide, to report untied nodes near a contact
-                if (!inflated(bodies[m]->bounding_box, 3 * g + 1e-12).point_inside(x))
+                // search three tolerances wide, to report untied nodes near a
+                // contact
+                if (!inflated(bodies[m]->bounding_box, 3 * g + 1e-12)
+                       .point_inside(x))
                   continue;
-                for (const unsigned int fi : surface.candidates(x, 3 * g + 1e-12, m))
+                for (const unsigned int fi :
+                     surface.candidates(x, 3 * g + 1e-12, m))
                   {
                     const MasterFace &face = surface.faces[fi];
                     const double      gf   = gap_length(face.diameter);
@@ -510,7 +569,9 @@ namespace meshtie
                            parameters.search_distance * face.diameter) +
                           gf)
                       continue;
-                    if (!surface.may_project(fi, x, 3 * gf + 1e-12 * face.diameter,
+                    if (!surface.may_project(fi,
+                                             x,
+                                             3 * gf + 1e-12 * face.diameter,
                                              parameters.inside_tolerance))
                       continue;
                     const Projection proj =
@@ -534,22 +595,25 @@ namespace meshtie
                       facing = facing || (proj.normal * n_s <= -cos_angle);
                     // a contact node: it faces a master face and projects
                     // inside it not much farther than the gap tolerance
-                    if (!facing || proj.distance > 3 * gf + 1e-12 * face.diameter)
+                    if (!facing ||
+                        proj.distance > 3 * gf + 1e-12 * face.diameter)
                       continue;
                     near    = true;
                     nearest = std::min(nearest, proj.distance);
                     if (proj.distance > gf + 1e-12 * face.diameter)
                       continue;
                     // a clearly closer face wins; of equally close faces the
-                    // first pair's (in the order of the pairs), and of one master
-                    // (a node over a master edge) the first face in mesh order,
-                    // so that the choice does not depend on the order the search
-                    // finds them in (which follows the coordinates: a moved or
-                    // rotated scene would take the other face's rotation W_m)
+                    // first pair's (in the order of the pairs), and of one
+                    // master (a node over a master edge) the first face in mesh
+                    // order, so that the choice does not depend on the order
+                    // the search finds them in (which follows the coordinates:
+                    // a moved or rotated scene would take the other face's
+                    // rotation W_m)
                     const double tie_tolerance = 1e-12 * face.diameter;
                     if (proj.distance < best_distance - tie_tolerance ||
                         (node.tied && node.master == m &&
-                         proj.distance <= best_distance + tie_tolerance && fi < node.face))
+                         proj.distance <= best_distance + tie_tolerance &&
+                         fi < node.face))
                       {
                         best_distance   = proj.distance;
                         node.tied       = true;
@@ -570,17 +634,20 @@ namespace meshtie
                 st.untied += 1;
                 st.unconverged += unconverged ? 1 : 0;
                 if (nearest < std::numeric_limits<double>::max())
-                  st.max_untied_distance = std::max(st.max_untied_distance, nearest);
+                  st.max_untied_distance =
+                    std::max(st.max_untied_distance, nearest);
                 nodes.push_back(node);
                 continue;
               }
             TiePairStatistics &st = pairs[best_pair];
             st.contact_nodes += 1;
             st.tied += 1;
-            st.max_gap     = std::max(st.max_gap, node.signed_gap);
-            st.max_overlap = std::max(st.max_overlap, -node.signed_gap);
-            const auto three =
-              rule.lines(node.dofs, x, surface.faces[node.face], node.projection);
+            st.max_gap       = std::max(st.max_gap, node.signed_gap);
+            st.max_overlap   = std::max(st.max_overlap, -node.signed_gap);
+            const auto three = rule.lines(node.dofs,
+                                          x,
+                                          surface.faces[node.face],
+                                          node.projection);
             for (const auto &line : three)
               if (this->hanging(line.row))
                 st.dropped_hanging += 1;
@@ -602,16 +669,18 @@ namespace meshtie
 
     for (auto &st : pairs)
       {
-        st.contact_nodes       = Utilities::MPI::sum(st.contact_nodes, comm);
-        st.tied                = Utilities::MPI::sum(st.tied, comm);
-        st.untied              = Utilities::MPI::sum(st.untied, comm);
-        st.edge_only           = Utilities::MPI::sum(st.edge_only, comm);
-        st.unconverged         = Utilities::MPI::sum(st.unconverged, comm);
-        st.dropped_constrained = Utilities::MPI::sum(st.dropped_constrained, comm);
-        st.dropped_hanging     = Utilities::MPI::sum(st.dropped_hanging, comm);
-        st.max_gap             = Utilities::MPI::max(st.max_gap, comm);
-        st.max_overlap         = Utilities::MPI::max(st.max_overlap, comm);
-        st.max_untied_distance = Utilities::MPI::max(st.max_untied_distance, comm);
+        st.contact_nodes = Utilities::MPI::sum(st.contact_nodes, comm);
+        st.tied          = Utilities::MPI::sum(st.tied, comm);
+        st.untied        = Utilities::MPI::sum(st.untied, comm);
+        st.edge_only     = Utilities::MPI::sum(st.edge_only, comm);
+        st.unconverged   = Utilities::MPI::sum(st.unconverged, comm);
+        st.dropped_constrained =
+          Utilities::MPI::sum(st.dropped_constrained, comm);
+        st.dropped_hanging = Utilities::MPI::sum(st.dropped_hanging, comm);
+        st.max_gap         = Utilities::MPI::max(st.max_gap, comm);
+        st.max_overlap     = Utilities::MPI::max(st.max_overlap, comm);
+        st.max_untied_distance =
+          Utilities::MPI::max(st.max_untied_distance, comm);
         MESHTIE_REQUIRE(!st.requested || st.tied > 0,
                         "Subsection Contact: the pair '" +
                           bodies[st.slave]->parameters.name + ":" +
@@ -657,15 +726,19 @@ namespace meshtie
       // a node on a master's edge only links nothing to that master
       if (node.tied && !node.edge_only)
         {
-          const Body &       b = *bodies[node.body];
-          const auto         j = node.dofs[0] - dof_map.first_owned(node.body);
+          const Body &b = *bodies[node.body];
+          const auto  j = node.dofs[0] - dof_map.first_owned(node.body);
           const std::array<unsigned int, 4> link = {
-            {node.body, b.piece_of_owned_dof[j], node.master, surface.faces[node.face].piece}};
+            {node.body,
+             b.piece_of_owned_dof[j],
+             node.master,
+             surface.faces[node.face].piece}};
           mine.insert(link);
         }
     std::set<std::array<unsigned int, 4>> all;
-    for (const auto &list :
-         Utilities::MPI::all_gather(comm, std::vector<std::array<unsigned int, 4>>(mine.begin(), mine.end())))
+    for (const auto &list : Utilities::MPI::all_gather(
+           comm,
+           std::vector<std::array<unsigned int, 4>>(mine.begin(), mine.end())))
       all.insert(list.begin(), list.end());
     return {all.begin(), all.end()};
   }

@@ -1,4 +1,5 @@
-// A check that prints what it checked and fails the test (exit 1) if it does not hold.
+// A check that prints what it checked and fails the test (exit 1) if it does
+// not hold.
 #ifndef meshtie_tests_unit_check_h
 #define meshtie_tests_unit_check_h
 
@@ -29,7 +30,8 @@ namespace unit
   inline int
   finish()
   {
-    std::cout << (failures == 0 ? "all checks passed" : "checks failed") << '\n';
+    std::cout << (failures == 0 ? "all checks passed" : "checks failed")
+              << '\n';
     return failures == 0 ? 0 : 1;
   }
 } // namespace unit

@@ -5,11 +5,11 @@
 
 #include <meshtie/base/json.h>
 
-#include "check.h"
-
 #include <cmath>
 #include <limits>
 #include <sstream>
+
+#include "check.h"
 
 using namespace meshtie;
 
@@ -71,14 +71,16 @@ main()
   escapes["s"] = "a \"q\" b\\c\nd\te \x01 f";
   std::ostringstream e;
   escapes.write(e);
-  unit::check(e.str() == "{\n  \"s\": \"a \\\"q\\\" b\\\\c\\nd\\te \\u0001 f\"\n}",
-              "quotes, backslashes, new lines, tabs and control characters are escaped");
+  unit::check(
+    e.str() == "{\n  \"s\": \"a \\\"q\\\" b\\\\c\\nd\\te \\u0001 f\"\n}",
+    "quotes, backslashes, new lines, tabs and control characters are escaped");
 
   // doubles are written with the fewest digits that read back exactly
   const double       x = 2. / 3.;
   Json               v(x);
   std::ostringstream o;
   v.write(o);
-  unit::check(std::stod(o.str()) == x, "2/3 reads back exactly from " + o.str());
+  unit::check(std::stod(o.str()) == x,
+              "2/3 reads back exactly from " + o.str());
   return unit::finish();
 }

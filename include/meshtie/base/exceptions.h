@@ -48,8 +48,11 @@ namespace meshtie
   class PhaseError : public std::runtime_error
   {
   public:
-    PhaseError(const std::string &phase, const std::string &what, const std::string &cause)
-      : std::runtime_error("in phase '" + phase + "': " + what + (cause.empty() ? "" : " " + cause))
+    PhaseError(const std::string &phase,
+               const std::string &what,
+               const std::string &cause)
+      : std::runtime_error("in phase '" + phase + "': " + what +
+                           (cause.empty() ? "" : " " + cause))
     {}
   };
 
@@ -57,12 +60,12 @@ namespace meshtie
  * Throw an InputError with the given message if the condition fails. Unlike
  * deal.II's Assert this is never compiled out.
  */
-#define MESHTIE_REQUIRE(cond, message)            \
-  do                                              \
-    {                                             \
-      if (!(cond))                                \
-        throw ::meshtie::InputError(message);     \
-    }                                             \
+#define MESHTIE_REQUIRE(cond, message)        \
+  do                                          \
+    {                                         \
+      if (!(cond))                            \
+        throw ::meshtie::InputError(message); \
+    }                                         \
   while (false)
 
 } // namespace meshtie

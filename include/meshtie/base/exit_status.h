@@ -12,15 +12,18 @@ namespace meshtie
 {
   enum ExitStatus : int
   {
-    /** The run completed (and its verification, if it asked for one, passed). */
+    /** The run completed (and its verification, if it asked for one, passed).
+     */
     exit_success = 0,
-    /** The scene, its parameters or its files are wrong (InputError): fix the input. */
+    /** The scene, its parameters or its files are wrong (InputError): fix the
+       input. */
     exit_input_error = 1,
     /** The command line is wrong. */
     exit_usage = 2,
     /** A defect of meshtie or a library below it: please report the scene. */
     exit_internal_error = 3,
-    /** A rank ran out of memory: fewer cells or lower orders, or more ranks or nodes. */
+    /** A rank ran out of memory: fewer cells or lower orders, or more ranks or
+       nodes. */
     exit_out_of_memory = 4,
     /**
      * The computation failed or cannot be trusted (ComputationError): a solve
@@ -29,11 +32,13 @@ namespace meshtie
      * accuracy not met within its budget.
      */
     exit_failed_computation = 5,
-    /** The results differ from the answer subsection Verification gave (VerificationError). */
+    /** The results differ from the answer subsection Verification gave
+       (VerificationError). */
     exit_failed_verification = 6
   };
 
-  /** A result outside the bounds subsection Verification asks for (exit status 6). */
+  /** A result outside the bounds subsection Verification asks for (exit status
+   * 6). */
   class VerificationError : public ComputationError
   {
   public:
@@ -46,7 +51,9 @@ namespace meshtie
   class OutOfMemoryError : public PhaseError
   {
   public:
-    OutOfMemoryError(const std::string &phase, const std::string &what, const std::string &cause)
+    OutOfMemoryError(const std::string &phase,
+                     const std::string &what,
+                     const std::string &cause)
       : PhaseError(phase, what, cause)
     {}
   };

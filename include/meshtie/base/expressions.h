@@ -23,7 +23,8 @@ namespace meshtie
   using namespace dealii;
 
   /** The documentation tail of an entry that takes three numbers. */
-  inline constexpr const char *vector_pattern_doc = " Three comma-separated numbers.";
+  inline constexpr const char *vector_pattern_doc =
+    " Three comma-separated numbers.";
 
   /**
    * A FunctionParser of x, y, z (and the constant pi) for @p expression
@@ -31,23 +32,27 @@ namespace meshtie
    * step @p h for gradients (give a step relative to the scene's size when the
    * gradient is used: see ExactSolution).
    */
-  std::unique_ptr<FunctionParser<3>> make_function(const std::string &expression,
-                                                   const unsigned int n_components,
-                                                   const double       h = 1e-3);
+  std::unique_ptr<FunctionParser<3>>
+  make_function(const std::string &expression,
+                const unsigned int n_components,
+                const double       h = 1e-3);
 
   /**
    * Check that @p expr is a valid list of @p n_components expressions in x, y,
    * z; an InputError naming @p where and quoting the parser otherwise.
    */
-  void check_expressions(const std::string &expr,
-                         const unsigned int n_components,
-                         const std::string &where);
+  void
+  check_expressions(const std::string &expr,
+                    const unsigned int n_components,
+                    const std::string &where);
 
   /** Three comma-separated numbers (the entry's pattern has checked them). */
-  Point<3> parse_point(const std::string &s);
+  Point<3>
+  parse_point(const std::string &s);
 
   /** Three comma-separated numbers as a vector. */
-  Tensor<1, 3> parse_tensor(const std::string &s);
+  Tensor<1, 3>
+  parse_tensor(const std::string &s);
 } // namespace meshtie
 
 #endif

@@ -46,7 +46,9 @@ namespace meshtie
    * whose digits change from machine to machine.
    */
   inline std::string
-  num_or_below(const double x, const double bound, const unsigned int digits = 0)
+  num_or_below(const double       x,
+               const double       bound,
+               const unsigned int digits = 0)
   {
     if (std::abs(x) < bound)
       {
@@ -59,11 +61,14 @@ namespace meshtie
 
   /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */
   inline std::string
-  vec(const dealii::Tensor<1, 3> &v, const double scale = 0, const unsigned int digits = 0)
+  vec(const dealii::Tensor<1, 3> &v,
+      const double                scale  = 0,
+      const unsigned int          digits = 0)
   {
     std::string s;
     for (unsigned int d = 0; d < 3; ++d)
-      s += (d ? " " : "") + num(std::abs(v[d]) <= 1e-10 * scale ? 0. : v[d], digits);
+      s += (d ? " " : "") +
+           num(std::abs(v[d]) <= 1e-10 * scale ? 0. : v[d], digits);
     return s;
   }
 } // namespace meshtie

@@ -45,20 +45,33 @@ namespace meshtie
     Json(const std::string &s);
 
     /** An empty array. */
-    static Json array();
+    static Json
+    array();
     /** An empty object. */
-    static Json object();
+    static Json
+    object();
 
     /** Object access; converts a null value into an object. */
-    Json &operator[](const std::string &key);
+    Json &
+    operator[](const std::string &key);
     /** Array element access. */
-    Json &operator[](const unsigned int i) { return items.at(i); }
-    Json &operator[](const int i) { return items.at(i); }
+    Json &
+    operator[](const unsigned int i)
+    {
+      return items.at(i);
+    }
+    Json &
+    operator[](const int i)
+    {
+      return items.at(i);
+    }
     /** Append to an array; converts a null value into an array. */
-    void push_back(const Json &value);
+    void
+    push_back(const Json &value);
 
     /** Write with two-space indentation. */
-    void write(std::ostream &out, const unsigned int indent = 0) const;
+    void
+    write(std::ostream &out, const unsigned int indent = 0) const;
 
   private:
     friend struct JsonAccess;

@@ -12,14 +12,18 @@
 
 namespace meshtie
 {
-  /** Keep a copy of std::cout and std::cerr (call once, at the start of main()). */
-  void start_log();
+  /** Keep a copy of std::cout and std::cerr (call once, at the start of
+   * main()). */
+  void
+  start_log();
 
   /**
    * Write what was printed so far to @p path and everything printed from now
-   * on. Returns false (and keeps the copy in memory) if the file cannot be opened.
+   * on. Returns false (and keeps the copy in memory) if the file cannot be
+   * opened.
    */
-  bool log_to_file(const std::string &path);
+  bool
+  log_to_file(const std::string &path);
 } // namespace meshtie
 
 #endif

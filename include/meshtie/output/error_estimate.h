@@ -34,7 +34,8 @@ namespace meshtie
     /** sqrt(int sigma(d) : eps(d)) over the assembly, and per body. */
     double              energy = 0;
     std::vector<double> body_energy;
-    /** sqrt(int sigma(u_{p+1}) : eps(u_{p+1})): the norm the estimate is relative to. */
+    /** sqrt(int sigma(u_{p+1}) : eps(u_{p+1})): the norm the estimate is
+     * relative to. */
     double energy_norm = 0;
     /**
      * sqrt(int (lambda + 2 mu) |u_{p+1}|^2): divided by a length L, the energy
@@ -42,7 +43,8 @@ namespace meshtie
      * round-off (a rigid motion).
      */
     double displacement_norm = 0;
-    /** Per body, per active cell of this rank's part (0 elsewhere): the cell's share of @p energy. */
+    /** Per body, per active cell of this rank's part (0 elsewhere): the cell's
+     * share of @p energy. */
     std::vector<Vector<float>> cell_energy;
   };
 
@@ -53,10 +55,11 @@ namespace meshtie
    * (they are built alike, so this is a defect). Collective.
    */
   EnergyDifference
-  energy_difference(const ElasticSystem &                                           system,
-                    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                    const ElasticSystem &                                           fine,
-                    const std::vector<LinearAlgebra::distributed::Vector<double>> &u_fine);
+  energy_difference(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const ElasticSystem                                           &fine,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u_fine);
 
   /**
    * The field @p x of @p system (a global vector, constraints distributed)
@@ -66,9 +69,9 @@ namespace meshtie
    * eigen-problem of the modal estimate. Collective.
    */
   TrilinosWrappers::MPI::Vector
-  interpolate_to_enriched(const ElasticSystem &                system,
+  interpolate_to_enriched(const ElasticSystem                 &system,
                           const TrilinosWrappers::MPI::Vector &x,
-                          const ElasticSystem &                fine);
+                          const ElasticSystem                 &fine);
 } // namespace meshtie
 
 #endif

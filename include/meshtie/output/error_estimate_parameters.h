@@ -23,7 +23,8 @@ namespace meshtie
       none
     };
     Method method = Method::automatic;
-    /** Whether a modal analysis is estimated too (a second eigen-solve at p + 1). */
+    /** Whether a modal analysis is estimated too (a second eigen-solve at p +
+     * 1). */
     bool modes = true;
     /**
      * How the modal estimate solves the eigen-problem at p + 1: a subspace
@@ -32,8 +33,10 @@ namespace meshtie
      */
     bool modes_by_subspace_iteration = true;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
   };
 } // namespace meshtie
 

@@ -19,12 +19,15 @@ namespace meshtie
   };
 
   /** Total mass of the assembly. Collective. */
-  double total_mass(const ElasticSystem &system);
+  double
+  total_mass(const ElasticSystem &system);
 
   /** Mass properties of one mode given per body. Collective. */
-  ModeMasses mode_masses(const ElasticSystem &                                           system,
-                         const std::vector<LinearAlgebra::distributed::Vector<double>> &phi,
-                         const bool                                                      lumped);
+  ModeMasses
+  mode_masses(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &phi,
+    const bool                                                     lumped);
 } // namespace meshtie
 
 #endif

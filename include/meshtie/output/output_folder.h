@@ -20,8 +20,8 @@
 #include <meshtie/base/json.h>
 
 #include <set>
-#include <vector>
 #include <string>
+#include <vector>
 
 namespace meshtie
 {
@@ -30,12 +30,19 @@ namespace meshtie
   class OutputFolder
   {
   public:
-    OutputFolder(const std::string &directory, const std::string &input_file, const MPI_Comm comm);
+    OutputFolder(const std::string &directory,
+                 const std::string &input_file,
+                 const MPI_Comm     comm);
     /** Releases the lock. */
     ~OutputFolder();
 
-    /** One line for the log: what the folder held from an earlier run (empty if nothing). */
-    const std::string &cleanup_note() const { return note; }
+    /** One line for the log: what the folder held from an earlier run (empty if
+     * nothing). */
+    const std::string &
+    cleanup_note() const
+    {
+      return note;
+    }
 
     /** The name of the manifest in the folder. */
     static constexpr const char *manifest_name = "meshtie-files.txt";
@@ -46,20 +53,27 @@ namespace meshtie
      * pieces (the files it names) along, an ".xdmf" file its ".h5" data.
      * Collective.
      */
-    void record(const std::string &name) const;
+    void
+    record(const std::string &name) const;
 
-    /** Write @p text to the file @p name in the folder, checked and recorded (rank 0). Collective. */
-    void write(const std::string &name, const std::string &text) const;
+    /** Write @p text to the file @p name in the folder, checked and recorded
+     * (rank 0). Collective. */
+    void
+    write(const std::string &name, const std::string &text) const;
 
     /**
      * Write summary.json atomically with "complete", the time and the input
-     * hash (of the file, and of the command line's overrides, if any). Collective.
+     * hash (of the file, and of the command line's overrides, if any).
+     * Collective.
      */
-    void write_summary(Json summary) const;
+    void
+    write_summary(Json summary) const;
 
-    /** The command line's overrides ('--set'), which the summary lists and the hash covers. */
+    /** The command line's overrides ('--set'), which the summary lists and the
+     * hash covers. */
     std::vector<std::string> overrides;
-    /** The input's text as the run read it (the hash's; the file is read again if empty). */
+    /** The input's text as the run read it (the hash's; the file is read again
+     * if empty). */
     std::string input_text;
 
   private:
@@ -67,9 +81,10 @@ namespace meshtie
     MPI_Comm    comm;
     bool        locked = false;
     /** Rank 0: the open meshtie.lock this run holds with flock() (-1: none). */
-    int         lock_fd = -1;
+    int lock_fd = -1;
     /** Remove meshtie.lock and let it go (rank 0). */
-    void        release_lock();
+    void
+    release_lock();
     /** The names recorded so far (rank 0). */
     mutable std::set<std::string> recorded;
   };

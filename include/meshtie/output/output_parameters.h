@@ -19,15 +19,17 @@ namespace meshtie
   /** Subsection `Output`. */
   struct OutputParameters
   {
-    std::string           directory = "results";
+    std::string           directory  = "results";
     bool                  write_vtu  = true;
     bool                  write_hdf5 = false;
     bool                  stress     = true;
     std::vector<Point<3>> probe_points;
     unsigned int          n_groups = 1;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
   };
 } // namespace meshtie
 

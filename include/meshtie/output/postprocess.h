@@ -31,7 +31,8 @@ namespace meshtie
     bool         found = false;
     unsigned int body  = 0;
     Tensor<1, 3> displacement;
-    /** The stress there (of the cell with the lowest CellId, where cells meet) and its von Mises value. */
+    /** The stress there (of the cell with the lowest CellId, where cells meet)
+     * and its von Mises value. */
     SymmetricTensor<2, 3> stress;
     double                von_mises = 0;
     /** How far outside the body's cells the point was taken (0 inside,
@@ -50,7 +51,8 @@ namespace meshtie
     /** Total of body forces and surface loads. */
     Tensor<1, 3>               applied_force;
     std::vector<ReactionForce> reactions;
-    /** Sum of the absolute values of all nodal loads (scale of self-equilibrated loads). */
+    /** Sum of the absolute values of all nodal loads (scale of
+     * self-equilibrated loads). */
     double load_magnitude = 0;
     /** Largest of |applied force|, load magnitude and |reaction|. */
     double force_scale = 0;
@@ -61,15 +63,17 @@ namespace meshtie
      * (filled by the driver: stress_extremes()). */
     std::vector<BodyStress> body_stress;
     bool                    has_exact = false;
-    double                  l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
+    double l2_error = 0, l2_norm = 0, energy_error = 0, energy_norm = 0;
     /** L2 norms of the stress error and of the exact stress. */
     double stress_error = 0, stress_norm = 0;
     /** Per body: the L2 and energy norms of the error over that body (their
      * squares sum to the squares of l2_error and energy_error). */
     std::vector<double> body_l2_error, body_energy_error;
-    /** sqrt(int (lambda + 2 mu) |u|^2) / L: the energy norm of a strain |u|/L. */
+    /** sqrt(int (lambda + 2 mu) |u|^2) / L: the energy norm of a strain |u|/L.
+     */
     double energy_scale = 0;
-    /** sqrt(int (lambda + 2 mu)^2 |u|^2) / L: the L2 norm of the stress of a strain |u|/L. */
+    /** sqrt(int (lambda + 2 mu)^2 |u|^2) / L: the L2 norm of the stress of a
+     * strain |u|/L. */
     double stress_scale = 0;
     /**
      * K u - f of the unconstrained system at the owned tied slave DoFs: the
@@ -89,7 +93,9 @@ namespace meshtie
    * does not shrink the loaded one's relative error.
    */
   inline double
-  relative_error_reference(const double norm, const double scale, const double noise)
+  relative_error_reference(const double norm,
+                           const double scale,
+                           const double noise)
   {
     return norm > noise * scale ? norm : std::max(norm, 1e-3 * scale);
   }
@@ -105,12 +111,13 @@ namespace meshtie
    * Collective.
    */
   StaticResults
-  evaluate_static(const ElasticSystem &                                   system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const std::vector<TieLine> &                            tie_lines,
-                  const VerificationParameters &                          verification,
-                  const TransformParameters &                             frame,
-                  const std::vector<Point<3>> &                           probe_points);
+  evaluate_static(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const std::vector<TieLine>                                    &tie_lines,
+    const VerificationParameters                                  &verification,
+    const TransformParameters                                     &frame,
+    const std::vector<Point<3>> &probe_points);
 } // namespace meshtie
 
 #endif

@@ -9,6 +9,7 @@
 
 #include <deal.II/base/point.h>
 #include <deal.II/base/symmetric_tensor.h>
+
 #include <deal.II/lac/la_parallel_vector.h>
 
 #include <limits>
@@ -25,7 +26,8 @@ namespace meshtie
   {
     double   value = 0;
     Point<3> point;
-    /** The exact solution's value of the figure at the same point (NaN without one). */
+    /** The exact solution's value of the figure at the same point (NaN without
+     * one). */
     double exact = std::numeric_limits<double>::quiet_NaN();
   };
 
@@ -33,7 +35,8 @@ namespace meshtie
   struct BodyStress
   {
     StressExtreme von_mises, max_principal, min_principal;
-    /** The exact solution's largest von Mises stress over the same points (NaN without one). */
+    /** The exact solution's largest von Mises stress over the same points (NaN
+     * without one). */
     double exact_von_mises_max = std::numeric_limits<double>::quiet_NaN();
   };
 
@@ -44,11 +47,11 @@ namespace meshtie
     unsigned int body  = 0;
     /** How far the point lies outside the body's cells it was taken on (0
      * inside), or, when not found, from the nearest body (and which). */
-    double               distance     = 0;
-    unsigned int         nearest_body = 0;
-    Tensor<1, 3>         displacement;
+    double                distance     = 0;
+    unsigned int          nearest_body = 0;
+    Tensor<1, 3>          displacement;
     SymmetricTensor<2, 3> stress;
-    double               von_mises = 0;
+    double                von_mises = 0;
   };
 
   /** Points this close to a cell (relative to its diameter) are taken on it. */
@@ -65,9 +68,10 @@ namespace meshtie
    * @p exact, also the exact values there. Collective.
    */
   std::vector<BodyStress>
-  stress_extremes(const ElasticSystem &                                          system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const ExactSolution *                                          exact);
+  stress_extremes(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const ExactSolution                                           *exact);
 
   /**
    * The displacement and stress at each of @p points (scene coordinates):
@@ -77,12 +81,14 @@ namespace meshtie
    * and the answer must not depend on the ranks). Collective.
    */
   std::vector<PointValue>
-  evaluate_points(const ElasticSystem &                                          system,
-                  const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                  const std::vector<Point<3>> &                                  points);
+  evaluate_points(
+    const ElasticSystem                                           &system,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const std::vector<Point<3>>                                   &points);
 
   /** sqrt(3/2 s:s), s the deviator of @p stress. */
-  double von_mises(const SymmetricTensor<2, 3> &stress);
+  double
+  von_mises(const SymmetricTensor<2, 3> &stress);
 } // namespace meshtie
 
 #endif

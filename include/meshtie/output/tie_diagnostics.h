@@ -20,22 +20,25 @@ namespace meshtie
   struct TieJumps
   {
     double max_node_jump = 0;
-    /** Plain |u_s - u_m(x_p)| at the slave nodes (differs from 0 across gaps). */
-    double max_node_jump_plain = 0;
-    double max_between_jump    = 0;
-    double max_traction_jump   = 0;
-    double rms_traction_jump   = 0;
-    double max_traction        = 0;
-    unsigned long long n_points = 0;
+    /** Plain |u_s - u_m(x_p)| at the slave nodes (differs from 0 across gaps).
+     */
+    double             max_node_jump_plain = 0;
+    double             max_between_jump    = 0;
+    double             max_traction_jump   = 0;
+    double             rms_traction_jump   = 0;
+    double             max_traction        = 0;
+    unsigned long long n_points            = 0;
   };
 
-  /** One entry per pair of @p ties. @p ghosted holds all master DoFs. Collective. */
+  /** One entry per pair of @p ties. @p ghosted holds all master DoFs.
+   * Collective. */
   std::vector<TieJumps>
-  evaluate_tie_jumps(const ElasticSystem &                                           system,
-                     const Ties &                                                    ties,
-                     const TrilinosWrappers::MPI::Vector &                           ghosted,
-                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                     const bool rigid_correction);
+  evaluate_tie_jumps(
+    const ElasticSystem                                           &system,
+    const Ties                                                    &ties,
+    const TrilinosWrappers::MPI::Vector                           &ghosted,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const bool rigid_correction);
 
   /**
    * The interface traction at the tied slave nodes: lambda_i = r_i / D_i,
@@ -58,7 +61,8 @@ namespace meshtie
       unsigned int pair  = 0;
       double       area  = 0;
       Tensor<1, 3> lambda, slave, master, normal;
-      /** On the rim of the joint: a slave boundary face around it is not tied. */
+      /** On the rim of the joint: a slave boundary face around it is not tied.
+       */
       bool rim = false;
     };
     struct Pair
@@ -68,18 +72,19 @@ namespace meshtie
        * the force the master exerts on the slave. */
       Tensor<1, 3> force;
       double       max_lambda = 0;
-      /** |lambda - sigma_s n| and |lambda - sigma_m n| over the nodes: max and rms. */
+      /** |lambda - sigma_s n| and |lambda - sigma_m n| over the nodes: max and
+       * rms. */
       double max_slave_misfit = 0, rms_slave_misfit = 0;
       double max_master_misfit = 0, rms_master_misfit = 0;
       /** Largest compressive and tensile normal traction lambda . n. */
-      double min_normal = std::numeric_limits<double>::max();
-      double max_normal = -std::numeric_limits<double>::max();
-      double max_shear  = 0;
-      unsigned long long n_nodes = 0;
+      double             min_normal = std::numeric_limits<double>::max();
+      double             max_normal = -std::numeric_limits<double>::max();
+      double             max_shear  = 0;
+      unsigned long long n_nodes    = 0;
       /** Where the largest misfits are (the slave node; all ranks), and
        * whether that node is on the rim of the joint. */
       Point<3> max_slave_misfit_at, max_master_misfit_at;
-      bool     max_slave_misfit_on_rim = false, max_master_misfit_on_rim = false;
+      bool max_slave_misfit_on_rim = false, max_master_misfit_on_rim = false;
     };
     /** The owned tied slave nodes whose three DoFs are tie lines. */
     std::vector<Node> nodes;
@@ -89,14 +94,17 @@ namespace meshtie
 
   /** @p tie_forces: StaticResults::tie_forces. Collective. */
   InterfaceTraction
-  evaluate_interface_traction(const ElasticSystem &                             system,
-                              const Ties &                                      ties,
-                              const TrilinosWrappers::MPI::Vector &             ghosted,
-                              const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                              const std::map<types::global_dof_index, double> &tie_forces);
+  evaluate_interface_traction(
+    const ElasticSystem                                           &system,
+    const Ties                                                    &ties,
+    const TrilinosWrappers::MPI::Vector                           &ghosted,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const std::map<types::global_dof_index, double>               &tie_forces);
 
-  /** The DoFs a rank must see to evaluate the jumps: all master-surface DoFs. */
-  IndexSet tie_evaluation_dofs(const ElasticSystem &system, const Ties &ties);
+  /** The DoFs a rank must see to evaluate the jumps: all master-surface DoFs.
+   */
+  IndexSet
+  tie_evaluation_dofs(const ElasticSystem &system, const Ties &ties);
 } // namespace meshtie
 
 #endif

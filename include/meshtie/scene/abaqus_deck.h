@@ -31,17 +31,20 @@ namespace meshtie
   /** A deck translated into meshtie's inputs. */
   struct DeckTranslation
   {
-    /** Parameter text; its 'Bodies from file' names @p mesh_name of translate_abaqus_deck(). */
+    /** Parameter text; its 'Bodies from file' names @p mesh_name of
+     * translate_abaqus_deck(). */
     std::string parameters;
     /** The bodies' gmsh file (format 2.2, ASCII). */
     std::string mesh;
-    /** What the run should know: keywords skipped, approximations ('Warning: ...' first). */
+    /** What the run should know: keywords skipped, approximations ('Warning:
+     * ...' first). */
     std::vector<std::string> notes;
     /** Counts for the report. */
     unsigned int n_nodes = 0, n_elements = 0, n_bodies = 0, n_ties = 0;
   };
 
-  /** Whether @p file_name names a CalculiX/Abaqus deck (ends in '.inp', any case). */
+  /** Whether @p file_name names a CalculiX/Abaqus deck (ends in '.inp', any
+   * case). */
   bool
   is_abaqus_deck(const std::string &file_name);
 
@@ -52,7 +55,8 @@ namespace meshtie
    * line and what meshtie expected.
    */
   DeckTranslation
-  translate_abaqus_deck(const std::string &file_name, const std::string &mesh_name);
+  translate_abaqus_deck(const std::string &file_name,
+                        const std::string &mesh_name);
 } // namespace meshtie
 
 #endif

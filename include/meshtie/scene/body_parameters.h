@@ -33,24 +33,29 @@ namespace meshtie
       pressure,
       normal_displacement
     };
-    std::string                    name;
-    Type                           type = Type::fixed;
+    std::string                     name;
+    Type                            type = Type::fixed;
     std::vector<types::boundary_id> boundary_ids;
-    /** Names given in 'Boundary ids' (resolved into boundary_ids by the body). */
+    /** Names given in 'Boundary ids' (resolved into boundary_ids by the body).
+     */
     std::vector<std::string> boundary_names;
     /** Which displacement components a `displacement` condition prescribes. */
     std::array<bool, 3> components{{true, true, true}};
     /** Three expressions in x, y, z (and t = 0) separated by semicolons. */
     std::string displacement;
     std::string traction;
-    /** For `force`: the total force, spread over the faces as a uniform traction. */
+    /** For `force`: the total force, spread over the faces as a uniform
+     * traction. */
     Tensor<1, 3> force;
     /** Scalar pressure expression; positive pressure pushes into the body. */
     std::string pressure;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-    void        check(const std::string &body) const;
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
+    void
+    check(const std::string &body) const;
 
     bool
     is_dirichlet() const
@@ -72,10 +77,13 @@ namespace meshtie
     TransformParameters                      transform;
     std::vector<BoundaryConditionParameters> boundary_conditions;
 
-    static void declare_parameters(ParameterHandler &                prm,
-                                   const std::vector<std::string> &bc_names);
-    void        parse_parameters(ParameterHandler &prm);
-    void        check() const;
+    static void
+    declare_parameters(ParameterHandler               &prm,
+                       const std::vector<std::string> &bc_names);
+    void
+    parse_parameters(ParameterHandler &prm);
+    void
+    check() const;
 
     /** The geometry mapping degree actually used (isoparametric if 0). */
     unsigned int

@@ -10,6 +10,7 @@
 #define meshtie_scene_dof_map_h
 
 #include <deal.II/base/index_set.h>
+
 #include <deal.II/dofs/dof_handler.h>
 
 #include <vector>
@@ -18,7 +19,8 @@ namespace meshtie
 {
   using namespace dealii;
 
-  /** Per locally owned DoF of one body: the support point and the displacement component. */
+  /** Per locally owned DoF of one body: the support point and the displacement
+   * component. */
   struct NodalData
   {
     std::vector<Point<3>>      points;
@@ -29,23 +31,26 @@ namespace meshtie
   {
   public:
     /** Build the map; collective over @p comm. */
-    void initialize(const std::vector<const DoFHandler<3> *> &dof_handlers,
-                    const std::vector<IndexSet> &            locally_relevant_dofs,
-                    const MPI_Comm                           comm);
+    void
+    initialize(const std::vector<const DoFHandler<3> *> &dof_handlers,
+               const std::vector<IndexSet>              &locally_relevant_dofs,
+               const MPI_Comm                            comm);
 
     /** Global index of DoF @p local of body @p body. */
     types::global_dof_index
-    to_global(const unsigned int body, const types::global_dof_index local) const
+    to_global(const unsigned int            body,
+              const types::global_dof_index local) const
     {
       const auto &starts = rank_start[body];
-      const auto  r =
-        std::upper_bound(starts.begin(), starts.end(), local) - starts.begin() - 1;
+      const auto  r = std::upper_bound(starts.begin(), starts.end(), local) -
+                     starts.begin() - 1;
       return global_start[body][r] + (local - starts[r]);
     }
 
     /** Replace body-local indices by global ones, in place. */
     void
-    to_global(const unsigned int body, std::vector<types::global_dof_index> &indices) const
+    to_global(const unsigned int                    body,
+              std::vector<types::global_dof_index> &indices) const
     {
       for (auto &i : indices)
         i = to_global(body, i);
@@ -53,12 +58,14 @@ namespace meshtie
 
     /** Body-local index of a DoF this rank owns in body @p body. */
     types::global_dof_index
-    owned_to_local(const unsigned int body, const types::global_dof_index global) const
+    owned_to_local(const unsigned int            body,
+                   const types::global_dof_index global) const
     {
       return global - global_start[body][my_rank] + rank_start[body][my_rank];
     }
 
-    /** Global indices of the DoFs of body @p b owned here: [first, first + n). */
+    /** Global indices of the DoFs of body @p b owned here: [first, first + n).
+     */
     types::global_dof_index
     first_owned(const unsigned int body) const
     {
@@ -73,8 +80,16 @@ namespace meshtie
       return std::upper_bound(s.begin(), s.end(), g) - s.begin() - 1;
     }
 
-    types::global_dof_index n_dofs() const { return total; }
-    types::global_dof_index n_dofs(const unsigned int body) const { return body_size[body]; }
+    types::global_dof_index
+    n_dofs() const
+    {
+      return total;
+    }
+    types::global_dof_index
+    n_dofs(const unsigned int body) const
+    {
+      return body_size[body];
+    }
 
     /** DoFs owned by this rank (one contiguous range). */
     IndexSet locally_owned;

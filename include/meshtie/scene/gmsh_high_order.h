@@ -2,15 +2,17 @@
  * Second-order gmsh meshes (hex27 and hex20, with quad9/quad8 and line3
  * boundary elements): deal.II 9.4's reader takes first-order elements only,
  * so the file is read by read_gmsh_file (gmsh_reader.h), handed to GridIn as
- * the first-order mesh of its corner nodes, and the positions of the other nodes are kept to define the
- * cell geometry: the curved position of a point of a coarse cell is the
- * gmsh element's own interpolation (triquadratic for hex27, serendipity for
- * hex20) of its nodes, evaluated by the body's MappingQCache.
+ * the first-order mesh of its corner nodes, and the positions of the other
+ * nodes are kept to define the cell geometry: the curved position of a point of
+ * a coarse cell is the gmsh element's own interpolation (triquadratic for
+ * hex27, serendipity for hex20) of its nodes, evaluated by the body's
+ * MappingQCache.
  */
 #ifndef meshtie_scene_gmsh_high_order_h
 #define meshtie_scene_gmsh_high_order_h
 
 #include <deal.II/base/point.h>
+
 #include <deal.II/grid/tria.h>
 
 #include <meshtie/scene/gmsh_reader.h>
@@ -39,7 +41,9 @@ namespace meshtie
      * put it (a node order that is not gmsh's, or a tangled element).
      */
     void
-    initialize(const Triangulation<3> &coarse, const GmshFile &file, const std::string &what);
+    initialize(const Triangulation<3> &coarse,
+               const GmshFile         &file,
+               const std::string      &what);
 
     bool
     empty() const
@@ -68,9 +72,11 @@ namespace meshtie
     Point<3>
     position(const unsigned int coarse_index, const Point<3> &xi) const;
 
-    /** The positions of the unit points @p xi of @p cell (any level), through its coarse ancestor. */
+    /** The positions of the unit points @p xi of @p cell (any level), through
+     * its coarse ancestor. */
     std::vector<Point<3>>
-    positions(const Triangulation<3>::cell_iterator &cell, const std::vector<Point<3>> &xi) const;
+    positions(const Triangulation<3>::cell_iterator &cell,
+              const std::vector<Point<3>>           &xi) const;
 
     /** "hex27", "hex20" or "hex27 and hex20". */
     std::string
@@ -85,7 +91,7 @@ namespace meshtie
       bool                  curved = false;
       std::vector<Point<3>> nodes; // gmsh order
       /** gmsh reference coordinates eta = eta0 + A xi of deal.II's xi. */
-      Point<3>                           eta0;
+      Point<3>                             eta0;
       std::array<std::array<double, 3>, 3> A{};
       /** Trilinear fallback: the 8 vertices of the cell (deal.II order). */
       std::array<Point<3>, 8> vertices;

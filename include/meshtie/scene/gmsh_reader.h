@@ -29,9 +29,11 @@ namespace meshtie
     std::string first_order_text;
     /** Nodes of the second-order hexahedra, in gmsh's order (27 or 20 each). */
     std::vector<std::vector<Point<3>>> high_order_hexes;
-    /** gmsh element type of each of those hexahedra: 12 (hex27) or 17 (hex20). */
+    /** gmsh element type of each of those hexahedra: 12 (hex27) or 17 (hex20).
+     */
     std::vector<int> hex_types;
-    /** The physical tag each entity in several groups was read with (lower_gmsh_file). */
+    /** The physical tag each entity in several groups was read with
+     * (lower_gmsh_file). */
     std::vector<int> choices;
   };
 
@@ -47,7 +49,8 @@ namespace meshtie
   {
     /** Physical volumes that are bodies of the run. */
     std::set<int> volumes;
-    /** Physical surfaces this body's conditions, contact surfaces and local refinement name. */
+    /** Physical surfaces this body's conditions, contact surfaces and local
+     * refinement name. */
     std::set<int> surfaces;
   };
 
@@ -82,13 +85,15 @@ namespace meshtie
    * are an InputError naming @p what).
    */
   GmshFile
-  lower_gmsh_file(const CheckedGmshFile &file, const std::string &what, const GmshGroups &groups);
+  lower_gmsh_file(const CheckedGmshFile &file,
+                  const std::string     &what,
+                  const GmshGroups      &groups);
 
   /** check_gmsh_file and lower_gmsh_file in one (not kept). */
   GmshFile
   read_gmsh_file(const std::string &file_name,
                  const std::string &what,
-                 const GmshGroups & groups = GmshGroups());
+                 const GmshGroups  &groups = GmshGroups());
 } // namespace meshtie
 
 #endif

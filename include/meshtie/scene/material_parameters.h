@@ -38,16 +38,23 @@ namespace meshtie
     };
     Formulation formulation = Formulation::automatic;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-    void        check() const;
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
+    void
+    check() const;
 
     /** Lame's first parameter. */
-    double lambda() const;
+    double
+    lambda() const;
     /** Shear modulus. */
-    double mu() const;
-    /** Whether the mixed u-p formulation is used ('Formulation', automatic: nu > 0.49). */
-    bool mixed() const;
+    double
+    mu() const;
+    /** Whether the mixed u-p formulation is used ('Formulation', automatic: nu
+     * > 0.49). */
+    bool
+    mixed() const;
   };
 } // namespace meshtie
 

@@ -16,11 +16,13 @@
 
 namespace meshtie
 {
-  /** What a run may use: available bytes (0: unknown), and whether to print the figure. */
+  /** What a run may use: available bytes (0: unknown), and whether to print the
+   * figure. */
   struct MemoryBudget
   {
     double available = 0;
-    /** Test mode: say that the memory is exceeded, not by how much the machine has. */
+    /** Test mode: say that the memory is exceeded, not by how much the machine
+     * has. */
     bool quiet = false;
     /** The static solve will run matrix-free where p >= 2 (Solver/Type). */
     bool matrix_free = false;
@@ -66,14 +68,18 @@ namespace meshtie
    * Whether a run of @p dofs DoFs (all bodies, or one body's before the
    * others are known) makes a direct factorization under @p budget.
    */
-  bool factorizes(const MemoryBudget &budget, const double dofs);
+  bool
+  factorizes(const MemoryBudget &budget, const double dofs);
 
   /**
    * The advice of a refusal: fewer cells or degrees, an iterative solver
    * where a factorization was the cost, or more memory. @p meshes names what
    * to coarsen.
    */
-  std::string memory_advice(const MemoryBudget &budget, const double dofs, const std::string &meshes);
+  std::string
+  memory_advice(const MemoryBudget &budget,
+                const double        dofs,
+                const std::string  &meshes);
 
   /**
    * Estimated bytes of a static run on @p cells cells of degree @p degree
@@ -81,26 +87,29 @@ namespace meshtie
    * 0.6-1.4 KB per DoF measured for p = 2..6; with AMG on the low-order
    * refined matrix 4.8 KB).
    */
-  double estimated_static_bytes(const double        cells,
-                                const unsigned int  degree,
-                                const MemoryBudget &budget);
+  double
+  estimated_static_bytes(const double        cells,
+                         const unsigned int  degree,
+                         const MemoryBudget &budget);
 
   /**
    * The memory available to this run: MemAvailable of every node the ranks
    * run on (each node counted once), within the cgroup limit where there is
    * one. Collective.
    */
-  double available_bytes(const MPI_Comm comm);
+  double
+  available_bytes(const MPI_Comm comm);
 
 
   /**
    * Throw InputError when body @p name with @p cells cells of degree
    * @p degree cannot fit in the budget. Same on every rank.
    */
-  void require_memory(const std::string & name,
-                      const double        cells,
-                      const unsigned int  degree,
-                      const MemoryBudget &budget);
+  void
+  require_memory(const std::string  &name,
+                 const double        cells,
+                 const unsigned int  degree,
+                 const MemoryBudget &budget);
 } // namespace meshtie
 
 #endif

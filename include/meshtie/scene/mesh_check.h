@@ -9,6 +9,7 @@
 #define meshtie_scene_mesh_check_h
 
 #include <deal.II/fe/mapping.h>
+
 #include <deal.II/grid/tria.h>
 
 #include <string>
@@ -25,20 +26,23 @@ namespace meshtie
    * 1e-8 of the smallest cell) that the cells do not share. @p source names
    * where the mesh came from, for the message.
    */
-  std::vector<unsigned int> coarse_mesh_pieces(const Triangulation<3> &coarse,
-                                               const std::string &     name,
-                                               const std::string &     source);
+  std::vector<unsigned int>
+  coarse_mesh_pieces(const Triangulation<3> &coarse,
+                     const std::string      &name,
+                     const std::string      &source);
 
   /** What the geometry check of the active cells found (all ranks). */
   struct CellGeometryReport
   {
     unsigned long long inverted = 0, degenerate = 0;
-    /** Smallest scaled Jacobian det J / (|J_1| |J_2| |J_3|) over the quadrature points. */
+    /** Smallest scaled Jacobian det J / (|J_1| |J_2| |J_3|) over the quadrature
+     * points. */
     double min_scaled_jacobian = 1;
     /** Centre of the worst cell (rank 0 knows it). */
     Point<3> worst;
     /** The shortest cell edge (distance of two vertices) over the extent of
-     * the body (its bounding box's longest side), and the centre of that cell. */
+     * the body (its bounding box's longest side), and the centre of that cell.
+     */
     double   thinnest = 1;
     Point<3> thinnest_at;
   };
@@ -48,11 +52,12 @@ namespace meshtie
    * of every locally owned active cell of @p tria. Collective; throws
    * InputError (on every rank) for inverted or degenerate cells.
    */
-  CellGeometryReport check_cell_geometry(const Triangulation<3> &tria,
-                                         const Mapping<3> &      mapping,
-                                         const unsigned int      mapping_degree,
-                                         const std::string &     name,
-                                         const MPI_Comm          comm);
+  CellGeometryReport
+  check_cell_geometry(const Triangulation<3> &tria,
+                      const Mapping<3>       &mapping,
+                      const unsigned int      mapping_degree,
+                      const std::string      &name,
+                      const MPI_Comm          comm);
 } // namespace meshtie
 
 #endif

@@ -29,28 +29,41 @@ namespace meshtie
     /** `Rotation axis` and `Rotation angle` (degrees). */
     Tensor<1, 3> rotation_axis;
     double       rotation_angle = 0;
-    /** `Euler angles` z-x'-z'' (intrinsic, degrees), applied after the axis rotation. */
+    /** `Euler angles` z-x'-z'' (intrinsic, degrees), applied after the axis
+     * rotation. */
     Tensor<1, 3> euler_angles;
     /** `Shift`, applied last. */
     Tensor<1, 3> shift;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
-    void        check(const std::string &body) const;
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
+    void
+    check(const std::string &body) const;
 
     /** The mesh is moved at all. */
-    bool is_identity() const;
+    bool
+    is_identity() const;
     /** The mesh is rotated (R is not the identity). */
-    bool is_rotated() const;
+    bool
+    is_rotated() const;
 
     /** The rotation matrix R. */
-    const Tensor<2, 3> &rotation() const { return R; }
+    const Tensor<2, 3> &
+    rotation() const
+    {
+      return R;
+    }
     /** Apply the transform to a point of the mesh as generated. */
-    Point<3> apply(const Point<3> &p) const;
+    Point<3>
+    apply(const Point<3> &p) const;
     /** The point of the mesh as generated that the transform takes to @p x. */
-    Point<3> inverse(const Point<3> &x) const;
+    Point<3>
+    inverse(const Point<3> &x) const;
     /** Apply the rotation only (to a direction). */
-    Tensor<1, 3> rotate(const Tensor<1, 3> &v) const;
+    Tensor<1, 3>
+    rotate(const Tensor<1, 3> &v) const;
 
   private:
     Tensor<2, 3> R = Tensor<2, 3>(unit_symmetric_tensor<3>());

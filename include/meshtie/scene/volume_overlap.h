@@ -19,7 +19,9 @@ namespace meshtie
    * inside another body: the message names the bodies, the share of the
    * sampled cells and a point. Collective.
    */
-  void check_volume_overlaps(const std::vector<std::unique_ptr<Body>> &bodies, const MPI_Comm comm);
+  void
+  check_volume_overlaps(const std::vector<std::unique_ptr<Body>> &bodies,
+                        const MPI_Comm                            comm);
 } // namespace meshtie
 
 #endif

@@ -18,7 +18,8 @@ namespace meshtie
    * its deck and meshes runs from anywhere); unchanged if neither exists (the
    * check that follows names it).
    */
-  std::string resolve_input_path(const std::string &path, const std::string &input_file);
+  std::string
+  resolve_input_path(const std::string &path, const std::string &input_file);
 
   /**
    * Refuse what ParameterHandler lets pass silently in @p text (of the file
@@ -26,7 +27,8 @@ namespace meshtie
    * subsection, a subsection opened twice at the same place, an include cycle,
    * a byte-order mark. Throws InputError.
    */
-  void check_file_structure(const std::string &filename, const std::string &text);
+  void
+  check_file_structure(const std::string &filename, const std::string &text);
 
   /** Where a line of the expanded parameter text came from. */
   struct LineOrigin
@@ -41,11 +43,18 @@ namespace meshtie
    * resolve_input_path() (deal.II's reader looks in the working directory
    * only); @p origin gets every line's file and line.
    */
-  std::string expand_includes(const std::string &text, const std::string &filename,
-                              std::vector<LineOrigin> &origin, const unsigned int depth = 0);
+  std::string
+  expand_includes(const std::string       &text,
+                  const std::string       &filename,
+                  std::vector<LineOrigin> &origin,
+                  const unsigned int       depth = 0);
 
-  /** deal.II's "Line <n> of file <name>" of the expanded text told as the user's file and line. */
-  std::string with_origin(std::string message, const std::string &name, const std::vector<LineOrigin> &origin);
+  /** deal.II's "Line <n> of file <name>" of the expanded text told as the
+   * user's file and line. */
+  std::string
+  with_origin(std::string                    message,
+              const std::string             &name,
+              const std::vector<LineOrigin> &origin);
 } // namespace meshtie
 
 #endif

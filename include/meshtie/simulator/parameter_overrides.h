@@ -36,7 +36,9 @@ namespace meshtie
    * every one, or the run is refused naming what is there.
    */
   void
-  apply_overrides(ParameterHandler &prm, const std::vector<ParameterOverride> &overrides, const bool complete);
+  apply_overrides(ParameterHandler                     &prm,
+                  const std::vector<ParameterOverride> &overrides,
+                  const bool                            complete);
 } // namespace meshtie
 
 #endif

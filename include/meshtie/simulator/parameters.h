@@ -28,9 +28,9 @@
 #include <meshtie/ties/contact_parameters.h>
 
 #include <array>
-#include <memory>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,14 +47,14 @@ namespace meshtie
     Tensor<1, 3>                    gravity;
     ContactParameters               contact;
     /** `Analysis`: a static analysis, a modal one, or both (static first). */
-    bool                            statics = true;
-    bool                            modal = false;
-    ModalParameters                 modes;
-    SolverParameters                solver;
-    OutputParameters                output;
-    VerificationParameters          verification;
-    ErrorEstimateParameters         error_estimate;
-    TargetAccuracyParameters        target;
+    bool                     statics = true;
+    bool                     modal   = false;
+    ModalParameters          modes;
+    SolverParameters         solver;
+    OutputParameters         output;
+    VerificationParameters   verification;
+    ErrorEstimateParameters  error_estimate;
+    TargetAccuracyParameters target;
     /** `Test mode`: no banner, no timings, no graphics, fixed-format output. */
     bool test_mode = false;
     /**
@@ -69,8 +69,11 @@ namespace meshtie
      * parse, checks). Errors are thrown as InputError naming the file.
      * The ParameterHandler is left holding every entry (for printing).
      */
-    void read(const std::string &filename, ParameterHandler &prm,
-              const std::vector<std::string> &overrides = {}, const std::string *text = nullptr);
+    void
+    read(const std::string              &filename,
+         ParameterHandler               &prm,
+         const std::vector<std::string> &overrides = {},
+         const std::string              *text      = nullptr);
 
     /**
      * The parameter file's text as read (once: every pass parses it, the
@@ -97,26 +100,35 @@ namespace meshtie
 
     /** Declare the full parameter set for the given names. */
     static void
-    declare_parameters(ParameterHandler &                             prm,
-                       const std::vector<std::string> &               materials,
-                       const std::vector<std::string> &               bodies,
+    declare_parameters(ParameterHandler                            &prm,
+                       const std::vector<std::string>              &materials,
+                       const std::vector<std::string>              &bodies,
                        const std::vector<std::vector<std::string>> &bcs);
 
-    /** Boundary names of 'Contact surfaces' into ids (each body's mesh knows its names). */
-    void resolve_names();
-    /** The supports of the scene (conditions with reactions), as "body/condition". */
-    std::vector<std::string> support_names() const;
+    /** Boundary names of 'Contact surfaces' into ids (each body's mesh knows
+     * its names). */
+    void
+    resolve_names();
+    /** The supports of the scene (conditions with reactions), as
+     * "body/condition". */
+    std::vector<std::string>
+    support_names() const;
     /** Cross-object checks (materials exist, boundary ids unique, ...). */
-    void check() const;
+    void
+    check() const;
 
-    const MaterialParameters &material_of(const BodyParameters &body) const;
+    const MaterialParameters &
+    material_of(const BodyParameters &body) const;
 
-    /** The Transform of the body named by Verification/Frame (identity if none). */
-    const TransformParameters &verification_frame() const;
+    /** The Transform of the body named by Verification/Frame (identity if
+     * none). */
+    const TransformParameters &
+    verification_frame() const;
 
   private:
     /** Probe points and references from the verification frame to the scene. */
-    void map_verification_to_scene();
+    void
+    map_verification_to_scene();
   };
 } // namespace meshtie
 

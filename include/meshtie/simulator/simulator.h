@@ -7,19 +7,20 @@
 #ifndef meshtie_simulator_simulator_h
 #define meshtie_simulator_simulator_h
 
-#include <functional>
-#include <memory>
-
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/timer.h>
+
 #include <deal.II/lac/la_parallel_vector.h>
-#include <deal.II/lac/vector.h>
 #include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/lac/vector.h>
 
 #include <meshtie/base/json.h>
 #include <meshtie/simulator/parameters.h>
+
+#include <functional>
+#include <memory>
 
 namespace meshtie
 {
@@ -35,21 +36,25 @@ namespace meshtie
   class Simulator
   {
   public:
-    Simulator(const Parameters &parameters, ParameterHandler &prm, const MPI_Comm comm);
+    Simulator(const Parameters &parameters,
+              ParameterHandler &prm,
+              const MPI_Comm    comm);
     ~Simulator();
 
     /** Run all cycles; throws InputError or ComputationError on failure. */
-    void run();
+    void
+    run();
 
   private:
     struct CycleRecord
     {
-      double h = 0, l2 = 0, energy = 0, stress = 0;
-      unsigned long long n_dofs = 0;
-      std::vector<Tensor<1, 3>> probes;
-      std::vector<bool>         probe_found;
+      double                             h = 0, l2 = 0, energy = 0, stress = 0;
+      unsigned long long                 n_dofs = 0;
+      std::vector<Tensor<1, 3>>          probes;
+      std::vector<bool>                  probe_found;
       std::vector<SymmetricTensor<2, 3>> probe_stress;
-      /** Largest relative deviation of a body's von Mises maximum from the exact one there. */
+      /** Largest relative deviation of a body's von Mises maximum from the
+       * exact one there. */
       double von_mises_deviation = 0;
       /** The relative accuracy of the static solve (Cycle::solve_accuracy). */
       double solve_accuracy = 1e-10;
@@ -58,34 +63,49 @@ namespace meshtie
     /** What one cycle builds (source/simulator/cycle.h). */
     struct Cycle;
 
-    // the phases of a cycle, in order (run_scene.cc, run_static.cc, run_modal.cc)
-    void build_bodies(Cycle &cycle);
-    void build_system(Cycle &cycle);
-    void build_ties(Cycle &cycle);
-    /** The tie pairs' counts, gaps, moments and mortar diagnostics, and the totals of DoFs (log and JSON). */
-    void report_ties(Cycle &cycle);
-    void check_supports(Cycle &cycle);
-    void assemble_system(Cycle &cycle);
-    CycleRecord run_static(Cycle &cycle);
-    void solve_static_system(Cycle &                        cycle,
-                             TrilinosWrappers::MPI::Vector &solution,
-                             SolveStatistics &              stats);
-    StaticResults static_results(Cycle &                                                  cycle,
-                                 const TrilinosWrappers::MPI::Vector &                    solution,
-                                 const SolveStatistics &                                  stats,
-                                 std::vector<LinearAlgebra::distributed::Vector<double>> &u);
-    InterfaceTraction tie_results(Cycle &                                                        cycle,
-                     const TrilinosWrappers::MPI::Vector &                          solution,
-                     const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                     const StaticResults &                                          res);
-    CycleRecord static_record(Cycle &cycle, const StaticResults &res);
+    // the phases of a cycle, in order (run_scene.cc, run_static.cc,
+    // run_modal.cc)
+    void
+    build_bodies(Cycle &cycle);
+    void
+    build_system(Cycle &cycle);
+    void
+    build_ties(Cycle &cycle);
+    /** The tie pairs' counts, gaps, moments and mortar diagnostics, and the
+     * totals of DoFs (log and JSON). */
+    void
+    report_ties(Cycle &cycle);
+    void
+    check_supports(Cycle &cycle);
+    void
+    assemble_system(Cycle &cycle);
+    CycleRecord
+    run_static(Cycle &cycle);
+    void
+    solve_static_system(Cycle                         &cycle,
+                        TrilinosWrappers::MPI::Vector &solution,
+                        SolveStatistics               &stats);
+    StaticResults
+    static_results(Cycle                               &cycle,
+                   const TrilinosWrappers::MPI::Vector &solution,
+                   const SolveStatistics               &stats,
+                   std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    InterfaceTraction
+    tie_results(
+      Cycle                                                         &cycle,
+      const TrilinosWrappers::MPI::Vector                           &solution,
+      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+      const StaticResults                                           &res);
+    CycleRecord
+    static_record(Cycle &cycle, const StaticResults &res);
     /**
      * Per tie pair, after the error estimate (report_ties.cc): the share of
      * the estimated error that the cells at the joint hold against their
      * share of the volume, and where the largest traction misfits are (on the
      * rim of the joint or inside it): a verdict with what to do.
      */
-    void tie_verdicts(Cycle &cycle, const InterfaceTraction &traction);
+    void
+    tie_verdicts(Cycle &cycle, const InterfaceTraction &traction);
     /**
      * The estimated discretisation error of the static solution @p u
      * (run_estimate.cc): the scene built and solved again with every order
@@ -94,9 +114,10 @@ namespace meshtie
      * indicator per cell (empty if there is no estimate).
      */
     std::vector<Vector<float>>
-    estimate_static_error(Cycle &                                                        cycle,
-                          const StaticResults &                                          res,
-                          const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    estimate_static_error(
+      Cycle                                                         &cycle,
+      const StaticResults                                           &res,
+      const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
     /**
      * The estimate's scene at p + 1 of a direct run (run_estimate.cc):
      * matrix-free CG with two levels, the direct solve's factorization
@@ -104,14 +125,16 @@ namespace meshtie
      * @p u; kept in cycle.enriched. Returns why it failed (empty: it did not).
      */
     std::string
-    solve_enriched_two_level(Cycle &                                                        cycle,
-                             const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    solve_enriched_two_level(
+      Cycle                                                         &cycle,
+      const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
     /**
      * Whether the static solve of @p cycle holds its algebraic error below
      * the estimated discretisation error ('Tolerance = automatic' with CG
      * and a p-hierarchical estimate).
      */
-    bool automatic_algebraic_error(const Cycle &cycle) const;
+    bool
+    automatic_algebraic_error(const Cycle &cycle) const;
     /**
      * 'Tolerance = automatic' (run_estimate.cc): the scene and the
      * estimate's enriched scene solved by CG to an energy target, 1e-7
@@ -119,23 +142,27 @@ namespace meshtie
      * energy, the probes and the reactions, warm-started, until both solves
      * meet it; the enriched solve is kept in cycle.enriched.
      */
-    void solve_to_estimate(Cycle &                        cycle,
-                           TrilinosWrappers::MPI::Vector &solution,
-                           SolveStatistics &              stats);
+    void
+    solve_to_estimate(Cycle                         &cycle,
+                      TrilinosWrappers::MPI::Vector &solution,
+                      SolveStatistics               &stats);
     /**
      * The energy target the solves need for the estimate of their
      * solutions (see solve_to_estimate()); @p target: the one they met.
      */
-    double needed_algebraic_error(Cycle &                              cycle,
-                                  const TrilinosWrappers::MPI::Vector &solution,
-                                  const double                         target);
+    double
+    needed_algebraic_error(Cycle                               &cycle,
+                           const TrilinosWrappers::MPI::Vector &solution,
+                           const double                         target);
     /**
      * The target-accuracy mode (run_target.cc): steps of solve, estimate and
      * refinement until the estimate meets 'Relative accuracy' or a budget
      * ends it; the history in the log, target-history.csv and .svg.
      */
-    void run_target(Json &cycles, std::vector<CycleRecord> &records);
-    /** The target mode's verdict when the target was not met (thrown by finish()). */
+    void
+    run_target(Json &cycles, std::vector<CycleRecord> &records);
+    /** The target mode's verdict when the target was not met (thrown by
+     * finish()). */
     std::string target_failure;
     /**
      * Run @p work with the console silent, keeping the run's figures that
@@ -143,32 +170,44 @@ namespace meshtie
      * warnings and figures are its own, not the user's). Returns the error
      * message if it threw, else an empty string.
      */
-    std::string quietly(const std::function<void()> &work);
+    std::string
+    quietly(const std::function<void()> &work);
     /**
      * The scene of @p cycle built again in @p fine with every order raised by
      * one (an estimate's enriched scene), up to its assembled system.
      */
-    void build_enriched(const Cycle &cycle, Cycle &fine);
+    void
+    build_enriched(const Cycle &cycle, Cycle &fine);
     /** A modal analysis of the cycle's scene (after its static one, if any). */
-    void run_modal_analysis(Cycle &cy);
+    void
+    run_modal_analysis(Cycle &cy);
     /**
      * `--dry-run` (simulator.cc): what the scene of @p cy costs per rank
      * (cells, DoFs, tie rows: min, mean, max), the memory estimate and the
      * static solver the run would use; the summary written, no solve.
      */
-    void report_dry_run(Cycle &cy);
-    void report_convergence(const std::vector<CycleRecord> &records);
+    void
+    report_dry_run(Cycle &cy);
+    void
+    report_convergence(const std::vector<CycleRecord> &records);
     /** Verification verdict, then summary.json (last). */
-    void finish(const std::vector<CycleRecord> &records);
+    void
+    finish(const std::vector<CycleRecord> &records);
 
-    /** Run @p work; exceptions other than meshtie's become a PhaseError naming @p phase. */
-    void in_phase(const std::string &phase, const std::function<void()> &work) const;
+    /** Run @p work; exceptions other than meshtie's become a PhaseError naming
+     * @p phase. */
+    void
+    in_phase(const std::string &phase, const std::function<void()> &work) const;
 
     /** Leave the current phase: record wall time and peak memory. */
-    void end_phase(Json &phases, const std::string &name, Timer &timer);
-    void write_input_copies();
-    /** The modal phase of a cycle: mass (or its operator), eigen-solve, results. */
-    void run_modal(Cycle &cycle);
+    void
+    end_phase(Json &phases, const std::string &name, Timer &timer);
+    void
+    write_input_copies();
+    /** The modal phase of a cycle: mass (or its operator), eigen-solve,
+     * results. */
+    void
+    run_modal(Cycle &cycle);
     /**
      * The eigen-solve of the cycle's system (after its static phases): the
      * operators it needs (matrix-free or assembled, the mass) and the modes.
@@ -176,28 +215,34 @@ namespace meshtie
      * With @p start (approximate modes of this system), the modes are those
      * of a subspace iteration from them (improve_modes()), no eigen-solve.
      */
-    ModalResults solve_modal_system(Cycle &                                           cycle,
-                                    bool                                              talk,
-                                    const std::vector<TrilinosWrappers::MPI::Vector> *start = nullptr);
+    ModalResults
+    solve_modal_system(
+      Cycle                                            &cycle,
+      bool                                              talk,
+      const std::vector<TrilinosWrappers::MPI::Vector> *start = nullptr);
     /**
      * The estimated errors of the modes @p res (run_modal_estimate.cc): the
      * eigen-problem solved again, quietly, with every order raised by one;
      * the i-th frequency against the enriched i-th. Prints only where it
      * fails; run_modal() prints the figures in its table.
      */
-    ModalEstimate estimate_modal_error(Cycle &cycle, const ModalResults &res);
+    ModalEstimate
+    estimate_modal_error(Cycle &cycle, const ModalResults &res);
     /**
      * The modes of @p cycle against 'Reference frequencies' (subsection
      * Verification), and the effectivity of their estimates: printed, and
      * thrown as a ComputationError where a check fails.
      */
-    void check_reference_frequencies(Cycle &cycle);
-    void check_verification(const std::vector<CycleRecord> &records) const;
-    /** Relative deviation of the assembly's volume from 'Exact volume' (last cycle). */
+    void
+    check_reference_frequencies(Cycle &cycle);
+    void
+    check_verification(const std::vector<CycleRecord> &records) const;
+    /** Relative deviation of the assembly's volume from 'Exact volume' (last
+     * cycle). */
     double volume_deviation = 0;
 
-    const Parameters & parameters;
-    ParameterHandler & prm;
+    const Parameters  &parameters;
+    ParameterHandler  &prm;
     const MPI_Comm     comm;
     ConditionalOStream pcout;
     TimerOutput        timer_output;

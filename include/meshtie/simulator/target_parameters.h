@@ -25,7 +25,8 @@ namespace meshtie
       /** The energy norm of the whole assembly. */
       energy,
       strain_energy,
-      /** The displacement of probe `probe` (subsection Output, 'Probe points'). */
+      /** The displacement of probe `probe` (subsection Output, 'Probe points').
+       */
       probe,
       /** The total reaction of condition `reaction` ("body/condition"). */
       reaction,
@@ -41,13 +42,15 @@ namespace meshtie
 
     enum class Refinement
     {
-      /** hp: the order of a body where its error is smooth, its cells where it is singular. */
+      /** hp: the order of a body where its error is smooth, its cells where it
+         is singular. */
       automatic,
       p,
       h
     };
     Refinement refinement = Refinement::automatic;
-    /** Doerfler marking: the cells that hold this fraction of the squared error estimate. */
+    /** Doerfler marking: the cells that hold this fraction of the squared error
+     * estimate. */
     double marking_fraction = 0.5;
     /** Budgets (0: none): DoFs of a step, wall time of the run (s), steps. */
     unsigned long long max_dofs  = 0;
@@ -61,11 +64,15 @@ namespace meshtie
     {
       return quantity != Quantity::none;
     }
-    /** The quantity as the log names it ("probe 1", "reaction base/clamp", ...). */
-    std::string quantity_name() const;
+    /** The quantity as the log names it ("probe 1", "reaction base/clamp",
+     * ...). */
+    std::string
+    quantity_name() const;
 
-    static void declare_parameters(ParameterHandler &prm);
-    void        parse_parameters(ParameterHandler &prm);
+    static void
+    declare_parameters(ParameterHandler &prm);
+    void
+    parse_parameters(ParameterHandler &prm);
   };
 } // namespace meshtie
 

@@ -10,8 +10,8 @@
  * displacement component) approximation of the condensed operator restricted
  * to the cell's DoFs. For component d,
  *
- *   A_c,d = sum_e k_de L_e (x) M (x) M (over the directions e) + m rho M (x) M (x) M,
- *   k_de = lambda + 2 mu (e = d), mu (e != d),
+ *   A_c,d = sum_e k_de L_e (x) M (x) M (over the directions e) + m rho M (x) M
+ * (x) M, k_de = lambda + 2 mu (e = d), mu (e != d),
  *
  * where L_e and M_e are the 1D stiffness and mass matrices of the cell's
  * extent h_e along its reference direction e, plus at either end the
@@ -40,8 +40,10 @@
 
 namespace meshtie
 {
-  /** The largest ratio of a cell's extents along its reference directions, over all bodies (collective). */
-  double max_cell_aspect_ratio(const ElasticSystem &system);
+  /** The largest ratio of a cell's extents along its reference directions, over
+   * all bodies (collective). */
+  double
+  max_cell_aspect_ratio(const ElasticSystem &system);
 
   class CellBlockSmoother
   {
@@ -49,18 +51,23 @@ namespace meshtie
     using Vector = TrilinosWrappers::MPI::Vector;
 
     /** Collective: the cells' extents, neighbours and the 1D eigenproblems. */
-    CellBlockSmoother(const ElasticSystem &system, const MatrixFreeElasticOperator &op);
+    CellBlockSmoother(const ElasticSystem             &system,
+                      const MatrixFreeElasticOperator &op);
 
-    /** y = the preconditioned @p x at the unconstrained rows; 0 at the constrained ones. */
-    void vmult(Vector &y, const Vector &x) const;
+    /** y = the preconditioned @p x at the unconstrained rows; 0 at the
+     * constrained ones. */
+    void
+    vmult(Vector &y, const Vector &x) const;
 
-    /** One 1D eigenproblem of unit extent: n eigenvectors (row i: node, column k) and eigenvalues. */
+    /** One 1D eigenproblem of unit extent: n eigenvectors (row i: node, column
+     * k) and eigenvalues. */
     struct Eigen1D
     {
       std::vector<double> vectors;
       std::vector<double> values;
     };
-    /** A cell's data: the 1D problem per component and direction, the extents. */
+    /** A cell's data: the 1D problem per component and direction, the extents.
+     */
     struct CellData
     {
       std::array<unsigned int, 9> problem;
@@ -68,12 +75,14 @@ namespace meshtie
     };
 
   private:
-    const ElasticSystem &            system;
+    const ElasticSystem             &system;
     const MatrixFreeElasticOperator &op;
-    /** Per body: the distinct 1D problems, the cells (MatrixFree batch * width + lane). */
+    /** Per body: the distinct 1D problems, the cells (MatrixFree batch * width
+     * + lane). */
     std::vector<std::vector<Eigen1D>>  problems;
     std::vector<std::vector<CellData>> cells;
-    /** W, 1 / sqrt(cells sharing the DoF), at the owned DoFs; the scaled input. */
+    /** W, 1 / sqrt(cells sharing the DoF), at the owned DoFs; the scaled input.
+     */
     Vector         weight;
     mutable Vector scaled;
   };

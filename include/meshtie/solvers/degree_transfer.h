@@ -25,19 +25,22 @@ namespace meshtie
    * columns the unconstrained DoFs of @p coarse (a constrained coarse DoF
    * enters through its masters: the condensed coarse system). Collective.
    */
-  void build_degree_transfer(const ElasticSystem &coarse,
-                             const ElasticSystem &fine,
-                             CoarseLevel &        level);
+  void
+  build_degree_transfer(const ElasticSystem &coarse,
+                        const ElasticSystem &fine,
+                        CoarseLevel         &level);
 
   /**
    * @p x = the coarse solution (per body, ghosted: @p u) interpolated into
    * @p fine's space, condensed as a matrix-free solve starts from it: the
    * constrained rows at their prescribed values (0 for ties).
    */
-  void interpolate_degree(const ElasticSystem &                                          coarse,
-                          const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
-                          const ElasticSystem &                                          fine,
-                          TrilinosWrappers::MPI::Vector &                                x);
+  void
+  interpolate_degree(
+    const ElasticSystem                                           &coarse,
+    const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+    const ElasticSystem                                           &fine,
+    TrilinosWrappers::MPI::Vector                                 &x);
 } // namespace meshtie
 
 #endif

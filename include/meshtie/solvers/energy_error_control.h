@@ -87,7 +87,7 @@ namespace meshtie
       const State state = SolverControl::check(step, value);
       if (state != iterate || !(target > 0) || relative_error() > target)
         return state;
-      lcheck   = success;
+      lcheck     = success;
       met_target = true;
       return success;
     }

@@ -25,29 +25,33 @@ namespace meshtie
   {
     /** lambda = omega^2, ascending. */
     std::vector<double> eigenvalues;
-    /** Mode shapes, max |component| = 1, constraints distributed (owned entries). */
+    /** Mode shapes, max |component| = 1, constraints distributed (owned
+     * entries). */
     std::vector<TrilinosWrappers::MPI::Vector> modes;
     /** ||K x - lambda M x|| / max(||K x||, |sigma| ||M x||). */
     std::vector<double> residuals;
     double              shift = 0;
     /** Small model: every mode by a dense LAPACK solve on the free DoFs. */
-    bool                dense = false;
-    /** Entries of 'Modal analysis' the solve did not use (a dense solve has no Krylov basis). */
+    bool dense = false;
+    /** Entries of 'Modal analysis' the solve did not use (a dense solve has no
+     * Krylov basis). */
     std::vector<std::string> unused_entries;
-    unsigned long long  n_free = 0;
-    std::string         inner_solver;
+    unsigned long long       n_free = 0;
+    std::string              inner_solver;
     /** "Krylov-Schur" or "LOBPCG". */
-    std::string         method = "Krylov-Schur";
-    unsigned int        restarts = 0, operator_applications = 0;
+    std::string  method   = "Krylov-Schur";
+    unsigned int restarts = 0, operator_applications = 0;
     /** Total CG iterations of the inner solves (AMG-CG only). */
-    unsigned long long inner_iterations = 0;
-    double              factorization_time = 0, eigen_time = 0;
+    unsigned long long inner_iterations   = 0;
+    double             factorization_time = 0, eigen_time = 0;
     /** Rigid-body motions deflated (known exactly, not iterated for). */
-    unsigned int        n_deflated = 0;
-    /** max K_ii / M_ii over the free DoFs: the scale of the pencil's round-off. */
-    double              lambda_max = 0;
-    /** Matrix-free inner solves: DoFs of the coarse level of the p-multigrid. */
-    unsigned long long  coarse_dofs = 0;
+    unsigned int n_deflated = 0;
+    /** max K_ii / M_ii over the free DoFs: the scale of the pencil's round-off.
+     */
+    double lambda_max = 0;
+    /** Matrix-free inner solves: DoFs of the coarse level of the p-multigrid.
+     */
+    unsigned long long coarse_dofs = 0;
     /**
      * The modes the eigen-solver converged beyond those asked for (the next
      * few, ascending, normalized as the modes): guards of the subspace
@@ -63,9 +67,10 @@ namespace meshtie
    * Whether the modal analysis runs without matrices ('Inner solver =
    * matrix-free', or 'auto' above 3e5 DoFs unless a body is mixed), and why.
    */
-  bool modal_matrix_free(const ElasticSystem &   system,
-                         const ModalParameters & parameters,
-                         std::string &           why);
+  bool
+  modal_matrix_free(const ElasticSystem   &system,
+                    const ModalParameters &parameters,
+                    std::string           &why);
 
   /**
    * The lowest modes. @p mass is the assembled mass matrix, or nullptr for
@@ -75,12 +80,13 @@ namespace meshtie
    * every 'Progress interval' of @p amg_parameters (the operator
    * applications so far, the time), @p purpose after "eigen-solve".
    */
-  ModalResults solve_modes(const ElasticSystem &                             system,
-                           const TrilinosWrappers::SparseMatrix *            mass,
-                           const ModalParameters &                           parameters,
-                           const SolverParameters &                          amg_parameters,
-                           const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
-                           const std::string &                               purpose = "");
+  ModalResults
+  solve_modes(const ElasticSystem                              &system,
+              const TrilinosWrappers::SparseMatrix             *mass,
+              const ModalParameters                            &parameters,
+              const SolverParameters                           &amg_parameters,
+              const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
+              const std::string                                &purpose = "");
 
   /**
    * The lowest modes of the pencil from approximate ones, @p start (owned
@@ -97,13 +103,14 @@ namespace meshtie
    * (ModalResults::subspace_converged says whether it settled). Costs one
    * block solve per step, no eigen-solve.
    */
-  ModalResults improve_modes(const ElasticSystem &                             system,
-                             const TrilinosWrappers::SparseMatrix *            mass,
-                             const ModalParameters &                           parameters,
-                             const SolverParameters &                          amg_parameters,
-                             const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
-                             const std::vector<TrilinosWrappers::MPI::Vector> &start,
-                             const std::string &                               purpose);
+  ModalResults
+  improve_modes(const ElasticSystem                  &system,
+                const TrilinosWrappers::SparseMatrix *mass,
+                const ModalParameters                &parameters,
+                const SolverParameters               &amg_parameters,
+                const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
+                const std::vector<TrilinosWrappers::MPI::Vector> &start,
+                const std::string                                &purpose);
 } // namespace meshtie
 
 #endif

@@ -27,16 +27,16 @@
 #define meshtie_solvers_polynomial_multigrid_h
 
 #include <deal.II/dofs/dof_handler.h>
+
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <meshtie/scene/dof_map.h>
+#include <meshtie/solvers/cell_block_smoother.h>
 #include <meshtie/solvers/solver_parameters.h>
 #include <meshtie/solvers/static_solver.h>
-#include <meshtie/scene/dof_map.h>
 #include <meshtie/system/matrix_free_operator.h>
-
-#include <meshtie/solvers/cell_block_smoother.h>
 
 #include <memory>
 #include <vector>
@@ -54,36 +54,54 @@ namespace meshtie
      * diagonal of K). With @p coarse, that coarse level instead of the
      * trilinear one (kept by reference). Collective.
      */
-    PolynomialMultigrid(const ElasticSystem &      system,
+    PolynomialMultigrid(const ElasticSystem       &system,
                         MatrixFreeElasticOperator &fine,
-                        const SolverParameters &   parameters,
-                        const CoarseLevel *        coarse = nullptr);
+                        const SolverParameters    &parameters,
+                        const CoarseLevel         *coarse = nullptr);
     ~PolynomialMultigrid();
 
-    /** z = M^-1 r: pre-smoothing, coarse correction, post-smoothing (symmetric). */
-    void vmult(Vector &z, const Vector &r) const;
+    /** z = M^-1 r: pre-smoothing, coarse correction, post-smoothing
+     * (symmetric). */
+    void
+    vmult(Vector &z, const Vector &r) const;
 
     /** DoFs of the coarse (trilinear) level over all ranks. */
-    types::global_dof_index n_coarse_dofs() const
+    types::global_dof_index
+    n_coarse_dofs() const
     {
       return given_coarse ? given_coarse->n_dofs : coarse_map.n_dofs();
     }
-    /** Degree of the Chebyshev smoother and the largest eigenvalue estimate of D^-1 A. */
-    unsigned int smoother_degree() const { return degree; }
-    double       max_eigenvalue() const { return lambda_max; }
+    /** Degree of the Chebyshev smoother and the largest eigenvalue estimate of
+     * D^-1 A. */
+    unsigned int
+    smoother_degree() const
+    {
+      return degree;
+    }
+    double
+    max_eigenvalue() const
+    {
+      return lambda_max;
+    }
     /** "Chebyshev smoothing on cell blocks" or "Chebyshev-Jacobi smoothing". */
-    std::string smoother_description() const;
+    std::string
+    smoother_description() const;
     /** The diagonal of the condensed system (K's on the constrained rows). */
-    const Vector &diagonal() const { return diag; }
+    const Vector &
+    diagonal() const
+    {
+      return diag;
+    }
 
   private:
-    const ElasticSystem &            system;
+    const ElasticSystem             &system;
     const MatrixFreeElasticOperator &fine;
     /** The coarse level given to the constructor (null: the trilinear one). */
-    const CoarseLevel *              given_coarse = nullptr;
+    const CoarseLevel                          *given_coarse = nullptr;
     std::vector<std::unique_ptr<DoFHandler<3>>> coarse_dof_handlers;
     GlobalDoFMap                                coarse_map;
-    /** Prolongation: rows the fine DoFs (constrained rows empty), columns the coarse ones. */
+    /** Prolongation: rows the fine DoFs (constrained rows empty), columns the
+     * coarse ones. */
     TrilinosWrappers::SparseMatrix    prolongation;
     TrilinosWrappers::SparseMatrix    coarse_matrix;
     TrilinosWrappers::PreconditionAMG coarse_amg;
@@ -93,18 +111,26 @@ namespace meshtie
     /** The cell-block preconditioner of the smoother (null: point Jacobi). */
     std::unique_ptr<CellBlockSmoother> blocks;
     /** 1 / d_i at the constrained rows, 0 elsewhere (with the cell blocks). */
-    Vector                            constrained_inverse_diagonal;
-    mutable Vector                    residual, update, work, preconditioned;
-    /** v = the smoother's preconditioner applied to v (Jacobi or cell blocks). */
-    void precondition(Vector &v) const;
-    mutable Vector                    coarse_residual, coarse_correction;
+    Vector         constrained_inverse_diagonal;
+    mutable Vector residual, update, work, preconditioned;
+    /** v = the smoother's preconditioner applied to v (Jacobi or cell blocks).
+     */
+    void
+                   precondition(Vector &v) const;
+    mutable Vector coarse_residual, coarse_correction;
 
-    void   build_coarse_space();
-    void   compute_diagonal();
-    void   build_transfer_and_coarse_matrix(const SolverParameters &parameters);
-    void   estimate_max_eigenvalue();
-    /** x += Chebyshev smoothing of A x = b (x = 0 on entry if @p zero_start). */
-    void smooth(Vector &x, const Vector &b, const bool zero_start) const;
+    void
+    build_coarse_space();
+    void
+    compute_diagonal();
+    void
+    build_transfer_and_coarse_matrix(const SolverParameters &parameters);
+    void
+    estimate_max_eigenvalue();
+    /** x += Chebyshev smoothing of A x = b (x = 0 on entry if @p zero_start).
+     */
+    void
+    smooth(Vector &x, const Vector &b, const bool zero_start) const;
   };
 } // namespace meshtie
 

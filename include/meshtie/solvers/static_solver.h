@@ -9,12 +9,11 @@
 #ifndef meshtie_solvers_static_solver_h
 #define meshtie_solvers_static_solver_h
 
-#include <meshtie/system/elastic_system.h>
-
 #include <deal.II/lac/trilinos_precondition.h>
-
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
+
+#include <meshtie/system/elastic_system.h>
 
 #include <functional>
 #include <memory>
@@ -29,11 +28,12 @@ namespace meshtie
   /** What a solve did and cost. */
   struct SolveStatistics
   {
-    std::string  method;
+    std::string method;
     /** CG (checked against 'Tolerance'), or a direct or no solve. */
     bool         iterative  = false;
     unsigned int iterations = 0;
-    /** ||f - K u|| / ||f|| of the condensed system, computed after the solve. */
+    /** ||f - K u|| / ||f|| of the condensed system, computed after the solve.
+     */
     double relative_residual = 0;
     /**
      * ||f|| of that (with a matrix-free operator its constrained rows hold
@@ -41,9 +41,11 @@ namespace meshtie
      * loads and reactions (a prescribed rigid motion has neither).
      */
     double rhs_norm = 0;
-    /** Corrections u += K^-1 (f - K u) after the first solve (restarts of CG). */
+    /** Corrections u += K^-1 (f - K u) after the first solve (restarts of CG).
+     */
     unsigned int refinement_steps = 0;
-    /** The residual is above 'Tolerance' but at the round-off floor of f - K u. */
+    /** The residual is above 'Tolerance' but at the round-off floor of f - K u.
+     */
     bool at_roundoff_floor = false;
     /**
      * The estimated algebraic error |u* - u|_K / |u|_K of the solve in the
@@ -53,17 +55,20 @@ namespace meshtie
      * direct solve. Negative: not estimated (the mixed formulation).
      */
     double algebraic_error = -1;
-    /** CG stopped on its energy target (parameters.energy_target), not on the residual. */
+    /** CG stopped on its energy target (parameters.energy_target), not on the
+     * residual. */
     bool met_energy_target = false;
     /** That floor, ~1e-14 || |K||u| + |f| || / ||f|| (0 if not computed). */
     double roundoff_floor = 0;
     double setup_time = 0, solve_time = 0;
-    /** Of the set-up: the assembly of the low-order refined matrix (0 if none). */
+    /** Of the set-up: the assembly of the low-order refined matrix (0 if none).
+     */
     double low_order_refined_time = 0;
     /** Wall time of one matrix-vector product with K. */
-    double spmv_time = 0;
+    double spmv_time             = 0;
     double aggregation_threshold = 0;
-    /** p-multigrid: DoFs of the trilinear level, Chebyshev degree, lambda_max(D^-1 A). */
+    /** p-multigrid: DoFs of the trilinear level, Chebyshev degree,
+     * lambda_max(D^-1 A). */
     types::global_dof_index coarse_dofs     = 0;
     unsigned int            smoother_degree = 0;
     double                  max_eigenvalue  = 0;
@@ -81,7 +86,9 @@ namespace meshtie
     explicit DirectFactorization(const TrilinosWrappers::SparseMatrix &matrix);
     ~DirectFactorization();
     /** x = K^-1 b (collective). */
-    void solve(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b) const;
+    void
+    solve(TrilinosWrappers::MPI::Vector       &x,
+          const TrilinosWrappers::MPI::Vector &b) const;
 
   private:
     struct Data;
@@ -101,8 +108,9 @@ namespace meshtie
     TrilinosWrappers::SparseMatrix prolongation;
     IndexSet                       owned;
     types::global_dof_index        n_dofs = 0;
-    std::function<void(TrilinosWrappers::MPI::Vector &, const TrilinosWrappers::MPI::Vector &)>
-                solve;
+    std::function<void(TrilinosWrappers::MPI::Vector &,
+                       const TrilinosWrappers::MPI::Vector &)>
+      solve;
     /** For the solver's description: "the factorization of the scene at p". */
     std::string description;
   };
@@ -111,25 +119,30 @@ namespace meshtie
    * Set up ML AMG for @p matrix (K, or K - sigma M) with the rigid-body modes
    * of @p system as near-null space; returns the aggregation threshold used.
    */
-  double setup_amg(const ElasticSystem &                 system,
-                   const TrilinosWrappers::SparseMatrix &matrix,
-                   const SolverParameters &              parameters,
-                   TrilinosWrappers::PreconditionAMG &   amg,
-                   const bool                            low_order = false,
-                   const Epetra_MultiVector *            modes     = nullptr);
+  double
+  setup_amg(const ElasticSystem                  &system,
+            const TrilinosWrappers::SparseMatrix &matrix,
+            const SolverParameters               &parameters,
+            TrilinosWrappers::PreconditionAMG    &amg,
+            const bool                            low_order = false,
+            const Epetra_MultiVector             *modes     = nullptr);
 
   /**
    * Whether the static solve runs matrix-free ('Type'; 'automatic': a static
    * analysis with p >= 2 somewhere and at least 20000 DoFs), with the reason
    * in @p why. Refuses a matrix-free solve that the run cannot use.
    */
-  bool use_matrix_free(const ElasticSystem &   system,
-                       const SolverParameters &parameters,
-                       const bool              modal,
-                       std::string &           why);
+  bool
+  use_matrix_free(const ElasticSystem    &system,
+                  const SolverParameters &parameters,
+                  const bool              modal,
+                  std::string            &why);
 
-  /** Whether AMG-CG builds its AMG on the low-order refined matrix ('Preconditioner'). */
-  bool use_low_order_refined(const ElasticSystem &system, const SolverParameters &parameters);
+  /** Whether AMG-CG builds its AMG on the low-order refined matrix
+   * ('Preconditioner'). */
+  bool
+  use_low_order_refined(const ElasticSystem    &system,
+                        const SolverParameters &parameters);
 
   /**
    * Solve for @p solution (owned entries, constraints distributed). CG stops
@@ -143,12 +156,13 @@ namespace meshtie
    * Chebyshev smoothing on the operator and that coarse level. With @p keep
    * (a direct solve): the factorization is kept there.
    */
-  SolveStatistics solve_static(const ElasticSystem &                 system,
-                               const SolverParameters &              parameters,
-                               TrilinosWrappers::MPI::Vector &       solution,
-                               TrilinosWrappers::MPI::Vector *       condensed = nullptr,
-                               const CoarseLevel *                   coarse    = nullptr,
-                               std::shared_ptr<DirectFactorization> *keep      = nullptr);
+  SolveStatistics
+  solve_static(const ElasticSystem                  &system,
+               const SolverParameters               &parameters,
+               TrilinosWrappers::MPI::Vector        &solution,
+               TrilinosWrappers::MPI::Vector        *condensed = nullptr,
+               const CoarseLevel                    *coarse    = nullptr,
+               std::shared_ptr<DirectFactorization> *keep      = nullptr);
 } // namespace meshtie
 
 #endif

@@ -22,7 +22,9 @@ namespace meshtie
    * it (the constraints of the system eliminated, unit diagonal on
    * constrained rows as in the stiffness matrix) into @p lor.
    */
-  void assemble_low_order_refined(const ElasticSystem &system, TrilinosWrappers::SparseMatrix &lor);
+  void
+  assemble_low_order_refined(const ElasticSystem            &system,
+                             TrilinosWrappers::SparseMatrix &lor);
 } // namespace meshtie
 
 #endif

@@ -22,6 +22,7 @@
 #define meshtie_system_pressure_blocks_h
 
 #include <deal.II/base/index_set.h>
+
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
@@ -37,7 +38,8 @@ namespace meshtie
   class PressureBlocks
   {
   public:
-    /** Number the pressure DoFs of the owned cells of mixed bodies, and the sparsity of B. */
+    /** Number the pressure DoFs of the owned cells of mixed bodies, and the
+     * sparsity of B. */
     explicit PressureBlocks(const ElasticSystem &system);
 
     /**
@@ -45,58 +47,72 @@ namespace meshtie
      * @p m (without 1 / lambda) and @p b = (q_a, div N_i) with the cell's
      * global displacement DoFs @p u_indices.
      */
-    void add_cell(const unsigned int                          body,
-                  const unsigned int                          active_cell_index,
-                  const FullMatrix<double> &                  m,
-                  const FullMatrix<double> &                  b,
-                  const std::vector<types::global_dof_index> &u_indices);
+    void
+    add_cell(const unsigned int                          body,
+             const unsigned int                          active_cell_index,
+             const FullMatrix<double>                   &m,
+             const FullMatrix<double>                   &b,
+             const std::vector<types::global_dof_index> &u_indices);
     /** After the last add_cell(). */
-    void compress();
+    void
+    compress();
 
     /** y_u += B^T x_p,  y_p = B x_u - C x_p. */
-    void vmult_add_blocks(TrilinosWrappers::MPI::Vector &      y_u,
-                          TrilinosWrappers::MPI::Vector &      y_p,
-                          const TrilinosWrappers::MPI::Vector &x_u,
-                          const TrilinosWrappers::MPI::Vector &x_p) const;
+    void
+    vmult_add_blocks(TrilinosWrappers::MPI::Vector       &y_u,
+                     TrilinosWrappers::MPI::Vector       &y_p,
+                     const TrilinosWrappers::MPI::Vector &x_u,
+                     const TrilinosWrappers::MPI::Vector &x_p) const;
     /** y_u -= B^T x_p. */
-    void subtract_transpose(TrilinosWrappers::MPI::Vector &      y_u,
-                            const TrilinosWrappers::MPI::Vector &x_p) const;
-    /** y = S^-1 x with S = M (3 / (2 mu) + 1 / lambda): the Schur complement's stand-in. */
-    void schur_inverse(TrilinosWrappers::MPI::Vector &y, const TrilinosWrappers::MPI::Vector &x) const;
+    void
+    subtract_transpose(TrilinosWrappers::MPI::Vector       &y_u,
+                       const TrilinosWrappers::MPI::Vector &x_p) const;
+    /** y = S^-1 x with S = M (3 / (2 mu) + 1 / lambda): the Schur complement's
+     * stand-in. */
+    void
+    schur_inverse(TrilinosWrappers::MPI::Vector       &y,
+                  const TrilinosWrappers::MPI::Vector &x) const;
 
     /** The mean diagonal entry of S over all pressure DoFs. */
-    double mean_schur_diagonal() const;
+    double
+    mean_schur_diagonal() const;
     /** The owned pressure DoFs (a contiguous range per rank). */
-    IndexSet                     owned;
-    types::global_dof_index      n_dofs() const { return owned.size(); }
-    std::size_t                  memory_consumption() const;
+    IndexSet owned;
+    types::global_dof_index
+    n_dofs() const
+    {
+      return owned.size();
+    }
+    std::size_t
+    memory_consumption() const;
 
   private:
     /** y_cell = s (M or M^-1) x_cell for every cell, s a per-cell factor. */
-    void apply_cell_blocks(TrilinosWrappers::MPI::Vector &      y,
-                           const TrilinosWrappers::MPI::Vector &x,
-                           const bool                           inverse,
-                           const std::vector<double> &          factor) const;
+    void
+    apply_cell_blocks(TrilinosWrappers::MPI::Vector       &y,
+                      const TrilinosWrappers::MPI::Vector &x,
+                      const bool                           inverse,
+                      const std::vector<double>           &factor) const;
 
     struct Cell
     {
       unsigned int first = 0, n = 0;
       /** Offset of the cell's M and M^-1 in `mass` and `inverse_mass`. */
-      std::size_t  offset = 0;
-      bool         added  = false;
+      std::size_t offset = 0;
+      bool        added  = false;
     };
-    std::vector<Cell>                      cells;
+    std::vector<Cell> cells;
     /** Per body, active cell index -> index in `cells` (unsigned(-1): none). */
     std::vector<std::vector<unsigned int>> cell_of;
     std::vector<double>                    mass, inverse_mass;
     /** 1 / lambda and 1 / (1 / (2 mu) + 1 / lambda) per cell. */
-    std::vector<double>                    c_factor, s_factor;
-    TrilinosWrappers::SparseMatrix         divergence;
+    std::vector<double>            c_factor, s_factor;
+    TrilinosWrappers::SparseMatrix divergence;
     /** The pressure rows of B have no constraints. */
-    AffineConstraints<double>              no_constraints;
+    AffineConstraints<double> no_constraints;
     /** Work vectors of the products (pressure and displacement layouts). */
-    mutable TrilinosWrappers::MPI::Vector  p_work, u_work;
-    const ElasticSystem &                  system;
+    mutable TrilinosWrappers::MPI::Vector p_work, u_work;
+    const ElasticSystem                  &system;
   };
 } // namespace meshtie
 

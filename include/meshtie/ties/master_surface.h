@@ -15,7 +15,9 @@
 #define meshtie_ties_master_surface_h
 
 #include <deal.II/base/bounding_box.h>
+
 #include <deal.II/fe/fe_q.h>
+
 #include <deal.II/numerics/rtree.h>
 
 #include <meshtie/scene/body.h>
@@ -35,7 +37,8 @@ namespace meshtie
   boxes_overlap(const BoundingBox<3> &a, const BoundingBox<3> &b)
   {
     for (unsigned int d = 0; d < 3; ++d)
-      if (a.get_boundary_points().second[d] < b.get_boundary_points().first[d] ||
+      if (a.get_boundary_points().second[d] <
+            b.get_boundary_points().first[d] ||
           b.get_boundary_points().second[d] < a.get_boundary_points().first[d])
         return false;
     return true;
@@ -44,14 +47,15 @@ namespace meshtie
   /** One boundary face of a master body, with the data of its cell. */
   struct MasterFace
   {
-    unsigned int body    = 0;
+    unsigned int body = 0;
     /** The connected piece of the master body the face's cell belongs to. */
     unsigned int piece   = 0;
     unsigned int degree  = 1;
     unsigned int face_no = 0;
     /** Real positions of the cell's scalar support points. */
     std::vector<Point<3>> points;
-    /** Global DoF indices: dofs[c * n + k] is component c at support point k. */
+    /** Global DoF indices: dofs[c * n + k] is component c at support point k.
+     */
     std::vector<types::global_dof_index> dofs;
     Point<3>                             center;
     double                               diameter = 0;
@@ -88,11 +92,12 @@ namespace meshtie
      * Collect, from all ranks, the boundary faces of body @p master whose
      * bounding box meets @p region. Collective.
      */
-    void add_faces(const Body &                                    master,
-                   const GlobalDoFMap &                            dof_map,
-                   const BoundingBox<3> &                          region,
-                   const std::function<bool(types::boundary_id)> &on_surface,
-                   const MPI_Comm                                  comm);
+    void
+    add_faces(const Body                                    &master,
+              const GlobalDoFMap                            &dof_map,
+              const BoundingBox<3>                          &region,
+              const std::function<bool(types::boundary_id)> &on_surface,
+              const MPI_Comm                                 comm);
 
     /**
      * Cheap test before a projection: can @p x project inside face @p fi
@@ -101,53 +106,64 @@ namespace meshtie
      * are not all candidates of every point near them (their axis-parallel
      * boxes grown by a gap relative to the face diameter overlap by dozens).
      */
-    bool may_project(const unsigned int fi,
-                     const Point<3> &   x,
-                     const double       reach,
-                     const double       inside_tolerance) const;
+    bool
+    may_project(const unsigned int fi,
+                const Point<3>    &x,
+                const double       reach,
+                const double       inside_tolerance) const;
 
     /** Build the R-tree after all add_faces() calls. */
-    void build_index();
+    void
+    build_index();
 
     /** Faces of body @p master whose box, grown by @p radius, contains @p p. */
-    std::vector<unsigned int> candidates(const Point<3> &p,
-                                         const double    radius,
-                                         const unsigned int master) const;
+    std::vector<unsigned int>
+    candidates(const Point<3>    &p,
+               const double       radius,
+               const unsigned int master) const;
 
     /**
      * Closest point to @p x on face @p f by safeguarded Newton iteration,
      * from @p start (reference coordinates in the cell) or, if null, from the
      * closest support point of the face.
      */
-    Projection project(const MasterFace &f,
-                       const Point<3> &  x,
-                       const double      inside_tolerance,
-                       const Point<3> *  start = nullptr) const;
+    Projection
+    project(const MasterFace &f,
+            const Point<3>   &x,
+            const double      inside_tolerance,
+            const Point<3>   *start = nullptr) const;
 
     /** Tensor-product shape function evaluation of degree @p degree. */
-    const ShapeEvaluator &evaluator(const unsigned int degree) const;
+    const ShapeEvaluator &
+    evaluator(const unsigned int degree) const;
 
-    /** Evaluate the master displacement (components of @p values at dofs) at a projection. */
-    Tensor<1, 3> displacement(const MasterFace &f,
-                              const Projection &proj,
-                              const std::function<double(types::global_dof_index)> &value) const;
+    /** Evaluate the master displacement (components of @p values at dofs) at a
+     * projection. */
+    Tensor<1, 3>
+    displacement(
+      const MasterFace                                     &f,
+      const Projection                                     &proj,
+      const std::function<double(types::global_dof_index)> &value) const;
 
     std::vector<MasterFace> faces;
 
   private:
-    const FE_Q<3> &fe(const unsigned int degree) const;
+    const FE_Q<3> &
+    fe(const unsigned int degree) const;
 
     mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>> fe_cache;
-    mutable std::map<unsigned int, std::unique_ptr<ShapeEvaluator>> evaluator_cache;
-    std::vector<std::pair<BoundingBox<3>, unsigned int>>      boxes;
-    /** Per face: orthonormal axes (two along the face, the normal last) and half extents. */
+    mutable std::map<unsigned int, std::unique_ptr<ShapeEvaluator>>
+                                                         evaluator_cache;
+    std::vector<std::pair<BoundingBox<3>, unsigned int>> boxes;
+    /** Per face: orthonormal axes (two along the face, the normal last) and
+     * half extents. */
     struct OrientedBox
     {
       Tensor<1, 3> axis[3];
       double       half[3] = {0, 0, 0};
     };
-    std::vector<OrientedBox> oriented_boxes;
-    RTree<std::pair<BoundingBox<3>, unsigned int>>            tree;
+    std::vector<OrientedBox>                       oriented_boxes;
+    RTree<std::pair<BoundingBox<3>, unsigned int>> tree;
   };
 } // namespace meshtie
 

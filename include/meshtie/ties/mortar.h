@@ -29,6 +29,7 @@
 #define meshtie_ties_mortar_h
 
 #include <deal.II/base/array_view.h>
+
 #include <deal.II/lac/full_matrix.h>
 
 #include <meshtie/ties/master_surface.h>
@@ -40,10 +41,12 @@
 
 namespace meshtie
 {
-  /** The accumulated constraint equation of one slave DoF (summed over faces and ranks). */
+  /** The accumulated constraint equation of one slave DoF (summed over faces
+   * and ranks). */
   struct MortarRow
   {
-    /** D_i over the covered slave surface, and the integral of phi_i over the same faces. */
+    /** D_i over the covered slave surface, and the integral of phi_i over the
+     * same faces. */
     double d = 0, d_full = 0;
     /**
      * M_ij for master DoFs, -E_ib for untied slave DoFs: contributions in the
@@ -51,7 +54,8 @@ namespace meshtie
      * compress() sums them.
      */
     std::vector<std::pair<types::global_dof_index, double>> entries;
-    /** R_i = int psi_i (x_s - x_p): the offset the rigid-body correction rotates. */
+    /** R_i = int psi_i (x_s - x_p): the offset the rigid-body correction
+     * rotates. */
     Tensor<1, 3> moment;
     /**
      * sum over faces of D_i(face) times the change of the face's coefficients
@@ -64,9 +68,11 @@ namespace meshtie
     void
     compress()
     {
-      std::stable_sort(entries.begin(), entries.end(), [](const auto &a, const auto &b) {
-        return a.first < b.first;
-      });
+      std::stable_sort(entries.begin(),
+                       entries.end(),
+                       [](const auto &a, const auto &b) {
+                         return a.first < b.first;
+                       });
       unsigned int n = 0;
       for (unsigned int i = 0; i < entries.size(); ++i)
         if (n > 0 && entries[n - 1].first == entries[i].first)
@@ -107,7 +113,8 @@ namespace meshtie
     double w;
     /** The slave face's shape functions (in the order of face_nodes()). */
     std::vector<double> phi;
-    /** The master face (index into the surface) and its cell's shape functions at x_p. */
+    /** The master face (index into the surface) and its cell's shape functions
+     * at x_p. */
     unsigned int        master;
     std::vector<double> values;
     /** x_s - x_p. */
@@ -134,11 +141,12 @@ namespace meshtie
    * Returns false if N is singular (reciprocal condition below 1e-12: a
    * sliver of coverage); with no tied node, `act` is empty.
    */
-  bool make_dual_basis(const FullMatrix<double> & mc,
-                       const std::vector<double> &dc,
-                       const std::vector<double> &d_full,
-                       const std::vector<bool> &  tied_nodes,
-                       FaceDualBasis &            basis);
+  bool
+  make_dual_basis(const FullMatrix<double>  &mc,
+                  const std::vector<double> &dc,
+                  const std::vector<double> &d_full,
+                  const std::vector<bool>   &tied_nodes,
+                  FaceDualBasis             &basis);
 
   class MortarIntegrator
   {
@@ -148,12 +156,12 @@ namespace meshtie
      * @p max_distance(diameter): largest gap of a quadrature point to its
      * master face, given the master face diameter.
      */
-    MortarIntegrator(const MasterSurface &                   surface,
-                     const bool                              rigid_correction,
-                     const unsigned int                      edge_subdivisions,
-                     const bool                              element_based,
-                     const double                            cos_angle,
-                     const std::function<double(double)> &   max_distance);
+    MortarIntegrator(const MasterSurface                 &surface,
+                     const bool                           rigid_correction,
+                     const unsigned int                   edge_subdivisions,
+                     const bool                           element_based,
+                     const double                         cos_angle,
+                     const std::function<double(double)> &max_distance);
 
     /**
      * Integrate slave face @p slave (a MasterFace record of the slave cell)
@@ -162,10 +170,11 @@ namespace meshtie
      * says whether component c of face node j (in the order of
      * face_nodes()) is tied.
      */
-    MortarFaceResult integrate(const MasterFace &                              slave,
-                               const std::vector<unsigned int> &               candidates,
-                               const std::vector<bool> &                       tied,
-                               std::map<types::global_dof_index, MortarRow> &  rows) const;
+    MortarFaceResult
+    integrate(const MasterFace                             &slave,
+              const std::vector<unsigned int>              &candidates,
+              const std::vector<bool>                      &tied,
+              std::map<types::global_dof_index, MortarRow> &rows) const;
 
     /** Straight pieces per master edge where a face is curved or distorted. */
     unsigned int
@@ -174,67 +183,80 @@ namespace meshtie
       return edge_subdivisions > 0 ? edge_subdivisions : 16;
     }
 
-    /** Cell-local indices of the scalar shape functions of face @p face_no, degree @p p. */
-    const std::vector<unsigned int> &face_nodes(const unsigned int degree,
-                                                const unsigned int face_no) const;
+    /** Cell-local indices of the scalar shape functions of face @p face_no,
+     * degree @p p. */
+    const std::vector<unsigned int> &
+    face_nodes(const unsigned int degree, const unsigned int face_no) const;
 
   private:
     struct PointPool;
 
-    const FE_Q<3> &fe(const unsigned int degree) const;
+    const FE_Q<3> &
+    fe(const unsigned int degree) const;
 
-    /** The candidates whose normals oppose the slave face's (within the angle). */
-    std::vector<AffineFaceMap> facing_masters(const SlaveFacePlane &           plane,
-                                              const std::vector<unsigned int> &candidates) const;
+    /** The candidates whose normals oppose the slave face's (within the angle).
+     */
+    std::vector<AffineFaceMap>
+    facing_masters(const SlaveFacePlane            &plane,
+                   const std::vector<unsigned int> &candidates) const;
     /**
      * The points of the overlap of the slave face (outline @p slave_poly)
      * with master face @p md: clipping, the overlap's rule, every point
      * projected onto the master face. A segment whose projection fails or
      * lies too far is dropped.
      */
-    void segment_points(const MasterFace &         slave,
-                        const SlaveFacePlane &     plane,
-                        const std::vector<Point2> &slave_poly,
-                        const AffineFaceMap &      md,
-                        MortarFaceResult &         result,
-                        PointPool &                pool) const;
-    /** The points of the element-based variant: a Gauss rule on the whole slave face. */
-    void element_points(const MasterFace &                slave,
-                        const SlaveFacePlane &            plane,
-                        const std::vector<AffineFaceMap> &masters,
-                        MortarFaceResult &                result,
-                        PointPool &                       pool) const;
-    /** The face mass, the dual basis of each set of tied components, and the rows. */
+    void
+    segment_points(const MasterFace          &slave,
+                   const SlaveFacePlane      &plane,
+                   const std::vector<Point2> &slave_poly,
+                   const AffineFaceMap       &md,
+                   MortarFaceResult          &result,
+                   PointPool                 &pool) const;
+    /** The points of the element-based variant: a Gauss rule on the whole slave
+     * face. */
+    void
+    element_points(const MasterFace                 &slave,
+                   const SlaveFacePlane             &plane,
+                   const std::vector<AffineFaceMap> &masters,
+                   MortarFaceResult                 &result,
+                   PointPool                        &pool) const;
+    /** The face mass, the dual basis of each set of tied components, and the
+     * rows. */
     /**
      * make_dual_basis() for the tied nodes @p tied_nodes of a face, leaving
      * out (untying on this face, counted in @p result) the nodes whose dual
      * function on the covered part @p points is ill-conditioned: int |psi_i|
      * above 100 times the node's full-face integral, or N singular.
      */
-    void stable_dual_basis(const ArrayView<const MortarPoint> &points,
-                           const FullMatrix<double> &          mc,
-                           const std::vector<double> &         dc,
-                           const std::vector<double> &         d_full,
-                           std::vector<bool> &                 tied_nodes,
-                           FaceDualBasis &                     basis,
-                           MortarFaceResult &                  result) const;
+    void
+    stable_dual_basis(const ArrayView<const MortarPoint> &points,
+                      const FullMatrix<double>           &mc,
+                      const std::vector<double>          &dc,
+                      const std::vector<double>          &d_full,
+                      std::vector<bool>                  &tied_nodes,
+                      FaceDualBasis                      &basis,
+                      MortarFaceResult                   &result) const;
 
-    void add_rows(const MasterFace &                            slave,
-                  const ArrayView<const MortarPoint> &          points,
-                  const std::vector<double> &                   d_full,
-                  const std::vector<bool> &                     tied,
-                  MortarFaceResult &                            result,
-                  std::map<types::global_dof_index, MortarRow> &rows) const;
+    void
+    add_rows(const MasterFace                             &slave,
+             const ArrayView<const MortarPoint>           &points,
+             const std::vector<double>                    &d_full,
+             const std::vector<bool>                      &tied,
+             MortarFaceResult                             &result,
+             std::map<types::global_dof_index, MortarRow> &rows) const;
 
-    const MasterSurface &                                     surface;
-    const bool                                                rigid_correction;
-    const unsigned int                                        edge_subdivisions;
-    /** Gauss points of the whole slave face projected, no clipping (the cheap variant). */
-    const bool                                                element_based;
-    const double                                              cos_angle;
-    const std::function<double(double)>                       max_distance;
-    mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>>  fe_cache;
-    mutable std::map<std::pair<unsigned int, unsigned int>, std::vector<unsigned int>> nodes_cache;
+    const MasterSurface &surface;
+    const bool           rigid_correction;
+    const unsigned int   edge_subdivisions;
+    /** Gauss points of the whole slave face projected, no clipping (the cheap
+     * variant). */
+    const bool                                               element_based;
+    const double                                             cos_angle;
+    const std::function<double(double)>                      max_distance;
+    mutable std::map<unsigned int, std::unique_ptr<FE_Q<3>>> fe_cache;
+    mutable std::map<std::pair<unsigned int, unsigned int>,
+                     std::vector<unsigned int>>
+      nodes_cache;
   };
 } // namespace meshtie
 

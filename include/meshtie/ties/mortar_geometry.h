@@ -14,6 +14,7 @@
 
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
+
 #include <deal.II/fe/fe_q.h>
 
 #include <meshtie/ties/master_surface.h>
@@ -29,16 +30,20 @@ namespace meshtie
   /** A point of a plane (or of a face's reference square). */
   using Point2 = std::array<double, 2>;
 
-  /** Free reference directions a0, a1 of face @p f of the unit cell and the fixed one d (at v). */
+  /** Free reference directions a0, a1 of face @p f of the unit cell and the
+   * fixed one d (at v). */
   struct FaceFrame
   {
     unsigned int a0, a1, d;
     double       v;
     explicit FaceFrame(const unsigned int f);
-    /** |dx/ds x dx/dt|: the surface element of the face, from the cell Jacobian. */
-    double area_element(const Tensor<2, 3> &jac) const;
+    /** |dx/ds x dx/dt|: the surface element of the face, from the cell
+     * Jacobian. */
+    double
+    area_element(const Tensor<2, 3> &jac) const;
     /** The point of the unit cell at face coordinates (s, t). */
-    Point<3> unit(const double s, const double t) const;
+    Point<3>
+    unit(const double s, const double t) const;
   };
 
   /**
@@ -46,20 +51,24 @@ namespace meshtie
    * isoparametric geometry (support points @p X) at @p xi; the shape
    * function values are left in @p phi_values.
    */
-  void evaluate_geometry(const ShapeEvaluator &       ev,
-                         const std::vector<Point<3>> &X,
-                         const Point<3> &             origin,
-                         const Point<3> &             xi,
-                         Tensor<1, 3> &               x,
-                         Tensor<2, 3> &               jac,
-                         std::vector<double> &        phi_values);
+  void
+  evaluate_geometry(const ShapeEvaluator        &ev,
+                    const std::vector<Point<3>> &X,
+                    const Point<3>              &origin,
+                    const Point<3>              &xi,
+                    Tensor<1, 3>                &x,
+                    Tensor<2, 3>                &jac,
+                    std::vector<double>         &phi_values);
 
   /** Signed area of a polygon (positive if counter-clockwise). */
-  double signed_area(const std::vector<Point2> &p);
+  double
+  signed_area(const std::vector<Point2> &p);
 
-  /** Sutherland-Hodgman: @p subject clipped by the convex, counter-clockwise @p clip. */
-  std::vector<Point2> clip_polygon(const std::vector<Point2> &subject,
-                                   const std::vector<Point2> &clip);
+  /** Sutherland-Hodgman: @p subject clipped by the convex, counter-clockwise @p
+   * clip. */
+  std::vector<Point2>
+  clip_polygon(const std::vector<Point2> &subject,
+               const std::vector<Point2> &clip);
 
   /**
    * Whether face @p f of a cell is a parallelogram, its support points
@@ -67,7 +76,10 @@ namespace meshtie
    * corners puts them (to 1e-10 of its diameter, or the round-off of its
    * coordinates if that is larger: a scene far from the origin).
    */
-  bool is_affine_face(const FE_Q<3> &fe, const MasterFace &f, const std::vector<unsigned int> &on_face);
+  bool
+  is_affine_face(const FE_Q<3>                   &fe,
+                 const MasterFace                &f,
+                 const std::vector<unsigned int> &on_face);
 
   /**
    * The plane tangent to a slave face at its centre (@p slave.center is the
@@ -83,9 +95,9 @@ namespace meshtie
      * @p fe, @p on_face: the slave cell's element and its face's nodes;
      * @p affine: whether the face is a parallelogram (is_affine_face()).
      */
-    SlaveFacePlane(const ShapeEvaluator &           ev,
-                   const FE_Q<3> &                  fe,
-                   const MasterFace &               slave,
+    SlaveFacePlane(const ShapeEvaluator            &ev,
+                   const FE_Q<3>                   &fe,
+                   const MasterFace                &slave,
                    const std::vector<unsigned int> &on_face,
                    const bool                       affine);
 
@@ -101,13 +113,16 @@ namespace meshtie
      * points @p X) in plane coordinates, @p n_sub straight pieces per edge,
      * counter-clockwise.
      */
-    std::vector<Point2> outline(const ShapeEvaluator &       ev,
-                                const std::vector<Point<3>> &X,
-                                const unsigned int           face_no,
-                                const unsigned int           n_sub) const;
+    std::vector<Point2>
+    outline(const ShapeEvaluator        &ev,
+            const std::vector<Point<3>> &X,
+            const unsigned int           face_no,
+            const unsigned int           n_sub) const;
 
-    /** Slave reference coordinates (s, t) of a point of the plane, clamped to the face. */
-    Point2 to_reference(const Point2 &p) const;
+    /** Slave reference coordinates (s, t) of a point of the plane, clamped to
+     * the face. */
+    Point2
+    to_reference(const Point2 &p) const;
 
     /**
      * Whether the reference directions of an affine master face (corner
@@ -115,22 +130,27 @@ namespace meshtie
      * (affine) slave face: each master coordinate depends on one slave
      * coordinate only.
      */
-    bool aligned(const Tensor<1, 3> &e1, const Tensor<1, 3> &e2, const double (&ginv)[2][2]) const;
+    bool
+    aligned(const Tensor<1, 3> &e1,
+            const Tensor<1, 3> &e2,
+            const double (&ginv)[2][2]) const;
 
     /** The slave face's own evaluator, frame and origin. */
-    const ShapeEvaluator &      ev;
+    const ShapeEvaluator        &ev;
     const std::vector<Point<3>> &points;
-    const FaceFrame             frame;
-    const Point<3>              origin;
-    const bool                  affine;
-    /** Centre of the face (relative to the origin), tangents and unit normal of the plane. */
+    const FaceFrame              frame;
+    const Point<3>               origin;
+    const bool                   affine;
+    /** Centre of the face (relative to the origin), tangents and unit normal of
+     * the plane. */
     Tensor<1, 3> xc, t1, t2, n0;
 
   private:
-    /** Affine faces: the plane position of the corner (0, 0) and the plane images of the corner edges. */
+    /** Affine faces: the plane position of the corner (0, 0) and the plane
+     * images of the corner edges. */
     Point2 p00 = {{0, 0}}, q1 = {{0, 0}}, q2 = {{0, 0}};
     /** Affine faces: the corner edges. */
-    Tensor<1, 3> s1, s2;
+    Tensor<1, 3>                s1, s2;
     mutable std::vector<double> phis;
   };
 
@@ -152,8 +172,8 @@ namespace meshtie
     {
       const Tensor<1, 3> d  = x - c00;
       const double       b1 = e1 * d, b2 = e2 * d;
-      sm                    = ginv[0][0] * b1 + ginv[0][1] * b2;
-      tm                    = ginv[1][0] * b1 + ginv[1][1] * b2;
+      sm = ginv[0][0] * b1 + ginv[0][1] * b2;
+      tm = ginv[1][0] * b1 + ginv[1][1] * b2;
       return d - sm * e1 - tm * e2;
     }
   };
@@ -163,12 +183,13 @@ namespace meshtie
    * relative to @p origin; @p normal gets its outward unit normal if it is
    * a parallelogram.
    */
-  AffineFaceMap make_affine_face_map(const unsigned int               mi,
-                                     const FE_Q<3> &                  fe,
-                                     const MasterFace &               mf,
-                                     const std::vector<unsigned int> &on_face,
-                                     const Point<3> &                 origin,
-                                     Tensor<1, 3> &                   normal);
+  AffineFaceMap
+  make_affine_face_map(const unsigned int               mi,
+                       const FE_Q<3>                   &fe,
+                       const MasterFace                &mf,
+                       const std::vector<unsigned int> &on_face,
+                       const Point<3>                  &origin,
+                       Tensor<1, 3>                    &normal);
 
   /**
    * The quadrature rule (s, t, weight of the reference measure) of an
@@ -180,11 +201,12 @@ namespace meshtie
    * fan of triangles from the centroid, 2 pmax + 1 points (2 pmax + 3 if
    * not @p exact: a face is curved or distorted).
    */
-  void overlap_rule(const std::vector<Point2> &          ref,
-                    const unsigned int                   pmax,
-                    const bool                           exact,
-                    const bool                           aligned,
-                    std::vector<std::array<double, 3>> & rule);
+  void
+  overlap_rule(const std::vector<Point2>          &ref,
+               const unsigned int                  pmax,
+               const bool                          exact,
+               const bool                          aligned,
+               std::vector<std::array<double, 3>> &rule);
 } // namespace meshtie
 
 #endif

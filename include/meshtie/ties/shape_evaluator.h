@@ -14,6 +14,7 @@
 #include <deal.II/base/polynomial.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/tensor.h>
+
 #include <deal.II/fe/fe_tools.h>
 
 #include <array>
@@ -35,14 +36,16 @@ namespace meshtie
       for (unsigned int face_no = 0; face_no < 6; ++face_no)
         {
           const unsigned int d = face_no / 2, end = face_no % 2 ? n1 - 1 : 0;
-          unsigned int       a[2], n_free = 0;
+          unsigned int       a[2], n_free         = 0;
           for (unsigned int e = 0; e < 3; ++e)
             if (e != d)
               a[n_free++] = e;
           for (unsigned int h = 0; h < lexicographic.size(); ++h)
             {
               const unsigned int l      = lexicographic[h];
-              const unsigned int idx[3] = {l % n1, (l / n1) % n1, l / (n1 * n1)};
+              const unsigned int idx[3] = {l % n1,
+                                           (l / n1) % n1,
+                                           l / (n1 * n1)};
               if (idx[d] == end)
                 faces[face_no].push_back({h, idx[a[0]], idx[a[1]]});
             }
@@ -65,7 +68,8 @@ namespace meshtie
       return faces[face_no];
     }
 
-    /** The one-dimensional functions at @p x: out[k][i] is the k-th derivative of the i-th (k <= 2). */
+    /** The one-dimensional functions at @p x: out[k][i] is the k-th derivative
+     * of the i-th (k <= 2). */
     void
     evaluate_1d(const double x, double (&out)[3][16]) const
     {
@@ -89,8 +93,8 @@ namespace meshtie
      * Hessians) of all shape functions at @p xi.
      */
     void
-    evaluate(const Point<3> &           xi,
-             std::vector<double> &      values,
+    evaluate(const Point<3>            &xi,
+             std::vector<double>       &values,
              std::vector<Tensor<1, 3>> *gradients = nullptr,
              std::vector<Tensor<2, 3>> *hessians  = nullptr) const
     {
@@ -124,11 +128,12 @@ namespace meshtie
               (*gradients)[h][2] = x0 * y0 * z1;
               if (hessians)
                 {
-                  const double  x2 = v[0][2][i], y2 = v[1][2][j], z2 = v[2][2][k];
-                  Tensor<2, 3> &H  = (*hessians)[h];
-                  H[0][0]          = x2 * y0 * z0;
-                  H[1][1]          = x0 * y2 * z0;
-                  H[2][2]          = x0 * y0 * z2;
+                  const double x2 = v[0][2][i], y2 = v[1][2][j],
+                               z2 = v[2][2][k];
+                  Tensor<2, 3> &H = (*hessians)[h];
+                  H[0][0]         = x2 * y0 * z0;
+                  H[1][1]         = x0 * y2 * z0;
+                  H[2][2]         = x0 * y0 * z2;
                   H[0][1] = H[1][0] = x1 * y1 * z0;
                   H[0][2] = H[2][0] = x1 * y0 * z1;
                   H[1][2] = H[2][1] = x0 * y1 * z1;
@@ -138,10 +143,10 @@ namespace meshtie
     }
 
   private:
-    const unsigned int                      n1;
+    const unsigned int                                 n1;
     const std::vector<Polynomials::Polynomial<double>> basis;
-    const std::vector<unsigned int>         lexicographic;
-    std::array<std::vector<FaceNode>, 6>    faces;
+    const std::vector<unsigned int>                    lexicographic;
+    std::array<std::vector<FaceNode>, 6>               faces;
   };
 } // namespace meshtie
 

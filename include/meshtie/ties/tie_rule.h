@@ -10,8 +10,8 @@
 #ifndef meshtie_ties_tie_rule_h
 #define meshtie_ties_tie_rule_h
 
-#include <meshtie/ties/tie_line.h>
 #include <meshtie/ties/master_surface.h>
+#include <meshtie/ties/tie_line.h>
 
 #include <array>
 
@@ -28,10 +28,11 @@ namespace meshtie
      * Weights for the three components of the slave node at @p x_s (global
      * DoFs @p slave_dofs), projected to @p proj on face @p face.
      */
-    std::array<TieLine, 3> lines(const std::array<types::global_dof_index, 3> &slave_dofs,
-                                 const Point<3> &                               x_s,
-                                 const MasterFace &                             face,
-                                 const Projection &                             proj) const;
+    std::array<TieLine, 3>
+    lines(const std::array<types::global_dof_index, 3> &slave_dofs,
+          const Point<3>                               &x_s,
+          const MasterFace                             &face,
+          const Projection                             &proj) const;
 
   private:
     const bool rigid_correction;

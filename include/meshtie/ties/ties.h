@@ -14,8 +14,8 @@
 #define meshtie_ties_ties_h
 
 #include <meshtie/scene/body.h>
-#include <meshtie/ties/contact_parameters.h>
 #include <meshtie/scene/dof_map.h>
+#include <meshtie/ties/contact_parameters.h>
 #include <meshtie/ties/master_surface.h>
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/tie_pairs.h>
@@ -35,13 +35,13 @@ namespace meshtie
     unsigned int                           body = 0;
     std::array<types::global_dof_index, 3> dofs;
     Point<3>                               position;
-    bool                                   tied   = false;
+    bool                                   tied = false;
     /** Mortar: it meets its master along an edge or at a point only: not tied,
      * or tied through the faces of other masters (then 'tied' stays true). */
-    bool                                   edge_only = false;
-    unsigned int                           master = 0;
-    unsigned int                           face   = 0;
-    Projection                             projection;
+    bool         edge_only = false;
+    unsigned int master    = 0;
+    unsigned int face      = 0;
+    Projection   projection;
     /** (x_s - x_p) . n_master: positive for a gap, negative for an overlap. */
     double signed_gap = 0;
   };
@@ -50,8 +50,8 @@ namespace meshtie
   {
   public:
     Ties(const std::vector<std::unique_ptr<Body>> &bodies,
-         const GlobalDoFMap &                      dof_map,
-         const ContactParameters &                 parameters,
+         const GlobalDoFMap                       &dof_map,
+         const ContactParameters                  &parameters,
          const MPI_Comm                            comm);
 
     /**
@@ -64,27 +64,35 @@ namespace meshtie
      * Collective.
      */
     using HangingLine = std::vector<std::pair<types::global_dof_index, double>>;
-    void build(const std::function<bool(types::global_dof_index)> &              is_constrained,
-               const std::function<const HangingLine *(types::global_dof_index)> &hanging = {});
+    void
+    build(const std::function<bool(types::global_dof_index)> &is_constrained,
+          const std::function<const HangingLine *(types::global_dof_index)>
+            &hanging = {});
 
     /** Whether body @p body is the slave of some pair. */
-    bool is_slave(const unsigned int body) const;
-    /** The index in 'pairs' of the pair slave @p s, master @p m (0 if there is none). */
-    unsigned int pair_index(const unsigned int s, const unsigned int m) const;
+    bool
+    is_slave(const unsigned int body) const;
+    /** The index in 'pairs' of the pair slave @p s, master @p m (0 if there is
+     * none). */
+    unsigned int
+    pair_index(const unsigned int s, const unsigned int m) const;
     /** Whether the pair that tied @p node uses mortar ties. */
-    bool is_mortar(const SlaveNode &node) const;
+    bool
+    is_mortar(const SlaveNode &node) const;
 
     /**
      * The pieces the ties join: (slave body, slave piece, master body, master
      * piece) for every pair of pieces with a tied node between them, from all
      * ranks. Collective.
      */
-    std::vector<std::array<unsigned int, 4>> piece_links() const;
+    std::vector<std::array<unsigned int, 4>>
+    piece_links() const;
 
-    std::vector<TieLine>           lines;
+    std::vector<TieLine> lines;
     /** Mortar ties: nodes left free (barely covered), segments dropped, tied
      * nodes left out of a face's ill-conditioned dual basis. */
-    unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0, mortar_unstable = 0;
+    unsigned long long mortar_weak_nodes = 0, mortar_dropped_segments = 0,
+                       mortar_unstable = 0;
     /** Mortar ties: hanging slave DoFs on a face with no other tied DoF to
      * take their dual function (their part of the multiplier is lost). */
     mutable unsigned long long mortar_hanging_unshared = 0;
@@ -95,20 +103,24 @@ namespace meshtie
      * face's own equations) when the faces are integrated again with half the
      * pieces: the error falls like n^-4, so the error at n is about this / 15.
      */
-    unsigned long long mortar_curved_faces = 0;
-    unsigned int       mortar_pieces = 0;
-    double             mortar_integration_change = 0;
+    unsigned long long             mortar_curved_faces       = 0;
+    unsigned int                   mortar_pieces             = 0;
+    double                         mortar_integration_change = 0;
     std::vector<TiePairStatistics> pairs;
     std::vector<SlaveNode>         nodes;
     MasterSurface                  surface;
 
   private:
-    void select_pairs();
-    /** Mortar equations of the tied DoFs of slave body @p s on the faces this rank owns. */
-    void build_mortar_rows(const unsigned int                                   s,
-                           const std::vector<unsigned int> &                    pair_ids,
-                           const std::function<bool(types::global_dof_index)> &is_constrained,
-                           std::map<types::global_dof_index, MortarRow> &       rows);
+    void
+    select_pairs();
+    /** Mortar equations of the tied DoFs of slave body @p s on the faces this
+     * rank owns. */
+    void
+    build_mortar_rows(
+      const unsigned int                                  s,
+      const std::vector<unsigned int>                    &pair_ids,
+      const std::function<bool(types::global_dof_index)> &is_constrained,
+      std::map<types::global_dof_index, MortarRow>       &rows);
     /**
      * Mortar ties on a slave face with hanging nodes (@p face_rows, the
      * face's equations; @p cell_dofs of its cell, face nodes @p fn, @p ns
@@ -126,20 +138,27 @@ namespace meshtie
      * fine face, nearly dependent: coefficients up to 6e4 at p = 8, a
      * stagnating CG.)
      */
-    void give_hanging_rows(const std::vector<types::global_dof_index> &  cell_dofs,
-                           const std::vector<unsigned int> &             fn,
-                           const unsigned int                            ns,
-                           std::map<types::global_dof_index, MortarRow> &face_rows) const;
+    void
+    give_hanging_rows(
+      const std::vector<types::global_dof_index>   &cell_dofs,
+      const std::vector<unsigned int>              &fn,
+      const unsigned int                            ns,
+      std::map<types::global_dof_index, MortarRow> &face_rows) const;
     /** Sum the rows on their owners and turn them into constraint lines. */
-    void finish_mortar_lines(std::map<types::global_dof_index, MortarRow> &       rows,
-                             const std::function<bool(types::global_dof_index)> &is_constrained);
-    double gap_length(const double face_diameter) const;
-    /** Whether faces with boundary id @p id of body @p body take part in ties. */
-    bool on_surface(const unsigned int body, const types::boundary_id id) const;
+    void
+    finish_mortar_lines(
+      std::map<types::global_dof_index, MortarRow>       &rows,
+      const std::function<bool(types::global_dof_index)> &is_constrained);
+    double
+    gap_length(const double face_diameter) const;
+    /** Whether faces with boundary id @p id of body @p body take part in ties.
+     */
+    bool
+    on_surface(const unsigned int body, const types::boundary_id id) const;
 
     const std::vector<std::unique_ptr<Body>> &bodies;
-    const GlobalDoFMap &                      dof_map;
-    const ContactParameters &                 parameters;
+    const GlobalDoFMap                       &dof_map;
+    const ContactParameters                  &parameters;
     const MPI_Comm                            comm;
     std::vector<double>                       max_face_diameter;
     std::function<const HangingLine *(types::global_dof_index)> hanging_line;
