@@ -214,103 +214,24 @@ namespace meshtie
   {
     const MPI_Comm          comm = system.comm;
     std::vector<PointValue> out(points.size());
-    using Key                   = std::array<unsigned int, 6>;
-    constexpr unsigned int none = std::numeric_limits<unsigned int>::max();
     for (unsigned int i = 0; i < points.size(); ++i)
       {
-        const Point<3> &p = points[i];
-        // the best cell this rank holds: (inside ? 0 : 1, body, CellId)
-        Key key;
-        key.fill(none);
-        DoFHandler<3>::active_cell_iterator best_cell;
-        Point<3>                            best_unit;
-        double                              best_distance = 0;
-        // the nearest body, when no cell holds the point
-        double       nearest      = std::numeric_limits<double>::max();
-        unsigned int nearest_body = 0;
-        for (unsigned int b = 0; b < system.bodies.size(); ++b)
-          {
-            const Body &body = *system.bodies[b];
-            // the distance to the body's box (its vertices': a curved surface
-            // bulges beyond them, so the cells decide)
-            double box_distance = 0;
-            for (unsigned int d = 0; d < 3; ++d)
-              {
-                const double lo = body.bounding_box.lower_bound(d),
-                             hi = body.bounding_box.upper_bound(d);
-                const double e  = std::max({lo - p[d], p[d] - hi, 0.});
-                box_distance += e * e;
-              }
-            box_distance = std::sqrt(box_distance);
-            if (box_distance < nearest)
-              {
-                nearest      = box_distance;
-                nearest_body = b;
-              }
-            for (const auto &cell : body.dof_handler.active_cell_iterators())
-              if (cell->is_locally_owned())
-                {
-                  // (a curved cell's faces bulge beyond its vertices' box by
-                  // less than a quarter of its diameter)
-                  BoundingBox<3> bb = cell->bounding_box();
-                  bb.extend(0.25 * cell->diameter());
-                  if (!bb.point_inside(p))
-                    continue;
-                  Point<3> unit;
-                  try
-                    {
-                      unit =
-                        body.mapping().transform_real_to_unit_cell(cell, p);
-                    }
-                  catch (const Mapping<3>::ExcTransformationFailed &)
-                    {
-                      continue;
-                    }
-                  const Point<3> on =
-                    GeometryInfo<3>::project_to_unit_cell(unit);
-                  const double distance =
-                    GeometryInfo<3>::is_inside_unit_cell(unit, 1e-10) ?
-                      0. :
-                      p.distance(
-                        body.mapping().transform_unit_to_real_cell(cell, on));
-                  if (distance < nearest)
-                    {
-                      nearest      = distance;
-                      nearest_body = b;
-                    }
-                  if (distance > point_tolerance * cell->diameter())
-                    continue;
-                  const auto id = cell->id().to_binary<3>();
-                  const Key  k  = {
-                      {distance > 0 ? 1u : 0u, b, id[0], id[1], id[2], id[3]}};
-                  if (k < key)
-                    {
-                      key           = k;
-                      best_cell     = cell;
-                      best_unit     = on;
-                      best_distance = distance;
-                    }
-                }
-          }
-        const auto all_keys = Utilities::MPI::all_gather(comm, key);
-        const Key  winner = *std::min_element(all_keys.begin(), all_keys.end());
-        PointValue &pv    = out[i];
-        pv.found          = winner[0] != none;
+        const PointLocation at = locate_point(system.bodies, points[i], comm);
+        PointValue         &pv = out[i];
+        pv.found               = at.found;
         if (!pv.found)
           {
-            // the nearest body over the ranks
-            const auto all =
-              Utilities::MPI::all_gather(comm,
-                                         std::make_pair(nearest, nearest_body));
-            const auto it   = std::min_element(all.begin(), all.end());
-            pv.distance     = it->first;
-            pv.nearest_body = it->second;
+            pv.distance     = at.distance;
+            pv.nearest_body = at.nearest_body;
             continue;
           }
-        pv.body = winner[1];
+        pv.body                      = at.body;
+        const auto    &best_cell     = at.cell;
+        const Point<3> best_unit     = at.unit;
+        const double   best_distance = at.distance;
         // the owner evaluates, the others add zeros
         std::array<double, 10> v{};
-        if (key == winner)
+        if (at.mine)
           {
             const Body &body = *system.bodies[pv.body];
             FEValues<3> fv(body.mapping(),

@@ -548,7 +548,8 @@ namespace meshtie
       covered_faces(const std::set<long> &set,
                     const std::string    &what,
                     const Where          &w,
-                    const std::string    &hint = "") const;
+                    const std::string    &hint  = "",
+                    std::vector<long>    *alone = nullptr) const;
     };
 
     std::vector<long>
@@ -1399,7 +1400,8 @@ namespace meshtie
     Deck::covered_faces(const std::set<long> &set,
                         const std::string    &what,
                         const Where          &w,
-                        const std::string    &hint) const
+                        const std::string    &hint,
+                        std::vector<long>    *alone_nodes) const
     {
       std::vector<FaceKey> faces;
       std::set<long>       on_faces;
@@ -1419,6 +1421,11 @@ namespace meshtie
       for (const long n : set)
         if (on_faces.count(n) == 0)
           alone.push_back(n);
+      if (alone_nodes != nullptr)
+        {
+          *alone_nodes = alone;
+          return faces;
+        }
       if (!alone.empty())
         {
           const Point3 &x = nodes.at(alone[0]);
@@ -1639,21 +1646,27 @@ namespace meshtie
         Point3       total{{0, 0, 0}};
       };
       std::vector<Force> forces;
+      // nodes of a *CLOAD on no whole face of it (a node, an edge, nodes
+      // inside): their nodal forces as point forces
+      std::vector<std::pair<Point3, Point3>> point_forces;
+      unsigned int                           point_force_cards = 0;
+      std::string                            first_point_force;
       for (unsigned int c = 0; c < cloads.size(); ++c)
         {
           const Load    &l = cloads[c];
           std::set<long> set;
           for (const auto &f : l.forces)
             set.insert(f.first);
-          const auto faces = covered_faces(
-            set,
-            "the *CLOAD",
-            l.where,
-            " A force on one node of a solid has no finite "
-            "displacement under it (the finer the mesh, the larger): "
-            "spread it over the faces it acts on (their nodes' forces "
-            "are summed and applied as a uniform traction) or use "
-            "*DLOAD pressure.");
+          std::vector<long> alone;
+          const auto        faces =
+            covered_faces(set, "the *CLOAD", l.where, "", &alone);
+          for (const long n : alone)
+            point_forces.emplace_back(nodes.at(n), l.forces.at(n));
+          if (!alone.empty() && point_force_cards == 0)
+            first_point_force = l.where.text() + " (node " +
+                                std::to_string(alone[0]) + " at (" +
+                                fmt3(nodes.at(alone[0]), ", ") + "))";
+          point_force_cards += alone.empty() ? 0 : 1;
           // connected sets of faces of one body
           Partition                                    p(faces.size());
           std::map<std::pair<int, long>, unsigned int> first_with;
@@ -1757,6 +1770,18 @@ namespace meshtie
               forces.push_back(force);
             }
         }
+      if (!point_forces.empty())
+        notes.push_back(
+          "Warning: " + std::to_string(point_forces.size()) + " nodes of " +
+          std::to_string(point_force_cards) +
+          " *CLOAD card(s) lie on no element face all of whose nodes their "
+          "card loads (the first: " +
+          first_point_force +
+          "): their forces act as point forces ('Point forces' of subsection "
+          "Loads). The displacement under a point force grows without bound "
+          "as the mesh is refined: read the answer away from it, or load "
+          "whole faces (their nodes' forces become a uniform traction) or use "
+          "*DLOAD pressure.");
       // pressures
       std::vector<std::pair<unsigned int, double>> pressure_groups;
       for (unsigned int i = 0; i < pressures.size(); ++i)
@@ -2053,9 +2078,21 @@ namespace meshtie
             }
           prm << "end\n";
         }
-      if (gravity != Point3{{0, 0, 0}})
-        prm << "subsection Loads\n  set Gravity = " << fmt3(gravity, ", ")
-            << "\nend\n";
+      if (gravity != Point3{{0, 0, 0}} || !point_forces.empty())
+        {
+          prm << "subsection Loads\n";
+          if (gravity != Point3{{0, 0, 0}})
+            prm << "  set Gravity = " << fmt3(gravity, ", ") << '\n';
+          if (!point_forces.empty())
+            {
+              prm << "  set Point forces = ";
+              for (std::size_t k = 0; k < point_forces.size(); ++k)
+                prm << (k ? "; " : "") << fmt3(point_forces[k].first, ", ")
+                    << " : " << fmt3(point_forces[k].second, ", ");
+              prm << '\n';
+            }
+          prm << "end\n";
+        }
       prm << "subsection Contact\n  set Automatic detection = false\n";
       if (!pairs.empty())
         prm

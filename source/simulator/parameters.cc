@@ -159,6 +159,20 @@ namespace meshtie
                       "Acceleration of gravity, in length per time squared; "
                       "each body feels density times this vector per "
                       "volume.");
+    prm.declare_entry(
+      "Point forces",
+      "",
+      Patterns::Anything(),
+      "Forces at points of the assembly, each 'x, y, z : Fx, Fy, Fz' in scene "
+      "coordinates, separated by semicolons (CalculiX's and Abaqus' *CLOAD "
+      "on single nodes). A force acts on the cell that holds its point (of "
+      "the first body in the order of 'Bodies' where bodies touch) as the "
+      "forces N_i(x) F on that cell's nodes. The exact solution of a point "
+      "force has infinite energy: the displacement under it grows without "
+      "bound as the mesh is refined, so the figures at the point and the "
+      "energy error estimate measure the mesh there; read the results away "
+      "from it (Saint-Venant), or spread the force over a face ('force' "
+      "boundary condition).");
     prm.leave_subsection();
     ContactParameters::declare_parameters(prm);
     ModalParameters::declare_parameters(prm);
@@ -437,6 +451,44 @@ namespace meshtie
           }
         prm.enter_subsection("Loads");
         gravity = parse_tensor(prm.get("Gravity"));
+        point_forces.clear();
+        for (const auto &item :
+             Utilities::split_string_list(prm.get("Point forces"), ';'))
+          {
+            const std::string where =
+              "Subsection Loads, entry 'Point forces': '" + item + "'";
+            const auto colon = item.find(':');
+            MESHTIE_REQUIRE(colon != std::string::npos &&
+                              item.find(':', colon + 1) == std::string::npos,
+                            where + " is not 'x, y, z : Fx, Fy, Fz' (a point, "
+                                    "a colon, a force; forces are separated by "
+                                    "semicolons).");
+            const auto x = Utilities::split_string_list(item.substr(0, colon));
+            const auto f = Utilities::split_string_list(item.substr(colon + 1));
+            MESHTIE_REQUIRE(x.size() == 3 && f.size() == 3,
+                            where + " has " + std::to_string(x.size()) +
+                              " coordinates and " + std::to_string(f.size()) +
+                              " force components; expected 3 and 3 "
+                              "('x, y, z : Fx, Fy, Fz').");
+            PointForce pf;
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                char        *end = nullptr;
+                const double a   = std::strtod(x[d].c_str(), &end);
+                MESHTIE_REQUIRE(!x[d].empty() && *end == '\0' &&
+                                  std::isfinite(a),
+                                where + ": the coordinate '" + x[d] +
+                                  "' is not a finite number.");
+                const double b = std::strtod(f[d].c_str(), &end);
+                MESHTIE_REQUIRE(!f[d].empty() && *end == '\0' &&
+                                  std::isfinite(b),
+                                where + ": the force component '" + f[d] +
+                                  "' is not a finite number.");
+                pf.point[d] = a;
+                pf.force[d] = b;
+              }
+            point_forces.push_back(pf);
+          }
         prm.leave_subsection();
         contact.parse_parameters(prm);
         {

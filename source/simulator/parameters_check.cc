@@ -218,6 +218,11 @@ namespace meshtie
             "' has no 'Density' (0), so gravity would load it with nothing. Set "
             "'Density' in subsection 'Material " +
             b.material + "'.");
+    MESHTIE_REQUIRE(statics || point_forces.empty(),
+                    "Subsection Loads: 'Point forces' are set, but 'Analysis = "
+                    "modal' solves no static problem (natural modes take no "
+                    "loads), so they would do nothing. Remove them, or add "
+                    "'static' to 'Analysis'.");
     if (modal)
       for (const auto &m : materials)
         MESHTIE_REQUIRE(

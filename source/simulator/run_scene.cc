@@ -157,9 +157,11 @@ namespace meshtie
   void
   Simulator::build_system(Cycle &cy)
   {
-    auto &bodies = cy.bodies;
-    cy.system =
-      std::make_unique<ElasticSystem>(bodies, parameters.gravity, comm);
+    auto &bodies              = cy.bodies;
+    cy.system                 = std::make_unique<ElasticSystem>(bodies,
+                                                parameters.gravity,
+                                                comm,
+                                                parameters.point_forces);
     ElasticSystem     &system = *cy.system;
     Json              &c      = cy.json;
     Json              &phases = cy.phases;

@@ -311,6 +311,34 @@ namespace meshtie
       }
     const double force_scale = std::max(res.force_scale, stiff_force);
     pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
+    Json jpoint = Json::array();
+    for (unsigned int k = 0; k < parameters.point_forces.size(); ++k)
+      {
+        const PointForce  &pf = parameters.point_forces[k];
+        const std::string &name =
+          bodies[system.point_force_bodies[k]]->parameters.name;
+        // (the first 10 in the log, all in summary.json)
+        if (k < 10)
+          pcout << "Point force " << k + 1 << " at "
+                << vec(pf.point, pf.point.norm()) << " on body " << name << ": "
+                << vec(pf.force, pf.force.norm()) << '\n';
+        else if (k == 10)
+          pcout << "Point forces 11 to " << parameters.point_forces.size()
+                << ": in summary.json\n";
+        Json j;
+        j["point"] = json_vec(pf.point);
+        j["force"] = json_vec(pf.force);
+        j["body"]  = name;
+        jpoint.push_back(j);
+      }
+    if (!parameters.point_forces.empty() && cy.index == 0)
+      pcout << "Warning: " << parameters.point_forces.size()
+            << " point force(s): the exact displacement under a point force "
+               "is infinite (the finer the mesh, the larger it gets), so the "
+               "displacement and stress at the points and the energy error "
+               "estimate measure the mesh there; the answer away from them "
+               "converges (Saint-Venant). Spread a force over a face (a "
+               "'force' boundary condition) for figures at the load.\n";
     // a reaction is known to about the relative residual times the loads:
     // below that it prints as 0 (vec() zeroes entries below 1e-10 of its scale)
     // (CG stopped on an energy target: forces are known to about that, far
@@ -328,7 +356,9 @@ namespace meshtie
     jr["max_displacement_at"]   = json_vec(res.max_point);
     jr["strain_energy"]         = res.strain_energy;
     jr["applied_force"]         = json_vec(res.applied_force);
-    Json jreact                 = Json::array();
+    if (!parameters.point_forces.empty())
+      jr["point_forces"] = jpoint;
+    Json jreact = Json::array();
     for (const auto &rf : res.reactions)
       {
         pcout << "Reaction " << bodies[rf.body]->parameters.name << "/"

@@ -128,10 +128,12 @@ namespace meshtie
 
   ElasticSystem::ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies_,
                                const Tensor<1, 3>                 &gravity_,
-                               const MPI_Comm                      comm_)
+                               const MPI_Comm                      comm_,
+                               const std::vector<PointForce> &point_forces_)
     : bodies(bodies_)
     , gravity(gravity_)
     , comm(comm_)
+    , point_forces(point_forces_)
   {
     loads.resize(bodies.size());
     for (unsigned int b = 0; b < bodies.size(); ++b)
@@ -388,6 +390,17 @@ namespace meshtie
                           ffv.JxW(q);
               }
           }
+
+    // point forces: N_i(x) F
+    if (!l.point_forces.empty())
+      {
+        const auto it = l.point_forces.find(cell->id());
+        if (it != l.point_forces.end())
+          for (const auto &pf : it->second)
+            for (unsigned int i = 0; i < n; ++i)
+              f(i) += body.scalar_fe.shape_value(s.base[i], pf.first) *
+                      pf.second[s.component[i]];
+      }
   }
 
   void
@@ -397,6 +410,31 @@ namespace meshtie
     scratch.clear();
     for (const auto &body : bodies)
       scratch.push_back(std::make_unique<AssemblyScratch>(*body));
+    // the point forces, on the cells that hold their points now
+    for (auto &l : loads)
+      l.point_forces.clear();
+    point_force_bodies.clear();
+    for (unsigned int k = 0; k < point_forces.size(); ++k)
+      {
+        const PointForce   &pf = point_forces[k];
+        const PointLocation at = locate_point(bodies, pf.point, comm);
+        if (!at.found)
+          {
+            std::ostringstream o;
+            o << "Subsection Loads, entry 'Point forces': the point ("
+              << pf.point[0] << ", " << pf.point[1] << ", " << pf.point[2]
+              << ") of force " << k + 1 << " lies in no body (the nearest, '"
+              << bodies[at.nearest_body]->parameters.name << "', is "
+              << at.distance
+              << " away). A point force acts on the body that holds its "
+                 "point: give a point inside a body or on its surface.";
+            throw InputError(o.str());
+          }
+        point_force_bodies.push_back(at.body);
+        if (at.mine)
+          loads[at.body].point_forces[at.cell->id()].emplace_back(at.unit,
+                                                                  pf.force);
+      }
   }
 
   void
@@ -524,7 +562,7 @@ namespace meshtie
         const bool volume_loads = l.body_force || l.gravity_force.norm() > 0;
         const auto loaded =
           [&](const DoFHandler<3>::active_cell_iterator &cell) {
-            if (volume_loads)
+            if (volume_loads || l.point_forces.count(cell->id()) > 0)
               return true;
             for (const auto face : cell->face_indices())
               if (cell->face(face)->at_boundary() &&

@@ -12,6 +12,8 @@
 
 #include <deal.II/lac/la_parallel_vector.h>
 
+#include <meshtie/scene/point_location.h>
+
 #include <limits>
 #include <vector>
 
@@ -53,9 +55,6 @@ namespace meshtie
     SymmetricTensor<2, 3> stress;
     double                von_mises = 0;
   };
-
-  /** Points this close to a cell (relative to its diameter) are taken on it. */
-  constexpr double point_tolerance = 1e-3;
 
   /**
    * The von Mises and principal stress extremes of every body, sampled at

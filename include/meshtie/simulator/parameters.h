@@ -22,6 +22,7 @@
 #include <meshtie/output/verification_parameters.h>
 #include <meshtie/scene/body_parameters.h>
 #include <meshtie/scene/material_parameters.h>
+#include <meshtie/scene/point_location.h>
 #include <meshtie/scene/transform.h>
 #include <meshtie/simulator/target_parameters.h>
 #include <meshtie/solvers/solver_parameters.h>
@@ -45,7 +46,9 @@ namespace meshtie
     std::vector<MaterialParameters> materials;
     std::vector<BodyParameters>     bodies;
     Tensor<1, 3>                    gravity;
-    ContactParameters               contact;
+    /** `Point forces` of subsection Loads (scene coordinates). */
+    std::vector<PointForce> point_forces;
+    ContactParameters       contact;
     /** `Analysis`: a static analysis, a modal one, or both (static first). */
     bool                     statics = true;
     bool                     modal   = false;

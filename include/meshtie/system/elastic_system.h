@@ -10,6 +10,8 @@
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/quadrature.h>
 
+#include <deal.II/grid/cell_id.h>
+
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/la_parallel_vector.h>
@@ -18,6 +20,7 @@
 
 #include <meshtie/scene/body.h>
 #include <meshtie/scene/dof_map.h>
+#include <meshtie/scene/point_location.h>
 #include <meshtie/ties/tie_line.h>
 
 #include <map>
@@ -45,6 +48,12 @@ namespace meshtie
       dirichlet;
     /** Boundary ids with u . n = 0 (after the prescribed displacements). */
     std::set<types::boundary_id> normal_displacement;
+    /**
+     * Point forces on the cells this rank owns: per cell, the point in
+     * reference coordinates and the force.
+     */
+    std::map<CellId, std::vector<std::pair<Point<3>, Tensor<1, 3>>>>
+      point_forces;
   };
 
   struct AssemblyScratch;
@@ -77,7 +86,8 @@ namespace meshtie
      * body's density a load. */
     ElasticSystem(std::vector<std::unique_ptr<Body>> &bodies,
                   const Tensor<1, 3>                 &gravity,
-                  const MPI_Comm                      comm);
+                  const MPI_Comm                      comm,
+                  const std::vector<PointForce>      &point_forces = {});
     ~ElasticSystem();
 
     /** Distribute DoFs of all bodies and build the global map and nodal data.
@@ -211,6 +221,13 @@ namespace meshtie
     /** The acceleration of gravity ('Gravity'). */
     const Tensor<1, 3> gravity;
     const MPI_Comm     comm;
+    /** 'Point forces' (scene coordinates). */
+    const std::vector<PointForce> point_forces;
+    /**
+     * The body that holds each point force, found on the bodies' final
+     * geometry when the system is assembled.
+     */
+    std::vector<unsigned int> point_force_bodies;
 
     GlobalDoFMap           dof_map;
     std::vector<NodalData> nodal_data;
