@@ -5,6 +5,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/scene/gmsh_convert.h>
 
+#include <fcntl.h>
 #include <gmsh.h>
 #include <poll.h>
 #include <signal.h>
@@ -109,6 +110,20 @@ namespace meshtie
     const pid_t child = ::fork();
     if (child == 0)
       {
+        // a crash in the library ends the child at once and prints nothing
+        // (the MPI library's handlers, inherited, hung in it under mpirun,
+        // and each rank's child printed glibc's words): the parent says
+        // what happened, once
+        for (const int s : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
+          ::signal(s, SIG_DFL);
+        ::setenv("LIBC_FATAL_STDERR_", "1", 1);
+        const int null = ::open("/dev/null", O_WRONLY);
+        if (null >= 0)
+          {
+            ::dup2(null, STDOUT_FILENO);
+            ::dup2(null, STDERR_FILENO);
+            ::close(null);
+          }
         ::close(pipe_ends[0]);
         const std::string message = convert(file_name, copy);
         std::size_t       written = 0;
