@@ -38,10 +38,12 @@ namespace meshtie
           // without the user's gmsh configuration files
           gmsh::initialize(0, nullptr, false);
           initialized = true;
-          // quiet: errors come back as exceptions (General.AbortOnError = 2)
-          // and the last error's text
+          // quiet, and the first error thrown as an exception
+          // (General.AbortOnError = 3) before the reader goes on with
+          // corrupt data; the last error's text is the message
           gmsh::option::setNumber("General.Terminal", 0);
           gmsh::option::setNumber("General.Verbosity", 0);
+          gmsh::option::setNumber("General.AbortOnError", 3);
           gmsh::open(file_name);
           // everything the file holds (no element dropped for lack of a
           // physical group: the reader decides), as ASCII 4.1, without
@@ -173,8 +175,18 @@ namespace meshtie
     while (::waitpid(child, &status, 0) < 0 && errno == EINTR)
       {}
     if (failure.empty() && WIFSIGNALED(status))
-      failure = "the library stopped with signal " +
-                std::to_string(WTERMSIG(status)) + " (a file it cannot parse)";
+      {
+        // which crash signal a corrupt heap ends in depends on the memory
+        // allocator: the crash signals are named alike
+        const int  signal_number = WTERMSIG(status);
+        const bool crash         = signal_number == SIGSEGV ||
+                           signal_number == SIGBUS || signal_number == SIGFPE ||
+                           signal_number == SIGILL || signal_number == SIGABRT;
+        failure = crash ? std::string("the library crashed while reading it "
+                                      "(a file it cannot parse)") :
+                          "the library's reader was stopped by signal " +
+                            std::to_string(signal_number);
+      }
     else if (failure.empty() &&
              (!WIFEXITED(status) || WEXITSTATUS(status) != 0))
       failure = "(no message)";

@@ -5,3 +5,5 @@ deal_ii_pickup_tests()
 get_property(_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${_tests} PROPERTIES ENVIRONMENT
   "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# a hang in the gmsh library's child process (issue #28) fails in 2 minutes
+set_tests_properties(bad_input/gmsh_library_crash_mpi.release PROPERTIES TIMEOUT 120)
