@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace meshtie
@@ -102,5 +103,63 @@ namespace meshtie
     series(1, "#d62728", "true error (exact answer or reference)", H - B - 8);
     o << "</svg>\n";
     return o.str();
+  }
+
+  HistoryTexts
+  history_texts(const std::vector<HistoryRow> &history,
+                const std::string             &quantity,
+                const bool                     test_mode)
+  {
+    HistoryTexts texts;
+    texts.table
+      << "Target accuracy history (" << quantity << "):\n"
+      << "  step        DoFs  enriched   cells  orders" << std::string(8, ' ')
+      << (test_mode ? "" : "   wall[s]")
+      << "  p-hierarch.  x calib.  estimate   true error  refinement\n";
+    texts.csv
+      << "step,dofs,enriched_dofs,cells,orders,wall_s,step_s,p_hierarchical,calibration,estimate,energy_estimate,true_error,refinement\n";
+    for (const auto &r : history)
+      {
+        std::ostringstream o;
+        o << "  " << std::setw(4) << r.step << "  " << std::setw(10) << r.dofs
+          << "  " << std::setw(8) << r.enriched_dofs << "  " << std::setw(6)
+          << r.cells << "  " << std::left << std::setw(18) << r.degrees
+          << std::right;
+        if (!test_mode)
+          o << "  " << std::setw(8) << num(r.wall, 3);
+        o << "  " << std::setw(11) << num(r.raw, 3) << "  " << std::setw(8)
+          << num(r.calibration, 3) << "  " << std::setw(9) << num(r.estimate, 3)
+          << "  " << std::setw(10)
+          << (r.true_error >= 0 ? num(r.true_error, 3) : std::string("-"))
+          << "  " << r.action;
+        texts.table << o.str() << '\n';
+        texts.csv << r.step << ',' << r.dofs << ',' << r.enriched_dofs << ','
+                  << r.cells << ",\"" << r.degrees << "\","
+                  << (test_mode ? 0. : r.wall) << ','
+                  << (test_mode ? 0. : r.step_time) << ',' << r.raw << ','
+                  << r.calibration << ',' << r.estimate << ','
+                  << (std::isfinite(r.energy) ? num(r.energy, 6) :
+                                                std::string())
+                  << ','
+                  << (r.true_error >= 0 ? std::to_string(r.true_error) : "")
+                  << ",\"" << r.action << "\"\n";
+        Json j;
+        j["step"]           = r.step;
+        j["dofs"]           = r.dofs;
+        j["enriched_dofs"]  = r.enriched_dofs;
+        j["cells"]          = r.cells;
+        j["orders"]         = r.degrees;
+        j["wall_time_s"]    = r.wall;
+        j["estimate"]       = r.estimate;
+        j["p_hierarchical"] = r.raw;
+        j["calibration"]    = r.calibration;
+        if (std::isfinite(r.energy))
+          j["energy_estimate"] = r.energy;
+        if (r.true_error >= 0)
+          j["true_error"] = r.true_error;
+        j["refinement"] = r.action;
+        texts.json.push_back(j);
+      }
+    return texts;
   }
 } // namespace meshtie

@@ -3,6 +3,9 @@
 
 // The target-accuracy mode's history (private to simulator/): one row a
 // step, and its plot.
+#include <meshtie/base/json.h>
+
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,20 @@ namespace meshtie
   history_svg(const std::vector<HistoryRow> &rows,
               const double                   target,
               const std::string             &quantity);
+
+  /** The history as the log's table, as CSV and as JSON (summary.json). */
+  struct HistoryTexts
+  {
+    std::ostringstream table, csv;
+    Json               json = Json::array();
+  };
+
+  /** The texts of @p history of the @p quantity (no wall times in test mode:
+   * they change from run to run). */
+  HistoryTexts
+  history_texts(const std::vector<HistoryRow> &history,
+                const std::string             &quantity,
+                bool                           test_mode);
 } // namespace meshtie
 
 #endif

@@ -8,6 +8,7 @@
 
 #include <deal.II/base/tensor.h>
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -57,6 +58,13 @@ namespace meshtie
         return o.str();
       }
     return num(x, digits);
+  }
+
+  /** A fraction as a whole percentage: 0.374 -> "37 %". */
+  inline std::string
+  percent(const double x)
+  {
+    return std::to_string(int(std::lround(100 * x))) + " %";
   }
 
   /** Three numbers; entries below 1e-10 of @p scale print as 0 (round-off). */

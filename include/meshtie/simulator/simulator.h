@@ -32,6 +32,7 @@ namespace meshtie
   struct InterfaceTraction;
   struct ModalResults;
   struct ModalEstimate;
+  struct HistoryRow;
 
   class Simulator
   {
@@ -161,6 +162,27 @@ namespace meshtie
      */
     void
     run_target(Json &cycles, std::vector<CycleRecord> &records);
+    /** One target step's scene built and analysed (static, and modal for a
+     * frequency). */
+    void
+    run_target_step(Cycle &cy, std::vector<CycleRecord> &records);
+    /** The target mode's history (log, target-history.csv and .svg,
+     * summary.json) and its verdict. */
+    void
+    report_target(const std::vector<HistoryRow> &history,
+                  bool                           met,
+                  const std::string             &stopped);
+    /** A target step's row of the history: its cost, the estimate
+     * (calibrated and raw), the true error where the run knows it. */
+    HistoryRow
+    target_history_row(const Cycle                    &cy,
+                       unsigned int                    step,
+                       double                          estimate,
+                       double                          raw,
+                       double                          calibration,
+                       double                          wall,
+                       double                          step_time,
+                       const std::vector<CycleRecord> &records) const;
     /** The target mode's verdict when the target was not met (thrown by
      * finish()). */
     std::string target_failure;
