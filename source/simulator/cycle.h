@@ -19,6 +19,7 @@
 #include <meshtie/system/rigid_modes.h>
 #include <meshtie/ties/ties.h>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -73,6 +74,76 @@ namespace meshtie
      * (frequencies: half of it, mode shapes: its square root).
      */
     double floor = 0;
+  };
+
+  /** The rigid-body modes among the computed ones: zero up to the
+   * round-off of the shifted operator (1e-12 of the largest eigenvalue). */
+  struct RigidModes
+  {
+    double lambda_max = 0, threshold = 0;
+    /** The first elastic mode (0-based: the supports' count of free rigid
+     * motions) and its frequency. */
+    unsigned int e         = 0;
+    double       f_elastic = 0;
+    /** Modes at zero, and modes below mode e above zero (spurious). */
+    unsigned int n_zero = 0, n_near = 0;
+
+    bool
+    is_rigid(const double lambda) const
+    {
+      return std::abs(lambda) <= threshold;
+    }
+  };
+
+  /** The frequency (Hz) of eigenvalue @p lambda, negative for a negative
+   * one. */
+  double
+  modal_frequency(double lambda);
+
+  /** The rigid-body modes of @p res, where the supports leave
+   * @p expected_rigid_modes rigid motions free. */
+  RigidModes
+  count_rigid_modes(const ModalResults &res, unsigned int expected_rigid_modes);
+
+  /** The mode table's figures: per mode its JSON, the graphics' labels, the
+   * sum of the effective masses, the largest eigen-residual. */
+  struct ModeTable
+  {
+    Json                     modes = Json::array();
+    std::vector<std::string> labels;
+    Tensor<1, 3>             effective_sum;
+    double                   max_residual = 0;
+  };
+
+  /** The scales a static run's figures are judged by: what is round-off. */
+  struct StaticScales
+  {
+    /** The largest Young's modulus, the assembly's size. */
+    double e_max = 0, length = 0;
+    /** E max|u| L, and the larger of it and the loads' scale. */
+    double stiff_force = 0, force_scale = 0;
+    /** Stresses below this (1e-8 E max|u| / L) are round-off. */
+    double stress_zero = 0;
+    /** No strain energy (below 1e-12 E max|u|^2 L): a rigid motion. */
+    bool no_strain = false;
+  };
+
+  /** The balance of reactions and loads, and what explains it. */
+  struct ForceBalance
+  {
+    /** The relative imbalance and the limit the solve allows it. */
+    double balance = 0, limit = 0;
+    /** The largest lambda / (2 mu) of the bodies (1 at least), and its body.
+     */
+    double      ratio = 1;
+    std::string stiffest;
+    /** The solve's relative residual (at least its tolerance), and the
+     * right-hand side's norm against the balance's scale (1 at least). */
+    double residual = 0, f_ratio = 1;
+    /** A prescribed rigid motion; its round-off within the limit; a nearly
+     * incompressible body's share beyond it. */
+    bool rigid_motion = false, rigid_noise = false,
+         incompressible_share = false;
   };
 
   struct Simulator::Cycle

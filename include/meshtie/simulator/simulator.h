@@ -33,6 +33,10 @@ namespace meshtie
   struct ModalResults;
   struct ModalEstimate;
   struct HistoryRow;
+  struct StaticScales;
+  struct RigidModes;
+  struct ModeTable;
+  struct ForceBalance;
 
   class Simulator
   {
@@ -91,6 +95,40 @@ namespace meshtie
                    const TrilinosWrappers::MPI::Vector &solution,
                    const SolveStatistics               &stats,
                    std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    /** Each body's stress extremes (log; summary.json's "stress"), against
+     * the exact stress where one is given (report_static.cc). */
+    Json
+    report_stresses(Cycle               &cycle,
+                    const StaticResults &res,
+                    const StaticScales  &scales);
+    /** The point forces and the bodies that hold them (the first 10 in the
+     * log, all in the JSON). */
+    Json
+    report_point_forces(const Cycle &cycle);
+    /** The imbalance of reactions and loads and the limit the solve allows
+     * it. */
+    ForceBalance
+    measure_force_balance(const Cycle           &cycle,
+                          const StaticResults   &res,
+                          const SolveStatistics &stats,
+                          const StaticScales    &scales) const;
+    void
+    print_force_balance(const Cycle           &cycle,
+                        const ForceBalance    &balance,
+                        const SolveStatistics &stats);
+    /** The balance explained (a warning, and the reactions' accuracy) or
+     * failed (a ComputationError naming every reaction). */
+    void
+    judge_force_balance(Cycle               &cycle,
+                        const ForceBalance  &balance,
+                        const StaticResults &res,
+                        const StaticScales  &scales,
+                        Json                &results);
+    /** Each probe's displacement and stress, or where it missed. */
+    Json
+    report_probes(const Cycle         &cycle,
+                  const StaticResults &res,
+                  const StaticScales  &scales);
     InterfaceTraction
     tie_results(
       Cycle                                                         &cycle,
@@ -257,6 +295,36 @@ namespace meshtie
      */
     void
     check_reference_frequencies(Cycle &cycle);
+    /** The eigen-solver used, and the entries of subsection Modal analysis
+     * it does not use (report_modes.cc). */
+    void
+    report_eigen_solver(const ModalResults &res);
+    /** The rigid-body modes against the supports' count (a warning where
+     * they differ). */
+    void
+    report_rigid_modes(const Cycle        &cycle,
+                       const ModalResults &res,
+                       const RigidModes   &rigid);
+    /** The largest estimated errors of the @p n modes (a warning above 10 %).
+     */
+    void
+    report_modal_estimate(const ModalEstimate &est, unsigned int n);
+    /** The mode table (log, JSON), each mode's masses and its graphics. */
+    ModeTable
+    mode_table(const Cycle        &cycle,
+               const ModalResults &res,
+               const RigidModes   &rigid,
+               double              total_mass);
+    /** All modes as one collection of multiblocks (modes.pvd). */
+    void
+    write_mode_collection(const ElasticSystem            &system,
+                          const std::vector<std::string> &labels);
+    /** The stress extremes of the mass-normalized elastic shapes. */
+    void
+    report_mode_stresses(const Cycle        &cycle,
+                         const ModalResults &res,
+                         const RigidModes   &rigid,
+                         Json               &modes);
     void
     check_verification(const std::vector<CycleRecord> &records) const;
     /** Relative deviation of the assembly's volume from 'Exact volume' (last
