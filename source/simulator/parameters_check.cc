@@ -17,6 +17,22 @@ namespace meshtie
   void
   Parameters::check() const
   {
+    check_bodies();
+    check_verification();
+    check_error_estimate();
+    check_contact_names();
+    check_loads();
+    check_solver();
+    check_mixed_formulation();
+    check_modal_entries();
+    check_names_and_references();
+  }
+
+  /** The materials, each body against them, and bodies that share a gmsh file.
+   */
+  void
+  Parameters::check_bodies() const
+  {
     for (const auto &m : materials)
       m.check();
     for (const auto &b : bodies)
@@ -79,6 +95,12 @@ namespace meshtie
               "': every cell of it would be there twice. Give each body its "
               "own part.");
         }
+  }
+
+  /** Subsection Verification and the target mode against the run. */
+  void
+  Parameters::check_verification() const
+  {
     verification.check();
     MESHTIE_REQUIRE(
       verification.effectivity_range.empty() ||
@@ -167,6 +189,12 @@ namespace meshtie
                 (list.empty() ? std::string("none") : list) + ".");
           }
       }
+  }
+
+  /** The error estimate against the analyses and the orders. */
+  void
+  Parameters::check_error_estimate() const
+  {
     if (error_estimate.method ==
         ErrorEstimateParameters::Method::p_hierarchical)
       {
@@ -185,6 +213,12 @@ namespace meshtie
               "' has 'Degree' = 8, the highest order. Use "
               "'Method = automatic' (no estimate then) or a lower degree.");
       }
+  }
+
+  /** The bodies that the contact pairs name. */
+  void
+  Parameters::check_contact_names() const
+  {
     for (const auto &list : {contact.pairs, contact.excluded})
       for (const auto &pair : list)
         for (const auto &name : {pair.first, pair.second})
@@ -209,6 +243,12 @@ namespace meshtie
               pm.first.first + ":" + pm.first.second + "' names the body '" +
               name + "', which is not in the list 'Bodies'.");
         }
+  }
+
+  /** Loads and densities against the analyses. */
+  void
+  Parameters::check_loads() const
+  {
     if (gravity.norm() > 0)
       for (const auto &b : bodies)
         MESHTIE_REQUIRE(
@@ -232,6 +272,12 @@ namespace meshtie
             ", but a modal analysis needs a positive density. Set "
             "'Density' in subsection 'Material " +
             m.name + "'.");
+  }
+
+  /** The static solver's entries against the solver it is and the analyses. */
+  void
+  Parameters::check_solver() const
+  {
     MESHTIE_REQUIRE(
       solver.type != SolverParameters::Type::matrix_free ||
         solver.preconditioner != SolverParameters::Preconditioner::stiffness,
@@ -297,6 +343,12 @@ namespace meshtie
           "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
           "'Preconditioner = p-multigrid' (or automatic).");
     }
+  }
+
+  /** Bodies of the mixed u-p formulation against the matrix-free entries. */
+  void
+  Parameters::check_mixed_formulation() const
+  {
     for (const auto &b : bodies)
       if (material_of(b).mixed())
         {
@@ -333,6 +385,12 @@ namespace meshtie
               b.material +
               "' (which locks and is badly conditioned as nu approaches 0.5).");
         }
+  }
+
+  /** Entries of the modal analysis against each other. */
+  void
+  Parameters::check_modal_entries() const
+  {
     MESHTIE_REQUIRE(
       !modal || modes.method != "LOBPCG" || modes.inner_solver != "direct",
       "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
@@ -343,6 +401,12 @@ namespace meshtie
       !modal || verification.refinement_cycles == 1,
       "Subsection Verification: 'Refinement cycles' above 1 is only "
       "available for 'Analysis = static' (without 'modal').");
+  }
+
+  /** Contact surfaces, the slave side, the probe references and the frame. */
+  void
+  Parameters::check_names_and_references() const
+  {
     for (const auto &surface : contact.surfaces)
       {
         bool found = false;

@@ -132,6 +132,25 @@ namespace meshtie
     /** Probe points and references from the verification frame to the scene. */
     void
     map_verification_to_scene();
+    // the parts of check(), in its order (parameters_check.cc)
+    void
+    check_bodies() const;
+    void
+    check_verification() const;
+    void
+    check_error_estimate() const;
+    void
+    check_contact_names() const;
+    void
+    check_loads() const;
+    void
+    check_solver() const;
+    void
+    check_mixed_formulation() const;
+    void
+    check_modal_entries() const;
+    void
+    check_names_and_references() const;
   };
 } // namespace meshtie
 
