@@ -28,6 +28,8 @@
 #include <set>
 #include <sstream>
 
+#include "generated_meshes.h"
+
 namespace meshtie
 {
   namespace
@@ -332,236 +334,22 @@ namespace meshtie
     switch (m.source)
       {
         case MeshParameters::Source::box:
-          if (m.grading.empty())
-            GridGenerator::subdivided_hyper_rectangle(coarse,
-                                                      {m.subdivisions[0],
-                                                       m.subdivisions[1],
-                                                       m.subdivisions[2]},
-                                                      m.lower_corner,
-                                                      m.upper_corner,
-                                                      true);
-          else
-            {
-              GridGenerator::subdivided_hyper_rectangle(coarse,
-                                                        m.box_step_sizes(),
-                                                        m.lower_corner,
-                                                        m.upper_corner,
-                                                        true);
-              // the vertices on the upper faces exactly where they belong (the
-              // steps are summed from the lower corner)
-              for (auto &cell : coarse.active_cell_iterators())
-                for (const auto v : cell->vertex_indices())
-                  for (unsigned int d = 0; d < 3; ++d)
-                    if (std::abs(cell->vertex(v)[d] - m.upper_corner[d]) <=
-                        1e-12 * (m.upper_corner[d] - m.lower_corner[d]))
-                      cell->vertex(v)[d] = m.upper_corner[d];
-            }
+          make_box(m, coarse);
           break;
         case MeshParameters::Source::cylinder:
-          GridGenerator::subdivided_cylinder(
-            coarse,
-            m.n_axial_cells > 0 ? m.n_axial_cells :
-                                  std::max(1u,
-                                           static_cast<unsigned int>(
-                                             std::round(m.length / m.radius))),
-            m.radius,
-            m.length / 2);
+          make_cylinder(m, coarse);
           break;
         case MeshParameters::Source::tube:
-          if (m.sector_angle < 360)
-            {
-              // (r, theta, z) brick mapped to the sector; one cell through
-              // the wall, as for the whole tube
-              const double       angle = m.sector_angle * numbers::PI / 180.;
-              const unsigned int n_theta =
-                m.n_radial_cells > 0 ?
-                  m.n_radial_cells :
-                  std::max(1u,
-                           static_cast<unsigned int>(std::ceil(
-                             angle * (m.inner_radius + m.outer_radius) / 2 /
-                             (m.outer_radius - m.inner_radius))));
-              const unsigned int n_z =
-                m.n_axial_cells > 0 ?
-                  m.n_axial_cells :
-                  std::max(1u,
-                           static_cast<unsigned int>(std::round(
-                             m.length / (m.outer_radius - m.inner_radius))));
-              GridGenerator::subdivided_hyper_rectangle(
-                coarse,
-                {1u, n_theta, n_z},
-                Point<3>(m.inner_radius, 0, 0),
-                Point<3>(m.outer_radius, angle, m.length),
-                true);
-              // colorized ids: 0 r=ri, 1 r=ro, 2 theta=0, 3 theta=angle, 4 z=0,
-              // 5 z=L
-              const types::boundary_id new_id[6] = {0, 1, 4, 5, 2, 3};
-              for (const auto &cell : coarse.active_cell_iterators())
-                for (const auto f : cell->face_indices())
-                  if (cell->face(f)->at_boundary())
-                    cell->face(f)->set_boundary_id(
-                      new_id[cell->face(f)->boundary_id()]);
-              GridTools::transform(
-                [](const Point<3> &p) {
-                  return Point<3>(p[0] * std::cos(p[1]),
-                                  p[0] * std::sin(p[1]),
-                                  p[2]);
-                },
-                coarse);
-              break;
-            }
-          else
-            {
-              GridGenerator::cylinder_shell(coarse,
-                                            m.length,
-                                            m.inner_radius,
-                                            m.outer_radius,
-                                            m.n_radial_cells,
-                                            m.n_axial_cells);
-              const double r_mid = (m.inner_radius + m.outer_radius) / 2;
-              for (const auto &cell : coarse.active_cell_iterators())
-                for (const auto f : cell->face_indices())
-                  if (cell->face(f)->at_boundary())
-                    {
-                      // the radius of the face's vertices, which lie on the
-                      // cylinder (its straight centre lies inside: at
-                      // r cos(pi / n) for n cells around, below the middle
-                      // radius for a coarse tube, whose outer surface then
-                      // took the inner one's id)
-                      const Point<3> c = cell->face(f)->center();
-                      double         r = 0;
-                      for (const auto v : cell->face(f)->vertex_indices())
-                        r += std::hypot(cell->face(f)->vertex(v)[0],
-                                        cell->face(f)->vertex(v)[1]) /
-                             cell->face(f)->n_vertices();
-                      types::boundary_id id;
-                      if (std::abs(c[2]) < 1e-10 * m.length)
-                        id = 2;
-                      else if (std::abs(c[2] - m.length) < 1e-10 * m.length)
-                        id = 3;
-                      else
-                        id = (r < r_mid ? 0 : 1);
-                      cell->face(f)->set_boundary_id(id);
-                    }
-              break;
-            }
+          make_tube(m, coarse);
+          break;
         case MeshParameters::Source::gmsh:
-          {
-            const int volume = m.physical_volume_tag(parameters.name);
-            // second-order elements are lowered to their corners for
-            // deal.II's reader; their other nodes define the geometry
-            GmshGroups groups;
-            groups.volumes  = m.run_volume_tags;
-            groups.surfaces = m.used_surface_tags;
-            if (volume >= 0)
-              groups.volumes.insert(volume);
-            const std::string what    = "Body '" + parameters.name + "'";
-            const auto        checked = check_gmsh_file_once(m.file_name, what);
-            const GmshFile    file    = lower_gmsh_file(*checked, what, groups);
-            const auto        read    = [&](Triangulation<3> &into) {
-              try
-                {
-                  // deal.II's own reader (formats 2.2 and 4.1): physical tags
-                  // become boundary and material ids
-                  GridIn<3> grid_in;
-                  grid_in.attach_triangulation(into);
-                  std::istringstream in(file.first_order_text);
-                  grid_in.read_msh(in);
-                }
-              catch (const ExceptionBase &e)
-                {
-                  std::ostringstream o;
-                  e.print_info(o);
-                  throw InputError(what + ": cannot read the gmsh file '" +
-                                   m.file_name +
-                                   "' ('File name' in subsection Mesh): " +
-                                   Utilities::trim(o.str()));
-                }
-            };
-            // the bodies of one file cut their volumes out of one mesh of
-            // it, made once for each way the file's entities in several
-            // physical groups are read (one, unless bodies choose apart)
-            static std::vector<
-              std::tuple<std::shared_ptr<const CheckedGmshFile>,
-                         std::vector<int>,
-                         std::unique_ptr<Triangulation<3>>>>
-                                    meshes;
-            const Triangulation<3> *whole_mesh = nullptr;
-            if (volume >= 0)
-              {
-                for (const auto &w : meshes)
-                  if (std::get<0>(w) == checked &&
-                      std::get<1>(w) == file.choices)
-                    whole_mesh = std::get<2>(w).get();
-                if (whole_mesh == nullptr)
-                  {
-                    auto whole = std::make_unique<Triangulation<3>>();
-                    read(*whole);
-                    whole_mesh = whole.get();
-                    meshes.emplace_back(checked,
-                                        file.choices,
-                                        std::move(whole));
-                  }
-              }
-            else
-              read(coarse);
-            // (checked before a volume is cut out: deal.II's vertex
-            // clean-up crashed on a tetrahedral volume)
-            MESHTIE_REQUIRE(
-              (volume < 0 ? coarse : *whole_mesh)
-                .all_reference_cells_are_hyper_cube(),
-              "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
-                "' contains non-hexahedral cells (tetrahedra, prisms or "
-                "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
-                "part with hexahedra (in gmsh for example with "
-                "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
-                "transfinite, recombined extrusion).");
-            if (volume >= 0)
-              select_volume(*whole_mesh,
-                            static_cast<types::material_id>(volume),
-                            coarse);
-            high_order.initialize(coarse, file, what);
-            MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
-                            "Body '" + parameters.name + "': the gmsh file '" +
-                              m.file_name + "' contains no volume cells.");
-            break;
-          }
+          read_gmsh_mesh(coarse);
+          break;
       }
-
-    // cylinders and tubes graded along their axis: the layers of vertices
-    // (uniform as generated) moved to the graded positions
+    // cylinders and tubes graded along their axis
     if (!m.grading.empty() && (m.source == MeshParameters::Source::cylinder ||
                                m.source == MeshParameters::Source::tube))
-      {
-        const unsigned int axis =
-          m.source == MeshParameters::Source::cylinder ? 0 : 2;
-        const double first = axis == 0 ? -m.length / 2 : 0.,
-                     last  = first + m.length;
-        std::vector<double> layers;
-        for (const auto &v : coarse.get_vertices())
-          layers.push_back(v[axis]);
-        std::sort(layers.begin(), layers.end());
-        const double tolerance = 1e-9 * m.length;
-        layers.erase(std::unique(layers.begin(),
-                                 layers.end(),
-                                 [tolerance](const double a, const double b) {
-                                   return std::abs(a - b) <= tolerance;
-                                 }),
-                     layers.end());
-        const std::vector<double> graded =
-          m.axial_positions(first,
-                            last,
-                            static_cast<unsigned int>(layers.size() - 1));
-        GridTools::transform(
-          [&](const Point<3> &p) {
-            Point<3>   q  = p;
-            const auto it = std::lower_bound(layers.begin(),
-                                             layers.end(),
-                                             p[axis] - tolerance);
-            q[axis]       = graded[it - layers.begin()];
-            return q;
-          },
-          coarse);
-      }
+      grade_along_axis(m, coarse);
 
     if (!parameters.transform.is_identity())
       {
@@ -570,6 +358,83 @@ namespace meshtie
                              coarse);
         high_order.transform([&t](const Point<3> &p) { return t.apply(p); });
       }
+  }
+
+  void
+  Body::read_gmsh_mesh(Triangulation<3> &coarse)
+  {
+    const MeshParameters &m      = parameters.mesh;
+    const int             volume = m.physical_volume_tag(parameters.name);
+    // second-order elements are lowered to their corners for
+    // deal.II's reader; their other nodes define the geometry
+    GmshGroups groups;
+    groups.volumes  = m.run_volume_tags;
+    groups.surfaces = m.used_surface_tags;
+    if (volume >= 0)
+      groups.volumes.insert(volume);
+    const std::string what    = "Body '" + parameters.name + "'";
+    const auto        checked = check_gmsh_file_once(m.file_name, what);
+    const GmshFile    file    = lower_gmsh_file(*checked, what, groups);
+    const auto        read    = [&](Triangulation<3> &into) {
+      try
+        {
+          // deal.II's own reader (formats 2.2 and 4.1): physical tags
+          // become boundary and material ids
+          GridIn<3> grid_in;
+          grid_in.attach_triangulation(into);
+          std::istringstream in(file.first_order_text);
+          grid_in.read_msh(in);
+        }
+      catch (const ExceptionBase &e)
+        {
+          std::ostringstream o;
+          e.print_info(o);
+          throw InputError(
+            what + ": cannot read the gmsh file '" + m.file_name +
+            "' ('File name' in subsection Mesh): " + Utilities::trim(o.str()));
+        }
+    };
+    // the bodies of one file cut their volumes out of one mesh of
+    // it, made once for each way the file's entities in several
+    // physical groups are read (one, unless bodies choose apart)
+    static std::vector<std::tuple<std::shared_ptr<const CheckedGmshFile>,
+                                  std::vector<int>,
+                                  std::unique_ptr<Triangulation<3>>>>
+                            meshes;
+    const Triangulation<3> *whole_mesh = nullptr;
+    if (volume >= 0)
+      {
+        for (const auto &w : meshes)
+          if (std::get<0>(w) == checked && std::get<1>(w) == file.choices)
+            whole_mesh = std::get<2>(w).get();
+        if (whole_mesh == nullptr)
+          {
+            auto whole = std::make_unique<Triangulation<3>>();
+            read(*whole);
+            whole_mesh = whole.get();
+            meshes.emplace_back(checked, file.choices, std::move(whole));
+          }
+      }
+    else
+      read(coarse);
+    // (checked before a volume is cut out: deal.II's vertex
+    // clean-up crashed on a tetrahedral volume)
+    MESHTIE_REQUIRE(
+      (volume < 0 ? coarse : *whole_mesh).all_reference_cells_are_hyper_cube(),
+      "Body '" + parameters.name + "': the gmsh file '" + m.file_name +
+        "' contains non-hexahedral cells (tetrahedra, prisms or "
+        "pyramids); meshtie needs all-hexahedral meshes. Re-mesh the "
+        "part with hexahedra (in gmsh for example with "
+        "'Mesh.RecombineAll = 1; Mesh.Recombine3DAll = 1;' or a "
+        "transfinite, recombined extrusion).");
+    if (volume >= 0)
+      select_volume(*whole_mesh,
+                    static_cast<types::material_id>(volume),
+                    coarse);
+    high_order.initialize(coarse, file, what);
+    MESHTIE_REQUIRE(coarse.n_active_cells() > 0,
+                    "Body '" + parameters.name + "': the gmsh file '" +
+                      m.file_name + "' contains no volume cells.");
   }
 
   void

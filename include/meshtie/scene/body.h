@@ -151,6 +151,11 @@ namespace meshtie
 
     void
     create_coarse_mesh(Triangulation<3> &coarse);
+    /** The coarse mesh of a gmsh file: the body's physical volume (cut out
+     * of one mesh of the file that the bodies share), its second-order
+     * geometry. */
+    void
+    read_gmsh_mesh(Triangulation<3> &coarse);
     /** Second-order gmsh geometry: vertices and MappingQCache from the file's
      * nodes. */
     void
