@@ -22,6 +22,8 @@
 #include <utility>
 #include <vector>
 
+#include "gmsh_topology.h"
+
 namespace meshtie
 {
   namespace abaqus
@@ -159,28 +161,8 @@ namespace meshtie
                                                 {1, 5, 6, 2},
                                                 {2, 6, 7, 3},
                                                 {3, 7, 4, 0}};
-    // gmsh's edges and faces of hex20/hex27 (as in gmsh_high_order.cc)
-    inline constexpr int gmsh_edges[12][2] = {{0, 1},
-                                              {0, 3},
-                                              {0, 4},
-                                              {1, 2},
-                                              {1, 5},
-                                              {2, 3},
-                                              {2, 6},
-                                              {3, 7},
-                                              {4, 5},
-                                              {4, 7},
-                                              {5, 6},
-                                              {6, 7}};
-    inline constexpr int gmsh_faces[6][4]  = {{0, 1, 2, 3},
-                                              {0, 1, 4, 5},
-                                              {0, 3, 4, 7},
-                                              {1, 2, 5, 6},
-                                              {2, 3, 6, 7},
-                                              {4, 5, 6, 7}};
-
-    using Point3  = std::array<double, 3>;
-    using FaceKey = std::array<long, 4>;
+    using Point3                             = std::array<double, 3>;
+    using FaceKey                            = std::array<long, 4>;
 
     struct Element
     {

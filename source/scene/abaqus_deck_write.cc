@@ -91,7 +91,7 @@ namespace meshtie
           for (unsigned int i = 0; i < 8; ++i)
             msh << ' ' << node_number(e.body, e.nodes[i]);
           if (e.n_nodes >= 20)
-            for (const auto &ge : gmsh_edges)
+            for (const auto &ge : gmsh_hex_edges)
               for (unsigned int k = 0; k < 12; ++k)
                 if ((abaqus_edges[k][0] == ge[0] &&
                      abaqus_edges[k][1] == ge[1]) ||
@@ -100,7 +100,7 @@ namespace meshtie
                   msh << ' ' << node_number(e.body, e.nodes[8 + k]);
           if (e.n_nodes == 27)
             {
-              for (const auto &gf : gmsh_faces)
+              for (const auto &gf : gmsh_hex_faces)
                 for (unsigned int f = 0; f < 6; ++f)
                   if (std::is_permutation(gf, gf + 4, abaqus_faces[f]))
                     msh << ' ' << node_number(e.body, e.face_centre[f]);

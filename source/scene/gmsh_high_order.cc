@@ -11,38 +11,22 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "gmsh_topology.h"
+
 namespace meshtie
 {
   namespace
   {
     // gmsh's reference hexahedron [-1, 1]^3: corners, then the mid-edge
     // nodes, the face centres and the centre (hex27; hex20 has the first 20)
-    const int corner_eta[8][3]  = {{-1, -1, -1},
-                                   {1, -1, -1},
-                                   {1, 1, -1},
-                                   {-1, 1, -1},
-                                   {-1, -1, 1},
-                                   {1, -1, 1},
-                                   {1, 1, 1},
-                                   {-1, 1, 1}};
-    const int edge_nodes[12][2] = {{0, 1},
-                                   {0, 3},
-                                   {0, 4},
-                                   {1, 2},
-                                   {1, 5},
-                                   {2, 3},
-                                   {2, 6},
-                                   {3, 7},
-                                   {4, 5},
-                                   {4, 7},
-                                   {5, 6},
-                                   {6, 7}};
-    const int face_nodes[6][4]  = {{0, 1, 2, 3},
-                                   {0, 1, 4, 5},
-                                   {0, 3, 4, 7},
-                                   {1, 2, 5, 6},
-                                   {2, 3, 6, 7},
-                                   {4, 5, 6, 7}};
+    const int corner_eta[8][3] = {{-1, -1, -1},
+                                  {1, -1, -1},
+                                  {1, 1, -1},
+                                  {-1, 1, -1},
+                                  {-1, -1, 1},
+                                  {1, -1, 1},
+                                  {1, 1, 1},
+                                  {-1, 1, 1}};
 
     /** Reference coordinates (-1, 0, 1 in each direction) of gmsh hex node @p
      * k. */
@@ -55,15 +39,15 @@ namespace meshtie
           e[d] = corner_eta[k][d];
       else if (k < 20)
         for (unsigned int d = 0; d < 3; ++d)
-          e[d] = (corner_eta[edge_nodes[k - 8][0]][d] +
-                  corner_eta[edge_nodes[k - 8][1]][d]) /
+          e[d] = (corner_eta[gmsh_hex_edges[k - 8][0]][d] +
+                  corner_eta[gmsh_hex_edges[k - 8][1]][d]) /
                  2;
       else if (k < 26)
         for (unsigned int d = 0; d < 3; ++d)
-          e[d] = (corner_eta[face_nodes[k - 20][0]][d] +
-                  corner_eta[face_nodes[k - 20][2]][d] +
-                  corner_eta[face_nodes[k - 20][1]][d] +
-                  corner_eta[face_nodes[k - 20][3]][d]) /
+          e[d] = (corner_eta[gmsh_hex_faces[k - 20][0]][d] +
+                  corner_eta[gmsh_hex_faces[k - 20][2]][d] +
+                  corner_eta[gmsh_hex_faces[k - 20][1]][d] +
+                  corner_eta[gmsh_hex_faces[k - 20][3]][d]) /
                  4;
       return e;
     }
