@@ -22,24 +22,10 @@
 #include <map>
 #include <set>
 
+#include "trilinear_transfer.h"
+
 namespace meshtie
 {
-  namespace
-  {
-    /** Q1 shape function @p v (deal.II's vertex order) at unit point @p x. */
-    double
-    trilinear_value(const unsigned int v, const Point<3> &x)
-    {
-      double value = 1;
-      for (unsigned int d = 0; d < 3; ++d)
-        value *= ((v >> d) & 1) ? x[d] : 1 - x[d];
-      return value;
-    }
-
-    /** A sparse row of the prolongation: coarse global columns and weights. */
-    using Row = std::vector<std::pair<types::global_dof_index, double>>;
-  } // namespace
-
   PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem       &system_,
                                            MatrixFreeElasticOperator &fine_,
                                            const SolverParameters    &prm,
@@ -191,205 +177,27 @@ namespace meshtie
   PolynomialMultigrid::build_transfer_and_coarse_matrix(
     const SolverParameters &prm)
   {
-    const MPI_Comm comm    = system.comm;
-    const auto     first   = system.dof_map.locally_owned.n_elements() > 0 ?
-                               system.dof_map.locally_owned.nth_index_in_set(0) :
-                               0;
-    const auto     n_owned = system.dof_map.locally_owned.n_elements();
-    const auto    &cons    = system.constraints;
+    const TrilinearTransfer transfer(system, coarse_dof_handlers, coarse_map);
+    make_coarse_sparsity(transfer);
+    assemble_coarse_matrix(transfer);
+    transfer.build_prolongation(prolongation);
+    setup_coarse_amg(prm);
+    coarse_residual.reinit(coarse_map.locally_owned, system.comm);
+    coarse_correction.reinit(coarse_residual);
+  }
 
-    // ---- P rows of the owned fine DoFs (all of them, constrained ones too):
-    // the trilinear field of the cell's vertices at the node
-    std::vector<Row>  owned_rows(n_owned);
-    std::vector<bool> done(n_owned, false);
-    // per body: Q1 values at the fine unit support points
-    std::vector<std::vector<std::array<double, 8>>> table(system.bodies.size());
-    for (unsigned int b = 0; b < system.bodies.size(); ++b)
-      {
-        const auto &points =
-          system.bodies[b]->scalar_fe.get_unit_support_points();
-        for (const auto &x : points)
-          {
-            std::array<double, 8> t;
-            for (unsigned int v = 0; v < 8; ++v)
-              t[v] = trilinear_value(v, x);
-            table[b].push_back(t);
-          }
-      }
-    // the interpolation row of fine cell DoF i (from its own cell's vertices)
-    const auto interpolation_row = [&](
-                                     const unsigned int b,
-                                     const unsigned int i,
-                                     const std::vector<types::global_dof_index>
-                                         &coarse,
-                                     Row &row) {
-      const Body &body = *system.bodies[b];
-      const auto  ci   = body.fe.system_to_component_index(i);
-      row.clear();
-      for (unsigned int v = 0; v < 8; ++v)
-        {
-          const double w = table[b][ci.second][v];
-          if (std::abs(w) > 1e-14)
-            row.emplace_back(
-              coarse[coarse_dof_handlers[b]->get_fe().component_to_system_index(
-                ci.first, v)],
-              w);
-        }
-    };
-
-    // visit every owned cell with its fine and coarse global indices
-    const auto for_each_cell = [&](const auto &f) {
-      for (unsigned int b = 0; b < system.bodies.size(); ++b)
-        {
-          const Body                          &body = *system.bodies[b];
-          std::vector<types::global_dof_index> fine_indices(
-            body.fe.n_dofs_per_cell()),
-            coarse_indices(24);
-          for (const auto &cell : body.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                cell->get_dof_indices(fine_indices);
-                system.dof_map.to_global(b, fine_indices);
-                const typename DoFHandler<3>::active_cell_iterator coarse_cell(
-                  &body.dof_handler.get_triangulation(),
-                  cell->level(),
-                  cell->index(),
-                  coarse_dof_handlers[b].get());
-                coarse_cell->get_dof_indices(coarse_indices);
-                coarse_map.to_global(b, coarse_indices);
-                f(b, cell, fine_indices, coarse_indices);
-              }
-        }
-    };
-
-    Row row;
-    for_each_cell([&](const unsigned int b,
-                      const auto &,
-                      const auto &fine_indices,
-                      const auto &coarse_indices) {
-      for (unsigned int i = 0; i < fine_indices.size(); ++i)
-        {
-          const auto g = fine_indices[i];
-          if (!system.dof_map.locally_owned.is_element(g) || done[g - first])
-            continue;
-          interpolation_row(b, i, coarse_indices, owned_rows[g - first]);
-          done[g - first] = true;
-        }
-    });
-
-    // ---- the P rows of the masters of constrained DoFs on owned cells that
-    // other ranks own
-    std::map<unsigned int, std::vector<types::global_dof_index>> requests;
-    {
-      std::set<types::global_dof_index> wanted;
-      for_each_cell([&](const unsigned int,
-                        const auto &,
-                        const auto &fine_indices,
-                        const auto &) {
-        for (const auto g : fine_indices)
-          if (cons.is_constrained(g))
-            for (const auto &e : *cons.get_constraint_entries(g))
-              if (!system.dof_map.locally_owned.is_element(e.first))
-                wanted.insert(e.first);
-      });
-      for (const auto j : wanted)
-        requests[system.dof_map.owner(j)].push_back(j);
-    }
-    const auto asked = Utilities::MPI::some_to_some(comm, requests);
-    std::map<unsigned int, std::vector<double>> answers;
-    for (const auto &a : asked)
-      {
-        auto &out = answers[a.first];
-        for (const auto j : a.second)
-          {
-            const Row &r = owned_rows[j - first];
-            out.push_back(r.size());
-            for (const auto &e : r)
-              {
-                out.push_back(e.first);
-                out.push_back(e.second);
-              }
-          }
-      }
-    const auto replies = Utilities::MPI::some_to_some(comm, answers);
-    std::map<types::global_dof_index, Row> remote_rows;
-    for (const auto &r : replies)
-      {
-        const auto &indices = requests[r.first];
-        std::size_t pos     = 0;
-        for (const auto j : indices)
-          {
-            Row               &row_j = remote_rows[j];
-            const unsigned int n = static_cast<unsigned int>(r.second[pos++]);
-            for (unsigned int k = 0; k < n; ++k, pos += 2)
-              row_j.emplace_back(static_cast<types::global_dof_index>(
-                                   r.second[pos]),
-                                 r.second[pos + 1]);
-          }
-      }
-    const auto p_row = [&](const types::global_dof_index j) -> const Row & {
-      return system.dof_map.locally_owned.is_element(j) ?
-               owned_rows[j - first] :
-               remote_rows.at(j);
-    };
-
-    // ---- Q = C P on a cell: for constrained fine DoFs the weighted rows of
-    // their masters (Dirichlet: none); the columns the cell couples
-    struct CellCoupling
-    {
-      std::vector<types::global_dof_index> columns;
-      /** Constrained local DoFs and (Q - I) of their rows, by column position.
-       */
-      std::vector<unsigned int>        constrained;
-      std::vector<std::vector<double>> difference;
-    };
-    const auto cell_coupling = [&](const unsigned int b,
-                                   const auto        &fine_indices,
-                                   const auto        &coarse_indices,
-                                   CellCoupling      &cc) {
-      cc.columns.assign(coarse_indices.begin(), coarse_indices.end());
-      cc.constrained.clear();
-      cc.difference.clear();
-      std::vector<Row> q_rows, i_rows;
-      for (unsigned int i = 0; i < fine_indices.size(); ++i)
-        if (cons.is_constrained(fine_indices[i]))
-          {
-            cc.constrained.push_back(i);
-            Row q;
-            for (const auto &e : *cons.get_constraint_entries(fine_indices[i]))
-              for (const auto &pe : p_row(e.first))
-                q.emplace_back(pe.first, e.second * pe.second);
-            q_rows.push_back(q);
-            interpolation_row(b, i, coarse_indices, row);
-            i_rows.push_back(row);
-            for (const auto &qe : q)
-              if (std::find(cc.columns.begin(), cc.columns.end(), qe.first) ==
-                  cc.columns.end())
-                cc.columns.push_back(qe.first);
-          }
-      for (unsigned int k = 0; k < cc.constrained.size(); ++k)
-        {
-          std::vector<double> diff(cc.columns.size(), 0.);
-          for (const auto &qe : q_rows[k])
-            diff[std::find(cc.columns.begin(), cc.columns.end(), qe.first) -
-                 cc.columns.begin()] += qe.second;
-          for (const auto &ie : i_rows[k])
-            diff[std::find(cc.columns.begin(), cc.columns.end(), ie.first) -
-                 cc.columns.begin()] -= ie.second;
-          cc.difference.push_back(diff);
-        }
-    };
-
-    // ---- sparsity of the coarse matrix, then its cell integrals
-    IndexSet     writable(coarse_map.n_dofs());
-    CellCoupling cc;
+  void
+  PolynomialMultigrid::make_coarse_sparsity(const TrilinearTransfer &transfer)
+  {
+    IndexSet                        writable(coarse_map.n_dofs());
+    TrilinearTransfer::CellCoupling cc;
     {
       std::vector<types::global_dof_index> all;
-      for_each_cell([&](const unsigned int b,
-                        const auto &,
-                        const auto &fine_indices,
-                        const auto &coarse_indices) {
-        cell_coupling(b, fine_indices, coarse_indices, cc);
+      transfer.for_each_cell([&](const unsigned int b,
+                                 const auto &,
+                                 const auto &fine_indices,
+                                 const auto &coarse_indices) {
+        transfer.cell_coupling(b, fine_indices, coarse_indices, cc);
         all.insert(all.end(), cc.columns.begin(), cc.columns.end());
       });
       std::sort(all.begin(), all.end());
@@ -400,194 +208,201 @@ namespace meshtie
     TrilinosWrappers::SparsityPattern sp(coarse_map.locally_owned,
                                          coarse_map.locally_owned,
                                          writable,
-                                         comm);
-    for_each_cell([&](const unsigned int b,
-                      const auto &,
-                      const auto &fine_indices,
-                      const auto &coarse_indices) {
-      cell_coupling(b, fine_indices, coarse_indices, cc);
+                                         system.comm);
+    transfer.for_each_cell([&](const unsigned int b,
+                               const auto &,
+                               const auto &fine_indices,
+                               const auto &coarse_indices) {
+      transfer.cell_coupling(b, fine_indices, coarse_indices, cc);
       for (const auto r : cc.columns)
         sp.add_entries(r, cc.columns.begin(), cc.columns.end());
     });
     sp.compress();
     coarse_matrix.reinit(sp);
+  }
 
+  namespace
+  {
+    /**
+     * The values of one body's cells the coarse matrix needs: unconstrained
+     * cells take the trilinear element (2 Gauss points, exact on affine
+     * cells); cells with constrained DoFs the Galerkin product on the fine
+     * element's quadrature.
+     */
+    struct CoarseCellValues
     {
-      // per body: unconstrained cells take the trilinear element (2 Gauss
-      // points, exact on affine cells); cells with constrained DoFs the
-      // Galerkin product on the fine element's quadrature
-      struct BodyValues
-      {
-        BodyValues(const Body &body)
-          : q1(1)
-          , q1_values(body.mapping(),
-                      q1,
-                      QGauss<3>(2),
-                      update_values | update_gradients | update_JxW_values)
-          , q1_fine(body.mapping(),
+      CoarseCellValues(const Body &body)
+        : q1(1)
+        , q1_values(body.mapping(),
                     q1,
-                    QGauss<3>(body.parameters.fe_degree + 1),
+                    QGauss<3>(2),
                     update_values | update_gradients | update_JxW_values)
-          , fine_values(body.mapping(),
-                        body.scalar_fe,
-                        QGauss<3>(body.parameters.fe_degree + 1),
-                        update_values | update_gradients)
-        {}
-        FE_Q<3>     q1;
-        FEValues<3> q1_values, q1_fine, fine_values;
-      };
-      std::vector<std::unique_ptr<BodyValues>> values;
-      for (const auto &body : system.bodies)
-        values.push_back(std::make_unique<BodyValues>(*body));
-      FullMatrix<double>                     a;
-      std::vector<std::vector<Tensor<2, 3>>> g;
-      // the mass term of a shifted operator: the consistent mass of the
-      // coarse field (the Galerkin product of a lumped fine mass is close
-      // to it; the coarse level only has to see the rigid motions' mass)
-      const double                           mass_factor = fine.mass_factor();
-      std::vector<std::vector<Tensor<1, 3>>> u;
-      for_each_cell([&](const unsigned int b,
-                        const auto        &cell,
-                        const auto        &fine_indices,
-                        const auto        &coarse_indices) {
-        const Body  &body   = *system.bodies[b];
-        const double lambda = body.material.lambda(), mu = body.material.mu();
-        cell_coupling(b, fine_indices, coarse_indices, cc);
-        const bool   constrained = !cc.constrained.empty();
-        FEValues<3> &qv =
-          constrained ? values[b]->q1_fine : values[b]->q1_values;
-        qv.reinit(typename Triangulation<3>::cell_iterator(cell));
-        if (constrained)
-          values[b]->fine_values.reinit(
-            typename Triangulation<3>::cell_iterator(cell));
-        const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
-        // displacement gradient of every column at every point
-        g.assign(m, std::vector<Tensor<2, 3>>(nq));
-        if (mass_factor != 0)
-          u.assign(m, std::vector<Tensor<1, 3>>(nq));
-        for (unsigned int col = 0; col < 24; ++col)
-          {
-            const auto cv =
-              coarse_dof_handlers[b]->get_fe().system_to_component_index(col);
-            for (unsigned int q = 0; q < nq; ++q)
-              {
-                g[col][q][cv.first] = qv.shape_grad(cv.second, q);
-                if (mass_factor != 0)
-                  u[col][q][cv.first] = qv.shape_value(cv.second, q);
-              }
-          }
-        for (unsigned int k = 0; k < cc.constrained.size(); ++k)
-          {
-            const auto ci =
-              body.fe.system_to_component_index(cc.constrained[k]);
-            for (unsigned int col = 0; col < m; ++col)
-              if (cc.difference[k][col] != 0)
-                for (unsigned int q = 0; q < nq; ++q)
-                  {
-                    g[col][q][ci.first] +=
+        , q1_fine(body.mapping(),
+                  q1,
+                  QGauss<3>(body.parameters.fe_degree + 1),
+                  update_values | update_gradients | update_JxW_values)
+        , fine_values(body.mapping(),
+                      body.scalar_fe,
+                      QGauss<3>(body.parameters.fe_degree + 1),
+                      update_values | update_gradients)
+      {}
+      FE_Q<3>     q1;
+      FEValues<3> q1_values, q1_fine, fine_values;
+    };
+
+    /**
+     * The displacement gradients @p g (and with a mass term the values @p u)
+     * of every column of the cell's coupling at every point of @p qv: the
+     * trilinear field of the vertex columns plus (Q - I) of the constrained
+     * fine DoFs.
+     */
+    void
+    coupled_column_fields(const Body                             &body,
+                          const FiniteElement<3>                 &coarse_fe,
+                          const TrilinearTransfer::CellCoupling  &cc,
+                          const FEValues<3>                      &qv,
+                          const FEValues<3>                      &fine_values,
+                          const bool                              with_mass,
+                          std::vector<std::vector<Tensor<2, 3>>> &g,
+                          std::vector<std::vector<Tensor<1, 3>>> &u)
+    {
+      const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
+      g.assign(m, std::vector<Tensor<2, 3>>(nq));
+      if (with_mass)
+        u.assign(m, std::vector<Tensor<1, 3>>(nq));
+      for (unsigned int col = 0; col < 24; ++col)
+        {
+          const auto cv = coarse_fe.system_to_component_index(col);
+          for (unsigned int q = 0; q < nq; ++q)
+            {
+              g[col][q][cv.first] = qv.shape_grad(cv.second, q);
+              if (with_mass)
+                u[col][q][cv.first] = qv.shape_value(cv.second, q);
+            }
+        }
+      for (unsigned int k = 0; k < cc.constrained.size(); ++k)
+        {
+          const auto ci = body.fe.system_to_component_index(cc.constrained[k]);
+          for (unsigned int col = 0; col < m; ++col)
+            if (cc.difference[k][col] != 0)
+              for (unsigned int q = 0; q < nq; ++q)
+                {
+                  g[col][q][ci.first] += cc.difference[k][col] *
+                                         fine_values.shape_grad(ci.second, q);
+                  if (with_mass)
+                    u[col][q][ci.first] +=
                       cc.difference[k][col] *
-                      values[b]->fine_values.shape_grad(ci.second, q);
-                    if (mass_factor != 0)
-                      u[col][q][ci.first] +=
-                        cc.difference[k][col] *
-                        values[b]->fine_values.shape_value(ci.second, q);
-                  }
-          }
-        a.reinit(m, m);
-        for (unsigned int q = 0; q < nq; ++q)
-          {
-            const double w = qv.JxW(q);
-            for (unsigned int i = 0; i < m; ++i)
-              {
-                const Tensor<2, 3> &gi  = g[i][q];
-                const double        tri = trace(gi);
-                // stress of column i
-                Tensor<2, 3> s = mu * (gi + transpose(gi));
-                for (unsigned int d = 0; d < 3; ++d)
-                  s[d][d] += lambda * tri;
-                for (unsigned int j = 0; j < m; ++j)
-                  a(i, j) += w * scalar_product(s, g[j][q]);
-                if (mass_factor != 0)
-                  {
-                    const double wm = w * mass_factor * body.material.density;
-                    for (unsigned int j = 0; j < m; ++j)
-                      a(i, j) += wm * (u[i][q] * u[j][q]);
-                  }
-              }
-          }
-        coarse_matrix.add(cc.columns, a);
-      });
-      coarse_matrix.compress(VectorOperation::add);
+                      fine_values.shape_value(ci.second, q);
+                }
+        }
     }
+  } // namespace
+
+  void
+  PolynomialMultigrid::assemble_coarse_matrix(const TrilinearTransfer &transfer)
+  {
+    std::vector<std::unique_ptr<CoarseCellValues>> values;
+    for (const auto &body : system.bodies)
+      values.push_back(std::make_unique<CoarseCellValues>(*body));
+    TrilinearTransfer::CellCoupling        cc;
+    FullMatrix<double>                     a;
+    std::vector<std::vector<Tensor<2, 3>>> g;
+    // the mass term of a shifted operator: the consistent mass of the
+    // coarse field (the Galerkin product of a lumped fine mass is close
+    // to it; the coarse level only has to see the rigid motions' mass)
+    const double                           mass_factor = fine.mass_factor();
+    std::vector<std::vector<Tensor<1, 3>>> u;
+    transfer.for_each_cell([&](const unsigned int b,
+                               const auto        &cell,
+                               const auto        &fine_indices,
+                               const auto        &coarse_indices) {
+      const Body  &body   = *system.bodies[b];
+      const double lambda = body.material.lambda(), mu = body.material.mu();
+      transfer.cell_coupling(b, fine_indices, coarse_indices, cc);
+      const bool   constrained = !cc.constrained.empty();
+      FEValues<3> &qv = constrained ? values[b]->q1_fine : values[b]->q1_values;
+      qv.reinit(typename Triangulation<3>::cell_iterator(cell));
+      if (constrained)
+        values[b]->fine_values.reinit(
+          typename Triangulation<3>::cell_iterator(cell));
+      coupled_column_fields(body,
+                            coarse_dof_handlers[b]->get_fe(),
+                            cc,
+                            qv,
+                            values[b]->fine_values,
+                            mass_factor != 0,
+                            g,
+                            u);
+      const unsigned int nq = qv.n_quadrature_points, m = cc.columns.size();
+      a.reinit(m, m);
+      for (unsigned int q = 0; q < nq; ++q)
+        {
+          const double w = qv.JxW(q);
+          for (unsigned int i = 0; i < m; ++i)
+            {
+              const Tensor<2, 3> &gi  = g[i][q];
+              const double        tri = trace(gi);
+              // stress of column i
+              Tensor<2, 3> s = mu * (gi + transpose(gi));
+              for (unsigned int d = 0; d < 3; ++d)
+                s[d][d] += lambda * tri;
+              for (unsigned int j = 0; j < m; ++j)
+                a(i, j) += w * scalar_product(s, g[j][q]);
+              if (mass_factor != 0)
+                {
+                  const double wm = w * mass_factor * body.material.density;
+                  for (unsigned int j = 0; j < m; ++j)
+                    a(i, j) += wm * (u[i][q] * u[j][q]);
+                }
+            }
+        }
+      coarse_matrix.add(cc.columns, a);
+    });
+    coarse_matrix.compress(VectorOperation::add);
     // a coarse DoF that no fine DoF sees (a vertex of a p = 1 body whose
     // fine DoF is constrained): a decoupled unit row
     for (const auto i : coarse_map.locally_owned)
       if (!(coarse_matrix.diag_element(i) > 0))
         coarse_matrix.set(i, i, 1.);
     coarse_matrix.compress(VectorOperation::insert);
-
-    // ---- the prolongation (constrained fine rows empty: their values come
-    // from the constraints when the solution is distributed)
-    {
-      TrilinosWrappers::SparsityPattern    psp(system.dof_map.locally_owned,
-                                            coarse_map.locally_owned,
-                                            comm);
-      std::vector<types::global_dof_index> cols;
-      for (types::global_dof_index k = 0; k < n_owned; ++k)
-        if (!cons.is_constrained(first + k))
-          {
-            cols.clear();
-            for (const auto &e : owned_rows[k])
-              cols.push_back(e.first);
-            psp.add_entries(first + k, cols.begin(), cols.end());
-          }
-      psp.compress();
-      prolongation.reinit(psp);
-      for (types::global_dof_index k = 0; k < n_owned; ++k)
-        if (!cons.is_constrained(first + k))
-          for (const auto &e : owned_rows[k])
-            prolongation.set(first + k, e.first, e.second);
-      prolongation.compress(VectorOperation::insert);
-    }
-
-    // ---- ML on the coarse matrix with the rigid-body modes at the vertices
-    {
-      const Epetra_Map  &map = coarse_matrix.trilinos_matrix().RowMap();
-      Epetra_MultiVector modes(map, 6, true);
-      const auto         extent = assembly_extent(system);
-      const auto coarse_first   = coarse_map.locally_owned.n_elements() > 0 ?
-                                    coarse_map.locally_owned.nth_index_in_set(0) :
-                                    0;
-      for (unsigned int b = 0; b < system.bodies.size(); ++b)
-        {
-          const Body                          &body = *system.bodies[b];
-          std::vector<types::global_dof_index> coarse_indices(24);
-          for (const auto &cell :
-               coarse_dof_handlers[b]->active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                cell->get_dof_indices(coarse_indices);
-                coarse_map.to_global(b, coarse_indices);
-                for (unsigned int i = 0; i < 24; ++i)
-                  if (coarse_map.locally_owned.is_element(coarse_indices[i]))
-                    {
-                      const auto cv =
-                        cell->get_fe().system_to_component_index(i);
-                      const Point<3> x =
-                        body.mapping().transform_unit_to_real_cell(
-                          cell, GeometryInfo<3>::unit_cell_vertex(cv.second));
-                      for (unsigned int m = 0; m < 6; ++m)
-                        modes[m][coarse_indices[i] - coarse_first] =
-                          rigid_mode_value(
-                            m, cv.first, x, extent.first, extent.second);
-                    }
-              }
-        }
-      setup_amg(system, coarse_matrix, prm, coarse_amg, true, &modes);
-    }
-    coarse_residual.reinit(coarse_map.locally_owned, comm);
-    coarse_correction.reinit(coarse_residual);
   }
+
+  void
+  PolynomialMultigrid::setup_coarse_amg(const SolverParameters &prm)
+  {
+    // ML on the coarse matrix with the rigid-body modes at the vertices
+    const Epetra_Map  &map = coarse_matrix.trilinos_matrix().RowMap();
+    Epetra_MultiVector modes(map, 6, true);
+    const auto         extent = assembly_extent(system);
+    const auto coarse_first   = coarse_map.locally_owned.n_elements() > 0 ?
+                                  coarse_map.locally_owned.nth_index_in_set(0) :
+                                  0;
+    for (unsigned int b = 0; b < system.bodies.size(); ++b)
+      {
+        const Body                          &body = *system.bodies[b];
+        std::vector<types::global_dof_index> coarse_indices(24);
+        for (const auto &cell : coarse_dof_handlers[b]->active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(coarse_indices);
+              coarse_map.to_global(b, coarse_indices);
+              for (unsigned int i = 0; i < 24; ++i)
+                if (coarse_map.locally_owned.is_element(coarse_indices[i]))
+                  {
+                    const auto cv = cell->get_fe().system_to_component_index(i);
+                    const Point<3> x =
+                      body.mapping().transform_unit_to_real_cell(
+                        cell, GeometryInfo<3>::unit_cell_vertex(cv.second));
+                    for (unsigned int m = 0; m < 6; ++m)
+                      modes[m][coarse_indices[i] - coarse_first] =
+                        rigid_mode_value(
+                          m, cv.first, x, extent.first, extent.second);
+                  }
+            }
+      }
+    setup_amg(system, coarse_matrix, prm, coarse_amg, true, &modes);
+  }
+
 
   void
   PolynomialMultigrid::estimate_max_eigenvalue()

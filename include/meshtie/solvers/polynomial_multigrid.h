@@ -43,6 +43,8 @@
 
 namespace meshtie
 {
+  class TrilinearTransfer;
+
   class PolynomialMultigrid
   {
   public:
@@ -123,8 +125,20 @@ namespace meshtie
     build_coarse_space();
     void
     compute_diagonal();
+    /** The trilinear coarse level: the transfer, the coarse matrix and its
+     * AMG. */
     void
     build_transfer_and_coarse_matrix(const SolverParameters &parameters);
+    /** The coarse matrix's sparsity: the columns every owned cell couples. */
+    void
+    make_coarse_sparsity(const TrilinearTransfer &transfer);
+    /** The Galerkin product P^T C^T K C P (+ a M) cell by cell. */
+    void
+    assemble_coarse_matrix(const TrilinearTransfer &transfer);
+    /** ML on the coarse matrix, the rigid-body modes at the vertices as its
+     * near-null space. */
+    void
+    setup_coarse_amg(const SolverParameters &parameters);
     void
     estimate_max_eigenvalue();
     /** x += Chebyshev smoothing of A x = b (x = 0 on entry if @p zero_start).
