@@ -146,6 +146,62 @@ namespace meshtie
          incompressible_share = false;
   };
 
+  /** The scales the static error estimate's figures are judged by: what
+   * is the two solves' noise (Simulator::estimate_scales()). */
+  struct EstimateScales
+  {
+    /** The accuracy of the two solves, 'Tolerance', and the relative figure
+     * below which an estimate is their noise (of a reaction: also the
+     * balance's accuracy). */
+    double accuracy = 0, tolerance = 0, floor = 0, reaction_floor = 0;
+    /** CG stopped on an energy target; the run is a test (figures at the
+     * round-off floor print without their digits). */
+    bool energy_stopped = false, test_mode = false;
+    /** The assembly's size; |u_p+1 - u_p| / L; the larger max |u|; the energy
+     * norm relative figures take; E max|u| L. */
+    double length = 0, strain_unit = 0, u_max = 0, energy_ref = 0,
+           stiff_force = 0;
+
+    /** @p x, or the bound it is below (noise). */
+    std::string
+    figure(const double x, const double bound) const;
+  };
+
+  /** A quantity whose estimate and true error are compared (effectivity). */
+  struct Effectivity
+  {
+    std::string name;
+    double      estimate, error;
+  };
+
+  /**
+   * The p-hierarchical estimate's enriched scene and its solution, kept
+   * where the automatic tolerance solved it beside the scene
+   * (solve_to_estimate()); estimate_static_error() then uses it instead of
+   * building and solving it again.
+   */
+  struct Simulator::EnrichedScene
+  {
+    std::unique_ptr<Cycle>        cycle;
+    TrilinosWrappers::MPI::Vector solution, condensed;
+    SolveStatistics               stats;
+    /** Its accuracy (as Cycle::solve_accuracy). */
+    double accuracy = 1e-10;
+    /** Why building or solving it failed (empty: it did not). */
+    std::string failure;
+    /** Wall time of its build and solves. */
+    double time = 0;
+    /**
+     * The results of both solutions as the automatic tolerance last
+     * evaluated them (valid: of the final solutions), for the results and
+     * the estimate to use instead of evaluating them again.
+     */
+    bool                                                    evaluated = false;
+    StaticResults                                           res, fres;
+    EnergyDifference                                        difference;
+    std::vector<LinearAlgebra::distributed::Vector<double>> u_fine;
+  };
+
   struct Simulator::Cycle
   {
     Cycle(const unsigned int index, const MPI_Comm comm)
@@ -253,33 +309,7 @@ namespace meshtie
      * solve). */
     bool force_matrix_free = false;
 
-    /**
-     * The p-hierarchical estimate's enriched scene and its solution, kept
-     * where the automatic tolerance solved it beside the scene
-     * (solve_to_estimate()); estimate_static_error() then uses it instead of
-     * building and solving it again.
-     */
-    struct Enriched
-    {
-      std::unique_ptr<Cycle>        cycle;
-      TrilinosWrappers::MPI::Vector solution, condensed;
-      SolveStatistics               stats;
-      /** Its accuracy (as solve_accuracy above). */
-      double accuracy = 1e-10;
-      /** Why building or solving it failed (empty: it did not). */
-      std::string failure;
-      /** Wall time of its build and solves. */
-      double time = 0;
-      /**
-       * The results of both solutions as the automatic tolerance last
-       * evaluated them (valid: of the final solutions), for the results and
-       * the estimate to use instead of evaluating them again.
-       */
-      bool                                                    evaluated = false;
-      StaticResults                                           res, fres;
-      EnergyDifference                                        difference;
-      std::vector<LinearAlgebra::distributed::Vector<double>> u_fine;
-    };
+    using Enriched = EnrichedScene;
     std::unique_ptr<Enriched> enriched;
   };
 

@@ -37,6 +37,8 @@ namespace meshtie
   struct RigidModes;
   struct ModeTable;
   struct ForceBalance;
+  struct EstimateScales;
+  struct Effectivity;
 
   class Simulator
   {
@@ -67,6 +69,8 @@ namespace meshtie
 
     /** What one cycle builds (source/simulator/cycle.h). */
     struct Cycle;
+    /** The static estimate's scene at p + 1 and its solution (cycle.h). */
+    struct EnrichedScene;
 
     // the phases of a cycle, in order (run_scene.cc, run_static.cc,
     // run_modal.cc)
@@ -157,6 +161,53 @@ namespace meshtie
       Cycle                                                         &cycle,
       const StaticResults                                           &res,
       const std::vector<LinearAlgebra::distributed::Vector<double>> &u);
+    /**
+     * The estimate's scene at p + 1 in cycle.enriched, solved and evaluated
+     * (run_estimate.cc): kept from the automatic tolerance, or built and
+     * solved as the scene was (with a direct solve: two levels, its
+     * factorization the coarse one), quietly; its failure recorded there.
+     * @p je gets how it was solved.
+     */
+    void
+    complete_enriched(
+      Cycle                                                         &cycle,
+      const std::vector<LinearAlgebra::distributed::Vector<double>> &u,
+      Json                                                          &je);
+    /** What is noise among the estimate's figures (run_estimate.cc). */
+    EstimateScales
+    estimate_scales(const Cycle         &cycle,
+                    const StaticResults &res,
+                    const EnrichedScene &enriched) const;
+    // the estimate's figures printed and recorded (report_estimate.cc): the
+    // energy (whole scene, per body, strain energy), the probes (with the
+    // true errors where an answer is known), the reactions; the effectivity
+    // printed and checked against 'Effectivity range' (throws outside it)
+    void
+    report_energy_estimates(Cycle                &cycle,
+                            const StaticResults  &res,
+                            const EnrichedScene  &enriched,
+                            const EstimateScales &scales,
+                            double                estimate_time,
+                            Json                 &je);
+    void
+    report_probe_estimates(Cycle                    &cycle,
+                           const StaticResults      &res,
+                           const StaticResults      &fres,
+                           const EstimateScales     &scales,
+                           std::vector<Effectivity> &effectivity,
+                           Json                     &je);
+    void
+    report_reaction_estimates(Cycle                &cycle,
+                              const StaticResults  &res,
+                              const StaticResults  &fres,
+                              const EstimateScales &scales,
+                              Json                 &je);
+    void
+    report_effectivity(Cycle                          &cycle,
+                       const StaticResults            &res,
+                       const std::vector<Effectivity> &effectivity,
+                       const EstimateScales           &scales,
+                       Json                           &je);
     /**
      * The estimate's scene at p + 1 of a direct run (run_estimate.cc):
      * matrix-free CG with two levels, the direct solve's factorization
