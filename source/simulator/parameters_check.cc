@@ -321,8 +321,10 @@ namespace meshtie
         (solver.preconditioner ==
            SolverParameters::Preconditioner::p_multigrid ||
          solver.preconditioner == SolverParameters::Preconditioner::automatic);
-      const bool modal_pmg = modal && (modes.inner_solver == "matrix-free" ||
-                                       modes.inner_solver == "auto");
+      const bool modal_pmg =
+        modal &&
+        (modes.inner_solver == ModalParameters::InnerSolver::matrix_free ||
+         modes.inner_solver == ModalParameters::InnerSolver::automatic);
       const bool explicit_smoother =
         solver.multigrid_smoother != SolverParameters::Smoother::automatic ||
         solver.smoother_degree > 0;
@@ -333,13 +335,14 @@ namespace meshtie
                                         "Multigrid smoother") +
           "' sets the smoother of the p-multigrid preconditioner of the "
           "matrix-free solver, which this run does not use (" +
-          (!statics && !modal_pmg ? std::string("the modal inner solver is '") +
-                                      modes.inner_solver + "'" :
+          (!statics && !modal_pmg ?
+             std::string("the modal inner solver is '") +
+               ModalParameters::name(modes.inner_solver) + "'" :
            solver.type == SolverParameters::Type::direct ?
-                                    "'Type = direct'" :
+             "'Type = direct'" :
            solver.type == SolverParameters::Type::amg_cg ?
-                                    "'Type = AMG-CG'" :
-                                    "'Preconditioner' is not p-multigrid") +
+             "'Type = AMG-CG'" :
+             "'Preconditioner' is not p-multigrid") +
           "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
           "'Preconditioner = p-multigrid' (or automatic).");
     }
@@ -355,7 +358,8 @@ namespace meshtie
           const std::string what =
             solver.type == SolverParameters::Type::matrix_free ?
               "'Type = matrix-free'" :
-            modal && modes.inner_solver == "matrix-free" ?
+            modal && modes.inner_solver ==
+                       ModalParameters::InnerSolver::matrix_free ?
               "'Inner solver = matrix-free' (subsection 'Modal analysis')" :
             solver.preconditioner ==
                 SolverParameters::Preconditioner::p_multigrid ?
@@ -392,7 +396,8 @@ namespace meshtie
   Parameters::check_modal_entries() const
   {
     MESHTIE_REQUIRE(
-      !modal || modes.method != "LOBPCG" || modes.inner_solver != "direct",
+      !modal || modes.method != ModalParameters::EigenSolver::lobpcg ||
+        modes.inner_solver != ModalParameters::InnerSolver::direct,
       "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
       "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
       "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'auto' above 3e5 DoFs), "

@@ -52,18 +52,23 @@ namespace meshtie
                       });
         if (parameters.modal && (!parameters.statics || budget.matrix_free))
           {
-            if (parameters.modes.inner_solver == "matrix-free")
+            if (parameters.modes.inner_solver ==
+                ModalParameters::InnerSolver::matrix_free)
               budget.matrix_free_modes = parameters.modes.n_modes;
-            else if (parameters.modes.inner_solver == "auto" && !any_mixed)
+            else if (parameters.modes.inner_solver ==
+                       ModalParameters::InnerSolver::automatic &&
+                     !any_mixed)
               budget.automatic_modes = parameters.modes.n_modes;
           }
         // a direct factorization costs more than the matrix it factors
         budget.direct =
           (parameters.statics &&
            parameters.solver.type == SolverParameters::Type::direct) ||
-          (parameters.modal && parameters.modes.inner_solver == "direct");
+          (parameters.modal && parameters.modes.inner_solver ==
+                                 ModalParameters::InnerSolver::direct);
         budget.automatic_direct =
-          parameters.modal && parameters.modes.inner_solver == "auto";
+          parameters.modal && parameters.modes.inner_solver ==
+                                ModalParameters::InnerSolver::automatic;
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             BodyParameters bp = parameters.bodies[b];
@@ -500,7 +505,9 @@ namespace meshtie
       pcout << "Stiffness operator: "
             << (matrix_free ? "matrix-free" : "assembled matrix")
             << " (automatic: " << why << ")\n";
-    if (!parameters.statics && parameters.modes.inner_solver == "auto" &&
+    if (!parameters.statics &&
+        parameters.modes.inner_solver ==
+          ModalParameters::InnerSolver::automatic &&
         (matrix_free || !parameters.test_mode))
       pcout << "Stiffness and mass: "
             << (matrix_free ? "matrix-free" : "assembled matrices")

@@ -533,7 +533,7 @@ namespace meshtie
 
     /**
      * Rayleigh quotient lambda of @p x and its residual ||K x - lambda M x||
-     * relative to max(||K x||, scale ||M x||) (modal_solver.cc).
+     * relative to max(||K x||, scale ||M x||) (modal_ritz.cc).
      */
     std::pair<double, double>
     rayleigh_quotient(const Pencil &pencil, const Vec &x, double scale);
@@ -543,7 +543,7 @@ namespace meshtie
      * and residuals of the deflated rigid modes @p rigid (relative to
      * lambda_max) and of @p vectors (relative to |shift|), in order of the
      * eigenvalue, constraints distributed, normalised to max 1; the first
-     * @p wanted are the modes, the others extra_modes (modal_solver.cc).
+     * @p wanted are the modes, the others extra_modes (modal_ritz.cc).
      */
     void
     finish_modes(const Pencil                              &pencil,
@@ -553,7 +553,7 @@ namespace meshtie
                  unsigned int                               wanted,
                  ModalResults                              &res);
 
-    /** The rigid motions that are exact modes of the pencil (modal_solver.cc).
+    /** The rigid motions that are exact modes of the pencil (modal_ritz.cc).
      */
     std::vector<std::pair<double, Vec>>
     exact_rigid_modes(const Pencil           &pencil,
@@ -564,16 +564,29 @@ namespace meshtie
      * Rayleigh-Ritz on a small pencil (the Gram matrices @p mr, @p kr of a few
      * vectors): the Ritz values and each one's coefficients on the vectors,
      * combinations whose M-norm is below @p drop of the largest dropped
-     * (modal_solver.cc).
+     * (modal_ritz.cc).
      */
     std::vector<std::pair<double, std::vector<double>>>
     small_ritz(const LAPACKFullMatrix<double> &mr,
                const LAPACKFullMatrix<double> &kr,
                double                          drop);
 
-    /** The shift of 'Shift = automatic' (modal_solver.cc). */
+    /** The shift of 'Shift = automatic' (modal_ritz.cc). */
     double
     automatic_shift(const ElasticSystem &system);
+
+    /**
+     * A model of @p n_free free DoFs: every mode from the dense LAPACK solve
+     * of the assembled matrices, the asked ones and a few more (the guards of
+     * a subspace iteration from these modes); entries a dense solve has no
+     * use for listed in unused_entries (dense_modes.cc).
+     */
+    ModalResults
+    solve_dense(const ElasticSystem                  &system,
+                const TrilinosWrappers::SparseMatrix &mass,
+                const ModalParameters                &prm,
+                const SolverParameters               &amg_prm,
+                types::global_dof_index               n_free);
   } // namespace modal
 } // namespace meshtie
 

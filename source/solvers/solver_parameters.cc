@@ -297,14 +297,51 @@ namespace meshtie
       s == "auto" || std::isfinite(shift),
       "Subsection 'Modal analysis', entry 'Shift': '" + s +
         "' is not a finite number; give a finite shift in (rad/s)^2 or 'auto'.");
-    lumped_mass   = prm.get("Mass matrix") == "spectral";
-    tolerance     = prm.get_double("Tolerance");
-    block_size    = prm.get_integer("Block size");
-    mode_stresses = prm.get_bool("Mode stresses");
-    n_blocks      = prm.get_integer("Number of blocks");
-    max_restarts  = prm.get_integer("Maximum restarts");
-    inner_solver  = prm.get("Inner solver");
-    method        = prm.get("Eigen-solver");
+    lumped_mass             = prm.get("Mass matrix") == "spectral";
+    tolerance               = prm.get_double("Tolerance");
+    block_size              = prm.get_integer("Block size");
+    mode_stresses           = prm.get_bool("Mode stresses");
+    n_blocks                = prm.get_integer("Number of blocks");
+    max_restarts            = prm.get_integer("Maximum restarts");
+    const std::string inner = prm.get("Inner solver");
+    inner_solver            = inner == "direct"      ? InnerSolver::direct :
+                              inner == "AMG-CG"      ? InnerSolver::amg_cg :
+                              inner == "matrix-free" ? InnerSolver::matrix_free :
+                                                       InnerSolver::automatic;
+    const std::string eigen = prm.get("Eigen-solver");
+    method = eigen == "Krylov-Schur" ? EigenSolver::krylov_schur :
+             eigen == "LOBPCG"       ? EigenSolver::lobpcg :
+                                       EigenSolver::automatic;
     prm.leave_subsection();
+  }
+
+  std::string
+  ModalParameters::name(const InnerSolver choice)
+  {
+    switch (choice)
+      {
+        case InnerSolver::direct:
+          return "direct";
+        case InnerSolver::amg_cg:
+          return "AMG-CG";
+        case InnerSolver::matrix_free:
+          return "matrix-free";
+        default:
+          return "auto";
+      }
+  }
+
+  std::string
+  ModalParameters::name(const EigenSolver choice)
+  {
+    switch (choice)
+      {
+        case EigenSolver::krylov_schur:
+          return "Krylov-Schur";
+        case EigenSolver::lobpcg:
+          return "LOBPCG";
+        default:
+          return "auto";
+      }
   }
 } // namespace meshtie

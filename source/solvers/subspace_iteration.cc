@@ -89,7 +89,9 @@ namespace meshtie
       if (!system.constraints.is_constrained(i))
         ++n_free;
     n_free = Utilities::MPI::sum(n_free, system.comm);
-    if (mass != nullptr && prm.inner_solver == "auto" && n_free <= 400)
+    if (mass != nullptr &&
+        prm.inner_solver == ModalParameters::InnerSolver::automatic &&
+        n_free <= 400)
       return solve_modes(system, mass, prm, amg_prm, rigid_motions, purpose);
 
     ModalResults res;
@@ -97,9 +99,10 @@ namespace meshtie
     res.shift  = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
     const bool matrix_free = mass == nullptr;
     const bool direct =
-      !matrix_free && (prm.inner_solver == "direct" ||
-                       (prm.inner_solver == "auto" &&
-                        system.dof_map.n_dofs() <= modal_direct_dof_limit));
+      !matrix_free &&
+      (prm.inner_solver == ModalParameters::InnerSolver::direct ||
+       (prm.inner_solver == ModalParameters::InnerSolver::automatic &&
+        system.dof_map.n_dofs() <= modal_direct_dof_limit));
     // the corrections are solved to 1e-2 of the residual: the Ritz values
     // bound the eigenvalues from above whatever the span, and their error is
     // the square of the span's (shipped CubeSat, matrix-free at p + 1: the

@@ -88,11 +88,23 @@ namespace meshtie
     unsigned int block_size   = 3;
     unsigned int n_blocks     = 0;
     unsigned int max_restarts = 100;
-    /** "auto", "direct", "AMG-CG" or "matrix-free": how (K - sigma M) y = M x
-     * is solved. */
-    std::string inner_solver = "auto";
-    /** "auto", "Krylov-Schur" or "LOBPCG". */
-    std::string method = "auto";
+    /** How (K - sigma M) y = M x is solved ('Inner solver'). */
+    enum class InnerSolver
+    {
+      automatic,
+      direct,
+      amg_cg,
+      matrix_free
+    };
+    InnerSolver inner_solver = InnerSolver::automatic;
+    /** 'Eigen-solver'. */
+    enum class EigenSolver
+    {
+      automatic,
+      krylov_schur,
+      lobpcg
+    };
+    EigenSolver method = EigenSolver::automatic;
     /** `Mode stresses`: per elastic mode and body the stress extremes of the
      * mass-normalized shape. */
     bool mode_stresses = false;
@@ -101,6 +113,11 @@ namespace meshtie
     declare_parameters(ParameterHandler &prm);
     void
     parse_parameters(ParameterHandler &prm);
+    /** The entries' spelling of a choice ("auto", "AMG-CG", "LOBPCG", ...). */
+    static std::string
+    name(InnerSolver choice);
+    static std::string
+    name(EigenSolver choice);
   };
 } // namespace meshtie
 
