@@ -39,6 +39,9 @@ namespace meshtie
 {
   using namespace dealii;
 
+  struct LineOrigin;
+  struct ParameterOverride;
+
   /** All parameters of a run. */
   struct Parameters
   {
@@ -129,6 +132,20 @@ namespace meshtie
     verification_frame() const;
 
   private:
+    /** 'Input deck': the CalculiX/Abaqus deck translated, its parameters put
+     * before @p parse_text (and their origin before @p origin). */
+    void
+    translate_deck(const std::string                    &filename,
+                   const std::vector<ParameterOverride> &overrides,
+                   std::string                          &parse_text,
+                   std::vector<LineOrigin>              &origin);
+    /** Every subsection's struct parsed from @p prm (the file's values). */
+    void
+    parse_sections(ParameterHandler               &prm,
+                   const std::vector<std::string> &material_names,
+                   const std::vector<std::string> &body_names,
+                   const std::vector<std::string> &file_bodies,
+                   const std::string              &filename);
     /** Probe points and references from the verification frame to the scene. */
     void
     map_verification_to_scene();
