@@ -21,7 +21,10 @@
 #include <meshtie/ties/tie_pairs.h>
 #include <meshtie/ties/tie_rule.h>
 
+#include <array>
 #include <functional>
+#include <limits>
+#include <map>
 
 namespace meshtie
 {
@@ -111,8 +114,69 @@ namespace meshtie
     MasterSurface                  surface;
 
   private:
+    // which pairs are tied, which side is slave (pair_selection.cc)
     void
     select_pairs();
+    void
+    compute_max_face_diameters();
+    /** The pairs to consider (listed or all, less the excluded ones), and
+     * whether each was listed. */
+    std::vector<std::pair<std::pair<unsigned int, unsigned int>, bool>>
+    candidate_pairs() const;
+    /** Bodies @p a and @p b (boxes @p box_a, @p box_b, grown by @p g): the
+     * denser side as slave unless its faces are wider than the joint. */
+    TiePairStatistics
+    orient_pair(unsigned int          a,
+                unsigned int          b,
+                bool                  requested,
+                double                g,
+                const BoundingBox<3> &box_a,
+                const BoundingBox<3> &box_b) const;
+    /** 'Slave side = first listed' with a slave too coarse: refused. */
+    void
+    check_coarser_slaves() const;
+
+    /** A slave body's boundary node on the tied surfaces. */
+    struct BoundaryNode
+    {
+      Point<3>                               position;
+      std::array<types::global_dof_index, 3> dofs;
+      /** The outward normals of its boundary faces. */
+      std::vector<Tensor<1, 3>> normals;
+    };
+    /** What the search of one slave node's master faces found. */
+    struct MasterSearch
+    {
+      /** Near a master face (a contact node); its projection failed there. */
+      bool         near = false, unconverged = false;
+      double       nearest   = std::numeric_limits<double>::max();
+      unsigned int best_pair = 0;
+    };
+    /** The master faces near each slave body, indexed. */
+    void
+    collect_master_faces();
+    /** The owned boundary nodes of slave body @p s, by their x DoF. */
+    std::map<types::global_dof_index, BoundaryNode>
+    slave_boundary_nodes(unsigned int s) const;
+    /** The closest master face @p bn faces within the tolerances of the pairs
+     * @p pair_ids: @p node tied to it, if any. */
+    MasterSearch
+    search_master(const BoundaryNode              &bn,
+                  const std::vector<unsigned int> &pair_ids,
+                  SlaveNode                       &node) const;
+    /** Slave node @p bn of body @p s searched, counted and (node-to-face)
+     * tied. */
+    void
+    tie_node(
+      unsigned int                                        s,
+      const BoundaryNode                                 &bn,
+      const std::vector<unsigned int>                    &pair_ids,
+      const NodeToFaceRule                               &rule,
+      const std::function<bool(types::global_dof_index)> &is_constrained);
+    /** The pair statistics over all ranks; a listed pair without ties
+     * refused. */
+    void
+    reduce_pair_statistics();
     /** Mortar equations of the tied DoFs of slave body @p s on the faces this
      * rank owns. */
     void
