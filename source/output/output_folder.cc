@@ -172,6 +172,202 @@ namespace meshtie
     }
   } // namespace
 
+  namespace
+  {
+    const std::string folder_fix =
+      " Set 'Directory' in subsection Output to a folder meshtie may create and write.";
+  } // namespace
+
+  std::string
+  OutputFolder::create_folder() const
+  {
+    if (directory.empty())
+      return "subsection Output: 'Directory' is empty." + folder_fix;
+    std::error_code ec;
+    if (fs::exists(directory, ec) && !fs::is_directory(directory, ec))
+      return "the output folder '" + directory +
+             "' exists but is not a folder." + folder_fix;
+    if (!fs::create_directories(directory, ec) && ec)
+      return "cannot create the output folder '" + directory +
+             "': " + ec.message() + "." + folder_fix;
+    return "";
+  }
+
+  std::string
+  OutputFolder::take_lock()
+  {
+    const std::string &fix = folder_fix;
+    std::string        problem;
+    // the lock: meshtie.lock held with flock() for the whole run.
+    // The kernel releases it when the process ends, however it ends
+    // (killed, or a dead rank 0 left as a zombie), so a lock file
+    // that no process holds is free whatever it says, and two runs
+    // started at the same instant cannot both take it. (Creating
+    // the file exclusively and then writing a PID into it left a
+    // window in which a second run read the empty file, took it for
+    // a dead run's and removed it: 2 of 52 simultaneous pairs both
+    // ran into one folder.)
+    const std::string lock = directory + "/meshtie.lock";
+    for (unsigned int attempt = 0; attempt < 5 && !locked && problem.empty();
+         ++attempt)
+      {
+        const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+        if (fd < 0)
+          {
+            problem = "cannot write into the output folder '" + directory +
+                      "': " + std::strerror(errno) + "." + fix;
+            break;
+          }
+        lock_test_pause("open");
+        if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+          {
+            const int err = errno;
+            if (err != EWOULDBLOCK)
+              {
+                ::close(fd);
+                problem = "cannot lock '" + lock + "' (" + std::strerror(err) +
+                          "): the output folder must be on a file system that "
+                          "supports file locks (flock)." +
+                          fix;
+                break;
+              }
+            long        pid = 0;
+            std::string holder, started;
+            {
+              std::ifstream in(lock);
+              in >> pid >> holder >> started;
+            }
+            ::close(fd);
+            problem = "another meshtie run holds the output folder '" +
+                      directory + "'" +
+                      (pid > 0 ? " (process " + std::to_string(pid) + " on " +
+                                   holder + ", started " + started + ")" :
+                                 std::string()) +
+                      ". Wait for it, or give this run another 'Directory' in "
+                      "subsection Output.";
+            break;
+          }
+        // the file may have been removed by the run that held it
+        // between this run's open and its lock: then it is no lock
+        struct stat held, named;
+        if (::fstat(fd, &held) != 0 || ::stat(lock.c_str(), &named) != 0 ||
+            held.st_ino != named.st_ino || held.st_dev != named.st_dev)
+          {
+            ::close(fd);
+            continue;
+          }
+        char host[256] = "";
+        gethostname(host, sizeof(host) - 1);
+        const std::string text =
+          std::to_string(getpid()) + " " + host + " " + now() + "\n";
+        const bool ok = ::ftruncate(fd, 0) == 0 &&
+                        ::pwrite(fd, text.data(), text.size(), 0) ==
+                          static_cast<ssize_t>(text.size());
+        if (!ok)
+          {
+            ::close(fd);
+            problem = "cannot write '" + lock + "' (disk full?)." + fix;
+            break;
+          }
+        lock_fd = fd;
+        locked  = true;
+        lock_test_pause("locked");
+      }
+    if (!locked && problem.empty())
+      problem = "cannot take the lock '" + lock +
+                "' of the output folder (it was "
+                "replaced 5 times while this run took it)." +
+                fix;
+    return problem;
+  }
+
+  std::string
+  OutputFolder::check_input_outside(
+    const std::vector<std::string> &previous) const
+  {
+    // the input itself in the folder under a name this run writes, or one
+    // the previous run wrote, would be overwritten or removed
+    std::error_code   ec;
+    const fs::path    in   = fs::weakly_canonical(input_file, ec);
+    const fs::path    dir  = fs::weakly_canonical(directory, ec);
+    const std::string name = in.filename().string();
+    if (!ec && in.parent_path() == dir &&
+        (written_by_meshtie(name) || name == "log.txt" ||
+         name == manifest_name || name == "meshtie.lock" ||
+         std::find(previous.begin(), previous.end(), name) != previous.end()))
+      return "the input file '" + input_file + "' lies in the output folder '" +
+             directory +
+             "' under the name of a file meshtie writes or removes "
+             "there ('" +
+             name +
+             "'): the run would destroy its own input. Copy the "
+             "input to another name or folder (for example '" +
+             (dir / ("deck-" + name)).string() +
+             "'), or set another 'Directory' "
+             "in subsection Output.";
+    return "";
+  }
+
+  void
+  OutputFolder::remove_previous_run(const std::vector<std::string> &previous,
+                                    const bool has_manifest)
+  {
+    std::error_code ec;
+    // exactly the files the previous run wrote; its summary stays
+    // until this run's is complete (renamed over it)
+    unsigned int n = 0, kept = 0;
+    for (const auto &name : previous)
+      {
+        const fs::path f = fs::path(directory) / name;
+        if (name == "summary.json")
+          {
+            kept += fs::exists(f, ec) ? 1 : 0;
+            continue;
+          }
+        if (fs::is_regular_file(f, ec) && fs::remove(f, ec))
+          ++n;
+      }
+    if (n > 0 || kept > 0)
+      note =
+        "Output folder " + directory + ": removed the " + std::to_string(n) +
+        " files of the previous run (" + manifest_name + ")" +
+        (kept > 0 ? ", its summary.json stays until this run's is complete" :
+                    "");
+    else if (!has_manifest)
+      {
+        // a folder of a meshtie before the manifest, or a user's:
+        // nothing is removed on a guess
+        unsigned int looks = 0;
+        for (const auto &entry : fs::directory_iterator(directory))
+          if (entry.is_regular_file() &&
+              written_by_meshtie(entry.path().filename().string()))
+            ++looks;
+        if (looks > 0)
+          note =
+            "Output folder " + directory + ": " + std::to_string(looks) +
+            " files look like an earlier run's but no " + manifest_name +
+            " says so; they are left in place (files of this run's names are "
+            "overwritten; remove the others by hand if they are stale)";
+      }
+  }
+
+  std::string
+  OutputFolder::start_manifest(const std::string &manifest)
+  {
+    // this run's manifest: summary.json first (if this run is
+    // killed, the next removes the summary it left)
+    std::ofstream out(manifest);
+    out << "# meshtie " << MESHTIE_VERSION
+        << ": the files written by the run of '" << input_file << "' started "
+        << now() << ". The next run into this folder removes exactly these.\n"
+        << "summary.json\n";
+    out.close();
+    recorded.insert("summary.json");
+    if (!out)
+      return "cannot write '" + manifest + "' (disk full?).";
+    return "";
+  }
+
   OutputFolder::OutputFolder(const std::string &directory_,
                              const std::string &input_file_,
                              const MPI_Comm     comm_)
@@ -183,197 +379,21 @@ namespace meshtie
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       try
         {
-          const std::string fix =
-            " Set 'Directory' in subsection Output to a folder meshtie may create and write.";
-          if (directory.empty())
-            problem = "subsection Output: 'Directory' is empty." + fix;
-          else
-            {
-              std::error_code ec;
-              if (fs::exists(directory, ec) && !fs::is_directory(directory, ec))
-                problem = "the output folder '" + directory +
-                          "' exists but is not a folder." + fix;
-              else if (!fs::create_directories(directory, ec) && ec)
-                problem = "cannot create the output folder '" + directory +
-                          "': " + ec.message() + "." + fix;
-            }
+          problem = create_folder();
           if (problem.empty())
-            {
-              // the lock: meshtie.lock held with flock() for the whole run.
-              // The kernel releases it when the process ends, however it ends
-              // (killed, or a dead rank 0 left as a zombie), so a lock file
-              // that no process holds is free whatever it says, and two runs
-              // started at the same instant cannot both take it. (Creating
-              // the file exclusively and then writing a PID into it left a
-              // window in which a second run read the empty file, took it for
-              // a dead run's and removed it: 2 of 52 simultaneous pairs both
-              // ran into one folder.)
-              const std::string lock = directory + "/meshtie.lock";
-              for (unsigned int attempt = 0;
-                   attempt < 5 && !locked && problem.empty();
-                   ++attempt)
-                {
-                  const int fd =
-                    ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-                  if (fd < 0)
-                    {
-                      problem = "cannot write into the output folder '" +
-                                directory + "': " + std::strerror(errno) + "." +
-                                fix;
-                      break;
-                    }
-                  lock_test_pause("open");
-                  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-                    {
-                      const int err = errno;
-                      if (err != EWOULDBLOCK)
-                        {
-                          ::close(fd);
-                          problem =
-                            "cannot lock '" + lock + "' (" +
-                            std::strerror(err) +
-                            "): the output folder must be on a file system that "
-                            "supports file locks (flock)." +
-                            fix;
-                          break;
-                        }
-                      long        pid = 0;
-                      std::string holder, started;
-                      {
-                        std::ifstream in(lock);
-                        in >> pid >> holder >> started;
-                      }
-                      ::close(fd);
-                      problem =
-                        "another meshtie run holds the output folder '" +
-                        directory + "'" +
-                        (pid > 0 ? " (process " + std::to_string(pid) + " on " +
-                                     holder + ", started " + started + ")" :
-                                   std::string()) +
-                        ". Wait for it, or give this run another 'Directory' in "
-                        "subsection Output.";
-                      break;
-                    }
-                  // the file may have been removed by the run that held it
-                  // between this run's open and its lock: then it is no lock
-                  struct stat held, named;
-                  if (::fstat(fd, &held) != 0 ||
-                      ::stat(lock.c_str(), &named) != 0 ||
-                      held.st_ino != named.st_ino ||
-                      held.st_dev != named.st_dev)
-                    {
-                      ::close(fd);
-                      continue;
-                    }
-                  char host[256] = "";
-                  gethostname(host, sizeof(host) - 1);
-                  const std::string text =
-                    std::to_string(getpid()) + " " + host + " " + now() + "\n";
-                  const bool ok = ::ftruncate(fd, 0) == 0 &&
-                                  ::pwrite(fd, text.data(), text.size(), 0) ==
-                                    static_cast<ssize_t>(text.size());
-                  if (!ok)
-                    {
-                      ::close(fd);
-                      problem =
-                        "cannot write '" + lock + "' (disk full?)." + fix;
-                      break;
-                    }
-                  lock_fd = fd;
-                  locked  = true;
-                  lock_test_pause("locked");
-                }
-              if (!locked && problem.empty())
-                problem = "cannot take the lock '" + lock +
-                          "' of the output folder (it was "
-                          "replaced 5 times while this run took it)." +
-                          fix;
-            }
+            problem = take_lock();
           std::error_code ec;
           const fs::path  manifest = fs::path(directory) / manifest_name;
           const bool has_manifest = problem.empty() && fs::exists(manifest, ec);
           const std::vector<std::string> previous =
             has_manifest ? read_manifest(manifest.string()) :
                            std::vector<std::string>();
-          // the input itself in the folder under a name this run writes, or
-          // one the previous run wrote, would be overwritten or removed
+          if (problem.empty())
+            problem = check_input_outside(previous);
           if (problem.empty())
             {
-              const fs::path    in   = fs::weakly_canonical(input_file, ec);
-              const fs::path    dir  = fs::weakly_canonical(directory, ec);
-              const std::string name = in.filename().string();
-              if (!ec && in.parent_path() == dir &&
-                  (written_by_meshtie(name) || name == "log.txt" ||
-                   name == manifest_name || name == "meshtie.lock" ||
-                   std::find(previous.begin(), previous.end(), name) !=
-                     previous.end()))
-                problem =
-                  "the input file '" + input_file +
-                  "' lies in the output folder '" + directory +
-                  "' under the name of a file meshtie writes or removes "
-                  "there ('" +
-                  name +
-                  "'): the run would destroy its own input. Copy the "
-                  "input to another name or folder (for example '" +
-                  (dir / ("deck-" + name)).string() +
-                  "'), or set another 'Directory' "
-                  "in subsection Output.";
-            }
-          if (problem.empty())
-            {
-              // exactly the files the previous run wrote; its summary stays
-              // until this run's is complete (renamed over it)
-              unsigned int n = 0, kept = 0;
-              for (const auto &name : previous)
-                {
-                  const fs::path f = fs::path(directory) / name;
-                  if (name == "summary.json")
-                    {
-                      kept += fs::exists(f, ec) ? 1 : 0;
-                      continue;
-                    }
-                  if (fs::is_regular_file(f, ec) && fs::remove(f, ec))
-                    ++n;
-                }
-              if (n > 0 || kept > 0)
-                note =
-                  "Output folder " + directory + ": removed the " +
-                  std::to_string(n) + " files of the previous run (" +
-                  manifest_name + ")" +
-                  (kept > 0 ?
-                     ", its summary.json stays until this run's is complete" :
-                     "");
-              else if (!has_manifest)
-                {
-                  // a folder of a meshtie before the manifest, or a user's:
-                  // nothing is removed on a guess
-                  unsigned int looks = 0;
-                  for (const auto &entry : fs::directory_iterator(directory))
-                    if (entry.is_regular_file() &&
-                        written_by_meshtie(entry.path().filename().string()))
-                      ++looks;
-                  if (looks > 0)
-                    note =
-                      "Output folder " + directory + ": " +
-                      std::to_string(looks) +
-                      " files look like an earlier run's but no " +
-                      manifest_name +
-                      " says so; they are left in place (files of this run's names are "
-                      "overwritten; remove the others by hand if they are stale)";
-                }
-              // this run's manifest: summary.json first (if this run is
-              // killed, the next removes the summary it left)
-              std::ofstream out(manifest);
-              out << "# meshtie " << MESHTIE_VERSION
-                  << ": the files written by the run of '" << input_file
-                  << "' started " << now()
-                  << ". The next run into this folder removes exactly these.\n"
-                  << "summary.json\n";
-              out.close();
-              if (!out)
-                problem =
-                  "cannot write '" + manifest.string() + "' (disk full?).";
-              recorded.insert("summary.json");
+              remove_previous_run(previous, has_manifest);
+              problem = start_manifest(manifest.string());
             }
           if (!problem.empty() && locked)
             release_lock();

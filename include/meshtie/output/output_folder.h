@@ -85,6 +85,26 @@ namespace meshtie
     /** Remove meshtie.lock and let it go (rank 0). */
     void
     release_lock();
+    // the constructor's steps on rank 0, each returning the problem that
+    // stops the run (empty: none)
+    /** The folder created, or why it cannot be. */
+    std::string
+    create_folder() const;
+    /** meshtie.lock taken with flock() and filled with PID, host and start. */
+    std::string
+    take_lock();
+    /** The input is not in the folder under a name meshtie writes or removes
+     * (@p previous: the names the previous run's manifest lists). */
+    std::string
+    check_input_outside(const std::vector<std::string> &previous) const;
+    /** Exactly the previous run's files removed (its summary.json kept until
+     * this run's is complete); the note says what was done. */
+    void
+    remove_previous_run(const std::vector<std::string> &previous,
+                        bool                            has_manifest);
+    /** This run's manifest @p manifest, summary.json first. */
+    std::string
+    start_manifest(const std::string &manifest);
     /** The names recorded so far (rank 0). */
     mutable std::set<std::string> recorded;
   };
