@@ -244,6 +244,65 @@ namespace meshtie
         }
       return ret;
     }
+    /** The pencil of the Krylov-Schur or LOBPCG solve (matrix-free without
+     * @p mass; else assembled, its inner solve direct or AMG-CG); the
+     * p-multigrid's smoother named in @p res. */
+    std::unique_ptr<Pencil>
+    make_pencil(const ElasticSystem                  &system,
+                const TrilinosWrappers::SparseMatrix *mass,
+                const ModalParameters                &prm,
+                const SolverParameters               &amg_prm,
+                const bool                            direct,
+                const double                          inner_tolerance,
+                ModalResults                         &res)
+    {
+      const bool              matrix_free = mass == nullptr;
+      std::unique_ptr<Pencil> pencil;
+      if (matrix_free)
+        {
+          auto mf = std::make_unique<MatrixFreePencil>(
+            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+          res.coarse_dofs = mf->coarse_dofs();
+          // name the smoother the p-multigrid chose
+          const auto at = res.inner_solver.find("p-multigrid");
+          if (at != std::string::npos)
+            res.inner_solver.insert(at + std::string("p-multigrid").size(),
+                                    " (" + mf->smoother_description() + ")");
+          pencil = std::move(mf);
+        }
+      else
+        pencil =
+          std::make_unique<AssembledPencil>(system,
+                                            *mass,
+                                            res.shift,
+                                            direct ?
+                                              AssembledPencil::Inner::direct :
+                                              AssembledPencil::Inner::amg_cg,
+                                            amg_prm,
+                                            inner_tolerance,
+                                            res.inner_solver);
+      return pencil;
+    }
+
+    /** Why the eigen-solve stopped short, and what to change. */
+    std::string
+    not_converged(const ModalResults    &res,
+                  const ModalParameters &prm,
+                  const bool             lobpcg,
+                  const int              found,
+                  const unsigned int     nev)
+    {
+      std::ostringstream o;
+      o << "the eigen-solver (" << res.method << ") did not converge: " << found
+        << " of " << nev << " modes after " << res.restarts
+        << " iterations (tolerance " << prm.tolerance
+        << "). Raise 'Maximum restarts'"
+        << (lobpcg ? " (LOBPCG: 10 iterations each)" : " or 'Number of blocks'")
+        << " in subsection 'Modal analysis'"
+        << (lobpcg ? ", or set 'Eigen-solver = Krylov-Schur'." :
+                     ", or move 'Shift' closer to the wanted frequencies.");
+      return o.str();
+    }
   } // namespace
 
   ModalResults
@@ -309,32 +368,10 @@ namespace meshtie
     res.method = lobpcg ? "LOBPCG" : "Krylov-Schur";
     res.inner_solver =
       inner_solver_description(lobpcg, direct, matrix_free, automatic);
-    const double            inner_tolerance = 1e-3 * prm.tolerance;
-    Timer                   timer(system.comm, true);
-    std::unique_ptr<Pencil> pencil;
-    if (matrix_free)
-      {
-        auto mf = std::make_unique<MatrixFreePencil>(
-          system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
-        res.coarse_dofs = mf->coarse_dofs();
-        // name the smoother the p-multigrid chose
-        const auto at = res.inner_solver.find("p-multigrid");
-        if (at != std::string::npos)
-          res.inner_solver.insert(at + std::string("p-multigrid").size(),
-                                  " (" + mf->smoother_description() + ")");
-        pencil = std::move(mf);
-      }
-    else
-      pencil =
-        std::make_unique<AssembledPencil>(system,
-                                          *mass,
-                                          res.shift,
-                                          direct ?
-                                            AssembledPencil::Inner::direct :
-                                            AssembledPencil::Inner::amg_cg,
-                                          amg_prm,
-                                          inner_tolerance,
-                                          res.inner_solver);
+    const double                  inner_tolerance = 1e-3 * prm.tolerance;
+    Timer                         timer(system.comm, true);
+    const std::unique_ptr<Pencil> pencil =
+      make_pencil(system, mass, prm, amg_prm, direct, inner_tolerance, res);
     res.lambda_max = pencil->lambda_max();
     const Epetra_Map map =
       system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
@@ -393,19 +430,8 @@ namespace meshtie
     res.inner_iterations      = pencil->inner_iterations;
     const auto &solution      = problem->getSolution();
     if (ret != Anasazi::Converged || solution.numVecs < static_cast<int>(nev))
-      {
-        std::ostringstream o;
-        o << "the eigen-solver (" << res.method
-          << ") did not converge: " << solution.numVecs << " of " << nev
-          << " modes after " << res.restarts << " iterations (tolerance "
-          << prm.tolerance << "). Raise 'Maximum restarts'"
-          << (lobpcg ? " (LOBPCG: 10 iterations each)" :
-                       " or 'Number of blocks'")
-          << " in subsection 'Modal analysis'"
-          << (lobpcg ? ", or set 'Eigen-solver = Krylov-Schur'." :
-                       ", or move 'Shift' closer to the wanted frequencies.");
-        throw ComputationError(o.str());
-      }
+      throw ComputationError(
+        not_converged(res, prm, lobpcg, solution.numVecs, nev));
     res.eigen_time = timer.wall_time();
 
     std::vector<Vec> vectors;

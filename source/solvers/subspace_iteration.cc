@@ -74,6 +74,105 @@ namespace meshtie
 
   } // namespace
 
+  namespace
+  {
+    using namespace modal;
+
+    /**
+     * The pencil of the subspace iteration, its inner solver named in
+     * @p res: matrix-free, direct or AMG-CG as the modal analysis' own
+     * solve, the corrections solved to 1e-2 of the residual (the Ritz values
+     * bound the eigenvalues from above whatever the span, and their error is
+     * the square of the span's: shipped CubeSat, matrix-free at p + 1, the
+     * estimates agree to 4 digits with 1e-2, 1e-3 and 1e-5; 1430, 2532 and
+     * 4363 CG iterations).
+     */
+    std::unique_ptr<Pencil>
+    subspace_pencil(const ElasticSystem                  &system,
+                    const TrilinosWrappers::SparseMatrix *mass,
+                    const ModalParameters                &prm,
+                    const SolverParameters               &amg_prm,
+                    const std::string                    &purpose,
+                    ModalResults                         &res)
+    {
+      const bool matrix_free = mass == nullptr;
+      const bool direct =
+        !matrix_free &&
+        (prm.inner_solver == ModalParameters::InnerSolver::direct ||
+         (prm.inner_solver == ModalParameters::InnerSolver::automatic &&
+          system.dof_map.n_dofs() <= modal_direct_dof_limit));
+      const double            inner_tolerance = 1e-2;
+      std::unique_ptr<Pencil> pencil;
+      if (matrix_free)
+        {
+          auto mf = std::make_unique<MatrixFreePencil>(
+            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+          res.coarse_dofs  = mf->coarse_dofs();
+          res.inner_solver = "matrix-free (CG with p-multigrid (" +
+                             mf->smoother_description() +
+                             ") on the matrix-free K - sigma M)";
+          pencil = std::move(mf);
+        }
+      else
+        {
+          res.inner_solver =
+            direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
+                     "AMG-CG (ML with the rigid-body modes on K - sigma M)";
+          pencil =
+            std::make_unique<AssembledPencil>(system,
+                                              *mass,
+                                              res.shift,
+                                              direct ?
+                                                AssembledPencil::Inner::direct :
+                                                AssembledPencil::Inner::amg_cg,
+                                              amg_prm,
+                                              inner_tolerance,
+                                              res.inner_solver);
+        }
+      // an inner solve to 1e-2 that needs hundreds of iterations means a
+      // preconditioner that does not suit the cells (a box cut into 7800
+      // slices of aspect 7800, p = 1 -> 2, 421k DoFs: 277 iterations and still
+      // going, more than 15 minutes for an estimate): no estimate rather than
+      // hours (a fuzz mutant that ran past its 900 s)
+      // (the estimate's solve only, whose failure is a warning: purpose named)
+      if (!purpose.empty())
+        {
+          pencil->max_inner_iterations = 300;
+          pencil->slow_solve_message =
+            "the inner solves of " + purpose +
+            " converge too slowly: more than 300 CG "
+            "iterations for a relative residual of 1e-2, where 5-40 are usual; the "
+            "preconditioner does not suit these cells (very stretched or thin cells: check "
+            "'Subdivisions' and the mesh)";
+        }
+      return pencil;
+    }
+
+    /**
+     * Settled: no asked value (the first @p asked of @p ritz) moved by more
+     * than 1 % of its descent from @p initial since @p previous (or by the
+     * eigen-solver's tolerance squared, relative); every asked value there.
+     */
+    bool
+    subspace_settled(const std::vector<std::pair<double, Vec>> &ritz,
+                     const std::vector<double>                 &initial,
+                     const std::vector<double>                 &previous,
+                     const unsigned int                         asked,
+                     const double                               tolerance)
+    {
+      bool settled = ritz.size() >= asked;
+      for (unsigned int j = 0; j < asked && j < ritz.size(); ++j)
+        {
+          const double change  = std::abs(previous[j] - ritz[j].first);
+          const double descent = std::abs(initial[j] - ritz[j].first);
+          if (change > std::max(1e-2 * descent,
+                                1e-3 * tolerance * std::abs(ritz[j].first)))
+            settled = false;
+        }
+      return settled;
+    }
+  } // namespace
+
   ModalResults
   improve_modes(const ElasticSystem                  &system,
                 const TrilinosWrappers::SparseMatrix *mass,
@@ -97,62 +196,9 @@ namespace meshtie
     ModalResults res;
     res.method = "subspace iteration";
     res.shift  = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
-    const bool matrix_free = mass == nullptr;
-    const bool direct =
-      !matrix_free &&
-      (prm.inner_solver == ModalParameters::InnerSolver::direct ||
-       (prm.inner_solver == ModalParameters::InnerSolver::automatic &&
-        system.dof_map.n_dofs() <= modal_direct_dof_limit));
-    // the corrections are solved to 1e-2 of the residual: the Ritz values
-    // bound the eigenvalues from above whatever the span, and their error is
-    // the square of the span's (shipped CubeSat, matrix-free at p + 1: the
-    // estimates agree to 4 digits with 1e-2, 1e-3 and 1e-5; 1430, 2532 and
-    // 4363 CG iterations)
-    const double            inner_tolerance = 1e-2;
-    Timer                   timer(system.comm, true);
-    std::unique_ptr<Pencil> pencil;
-    if (matrix_free)
-      {
-        auto mf = std::make_unique<MatrixFreePencil>(
-          system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
-        res.coarse_dofs  = mf->coarse_dofs();
-        res.inner_solver = "matrix-free (CG with p-multigrid (" +
-                           mf->smoother_description() +
-                           ") on the matrix-free K - sigma M)";
-        pencil = std::move(mf);
-      }
-    else
-      {
-        res.inner_solver =
-          direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
-                   "AMG-CG (ML with the rigid-body modes on K - sigma M)";
-        pencil =
-          std::make_unique<AssembledPencil>(system,
-                                            *mass,
-                                            res.shift,
-                                            direct ?
-                                              AssembledPencil::Inner::direct :
-                                              AssembledPencil::Inner::amg_cg,
-                                            amg_prm,
-                                            inner_tolerance,
-                                            res.inner_solver);
-      }
-    // an inner solve to 1e-2 that needs hundreds of iterations means a
-    // preconditioner that does not suit the cells (a box cut into 7800
-    // slices of aspect 7800, p = 1 -> 2, 421k DoFs: 277 iterations and still
-    // going, more than 15 minutes for an estimate): no estimate rather than
-    // hours (a fuzz mutant that ran past its 900 s)
-    // (the estimate's solve only, whose failure is a warning: purpose named)
-    if (!purpose.empty())
-      {
-        pencil->max_inner_iterations = 300;
-        pencil->slow_solve_message =
-          "the inner solves of " + purpose +
-          " converge too slowly: more than 300 CG "
-          "iterations for a relative residual of 1e-2, where 5-40 are usual; the "
-          "preconditioner does not suit these cells (very stretched or thin cells: check "
-          "'Subdivisions' and the mesh)";
-      }
+    Timer                         timer(system.comm, true);
+    const std::unique_ptr<Pencil> pencil =
+      subspace_pencil(system, mass, prm, amg_prm, purpose, res);
     res.lambda_max         = pencil->lambda_max();
     res.factorization_time = timer.wall_time();
     timer.restart();
@@ -221,18 +267,8 @@ namespace meshtie
         ritz         = rayleigh_ritz(*pencil, block);
         res.restarts = step;
         res.operator_applications += n;
-        // settled: no asked value moved by more than 1 % of its descent
-        // (or by the eigen-solver's tolerance squared, relative)
-        bool settled = ritz.size() >= asked;
-        for (unsigned int j = 0; j < asked && j < ritz.size(); ++j)
-          {
-            const double change  = std::abs(previous[j] - ritz[j].first);
-            const double descent = std::abs(initial[j] - ritz[j].first);
-            if (change >
-                std::max(1e-2 * descent,
-                         1e-3 * prm.tolerance * std::abs(ritz[j].first)))
-              settled = false;
-          }
+        const bool settled =
+          subspace_settled(ritz, initial, previous, asked, prm.tolerance);
         previous.clear();
         for (const auto &r : ritz)
           previous.push_back(r.first);
