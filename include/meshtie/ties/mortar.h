@@ -189,7 +189,20 @@ namespace meshtie
     face_nodes(const unsigned int degree, const unsigned int face_no) const;
 
   private:
-    struct PointPool;
+    /** The quadrature points of one face, in storage reused over faces. */
+    struct PointPool
+    {
+      std::vector<MortarPoint> &pool;
+      unsigned int              size = 0;
+
+      MortarPoint &
+      add()
+      {
+        if (size == pool.size())
+          pool.emplace_back();
+        return pool[size++];
+      }
+    };
 
     const FE_Q<3> &
     fe(const unsigned int degree) const;
