@@ -217,6 +217,79 @@ namespace meshtie
     return traction;
   }
 
+  namespace
+  {
+    /**
+     * The estimated error (squared) and the volume of the cells at the joint
+     * of pair @p i on this rank: the slave cells of its tied nodes and the
+     * master cells of the DoFs its lines name (@p pair_of_row: the pair of
+     * each tied DoF; @p ghosts: the DoFs the marks are read at).
+     */
+    std::pair<double, double>
+    joint_error_and_volume(
+      const ElasticSystem                                   &system,
+      const Ties                                            &ties,
+      const std::vector<Vector<float>>                      &ind,
+      const unsigned int                                     i,
+      const std::map<types::global_dof_index, unsigned int> &pair_of_row,
+      const IndexSet                                        &ghosts)
+    {
+      const MPI_Comm                             comm   = system.comm;
+      const auto                                &bodies = system.bodies;
+      const auto                                &tp     = ties.pairs[i];
+      LinearAlgebra::distributed::Vector<double> mark(
+        system.dof_map.locally_owned, ghosts, comm);
+      for (const auto &l : ties.lines)
+        {
+          const auto it = pair_of_row.find(l.row);
+          if (it == pair_of_row.end() || it->second != i)
+            continue;
+          mark(l.row) += 1;
+          for (const auto &e : l.entries)
+            if (ghosts.is_element(e.first))
+              mark(e.first) += 1;
+        }
+      mark.compress(VectorOperation::add);
+      mark.update_ghost_values();
+      double e2 = 0, v = 0;
+      for (const unsigned int b : {tp.slave, tp.master})
+        {
+          const Body                          &body = *bodies[b];
+          std::vector<types::global_dof_index> indices(
+            body.fe.n_dofs_per_cell());
+          for (const auto &cell : body.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(indices);
+                bool at_joint = false;
+                for (const auto k : indices)
+                  {
+                    const auto g = system.dof_map.to_global(b, k);
+                    at_joint =
+                      at_joint || (ghosts.is_element(g) && mark(g) > 0);
+                    if (at_joint)
+                      break;
+                  }
+                if (!at_joint)
+                  continue;
+                const double e = ind[b][cell->active_cell_index()];
+                e2 += e * e;
+                v += cell->measure();
+              }
+        }
+      return {e2, v};
+    }
+
+    /** 100 x: whole numbers from 10 %, two digits below. */
+    std::string
+    percent_text(const double x)
+    {
+      return 100 * x >= 9.5 ?
+               std::to_string(static_cast<long>(std::lround(100 * x))) :
+               num(100 * x, 2);
+    }
+  } // namespace
+
   void
   Simulator::tie_verdicts(Cycle &cy, const InterfaceTraction &traction)
   {
@@ -254,48 +327,9 @@ namespace meshtie
         const auto &tp = ties.pairs[i];
         if (i >= traction.pairs.size() || traction.pairs[i].n_nodes == 0)
           continue;
-        // the joint's cells: the slave cells of its tied nodes and the
-        // master cells of the DoFs its lines name
-        LinearAlgebra::distributed::Vector<double> mark(
-          system.dof_map.locally_owned, ghosts, comm);
-        for (const auto &l : ties.lines)
-          {
-            const auto it = pair_of_row.find(l.row);
-            if (it == pair_of_row.end() || it->second != i)
-              continue;
-            mark(l.row) += 1;
-            for (const auto &e : l.entries)
-              if (ghosts.is_element(e.first))
-                mark(e.first) += 1;
-          }
-        mark.compress(VectorOperation::add);
-        mark.update_ghost_values();
-        double e2 = 0, v = 0;
-        for (const unsigned int b : {tp.slave, tp.master})
-          {
-            const Body                          &body = *bodies[b];
-            std::vector<types::global_dof_index> indices(
-              body.fe.n_dofs_per_cell());
-            for (const auto &cell : body.dof_handler.active_cell_iterators())
-              if (cell->is_locally_owned())
-                {
-                  cell->get_dof_indices(indices);
-                  bool at_joint = false;
-                  for (const auto k : indices)
-                    {
-                      const auto g = system.dof_map.to_global(b, k);
-                      at_joint =
-                        at_joint || (ghosts.is_element(g) && mark(g) > 0);
-                      if (at_joint)
-                        break;
-                    }
-                  if (!at_joint)
-                    continue;
-                  const double e = ind[b][cell->active_cell_index()];
-                  e2 += e * e;
-                  v += cell->measure();
-                }
-          }
+        const auto [e2_mine, v_mine] =
+          joint_error_and_volume(system, ties, ind, i, pair_of_row, ghosts);
+        double e2 = e2_mine, v = v_mine;
         e2                      = Utilities::MPI::sum(e2, comm);
         v                       = Utilities::MPI::sum(v, comm);
         const double      share = e2 / e2_total, volume = v / v_total;
@@ -303,12 +337,6 @@ namespace meshtie
         const std::string name    = bodies[tp.slave]->parameters.name + ":" +
                                  bodies[tp.master]->parameters.name;
         const auto &p = traction.pairs[i];
-        // per cent: whole numbers from 10 %, two digits below
-        const auto percent = [](const double x) {
-          return 100 * x >= 9.5 ?
-                   std::to_string(static_cast<long>(std::lround(100 * x))) :
-                   num(100 * x, 2);
-        };
         // (the joint's cells of a coarse scene are much of its volume: the
         // density cannot exceed 1 / volume share, so a majority share
         // counts too)
@@ -323,10 +351,10 @@ namespace meshtie
                "accuracy";
         else
           {
-            pcout << "the cells at the joint hold " << percent(share)
+            pcout << "the cells at the joint hold " << percent_text(share)
                   << " % of the estimated error (squared) in "
-                  << percent(volume) << " % of the volume (" << num(density, 2)
-                  << " x the average density): ";
+                  << percent_text(volume) << " % of the volume ("
+                  << num(density, 2) << " x the average density): ";
             if (concentrated)
               pcout
                 << "the error concentrates at the joint; refine its cells ('Local "

@@ -29,10 +29,6 @@ namespace meshtie
                                  TrilinosWrappers::MPI::Vector &solution,
                                  SolveStatistics               &stats)
   {
-    const ElasticSystem &system = *cy.system;
-    Json                &c      = cy.json;
-    Json                &phases = cy.phases;
-    Timer               &timer  = cy.timer;
     if (!parameters.test_mode)
       pcout << "Solving the static system ("
             << (parameters.solver.type == SolverParameters::Type::direct ?
@@ -40,7 +36,21 @@ namespace meshtie
                 cy.system->matrix_free ? "matrix-free CG" :
                                          "AMG-CG")
             << ") ..." << std::endl;
-    const bool automatic = automatic_algebraic_error(cy);
+    solve_static_once(cy, solution, stats);
+    // (with the automatic tolerance this includes the solves of the
+    // estimate's enriched scene: its line in the log gives their time)
+    end_phase(cy.phases, "Solve static", cy.timer);
+    report_static_solve(cy, stats);
+    cy.json["solver"] = static_solve_json(cy, stats);
+  }
+
+  void
+  Simulator::solve_static_once(Cycle                         &cy,
+                               TrilinosWrappers::MPI::Vector &solution,
+                               SolveStatistics               &stats)
+  {
+    const ElasticSystem &system    = *cy.system;
+    const bool           automatic = automatic_algebraic_error(cy);
     {
       TimerOutput::Scope scope(timer_output, "Solve static");
       if (automatic)
@@ -75,9 +85,11 @@ namespace meshtie
         }
       cy.iterative_solve = stats.iterative;
     }
-    // (with the automatic tolerance this includes the solves of the
-    // estimate's enriched scene: its line in the log gives their time)
-    end_phase(phases, "Solve static", timer);
+  }
+
+  void
+  Simulator::report_static_solve(Cycle &cy, const SolveStatistics &stats)
+  {
     // (with the automatic tolerance, CG stopped on its energy target)
     const std::string held =
       cy.energy_stopped ?
@@ -153,44 +165,47 @@ namespace meshtie
           "iterations' = " +
           std::to_string(bound) + ".");
     }
-    {
-      Json js;
-      js["method"]            = stats.method;
-      js["iterations"]        = stats.iterations;
-      js["relative_residual"] = stats.relative_residual;
-      js["refinement_steps"]  = stats.refinement_steps;
-      if (stats.algebraic_error >= 0)
-        js["algebraic_error_energy"] = stats.algebraic_error;
-      if (parameters.solver.automatic_tolerance)
-        {
-          js["tolerance"] = "automatic";
-          if (cy.energy_stopped)
-            {
-              js["energy_target"]        = cy.solve_accuracy;
-              js["energy_target_reason"] = cy.algebraic_target_reason;
-            }
-        }
-      else
-        js["tolerance"] = parameters.solver.tolerance;
-      js["setup_time_s"] = stats.setup_time;
-      if (stats.low_order_refined_time > 0)
-        js["low_order_refined_assembly_s"] = stats.low_order_refined_time;
-      js["solve_time_s"] = stats.solve_time;
-      js["spmv_time_s"]  = stats.spmv_time;
-      if (stats.iterations > 0 && stats.spmv_time > 0)
-        js["cg_iteration_in_spmv"] =
-          stats.solve_time / stats.iterations / stats.spmv_time;
-      if (stats.aggregation_threshold > 0)
-        js["aggregation_threshold"] = stats.aggregation_threshold;
-      if (stats.coarse_dofs > 0)
-        {
-          js["multigrid_coarse_dofs"] =
-            static_cast<unsigned long long>(stats.coarse_dofs);
-          js["multigrid_smoother_degree"]      = stats.smoother_degree;
-          js["multigrid_max_eigenvalue_DinvA"] = stats.max_eigenvalue;
-        }
-      c["solver"] = js;
-    }
+  }
+
+  Json
+  Simulator::static_solve_json(const Cycle &cy, const SolveStatistics &stats)
+  {
+    Json js;
+    js["method"]            = stats.method;
+    js["iterations"]        = stats.iterations;
+    js["relative_residual"] = stats.relative_residual;
+    js["refinement_steps"]  = stats.refinement_steps;
+    if (stats.algebraic_error >= 0)
+      js["algebraic_error_energy"] = stats.algebraic_error;
+    if (parameters.solver.automatic_tolerance)
+      {
+        js["tolerance"] = "automatic";
+        if (cy.energy_stopped)
+          {
+            js["energy_target"]        = cy.solve_accuracy;
+            js["energy_target_reason"] = cy.algebraic_target_reason;
+          }
+      }
+    else
+      js["tolerance"] = parameters.solver.tolerance;
+    js["setup_time_s"] = stats.setup_time;
+    if (stats.low_order_refined_time > 0)
+      js["low_order_refined_assembly_s"] = stats.low_order_refined_time;
+    js["solve_time_s"] = stats.solve_time;
+    js["spmv_time_s"]  = stats.spmv_time;
+    if (stats.iterations > 0 && stats.spmv_time > 0)
+      js["cg_iteration_in_spmv"] =
+        stats.solve_time / stats.iterations / stats.spmv_time;
+    if (stats.aggregation_threshold > 0)
+      js["aggregation_threshold"] = stats.aggregation_threshold;
+    if (stats.coarse_dofs > 0)
+      {
+        js["multigrid_coarse_dofs"] =
+          static_cast<unsigned long long>(stats.coarse_dofs);
+        js["multigrid_smoother_degree"]      = stats.smoother_degree;
+        js["multigrid_max_eigenvalue_DinvA"] = stats.max_eigenvalue;
+      }
+    return js;
   }
 
   StaticResults

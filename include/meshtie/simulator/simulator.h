@@ -90,6 +90,19 @@ namespace meshtie
     assemble_system(Cycle &cycle);
     CycleRecord
     run_static(Cycle &cycle);
+    /** The static solve itself: to the automatic tolerance, or once (a
+     * direct solve keeping its factorization for the estimate). */
+    void
+    solve_static_once(Cycle                         &cycle,
+                      TrilinosWrappers::MPI::Vector &solution,
+                      SolveStatistics               &stats);
+    /** The solver's line (digits only outside test mode), the round-off
+     * floor's warning, the iteration bound's verdict. */
+    void
+    report_static_solve(Cycle &cycle, const SolveStatistics &stats);
+    /** The solver's entry in summary.json. */
+    Json
+    static_solve_json(const Cycle &cycle, const SolveStatistics &stats);
     void
     solve_static_system(Cycle                         &cycle,
                         TrilinosWrappers::MPI::Vector &solution,
