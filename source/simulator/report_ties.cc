@@ -51,6 +51,145 @@ namespace meshtie
       }
   }
 
+  namespace
+  {
+    /** Per pair: the displacement jumps at and between the slave nodes and
+     * the traction jump (relative figures below their floors printed as
+     * bounds), into the pairs' tie results. */
+    void
+    report_tie_jumps(ConditionalOStream          &pcout,
+                     const ElasticSystem         &system,
+                     const Ties                  &ties,
+                     const std::vector<TieJumps> &jumps,
+                     const double                 umax,
+                     const double                 stress_scale,
+                     const std::vector<double>   &stress_floor,
+                     Json                        &tie_results)
+    {
+      const auto &bodies = system.bodies;
+      for (unsigned int i = 0; i < jumps.size(); ++i)
+        {
+          const auto &j  = jumps[i];
+          const auto &tp = ties.pairs[i];
+          pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                << bodies[tp.master]->parameters.name
+                << " jumps / max |u|: at slave nodes "
+                << num_or_below(j.max_node_jump / umax, 1e-10, 2)
+                << " (without the offset rotation "
+                << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
+                << "), between nodes "
+                << num_or_below(j.max_between_jump / umax, 1e-10, 2) << '\n';
+          if (j.max_traction <= 1e-8 * stress_scale)
+            pcout
+              << "Tie " << bodies[tp.slave]->parameters.name << ":"
+              << bodies[tp.master]->parameters.name
+              << " traction jump: not measured (slave tractions at round-off level)\n";
+          else if (j.max_traction > 0)
+            pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
+                  << bodies[tp.master]->parameters.name
+                  << " traction jump / max slave traction: max "
+                  << num_or_below(j.max_traction_jump / j.max_traction,
+                                  stress_floor[i],
+                                  3)
+                  << ", rms "
+                  << num_or_below(j.rms_traction_jump / j.max_traction,
+                                  stress_floor[i],
+                                  3)
+                  << " (" << j.n_points << " points)\n";
+          Json &jt                      = tie_results[i];
+          jt["max_node_jump"]           = j.max_node_jump;
+          jt["max_node_jump_no_offset"] = j.max_node_jump_plain;
+          jt["max_jump_between_nodes"]  = j.max_between_jump;
+          jt["max_traction_jump"]       = j.max_traction_jump;
+          jt["rms_traction_jump"]       = j.rms_traction_jump;
+          jt["max_slave_traction"]      = j.max_traction;
+          jt["traction_points"]         = j.n_points;
+        }
+    }
+
+    /** Per pair: the interface force, the traction's range and its misfits
+     * to the stresses of both sides (@p traction_measured: above round-off),
+     * into the pairs' tie results. */
+    void
+    report_interface_traction(ConditionalOStream        &pcout,
+                              const ElasticSystem       &system,
+                              const Ties                &ties,
+                              const InterfaceTraction   &traction,
+                              const StaticResults       &res,
+                              const double               stress_scale,
+                              const double               force_accuracy,
+                              const std::vector<double> &stress_floor,
+                              std::vector<bool>         &traction_measured,
+                              Json                      &tie_results)
+    {
+      const auto &bodies = system.bodies;
+      for (unsigned int i = 0; i < traction.pairs.size(); ++i)
+        {
+          const auto       &p    = traction.pairs[i];
+          const auto       &tp   = ties.pairs[i];
+          const std::string name = bodies[tp.slave]->parameters.name + ":" +
+                                   bodies[tp.master]->parameters.name;
+          if (p.n_nodes == 0)
+            continue;
+          Json &jt = tie_results[i];
+          // the loads, or the force of the scene's strain scale over its
+          // extent squared (a rigid motion prescribed, no loads: every
+          // force is round-off)
+          const double extent = 2 * assembly_extent(system).second;
+          const double force_scale =
+            std::max({res.force_scale,
+                      stress_scale * extent * extent,
+                      1e-300,
+                      force_accuracy * res.force_scale / 1e-10});
+          pcout << "Tie " << name << " interface force on the slave = "
+                << vec(p.force, force_scale) << '\n';
+          jt["interface_force"] = json_vec(p.force);
+          traction_measured[i]  = !(p.max_lambda <= 1e-8 * stress_scale);
+          if (p.max_lambda <= 1e-8 * stress_scale)
+            {
+              pcout
+                << "Tie " << name
+                << " interface traction: not measured (at round-off level)\n";
+              continue;
+            }
+          const double t = p.max_lambda;
+          pcout << "Tie " << name << " interface traction ("
+                << (tp.mortar ? "mortar multiplier D^-1 r" :
+                                "nodal force / tributary area")
+                << ", " << p.n_nodes << " slave nodes): normal "
+                << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal,
+                       4)
+                << " .. "
+                << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal,
+                       4)
+                << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4)
+                << '\n';
+          pcout
+            << "Tie " << name
+            << " interface traction vs sigma n / max |traction|: slave side max "
+            << num_or_below(p.max_slave_misfit / t, stress_floor[i], 3)
+            << ", rms "
+            << num_or_below(p.rms_slave_misfit / t, stress_floor[i], 3)
+            << "; master side max "
+            << num_or_below(p.max_master_misfit / t, stress_floor[i], 3)
+            << ", rms "
+            << num_or_below(p.rms_master_misfit / t, stress_floor[i], 3)
+            << '\n';
+          jt["interface_traction_nodes"]               = p.n_nodes;
+          jt["interface_traction_max"]                 = p.max_lambda;
+          jt["interface_normal_traction_min"]          = p.min_normal;
+          jt["interface_normal_traction_max"]          = p.max_normal;
+          jt["interface_shear_traction_max"]           = p.max_shear;
+          jt["interface_traction_vs_slave_stress_max"] = p.max_slave_misfit / t;
+          jt["interface_traction_vs_slave_stress_rms"] = p.rms_slave_misfit / t;
+          jt["interface_traction_vs_master_stress_max"] =
+            p.max_master_misfit / t;
+          jt["interface_traction_vs_master_stress_rms"] =
+            p.rms_master_misfit / t;
+        }
+    }
+  } // namespace
+
   InterfaceTraction
   Simulator::tie_results(
     Cycle                                                         &cy,
@@ -99,118 +238,31 @@ namespace meshtie
           return std::pow(10.,
                           std::ceil(std::log10(solve_noise * ratio) - 1e-9));
         };
-        cy.tie_stress_floor.assign(jumps.size(), 0.);
         cy.tie_traction_measured.assign(jumps.size(), false);
+        cy.tie_stress_floor.assign(jumps.size(), 0.);
         for (unsigned int i = 0; i < jumps.size(); ++i)
-          {
-            const auto &j          = jumps[i];
-            const auto &tp         = ties.pairs[i];
-            cy.tie_stress_floor[i] = stress_floor(tp);
-            pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
-                  << bodies[tp.master]->parameters.name
-                  << " jumps / max |u|: at slave nodes "
-                  << num_or_below(j.max_node_jump / umax, 1e-10, 2)
-                  << " (without the offset rotation "
-                  << num_or_below(j.max_node_jump_plain / umax, 1e-10, 2)
-                  << "), between nodes "
-                  << num_or_below(j.max_between_jump / umax, 1e-10, 2) << '\n';
-            if (j.max_traction <= 1e-8 * stress_scale)
-              pcout
-                << "Tie " << bodies[tp.slave]->parameters.name << ":"
-                << bodies[tp.master]->parameters.name
-                << " traction jump: not measured (slave tractions at round-off level)\n";
-            else if (j.max_traction > 0)
-              pcout << "Tie " << bodies[tp.slave]->parameters.name << ":"
-                    << bodies[tp.master]->parameters.name
-                    << " traction jump / max slave traction: max "
-                    << num_or_below(j.max_traction_jump / j.max_traction,
-                                    stress_floor(tp),
-                                    3)
-                    << ", rms "
-                    << num_or_below(j.rms_traction_jump / j.max_traction,
-                                    stress_floor(tp),
-                                    3)
-                    << " (" << j.n_points << " points)\n";
-            Json &jt                      = cy.tie_results[i];
-            jt["max_node_jump"]           = j.max_node_jump;
-            jt["max_node_jump_no_offset"] = j.max_node_jump_plain;
-            jt["max_jump_between_nodes"]  = j.max_between_jump;
-            jt["max_traction_jump"]       = j.max_traction_jump;
-            jt["rms_traction_jump"]       = j.rms_traction_jump;
-            jt["max_slave_traction"]      = j.max_traction;
-            jt["traction_points"]         = j.n_points;
-          }
-
+          cy.tie_stress_floor[i] = stress_floor(ties.pairs[i]);
+        report_tie_jumps(pcout,
+                         system,
+                         ties,
+                         jumps,
+                         umax,
+                         stress_scale,
+                         cy.tie_stress_floor,
+                         cy.tie_results);
         // the interface traction: the slave residual per unit of tied area
         traction =
           evaluate_interface_traction(system, ties, ghosted, u, res.tie_forces);
-        for (unsigned int i = 0; i < traction.pairs.size(); ++i)
-          {
-            const auto       &p    = traction.pairs[i];
-            const auto       &tp   = ties.pairs[i];
-            const std::string name = bodies[tp.slave]->parameters.name + ":" +
-                                     bodies[tp.master]->parameters.name;
-            if (p.n_nodes == 0)
-              continue;
-            Json &jt = cy.tie_results[i];
-            // the loads, or the force of the scene's strain scale over its
-            // extent squared (a rigid motion prescribed, no loads: every
-            // force is round-off)
-            const double extent = 2 * assembly_extent(system).second;
-            const double force_scale =
-              std::max({res.force_scale,
-                        stress_scale * extent * extent,
-                        1e-300,
-                        cy.force_accuracy * res.force_scale / 1e-10});
-            pcout << "Tie " << name << " interface force on the slave = "
-                  << vec(p.force, force_scale) << '\n';
-            jt["interface_force"] = json_vec(p.force);
-            cy.tie_traction_measured[i] =
-              !(p.max_lambda <= 1e-8 * stress_scale);
-            if (p.max_lambda <= 1e-8 * stress_scale)
-              {
-                pcout
-                  << "Tie " << name
-                  << " interface traction: not measured (at round-off level)\n";
-                continue;
-              }
-            const double t = p.max_lambda;
-            pcout << "Tie " << name << " interface traction ("
-                  << (tp.mortar ? "mortar multiplier D^-1 r" :
-                                  "nodal force / tributary area")
-                  << ", " << p.n_nodes << " slave nodes): normal "
-                  << num(std::abs(p.min_normal) < 1e-10 * t ? 0. : p.min_normal,
-                         4)
-                  << " .. "
-                  << num(std::abs(p.max_normal) < 1e-10 * t ? 0. : p.max_normal,
-                         4)
-                  << ", max shear " << num_or_below(p.max_shear, 1e-10 * t, 4)
-                  << '\n';
-            pcout
-              << "Tie " << name
-              << " interface traction vs sigma n / max |traction|: slave side max "
-              << num_or_below(p.max_slave_misfit / t, stress_floor(tp), 3)
-              << ", rms "
-              << num_or_below(p.rms_slave_misfit / t, stress_floor(tp), 3)
-              << "; master side max "
-              << num_or_below(p.max_master_misfit / t, stress_floor(tp), 3)
-              << ", rms "
-              << num_or_below(p.rms_master_misfit / t, stress_floor(tp), 3)
-              << '\n';
-            jt["interface_traction_nodes"]      = p.n_nodes;
-            jt["interface_traction_max"]        = p.max_lambda;
-            jt["interface_normal_traction_min"] = p.min_normal;
-            jt["interface_normal_traction_max"] = p.max_normal;
-            jt["interface_shear_traction_max"]  = p.max_shear;
-            jt["interface_traction_vs_slave_stress_max"] =
-              p.max_slave_misfit / t;
-            jt["interface_traction_vs_slave_stress_rms"] =
-              p.rms_slave_misfit / t;
-            jt["interface_traction_vs_master_stress_max"] =
-              p.max_master_misfit / t;
-            jt["interface_traction_vs_master_stress_rms"] =
-              p.rms_master_misfit / t;
-          }
+        report_interface_traction(pcout,
+                                  system,
+                                  ties,
+                                  traction,
+                                  res,
+                                  stress_scale,
+                                  cy.force_accuracy,
+                                  cy.tie_stress_floor,
+                                  cy.tie_traction_measured,
+                                  cy.tie_results);
       }
     end_phase(phases, "Tie diagnostics", timer);
     c["tie_results"] = cy.tie_results;
