@@ -3,7 +3,6 @@
 #include <meshtie/base/format.h>
 #include <meshtie/output/exact_solution.h>
 #include <meshtie/output/postprocess.h>
-#include <meshtie/system/rigid_modes.h>
 
 #include <algorithm>
 #include <cmath>
@@ -110,7 +109,7 @@ namespace meshtie
       exact = std::make_unique<ExactSolution>(
         parameters.verification.exact_displacement,
         parameters.verification_frame(),
-        2 * assembly_extent(*cy.system).second);
+        scales.length);
     Json jp = Json::array();
     for (unsigned int i = 0; i < res.probes.size(); ++i)
       {

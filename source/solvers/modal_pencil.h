@@ -571,6 +571,21 @@ namespace meshtie
                const LAPACKFullMatrix<double> &kr,
                double                          drop);
 
+    /**
+     * The pencil of an eigen-solve: matrix-free without @p mass, else
+     * assembled, its inner solve direct or AMG-CG, to @p inner_tolerance; the
+     * inner solver's description (res.inner_solver, set by the caller) gets
+     * the p-multigrid's smoother after "p-multigrid" (modal_ritz.cc).
+     */
+    std::unique_ptr<Pencil>
+    make_pencil(const ElasticSystem                  &system,
+                const TrilinosWrappers::SparseMatrix *mass,
+                const ModalParameters                &prm,
+                const SolverParameters               &amg_prm,
+                bool                                  direct,
+                double                                inner_tolerance,
+                ModalResults                         &res);
+
     /** The shift of 'Shift = automatic' (modal_ritz.cc). */
     double
     automatic_shift(const ElasticSystem &system);

@@ -194,5 +194,42 @@ namespace meshtie
       return -1e-3 * numbers::PI * numbers::PI * c2 / (length * length);
     }
 
+
+    std::unique_ptr<Pencil>
+    make_pencil(const ElasticSystem                  &system,
+                const TrilinosWrappers::SparseMatrix *mass,
+                const ModalParameters                &prm,
+                const SolverParameters               &amg_prm,
+                const bool                            direct,
+                const double                          inner_tolerance,
+                ModalResults                         &res)
+    {
+      const bool              matrix_free = mass == nullptr;
+      std::unique_ptr<Pencil> pencil;
+      if (matrix_free)
+        {
+          auto mf = std::make_unique<MatrixFreePencil>(
+            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+          res.coarse_dofs = mf->coarse_dofs();
+          // name the smoother the p-multigrid chose
+          const auto at = res.inner_solver.find("p-multigrid");
+          if (at != std::string::npos)
+            res.inner_solver.insert(at + std::string("p-multigrid").size(),
+                                    " (" + mf->smoother_description() + ")");
+          pencil = std::move(mf);
+        }
+      else
+        pencil =
+          std::make_unique<AssembledPencil>(system,
+                                            *mass,
+                                            res.shift,
+                                            direct ?
+                                              AssembledPencil::Inner::direct :
+                                              AssembledPencil::Inner::amg_cg,
+                                            amg_prm,
+                                            inner_tolerance,
+                                            res.inner_solver);
+      return pencil;
+    }
   } // namespace modal
 } // namespace meshtie

@@ -244,46 +244,6 @@ namespace meshtie
         }
       return ret;
     }
-    /** The pencil of the Krylov-Schur or LOBPCG solve (matrix-free without
-     * @p mass; else assembled, its inner solve direct or AMG-CG); the
-     * p-multigrid's smoother named in @p res. */
-    std::unique_ptr<Pencil>
-    make_pencil(const ElasticSystem                  &system,
-                const TrilinosWrappers::SparseMatrix *mass,
-                const ModalParameters                &prm,
-                const SolverParameters               &amg_prm,
-                const bool                            direct,
-                const double                          inner_tolerance,
-                ModalResults                         &res)
-    {
-      const bool              matrix_free = mass == nullptr;
-      std::unique_ptr<Pencil> pencil;
-      if (matrix_free)
-        {
-          auto mf = std::make_unique<MatrixFreePencil>(
-            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
-          res.coarse_dofs = mf->coarse_dofs();
-          // name the smoother the p-multigrid chose
-          const auto at = res.inner_solver.find("p-multigrid");
-          if (at != std::string::npos)
-            res.inner_solver.insert(at + std::string("p-multigrid").size(),
-                                    " (" + mf->smoother_description() + ")");
-          pencil = std::move(mf);
-        }
-      else
-        pencil =
-          std::make_unique<AssembledPencil>(system,
-                                            *mass,
-                                            res.shift,
-                                            direct ?
-                                              AssembledPencil::Inner::direct :
-                                              AssembledPencil::Inner::amg_cg,
-                                            amg_prm,
-                                            inner_tolerance,
-                                            res.inner_solver);
-      return pencil;
-    }
-
     /** Why the eigen-solve stopped short, and what to change. */
     std::string
     not_converged(const ModalResults    &res,

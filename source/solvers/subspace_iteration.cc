@@ -101,34 +101,13 @@ namespace meshtie
         (prm.inner_solver == ModalParameters::InnerSolver::direct ||
          (prm.inner_solver == ModalParameters::InnerSolver::automatic &&
           system.dof_map.n_dofs() <= modal_direct_dof_limit));
-      const double            inner_tolerance = 1e-2;
-      std::unique_ptr<Pencil> pencil;
-      if (matrix_free)
-        {
-          auto mf = std::make_unique<MatrixFreePencil>(
-            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
-          res.coarse_dofs  = mf->coarse_dofs();
-          res.inner_solver = "matrix-free (CG with p-multigrid (" +
-                             mf->smoother_description() +
-                             ") on the matrix-free K - sigma M)";
-          pencil = std::move(mf);
-        }
-      else
-        {
-          res.inner_solver =
-            direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
-                     "AMG-CG (ML with the rigid-body modes on K - sigma M)";
-          pencil =
-            std::make_unique<AssembledPencil>(system,
-                                              *mass,
-                                              res.shift,
-                                              direct ?
-                                                AssembledPencil::Inner::direct :
-                                                AssembledPencil::Inner::amg_cg,
-                                              amg_prm,
-                                              inner_tolerance,
-                                              res.inner_solver);
-        }
+      res.inner_solver =
+        matrix_free ?
+          "matrix-free (CG with p-multigrid on the matrix-free K - sigma M)" :
+        direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
+                 "AMG-CG (ML with the rigid-body modes on K - sigma M)";
+      std::unique_ptr<Pencil> pencil =
+        make_pencil(system, mass, prm, amg_prm, direct, 1e-2, res);
       // an inner solve to 1e-2 that needs hundreds of iterations means a
       // preconditioner that does not suit the cells (a box cut into 7800
       // slices of aspect 7800, p = 1 -> 2, 421k DoFs: 277 iterations and still
