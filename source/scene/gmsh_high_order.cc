@@ -104,6 +104,38 @@ namespace meshtie
           k[3 * v + d] = p[v][d];
       return k;
     }
+
+    /**
+     * Every node of a second-order element (gmsh order) near where its
+     * corners put it: a node order that is not gmsh's or a tangled element
+     * would give a wrong geometry.
+     */
+    void
+    check_node_positions(const std::vector<Point<3>> &nodes,
+                         const std::string           &what)
+    {
+      const unsigned int n        = nodes.size();
+      double             diameter = 0;
+      for (unsigned int a = 0; a < 8; ++a)
+        for (unsigned int b = a + 1; b < 8; ++b)
+          diameter = std::max(diameter, nodes[a].distance(nodes[b]));
+      for (unsigned int k = 8; k < n; ++k)
+        {
+          const auto     e         = node_eta(k);
+          const double   eta[3]    = {double(e[0]), double(e[1]), double(e[2])};
+          const Point<3> trilinear = interpolate(nodes, 8, eta);
+          if (nodes[k].distance(trilinear) > 0.3 * diameter)
+            throw InputError(
+              what + ": node " + std::to_string(k + 1) +
+              " of the second-order element "
+              "with corners at " +
+              std::to_string(nodes[0][0]) + ", " + std::to_string(nodes[0][1]) +
+              ", " + std::to_string(nodes[0][2]) + " ... lies " +
+              std::to_string(nodes[k].distance(trilinear) / diameter) +
+              " element diameters from where its corners put it: the element is "
+              "tangled or its nodes are not in gmsh's order.");
+        }
+    }
   } // namespace
 
   void
@@ -167,30 +199,7 @@ namespace meshtie
                   std::to_string(cell->center()[2]) +
                   " are not ordered as a gmsh hexahedron.");
           }
-        // every node near where the corners put it: a node order that is
-        // not gmsh's or a tangled element would give a wrong geometry
-        const unsigned int n        = nodes.size();
-        double             diameter = 0;
-        for (unsigned int a = 0; a < 8; ++a)
-          for (unsigned int b = a + 1; b < 8; ++b)
-            diameter = std::max(diameter, nodes[a].distance(nodes[b]));
-        for (unsigned int k = 8; k < n; ++k)
-          {
-            const auto     e      = node_eta(k);
-            const double   eta[3] = {double(e[0]), double(e[1]), double(e[2])};
-            const Point<3> trilinear = interpolate(nodes, 8, eta);
-            if (nodes[k].distance(trilinear) > 0.3 * diameter)
-              throw InputError(
-                what + ": node " + std::to_string(k + 1) +
-                " of the second-order element "
-                "with corners at " +
-                std::to_string(nodes[0][0]) + ", " +
-                std::to_string(nodes[0][1]) + ", " +
-                std::to_string(nodes[0][2]) + " ... lies " +
-                std::to_string(nodes[k].distance(trilinear) / diameter) +
-                " element diameters from where its corners put it: the element is "
-                "tangled or its nodes are not in gmsh's order.");
-          }
+        check_node_positions(nodes, what);
         c.curved = true;
         c.nodes  = nodes;
         types.insert(file.hex_types[it->second]);
@@ -199,6 +208,13 @@ namespace meshtie
     if (types.size() > 1)
       type = 0;
 
+    check_shared_faces(coarse, what);
+  }
+
+  void
+  HighOrderGeometry::check_shared_faces(const Triangulation<3> &coarse,
+                                        const std::string      &what) const
+  {
     // two cells that share a face by its corners must describe it alike:
     // second-order nodes of the face that differ (a crack written with the
     // corners shared, a file edited by hand) would leave a gap or an overlap

@@ -106,7 +106,7 @@ namespace meshtie
           return {budget.low_order_refined ? 5000. : 1500., " matrix-free"};
         return {3000. + 2800. * degree, ""};
       };
-      // 'Inner solver = auto' chooses by the DoFs of all bodies: while a body
+      // 'Inner solver = automatic' chooses by the DoFs of all bodies: while a body
       // is checked alone (total unknown), the other bodies may take the total
       // above the limit, so the cheaper of the two choices is checked here
       // and the right one with the total

@@ -313,4 +313,21 @@ namespace meshtie
       }
     return report;
   }
+
+  void
+  require_boundary_ids(const std::vector<types::boundary_id> &ids,
+                       const std::vector<types::boundary_id> &named,
+                       const std::string                     &subject,
+                       const std::string                     &fix)
+  {
+    for (const auto id : named)
+      if (std::find(ids.begin(), ids.end(), id) == ids.end())
+        {
+          std::string have;
+          for (const auto i : ids)
+            have += (have.empty() ? "" : ", ") + std::to_string(i);
+          throw InputError(subject + " no boundary id " + std::to_string(id) +
+                           "; its boundary ids are " + have + ". " + fix);
+        }
+  }
 } // namespace meshtie

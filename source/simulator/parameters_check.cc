@@ -381,7 +381,7 @@ namespace meshtie
               what +
               ". Set 'Type = automatic' (or AMG-CG, or "
               "direct) and 'Preconditioner = automatic' in subsection Solver" +
-              (modal ? std::string(", 'Inner solver = auto' (or direct, or "
+              (modal ? std::string(", 'Inner solver = automatic' (or direct, or "
                                    "AMG-CG) for the modes,") :
                        std::string()) +
               " and leave 'Compare matrix-free operator' off, or set 'Formulation = "
@@ -400,7 +400,7 @@ namespace meshtie
         modes.inner_solver != ModalParameters::InnerSolver::direct,
       "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
       "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
-      "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'auto' above 3e5 DoFs), "
+      "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'automatic' above 3e5 DoFs), "
       "or 'Eigen-solver = Krylov-Schur'.");
     MESHTIE_REQUIRE(
       !modal || verification.refinement_cycles == 1,

@@ -25,6 +25,49 @@
 // per-mode results, mode shapes and reference-frequency checks.
 namespace meshtie
 {
+  namespace
+  {
+    /** The effective masses of the computed modes, fractions of the total. */
+    std::string
+    effective_mass_line(const Tensor<1, 3> &effective_sum, const double m_total)
+    {
+      std::string line =
+        "Effective mass of the computed modes (fraction of total):";
+      for (unsigned int d = 0; d < 3; ++d)
+        line += " " + num(std::abs(effective_sum[d] / m_total) < 1e-8 ?
+                            0. :
+                            effective_sum[d] / m_total,
+                          4);
+      return line + "\n";
+    }
+
+    /** The eigen-solver's entry in summary.json. */
+    Json
+    eigen_solver_json(const ModalResults &res,
+                      const RigidModes   &rm,
+                      const unsigned int  expected_rigid_modes,
+                      const double        m_total,
+                      const bool          lumped_mass)
+    {
+      Json js;
+      js["shift"]                     = res.shift;
+      js["inner_solver"]              = res.inner_solver;
+      js["method"]                    = res.method;
+      js["restarts"]                  = res.restarts;
+      js["operator_applications"]     = res.operator_applications;
+      js["inner_cg_iterations"]       = res.inner_iterations;
+      js["deflated_rigid_modes"]      = res.n_deflated;
+      js["multigrid_coarse_dofs"]     = res.coarse_dofs;
+      js["factorization_time_s"]      = res.factorization_time;
+      js["eigen_time_s"]              = res.eigen_time;
+      js["mass_matrix"]               = lumped_mass ? "spectral" : "consistent";
+      js["rigid_body_modes"]          = rm.n_zero;
+      js["expected_rigid_body_modes"] = expected_rigid_modes;
+      js["total_mass"]                = m_total;
+      return js;
+    }
+  } // namespace
+
   ModalResults
   Simulator::solve_modal_system(
     Cycle                                            &cy,
@@ -71,7 +114,7 @@ namespace meshtie
       "subsection 'Modal analysis': 'Shift' is 0, but the supports leave " +
         std::to_string(cy.expected_rigid_modes) +
         " rigid-body motions free, so K - 0 M is singular and cannot be "
-        "factorized. Use a negative shift (or 'auto', which is below zero).");
+        "factorized. Use a negative shift (or 'automatic', which is below zero).");
     if (talk && !parameters.test_mode)
       pcout << "Solving for " << mp.n_modes << " modes ..." << std::endl;
     const auto   s = scope("Eigen solve");
@@ -144,22 +187,7 @@ namespace meshtie
       report_mode_stresses(cy, res, rm, jmodes);
     output_scope.reset();
     end_phase(phases, "Output", timer);
-    pcout << "Effective mass of the computed modes (fraction of total): "
-          << num(std::abs(effective_sum[0] / m_total) < 1e-8 ?
-                   0. :
-                   effective_sum[0] / m_total,
-                 4)
-          << " "
-          << num(std::abs(effective_sum[1] / m_total) < 1e-8 ?
-                   0. :
-                   effective_sum[1] / m_total,
-                 4)
-          << " "
-          << num(std::abs(effective_sum[2] / m_total) < 1e-8 ?
-                   0. :
-                   effective_sum[2] / m_total,
-                 4)
-          << '\n';
+    pcout << effective_mass_line(effective_sum, m_total);
     pcout << "Eigen-residuals ||K x - lambda M x|| / ||K x||: "
           << (max_residual < 1e-6 ? std::string("all below 1e-6") :
                                     "largest " + num(max_residual, 3))
@@ -192,23 +220,9 @@ namespace meshtie
     if (!cy.defer_modal_checks)
       check_reference_frequencies(cy);
 
-    Json js;
-    js["shift"]                 = res.shift;
-    js["inner_solver"]          = res.inner_solver;
-    js["method"]                = res.method;
-    js["restarts"]              = res.restarts;
-    js["operator_applications"] = res.operator_applications;
-    js["inner_cg_iterations"]   = res.inner_iterations;
-    js["deflated_rigid_modes"]  = res.n_deflated;
-    js["multigrid_coarse_dofs"] = res.coarse_dofs;
-    js["factorization_time_s"]  = res.factorization_time;
-    js["eigen_time_s"]          = res.eigen_time;
-    js["mass_matrix"]           = mp.lumped_mass ? "spectral" : "consistent";
-    js["rigid_body_modes"]      = rm.n_zero;
-    js["expected_rigid_body_modes"] = expected_rigid_modes;
-    js["total_mass"]                = m_total;
-    c["eigen_solver"]               = js;
-    c["modes"]                      = jmodes;
+    c["eigen_solver"] =
+      eigen_solver_json(res, rm, expected_rigid_modes, m_total, mp.lumped_mass);
+    c["modes"] = jmodes;
   }
 
   void

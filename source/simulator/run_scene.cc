@@ -4,6 +4,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
 #include <meshtie/scene/memory_estimate.h>
+#include <meshtie/scene/mesh_check.h>
 #include <meshtie/scene/volume_overlap.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/static_solver.h>
@@ -21,6 +22,83 @@
 // matrix and loads (checked for values double precision cannot carry).
 namespace meshtie
 {
+  MemoryBudget
+  Simulator::memory_budget() const
+  {
+    MemoryBudget budget;
+    budget.available = available_bytes(comm);
+    budget.quiet     = parameters.test_mode;
+    budget.matrix_free =
+      parameters.statics && !parameters.modal &&
+      (parameters.solver.type == SolverParameters::Type::matrix_free ||
+       (parameters.solver.type == SolverParameters::Type::automatic &&
+        parameters.solver.preconditioner !=
+          SolverParameters::Preconditioner::stiffness));
+    budget.low_order_refined =
+      parameters.solver.preconditioner ==
+      SolverParameters::Preconditioner::low_order_refined;
+    // a matrix-free modal analysis is estimated as one: explicit, or
+    // automatic (no mixed body, more than modal_direct_dof_limit DoFs)
+    const bool any_mixed =
+      std::any_of(parameters.bodies.begin(),
+                  parameters.bodies.end(),
+                  [&](const BodyParameters &bp) {
+                    return parameters.material_of(bp).mixed();
+                  });
+    if (parameters.modal && (!parameters.statics || budget.matrix_free))
+      {
+        if (parameters.modes.inner_solver ==
+            ModalParameters::InnerSolver::matrix_free)
+          budget.matrix_free_modes = parameters.modes.n_modes;
+        else if (parameters.modes.inner_solver ==
+                   ModalParameters::InnerSolver::automatic &&
+                 !any_mixed)
+          budget.automatic_modes = parameters.modes.n_modes;
+      }
+    // a direct factorization costs more than the matrix it factors
+    budget.direct =
+      (parameters.statics &&
+       parameters.solver.type == SolverParameters::Type::direct) ||
+      (parameters.modal &&
+       parameters.modes.inner_solver == ModalParameters::InnerSolver::direct);
+    budget.automatic_direct =
+      parameters.modal &&
+      parameters.modes.inner_solver == ModalParameters::InnerSolver::automatic;
+    return budget;
+  }
+
+  void
+  Simulator::check_total_memory(
+    const std::vector<std::unique_ptr<Body>> &bodies,
+    MemoryBudget                             &budget)
+  {
+    // all bodies together against the memory of the run (each alone was
+    // checked before its mesh was refined)
+    double need       = 0;
+    budget.total_dofs = 0;
+    for (const auto &body : bodies)
+      budget.total_dofs +=
+        estimated_dofs(body->estimated_cells, body->fe.degree);
+    for (const auto &body : bodies)
+      need +=
+        estimated_static_bytes(body->estimated_cells, body->fe.degree, budget);
+    if (budget.available > 0 && need > budget.available)
+      throw InputError(
+        "the bodies together need about " + num(need / 1e9, 3) +
+        " GB (an estimate), more than the ranks of this run have" +
+        (budget.quiet ?
+           std::string() :
+           " (" + num(budget.available / 1e9, 3) + " GB available)") +
+        ". " +
+        memory_advice(budget,
+                      budget.total_dofs,
+                      "fewer 'Global refinements', coarser meshes or lower "
+                      "degrees"));
+    if (!parameters.test_mode)
+      pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
+            << num(budget.available / 1e9, 3) << " GB available\n";
+  }
+
   void
   Simulator::build_bodies(Cycle &cy)
   {
@@ -30,45 +108,7 @@ namespace meshtie
     try
       {
         TimerOutput::Scope scope(timer_output, "Build meshes");
-        MemoryBudget       budget;
-        budget.available = available_bytes(comm);
-        budget.quiet     = parameters.test_mode;
-        budget.matrix_free =
-          parameters.statics && !parameters.modal &&
-          (parameters.solver.type == SolverParameters::Type::matrix_free ||
-           (parameters.solver.type == SolverParameters::Type::automatic &&
-            parameters.solver.preconditioner !=
-              SolverParameters::Preconditioner::stiffness));
-        budget.low_order_refined =
-          parameters.solver.preconditioner ==
-          SolverParameters::Preconditioner::low_order_refined;
-        // a matrix-free modal analysis is estimated as one: explicit, or
-        // automatic (no mixed body, more than modal_direct_dof_limit DoFs)
-        const bool any_mixed =
-          std::any_of(parameters.bodies.begin(),
-                      parameters.bodies.end(),
-                      [&](const BodyParameters &bp) {
-                        return parameters.material_of(bp).mixed();
-                      });
-        if (parameters.modal && (!parameters.statics || budget.matrix_free))
-          {
-            if (parameters.modes.inner_solver ==
-                ModalParameters::InnerSolver::matrix_free)
-              budget.matrix_free_modes = parameters.modes.n_modes;
-            else if (parameters.modes.inner_solver ==
-                       ModalParameters::InnerSolver::automatic &&
-                     !any_mixed)
-              budget.automatic_modes = parameters.modes.n_modes;
-          }
-        // a direct factorization costs more than the matrix it factors
-        budget.direct =
-          (parameters.statics &&
-           parameters.solver.type == SolverParameters::Type::direct) ||
-          (parameters.modal && parameters.modes.inner_solver ==
-                                 ModalParameters::InnerSolver::direct);
-        budget.automatic_direct =
-          parameters.modal && parameters.modes.inner_solver ==
-                                ModalParameters::InnerSolver::automatic;
+        MemoryBudget       budget = memory_budget();
         for (unsigned int b = 0; b < parameters.bodies.size(); ++b)
           {
             BodyParameters bp = parameters.bodies[b];
@@ -87,66 +127,27 @@ namespace meshtie
                                      cy.adaptive.empty() ?
                                        std::vector<AdaptiveStep>() :
                                        cy.adaptive[b]));
-            // every boundary id named in a condition must exist in the mesh
+            // every boundary id named in a condition or in 'Contact
+            // surfaces' must exist in the mesh
             const auto ids = bodies.back()->boundary_ids();
             for (const auto &bc : bp.boundary_conditions)
-              for (const auto id : bc.boundary_ids)
-                if (std::find(ids.begin(), ids.end(), id) == ids.end())
-                  {
-                    std::string have;
-                    for (const auto i : ids)
-                      have += (have.empty() ? "" : ", ") + std::to_string(i);
-                    throw InputError(
-                      "Body '" + bp.name + "', condition '" + bc.name +
-                      "': the mesh has no boundary id " + std::to_string(id) +
-                      "; its boundary ids are " + have +
-                      ". Fix 'Boundary ids' in subsection "
-                      "'Boundary condition " +
-                      bc.name + "'.");
-                  }
-            // and every id named in 'Contact surfaces'
+              require_boundary_ids(ids,
+                                   bc.boundary_ids,
+                                   "Body '" + bp.name + "', condition '" +
+                                     bc.name + "': the mesh has",
+                                   "Fix 'Boundary ids' in subsection "
+                                   "'Boundary condition " +
+                                     bc.name + "'.");
             const auto surface = parameters.contact.surfaces.find(bp.name);
             if (surface != parameters.contact.surfaces.end())
-              for (const auto id : surface->second)
-                if (std::find(ids.begin(), ids.end(), id) == ids.end())
-                  {
-                    std::string have;
-                    for (const auto i : ids)
-                      have += (have.empty() ? "" : ", ") + std::to_string(i);
-                    throw InputError(
-                      "Subsection Contact, entry 'Contact surfaces': body '" +
-                      bp.name + "' has no boundary id " + std::to_string(id) +
-                      "; its boundary ids are " + have +
-                      ". Name ids the body has (nothing would be tied "
-                      "there).");
-                  }
+              require_boundary_ids(
+                ids,
+                surface->second,
+                "Subsection Contact, entry 'Contact surfaces': body '" +
+                  bp.name + "' has",
+                "Name ids the body has (nothing would be tied there).");
           }
-        // all bodies together against the memory of the run (each alone was
-        // checked before its mesh was refined)
-        double need       = 0;
-        budget.total_dofs = 0;
-        for (const auto &body : bodies)
-          budget.total_dofs +=
-            estimated_dofs(body->estimated_cells, body->fe.degree);
-        for (const auto &body : bodies)
-          need += estimated_static_bytes(body->estimated_cells,
-                                         body->fe.degree,
-                                         budget);
-        if (budget.available > 0 && need > budget.available)
-          throw InputError(
-            "the bodies together need about " + num(need / 1e9, 3) +
-            " GB (an estimate), more than the ranks of this run have" +
-            (budget.quiet ?
-               std::string() :
-               " (" + num(budget.available / 1e9, 3) + " GB available)") +
-            ". " +
-            memory_advice(budget,
-                          budget.total_dofs,
-                          "fewer 'Global refinements', coarser meshes or lower "
-                          "degrees"));
-        if (!parameters.test_mode)
-          pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
-                << num(budget.available / 1e9, 3) << " GB available\n";
+        check_total_memory(bodies, budget);
         // bonded contact ties touching surfaces: overlapping volumes are an
         // error
         check_volume_overlaps(bodies, comm);
@@ -207,58 +208,8 @@ namespace meshtie
                      body->n_cells()
                 << " pressure DoFs)";
         pcout << '\n';
-        // badly shaped cells cost accuracy: say so (inverted and degenerate
-        // ones were refused when the mesh was built)
-        if (cycle == 0 && body->geometry.min_scaled_jacobian < 0.05)
-          pcout
-            << "Warning: body " << body->parameters.name
-            << " has badly shaped cells (smallest scaled Jacobian "
-            << num(body->geometry.min_scaled_jacobian, 2)
-            << ", at the cell around " << vec(body->geometry.worst)
-            << "); expect lower accuracy there and slower convergence of the solver.\n";
-        // a cell many orders of magnitude thinner than its body (a steep
-        // 'Grading', a sliver in a mesh): its stiffness exceeds the body's
-        // by that factor, which the residual and the reactions carry, and
-        // its corners are close to round-off of the coordinates
-        if (cycle == 0 && body->geometry.thinnest < 1e-8)
-          pcout
-            << "Warning: body " << body->parameters.name << " has cells "
-            << num(body->geometry.thinnest, 2)
-            << " of its extent thin (the thinnest around "
-            << vec(body->geometry.thinnest_at)
-            << "): their stiffness exceeds that of the body's large cells by about the "
-               "inverse of that, the solver's residual and the reactions lose as many "
-               "digits, and the cell's corners are known only to the round-off of the "
-               "coordinates (worse the farther the scene sits from the origin). Grade "
-               "less steeply ('Grading' ratios of 1e-6 or more) or mesh that region "
-               "with fewer, larger cells.\n";
-        // pure displacement elements lock as nu -> 1/2: volumetric strain
-        // is over-constrained (measured on the tied Lame tubes at nu =
-        // 0.4999, p = 2 | 3: L2 error 8.4e-2 against 2.4e-4 with the mixed
-        // formulation, and 1264 AMG-CG iterations against 43)
-        if (cycle == 0 && body->material.poissons_ratio > 0.49 &&
-            !body->material.mixed())
-          pcout
-            << "Warning: body " << body->parameters.name
-            << " is nearly incompressible (nu = "
-            << body->material.poissons_ratio
-            << ") with p = " << body->parameters.fe_degree
-            << " and 'Formulation = displacement': displacement elements lock (too "
-               "stiff, stresses oscillate; worst at low order), and AMG-CG needs many more "
-               "iterations than for nu = 0.3. Use 'Formulation = mixed' (or automatic) in "
-               "subsection 'Material "
-            << body->parameters.material << "'.\n";
-        // Q1-P0 passes no inf-sup condition (measured: 310 iterations at nu =
-        // 0.4999 on the clamped cube against 36 for Q2-P1)
-        if (cycle == 0 && body->material.mixed() &&
-            body->parameters.fe_degree == 1)
-          pcout
-            << "Warning: body " << body->parameters.name
-            << " has the mixed u-p formulation with p = 1 (Q1 displacements, a constant "
-               "pressure per cell): free of locking but not inf-sup stable, so its "
-               "pressure and stresses can oscillate from cell to cell and the iterative "
-               "solver slows down as nu approaches 0.5. Use 'Polynomial degree' 2 or more "
-               "there.\n";
+        if (cycle == 0)
+          pcout << body->warnings();
         Json jb;
         jb["name"]           = body->parameters.name;
         jb["cells"]          = static_cast<unsigned long long>(body->n_cells());
@@ -474,6 +425,40 @@ namespace meshtie
           "than 1e-12 (Verification/Compare matrix-free operator): a "
           "defect of meshtie for this scene.");
     }
+
+    /**
+     * Loads and geometry that double precision cannot carry: an infinite,
+     * NaN or overflowing traction, pressure, body force or prescribed
+     * displacement, or a scene so small or large that its element integrals
+     * overflow. Throws an InputError naming parameter file @p input_file.
+     */
+    void
+    require_finite_system(const ElasticSystem &system,
+                          const bool           matrix_free,
+                          const std::string   &input_file)
+    {
+      const double f_norm = system.rhs.l2_norm(),
+                   k_norm = matrix_free ? system.matrix_free->norm_estimate() :
+                                          system.matrix.frobenius_norm();
+      if (!std::isfinite(k_norm) || !(k_norm > 0))
+        throw InputError(
+          "in parameter file '" + input_file + "': the stiffness matrix has " +
+          (std::isfinite(k_norm) ? "no nonzero entries" :
+                                   "entries "
+                                   "that are infinite or NaN") +
+          ". Check that Young's moduli and the scene's size are finite numbers that double "
+          "precision can square (lengths between about 1e-100 and 1e100).");
+      if (!std::isfinite(f_norm) || f_norm > 1e200 * std::max(k_norm, 1e-300))
+        throw InputError(
+          "in parameter file '" + input_file +
+          "': the load vector is infinite, NaN or beyond what a solve can "
+          "carry (" +
+          (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
+                                   std::string("not finite")) +
+          "): a traction, pressure, body force, gravity or prescribed "
+          "displacement evaluates to inf or NaN, or is near the largest "
+          "double (1e308). Check the expressions of the loads.");
+    }
   } // namespace
 
   void
@@ -547,34 +532,7 @@ namespace meshtie
             cy.degree_increment == 0)
           compare_matrix_free(system, c);
       }
-    {
-      // loads and geometry that double precision cannot carry: an infinite,
-      // NaN or overflowing traction, pressure, body force or prescribed
-      // displacement, or a scene so small or large that its element
-      // integrals overflow
-      const double f_norm = system.rhs.l2_norm(),
-                   k_norm = matrix_free ? system.matrix_free->norm_estimate() :
-                                          system.matrix.frobenius_norm();
-      if (!std::isfinite(k_norm) || !(k_norm > 0))
-        throw InputError(
-          "in parameter file '" + parameters.input_file +
-          "': the stiffness matrix has " +
-          (std::isfinite(k_norm) ? "no nonzero entries" :
-                                   "entries "
-                                   "that are infinite or NaN") +
-          ". Check that Young's moduli and the scene's size are finite numbers that double "
-          "precision can square (lengths between about 1e-100 and 1e100).");
-      if (!std::isfinite(f_norm) || f_norm > 1e200 * std::max(k_norm, 1e-300))
-        throw InputError(
-          "in parameter file '" + parameters.input_file +
-          "': the load vector is infinite, NaN or beyond what a solve can "
-          "carry (" +
-          (std::isfinite(f_norm) ? "norm " + num(f_norm, 3) :
-                                   std::string("not finite")) +
-          "): a traction, pressure, body force, gravity or prescribed "
-          "displacement evaluates to inf or NaN, or is near the largest "
-          "double (1e308). Check the expressions of the loads.");
-    }
+    require_finite_system(system, matrix_free, parameters.input_file);
     c["stiffness_operator"] = matrix_free ? "matrix-free" : "assembled";
     if (matrix_free)
       c["matrix_free_memory_mb"] =

@@ -172,7 +172,7 @@ namespace meshtie
                       std::to_string(e.last_residual / norm) +
                       "). K - sigma M must be positive definite for CG: with a positive "
                       "'Shift' in subsection 'Modal analysis', keep it below the lowest "
-                      "eigenvalue, or use 'auto' (below zero) or 'Inner solver = direct'.");
+                      "eigenvalue, or use 'automatic' (below zero) or 'Inner solver = direct'.");
                   }
                 inner_iterations += control.last_step();
               }

@@ -31,7 +31,7 @@ namespace meshtie
   {
     using namespace modal;
 
-    /** 'Inner solver = auto' factorizes K - sigma M up to this many DoFs (3e5).
+    /** 'Inner solver = automatic' factorizes K - sigma M up to this many DoFs (3e5).
      */
     constexpr auto direct_dof_limit =
       static_cast<types::global_dof_index>(modal_direct_dof_limit);
@@ -301,7 +301,7 @@ namespace meshtie
             std::to_string(krylov_basis) +
             " vectors; such models take every mode from a dense solve of the "
             "assembled matrices, which 'Inner solver = matrix-free' does not "
-            "have. Set 'Inner solver = auto'.");
+            "have. Set 'Inner solver = automatic'.");
         return solve_dense(system, *mass, prm, amg_prm, n_free);
       }
     ModalResults res;
@@ -321,7 +321,7 @@ namespace meshtie
                                 "3e5 DoFs" :
                                 "'Inner solver = direct'") +
         ") does not give. Set 'Inner solver = matrix-free' or 'AMG-CG', or "
-        "'Eigen-solver = auto'.");
+        "'Eigen-solver = automatic'.");
     const bool lobpcg =
       !direct && (prm.method == Method::lobpcg ||
                   (prm.method == Method::automatic && matrix_free));

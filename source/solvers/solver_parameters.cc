@@ -188,13 +188,14 @@ namespace meshtie
       "included) to compute.");
     prm.declare_entry(
       "Shift",
-      "auto",
+      "automatic",
       Patterns::Anything(),
       "Shift sigma of the shift-invert transformation (K - sigma "
-      "M)^-1 M, in (rad/s)^2, or 'auto': a small negative value "
+      "M)^-1 M, in (rad/s)^2, or 'automatic': a small negative value "
       "(-1e-3 of the square of the lowest longitudinal wave "
       "frequency pi c / L of the assembly), so that free assemblies "
-      "with a singular stiffness work.");
+      "with a singular stiffness work. 'auto' is accepted for "
+      "'automatic' (the spelling of earlier versions).");
     prm.declare_entry(
       "Mass matrix",
       "consistent",
@@ -237,8 +238,8 @@ namespace meshtie
       "divided by the block size (at least 3).");
     prm.declare_entry(
       "Inner solver",
-      "auto",
-      Patterns::Selection("auto|direct|AMG-CG|matrix-free"),
+      "automatic",
+      Patterns::Selection("automatic|auto|direct|AMG-CG|matrix-free"),
       "How each step solves (K - sigma M) y = M x. 'direct': one Amesos "
       "MUMPS factorization reused by every step (much faster than AMG-CG, "
       "but memory-hungry: 5 GB at 1.3e5 DoFs, 21 GB at 4.3e5 DoFs, p = 2/3). "
@@ -248,24 +249,26 @@ namespace meshtie
       "(K and M as matrix-free operators, the spectral mass as a diagonal), "
       "CG with p-multigrid on K - sigma M (its shift below zero, or below "
       "the lowest eigenvalue) to 1e-3 of 'Tolerance'; not with the mixed "
-      "u-p formulation. 'auto': direct up to 3e5 DoFs, matrix-free above "
+      "u-p formulation. 'automatic': direct up to 3e5 DoFs, matrix-free above "
       "(AMG-CG if a body is mixed); a model of at most 400 free DoFs gets "
       "every mode from a dense LAPACK solve instead (also with 'direct' or "
       "'AMG-CG' when the Krylov basis would not be smaller than its free "
       "DoFs). Rigid-body motions that the supports leave free and the ties "
-      "reproduce are deflated exactly whatever the inner solver.");
+      "reproduce are deflated exactly whatever the inner solver. 'auto' is "
+      "accepted for 'automatic' (the spelling of earlier versions).");
     prm.declare_entry(
       "Eigen-solver",
-      "auto",
-      Patterns::Selection("auto|Krylov-Schur|LOBPCG"),
+      "automatic",
+      Patterns::Selection("automatic|auto|Krylov-Schur|LOBPCG"),
       "'Krylov-Schur': block Krylov-Schur on the shift-inverted "
       "(K - sigma M)^-1 M, one inner solve per vector and step. 'LOBPCG': "
       "locally optimal block preconditioned conjugate gradients on "
       "K x = lambda M x with the preconditioner of K - sigma M (p-multigrid "
       "with the matrix-free inner solver, ML with AMG-CG; not with the "
       "direct one), no inner solves, one block of all computed modes. "
-      "'auto': LOBPCG for the matrix-free inner solver (2-6 x faster than its "
-      "inner solves), Krylov-Schur otherwise.");
+      "'automatic': LOBPCG for the matrix-free inner solver (2-6 x faster than its "
+      "inner solves), Krylov-Schur otherwise. 'auto' is accepted for "
+      "'automatic' (the spelling of earlier versions).");
     prm.declare_entry(
       "Maximum restarts",
       "100",
@@ -281,7 +284,7 @@ namespace meshtie
     prm.enter_subsection("Modal analysis");
     n_modes             = prm.get_integer("Number of modes");
     const std::string s = Utilities::trim(prm.get("Shift"));
-    if (s == "auto")
+    if (s == "automatic" || s == "auto")
       shift = std::numeric_limits<double>::quiet_NaN();
     else
       try
@@ -291,12 +294,12 @@ namespace meshtie
       catch (...)
         {
           throw InputError("Subsection 'Modal analysis', entry 'Shift': '" + s +
-                           "' is neither 'auto' nor a number.");
+                           "' is neither 'automatic' nor a number.");
         }
     MESHTIE_REQUIRE(
-      s == "auto" || std::isfinite(shift),
+      s == "automatic" || s == "auto" || std::isfinite(shift),
       "Subsection 'Modal analysis', entry 'Shift': '" + s +
-        "' is not a finite number; give a finite shift in (rad/s)^2 or 'auto'.");
+        "' is not a finite number; give a finite shift in (rad/s)^2 or 'automatic'.");
     lumped_mass             = prm.get("Mass matrix") == "spectral";
     tolerance               = prm.get_double("Tolerance");
     block_size              = prm.get_integer("Block size");
@@ -327,7 +330,7 @@ namespace meshtie
         case InnerSolver::matrix_free:
           return "matrix-free";
         default:
-          return "auto";
+          return "automatic";
       }
   }
 
@@ -341,7 +344,7 @@ namespace meshtie
         case EigenSolver::lobpcg:
           return "LOBPCG";
         default:
-          return "auto";
+          return "automatic";
       }
   }
 } // namespace meshtie

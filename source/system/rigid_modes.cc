@@ -90,6 +90,67 @@ namespace meshtie
           }
       return out.str();
     }
+
+    /**
+     * The group of every unit (0 .. @p n_units - 1; unit offset[b] + p is
+     * piece p of body b) joined by @p links (body, piece, body, piece), the
+     * groups numbered by their first unit.
+     */
+    std::vector<unsigned int>
+    label_groups(const unsigned int                              n_units,
+                 const std::vector<unsigned int>                &offset,
+                 const std::vector<std::array<unsigned int, 4>> &links)
+    {
+      std::vector<unsigned int> parent(n_units);
+      std::iota(parent.begin(), parent.end(), 0u);
+      const auto find = [&parent](unsigned int u) {
+        while (parent[u] != u)
+          u = parent[u] = parent[parent[u]];
+        return u;
+      };
+      for (const auto &l : links)
+        parent[find(offset[l[0]] + l[1])] = find(offset[l[2]] + l[3]);
+      std::vector<unsigned int> group_of_unit(n_units), label(n_units, ~0u);
+      unsigned int              n_groups = 0;
+      for (unsigned int u = 0; u < n_units; ++u)
+        {
+          const unsigned int r = find(u);
+          if (label[r] == ~0u)
+            label[r] = n_groups++;
+          group_of_unit[u] = label[r];
+        }
+      return group_of_unit;
+    }
+
+    /** The centre and half diagonal of the bounding box of group @p g. */
+    void
+    group_box(const ElasticSystem             &system,
+              const std::vector<unsigned int> &offset,
+              const std::vector<unsigned int> &group_of_unit,
+              const unsigned int               g,
+              Point<3>                        &centre,
+              double                          &size)
+    {
+      Point<3> lo, hi;
+      bool     first = true;
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        {
+          bool in_group = false;
+          for (unsigned int p = 0; p < system.bodies[b]->n_pieces; ++p)
+            in_group = in_group || group_of_unit[offset[b] + p] == g;
+          if (!in_group)
+            continue;
+          const auto bb = system.bodies[b]->bounding_box.get_boundary_points();
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
+              hi[d] = first ? bb.second[d] : std::max(hi[d], bb.second[d]);
+            }
+          first = false;
+        }
+      centre = Point<3>((lo + hi) / 2);
+      size   = std::max(hi.distance(lo) / 2, 1e-300);
+    }
   } // namespace
 
   std::vector<UnsupportedGroup>
@@ -100,52 +161,18 @@ namespace meshtie
     std::vector<unsigned int> offset(system.bodies.size() + 1, 0);
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       offset[b + 1] = offset[b] + system.bodies[b]->n_pieces;
-    std::vector<unsigned int> parent(offset.back());
-    std::iota(parent.begin(), parent.end(), 0u);
-    const auto find = [&parent](unsigned int u) {
-      while (parent[u] != u)
-        u = parent[u] = parent[parent[u]];
-      return u;
-    };
-    for (const auto &l : links)
-      parent[find(offset[l[0]] + l[1])] = find(offset[l[2]] + l[3]);
-    std::vector<unsigned int> group_of_unit(parent.size()),
-      label(parent.size(), ~0u);
-    unsigned int n_groups = 0;
-    for (unsigned int u = 0; u < parent.size(); ++u)
-      {
-        const unsigned int r = find(u);
-        if (label[r] == ~0u)
-          label[r] = n_groups++;
-        group_of_unit[u] = label[r];
-      }
+    const std::vector<unsigned int> group_of_unit =
+      label_groups(offset.back(), offset, links);
+    const unsigned int n_groups =
+      group_of_unit.empty() ?
+        0 :
+        *std::max_element(group_of_unit.begin(), group_of_unit.end()) + 1;
 
     std::vector<double>   gram(36 * n_groups, 0.);
     std::vector<Point<3>> centre(n_groups);
     std::vector<double>   size(n_groups, 0.);
     for (unsigned int g = 0; g < n_groups; ++g)
-      {
-        Point<3> lo, hi;
-        bool     first = true;
-        for (unsigned int b = 0; b < system.bodies.size(); ++b)
-          {
-            bool in_group = false;
-            for (unsigned int p = 0; p < system.bodies[b]->n_pieces; ++p)
-              in_group = in_group || group_of_unit[offset[b] + p] == g;
-            if (!in_group)
-              continue;
-            const auto bb =
-              system.bodies[b]->bounding_box.get_boundary_points();
-            for (unsigned int d = 0; d < 3; ++d)
-              {
-                lo[d] = first ? bb.first[d] : std::min(lo[d], bb.first[d]);
-                hi[d] = first ? bb.second[d] : std::max(hi[d], bb.second[d]);
-              }
-            first = false;
-          }
-        centre[g] = Point<3>((lo + hi) / 2);
-        size[g]   = std::max(hi.distance(lo) / 2, 1e-300);
-      }
+      group_box(system, offset, group_of_unit, g, centre[g], size[g]);
 
     for (unsigned int b = 0; b < system.bodies.size(); ++b)
       {

@@ -15,6 +15,7 @@
 #include <meshtie/ties/mortar.h>
 #include <meshtie/ties/ties.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <map>
@@ -66,6 +67,70 @@ namespace meshtie
           ra.second.change = std::abs(da) * sum;
         }
     }
+
+    /** Sum @p b into @p a. */
+    void
+    add_row(MortarRow &a, const MortarRow &b)
+    {
+      a.d += b.d;
+      a.d_full += b.d_full;
+      a.moment += b.moment;
+      a.change += b.change;
+      a.entries.insert(a.entries.end(), b.entries.begin(), b.entries.end());
+    }
+
+    /** Rows of DoFs owned elsewhere go to their owners, summed there. */
+    void
+    send_rows_to_owners(const GlobalDoFMap                           &dof_map,
+                        const MPI_Comm                                comm,
+                        std::map<types::global_dof_index, MortarRow> &rows)
+    {
+      const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
+      std::map<unsigned int,
+               std::vector<std::pair<types::global_dof_index, MortarRow>>>
+        send;
+      for (auto it = rows.begin(); it != rows.end();)
+        {
+          const unsigned int owner = dof_map.owner(it->first);
+          if (owner != my_rank)
+            {
+              it->second.compress();
+              send[owner].emplace_back(it->first, std::move(it->second));
+              it = rows.erase(it);
+            }
+          else
+            ++it;
+        }
+      if (Utilities::MPI::n_mpi_processes(comm) > 1)
+        for (const auto &from : Utilities::MPI::some_to_some(comm, send))
+          for (const auto &r : from.second)
+            add_row(rows[r.first], r.second);
+    }
+
+    /**
+     * The rigid-rotation correction of the row of component @p c of slave
+     * node @p node (master face @p mf): + W_m(x_p) R_i, the coefficient of
+     * u_{k,e} is 1/2 (delta_ce grad phi_k . R - d_c phi_k R_e).
+     */
+    void
+    add_rigid_correction(const SlaveNode   &node,
+                         const unsigned int c,
+                         const MasterFace  &mf,
+                         MortarRow         &row)
+    {
+      const unsigned int  nsm = node.projection.values.size();
+      const Tensor<1, 3> &R   = row.moment;
+      for (unsigned int k = 0; k < nsm; ++k)
+        {
+          const Tensor<1, 3> &g = node.projection.gradients[k];
+          for (unsigned int e = 0; e < 3; ++e)
+            {
+              const double w = 0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
+              if (w != 0)
+                row.entries.emplace_back(mf.dofs[e * nsm + k], w);
+            }
+        }
+    }
   } // namespace
 
   void
@@ -86,33 +151,31 @@ namespace meshtie
 
     const double cos_angle =
       std::cos(parameters.normal_angle * numbers::PI / 180.);
-    const MortarIntegrator integrator(surface,
-                                      parameters.rigid_correction,
-                                      parameters.mortar_edge_subdivisions,
-                                      parameters.mortar_element_based,
-                                      cos_angle,
-                                      [this](const double diameter) {
-                                        return 3 * gap_length(diameter) +
-                                               1e-12 * diameter;
-                                      });
+    const auto make_integrator = [&](const unsigned int pieces,
+                                     const bool         element_based) {
+      return std::make_unique<MortarIntegrator>(surface,
+                                                parameters.rigid_correction,
+                                                pieces,
+                                                element_based,
+                                                cos_angle,
+                                                [this](const double diameter) {
+                                                  return 3 * gap_length(
+                                                               diameter) +
+                                                         1e-12 * diameter;
+                                                });
+    };
+    const auto integrator_ptr =
+      make_integrator(parameters.mortar_edge_subdivisions,
+                      parameters.mortar_element_based);
+    const MortarIntegrator &integrator = *integrator_ptr;
     // the same integration with half the pieces per master edge, on the faces
     // that are not integrated exactly: an estimate of the integration error
     const unsigned int                half_pieces = integrator.pieces() / 2;
     std::unique_ptr<MortarIntegrator> half;
     if (parameters.mortar_error_estimate && !parameters.mortar_element_based &&
         half_pieces >= 1)
-      half =
-        std::make_unique<MortarIntegrator>(surface,
-                                           parameters.rigid_correction,
-                                           half_pieces,
-                                           false,
-                                           cos_angle,
-                                           [this](const double diameter) {
-                                             return 3 * gap_length(diameter) +
-                                                    1e-12 * diameter;
-                                           });
+      half = make_integrator(half_pieces, false);
     mortar_pieces = integrator.pieces();
-    std::map<types::global_dof_index, MortarRow> face_rows, half_rows;
 
     const unsigned int                   ns = body.scalar_fe.n_dofs_per_cell();
     FEValues<3>                          fv(body.mapping(),
@@ -132,46 +195,16 @@ namespace meshtie
                 const auto &fn =
                   integrator.face_nodes(body.parameters.fe_degree, f);
                 cell->get_dof_indices(local);
-                std::vector<bool> tied(3 * fn.size(), false);
-                bool              any = false;
-                for (unsigned int j = 0; j < fn.size(); ++j)
-                  {
-                    const auto x_local =
-                      local[body.fe.component_to_system_index(0, fn[j])];
-                    if (!(tied_flag(x_local) > 0.5))
-                      continue;
-                    // a node with every component given (a clamp) has no dual
-                    // function: it is given to its neighbours, whose equations
-                    // take its values. A node with some components free (a
-                    // roller, in any orientation) keeps its dual functions, the
-                    // equations of its constrained components are dropped for
-                    // the roller's (Dirichlet wins): giving them away would
-                    // make the neighbours' equations refer to components that a
-                    // roller normal to a face not aligned with the axes couples
-                    // to the node's tied ones, a cycle of constraints, and
-                    // would make the answer depend on the orientation of the
-                    // scene
-                    bool all_constrained = true;
-                    for (unsigned int c = 0; c < 3; ++c)
-                      all_constrained =
-                        all_constrained &&
-                        is_constrained(dof_map.to_global(
-                          s,
-                          local[body.fe.component_to_system_index(c, fn[j])]));
-                    // a hanging node keeps its dual function: the face's dual
-                    // basis stays biorthogonal to all its shape functions, and
-                    // the node's equation goes to its coarse edge's DoFs
-                    // (distribute_hanging_rows)
-                    if (hanging(dof_map.to_global(
-                          s,
-                          local[body.fe.component_to_system_index(0, fn[j])])))
-                      all_constrained = false;
-                    for (unsigned int c = 0; c < 3; ++c)
-                      {
-                        tied[c * fn.size() + j] = !all_constrained;
-                        any                     = any || !all_constrained;
-                      }
-                  }
+                const std::vector<bool> tied = tied_face_components(
+                  s,
+                  fn,
+                  local,
+                  [&](const types::global_dof_index i) {
+                    return tied_flag(i) > 0.5;
+                  },
+                  is_constrained);
+                const bool any =
+                  std::find(tied.begin(), tied.end(), true) != tied.end();
                 if (!any)
                   continue;
                 if (!evaluated)
@@ -190,53 +223,104 @@ namespace meshtie
                 sf.face_no  = f;
                 sf.center   = cell->face(f)->center(true);
                 sf.diameter = cell->face(f)->diameter();
-                std::vector<unsigned int> candidates;
-                for (const unsigned int pi : pair_ids)
-                  {
-                    const unsigned int m = pairs[pi].master;
-                    const auto         c = surface.candidates(
-                      sf.center,
-                      0.5 * sf.diameter + 3 * gap_length(max_face_diameter[m]) +
-                        1e-12 * sf.diameter,
-                      m);
-                    candidates.insert(candidates.end(), c.begin(), c.end());
-                  }
-                face_rows.clear();
-                const MortarFaceResult r =
-                  integrator.integrate(sf, candidates, tied, face_rows);
-                give_hanging_rows(sf.dofs, fn, ns, face_rows);
-                if (!r.exact && half)
-                  {
-                    half_rows.clear();
-                    half->integrate(sf, candidates, tied, half_rows);
-                    give_hanging_rows(sf.dofs, fn, ns, half_rows);
-                    coefficient_change(face_rows, half_rows);
-                    ++mortar_curved_faces;
-                  }
-                for (auto &fr : face_rows)
-                  {
-                    MortarRow &row = rows[fr.first];
-                    row.d += fr.second.d;
-                    row.d_full += fr.second.d_full;
-                    row.moment += fr.second.moment;
-                    row.change += fr.second.change;
-                    row.entries.insert(row.entries.end(),
-                                       fr.second.entries.begin(),
-                                       fr.second.entries.end());
-                  }
-                for (const unsigned int pi : pair_ids)
-                  {
-                    const auto it = r.covered_area.find(pairs[pi].master);
-                    if (it != r.covered_area.end())
-                      {
-                        pairs[pi].mortar_area += it->second;
-                        pairs[pi].mortar_faces += 1;
-                      }
-                  }
-                mortar_dropped_segments += r.dropped_segments;
-                mortar_unstable += r.unstable_nodes;
+                integrate_slave_face(
+                  sf, fn, ns, tied, pair_ids, integrator, half.get(), rows);
               }
         }
+  }
+
+  std::vector<bool>
+  Ties::tied_face_components(
+    const unsigned int                                  s,
+    const std::vector<unsigned int>                    &fn,
+    const std::vector<types::global_dof_index>         &local,
+    const std::function<bool(types::global_dof_index)> &is_tied,
+    const std::function<bool(types::global_dof_index)> &is_constrained) const
+  {
+    const Body       &body = *bodies[s];
+    std::vector<bool> tied(3 * fn.size(), false);
+    for (unsigned int j = 0; j < fn.size(); ++j)
+      {
+        const auto x_local = local[body.fe.component_to_system_index(0, fn[j])];
+        if (!is_tied(x_local))
+          continue;
+        // a node with every component given (a clamp) has no dual
+        // function: it is given to its neighbours, whose equations
+        // take its values. A node with some components free (a
+        // roller, in any orientation) keeps its dual functions, the
+        // equations of its constrained components are dropped for
+        // the roller's (Dirichlet wins): giving them away would
+        // make the neighbours' equations refer to components that a
+        // roller normal to a face not aligned with the axes couples
+        // to the node's tied ones, a cycle of constraints, and
+        // would make the answer depend on the orientation of the
+        // scene
+        bool all_constrained = true;
+        for (unsigned int c = 0; c < 3; ++c)
+          all_constrained =
+            all_constrained &&
+            is_constrained(dof_map.to_global(
+              s, local[body.fe.component_to_system_index(c, fn[j])]));
+        // a hanging node keeps its dual function: the face's dual
+        // basis stays biorthogonal to all its shape functions, and
+        // the node's equation goes to its coarse edge's DoFs
+        // (distribute_hanging_rows)
+        if (hanging(dof_map.to_global(
+              s, local[body.fe.component_to_system_index(0, fn[j])])))
+          all_constrained = false;
+        for (unsigned int c = 0; c < 3; ++c)
+          tied[c * fn.size() + j] = !all_constrained;
+      }
+    return tied;
+  }
+
+  void
+  Ties::integrate_slave_face(const MasterFace                &sf,
+                             const std::vector<unsigned int> &fn,
+                             const unsigned int               ns,
+                             const std::vector<bool>         &tied,
+                             const std::vector<unsigned int> &pair_ids,
+                             const MortarIntegrator          &integrator,
+                             const MortarIntegrator          *half,
+                             std::map<types::global_dof_index, MortarRow> &rows)
+  {
+    std::map<types::global_dof_index, MortarRow> face_rows, half_rows;
+    std::vector<unsigned int>                    candidates;
+    for (const unsigned int pi : pair_ids)
+      {
+        const unsigned int m = pairs[pi].master;
+        const auto         c =
+          surface.candidates(sf.center,
+                             0.5 * sf.diameter +
+                               3 * gap_length(max_face_diameter[m]) +
+                               1e-12 * sf.diameter,
+                             m);
+        candidates.insert(candidates.end(), c.begin(), c.end());
+      }
+    const MortarFaceResult r =
+      integrator.integrate(sf, candidates, tied, face_rows);
+    give_hanging_rows(sf.dofs, fn, ns, face_rows);
+    if (!r.exact && half)
+      {
+        half_rows.clear();
+        half->integrate(sf, candidates, tied, half_rows);
+        give_hanging_rows(sf.dofs, fn, ns, half_rows);
+        coefficient_change(face_rows, half_rows);
+        ++mortar_curved_faces;
+      }
+    for (const auto &fr : face_rows)
+      add_row(rows[fr.first], fr.second);
+    for (const unsigned int pi : pair_ids)
+      {
+        const auto it = r.covered_area.find(pairs[pi].master);
+        if (it != r.covered_area.end())
+          {
+            pairs[pi].mortar_area += it->second;
+            pairs[pi].mortar_faces += 1;
+          }
+      }
+    mortar_dropped_segments += r.dropped_segments;
+    mortar_unstable += r.unstable_nodes;
   }
 
   void
@@ -244,36 +328,7 @@ namespace meshtie
     std::map<types::global_dof_index, MortarRow>       &rows,
     const std::function<bool(types::global_dof_index)> &is_constrained)
   {
-    // rows of DoFs owned elsewhere go to their owners
-    const unsigned int my_rank = Utilities::MPI::this_mpi_process(comm);
-    std::map<unsigned int,
-             std::vector<std::pair<types::global_dof_index, MortarRow>>>
-      send;
-    for (auto it = rows.begin(); it != rows.end();)
-      {
-        const unsigned int owner = dof_map.owner(it->first);
-        if (owner != my_rank)
-          {
-            it->second.compress();
-            send[owner].emplace_back(it->first, std::move(it->second));
-            it = rows.erase(it);
-          }
-        else
-          ++it;
-      }
-    if (Utilities::MPI::n_mpi_processes(comm) > 1)
-      for (const auto &from : Utilities::MPI::some_to_some(comm, send))
-        for (const auto &r : from.second)
-          {
-            MortarRow &row = rows[r.first];
-            row.d += r.second.d;
-            row.d_full += r.second.d_full;
-            row.moment += r.second.moment;
-            row.change += r.second.change;
-            row.entries.insert(row.entries.end(),
-                               r.second.entries.begin(),
-                               r.second.entries.end());
-          }
+    send_rows_to_owners(dof_map, comm, rows);
     // the owned tied nodes by the global index of each of their DoFs
     std::map<types::global_dof_index,
              std::pair<const SlaveNode *, unsigned int>>
@@ -339,26 +394,12 @@ namespace meshtie
         MortarRow &row = r.second;
         if (parameters.rigid_correction && row.moment.norm() > 0)
           {
-            // + W_m(x_p) R_i: coefficient of u_{k,e} is
-            //   1/2 (delta_ce grad phi_k . R - d_c phi_k R_e)
             const auto it = node_of.find(r.first);
             AssertThrow(it != node_of.end(), ExcInternalError());
-            const SlaveNode    &node = *it->second.first;
-            const unsigned int  c    = it->second.second;
-            const MasterFace   &mf   = surface.faces[node.face];
-            const unsigned int  nsm  = node.projection.values.size();
-            const Tensor<1, 3> &R    = row.moment;
-            for (unsigned int k = 0; k < nsm; ++k)
-              {
-                const Tensor<1, 3> &g = node.projection.gradients[k];
-                for (unsigned int e = 0; e < 3; ++e)
-                  {
-                    const double w =
-                      0.5 * ((c == e ? g * R : 0.) - g[c] * R[e]);
-                    if (w != 0)
-                      row.entries.emplace_back(mf.dofs[e * nsm + k], w);
-                  }
-              }
+            add_rigid_correction(*it->second.first,
+                                 it->second.second,
+                                 surface.faces[it->second.first->face],
+                                 row);
           }
         if (!(row.d > 1e-2 * row.d_full))
           {

@@ -83,6 +83,16 @@ namespace meshtie
     std::vector<types::boundary_id>
     boundary_ids() const;
 
+    /**
+     * The body's warnings, one line each (empty if none): badly shaped or
+     * extremely thin cells, a nearly incompressible material with
+     * displacement elements (locking), the mixed formulation at p = 1 (not
+     * inf-sup stable). What costs accuracy or solver speed without being
+     * wrong (source/scene/body_warnings.cc).
+     */
+    std::string
+    warnings() const;
+
     /** Number of active cells over all ranks. */
     types::global_cell_index
     n_cells() const;

@@ -98,6 +98,17 @@ namespace meshtie
     };
     std::vector<Cell> cells;
     int               type = 0;
+
+    /**
+     * Two cells that share a face by its corners must describe it alike:
+     * second-order nodes of the face that differ (a crack written with the
+     * corners shared, a file edited by hand) would leave a gap or an overlap
+     * inside the body while its displacement stays continuous. Throws an
+     * InputError naming the cells.
+     */
+    void
+    check_shared_faces(const Triangulation<3> &coarse,
+                       const std::string      &what) const;
   };
 } // namespace meshtie
 

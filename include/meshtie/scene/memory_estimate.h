@@ -34,7 +34,7 @@ namespace meshtie
      */
     unsigned int matrix_free_modes = 0;
     /**
-     * A modal analysis with 'Inner solver = auto' and no mixed body: the
+     * A modal analysis with 'Inner solver = automatic' and no mixed body: the
      * number of modes asked. Above modal_direct_dof_limit DoFs (all bodies
      * together) the run is matrix-free, and estimated as one.
      */
@@ -42,17 +42,17 @@ namespace meshtie
     /**
      * A sparse direct factorization (MUMPS) is made: 'Type = direct' of the
      * static solve or 'Inner solver = direct' of the modes; with 'Inner
-     * solver = auto' up to modal_direct_dof_limit DoFs (automatic_direct).
+     * solver = automatic' up to modal_direct_dof_limit DoFs (automatic_direct).
      */
     bool direct = false;
-    /** 'Inner solver = auto': direct up to modal_direct_dof_limit DoFs. */
+    /** 'Inner solver = automatic': direct up to modal_direct_dof_limit DoFs. */
     bool automatic_direct = false;
     /** The DoFs of all bodies together, once known (0: this body's alone). */
     double total_dofs = 0;
   };
 
   /**
-   * 'Inner solver = auto' of a modal analysis factorizes K - sigma M up to
+   * 'Inner solver = automatic' of a modal analysis factorizes K - sigma M up to
    * this many DoFs and is matrix-free above.
    */
   constexpr double modal_direct_dof_limit = 3e5;

@@ -3,7 +3,8 @@
  * the user's terms: nodes at the same position that are not shared (the cells
  * around them are not connected), disconnected pieces, and cells whose
  * Jacobian is not positive (inverted or tangled) or nearly zero (degenerate)
- * at the quadrature points of the geometry mapping.
+ * at the quadrature points of the geometry mapping; boundary ids named in
+ * the parameters that the mesh does not have.
  */
 #ifndef meshtie_scene_mesh_check_h
 #define meshtie_scene_mesh_check_h
@@ -58,6 +59,18 @@ namespace meshtie
                       const unsigned int      mapping_degree,
                       const std::string      &name,
                       const MPI_Comm          comm);
+
+  /**
+   * Every boundary id in @p named must be one of the mesh's @p ids; otherwise
+   * an InputError "<subject> no boundary id N; its boundary ids are ... .
+   * <fix>", @p subject naming who asks for it ("Body 'b', condition 'c': the
+   * mesh has").
+   */
+  void
+  require_boundary_ids(const std::vector<types::boundary_id> &ids,
+                       const std::vector<types::boundary_id> &named,
+                       const std::string                     &subject,
+                       const std::string                     &fix);
 } // namespace meshtie
 
 #endif

@@ -39,6 +39,8 @@ namespace meshtie
   struct ForceBalance;
   struct EstimateScales;
   struct Effectivity;
+  struct MemoryBudget;
+  class Body;
 
   class Simulator
   {
@@ -76,6 +78,15 @@ namespace meshtie
     // run_modal.cc)
     void
     build_bodies(Cycle &cycle);
+    /** What the memory checks of the bodies assume of the solvers: matrix-free
+     * or assembled, a factorization, the modes' vectors. */
+    MemoryBudget
+    memory_budget() const;
+    /** All bodies together against the memory of the run (each alone was
+     * checked before its mesh was refined); sets budget.total_dofs. */
+    void
+    check_total_memory(const std::vector<std::unique_ptr<Body>> &bodies,
+                       MemoryBudget                             &budget);
     void
     build_system(Cycle &cycle);
     void

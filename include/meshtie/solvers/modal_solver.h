@@ -65,7 +65,7 @@ namespace meshtie
 
   /**
    * Whether the modal analysis runs without matrices ('Inner solver =
-   * matrix-free', or 'auto' above 3e5 DoFs unless a body is mixed), and why.
+   * matrix-free', or 'automatic' above 3e5 DoFs unless a body is mixed), and why.
    */
   bool
   modal_matrix_free(const ElasticSystem   &system,

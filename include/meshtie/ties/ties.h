@@ -186,6 +186,38 @@ namespace meshtie
       const std::function<bool(types::global_dof_index)> &is_constrained,
       std::map<types::global_dof_index, MortarRow>       &rows);
     /**
+     * Which components of slave face nodes @p fn (cell DoFs @p local of body
+     * @p s) get a dual function: the tied nodes' (@p is_tied of a DoF of
+     * body @p s), except nodes with every component given (a clamp), which
+     * give theirs to their neighbours; a node with some components free (a
+     * roller) and a hanging node keep theirs. Component c of node j at
+     * c * fn.size() + j.
+     */
+    std::vector<bool>
+    tied_face_components(
+      unsigned int                                        s,
+      const std::vector<unsigned int>                    &fn,
+      const std::vector<types::global_dof_index>         &local,
+      const std::function<bool(types::global_dof_index)> &is_tied,
+      const std::function<bool(types::global_dof_index)> &is_constrained) const;
+    /**
+     * Integrate slave face @p sf (face nodes @p fn, @p ns nodes per cell and
+     * component, the components @p tied) against the masters of pairs
+     * @p pair_ids it meets, into @p rows; with @p half (half the pieces per
+     * master edge) on faces not integrated exactly, the integration-error
+     * estimate. Adds the pairs' covered areas and the counts of dropped
+     * segments and unstable nodes.
+     */
+    void
+    integrate_slave_face(const MasterFace                &sf,
+                         const std::vector<unsigned int> &fn,
+                         unsigned int                     ns,
+                         const std::vector<bool>         &tied,
+                         const std::vector<unsigned int> &pair_ids,
+                         const MortarIntegrator          &integrator,
+                         const MortarIntegrator          *half,
+                         std::map<types::global_dof_index, MortarRow> &rows);
+    /**
      * Mortar ties on a slave face with hanging nodes (@p face_rows, the
      * face's equations; @p cell_dofs of its cell, face nodes @p fn, @p ns
      * nodes per cell and component). The face is integrated with its own dual
