@@ -48,6 +48,10 @@ namespace meshtie
     double                    strain_energy_value = 0, strain_energy_fine = 0;
     std::vector<Tensor<1, 3>> probe_value, probe_fine, reaction_value,
       reaction_fine;
+    /** Per probe the exact displacement where 'Exact displacement' gives one
+     * (probe_known). */
+    std::vector<Tensor<1, 3>> probe_exact;
+    std::vector<bool>         probe_known;
   };
 
   /**

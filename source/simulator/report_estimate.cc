@@ -58,6 +58,8 @@ namespace meshtie
                       std::numeric_limits<double>::quiet_NaN());
     est.probe_value.assign(res.probes.size(), Tensor<1, 3>());
     est.probe_fine.assign(res.probes.size(), Tensor<1, 3>());
+    est.probe_exact.assign(res.probes.size(), Tensor<1, 3>());
+    est.probe_known.assign(res.probes.size(), false);
     est.strain_energy_value = res.strain_energy;
     est.strain_energy_fine  = fres.strain_energy;
     je["enriched_dofs"]     = fine_dofs;
@@ -139,6 +141,8 @@ namespace meshtie
             std::vector<Tensor<1, 3>> v(1);
             std::vector<Tensor<2, 3>> g(1);
             exact->evaluate({pv.point}, v, g);
+            cy.estimate.probe_exact[i] = v[0];
+            cy.estimate.probe_known[i] = true;
             effectivity.push_back(
               {"probe " + vec(pv.point), est, (pv.displacement - v[0]).norm()});
           }

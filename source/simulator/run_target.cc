@@ -285,9 +285,16 @@ namespace meshtie
     if (tp.quantity == TargetAccuracyParameters::Quantity::energy &&
         !parameters.verification.exact_displacement.empty())
       row.true_error = rec.energy;
+    // a probe against the exact field, or against its reference
     if (tp.quantity == TargetAccuracyParameters::Quantity::probe &&
-        tp.probe < parameters.verification.probe_references.size() &&
-        rec.probe_found[tp.probe])
+        tp.probe < est.probe_known.size() && est.probe_known[tp.probe] &&
+        est.probe_exact[tp.probe].norm() > 0)
+      row.true_error =
+        (est.probe_value[tp.probe] - est.probe_exact[tp.probe]).norm() /
+        est.probe_exact[tp.probe].norm();
+    else if (tp.quantity == TargetAccuracyParameters::Quantity::probe &&
+             tp.probe < parameters.verification.probe_references.size() &&
+             rec.probe_found[tp.probe])
       {
         const Tensor<1, 3> &ref =
           parameters.verification.probe_references[tp.probe];
@@ -473,7 +480,34 @@ namespace meshtie
             << " <= " << num(parameters.target.relative_accuracy) << " in "
             << history.size() << " step" << (history.size() > 1 ? "s" : "")
             << ", " << history.back().dofs << " DoFs\n";
-    else
+    // where the answer is known, the target is checked against the truth
+    // too (the reference's own accuracy allowed): an estimate that met the
+    // target while the error did not under-estimated it
+    const double truth  = history.back().true_error;
+    const double target = parameters.target.relative_accuracy;
+    if (met && truth >= 0)
+      {
+        const bool within =
+          truth <= target + parameters.verification.reference_accuracy;
+        pcout << "Target accuracy against the known answer: true relative "
+                 "error "
+              << num(truth, 3) << (within ? " <= " : " > ") << num(target)
+              << (within ? " (verified)" :
+                           ": the estimate under-estimated it by " +
+                             num(truth / history.back().estimate, 3) + " x")
+              << '\n';
+        jt["true_error_within_target"] = within;
+        summary["target_accuracy"]     = jt;
+        if (!within)
+          target_verification_failure =
+            "the target accuracy was met by the estimate (" +
+            num(history.back().estimate, 3) +
+            ") but not by the true error of the " + quantity + " (" +
+            num(truth, 3) + " > " + num(target) +
+            "): the estimate under-estimated the error. Ask for a smaller "
+            "'Relative accuracy', or report the scene.";
+      }
+    if (!met)
       {
         const std::string message =
           "the target accuracy was not met: estimated relative error of the " +

@@ -483,6 +483,8 @@ namespace meshtie
         << " (relative), more than 'Maximum von "
            "Mises deviation' = "
         << v.max_von_mises_deviation;
+    if (!target_verification_failure.empty())
+      failures << "\n  " << target_verification_failure;
     if (!failures.str().empty())
       throw VerificationError("verification failed (subsection Verification):" +
                               failures.str());

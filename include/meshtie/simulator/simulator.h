@@ -299,6 +299,8 @@ namespace meshtie
     /** The target mode's verdict when the target was not met (thrown by
      * finish()). */
     std::string target_failure;
+    /** A target met by the estimate but not by the known true error. */
+    std::string target_verification_failure;
     /**
      * Run @p work with the console silent, keeping the run's figures that
      * the work may set (the enriched scene of an error estimate: its lines,
