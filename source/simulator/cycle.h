@@ -230,6 +230,9 @@ namespace meshtie
     /** Per body (or empty): a box's 'Grading' as the target-accuracy mode set
      * it ("" = its own). */
     std::vector<std::string> grading;
+    /** Per body the box's subdivisions chosen by the target mode ({0, 0, 0}:
+     * the body's own). */
+    std::vector<std::array<unsigned int, 3>> subdivisions;
     /** The static error estimate (filled by estimate_static_error). */
     StaticEstimate estimate;
     /** The modal error estimate (filled by run_modal). */

@@ -50,6 +50,7 @@ namespace meshtie
     fine.degree_increase    = cy.degree_increase;
     fine.adaptive           = cy.adaptive;
     fine.grading            = cy.grading;
+    fine.subdivisions       = cy.subdivisions;
     build_bodies(fine);
     build_system(fine);
     build_ties(fine);

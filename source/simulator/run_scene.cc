@@ -117,6 +117,8 @@ namespace meshtie
               (cy.degree_increase.empty() ? 0 : cy.degree_increase[b]);
             if (b < cy.grading.size() && !cy.grading[b].empty())
               bp.mesh.grading = cy.grading[b];
+            if (b < cy.subdivisions.size() && cy.subdivisions[b][0] > 0)
+              bp.mesh.subdivisions = cy.subdivisions[b];
             bodies.push_back(
               std::make_unique<Body>(bp,
                                      parameters.material_of(bp),

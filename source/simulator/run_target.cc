@@ -336,6 +336,7 @@ namespace meshtie
         cy->degree_increase    = refinement.degree_increase;
         cy->adaptive           = refinement.adaptive;
         cy->grading            = refinement.grading;
+        cy->subdivisions       = refinement.subdivisions;
         Timer step_time(comm, true);
         pcout << "Target step " << step << '\n';
         run_target_step(*cy, records);

@@ -39,14 +39,25 @@ namespace meshtie
      * cell to cell toward the faces (as hp-FEM grades toward singular edges
      * and corners; the hand-tuned meshes of doc/split-cantilever.txt have
      * factors 0.46-0.55), if that grades the box more than it is. It adds no
-     * DoFs. Returns the new 'Grading' and the history's words, or empty
-     * words where no face qualifies. The same on every rank (the shares are
-     * summed over all).
+     * DoFs. A box graded that far already gets one more layer of cells
+     * toward those faces instead (its subdivisions raised by one per face, by
+     * two where both faces of an axis qualify, the grading kept at halving;
+     * @p may_subdivide: not once its cells were split, whose ids the new
+     * numbering would lose). Returns the new 'Grading', the history's words
+     * and the new subdivisions ({0, 0, 0}: unchanged), or empty words where no
+     * face qualifies. The same on every rank (the shares are summed over all).
      */
-    std::pair<std::string, std::string>
+    struct BoxRefinement
+    {
+      std::string                 grading, words;
+      std::array<unsigned int, 3> subdivisions{{0, 0, 0}};
+    };
+
+    BoxRefinement
     grade_toward_singular_faces(
       const Body                          &body,
       const std::map<std::string, double> &singular_e2,
+      const bool                           may_subdivide,
       const MPI_Comm                       comm)
     {
       const MeshParameters &m = body.parameters.mesh;
@@ -106,11 +117,48 @@ namespace meshtie
                   }
               }
         }
+      if (!toward.empty())
+        return {MeshParameters::box_grading_text(ratio),
+                body.parameters.name + ": graded toward " + toward +
+                  ", cell sizes halving toward the face",
+                {{0, 0, 0}}};
+      // graded that far already: one more layer of cells toward each of
+      // those faces, the grading kept at halving from cell to cell (the
+      // geometric mesh of hp-FEM adds a layer toward the singularity at
+      // every step); the cells are numbered anew, so not after a split
+      if (!may_subdivide)
+        return {};
+      std::array<unsigned int, 3> n = m.subdivisions;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const unsigned int sides =
+            (at[2 * d] ? 1 : 0) + (at[2 * d + 1] ? 1 : 0);
+          if (sides == 0)
+            continue;
+          // both faces of an axis: one layer at each, graded over each half
+          n[d]            = m.subdivisions[d] + sides;
+          const bool both = (at[2 * d] || ratio[2 * d] > 0) &&
+                            (at[2 * d + 1] || ratio[2 * d + 1] > 0);
+          if (both && n[d] % 2 == 1)
+            n[d] += 1;
+          for (unsigned int side = 0; side < 2; ++side)
+            if (at[2 * d + side] || ratio[2 * d + side] > 0)
+              {
+                const unsigned int k =
+                  both ? (side == 0 ? (n[d] + 1) / 2 : n[d] / 2) : n[d];
+                ratio[2 * d + side] = std::pow(0.5, double(k) - 1);
+              }
+          toward += (toward.empty() ? "" : ", ") + std::string("axis ") +
+                    "xyz"[d] + " " + std::to_string(m.subdivisions[d]) +
+                    " -> " + std::to_string(n[d]) + " cells";
+        }
       if (toward.empty())
         return {};
       return {MeshParameters::box_grading_text(ratio),
-              body.parameters.name + ": graded toward " + toward +
-                ", cell sizes halving toward the face"};
+              body.parameters.name +
+                ": a layer of cells more toward its singular faces (" + toward +
+                "), graded to halve toward them",
+              n};
     }
   } // namespace
 
@@ -152,6 +200,7 @@ namespace meshtie
     : degree_increase(n_bodies, 0)
     , adaptive(n_bodies)
     , grading(n_bodies)
+    , subdivisions(n_bodies, std::array<unsigned int, 3>{{0, 0, 0}})
     , tp(tp)
     , comm(comm)
     , last_action(n_bodies, Action::none)
@@ -290,13 +339,32 @@ namespace meshtie
         e_singular > 0 &&
         body.parameters.mesh.source == MeshParameters::Source::box)
       {
-        const auto graded =
-          grade_toward_singular_faces(body, singular_e2, comm);
-        if (!graded.second.empty())
+        const auto graded = grade_toward_singular_faces(body,
+                                                        singular_e2,
+                                                        adaptive[b].empty(),
+                                                        comm);
+        if (!graded.words.empty())
           {
             choice     = Action::grade;
-            grading[b] = graded.first;
-            what       = graded.second;
+            grading[b] = graded.grading;
+            what       = graded.words;
+            if (graded.subdivisions[0] > 0)
+              {
+                subdivisions[b]    = graded.subdivisions;
+                const auto  &old_n = body.parameters.mesh.subdivisions;
+                const double grow  = double(graded.subdivisions[0]) *
+                                    graded.subdivisions[1] *
+                                    graded.subdivisions[2] /
+                                    (double(old_n[0]) * old_n[1] * old_n[2]);
+                predicted += dofs_b * (grow - 1);
+                // the cells are numbered anew: what was learnt of them goes
+                const std::string prefix = std::to_string(b) + ":";
+                for (auto it = singular.begin(); it != singular.end();)
+                  if (it->first.compare(0, prefix.size(), prefix) == 0)
+                    it = singular.erase(it);
+                  else
+                    ++it;
+              }
           }
       }
     if (choice == Action::grade)

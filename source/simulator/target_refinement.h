@@ -13,6 +13,7 @@
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator/target_parameters.h>
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -52,6 +53,8 @@ namespace meshtie
     std::vector<unsigned int>              degree_increase;
     std::vector<std::vector<AdaptiveStep>> adaptive;
     std::vector<std::string>               grading;
+    /** Per body the box's subdivisions ({0, 0, 0}: its own). */
+    std::vector<std::array<unsigned int, 3>> subdivisions;
 
     /**
      * Refine after step @p cy whose cells' indicators are @p cells: classify
