@@ -19,6 +19,7 @@
 #include <deal.II/grid/manifold_lib.h>
 
 #include <meshtie/base/exceptions.h>
+#include <meshtie/base/format.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/scene/memory_estimate.h>
 #include <meshtie/scene/mesh_check.h>
@@ -278,6 +279,22 @@ namespace meshtie
                              coarse);
         high_order.transform([&t](const Point<3> &p) { return t.apply(p); });
       }
+    // cells so far from the origin that double precision keeps fewer than
+    // three digits of their size (a 'Shift' of 1e20 on cells of 0.1): the
+    // geometry (manifolds, mapping, Jacobians) cannot be computed there
+    double far = 0;
+    for (const auto &v : coarse.get_vertices())
+      far = std::max(far, v.norm());
+    const double smallest = GridTools::minimal_cell_diameter(coarse);
+    if (!(far <= 1e13 * smallest))
+      throw InputError(
+        "Body '" + parameters.name + "': its cells (the smallest " +
+        num(smallest, 3) + " across) lie up to " + num(far, 3) +
+        " from the origin, more than 1e13 times their size: double precision "
+        "keeps fewer than three digits of a cell's corners there, and its "
+        "geometry cannot be computed. Place the body nearer to the origin "
+        "('Shift' in subsection 'Transform'), or give the scene in a unit that "
+        "keeps its coordinates within 1e13 cell sizes.");
   }
 
   void
