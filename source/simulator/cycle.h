@@ -14,6 +14,7 @@
 #include <meshtie/output/postprocess.h>
 #include <meshtie/scene/body.h>
 #include <meshtie/simulator/simulator.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/rigid_modes.h>
@@ -315,6 +316,9 @@ namespace meshtie
     /** Build the stiffness operator matrix-free whatever 'Type' says (that
      * solve). */
     bool force_matrix_free = false;
+    /** The solvers of this cycle's scene, made once its constraints are known
+     * (assemble_system()). */
+    SolverPlan plan;
 
     using Enriched = EnrichedScene;
     std::unique_ptr<Enriched> enriched;

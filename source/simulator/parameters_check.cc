@@ -5,6 +5,7 @@
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
 #include <meshtie/simulator/parameters.h>
+#include <meshtie/solvers/solver_plan.h>
 
 #include <algorithm>
 #include <cmath>
@@ -274,78 +275,12 @@ namespace meshtie
             m.name + "'.");
   }
 
-  /** The static solver's entries against the solver it is and the analyses. */
+  /** The static solver's entries against the solver it is and the analyses,
+   * and the modal solver's against each other (solvers/solver_plan.cc). */
   void
   Parameters::check_solver() const
   {
-    MESHTIE_REQUIRE(
-      solver.type != SolverParameters::Type::matrix_free ||
-        solver.preconditioner != SolverParameters::Preconditioner::stiffness,
-      "Subsection Solver: 'Type = matrix-free' stores no stiffness matrix, "
-      "so ML's AMG cannot be built on it ('Preconditioner = stiffness "
-      "matrix'). Set 'Preconditioner = low-order refined' or 'automatic', "
-      "or 'Type = AMG-CG'.");
-    MESHTIE_REQUIRE(
-      solver.preconditioner != SolverParameters::Preconditioner::p_multigrid ||
-        solver.type == SolverParameters::Type::matrix_free ||
-        solver.type == SolverParameters::Type::automatic,
-      "Subsection Solver: 'Preconditioner = p-multigrid' smooths on the "
-      "matrix-free operator, so it needs 'Type = matrix-free' or "
-      "'automatic' (found 'Type = " +
-        std::string(solver.type == SolverParameters::Type::direct ? "direct" :
-                                                                    "AMG-CG") +
-        "'). Use 'Preconditioner = low-order refined' or 'automatic' otherwise.");
-    // the static solver's choice and tolerance act on the static solve only
-    // (the eigen-solver's inner solve and tolerance are in 'Modal analysis')
-    MESHTIE_REQUIRE(
-      statics || solver.type == SolverParameters::Type::automatic,
-      std::string("Subsection Solver: 'Type = ") +
-        (solver.type == SolverParameters::Type::direct ? "direct" :
-         solver.type == SolverParameters::Type::amg_cg ? "AMG-CG" :
-                                                         "matrix-free") +
-        "' chooses the solver of the static analysis, and this run has none "
-        "('Analysis = modal'). Remove the entry; the eigen-solver's inner "
-        "solve is 'Inner solver' in subsection Modal analysis.");
-    MESHTIE_REQUIRE(
-      statics || solver.automatic_tolerance,
-      "Subsection Solver: 'Tolerance = " + num(solver.tolerance) +
-        "' is the tolerance of the static solve, and this run has none "
-        "('Analysis = modal'). Remove the entry; the eigen-solver's is "
-        "'Tolerance' in subsection Modal analysis.");
-    {
-      // the smoother's entries act on the p-multigrid of a matrix-free solve
-      const bool static_pmg =
-        statics &&
-        (solver.type == SolverParameters::Type::matrix_free ||
-         solver.type == SolverParameters::Type::automatic) &&
-        (solver.preconditioner ==
-           SolverParameters::Preconditioner::p_multigrid ||
-         solver.preconditioner == SolverParameters::Preconditioner::automatic);
-      const bool modal_pmg =
-        modal &&
-        (modes.inner_solver == ModalParameters::InnerSolver::matrix_free ||
-         modes.inner_solver == ModalParameters::InnerSolver::automatic);
-      const bool explicit_smoother =
-        solver.multigrid_smoother != SolverParameters::Smoother::automatic ||
-        solver.smoother_degree > 0;
-      MESHTIE_REQUIRE(
-        !explicit_smoother || static_pmg || modal_pmg,
-        std::string("Subsection Solver: '") +
-          (solver.smoother_degree > 0 ? "Multigrid smoother degree" :
-                                        "Multigrid smoother") +
-          "' sets the smoother of the p-multigrid preconditioner of the "
-          "matrix-free solver, which this run does not use (" +
-          (!statics && !modal_pmg ?
-             std::string("the modal inner solver is '") +
-               ModalParameters::name(modes.inner_solver) + "'" :
-           solver.type == SolverParameters::Type::direct ?
-             "'Type = direct'" :
-           solver.type == SolverParameters::Type::amg_cg ?
-             "'Type = AMG-CG'" :
-             "'Preconditioner' is not p-multigrid") +
-          "). Remove the entry, or set 'Type = matrix-free' (or automatic) and "
-          "'Preconditioner = p-multigrid' (or automatic).");
-    }
+    check_solver_entries(solver, modes, statics, modal);
   }
 
   /** Bodies of the mixed u-p formulation against the matrix-free entries. */
@@ -381,9 +316,10 @@ namespace meshtie
               what +
               ". Set 'Type = automatic' (or AMG-CG, or "
               "direct) and 'Preconditioner = automatic' in subsection Solver" +
-              (modal ? std::string(", 'Inner solver = automatic' (or direct, or "
-                                   "AMG-CG) for the modes,") :
-                       std::string()) +
+              (modal ?
+                 std::string(", 'Inner solver = automatic' (or direct, or "
+                             "AMG-CG) for the modes,") :
+                 std::string()) +
               " and leave 'Compare matrix-free operator' off, or set 'Formulation = "
               "displacement' in subsection 'Material " +
               b.material +
@@ -395,13 +331,6 @@ namespace meshtie
   void
   Parameters::check_modal_entries() const
   {
-    MESHTIE_REQUIRE(
-      !modal || modes.method != ModalParameters::EigenSolver::lobpcg ||
-        modes.inner_solver != ModalParameters::InnerSolver::direct,
-      "Subsection 'Modal analysis': 'Eigen-solver = LOBPCG' iterates with a "
-      "preconditioner of K - sigma M, and 'Inner solver = direct' gives none. "
-      "Set 'Inner solver = matrix-free' or 'AMG-CG' (or 'automatic' above 3e5 DoFs), "
-      "or 'Eigen-solver = Krylov-Schur'.");
     MESHTIE_REQUIRE(
       !modal || verification.refinement_cycles == 1,
       "Subsection Verification: 'Refinement cycles' above 1 is only "

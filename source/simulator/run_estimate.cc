@@ -85,7 +85,7 @@ namespace meshtie
   Simulator::automatic_algebraic_error(const Cycle &cy) const
   {
     if (!parameters.solver.automatic_tolerance ||
-        parameters.solver.type == SolverParameters::Type::direct ||
+        cy.plan.static_method == SolverPlan::StaticMethod::direct ||
         cy.system->pressure ||
         parameters.error_estimate.method ==
           ErrorEstimateParameters::Method::none)
@@ -208,14 +208,15 @@ namespace meshtie
     SolverParameters prm = parameters.solver;
     prm.energy_target    = 1e-9;
     TrilinosWrappers::MPI::Vector condensed;
-    stats              = solve_static(*cy.system, prm, solution, &condensed);
-    cy.enriched        = std::make_unique<Cycle::Enriched>();
+    stats       = solve_static(*cy.system, prm, cy.plan, solution, &condensed);
+    cy.enriched = std::make_unique<Cycle::Enriched>();
     Cycle::Enriched &e = *cy.enriched;
     Timer            wall(comm, true);
     e.cycle   = std::make_unique<Cycle>(cy.index, comm);
     e.failure = quietly([&] {
       build_enriched(cy, *e.cycle);
-      e.stats = solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
+      e.stats = solve_static(
+        *e.cycle->system, prm, e.cycle->plan, e.solution, &e.condensed);
     });
     e.time    = wall.wall_time();
     // solved further, warm, while the estimate asks for more than a solve
@@ -233,7 +234,8 @@ namespace meshtie
         if (stats.met_energy_target)
           {
             const SolveStatistics first = stats;
-            stats = solve_static(*cy.system, prm, solution, &condensed);
+            stats =
+              solve_static(*cy.system, prm, cy.plan, solution, &condensed);
             stats.iterations += first.iterations;
             stats.refinement_steps += first.refinement_steps + 1;
             stats.setup_time += first.setup_time;
@@ -244,8 +246,8 @@ namespace meshtie
             wall.restart();
             const SolveStatistics first = e.stats;
             e.failure                   = quietly([&] {
-              e.stats =
-                solve_static(*e.cycle->system, prm, e.solution, &e.condensed);
+              e.stats = solve_static(
+                *e.cycle->system, prm, e.cycle->plan, e.solution, &e.condensed);
             });
             e.stats.iterations += first.iterations;
             e.time += wall.wall_time();
@@ -297,12 +299,13 @@ namespace meshtie
       // estimate is all noise, showed 2e-8 in energy and 6e-7 in a reaction;
       // at 1e-13 what the factorization at p + 1 shows, below 1e-8), or
       // the round-off floor of f - K u; a few more iterations of a fast
-      // preconditioner
+      // preconditioner (matrix-free whatever 'Type' says: the plan of the
+      // cycle, force_matrix_free)
       SolverParameters prm = parameters.solver;
-      prm.type             = SolverParameters::Type::matrix_free;
       prm.energy_target    = 0;
       prm.tolerance        = 1e-3 * parameters.solver.tolerance;
-      e.stats = solve_static(fine, prm, e.solution, &e.condensed, &level);
+      e.stats              = solve_static(
+        fine, prm, e.cycle->plan, e.solution, &e.condensed, &level);
     });
   }
 
@@ -332,6 +335,7 @@ namespace meshtie
               build_enriched(cy, *enriched.cycle);
               enriched.stats = solve_static(*enriched.cycle->system,
                                             parameters.solver,
+                                            enriched.cycle->plan,
                                             enriched.solution);
             });
           }

@@ -78,8 +78,8 @@ namespace meshtie
     Json                  &phases = cy.phases;
     Timer                 &timer  = cy.timer;
     const ModalParameters &mp     = parameters.modes;
-    std::string            why;
-    const bool             matrix_free = modal_matrix_free(system, mp, why);
+    const bool             matrix_free =
+      cy.plan.modal_operator == SolverPlan::Operator::matrix_free;
     // what the static phase left may not be what the modes need
     // (the user's scene's phases in the timing table; the estimate's scene
     // counts as its own)
@@ -123,6 +123,7 @@ namespace meshtie
                             matrix_free ? nullptr : &mass,
                             mp,
                             parameters.solver,
+                            cy.plan,
                             free_rigid_motions(system, cy.free_groups),
                             *start,
                             talk ? "" : "the error estimate at p + 1") :
@@ -130,6 +131,7 @@ namespace meshtie
                           matrix_free ? nullptr : &mass,
                           mp,
                           parameters.solver,
+                          cy.plan,
                           free_rigid_motions(system, cy.free_groups),
                           talk ? "" : "the error estimate at p + 1");
     end_phase(phases, "Eigen solve", timer);

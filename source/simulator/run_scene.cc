@@ -7,6 +7,7 @@
 #include <meshtie/scene/mesh_check.h>
 #include <meshtie/scene/volume_overlap.h>
 #include <meshtie/solvers/modal_solver.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/pressure_blocks.h>
@@ -25,45 +26,19 @@ namespace meshtie
   MemoryBudget
   Simulator::memory_budget() const
   {
-    MemoryBudget budget;
-    budget.available = available_bytes(comm);
-    budget.quiet     = parameters.test_mode;
-    budget.matrix_free =
-      parameters.statics && !parameters.modal &&
-      (parameters.solver.type == SolverParameters::Type::matrix_free ||
-       (parameters.solver.type == SolverParameters::Type::automatic &&
-        parameters.solver.preconditioner !=
-          SolverParameters::Preconditioner::stiffness));
-    budget.low_order_refined =
-      parameters.solver.preconditioner ==
-      SolverParameters::Preconditioner::low_order_refined;
-    // a matrix-free modal analysis is estimated as one: explicit, or
-    // automatic (no mixed body, more than modal_direct_dof_limit DoFs)
     const bool any_mixed =
       std::any_of(parameters.bodies.begin(),
                   parameters.bodies.end(),
                   [&](const BodyParameters &bp) {
                     return parameters.material_of(bp).mixed();
                   });
-    if (parameters.modal && (!parameters.statics || budget.matrix_free))
-      {
-        if (parameters.modes.inner_solver ==
-            ModalParameters::InnerSolver::matrix_free)
-          budget.matrix_free_modes = parameters.modes.n_modes;
-        else if (parameters.modes.inner_solver ==
-                   ModalParameters::InnerSolver::automatic &&
-                 !any_mixed)
-          budget.automatic_modes = parameters.modes.n_modes;
-      }
-    // a direct factorization costs more than the matrix it factors
-    budget.direct =
-      (parameters.statics &&
-       parameters.solver.type == SolverParameters::Type::direct) ||
-      (parameters.modal &&
-       parameters.modes.inner_solver == ModalParameters::InnerSolver::direct);
-    budget.automatic_direct =
-      parameters.modal &&
-      parameters.modes.inner_solver == ModalParameters::InnerSolver::automatic;
+    MemoryBudget budget = planned_memory_budget(parameters.solver,
+                                                parameters.modes,
+                                                parameters.statics,
+                                                parameters.modal,
+                                                any_mixed);
+    budget.available    = available_bytes(comm);
+    budget.quiet        = parameters.test_mode;
     return budget;
   }
 
@@ -471,34 +446,27 @@ namespace meshtie
     Json          &phases = cy.phases;
     Timer         &timer  = cy.timer;
 
-    // the modal analysis may go without matrices (large scenes); the static
-    // one then need not keep the assembled matrix for it
-    std::string modal_why;
-    const bool  modal_mf =
-      parameters.modal &&
-      modal_matrix_free(system, parameters.modes, modal_why);
-    std::string why;
-    const bool  static_mf =
-      parameters.statics && use_matrix_free(system,
-                                            parameters.solver,
-                                            parameters.modal && !modal_mf,
-                                            why);
-    const bool matrix_free =
-      cy.force_matrix_free || static_mf || (!parameters.statics && modal_mf);
+    cy.plan                = make_solver_plan(system,
+                               parameters.solver,
+                               parameters.modes,
+                               parameters.statics,
+                               parameters.modal,
+                               cy.force_matrix_free);
+    const bool matrix_free = cy.plan.op == SolverPlan::Operator::matrix_free;
     // (test mode: only when it changes the solver, the references stay short)
     if (parameters.solver.type == SolverParameters::Type::automatic &&
         parameters.statics && !cy.force_matrix_free &&
         (matrix_free || !parameters.test_mode))
       pcout << "Stiffness operator: "
             << (matrix_free ? "matrix-free" : "assembled matrix")
-            << " (automatic: " << why << ")\n";
+            << " (automatic: " << cy.plan.static_reason << ")\n";
     if (!parameters.statics &&
         parameters.modes.inner_solver ==
           ModalParameters::InnerSolver::automatic &&
         (matrix_free || !parameters.test_mode))
       pcout << "Stiffness and mass: "
             << (matrix_free ? "matrix-free" : "assembled matrices")
-            << " (automatic: " << modal_why << ")\n";
+            << " (automatic: " << cy.plan.modal_reason << ")\n";
     // a line before each long phase, so that a batch log shows where a run
     // is (not in test mode: the reference outputs hold results only)
     if (matrix_free)
@@ -524,9 +492,8 @@ namespace meshtie
           // the mixed formulation's saddle point for an iterative static
           // solve (the direct solver takes Kbar; so do the modes, assembled
           // again after the static solve if it had the saddle point)
-          system.assemble(parameters.statics &&
-                          parameters.solver.type !=
-                            SolverParameters::Type::direct &&
+          system.assemble(cy.plan.static_method ==
+                            SolverPlan::StaticMethod::amg_cg &&
                           system.any_mixed());
         }
         end_phase(phases, "Assemble stiffness", timer);

@@ -31,7 +31,7 @@ namespace meshtie
   {
     if (!parameters.test_mode)
       pcout << "Solving the static system ("
-            << (parameters.solver.type == SolverParameters::Type::direct ?
+            << (cy.plan.static_method == SolverPlan::StaticMethod::direct ?
                   "direct" :
                 cy.system->matrix_free ? "matrix-free CG" :
                                          "AMG-CG")
@@ -63,13 +63,14 @@ namespace meshtie
           for (const auto &body : cy.bodies)
             max_degree = std::max(max_degree, body->parameters.fe_degree);
           const bool keep =
-            parameters.solver.type == SolverParameters::Type::direct &&
+            cy.plan.static_method == SolverPlan::StaticMethod::direct &&
             !system.any_mixed() &&
             parameters.error_estimate.method !=
               ErrorEstimateParameters::Method::none &&
             max_degree < 8;
           stats = solve_static(system,
                                parameters.solver,
+                               cy.plan,
                                solution,
                                nullptr,
                                nullptr,

@@ -193,10 +193,12 @@ namespace meshtie
       e["max"]  = v[2];
       return e;
     };
-    std::string why;
-    const bool  mf =
-      parameters.statics &&
-      use_matrix_free(system, parameters.solver, parameters.modal, why);
+    cy.plan                = make_solver_plan(system,
+                               parameters.solver,
+                               parameters.modes,
+                               parameters.statics,
+                               parameters.modal);
+    const std::string &why = cy.plan.static_reason;
     pcout
       << "Dry run: the scene is built and checked, nothing is assembled or solved ("
       << Utilities::MPI::n_mpi_processes(comm) << " MPI rank"
@@ -209,11 +211,11 @@ namespace meshtie
       j["peak_memory_mb"] = line("peak memory so far (MB)", m);
     if (parameters.statics)
       {
+        using Method = SolverPlan::StaticMethod;
         const std::string solver =
-          parameters.solver.type == SolverParameters::Type::direct ?
-            "direct (Amesos_Mumps)" :
-          mf ? "matrix-free CG" :
-               "AMG-CG";
+          cy.plan.static_method == Method::direct ? "direct (Amesos_Mumps)" :
+          cy.plan.static_method == Method::matrix_free_cg ? "matrix-free CG" :
+                                                            "AMG-CG";
         pcout << "  static solve: " << solver
               << (why.empty() ? std::string() : " (" + why + ")") << '\n';
         j["static_solver"] = solver;

@@ -144,6 +144,7 @@ namespace meshtie
                              mass,
                              0.,
                              AssembledPencil::Inner::none,
+                             false,
                              amg_prm,
                              0.,
                              res.inner_solver);

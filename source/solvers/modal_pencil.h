@@ -19,6 +19,7 @@
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/low_order_refined.h>
@@ -195,6 +196,7 @@ namespace meshtie
                       const TrilinosWrappers::SparseMatrix &mass_,
                       const double                          shift,
                       const Inner                           inner,
+                      const bool                            low_order_refined,
                       const SolverParameters               &amg_prm,
                       const double                          tolerance_,
                       std::string                          &description)
@@ -223,7 +225,7 @@ namespace meshtie
                           solver->NumericFactorization() == 0,
                         ExcMessage("the factorization of K - sigma M failed"));
           }
-        else if (use_low_order_refined(system, amg_prm))
+        else if (low_order_refined)
           {
             // AMG on the low-order refined K minus sigma times the row sums of
             // M (positive: the integrals of the shape functions times the
@@ -319,6 +321,7 @@ namespace meshtie
                        const bool              lumped,
                        const double            shift_,
                        const SolverParameters &prm,
+                       const SolverPlan       &plan,
                        const double            tolerance_)
         : Pencil(system_)
         , system(system_)
@@ -328,7 +331,8 @@ namespace meshtie
         , work(in)
       {
         op.set_mass(lumped, -shift);
-        multigrid = std::make_unique<PolynomialMultigrid>(system, op, prm);
+        multigrid =
+          std::make_unique<PolynomialMultigrid>(system, op, prm, plan);
       }
 
       void
@@ -582,7 +586,7 @@ namespace meshtie
                 const TrilinosWrappers::SparseMatrix *mass,
                 const ModalParameters                &prm,
                 const SolverParameters               &amg_prm,
-                bool                                  direct,
+                const SolverPlan                     &plan,
                 double                                inner_tolerance,
                 ModalResults                         &res);
 

@@ -200,16 +200,17 @@ namespace meshtie
                 const TrilinosWrappers::SparseMatrix *mass,
                 const ModalParameters                &prm,
                 const SolverParameters               &amg_prm,
-                const bool                            direct,
+                const SolverPlan                     &plan,
                 const double                          inner_tolerance,
                 ModalResults                         &res)
     {
-      const bool              matrix_free = mass == nullptr;
+      const bool direct = plan.modal_inner == SolverPlan::ModalInner::direct;
+      const bool matrix_free = mass == nullptr;
       std::unique_ptr<Pencil> pencil;
       if (matrix_free)
         {
           auto mf = std::make_unique<MatrixFreePencil>(
-            system, prm.lumped_mass, res.shift, amg_prm, inner_tolerance);
+            system, prm.lumped_mass, res.shift, amg_prm, plan, inner_tolerance);
           res.coarse_dofs = mf->coarse_dofs();
           // name the smoother the p-multigrid chose
           const auto at = res.inner_solver.find("p-multigrid");
@@ -226,6 +227,7 @@ namespace meshtie
                                             direct ?
                                               AssembledPencil::Inner::direct :
                                               AssembledPencil::Inner::amg_cg,
+                                            plan.modal_low_order_refined,
                                             amg_prm,
                                             inner_tolerance,
                                             res.inner_solver);

@@ -6,9 +6,9 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
-#include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/solver_parameters.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/matrix_free_operator.h>
 #include <meshtie/system/rigid_modes.h>
@@ -31,53 +31,12 @@ namespace meshtie
   {
     using namespace modal;
 
-    /** 'Inner solver = automatic' factorizes K - sigma M up to this many DoFs (3e5).
-     */
-    constexpr auto direct_dof_limit =
-      static_cast<types::global_dof_index>(modal_direct_dof_limit);
-  } // namespace
-
-  bool
-  modal_matrix_free(const ElasticSystem   &system,
-                    const ModalParameters &prm,
-                    std::string           &why)
-  {
-    using Inner = ModalParameters::InnerSolver;
-    if (prm.inner_solver == Inner::matrix_free)
-      {
-        why = "'Inner solver = matrix-free'";
-        return true;
-      }
-    if (prm.inner_solver != Inner::automatic)
-      return false;
-    if (system.dof_map.n_dofs() <= direct_dof_limit)
-      {
-        why =
-          "at most 3e5 DoFs: one factorization of K - sigma M is the fastest";
-        return false;
-      }
-    if (system.any_mixed())
-      {
-        why =
-          "a body has the mixed u-p formulation, which the matrix-free operator does not";
-        return false;
-      }
-    why = "more than 3e5 DoFs: a factorization would need tens of GB";
-    return true;
-  }
-
-  namespace
-  {
-    /** What the model can give: one mode per free (unconstrained) DoF; the
-     * free DoFs, with the asked modes checked against them. */
-    types::global_dof_index
-    checked_free_dofs(const ElasticSystem &system, const ModalParameters &prm)
+    /** What the model can give: one mode per free (unconstrained) DoF, of
+     * which it has @p n_free; the asked modes checked against them. */
+    void
+    check_free_dofs(const types::global_dof_index n_free,
+                    const ModalParameters        &prm)
     {
-      types::global_dof_index n_free = 0;
-      for (const auto i : system.dof_map.locally_owned)
-        if (!system.constraints.is_constrained(i))
-          ++n_free;
-      n_free = Utilities::MPI::sum(n_free, system.comm);
       MESHTIE_REQUIRE(
         n_free > 0,
         "subsection 'Modal analysis': every DoF of the model is fixed or tied, so it "
@@ -88,7 +47,6 @@ namespace meshtie
                         ", but the model has only " + std::to_string(n_free) +
                         " free DoFs (one mode each). Ask for at most " +
                         std::to_string(n_free) + " modes, or refine the mesh.");
-      return n_free;
     }
 
     /** The inner solver a Krylov-Schur or LOBPCG run uses, in words. */
@@ -270,68 +228,32 @@ namespace meshtie
               const TrilinosWrappers::SparseMatrix *mass,
               const ModalParameters                &prm,
               const SolverParameters               &amg_prm,
+              const SolverPlan                     &plan,
               const std::vector<Vec>               &rigid_motions,
               const std::string                    &purpose)
   {
-    using Inner                          = ModalParameters::InnerSolver;
-    using Method                         = ModalParameters::EigenSolver;
-    const types::global_dof_index n_free = checked_free_dofs(system, prm);
-    // the Krylov basis below must be smaller than the free DoFs; small models
-    // (automatic choice) or models too small for the basis go dense (every
-    // eigenpair: 8.1 s at 1404 free DoFs, where Krylov-Schur with MUMPS takes
-    // a fraction of a second, so only up to 400)
-    const unsigned int krylov_basis =
-      prm.n_blocks > 0 ?
-        prm.n_blocks * prm.block_size :
-        prm.block_size *
-          std::max(3u,
-                   (2 * (prm.n_modes + std::max(4u, prm.n_modes / 4)) +
-                    prm.block_size - 1) /
-                       prm.block_size +
-                     1);
+    check_free_dofs(plan.n_free, prm);
     const bool matrix_free = mass == nullptr;
-    if ((prm.inner_solver == Inner::automatic && n_free <= 400) ||
-        (prm.n_blocks == 0 && krylov_basis >= n_free))
-      {
-        MESHTIE_REQUIRE(
-          !matrix_free,
-          "subsection 'Modal analysis': the model has only " +
-            std::to_string(n_free) +
-            " free DoFs, too few for a Krylov basis of " +
-            std::to_string(krylov_basis) +
-            " vectors; such models take every mode from a dense solve of the "
-            "assembled matrices, which 'Inner solver = matrix-free' does not "
-            "have. Set 'Inner solver = automatic'.");
-        return solve_dense(system, *mass, prm, amg_prm, n_free);
-      }
+    AssertThrow(matrix_free ==
+                  (plan.modal_operator == SolverPlan::Operator::matrix_free),
+                ExcMessage("the modal operator is not the one of the plan"));
+    // the dense solve or the Krylov-Schur or LOBPCG one (the plan)
+    plan.check_modal(prm);
+    if (plan.eigen_solver == SolverPlan::EigenSolver::dense)
+      return solve_dense(system, *mass, prm, amg_prm, plan.n_free);
     ModalResults res;
     res.shift = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
-    const bool automatic = prm.inner_solver == Inner::automatic;
-    const bool direct =
-      !matrix_free &&
-      (prm.inner_solver == Inner::direct ||
-       (automatic && system.dof_map.n_dofs() <= direct_dof_limit));
-    // LOBPCG iterates on K x = lambda M x with a preconditioner of K - sigma
-    // M, no inner solves: for the iterative inner solvers
-    MESHTIE_REQUIRE(
-      !(direct && prm.method == Method::lobpcg),
-      "subsection 'Modal analysis': 'Eigen-solver = LOBPCG' needs a "
-      "preconditioner of K - sigma M, which the direct inner solver (" +
-        std::string(automatic ? "the automatic choice up to "
-                                "3e5 DoFs" :
-                                "'Inner solver = direct'") +
-        ") does not give. Set 'Inner solver = matrix-free' or 'AMG-CG', or "
-        "'Eigen-solver = automatic'.");
-    const bool lobpcg =
-      !direct && (prm.method == Method::lobpcg ||
-                  (prm.method == Method::automatic && matrix_free));
-    res.method = lobpcg ? "LOBPCG" : "Krylov-Schur";
+    const bool automatic =
+      prm.inner_solver == ModalParameters::InnerSolver::automatic;
+    const bool direct = plan.modal_inner == SolverPlan::ModalInner::direct;
+    const bool lobpcg = plan.eigen_solver == SolverPlan::EigenSolver::lobpcg;
+    res.method        = lobpcg ? "LOBPCG" : "Krylov-Schur";
     res.inner_solver =
       inner_solver_description(lobpcg, direct, matrix_free, automatic);
     const double                  inner_tolerance = 1e-3 * prm.tolerance;
     Timer                         timer(system.comm, true);
     const std::unique_ptr<Pencil> pencil =
-      make_pencil(system, mass, prm, amg_prm, direct, inner_tolerance, res);
+      make_pencil(system, mass, prm, amg_prm, plan, inner_tolerance, res);
     res.lambda_max = pencil->lambda_max();
     const Epetra_Map map =
       system.dof_map.locally_owned.make_trilinos_map(system.comm, false);
@@ -360,7 +282,7 @@ namespace meshtie
     const auto rigid =
       exact_rigid_modes(*pencil, rigid_motions, res.lambda_max);
     res.n_deflated           = rigid.size();
-    const KrylovSizes  sizes = krylov_sizes(prm, rigid.size(), n_free);
+    const KrylovSizes  sizes = krylov_sizes(prm, rigid.size(), plan.n_free);
     const unsigned int nev   = sizes.nev;
 
     auto problem = Teuchos::rcp(new Anasazi::BasicEigenproblem<double, MV, OP>(

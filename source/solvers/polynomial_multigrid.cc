@@ -12,6 +12,7 @@
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <meshtie/solvers/polynomial_multigrid.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/rigid_modes.h>
 
@@ -29,17 +30,13 @@ namespace meshtie
   PolynomialMultigrid::PolynomialMultigrid(const ElasticSystem       &system_,
                                            MatrixFreeElasticOperator &fine_,
                                            const SolverParameters    &prm,
+                                           const SolverPlan          &plan,
                                            const CoarseLevel         *coarse)
     : system(system_)
     , fine(fine_)
     , given_coarse(coarse)
   {
-    unsigned int max_degree = 1;
-    for (const auto &b : system.bodies)
-      max_degree = std::max(max_degree, b->parameters.fe_degree);
-    degree = prm.smoother_degree > 0 ? prm.smoother_degree :
-             max_degree <= 4         ? 4 :
-                                       max_degree + 2;
+    degree = plan.smoother_degree;
     if (!given_coarse)
       build_coarse_space();
     compute_diagonal();
@@ -54,18 +51,9 @@ namespace meshtie
     residual.reinit(diag);
     update.reinit(diag);
     work.reinit(diag);
-    // the smoother's preconditioner: cell blocks on stretched cells (on cubic
-    // cells they save iterations, not time: p = 4, 985527 DoFs, 10 against 15
-    // iterations, 7.6 against 8.7 s on 1 rank, 5.0 against 4.7 s on 2)
-    // Not where a body has hanging nodes: the blocks do not see their
-    // constraints (split cantilever, p = 4, three clamp cells refined, 10125
-    // DoFs: 143 iterations against 40 with point Jacobi)
-    using Smoother = SolverParameters::Smoother;
-    const bool hanging =
-      Utilities::MPI::logical_or(!system.hanging_lines.empty(), system.comm);
-    if (prm.multigrid_smoother == Smoother::cell_blocks ||
-        (prm.multigrid_smoother == Smoother::automatic && !hanging &&
-         max_cell_aspect_ratio(system) > 2))
+    // the smoother's preconditioner (the plan: cell blocks on stretched
+    // cells without hanging nodes)
+    if (plan.smoother == SolverPlan::Smoother::cell_blocks)
       {
         blocks = std::make_unique<CellBlockSmoother>(system, fine_);
         preconditioned.reinit(diag);

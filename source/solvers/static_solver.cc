@@ -13,6 +13,7 @@
 #include <meshtie/solvers/energy_error_control.h>
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_parameters.h>
+#include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
 #include <meshtie/system/low_order_refined.h>
 #include <meshtie/system/matrix_free_operator.h>
@@ -95,9 +96,11 @@ namespace meshtie
     public:
       StaticSolve(const ElasticSystem           &system,
                   const SolverParameters        &prm,
+                  const SolverPlan              &plan,
                   TrilinosWrappers::MPI::Vector &solution)
         : system(system)
         , prm(prm)
+        , plan(plan)
         , solution(solution)
         , matrix_free(system.matrix_free.get())
         , pressure(system.pressure.get())
@@ -256,6 +259,7 @@ namespace meshtie
     private:
       const ElasticSystem             &system;
       const SolverParameters          &prm;
+      const SolverPlan                &plan;
       TrilinosWrappers::MPI::Vector   &solution;
       MatrixFreeElasticOperator *const matrix_free;
       // the mixed formulation's saddle point: solve_saddle_point()
@@ -343,20 +347,19 @@ namespace meshtie
         AssertThrow(!coarse || matrix_free,
                     ExcMessage(
                       "a given coarse level needs the matrix-free operator"));
-        const bool pmg =
-          matrix_free &&
-          (coarse ||
-           prm.preconditioner ==
-             SolverParameters::Preconditioner::p_multigrid ||
-           prm.preconditioner == SolverParameters::Preconditioner::automatic);
+        AssertThrow((matrix_free != nullptr) ==
+                      (plan.static_operator ==
+                       SolverPlan::Operator::matrix_free),
+                    ExcMessage("the operator is not the one of the plan"));
+        const bool pmg = coarse || plan.preconditioner ==
+                                     SolverPlan::Preconditioner::p_multigrid;
         const bool lor =
-          !pmg && (matrix_free || use_low_order_refined(system, prm));
+          !pmg && plan.preconditioner ==
+                    SolverPlan::Preconditioner::amg_low_order_refined;
         timer.restart();
         if (pmg)
-          multigrid = std::make_unique<PolynomialMultigrid>(system,
-                                                            *matrix_free,
-                                                            prm,
-                                                            coarse);
+          multigrid = std::make_unique<PolynomialMultigrid>(
+            system, *matrix_free, prm, plan, coarse);
         stats.method =
           std::string(matrix_free ? "matrix-free CG (" :
                       pressure    ? "AMG-GMRES (mixed u-p: " :
@@ -510,6 +513,7 @@ namespace meshtie
   SolveStatistics
   solve_static(const ElasticSystem                  &system,
                const SolverParameters               &prm,
+               const SolverPlan                     &plan,
                TrilinosWrappers::MPI::Vector        &solution,
                TrilinosWrappers::MPI::Vector        *condensed,
                const CoarseLevel                    *coarse,
@@ -533,8 +537,8 @@ namespace meshtie
         system.add_translation(solution);
         return stats;
       }
-    StaticSolve solve(system, prm, solution);
-    if (prm.type == SolverParameters::Type::direct)
+    StaticSolve solve(system, prm, plan, solution);
+    if (plan.static_method == SolverPlan::StaticMethod::direct)
       solve.solve_direct(keep);
     else
       solve.solve_iterative(warm, coarse);

@@ -7,7 +7,6 @@
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/lapack_full_matrix.h>
 
-#include <meshtie/scene/memory_estimate.h>
 #include <meshtie/solvers/modal_solver.h>
 #include <meshtie/solvers/solver_parameters.h>
 
@@ -92,22 +91,19 @@ namespace meshtie
                     const TrilinosWrappers::SparseMatrix *mass,
                     const ModalParameters                &prm,
                     const SolverParameters               &amg_prm,
+                    const SolverPlan                     &plan,
                     const std::string                    &purpose,
                     ModalResults                         &res)
     {
       const bool matrix_free = mass == nullptr;
-      const bool direct =
-        !matrix_free &&
-        (prm.inner_solver == ModalParameters::InnerSolver::direct ||
-         (prm.inner_solver == ModalParameters::InnerSolver::automatic &&
-          system.dof_map.n_dofs() <= modal_direct_dof_limit));
+      const bool direct = plan.modal_inner == SolverPlan::ModalInner::direct;
       res.inner_solver =
         matrix_free ?
           "matrix-free (CG with p-multigrid on the matrix-free K - sigma M)" :
         direct ? "direct (one Amesos_Mumps factorization of K - sigma M)" :
                  "AMG-CG (ML with the rigid-body modes on K - sigma M)";
       std::unique_ptr<Pencil> pencil =
-        make_pencil(system, mass, prm, amg_prm, direct, 1e-2, res);
+        make_pencil(system, mass, prm, amg_prm, plan, 1e-2, res);
       // an inner solve to 1e-2 that needs hundreds of iterations means a
       // preconditioner that does not suit the cells (a box cut into 7800
       // slices of aspect 7800, p = 1 -> 2, 421k DoFs: 277 iterations and still
@@ -157,27 +153,22 @@ namespace meshtie
                 const TrilinosWrappers::SparseMatrix *mass,
                 const ModalParameters                &prm,
                 const SolverParameters               &amg_prm,
+                const SolverPlan                     &plan,
                 const std::vector<Vec>               &rigid_motions,
                 const std::vector<Vec>               &start,
                 const std::string                    &purpose)
   {
     // models the dense path solves whole (exactly, in a moment) go there
-    types::global_dof_index n_free = 0;
-    for (const auto i : system.dof_map.locally_owned)
-      if (!system.constraints.is_constrained(i))
-        ++n_free;
-    n_free = Utilities::MPI::sum(n_free, system.comm);
-    if (mass != nullptr &&
-        prm.inner_solver == ModalParameters::InnerSolver::automatic &&
-        n_free <= 400)
-      return solve_modes(system, mass, prm, amg_prm, rigid_motions, purpose);
+    if (mass != nullptr && plan.dense_by_size)
+      return solve_modes(
+        system, mass, prm, amg_prm, plan, rigid_motions, purpose);
 
     ModalResults res;
     res.method = "subspace iteration";
     res.shift  = std::isnan(prm.shift) ? automatic_shift(system) : prm.shift;
     Timer                         timer(system.comm, true);
     const std::unique_ptr<Pencil> pencil =
-      subspace_pencil(system, mass, prm, amg_prm, purpose, res);
+      subspace_pencil(system, mass, prm, amg_prm, plan, purpose, res);
     res.lambda_max         = pencil->lambda_max();
     res.factorization_time = timer.wall_time();
     timer.restart();

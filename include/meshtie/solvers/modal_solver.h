@@ -20,6 +20,7 @@ namespace meshtie
 {
   struct ModalParameters;
   struct SolverParameters;
+  struct SolverPlan;
 
   struct ModalResults
   {
@@ -64,17 +65,10 @@ namespace meshtie
   };
 
   /**
-   * Whether the modal analysis runs without matrices ('Inner solver =
-   * matrix-free', or 'automatic' above 3e5 DoFs unless a body is mixed), and why.
-   */
-  bool
-  modal_matrix_free(const ElasticSystem   &system,
-                    const ModalParameters &parameters,
-                    std::string           &why);
-
-  /**
-   * The lowest modes. @p mass is the assembled mass matrix, or nullptr for
-   * the matrix-free analysis (system.matrix_free set up). @p rigid_motions:
+   * The lowest modes, by the modal operator, inner solver and eigen-solver
+   * of @p plan (made for @p system; its refusals checked here). @p mass is
+   * the assembled mass matrix, or nullptr for the matrix-free analysis
+   * (system.matrix_free set up). @p rigid_motions:
    * the supports' free rigid motions (free_rigid_motions()), deflated where
    * the ties reproduce them. A long eigen-solve prints a line on rank 0
    * every 'Progress interval' of @p amg_parameters (the operator
@@ -85,6 +79,7 @@ namespace meshtie
               const TrilinosWrappers::SparseMatrix             *mass,
               const ModalParameters                            &parameters,
               const SolverParameters                           &amg_parameters,
+              const SolverPlan                                 &plan,
               const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
               const std::string                                &purpose = "");
 
@@ -108,6 +103,7 @@ namespace meshtie
                 const TrilinosWrappers::SparseMatrix *mass,
                 const ModalParameters                &parameters,
                 const SolverParameters               &amg_parameters,
+                const SolverPlan                     &plan,
                 const std::vector<TrilinosWrappers::MPI::Vector> &rigid_motions,
                 const std::vector<TrilinosWrappers::MPI::Vector> &start,
                 const std::string                                &purpose);

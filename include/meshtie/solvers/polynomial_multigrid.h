@@ -44,6 +44,7 @@
 namespace meshtie
 {
   class TrilinearTransfer;
+  struct SolverPlan;
 
   class PolynomialMultigrid
   {
@@ -54,11 +55,13 @@ namespace meshtie
      * Build the coarse space, the transfer, the coarse matrix and its AMG,
      * and the fine-level smoother of @p fine (whose constrained rows get the
      * diagonal of K). With @p coarse, that coarse level instead of the
-     * trilinear one (kept by reference). Collective.
+     * trilinear one (kept by reference). The smoother and its degree are
+     * @p plan's. Collective.
      */
     PolynomialMultigrid(const ElasticSystem       &system,
                         MatrixFreeElasticOperator &fine,
                         const SolverParameters    &parameters,
+                        const SolverPlan          &plan,
                         const CoarseLevel         *coarse = nullptr);
     ~PolynomialMultigrid();
 

@@ -113,7 +113,8 @@ namespace meshtie
     declare_parameters(ParameterHandler &prm);
     void
     parse_parameters(ParameterHandler &prm);
-    /** The entries' spelling of a choice ("automatic", "AMG-CG", "LOBPCG", ...). */
+    /** The entries' spelling of a choice ("automatic", "AMG-CG", "LOBPCG",
+     * ...). */
     static std::string
     name(InnerSolver choice);
     static std::string

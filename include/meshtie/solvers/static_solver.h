@@ -24,6 +24,7 @@ class Epetra_MultiVector;
 namespace meshtie
 {
   struct SolverParameters;
+  struct SolverPlan;
 
   /** What a solve did and cost. */
   struct SolveStatistics
@@ -128,24 +129,8 @@ namespace meshtie
             const Epetra_MultiVector             *modes     = nullptr);
 
   /**
-   * Whether the static solve runs matrix-free ('Type'; 'automatic': a static
-   * analysis with p >= 2 somewhere and at least 20000 DoFs), with the reason
-   * in @p why. Refuses a matrix-free solve that the run cannot use.
-   */
-  bool
-  use_matrix_free(const ElasticSystem    &system,
-                  const SolverParameters &parameters,
-                  const bool              modal,
-                  std::string            &why);
-
-  /** Whether AMG-CG builds its AMG on the low-order refined matrix
-   * ('Preconditioner'). */
-  bool
-  use_low_order_refined(const ElasticSystem    &system,
-                        const SolverParameters &parameters);
-
-  /**
-   * Solve for @p solution (owned entries, constraints distributed). CG stops
+   * Solve for @p solution (owned entries, constraints distributed) by the
+   * method and preconditioner of @p plan (made for @p system). CG stops
    * at the residual 'Tolerance' or, where parameters.energy_target > 0, once
    * its estimated relative algebraic error in energy is below that. With
    * @p condensed, the solution before the constraints are distributed is
@@ -159,6 +144,7 @@ namespace meshtie
   SolveStatistics
   solve_static(const ElasticSystem                  &system,
                const SolverParameters               &parameters,
+               const SolverPlan                     &plan,
                TrilinosWrappers::MPI::Vector        &solution,
                TrilinosWrappers::MPI::Vector        *condensed = nullptr,
                const CoarseLevel                    *coarse    = nullptr,
