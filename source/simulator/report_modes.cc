@@ -182,30 +182,74 @@ namespace meshtie
       }
   }
 
+  namespace
+  {
+    /** The mode table's estimate columns of mode @p i: the frequency's
+     * estimated error and, with a consistent mass, the shape's. */
+    std::string
+    estimate_columns(const ModalEstimate &est,
+                     const unsigned int   i,
+                     const bool           lumped_mass)
+    {
+      std::ostringstream o;
+      o << "   " << std::setw(10)
+        << (std::isnan(est.frequency[i]) ?
+              std::string("-") :
+              num_or_below(est.frequency[i], est.floor / 2, 2));
+      if (!lumped_mass)
+        o << "   " << std::setw(10)
+          << (std::isnan(est.shape[i]) ?
+                std::string("-") :
+                num_or_below(est.shape[i], std::sqrt(est.floor), 2));
+      return o.str();
+    }
+
+    /** Mode @p i's entry in summary.json. */
+    Json
+    mode_json(const unsigned int   i,
+              const ModalResults  &res,
+              const ModalEstimate &est,
+              const ModeMasses    &mm,
+              const double         f,
+              const bool           rigid)
+    {
+      Json j;
+      j["mode"]         = i + 1;
+      j["eigenvalue"]   = res.eigenvalues[i];
+      j["frequency_hz"] = f;
+      j["rigid_body"]   = rigid;
+      if (est.available && !std::isnan(est.frequency[i]))
+        {
+          j["estimated_relative_error"] = est.frequency[i];
+          if (!std::isnan(est.shape[i]))
+            j["estimated_shape_error"] = est.shape[i];
+          j["enriched_frequency_hz"] = est.enriched[i];
+        }
+      j["residual"]         = res.residuals[i];
+      j["generalized_mass"] = mm.generalized_mass;
+      j["participation"]    = Json::array();
+      j["effective_mass"]   = Json::array();
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          j["participation"].push_back(mm.participation[d]);
+          j["effective_mass"].push_back(mm.effective_mass[d]);
+        }
+      return j;
+    }
+  } // namespace
+
   ModeTable
   Simulator::mode_table(const Cycle        &cy,
                         const ModalResults &res,
                         const RigidModes   &rm,
                         const double        m_total)
   {
-    const ElasticSystem   &system     = *cy.system;
-    const Ties            &ties       = *cy.ties;
-    const ModalParameters &mp         = parameters.modes;
-    const ModalEstimate   &est        = cy.modal_estimate;
-    const unsigned int     n          = res.eigenvalues.size();
-    auto                   est_column = [&](const unsigned int i) {
-      std::ostringstream o;
-      o << "   " << std::setw(10)
-        << (std::isnan(est.frequency[i]) ?
-                                std::string("-") :
-                                num_or_below(est.frequency[i], est.floor / 2, 2));
-      if (!mp.lumped_mass)
-        o << "   " << std::setw(10)
-          << (std::isnan(est.shape[i]) ?
-                                  std::string("-") :
-                                  num_or_below(est.shape[i], std::sqrt(est.floor), 2));
-      return o.str();
-    };
+    const ElasticSystem   &system = *cy.system;
+    const Ties            &ties   = *cy.ties;
+    const ModalParameters &mp     = parameters.modes;
+    const ModalEstimate   &est    = cy.modal_estimate;
+    const unsigned int     n      = res.eigenvalues.size();
+
     // test mode: only basis-independent figures (degenerate modes may rotate)
     const bool        full_table = !parameters.test_mode;
     const std::string est_head =
@@ -239,7 +283,7 @@ namespace meshtie
                                     std::string("~0 (rigid)")) :
                       num(f));
         if (est.available)
-          o << est_column(i);
+          o << estimate_columns(est, i, mp.lumped_mass);
         if (full_table)
           {
             o << "   " << std::setw(8)
@@ -254,28 +298,7 @@ namespace meshtie
                        3);
           }
         pcout << o.str() << '\n';
-        Json j;
-        j["mode"]         = i + 1;
-        j["eigenvalue"]   = res.eigenvalues[i];
-        j["frequency_hz"] = f;
-        j["rigid_body"]   = rigid;
-        if (est.available && !std::isnan(est.frequency[i]))
-          {
-            j["estimated_relative_error"] = est.frequency[i];
-            if (!std::isnan(est.shape[i]))
-              j["estimated_shape_error"] = est.shape[i];
-            j["enriched_frequency_hz"] = est.enriched[i];
-          }
-        j["residual"]         = res.residuals[i];
-        j["generalized_mass"] = mm.generalized_mass;
-        j["participation"]    = Json::array();
-        j["effective_mass"]   = Json::array();
-        for (unsigned int d = 0; d < 3; ++d)
-          {
-            j["participation"].push_back(mm.participation[d]);
-            j["effective_mass"].push_back(mm.effective_mass[d]);
-          }
-        table.modes.push_back(j);
+        table.modes.push_back(mode_json(i, res, est, mm, f, rigid));
         if (!parameters.test_mode &&
             (parameters.output.write_vtu || parameters.output.write_hdf5))
           // the frequency as the files' TIME, the mode number as CYCLE

@@ -340,6 +340,89 @@ namespace meshtie
                std::to_string(static_cast<long>(std::lround(100 * x))) :
                num(100 * x, 2);
     }
+
+    /** The estimated error (squared) and the volume of all bodies (collective).
+     */
+    std::pair<double, double>
+    scene_error_and_volume(const std::vector<std::unique_ptr<Body>> &bodies,
+                           const std::vector<Vector<float>>         &ind,
+                           const MPI_Comm                            comm)
+    {
+      double e2 = 0, v = 0;
+      for (unsigned int b = 0; b < bodies.size(); ++b)
+        for (const auto &cell : bodies[b]->dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              const double e = ind[b][cell->active_cell_index()];
+              e2 += e * e;
+              v += cell->measure();
+            }
+      return {Utilities::MPI::sum(e2, comm), Utilities::MPI::sum(v, comm)};
+    }
+
+    /** What the joint's share of the estimated error says (the verdict's
+     * first sentence). */
+    std::string
+    joint_sentence(const bool   noise,
+                   const bool   concentrated,
+                   const double share,
+                   const double volume,
+                   const double density,
+                   const bool   mortar)
+    {
+      if (noise)
+        return "the estimated error is at the solve's noise, the joint does "
+               "not limit the accuracy";
+      std::string s = "the cells at the joint hold " + percent_text(share) +
+                      " % of the estimated error (squared) in " +
+                      percent_text(volume) + " % of the volume (" +
+                      num(density, 2) + " x the average density): ";
+      if (concentrated)
+        return s +
+               "the error concentrates at the joint; refine its cells ('Local "
+               "refinement' toward the tied surfaces) or raise the order of its "
+               "sides" +
+               (mortar ? "" :
+                         ", or tie with 'Tie method = mortar' (node-to-face "
+                         "ties do not pass the patch test on non-matching "
+                         "meshes)");
+      return s + "the joint does not limit the accuracy (within a factor 3 of "
+                 "its volume's share)";
+    }
+
+    /**
+     * Where the largest traction misfit of tie pair @p p is (the verdict's
+     * second sentence): only where it is no round-off (@p measured, above
+     * @p floor of the largest traction) and stands out of the rms (a uniform
+     * misfit, or one of round-off, has no place: its largest node is any of
+     * many).
+     */
+    std::string
+    misfit_sentence(const InterfaceTraction::Pair &p,
+                    const double                   floor,
+                    const bool                     measured,
+                    const double                   extent)
+    {
+      const double t  = std::max(p.max_lambda, 1e-300);
+      const double mm = p.max_master_misfit / t, rms = p.rms_master_misfit / t;
+      if (!measured || mm < floor)
+        return ". The traction misfit is at round-off level.\n";
+      if (mm < 1.5 * rms)
+        return ". The traction misfit (master side) is about uniform over the "
+               "joint (max " +
+               num(mm / rms, 2) +
+               " x its rms): a difference of the two sides' stresses, not a "
+               "place.\n";
+      std::ostringstream o;
+      o << ". The largest traction misfit (master side) is at "
+        << vec(p.max_master_misfit_at, extent)
+        << (p.max_master_misfit_on_rim ?
+              ", on the rim of the joint, where the stresses are singular or "
+              "least resolved: the rms misfit is the figure of the tie" :
+              ", inside the joint")
+        << ".\n";
+      return o.str();
+    }
   } // namespace
 
   void
@@ -353,17 +436,7 @@ namespace meshtie
     const ElasticSystem &system = *cy.system;
     const Ties          &ties   = *cy.ties;
     // the estimated error (squared) and the volume of the whole scene
-    double e2_total = 0, v_total = 0;
-    for (unsigned int b = 0; b < bodies.size(); ++b)
-      for (const auto &cell : bodies[b]->dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            const double e = ind[b][cell->active_cell_index()];
-            e2_total += e * e;
-            v_total += cell->measure();
-          }
-    e2_total = Utilities::MPI::sum(e2_total, comm);
-    v_total  = Utilities::MPI::sum(v_total, comm);
+    const auto [e2_total, v_total] = scene_error_and_volume(bodies, ind, comm);
     if (!(e2_total > 0) || !(v_total > 0))
       return;
     std::map<types::global_dof_index, unsigned int> pair_of_row;
@@ -396,59 +469,16 @@ namespace meshtie
         const bool noise = cy.estimate.energy < cy.estimate.energy_floor;
         const bool concentrated =
           !noise && (density > 3 || (share > 0.5 && density > 1.5));
-        pcout << "Tie " << name << " verdict: ";
-        if (noise)
-          pcout
-            << "the estimated error is at the solve's noise, the joint does not limit the "
-               "accuracy";
-        else
-          {
-            pcout << "the cells at the joint hold " << percent_text(share)
-                  << " % of the estimated error (squared) in "
-                  << percent_text(volume) << " % of the volume ("
-                  << num(density, 2) << " x the average density): ";
-            if (concentrated)
-              pcout
-                << "the error concentrates at the joint; refine its cells ('Local "
-                   "refinement' toward the tied surfaces) or raise the order of its sides"
-                << (tp.mortar ?
-                      "" :
-                      ", or tie with 'Tie method = mortar' (node-to-face ties do not "
-                      "pass the patch test on non-matching meshes)");
-            else
-              pcout
-                << "the joint does not limit the accuracy (within a factor 3 of its "
-                   "volume's share)";
-          }
-        // where the largest traction misfit is: only where it is no
-        // round-off and stands out of the rms (a uniform misfit, or one of
-        // round-off, has no place: its largest node is any of many)
-        const double t = std::max(p.max_lambda, 1e-300);
+        pcout << "Tie " << name << " verdict: "
+              << joint_sentence(
+                   noise, concentrated, share, volume, density, tp.mortar);
         const double floor =
           i < cy.tie_stress_floor.size() ? cy.tie_stress_floor[i] : 1e-10;
-        const double mm  = p.max_master_misfit / t,
-                     rms = p.rms_master_misfit / t;
         // (with the estimate at the solve's noise, or tractions at round-off,
         // the misfit is round-off too: its place differs between processors)
         const bool measured = i < cy.tie_traction_measured.size() &&
                               cy.tie_traction_measured[i] && !noise;
-        if (!measured || mm < floor)
-          pcout << ". The traction misfit is at round-off level.\n";
-        else if (mm < 1.5 * rms)
-          pcout
-            << ". The traction misfit (master side) is about uniform over the joint (max "
-            << num(mm / rms, 2)
-            << " x its rms): a difference of the two sides' "
-               "stresses, not a place.\n";
-        else
-          pcout
-            << ". The largest traction misfit (master side) is at "
-            << vec(p.max_master_misfit_at, extent)
-            << (p.max_master_misfit_on_rim ?
-                  ", on the rim of the joint, where the stresses are singular or least "
-                  "resolved: the rms misfit is the figure of the tie" :
-                  ", inside the joint")
-            << ".\n";
+        pcout << misfit_sentence(p, floor, measured, extent);
         Json &jt      = cy.tie_results[i];
         jt["verdict"] = noise ? "the estimated error is at the solve's noise" :
                         concentrated ? "the error concentrates at the joint" :

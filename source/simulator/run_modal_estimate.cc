@@ -166,6 +166,46 @@ namespace meshtie
           x = std::sqrt(x);
       return sum;
     }
+
+    /** The warning of a subspace iteration at p + 1 that did not settle in
+     * @p steps. */
+    std::string
+    subspace_warning(const unsigned int steps)
+    {
+      return "Warning: the subspace iteration of the modal error estimate (at "
+             "p + 1, from the modes at p) did not settle in " +
+             std::to_string(steps) +
+             " steps: the estimates may be low by more than 1 %. 'Modal solve "
+             "at p + 1 = eigen-solver' in subsection 'Error estimate' solves "
+             "the enriched problem whole.\n";
+    }
+
+    /** How the modes at p + 1 were solved, and what it cost, into the
+     * estimate's summary.json entry @p je. */
+    void
+    add_enriched_solve(const ModalResults  &fres,
+                       const ModalEstimate &est,
+                       Json                &je)
+    {
+      const bool subspace = fres.method == "subspace iteration";
+      je["solve"] =
+        subspace ?
+          "subspace iteration from the modes at p" :
+          "eigen-solver (" +
+            (fres.dense ? std::string("dense LAPACK") : fres.method) + ")";
+      if (subspace)
+        {
+          je["subspace_steps"]     = fres.subspace_steps;
+          je["subspace_converged"] = fres.subspace_converged;
+          je["inner_solver"]       = fres.inner_solver;
+          je["inner_iterations"]   = fres.inner_iterations;
+          je["setup_s"]            = fres.factorization_time;
+          je["iteration_s"]        = fres.eigen_time;
+        }
+      je["enriched_dofs"] = est.enriched_dofs;
+      je["time_s"]        = est.time;
+      je["noise_floor"]   = est.floor;
+    }
   } // namespace
 
   ModalEstimate
@@ -236,13 +276,7 @@ namespace meshtie
     est.solve          = fres.method;
     est.subspace_steps = fres.subspace_steps;
     if (!fres.subspace_converged)
-      pcout
-        << "Warning: the subspace iteration of the modal error estimate (at p + 1, from the "
-           "modes at p) did not settle in "
-        << fres.subspace_steps
-        << " steps: the estimates may be low by more than 1 %. 'Modal solve at p + 1 = "
-           "eigen-solver' in subsection 'Error estimate' solves the enriched problem "
-           "whole.\n";
+      pcout << subspace_warning(fres.subspace_steps);
     est.floor =
       modal_noise_floor(res,
                         fres,
@@ -256,27 +290,10 @@ namespace meshtie
         !std::isnan(est.frequency[m]))
       cy.error_indicator = mode_indicator(
         *cy.system, res, *fine.system, fres, m, parameters.modes.lumped_mass);
-    est.available       = true;
-    est.enriched_dofs   = fine.system->dof_map.n_dofs();
-    est.time            = wall.wall_time();
-    const bool subspace = fres.method == "subspace iteration";
-    je["solve"]         = subspace ?
-                            "subspace iteration from the modes at p" :
-                            "eigen-solver (" +
-                      (fres.dense ? std::string("dense LAPACK") : fres.method) +
-                      ")";
-    if (subspace)
-      {
-        je["subspace_steps"]     = fres.subspace_steps;
-        je["subspace_converged"] = fres.subspace_converged;
-        je["inner_solver"]       = fres.inner_solver;
-        je["inner_iterations"]   = fres.inner_iterations;
-        je["setup_s"]            = fres.factorization_time;
-        je["iteration_s"]        = fres.eigen_time;
-      }
-    je["enriched_dofs"]             = est.enriched_dofs;
-    je["time_s"]                    = est.time;
-    je["noise_floor"]               = est.floor;
+    est.available     = true;
+    est.enriched_dofs = fine.system->dof_map.n_dofs();
+    est.time          = wall.wall_time();
+    add_enriched_solve(fres, est, je);
     cy.json["modal_error_estimate"] = je;
     return est;
   }

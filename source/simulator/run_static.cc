@@ -209,6 +209,53 @@ namespace meshtie
     return js;
   }
 
+  namespace
+  {
+    /** The stiffness scales of a static solution: E max|u| L (force) and
+     * E max|u|^2 L (energy); stresses below 1e-8 of E max|u| / L are
+     * round-off (a rigid motion): printed as 0, without a position. */
+    StaticScales
+    static_scales(const std::vector<std::unique_ptr<Body>> &bodies,
+                  const ElasticSystem                      &system,
+                  const StaticResults                      &res)
+    {
+      StaticScales scales;
+      for (const auto &body : bodies)
+        scales.e_max = std::max(scales.e_max, body->material.youngs_modulus);
+      scales.length      = 2 * assembly_extent(system).second;
+      scales.stiff_force = scales.e_max * res.max_displacement * scales.length;
+      scales.no_strain =
+        res.strain_energy < 1e-12 * scales.stiff_force * res.max_displacement;
+      const double stress_scale =
+        scales.e_max * res.max_displacement / std::max(scales.length, 1e-300);
+      scales.stress_zero = 1e-8 * stress_scale;
+      scales.force_scale = std::max(res.force_scale, scales.stiff_force);
+      return scales;
+    }
+
+    /** Each support's reaction, printed (entries below @p scale's round-off
+     * as 0) and for summary.json. */
+    Json
+    report_reactions(const ConditionalOStream                 &pcout,
+                     const std::vector<std::unique_ptr<Body>> &bodies,
+                     const StaticResults                      &res,
+                     const double                              scale)
+    {
+      Json jreact = Json::array();
+      for (const auto &rf : res.reactions)
+        {
+          pcout << "Reaction " << bodies[rf.body]->parameters.name << "/"
+                << rf.condition << " = " << vec(rf.force, scale) << '\n';
+          Json j;
+          j["body"]      = bodies[rf.body]->parameters.name;
+          j["condition"] = rf.condition;
+          j["force"]     = json_vec(rf.force);
+          jreact.push_back(j);
+        }
+      return jreact;
+    }
+  } // namespace
+
   StaticResults
   Simulator::static_results(
     Cycle                                                   &cy,
@@ -249,30 +296,11 @@ namespace meshtie
 
     pcout << "Max |u| = " << num(res.max_displacement) << " in body "
           << bodies[res.max_body]->parameters.name << '\n';
-    // stiffness scales: E max|u| L (force) and E max|u|^2 L (energy)
-    double e_max = 0;
-    for (const auto &body : bodies)
-      e_max = std::max(e_max, body->material.youngs_modulus);
-    const double length      = 2 * assembly_extent(system).second;
-    const double stiff_force = e_max * res.max_displacement * length;
-    const bool   no_strain =
-      res.strain_energy < 1e-12 * stiff_force * res.max_displacement;
-    if (no_strain)
+    const StaticScales scales = static_scales(bodies, system, res);
+    if (scales.no_strain)
       pcout << "Strain energy = 0 (below 1e-12 E max|u|^2 L: round-off)\n";
     else
       pcout << "Strain energy = " << num(res.strain_energy) << '\n';
-    // stresses below 1e-8 of the stiffness scale E max|u| / L are round-off
-    // (a rigid motion): printed as 0, without a position
-    const double stress_scale =
-      e_max * res.max_displacement / std::max(length, 1e-300);
-    const double stress_zero = 1e-8 * stress_scale;
-    StaticScales scales;
-    scales.e_max             = e_max;
-    scales.length            = length;
-    scales.stiff_force       = stiff_force;
-    scales.no_strain         = no_strain;
-    scales.stress_zero       = stress_zero;
-    scales.force_scale       = std::max(res.force_scale, stiff_force);
     const Json   jstress     = report_stresses(cy, res, scales);
     const double force_scale = scales.force_scale;
     pcout << "Applied force = " << vec(res.applied_force, force_scale) << '\n';
@@ -296,19 +324,9 @@ namespace meshtie
     jr["applied_force"]         = json_vec(res.applied_force);
     if (!parameters.point_forces.empty())
       jr["point_forces"] = jpoint;
-    Json jreact = Json::array();
-    for (const auto &rf : res.reactions)
-      {
-        pcout << "Reaction " << bodies[rf.body]->parameters.name << "/"
-              << rf.condition << " = " << vec(rf.force, reaction_scale) << '\n';
-        Json j;
-        j["body"]      = bodies[rf.body]->parameters.name;
-        j["condition"] = rf.condition;
-        j["force"]     = json_vec(rf.force);
-        jreact.push_back(j);
-      }
-    jr["reactions"] = jreact;
-    jr["stress"]    = jstress;
+    const Json jreact = report_reactions(pcout, bodies, res, reaction_scale);
+    jr["reactions"]   = jreact;
+    jr["stress"]      = jstress;
     if (!res.reactions.empty())
       {
         const ForceBalance fb = measure_force_balance(cy, res, stats, scales);
@@ -391,6 +409,58 @@ namespace meshtie
     return rec;
   }
 
+  namespace
+  {
+    /** Cycle @p cycle's bodies as one multiblock of named blocks, every
+     * cycle so far as one collection for ParaView; the files written. */
+    std::vector<std::string>
+    write_static_collection(OutputFolder           &folder,
+                            const ElasticSystem    &system,
+                            const OutputParameters &output,
+                            const unsigned int      cycle)
+    {
+      const auto               file_names = body_file_names(system);
+      std::vector<std::string> block_names, files;
+      for (unsigned int b = 0; b < system.bodies.size(); ++b)
+        {
+          block_names.push_back(system.bodies[b]->parameters.name);
+          files.push_back(graphics_file_name(
+            "static", file_names[b], cycle, output, system.comm));
+        }
+      const auto vtm = [](const unsigned int k) {
+        return "static_" + Utilities::int_to_string(k, 2) + ".vtm";
+      };
+      folder.write(vtm(cycle), assembly_vtm(files, block_names));
+      std::vector<std::pair<double, std::vector<std::string>>> steps;
+      for (unsigned int k = 0; k <= cycle; ++k)
+        steps.emplace_back(k, std::vector<std::string>{vtm(k)});
+      folder.write("static.pvd", assembly_pvd(steps));
+      return {vtm(cycle), "static.pvd"};
+    }
+
+    /** The static run's cost: DoFs, the operator's size, peak memory
+     * (collective). */
+    std::string
+    cost_line(const ElasticSystem &system)
+    {
+      std::ostringstream o;
+      o << "Cost: " << system.dof_map.n_dofs() << " DoFs, ";
+      if (system.matrix_free)
+        o << "matrix-free ("
+          << num(Utilities::MPI::sum(system.matrix_free->memory_consumption() /
+                                       1048576.,
+                                     system.comm),
+                 3)
+          << " MB of operator data and vectors)";
+      else
+        o << system.matrix.n_nonzero_elements() << " nonzeros";
+      o << ", peak memory "
+        << num(Utilities::MPI::max(peak_memory_mb(), system.comm), 4)
+        << " MB/rank\n";
+      return o.str();
+    }
+  } // namespace
+
   Simulator::CycleRecord
   Simulator::run_static(Cycle &cy)
   {
@@ -454,45 +524,14 @@ namespace meshtie
         // this cycle's bodies as one multiblock of named blocks, every
         // cycle so far as one collection for ParaView
         if (parameters.output.write_vtu)
-          {
-            const auto               file_names = body_file_names(system);
-            std::vector<std::string> block_names, files;
-            for (unsigned int b = 0; b < system.bodies.size(); ++b)
-              {
-                block_names.push_back(system.bodies[b]->parameters.name);
-                files.push_back(graphics_file_name(
-                  "static", file_names[b], cycle, parameters.output, comm));
-              }
-            const auto vtm = [](const unsigned int k) {
-              return "static_" + Utilities::int_to_string(k, 2) + ".vtm";
-            };
-            folder->write(vtm(cycle), assembly_vtm(files, block_names));
-            std::vector<std::pair<double, std::vector<std::string>>> steps;
-            for (unsigned int k = 0; k <= cycle; ++k)
-              steps.emplace_back(k, std::vector<std::string>{vtm(k)});
-            folder->write("static.pvd", assembly_pvd(steps));
-            jf.push_back(vtm(cycle));
-            jf.push_back("static.pvd");
-          }
+          for (const auto &f : write_static_collection(
+                 *folder, system, parameters.output, cycle))
+            jf.push_back(f);
         c["graphics"] = jf;
       }
     end_phase(phases, "Output", timer);
     if (!parameters.test_mode)
-      {
-        pcout << "Cost: " << system.dof_map.n_dofs() << " DoFs, ";
-        if (system.matrix_free)
-          pcout << "matrix-free ("
-                << num(Utilities::MPI::sum(
-                         system.matrix_free->memory_consumption() / 1048576.,
-                         comm),
-                       3)
-                << " MB of operator data and vectors)";
-        else
-          pcout << system.matrix.n_nonzero_elements() << " nonzeros";
-        pcout << ", peak memory "
-              << num(Utilities::MPI::max(peak_memory_mb(), comm), 4)
-              << " MB/rank\n";
-      }
+      pcout << cost_line(system);
     return rec;
   }
 } // namespace meshtie

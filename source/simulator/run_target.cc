@@ -189,6 +189,104 @@ namespace meshtie
       }
     };
 
+    /** Per body the bodies tied to it (either side), of @p n bodies. */
+    std::vector<std::vector<unsigned int>>
+    tied_bodies(const Ties *ties, const unsigned int n)
+    {
+      std::vector<std::vector<unsigned int>> tied(n);
+      if (ties)
+        for (const auto &pair : ties->pairs)
+          {
+            tied[pair.slave].push_back(pair.master);
+            tied[pair.master].push_back(pair.slave);
+          }
+      return tied;
+    }
+
+    /** The target mode's first line: the quantity, the target, how it
+     * refines. */
+    std::string
+    target_intro(const TargetAccuracyParameters &tp,
+                 const std::string              &quantity)
+    {
+      std::ostringstream o;
+      o << "Target accuracy: relative error of the " << quantity << " at most "
+        << num(tp.relative_accuracy) << " ("
+        << (tp.refinement == TargetAccuracyParameters::Refinement::p ?
+              "p-refinement" :
+            tp.refinement == TargetAccuracyParameters::Refinement::h ?
+              "h-refinement" :
+              "hp-refinement")
+        << ", Doerfler fraction " << num(tp.marking_fraction) << ")\n";
+      return o.str();
+    }
+
+    /**
+     * Step @p step's estimate of the quantity, calibrated by the steps so
+     * far (@p calibration updated; the c it measured in @p calibrated_by, ""
+     * where none; the p-hierarchical figure alone in @p raw). A step without
+     * its estimate ends the run.
+     */
+    double
+    calibrated_estimate(const TargetAccuracyParameters &tp,
+                        const unsigned int              step,
+                        const StaticEstimate           &estimate,
+                        const ModalEstimate            &modal_estimate,
+                        const unsigned int              expected_rigid_modes,
+                        Calibration                    &calibration,
+                        std::string                    &calibrated_by,
+                        double                         &raw)
+    {
+      using Q             = TargetAccuracyParameters::Quantity;
+      const bool of_modes = tp.quantity == Q::frequency;
+      require_computation(
+        of_modes ? modal_estimate.available : estimate.available,
+        "the target mode (subsection Target accuracy) needs the "
+        "error estimate of every step, and step " +
+          std::to_string(step) + " has none (see above)");
+      raw = target_quantity(tp, estimate, modal_estimate, expected_rigid_modes);
+      Tensor<1, 3> value, fine;
+      target_values(tp, estimate, modal_estimate, value, fine);
+      calibrated_by =
+        calibration.update(step, value, fine, tp.quantity == Q::energy);
+      return raw * calibration.factor;
+    }
+
+    /**
+     * Whether step @p step, of calibrated estimate @p q, ends the run: the
+     * target met with the @p spread of the calibration (@p met), or 'Maximum
+     * steps' reached (@p stopped says so); the step's action then, "" where
+     * the run goes on. An estimate that meets the target only without the
+     * spread is said.
+     */
+    std::string
+    target_step_end(const ConditionalOStream       &pcout,
+                    const TargetAccuracyParameters &tp,
+                    const unsigned int              step,
+                    const double                    q,
+                    const double                    spread,
+                    bool                           &met,
+                    std::string                    &stopped)
+    {
+      if (q <= tp.relative_accuracy && q * (1 + spread) > tp.relative_accuracy)
+        pcout << "Target step " << step
+              << ": the estimate meets the target, but not with the spread of "
+              << "its calibration (" << percent(spread) << "): one more step\n";
+      // (the estimate with the spread of its calibration)
+      if (q * (1 + spread) <= tp.relative_accuracy)
+        {
+          met = true;
+          return "target met";
+        }
+      if (step + 1 >= tp.max_steps)
+        {
+          stopped =
+            "'Maximum steps' = " + std::to_string(tp.max_steps) + " reached";
+          return "stopped: " + stopped;
+        }
+      return "";
+    }
+
     /** Why the next step would exceed a budget of @p tp ("" where it would
      * not): its size and time predicted from this one's. */
     std::string
@@ -241,6 +339,35 @@ namespace meshtie
         << (test_mode ? std::string() : ", " + num(row.wall, 3) + " s so far")
         << '\n';
       return o.str();
+    }
+    /**
+     * Step @p step's refinement for the next (marked by the cells'
+     * indicators over all bodies, collective): its action in @p row,
+     * printed; the budget the next step would exceed ("" where none; then
+     * the action says it was not run).
+     */
+    std::string
+    refine_for_next_step(const ConditionalOStream                 &pcout,
+                         TargetRefinement                         &refinement,
+                         const TargetAccuracyParameters           &tp,
+                         const std::vector<std::unique_ptr<Body>> &bodies,
+                         const std::vector<Vector<float>>         &indicators,
+                         const unsigned int                        step,
+                         HistoryRow                               &row,
+                         const MPI_Comm                            comm)
+    {
+      require_computation(
+        indicators.size() == bodies.size(),
+        "the target mode found no cell indicators of the error estimate");
+      const auto cells     = gather_indicators(bodies, indicators, comm);
+      double     predicted = 0;
+      row.action           = refinement.refine(bodies, cells, predicted);
+      pcout << "Target step " << step << " refines: " << row.action << '\n';
+      // ---- budgets: the next step, predicted from this one
+      const std::string stopped = budget_stop(tp, row, predicted);
+      if (!stopped.empty())
+        row.action += " (not run: " + stopped + ")";
+      return stopped;
     }
   } // namespace
 
@@ -320,14 +447,7 @@ namespace meshtie
     std::unique_ptr<Cycle>  last;
     std::string             stopped;
     bool                    met = false;
-    pcout << "Target accuracy: relative error of the " << quantity
-          << " at most " << num(tp.relative_accuracy) << " ("
-          << (tp.refinement == TargetAccuracyParameters::Refinement::p ?
-                "p-refinement" :
-              tp.refinement == TargetAccuracyParameters::Refinement::h ?
-                "h-refinement" :
-                "hp-refinement")
-          << ", Doerfler fraction " << num(tp.marking_fraction) << ")\n";
+    pcout << target_intro(tp, quantity);
 
     for (unsigned int step = 0;; ++step)
       {
@@ -341,20 +461,16 @@ namespace meshtie
         pcout << "Target step " << step << '\n';
         run_target_step(*cy, records);
         step_time.stop();
-        require_computation(
-          of_modes ? cy->modal_estimate.available : cy->estimate.available,
-          "the target mode (subsection Target accuracy) needs the "
-          "error estimate of every step, and step " +
-            std::to_string(step) + " has none (see above)");
-        const double raw = target_quantity(tp,
-                                           cy->estimate,
-                                           cy->modal_estimate,
-                                           cy->expected_rigid_modes);
-        Tensor<1, 3> value, fine;
-        target_values(tp, cy->estimate, cy->modal_estimate, value, fine);
-        const std::string calibrated_by =
-          calibration.update(step, value, fine, tp.quantity == Q::energy);
-        const double q      = raw * calibration.factor;
+        std::string  calibrated_by;
+        double       raw    = 0;
+        const double q      = calibrated_estimate(tp,
+                                             step,
+                                             cy->estimate,
+                                             cy->modal_estimate,
+                                             cy->expected_rigid_modes,
+                                             calibration,
+                                             calibrated_by,
+                                             raw);
         const double spread = calibration.spread;
         HistoryRow   row    = target_history_row(*cy,
                                             step,
@@ -371,48 +487,29 @@ namespace meshtie
                                   calibrated_by,
                                   parameters.test_mode);
         cy->json["target_estimate"] = q;
-        if (q <= tp.relative_accuracy &&
-            q * (1 + spread) > tp.relative_accuracy)
-          pcout
-            << "Target step " << step
-            << ": the estimate meets the target, but not with the spread of "
-            << "its calibration (" << percent(spread) << "): one more step\n";
-
-        const bool last_step_allowed = step + 1 < tp.max_steps;
-        // (the estimate with the spread of its calibration)
-        if (q * (1 + spread) <= tp.relative_accuracy)
+        const std::string end =
+          target_step_end(pcout, tp, step, q, spread, met, stopped);
+        if (!end.empty())
           {
-            met        = true;
-            row.action = "target met";
-            history.push_back(row);
-            last = std::move(cy);
-            break;
-          }
-        if (!last_step_allowed)
-          {
-            stopped =
-              "'Maximum steps' = " + std::to_string(tp.max_steps) + " reached";
-            row.action = "stopped: " + stopped;
+            row.action = end;
             history.push_back(row);
             last = std::move(cy);
             break;
           }
 
-        require_computation(
-          cy->error_indicator.size() == nb,
-          "the target mode found no cell indicators of the error estimate");
-        const auto cells =
-          gather_indicators(cy->bodies, cy->error_indicator, comm);
-        double predicted = 0;
-        row.action       = refinement.refine(cy->bodies, cells, predicted);
+        // (a body whose error is held at a joint: the bodies tied to it)
+        refinement.tied_to = tied_bodies(cy->ties.get(), nb);
+        stopped            = refine_for_next_step(pcout,
+                                       refinement,
+                                       tp,
+                                       cy->bodies,
+                                       cy->error_indicator,
+                                       step,
+                                       row,
+                                       comm);
         history.push_back(row);
-        pcout << "Target step " << step << " refines: " << row.action << '\n';
-
-        // ---- budgets: the next step, predicted from this one
-        stopped = budget_stop(tp, row, predicted);
         if (!stopped.empty())
           {
-            history.back().action += " (not run: " + stopped + ")";
             last = std::move(cy);
             break;
           }

@@ -386,6 +386,104 @@ namespace meshtie
       throw ComputationError(target_failure);
   }
 
+  namespace
+  {
+    /** The last cycle's errors against their limits, the rates of the last
+     * two against the expected ones: each failure a line of @p failures. */
+    void
+    check_errors_and_rates(const VerificationParameters              &v,
+                           const std::vector<Simulator::CycleRecord> &records,
+                           std::ostringstream                        &failures)
+    {
+      const Simulator::CycleRecord &last = records.back();
+      if (v.max_l2_error > 0 && !(last.l2 <= v.max_l2_error))
+        failures << "\n  relative L2 error " << num(last.l2, 4)
+                 << " exceeds the limit " << v.max_l2_error;
+      if (v.max_energy_error > 0 && !(last.energy <= v.max_energy_error))
+        failures << "\n  relative energy error " << num(last.energy, 4)
+                 << " exceeds the limit " << v.max_energy_error;
+      if (v.max_stress_error > 0 && !(last.stress <= v.max_stress_error))
+        failures << "\n  relative stress L2 error " << num(last.stress, 4)
+                 << " exceeds the limit " << v.max_stress_error;
+      if (records.size() >= 2)
+        {
+          const auto  &a  = records[records.size() - 2];
+          const double lh = std::log(a.h / last.h);
+          const double r2 = std::log(a.l2 / last.l2) / lh;
+          const double re = std::log(a.energy / last.energy) / lh;
+          if (v.expected_l2_rate > 0 &&
+              !(std::abs(r2 - v.expected_l2_rate) <= v.rate_tolerance))
+            failures << "\n  L2 rate " << num(r2, 3) << " is not within "
+                     << v.rate_tolerance << " of the expected "
+                     << v.expected_l2_rate;
+          if (v.expected_energy_rate > 0 &&
+              !(std::abs(re - v.expected_energy_rate) <= v.rate_tolerance))
+            failures << "\n  energy rate " << num(re, 3) << " is not within "
+                     << v.rate_tolerance << " of the expected "
+                     << v.expected_energy_rate;
+        }
+    }
+
+    /** The probes against 'Reference probe displacements' and '... stresses'
+     * (each deviation printed; each failure a line of @p failures). Probes
+     * are numbered from 1, as 'Quantity = probe N' of the target mode. */
+    void
+    check_probes(const ConditionalOStream     &pcout,
+                 const VerificationParameters &v,
+                 const Simulator::CycleRecord &last,
+                 std::ostringstream           &failures)
+    {
+      // deviations below 100 x the solve's accuracy (at least 1e-8) are its
+      // noise
+      const double noise = std::max(1e-8, 100 * last.solve_accuracy);
+      for (unsigned int i = 0; i < v.probe_references.size(); ++i)
+        {
+          const Tensor<1, 3> &ref = v.probe_references[i];
+          if (!last.probe_found[i])
+            {
+              failures << "\n  probe " << i + 1 << " lies outside every body";
+              continue;
+            }
+          const double dev = (last.probes[i] - ref).norm() / ref.norm();
+          pcout << "Probe " << i + 1 << " vs reference " << vec(ref, ref.norm())
+                << ": relative deviation "
+                << (default_digits() < 7 && dev <= v.probe_tolerance ?
+                      "within " + num(v.probe_tolerance) :
+                      num_or_below(dev, noise, 3))
+                << '\n';
+          if (!(dev <= v.probe_tolerance))
+            // (components below 1e-10 of the larger of both print as 0:
+            // round-off)
+            failures << "\n  probe " << i + 1 << " displacement "
+                     << vec(last.probes[i],
+                            std::max(last.probes[i].norm(), ref.norm()))
+                     << " deviates from the reference " << vec(ref) << " by "
+                     << num(dev, 3) << " (relative), more than "
+                     << v.probe_tolerance;
+        }
+      for (unsigned int i = 0; i < v.probe_stress_references.size(); ++i)
+        {
+          const SymmetricTensor<2, 3> &ref = v.probe_stress_references[i];
+          if (!last.probe_found[i])
+            {
+              if (v.probe_references.empty())
+                failures << "\n  probe " << i + 1 << " lies outside every body";
+              continue;
+            }
+          const double dev = (last.probe_stress[i] - ref).norm() / ref.norm();
+          pcout << "Probe " << i + 1
+                << " stress vs reference: relative deviation "
+                << num_or_below(dev, noise, 3) << '\n';
+          if (!(dev <= v.stress_reference_tolerance))
+            failures << "\n  probe " << i + 1
+                     << " stress deviates from 'Reference probe stresses' by "
+                     << num(dev, 3)
+                     << " (relative), more than 'Stress reference tolerance' = "
+                     << v.stress_reference_tolerance;
+        }
+    }
+  } // namespace
+
   void
   Simulator::check_verification(const std::vector<CycleRecord> &records) const
   {
@@ -404,78 +502,8 @@ namespace meshtie
         return;
       }
     const CycleRecord &last = records.back();
-    if (v.max_l2_error > 0 && !(last.l2 <= v.max_l2_error))
-      failures << "\n  relative L2 error " << num(last.l2, 4)
-               << " exceeds the limit " << v.max_l2_error;
-    if (v.max_energy_error > 0 && !(last.energy <= v.max_energy_error))
-      failures << "\n  relative energy error " << num(last.energy, 4)
-               << " exceeds the limit " << v.max_energy_error;
-    if (v.max_stress_error > 0 && !(last.stress <= v.max_stress_error))
-      failures << "\n  relative stress L2 error " << num(last.stress, 4)
-               << " exceeds the limit " << v.max_stress_error;
-    if (records.size() >= 2)
-      {
-        const auto  &a  = records[records.size() - 2];
-        const double lh = std::log(a.h / last.h);
-        const double r2 = std::log(a.l2 / last.l2) / lh;
-        const double re = std::log(a.energy / last.energy) / lh;
-        if (v.expected_l2_rate > 0 &&
-            !(std::abs(r2 - v.expected_l2_rate) <= v.rate_tolerance))
-          failures << "\n  L2 rate " << num(r2, 3) << " is not within "
-                   << v.rate_tolerance << " of the expected "
-                   << v.expected_l2_rate;
-        if (v.expected_energy_rate > 0 &&
-            !(std::abs(re - v.expected_energy_rate) <= v.rate_tolerance))
-          failures << "\n  energy rate " << num(re, 3) << " is not within "
-                   << v.rate_tolerance << " of the expected "
-                   << v.expected_energy_rate;
-      }
-    // deviations below 100 x the solve's accuracy (at least 1e-8) are its noise
-    const double noise = std::max(1e-8, 100 * last.solve_accuracy);
-    for (unsigned int i = 0; i < v.probe_references.size(); ++i)
-      {
-        const Tensor<1, 3> &ref = v.probe_references[i];
-        if (!last.probe_found[i])
-          {
-            failures << "\n  probe " << i << " lies outside every body";
-            continue;
-          }
-        const double dev = (last.probes[i] - ref).norm() / ref.norm();
-        pcout << "Probe " << i << " vs reference " << vec(ref, ref.norm())
-              << ": relative deviation "
-              << (default_digits() < 7 && dev <= v.probe_tolerance ?
-                    "within " + num(v.probe_tolerance) :
-                    num_or_below(dev, noise, 3))
-              << '\n';
-        if (!(dev <= v.probe_tolerance))
-          // (components below 1e-10 of the larger of both print as 0:
-          // round-off)
-          failures << "\n  probe " << i << " displacement "
-                   << vec(last.probes[i],
-                          std::max(last.probes[i].norm(), ref.norm()))
-                   << " deviates from the reference " << vec(ref) << " by "
-                   << num(dev, 3) << " (relative), more than "
-                   << v.probe_tolerance;
-      }
-    for (unsigned int i = 0; i < v.probe_stress_references.size(); ++i)
-      {
-        const SymmetricTensor<2, 3> &ref = v.probe_stress_references[i];
-        if (!last.probe_found[i])
-          {
-            if (v.probe_references.empty())
-              failures << "\n  probe " << i << " lies outside every body";
-            continue;
-          }
-        const double dev = (last.probe_stress[i] - ref).norm() / ref.norm();
-        pcout << "Probe " << i << " stress vs reference: relative deviation "
-              << num_or_below(dev, noise, 3) << '\n';
-        if (!(dev <= v.stress_reference_tolerance))
-          failures << "\n  probe " << i
-                   << " stress deviates from 'Reference probe stresses' by "
-                   << num(dev, 3)
-                   << " (relative), more than 'Stress reference tolerance' = "
-                   << v.stress_reference_tolerance;
-      }
+    check_errors_and_rates(v, records, failures);
+    check_probes(pcout, v, last, failures);
     if (v.max_von_mises_deviation > 0 &&
         !(last.von_mises_deviation <= v.max_von_mises_deviation))
       failures

@@ -204,6 +204,7 @@ namespace meshtie
     , tp(tp)
     , comm(comm)
     , last_action(n_bodies, Action::none)
+    , all_cells_singular(n_bodies, false)
   {}
 
   void
@@ -217,7 +218,8 @@ namespace meshtie
     std::map<std::string, float> eta_now;
     for (unsigned int b = 0; b < cells.size(); ++b)
       {
-        const unsigned int p = bodies[b]->fe.degree;
+        const unsigned int p          = bodies[b]->fe.degree;
+        unsigned int       n_measured = 0, n_singular = 0;
         for (unsigned int i = 0; i < cells[b].ids.size(); ++i)
           {
             const std::string key = std::to_string(b) + ":" + cells[b].ids[i];
@@ -226,7 +228,11 @@ namespace meshtie
               {
                 const auto it = eta_before.find(key);
                 if (it != eta_before.end() && it->second > 0)
-                  singular[key] = cells[b].eta[i] > 0.6 * it->second;
+                  {
+                    singular[key] = cells[b].eta[i] > 0.6 * it->second;
+                    ++n_measured;
+                    n_singular += singular[key] ? 1 : 0;
+                  }
               }
             else if (last_action[b] == Action::h && eta_before.count(key) == 0)
               {
@@ -238,6 +244,10 @@ namespace meshtie
                     2 * std::pow(2., -double(p)) * it->second / std::sqrt(8.);
               }
           }
+        if (last_action[b] == Action::p)
+          all_cells_singular[b] = n_measured >= 2 && n_singular == n_measured;
+        else if (last_action[b] != Action::none)
+          all_cells_singular[b] = false;
       }
     eta_before.swap(eta_now);
   }
@@ -358,12 +368,7 @@ namespace meshtie
                                     (double(old_n[0]) * old_n[1] * old_n[2]);
                 predicted += dofs_b * (grow - 1);
                 // the cells are numbered anew: what was learnt of them goes
-                const std::string prefix = std::to_string(b) + ":";
-                for (auto it = singular.begin(); it != singular.end();)
-                  if (it->first.compare(0, prefix.size(), prefix) == 0)
-                    it = singular.erase(it);
-                  else
-                    ++it;
+                forget_cells(b);
               }
           }
       }
@@ -398,6 +403,35 @@ namespace meshtie
     return what + (why.empty() ? "" : " (" + why + ")");
   }
 
+  void
+  TargetRefinement::forget_cells(const unsigned int b)
+  {
+    const std::string prefix = std::to_string(b) + ":";
+    for (auto it = singular.begin(); it != singular.end();)
+      if (it->first.compare(0, prefix.size(), prefix) == 0)
+        it = singular.erase(it);
+      else
+        ++it;
+    all_cells_singular[b] = false;
+  }
+
+  int
+  TargetRefinement::joint_partner(
+    const std::vector<std::unique_ptr<Body>> &bodies,
+    const unsigned int                        b) const
+  {
+    if (tp.refinement != TargetAccuracyParameters::Refinement::automatic ||
+        !all_cells_singular[b] || b >= tied_to.size())
+      return -1;
+    int partner = -1;
+    for (const unsigned int q : tied_to[b])
+      if (bodies[q]->fe.degree < bodies[b]->fe.degree &&
+          bodies[q]->fe.degree < 7 &&
+          (partner < 0 || bodies[q]->fe.degree < bodies[partner]->fe.degree))
+        partner = q;
+    return partner;
+  }
+
   std::string
   TargetRefinement::refine(const std::vector<std::unique_ptr<Body>> &bodies,
                            const std::vector<CellIndicators>        &cells,
@@ -409,13 +443,39 @@ namespace meshtie
     std::vector<Action> now(cells.size(), Action::none);
     predicted = 0;
     for (unsigned int b = 0; b < cells.size(); ++b)
+      predicted += bodies[b]->dof_handler.n_dofs();
+    for (unsigned int b = 0; b < cells.size(); ++b)
       {
-        const Body &body = *bodies[b];
-        predicted += body.dof_handler.n_dofs();
-        if (marked[b].empty())
+        if (marked[b].empty() || now[b] == Action::p)
           continue;
-        const std::string words =
-          refine_body(b, body, cells[b], marked[b], now[b], predicted);
+        const int   partner = joint_partner(bodies, b);
+        std::string words;
+        if (partner >= 0)
+          {
+            // (the partner may have been marked and raised already)
+            const Body &q = *bodies[partner];
+            if (now[partner] != Action::p)
+              {
+                degree_increase[partner] += 1;
+                predicted +=
+                  q.dof_handler.n_dofs() *
+                  (std::pow((q.fe.degree + 2.) / (q.fe.degree + 1.), 3) - 1);
+                now[partner] = Action::p;
+              }
+            now[b] = Action::none;
+            // what b's cells showed was the joint's limit, not theirs: they
+            // count as not measured again
+            forget_cells(b);
+            words = q.parameters.name + ": p " + std::to_string(q.fe.degree) +
+                    " -> " + std::to_string(q.fe.degree + 1) +
+                    " (the error of " + bodies[b]->parameters.name +
+                    " is held at its joint with it: every cell of " +
+                    bodies[b]->parameters.name +
+                    " kept its error when its order rose)";
+          }
+        else
+          words =
+            refine_body(b, *bodies[b], cells[b], marked[b], now[b], predicted);
         action += (action.empty() ? "" : "; ") + words;
       }
     last_action = now;

@@ -66,6 +66,10 @@ namespace meshtie
            const std::vector<CellIndicators>        &cells,
            double                                   &predicted_dofs);
 
+    /** The bodies tied to each body (both ways), for the joint-limited rule
+     * of refine(). */
+    std::vector<std::vector<unsigned int>> tied_to;
+
   private:
     /** The last step's action on a body. */
     enum class Action
@@ -83,6 +87,13 @@ namespace meshtie
      * found singular. */
     std::map<std::string, float> eta_before;
     std::map<std::string, bool>  singular;
+    /**
+     * Per body: the last measurement after its order rose found every one of
+     * its cells singular (at least two). That is no singularity, which is
+     * local, but an error held elsewhere: at a joint with a body of lower
+     * order (refine() raises that one's order instead).
+     */
+    std::vector<bool> all_cells_singular;
 
     /** Singular or smooth, where the last step measured it. */
     void
@@ -95,6 +106,16 @@ namespace meshtie
     /** Doerfler marking over the assembly: per body the marked cells. */
     std::vector<std::vector<unsigned int>>
     mark(const std::vector<CellIndicators> &cells) const;
+    /** What was learnt of body @p b's cells (singular or smooth) forgotten.
+     */
+    void
+    forget_cells(unsigned int b);
+    /** The body whose order raised would help body @p b: where every cell
+     * of @p b kept its error when its order rose (all_cells_singular) and a
+     * body tied to it has a lower order, the lowest such; -1 otherwise. */
+    int
+    joint_partner(const std::vector<std::unique_ptr<Body>> &bodies,
+                  unsigned int                              b) const;
     /** Body @p b's refinement of its marked cells @p marked; its words. */
     std::string
     refine_body(unsigned int                     b,

@@ -54,7 +54,8 @@ namespace meshtie
     void
     run();
 
-  private:
+    /** What a cycle leaves for the verification across cycles (errors,
+     * rates, probes). */
     struct CycleRecord
     {
       double                             h = 0, l2 = 0, energy = 0, stress = 0;
@@ -69,6 +70,7 @@ namespace meshtie
       double solve_accuracy = 1e-10;
     };
 
+  private:
     /** What one cycle builds (source/simulator/cycle.h). */
     struct Cycle;
     /** The static estimate's scene at p + 1 and its solution (cycle.h). */
