@@ -342,7 +342,8 @@ namespace meshtie
     }
     /**
      * Step @p step's refinement for the next (marked by the cells'
-     * indicators over all bodies, collective): its action in @p row,
+     * indicators over all bodies, collective; @p ties: the scene's, or
+     * nullptr): its action in @p row,
      * printed; the budget the next step would exceed ("" where none; then
      * the action says it was not run).
      */
@@ -351,6 +352,7 @@ namespace meshtie
                          TargetRefinement                         &refinement,
                          const TargetAccuracyParameters           &tp,
                          const std::vector<std::unique_ptr<Body>> &bodies,
+                         const Ties                               *ties,
                          const std::vector<Vector<float>>         &indicators,
                          const unsigned int                        step,
                          HistoryRow                               &row,
@@ -361,7 +363,11 @@ namespace meshtie
         "the target mode found no cell indicators of the error estimate");
       const auto cells     = gather_indicators(bodies, indicators, comm);
       double     predicted = 0;
-      row.action           = refinement.refine(bodies, cells, predicted);
+      // (the bodies tied to each: a body whose error is held at a joint)
+      row.action = refinement.refine(bodies,
+                                     cells,
+                                     tied_bodies(ties, bodies.size()),
+                                     predicted);
       pcout << "Target step " << step << " refines: " << row.action << '\n';
       // ---- budgets: the next step, predicted from this one
       const std::string stopped = budget_stop(tp, row, predicted);
@@ -497,12 +503,11 @@ namespace meshtie
             break;
           }
 
-        // (a body whose error is held at a joint: the bodies tied to it)
-        refinement.tied_to = tied_bodies(cy->ties.get(), nb);
-        stopped            = refine_for_next_step(pcout,
+        stopped = refine_for_next_step(pcout,
                                        refinement,
                                        tp,
                                        cy->bodies,
+                                       cy->ties.get(),
                                        cy->error_indicator,
                                        step,
                                        row,

@@ -417,8 +417,9 @@ namespace meshtie
 
   int
   TargetRefinement::joint_partner(
-    const std::vector<std::unique_ptr<Body>> &bodies,
-    const unsigned int                        b) const
+    const std::vector<std::unique_ptr<Body>>     &bodies,
+    const std::vector<std::vector<unsigned int>> &tied_to,
+    const unsigned int                            b) const
   {
     if (tp.refinement != TargetAccuracyParameters::Refinement::automatic ||
         !all_cells_singular[b] || b >= tied_to.size())
@@ -433,9 +434,11 @@ namespace meshtie
   }
 
   std::string
-  TargetRefinement::refine(const std::vector<std::unique_ptr<Body>> &bodies,
-                           const std::vector<CellIndicators>        &cells,
-                           double                                   &predicted)
+  TargetRefinement::refine(
+    const std::vector<std::unique_ptr<Body>>     &bodies,
+    const std::vector<CellIndicators>            &cells,
+    const std::vector<std::vector<unsigned int>> &tied_to,
+    double                                       &predicted)
   {
     classify(bodies, cells);
     const auto          marked = mark(cells);
@@ -448,7 +451,7 @@ namespace meshtie
       {
         if (marked[b].empty() || now[b] == Action::p)
           continue;
-        const int   partner = joint_partner(bodies, b);
+        const int   partner = joint_partner(bodies, tied_to, b);
         std::string words;
         if (partner >= 0)
           {

@@ -62,13 +62,10 @@ namespace meshtie
      * history's words); @p predicted_dofs is the next step's size.
      */
     std::string
-    refine(const std::vector<std::unique_ptr<Body>> &bodies,
-           const std::vector<CellIndicators>        &cells,
-           double                                   &predicted_dofs);
-
-    /** The bodies tied to each body (both ways), for the joint-limited rule
-     * of refine(). */
-    std::vector<std::vector<unsigned int>> tied_to;
+    refine(const std::vector<std::unique_ptr<Body>>     &bodies,
+           const std::vector<CellIndicators>            &cells,
+           const std::vector<std::vector<unsigned int>> &tied_to,
+           double                                       &predicted_dofs);
 
   private:
     /** The last step's action on a body. */
@@ -114,8 +111,9 @@ namespace meshtie
      * of @p b kept its error when its order rose (all_cells_singular) and a
      * body tied to it has a lower order, the lowest such; -1 otherwise. */
     int
-    joint_partner(const std::vector<std::unique_ptr<Body>> &bodies,
-                  unsigned int                              b) const;
+    joint_partner(const std::vector<std::unique_ptr<Body>>     &bodies,
+                  const std::vector<std::vector<unsigned int>> &tied_to,
+                  unsigned int                                  b) const;
     /** Body @p b's refinement of its marked cells @p marked; its words. */
     std::string
     refine_body(unsigned int                     b,

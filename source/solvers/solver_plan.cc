@@ -233,8 +233,7 @@ namespace meshtie
     plan.op = mf ? Plan::Operator::matrix_free : Plan::Operator::assembled;
     if (statics)
       {
-        plan.static_operator = plan.op;
-        using P              = SolverParameters::Preconditioner;
+        using P = SolverParameters::Preconditioner;
         if (force_matrix_free || solver.type != Type::direct)
           plan.static_method = mf ? Plan::StaticMethod::matrix_free_cg :
                                     Plan::StaticMethod::amg_cg;

@@ -348,8 +348,7 @@ namespace meshtie
                     ExcMessage(
                       "a given coarse level needs the matrix-free operator"));
         AssertThrow((matrix_free != nullptr) ==
-                      (plan.static_operator ==
-                       SolverPlan::Operator::matrix_free),
+                      (plan.op == SolverPlan::Operator::matrix_free),
                     ExcMessage("the operator is not the one of the plan"));
         const bool pmg = coarse || plan.preconditioner ==
                                      SolverPlan::Preconditioner::p_multigrid;

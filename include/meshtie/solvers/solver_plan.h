@@ -99,9 +99,9 @@ namespace meshtie
     Operator op = Operator::assembled;
 
     StaticMethod static_method = StaticMethod::none;
-    /** The static operator; why, where 'Type = automatic' chose it (or where
-     * the choice is forced: a mixed body, 'Preconditioner = p-multigrid'). */
-    Operator    static_operator = Operator::assembled;
+    /** Why, where 'Type = automatic' chose the static operator (op), or
+     * where the choice is forced (a mixed body, 'Preconditioner =
+     * p-multigrid'). */
     std::string static_reason;
     /** The static CG's preconditioner (p-multigrid on the matrix-free
      * operator, else ML). */
@@ -180,11 +180,6 @@ namespace meshtie
                        const ModalParameters  &modes,
                        bool                    statics,
                        bool                    modal);
-
-  /** The plan's choices in words: "direct (Amesos_Mumps)", "matrix-free CG",
-   * "AMG-CG". */
-  std::string
-  static_method_name(const SolverPlan &plan);
 } // namespace meshtie
 
 #endif
