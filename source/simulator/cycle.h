@@ -53,6 +53,14 @@ namespace meshtie
      * (probe_known). */
     std::vector<Tensor<1, 3>> probe_exact;
     std::vector<bool>         probe_known;
+    /**
+     * The target mode's quantity (a probe, the strain energy): each body's
+     * share a_b(u_{p+1} - u_p, z) of its change at p + 1 (z its adjoint), and
+     * sum_b |share| / |sum_b share| (1: the shares do not cancel, or not
+     * computed).
+     */
+    std::vector<double> body_shares;
+    double              cancellation = 1;
   };
 
   /**
@@ -322,6 +330,10 @@ namespace meshtie
 
     using Enriched = EnrichedScene;
     std::unique_ptr<Enriched> enriched;
+    /** The target mode: the estimate's scene at p + 1 and the solution at p,
+     * kept for Simulator::target_cancellation(). */
+    std::unique_ptr<Enriched>                               target_enriched;
+    std::vector<LinearAlgebra::distributed::Vector<double>> target_u;
   };
 
   inline Json

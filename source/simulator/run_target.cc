@@ -322,10 +322,13 @@ namespace meshtie
       o << "Target step " << step << ": " << row.dofs
         << " DoFs, estimated relative error of the " << quantity << ' '
         << num(row.estimate, 3)
-        << (calibration.factor > 1 ?
+        << (row.calibration > 1 ?
               " (p-hierarchical " + num(row.raw, 3) + " x " +
-                num(calibration.factor, 3) +
-                (calibrated_by.empty() ?
+                num(row.calibration, 3) +
+                (row.calibration > calibration.factor ?
+                   ", the bodies' shares not cancelling (calibration " +
+                     num(calibration.factor, 3) + ")" :
+                 calibrated_by.empty() ?
                    ", the calibration of an earlier step" :
                    ", calibrated by the last two steps") +
                 (calibration.spread > 0 ?
@@ -469,20 +472,31 @@ namespace meshtie
         step_time.stop();
         std::string  calibrated_by;
         double       raw    = 0;
-        const double q      = calibrated_estimate(tp,
-                                             step,
-                                             cy->estimate,
-                                             cy->modal_estimate,
-                                             cy->expected_rigid_modes,
-                                             calibration,
-                                             calibrated_by,
-                                             raw);
+        double       q      = calibrated_estimate(tp,
+                                       step,
+                                       cy->estimate,
+                                       cy->modal_estimate,
+                                       cy->expected_rigid_modes,
+                                       calibration,
+                                       calibrated_by,
+                                       raw);
         const double spread = calibration.spread;
-        HistoryRow   row    = target_history_row(*cy,
+        // a step that would end the run: the bodies' shares of the
+        // quantity's change at p + 1 must not cancel (where they do, the sum
+        // of their magnitudes is the estimate, if it is larger)
+        double factor = calibration.factor;
+        if (q * (1 + spread) <= tp.relative_accuracy)
+          {
+            factor = target_cancellation(*cy, step, raw, factor);
+            q      = raw * factor;
+          }
+        cy->target_enriched.reset();
+        cy->target_u.clear();
+        HistoryRow row = target_history_row(*cy,
                                             step,
                                             q,
                                             raw,
-                                            calibration.factor,
+                                            factor,
                                             run_time.wall_time(),
                                             step_time.wall_time(),
                                             records);

@@ -32,16 +32,28 @@ namespace meshtie
 
 
     /**
+     * The factor from cell to cell of the geometric mesh toward a singular
+     * face: 0.2, as hp-FEM grades toward singular edges and corners (sigma
+     * 0.15-0.2 is the optimum of the geometric meshes of Babuska and Guo; the
+     * hand-tuned meshes of doc/split-cantilever.txt grade the clamped edges by
+     * 0.14-0.22). Measured on the split cantilever's target run (its step 5,
+     * 18831 DoFs, p = 4 | 3): true error of the tip deflection 6.94e-5 /
+     * 2.30e-5 / 1.31e-5 with factors 0.5 / 0.3 / 0.2; and at p = 4 on the
+     * left box 8 x 6 x 6 graded 0.47 along x, its clamped edges by 0.5 /
+     * 0.2 across: 1.82e-5 / 4.57e-6 at 90486 DoFs.
+     */
+    constexpr double grading_factor = 0.2;
+
+    /**
      * Where a box body's singular marked error lies at its faces (a face
      * whose cells hold three quarters of it, or both faces of an axis a
      * quarter each and three quarters together), the 'Grading' that makes
-     * the box a geometric mesh toward them: its cells' sizes halving from
-     * cell to cell toward the faces (as hp-FEM grades toward singular edges
-     * and corners; the hand-tuned meshes of doc/split-cantilever.txt have
-     * factors 0.46-0.55), if that grades the box more than it is. It adds no
+     * the box a geometric mesh toward them: its cells' sizes falling by
+     * grading_factor from cell to cell toward the faces, if that grades the
+     * box more than it is. It adds no
      * DoFs. A box graded that far already gets one more layer of cells
      * toward those faces instead (its subdivisions raised by one per face, by
-     * two where both faces of an axis qualify, the grading kept at halving;
+     * two where both faces of an axis qualify, graded anew by the factor;
      * @p may_subdivide: not once its cells were split, whose ids the new
      * numbering would lose). Returns the new 'Grading', the history's words
      * and the new subdivisions ({0, 0, 0}: unchanged), or empty words where no
@@ -103,7 +115,7 @@ namespace meshtie
                 // the cells along the axis toward this face: all, or its half
                 const unsigned int k =
                   both ? (side == 0 ? (n + 1) / 2 : n / 2) : n;
-                const double to = std::pow(0.5, double(k) - 1);
+                const double to = std::pow(grading_factor, double(k) - 1);
                 const double now =
                   ratio[2 * d + side] > 0 ? ratio[2 * d + side] : 1.;
                 if (k >= 2 && to < now * (1 - 1e-9))
@@ -120,10 +132,11 @@ namespace meshtie
       if (!toward.empty())
         return {MeshParameters::box_grading_text(ratio),
                 body.parameters.name + ": graded toward " + toward +
-                  ", cell sizes halving toward the face",
+                  ", each cell " + num(grading_factor) +
+                  " x the next toward the face",
                 {{0, 0, 0}}};
       // graded that far already: one more layer of cells toward each of
-      // those faces, the grading kept at halving from cell to cell (the
+      // those faces, graded by the factor from cell to cell (the
       // geometric mesh of hp-FEM adds a layer toward the singularity at
       // every step); the cells are numbered anew, so not after a split
       if (!may_subdivide)
@@ -146,7 +159,7 @@ namespace meshtie
               {
                 const unsigned int k =
                   both ? (side == 0 ? (n[d] + 1) / 2 : n[d] / 2) : n[d];
-                ratio[2 * d + side] = std::pow(0.5, double(k) - 1);
+                ratio[2 * d + side] = std::pow(grading_factor, double(k) - 1);
               }
           toward += (toward.empty() ? "" : ", ") + std::string("axis ") +
                     "xyz"[d] + " " + std::to_string(m.subdivisions[d]) +
@@ -157,7 +170,8 @@ namespace meshtie
       return {MeshParameters::box_grading_text(ratio),
               body.parameters.name +
                 ": a layer of cells more toward its singular faces (" + toward +
-                "), graded to halve toward them",
+                "), graded by " + num(grading_factor) +
+                " from cell to cell toward them",
               n};
     }
   } // namespace

@@ -277,6 +277,19 @@ namespace meshtie
      */
     void
     run_target(Json &cycles, std::vector<CycleRecord> &records);
+    /**
+     * Step @p step of the target mode, whose estimate @p raw times @p factor
+     * (its calibration) would end the run: the factor to apply, larger where
+     * the bodies' shares of the quantity's change at p + 1 (a probe, the
+     * strain energy) cancel by more (said in the log); from the scene at
+     * p + 1 that estimate_static_error() kept, which it frees
+     * (run_estimate.cc).
+     */
+    double
+    target_cancellation(Cycle             &cy,
+                        const unsigned int step,
+                        const double       raw,
+                        const double       factor);
     /** One target step's scene built and analysed (static, and modal for a
      * frequency). */
     void
