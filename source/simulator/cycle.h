@@ -53,14 +53,6 @@ namespace meshtie
      * (probe_known). */
     std::vector<Tensor<1, 3>> probe_exact;
     std::vector<bool>         probe_known;
-    /**
-     * The target mode's quantity (a probe, the strain energy): each body's
-     * share a_b(u_{p+1} - u_p, z) of its change at p + 1 (z its adjoint), and
-     * sum_b |share| / |sum_b share| (1: the shares do not cancel, or not
-     * computed).
-     */
-    std::vector<double> body_shares;
-    double              cancellation = 1;
   };
 
   /**

@@ -233,8 +233,9 @@ namespace meshtie
                                              Tensor<1, 3>();
     if (of_probe && !(change.norm() > 0))
       return factor;
-    std::string note;
-    cy.estimate.cancellation =
+    std::string         note;
+    std::vector<double> shares;
+    const double        ratio =
       cancellation_ratio(*cy.system,
                          u,
                          *enriched->cycle->system,
@@ -245,20 +246,16 @@ namespace meshtie
                          of_probe ? &parameters.output.probe_points[tp.probe] :
                                     nullptr,
                          of_probe ? change / change.norm() : change,
-                         cy.estimate.body_shares,
+                         shares,
                          note);
     if (!note.empty())
       pcout << "Warning: how much the bodies' shares of the estimate of the "
             << tp.quantity_name() << " cancel is not known (" << note
             << "): the estimate is the p-hierarchical one\n";
-    if (!(cy.estimate.cancellation > factor))
+    if (!(ratio > factor))
       return factor;
-    pcout << cancellation_line(step,
-                               tp.quantity_name(),
-                               cy.bodies,
-                               cy.estimate.body_shares,
-                               raw,
-                               cy.estimate.cancellation);
-    return cy.estimate.cancellation;
+    pcout << cancellation_line(
+      step, tp.quantity_name(), cy.bodies, shares, raw, ratio);
+    return ratio;
   }
 } // namespace meshtie
