@@ -353,6 +353,8 @@ main(int argc, char **argv)
   const MPI_Comm                   comm = MPI_COMM_WORLD;
   const bool is_root = Utilities::MPI::this_mpi_process(comm) == 0;
   limit_blas_threads();
+  // a library that calls exit() itself is named as such (base/exit_status.h)
+  arm_exit_guard(Utilities::MPI::this_mpi_process(comm));
   // lines reach a redirected stdout as they are printed; the output folder's
   // log.txt gets them all (the root's: only it prints)
   if (is_root)
@@ -387,18 +389,21 @@ main(int argc, char **argv)
   catch (const InputError &e)
     {
       report_input_error(e, is_root);
+      disarm_exit_guard();
       return exit_input_error;
     }
   catch (const VerificationError &e)
     {
       if (is_root)
         std::cerr << "meshtie: error: " << e.what() << std::endl;
+      disarm_exit_guard();
       return exit_failed_verification;
     }
   catch (const ComputationError &e)
     {
       if (is_root)
         std::cerr << "meshtie: error: " << e.what() << std::endl;
+      disarm_exit_guard();
       return exit_failed_computation;
     }
   catch (const PhaseError &e)
@@ -411,6 +416,7 @@ main(int argc, char **argv)
       const int status = dynamic_cast<const OutOfMemoryError *>(&e) ?
                            exit_out_of_memory :
                            exit_internal_error;
+      disarm_exit_guard();
       if (Utilities::MPI::n_mpi_processes(comm) > 1)
         MPI_Abort(comm, status);
       return status;
@@ -420,13 +426,16 @@ main(int argc, char **argv)
       std::cerr << "meshtie: internal error on MPI rank "
                 << Utilities::MPI::this_mpi_process(comm) << ":\n"
                 << e.what() << std::endl;
+      disarm_exit_guard();
       MPI_Abort(comm, exit_internal_error);
     }
   catch (...)
     {
       std::cerr << "meshtie: unknown internal error on MPI rank "
                 << Utilities::MPI::this_mpi_process(comm) << std::endl;
+      disarm_exit_guard();
       MPI_Abort(comm, exit_internal_error);
     }
+  disarm_exit_guard();
   return 0;
 }

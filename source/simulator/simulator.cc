@@ -256,6 +256,7 @@ namespace meshtie
     // user-facing errors pass; anything else is named with its phase and
     // the likely cause (deal.II's messages keep their "Additional
     // information" only, not the file, line and stack of the check)
+    set_exit_guard_phase(phase);
     try
       {
         work();

@@ -14,6 +14,7 @@
 #include <meshtie/solvers/polynomial_multigrid.h>
 #include <meshtie/solvers/solver_plan.h>
 #include <meshtie/solvers/static_solver.h>
+#include <meshtie/system/node_blocks.h>
 #include <meshtie/system/rigid_modes.h>
 
 #include <Epetra_MultiVector.h>
@@ -186,6 +187,7 @@ namespace meshtie
                                  const auto &fine_indices,
                                  const auto &coarse_indices) {
         transfer.cell_coupling(b, fine_indices, coarse_indices, cc);
+        complete_node_blocks(cc.columns);
         all.insert(all.end(), cc.columns.begin(), cc.columns.end());
       });
       std::sort(all.begin(), all.end());
@@ -202,8 +204,11 @@ namespace meshtie
                                const auto &fine_indices,
                                const auto &coarse_indices) {
       transfer.cell_coupling(b, fine_indices, coarse_indices, cc);
+      // whole nodes for ML (system/node_blocks.h): a tie across a gap
+      // couples components
+      complete_node_blocks(cc.columns);
       for (const auto r : cc.columns)
-        sp.add_entries(r, cc.columns.begin(), cc.columns.end());
+        sp.add_entries(r, cc.columns.begin(), cc.columns.end(), true);
     });
     sp.compress();
     coarse_matrix.reinit(sp);

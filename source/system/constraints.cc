@@ -12,6 +12,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/system/elastic_system.h>
+#include <meshtie/system/node_blocks.h>
 
 #include <algorithm>
 #include <array>
@@ -321,7 +322,16 @@ namespace meshtie
         if (!more)
           break;
       }
-    relevant_dofs = relevant;
+    // whole nodes: the assembled matrices' sparsity holds every component of
+    // a node it couples (system/node_blocks.h), so those rows must be writable
+    {
+      std::vector<types::global_dof_index> all(relevant.begin(),
+                                               relevant.end());
+      complete_node_blocks(all);
+      relevant_dofs = IndexSet(relevant.size());
+      relevant_dofs.add_indices(all.begin(), all.end());
+      relevant_dofs.compress();
+    }
     {
       std::vector<types::global_dof_index> chain;
       std::string                          found;

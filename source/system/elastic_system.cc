@@ -14,6 +14,7 @@
 #include <meshtie/base/format.h>
 #include <meshtie/system/elastic_system.h>
 #include <meshtie/system/matrix_free_operator.h>
+#include <meshtie/system/node_blocks.h>
 #include <meshtie/system/pressure_blocks.h>
 
 #include <cmath>
@@ -190,12 +191,14 @@ namespace meshtie
       {
         const Body                          &body = *bodies[b];
         std::vector<types::global_dof_index> indices(body.fe.n_dofs_per_cell());
+        std::vector<types::global_dof_index> work;
         for (const auto &cell : body.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
               cell->get_dof_indices(indices);
               dof_map.to_global(b, indices);
-              constraints.add_entries_local_to_global(indices, sp, false);
+              // whole nodes for ML (system/node_blocks.h)
+              add_condensed_entries_by_node(constraints, indices, sp, work);
             }
       }
     sp.compress();

@@ -6,6 +6,7 @@
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <meshtie/system/low_order_refined.h>
+#include <meshtie/system/node_blocks.h>
 
 #include <array>
 
@@ -133,18 +134,21 @@ namespace meshtie
   assemble_low_order_refined(const ElasticSystem            &system,
                              TrilinosWrappers::SparseMatrix &lor)
   {
-    TrilinosWrappers::SparsityPattern sp(system.dof_map.locally_owned,
+    TrilinosWrappers::SparsityPattern    sp(system.dof_map.locally_owned,
                                          system.dof_map.locally_owned,
                                          system.relevant_dofs,
                                          system.comm);
+    std::vector<types::global_dof_index> work;
     for_each_sub_cell(system,
                       false,
                       [&](const Body &,
                           const std::vector<types::global_dof_index> &sub,
                           const auto &) {
-                        system.constraints.add_entries_local_to_global(sub,
-                                                                       sp,
-                                                                       false);
+                        // whole nodes for ML (system/node_blocks.h)
+                        add_condensed_entries_by_node(system.constraints,
+                                                      sub,
+                                                      sp,
+                                                      work);
                       });
     sp.compress();
     lor.reinit(sp);

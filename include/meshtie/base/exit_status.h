@@ -8,6 +8,8 @@
 
 #include <meshtie/base/exceptions.h>
 
+#include <string>
+
 namespace meshtie
 {
   enum ExitStatus : int
@@ -36,6 +38,25 @@ namespace meshtie
        (VerificationError). */
     exit_failed_verification = 6
   };
+
+  /**
+   * A guard against a library that ends the process itself (ML calls exit(1)
+   * where its aggregation meets a matrix it cannot coarsen): armed after MPI
+   * starts, it names the rank and the phase the run was in, and turns the
+   * library's status into exit_internal_error, so that the run never ends
+   * with an input error's status and not a word from meshtie. main()
+   * disarms it before every return of its own.
+   */
+  void
+  arm_exit_guard(const unsigned int rank);
+
+  /** The run ends by main()'s own return or abort: the guard stays silent. */
+  void
+  disarm_exit_guard();
+
+  /** The phase named in the guard's message (Simulator::in_phase()). */
+  void
+  set_exit_guard_phase(const std::string &phase);
 
   /** A result outside the bounds subsection Verification asks for (exit status
    * 6). */
