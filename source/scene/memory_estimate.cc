@@ -2,6 +2,7 @@
 
 #include <meshtie/base/exceptions.h>
 #include <meshtie/base/format.h>
+#include <meshtie/base/memory_limit.h>
 #include <meshtie/scene/memory_estimate.h>
 
 #include <algorithm>
@@ -31,7 +32,11 @@ namespace meshtie
               "an iterative solver (subsection Solver, 'Type = automatic'; subsection "
               "'Modal analysis', 'Inner solver = matrix-free'), " :
               "") +
-           "or more memory (more nodes).";
+           (budget.available_source.find("SLURM") != std::string::npos ||
+                budget.available_source.find("cgroup") != std::string::npos ?
+              "or more memory (ask the scheduler for more: sbatch --mem or "
+              "--mem-per-cpu, or more nodes)." :
+              "or more memory (more nodes).");
   }
 
   namespace
@@ -106,10 +111,10 @@ namespace meshtie
           return {budget.low_order_refined ? 5000. : 1500., " matrix-free"};
         return {3000. + 2800. * degree, ""};
       };
-      // 'Inner solver = automatic' chooses by the DoFs of all bodies: while a body
-      // is checked alone (total unknown), the other bodies may take the total
-      // above the limit, so the cheaper of the two choices is checked here
-      // and the right one with the total
+      // 'Inner solver = automatic' chooses by the DoFs of all bodies: while a
+      // body is checked alone (total unknown), the other bodies may take the
+      // total above the limit, so the cheaper of the two choices is checked
+      // here and the right one with the total
       if (!budget.direct && budget.automatic_direct && budget.total_dofs == 0 &&
           dofs <= modal_direct_dof_limit)
         {
@@ -132,41 +137,25 @@ namespace meshtie
                              per_dof_bytes(cells, degree, budget).bytes;
   }
 
-  namespace
-  {
-    /** MemAvailable of this node, in bytes (0 if unknown). */
-    double
-    node_available()
-    {
-      double        available = 0;
-      std::ifstream meminfo("/proc/meminfo");
-      std::string   key;
-      double        value;
-      std::string   unit;
-      while (meminfo >> key >> value >> unit)
-        if (key == "MemAvailable:")
-          available = value * 1024.;
-      // a container's limit (cgroup v2, then v1)
-      for (const char *file : {"/sys/fs/cgroup/memory.max",
-                               "/sys/fs/cgroup/memory/memory.limit_in_bytes"})
-        {
-          std::ifstream in(file);
-          double        limit = 0;
-          if (in >> limit && limit > 0 && (available == 0 || limit < available))
-            available = limit;
-        }
-      return available;
-    }
-  } // namespace
-
-  double
-  available_bytes(const MPI_Comm comm)
+  MemoryLimit
+  available_memory(const MPI_Comm comm)
   {
     MPI_Comm node;
     MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
     const bool leader = Utilities::MPI::this_mpi_process(node) == 0;
+    // what this run's ranks on the node hold already (libraries, MPI)
+    const double used = Utilities::MPI::sum(resident_bytes(), node);
     MPI_Comm_free(&node);
-    return Utilities::MPI::sum(leader ? node_available() : 0., comm);
+    const MemoryLimit  here  = leader ? node_memory_limit(used) : MemoryLimit();
+    const unsigned int nodes = Utilities::MPI::sum(leader ? 1u : 0u, comm);
+    MemoryLimit        all;
+    all.bytes = Utilities::MPI::sum(here.bytes, comm);
+    // rank 0 leads its node: its source names the limit (on one node, all)
+    all.source = Utilities::MPI::broadcast(comm, here.source, 0);
+    if (nodes > 1)
+      all.source += " on the first of " + std::to_string(nodes) +
+                    " nodes, summed over them";
+    return all;
   }
 
   void
@@ -187,7 +176,8 @@ namespace meshtie
           << " KB per DoF" << per_dof_bytes(cells, degree, budget).label
           << "), more than the ranks of this run have";
         if (!budget.quiet)
-          o << " (" << num(available / 1e9, 3) << " GB available)";
+          o << " (" << num(available / 1e9, 3)
+            << " GB available: " << budget.available_source << ")";
         o << ". "
           << memory_advice(
                budget,

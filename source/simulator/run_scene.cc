@@ -32,13 +32,15 @@ namespace meshtie
                   [&](const BodyParameters &bp) {
                     return parameters.material_of(bp).mixed();
                   });
-    MemoryBudget budget = planned_memory_budget(parameters.solver,
+    MemoryBudget      budget    = planned_memory_budget(parameters.solver,
                                                 parameters.modes,
                                                 parameters.statics,
                                                 parameters.modal,
                                                 any_mixed);
-    budget.available    = available_bytes(comm);
-    budget.quiet        = parameters.test_mode;
+    const MemoryLimit available = available_memory(comm);
+    budget.available            = available.bytes;
+    budget.available_source     = available.source;
+    budget.quiet                = parameters.test_mode;
     return budget;
   }
 
@@ -61,9 +63,9 @@ namespace meshtie
       throw InputError(
         "the bodies together need about " + num(need / 1e9, 3) +
         " GB (an estimate), more than the ranks of this run have" +
-        (budget.quiet ?
-           std::string() :
-           " (" + num(budget.available / 1e9, 3) + " GB available)") +
+        (budget.quiet ? std::string() :
+                        " (" + num(budget.available / 1e9, 3) +
+                          " GB available: " + budget.available_source + ")") +
         ". " +
         memory_advice(budget,
                       budget.total_dofs,
@@ -71,7 +73,8 @@ namespace meshtie
                       "degrees"));
     if (!parameters.test_mode)
       pcout << "Memory estimate: " << num(need / 1e9, 3) << " GB of "
-            << num(budget.available / 1e9, 3) << " GB available\n";
+            << num(budget.available / 1e9, 3) << " GB available ("
+            << budget.available_source << ")\n";
   }
 
   void

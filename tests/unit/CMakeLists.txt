@@ -47,3 +47,13 @@ if(Python3_Interpreter_FOUND)
             $<TARGET_FILE:meshtie>)
   set_tests_properties(unit/abaqus_deck PROPERTIES TIMEOUT 600)
 endif()
+
+# The SLURM batch script run with bash in a fake SLURM environment: the
+# memory the job was granted named by the run, a job granted too little
+# refused once, a typo refused by --validate before any launch.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME unit/batch_job
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_batch_job.py
+            $<TARGET_FILE:meshtie>)
+  set_tests_properties(unit/batch_job PROPERTIES TIMEOUT 600)
+endif()

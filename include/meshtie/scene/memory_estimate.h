@@ -12,6 +12,8 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <meshtie/base/memory_limit.h>
+
 #include <string>
 
 namespace meshtie
@@ -21,6 +23,8 @@ namespace meshtie
   struct MemoryBudget
   {
     double available = 0;
+    /** Where 'available' came from (MemoryLimit::source). */
+    std::string available_source;
     /** Test mode: say that the memory is exceeded, not by how much the machine
      * has. */
     bool quiet = false;
@@ -93,12 +97,13 @@ namespace meshtie
                          const MemoryBudget &budget);
 
   /**
-   * The memory available to this run: MemAvailable of every node the ranks
-   * run on (each node counted once), within the cgroup limit where there is
-   * one. Collective.
+   * The memory available to this run: node_memory_limit() of every node the
+   * ranks run on (each node counted once: MemAvailable within the job's
+   * cgroup limit and SLURM's grant), summed, and the source of rank 0's
+   * node. Collective.
    */
-  double
-  available_bytes(const MPI_Comm comm);
+  MemoryLimit
+  available_memory(const MPI_Comm comm);
 
 
   /**
