@@ -206,6 +206,15 @@ namespace meshtie
     j["cells"]    = line("cells", c);
     j["dofs"]     = line("DoFs", d);
     j["tie_rows"] = line("tie rows", t);
+    if (cy.ties && !cy.ties->pairs.empty())
+      {
+        // each rank holds the master faces near its own slave faces
+        const auto &surface = cy.ties->surface;
+        j["master_faces"] = line("master faces", spread(surface.faces.size()));
+        pcout << "    (of " << surface.n_near
+              << " master faces near slave faces in all)\n";
+        j["master_faces_near_slaves"] = surface.n_near;
+      }
     // (not in test mode: the memory differs from machine to machine)
     if (!parameters.test_mode)
       j["peak_memory_mb"] = line("peak memory so far (MB)", m);

@@ -7,6 +7,9 @@
 
 #include <boost/geometry/index/rtree.hpp>
 
+#include <array>
+#include <map>
+
 namespace meshtie
 {
   namespace bgi = boost::geometry::index;
@@ -20,17 +23,43 @@ namespace meshtie
     return *f;
   }
 
+  std::vector<RankRegion>
+  all_gather_regions(const RankRegion &mine, const MPI_Comm comm)
+  {
+    std::array<double, 7> packed{};
+    packed[0] = mine.empty ? 0. : 1.;
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        packed[1 + d] = mine.box.get_boundary_points().first[d];
+        packed[4 + d] = mine.box.get_boundary_points().second[d];
+      }
+    std::vector<RankRegion> all;
+    for (const auto &a : Utilities::MPI::all_gather(comm, packed))
+      {
+        RankRegion r;
+        r.empty = a[0] == 0.;
+        r.box   = BoundingBox<3>(std::make_pair(Point<3>(a[1], a[2], a[3]),
+                                              Point<3>(a[4], a[5], a[6])));
+        all.push_back(r);
+      }
+    return all;
+  }
+
   void
   MasterSurface::add_faces(
     const Body                                    &master,
     const GlobalDoFMap                            &dof_map,
-    const BoundingBox<3>                          &region,
+    const std::vector<RankRegion>                 &regions,
     const std::function<bool(types::boundary_id)> &on_surface,
     const MPI_Comm                                 comm)
   {
-    std::vector<MasterFace> mine;
-    const unsigned int      ns = master.scalar_fe.n_dofs_per_cell();
-    FEValues<3>             fv(master.mapping(),
+    // the ranks a face goes to, face by face (a face near no rank's region
+    // is not evaluated)
+    std::map<unsigned int, std::vector<MasterFace>> send;
+    std::vector<unsigned int>                       to;
+    std::size_t                                     n_sent = 0;
+    const unsigned int ns = master.scalar_fe.n_dofs_per_cell();
+    FEValues<3>        fv(master.mapping(),
                    master.scalar_fe,
                    Quadrature<3>(master.scalar_fe.get_unit_support_points()),
                    update_quadrature_points);
@@ -45,8 +74,13 @@ namespace meshtie
               {
                 BoundingBox<3> box = cell->face(f)->bounding_box();
                 box.extend(0.25 * cell->face(f)->diameter());
-                if (!boxes_overlap(box, region))
+                to.clear();
+                for (unsigned int r = 0; r < regions.size(); ++r)
+                  if (!regions[r].empty && boxes_overlap(box, regions[r].box))
+                    to.push_back(r);
+                if (to.empty())
                   continue;
+                ++n_sent;
                 MasterFace mf;
                 mf.body    = master.index;
                 mf.piece   = master.piece(cell);
@@ -67,11 +101,16 @@ namespace meshtie
                       indices[master.fe.component_to_system_index(c, k)]);
                 mf.center   = cell->face(f)->center(true);
                 mf.diameter = cell->face(f)->diameter();
-                mine.push_back(std::move(mf));
+                mf.cell_id  = cell->id().template to_binary<3>();
+                for (const unsigned int r : to)
+                  send[r].push_back(mf);
               }
         }
-    for (auto &list : Utilities::MPI::all_gather(comm, mine))
-      for (auto &f : list)
+    n_near +=
+      Utilities::MPI::sum(static_cast<unsigned long long>(n_sent), comm);
+    // (a map: in the order of the sending ranks, as all_gather gave them)
+    for (auto &from : Utilities::MPI::some_to_some(comm, send))
+      for (auto &f : from.second)
         faces.push_back(std::move(f));
   }
 

@@ -40,11 +40,15 @@ namespace meshtie
     std::vector<unsigned int> order(pairs.size());
     std::iota(order.begin(), order.end(), 0u);
     auto confidence = [&](const TiePairStatistics &p) {
-      // a side chosen by coverage goes first: the other way ties too few nodes
+      // a side chosen by coverage goes first: the other way ties too few
+      // nodes; to 1e-9 (the densities are sums over the ranks: pairs of the
+      // same confidence, such as mirror images, keep their order on any
+      // number of ranks)
       return p.by_coverage ?
                1e300 :
-               std::abs(std::log(std::max(p.slave_density, 1e-300) /
-                                 std::max(p.master_density, 1e-300)));
+               std::round(
+                 1e9 * std::abs(std::log(std::max(p.slave_density, 1e-300) /
+                                         std::max(p.master_density, 1e-300))));
     };
     if (!as_listed)
       std::stable_sort(order.begin(),

@@ -97,28 +97,57 @@ namespace meshtie
   void
   Ties::collect_master_faces()
   {
-    // master faces near each slave body
+    // the master faces near this rank's slave faces (of its owned cells and
+    // with its owned nodes: the faces it integrates and the nodes it ties),
+    // not the whole master surface: each rank's region of every master, then
+    // the faces sent where they are needed
     for (unsigned int m = 0; m < bodies.size(); ++m)
       {
-        bool           any = false;
-        BoundingBox<3> region;
+        bool       any = false;
+        RankRegion mine;
         for (const auto &p : pairs)
           if (p.master == m)
             {
-              const BoundingBox<3> box =
-                inflated(bodies[p.slave]->bounding_box,
-                         3 * gap_length(max_face_diameter[m]) + 1e-12);
-              if (!any)
-                region = box;
-              else
-                region.merge_with(box);
-              any = true;
+              any                = true;
+              const Body  &slave = *bodies[p.slave];
+              const double margin =
+                3 * gap_length(max_face_diameter[m]) + 1e-12;
+              std::vector<types::global_dof_index> face_dofs(
+                slave.fe.n_dofs_per_face());
+              for (const auto &cell : slave.dof_handler.active_cell_iterators())
+                if (!cell->is_artificial() && cell->at_boundary())
+                  for (const auto f : cell->face_indices())
+                    if (cell->face(f)->at_boundary() &&
+                        on_surface(p.slave, cell->face(f)->boundary_id()))
+                      {
+                        // the faces it integrates (owned cells) and those
+                        // with nodes it ties (a shared mesh's cells are all
+                        // there: not every one is this rank's)
+                        if (!cell->is_locally_owned())
+                          {
+                            cell->face(f)->get_dof_indices(face_dofs);
+                            bool owns = false;
+                            for (const auto i : face_dofs)
+                              owns =
+                                owns || slave.locally_owned_dofs.is_element(i);
+                            if (!owns)
+                              continue;
+                          }
+                        // a curved face bulges beyond its vertices' box
+                        BoundingBox<3> box = cell->face(f)->bounding_box();
+                        box.extend(0.25 * cell->face(f)->diameter() + margin);
+                        if (mine.empty)
+                          mine.box = box;
+                        else
+                          mine.box.merge_with(box);
+                        mine.empty = false;
+                      }
             }
         if (any)
           surface.add_faces(
             *bodies[m],
             dof_map,
-            region,
+            all_gather_regions(mine, comm),
             [this, m](const types::boundary_id id) {
               return on_surface(m, id);
             },
@@ -242,15 +271,16 @@ namespace meshtie
               continue;
             // a clearly closer face wins; of equally close faces the first
             // pair's (in the order of the pairs), and of one master (a node
-            // over a master edge) the first face in mesh order, so that the
-            // choice does not depend on the order the search finds them in
-            // (which follows the coordinates: a moved or rotated scene would
-            // take the other face's rotation W_m)
+            // over a master edge) the first face in mesh order (by cell id:
+            // not the order the search finds them in, which follows the
+            // coordinates, so that a moved or rotated scene would take the
+            // other face's rotation W_m; nor the faces' order in the surface,
+            // which follows the partition)
             const double tie_tolerance = 1e-12 * face.diameter;
             if (proj.distance < best_distance - tie_tolerance ||
                 (node.tied && node.master == m &&
                  proj.distance <= best_distance + tie_tolerance &&
-                 fi < node.face))
+                 face.before(surface.faces[node.face])))
               {
                 best_distance   = proj.distance;
                 node.tied       = true;

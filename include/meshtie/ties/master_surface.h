@@ -24,6 +24,7 @@
 #include <meshtie/scene/dof_map.h>
 #include <meshtie/ties/shape_evaluator.h>
 
+#include <array>
 #include <functional>
 #include <map>
 #include <memory>
@@ -59,12 +60,26 @@ namespace meshtie
     std::vector<types::global_dof_index> dofs;
     Point<3>                             center;
     double                               diameter = 0;
+    /**
+     * The cell's CellId (binary form): with face_no a key of the face that
+     * neither the partition nor a rigid motion of the scene changes (the
+     * tie-break between equally close faces).
+     */
+    std::array<unsigned int, 4> cell_id{};
+
+    /** Ordered by the cell's id, then the face number. */
+    bool
+    before(const MasterFace &other) const
+    {
+      return cell_id != other.cell_id ? cell_id < other.cell_id :
+                                        face_no < other.face_no;
+    }
 
     template <class Archive>
     void
     serialize(Archive &ar, const unsigned int)
     {
-      ar &body &piece &degree &face_no &points &dofs &center &diameter;
+      ar &body &piece &degree &face_no &points &dofs &center &diameter &cell_id;
     }
   };
 
@@ -85,17 +100,33 @@ namespace meshtie
     std::vector<Tensor<1, 3>> gradients;
   };
 
+  /** The region of a rank where it needs master faces (none if empty). */
+  struct RankRegion
+  {
+    bool           empty = true;
+    BoundingBox<3> box;
+  };
+
+  /** Every rank's region, from each rank's own (collective; 7 numbers per
+   * rank).
+   */
+  std::vector<RankRegion>
+  all_gather_regions(const RankRegion &mine, const MPI_Comm comm);
+
   class MasterSurface
   {
   public:
     /**
-     * Collect, from all ranks, the boundary faces of body @p master whose
-     * bounding box meets @p region. Collective.
+     * Collect the boundary faces of body @p master that this rank needs: each
+     * rank sends its own faces to the ranks whose region (@p regions, one per
+     * rank, from all_gather_regions(); an empty one: none) the face's bounding
+     * box meets, and receives the faces others send it, in the order of the
+     * sending ranks. No rank gathers the whole surface. Collective.
      */
     void
     add_faces(const Body                                    &master,
               const GlobalDoFMap                            &dof_map,
-              const BoundingBox<3>                          &region,
+              const std::vector<RankRegion>                 &regions,
               const std::function<bool(types::boundary_id)> &on_surface,
               const MPI_Comm                                 comm);
 
@@ -145,7 +176,12 @@ namespace meshtie
       const Projection                                     &proj,
       const std::function<double(types::global_dof_index)> &value) const;
 
+    /** The faces this rank holds: those near its own slave faces. */
     std::vector<MasterFace> faces;
+
+    /** The master faces near any rank's slave faces, each counted once (all
+     * ranks): what every rank held while the surface was gathered whole. */
+    unsigned long long n_near = 0;
 
   private:
     const FE_Q<3> &
