@@ -92,8 +92,14 @@ def main():
     line = [l for l in r.stdout.splitlines() if l.startswith("Memory estimate:")]
     if len(line) != 1:
         fail("no single memory line:\n" + r.stdout)
-    if "SLURM's --mem-per-cpu (SLURM_MEM_PER_CPU = 4000 MB x SLURM_CPUS_ON_NODE = 2)" \
-            not in line[0] and "MemAvailable" not in line[0] and "cgroup" not in line[0]:
+    # the grant (8000 MB) is the least source unless this machine has less
+    with open("/proc/meminfo") as f:
+        available = [int(l.split()[1]) * 1024 for l in f if l.startswith("MemAvailable:")]
+    granted = "SLURM's --mem-per-cpu (SLURM_MEM_PER_CPU = 4000 MB x SLURM_CPUS_ON_NODE = 2)"
+    if available and available[0] > 2 * 8000 * 1048576:
+        if granted not in line[0]:
+            fail("the run does not hold the scene against the job's grant: " + line[0])
+    elif granted not in line[0] and "MemAvailable" not in line[0] and "cgroup" not in line[0]:
         fail("the memory line names no source: " + line[0])
     if not os.path.exists(os.path.join(work, "results", "summary.json")):
         fail("no summary.json after the job")
